@@ -1,0 +1,131 @@
+#include <pcl_grasp_envelope/raycast_scene.h>
+
+#include <pcl/exceptions.h>
+
+#include <cmath>
+
+pcl::RaycastScene::RaycastScene (embree::DevicePtr device)
+  : device_ (device ? std::move (device) : embree::defaultDevice ())
+{
+  scene_.reset (rtcNewScene (device_.get ()));
+  if (!scene_)
+    throw pcl::PCLException ("RaycastScene: rtcNewScene failed: " + embree::lastError (device_.get ()),
+                             __FILE__, __func__, __LINE__);
+  // Robust traversal: rays through shared edges and vertices are not lost (watertight meshes).
+  rtcSetSceneFlags (scene_.get (), RTC_SCENE_FLAG_ROBUST);
+  rtcSetSceneBuildQuality (scene_.get (), RTC_BUILD_QUALITY_HIGH);
+}
+
+pcl::RaycastScene::~RaycastScene () = default;
+
+std::uint32_t
+pcl::RaycastScene::addMesh (const std::vector<Eigen::Vector3f>& vertices,
+                            const std::vector<Eigen::Vector3i>& triangles, std::uint32_t user_id)
+{
+  for (const auto& t : triangles)
+    for (int k = 0; k < 3; ++k)
+      if (t[k] < 0 || static_cast<std::size_t> (t[k]) >= vertices.size ())
+        throw pcl::BadArgumentException ("RaycastScene::addMesh: triangle index " + std::to_string (t[k]) +
+                                             " out of range (" + std::to_string (vertices.size ()) + " vertices)",
+                                         __FILE__, __func__, __LINE__);
+  embree::GeometryPtr geom (rtcNewGeometry (device_.get (), RTC_GEOMETRY_TYPE_TRIANGLE));
+  if (!geom)
+    throw pcl::PCLException ("RaycastScene: rtcNewGeometry failed: " + embree::lastError (device_.get ()),
+                             __FILE__, __func__, __LINE__);
+  // Embree copies nothing: buffers it allocates are owned by the geometry.
+  auto* vb = static_cast<float*> (rtcSetNewGeometryBuffer (geom.get (), RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                           3 * sizeof (float), vertices.size ()));
+  auto* ib = static_cast<unsigned*> (rtcSetNewGeometryBuffer (geom.get (), RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                              3 * sizeof (unsigned), triangles.size ()));
+  if ((!vb && !vertices.empty ()) || (!ib && !triangles.empty ()))
+    throw pcl::PCLException ("RaycastScene: out of memory for a mesh of " + std::to_string (triangles.size ()) +
+                             " triangles", __FILE__, __func__, __LINE__);
+  for (std::size_t i = 0; i < vertices.size (); ++i)
+    for (int k = 0; k < 3; ++k)
+      vb[3 * i + k] = vertices[i][k];
+  for (std::size_t i = 0; i < triangles.size (); ++i)
+    for (int k = 0; k < 3; ++k)
+      ib[3 * i + k] = static_cast<unsigned> (triangles[i][k]);
+  rtcCommitGeometry (geom.get ());
+  const std::uint32_t id = rtcAttachGeometry (scene_.get (), geom.get ());
+  if (user_ids_.size () <= id)
+    user_ids_.resize (id + 1, 0);
+  user_ids_[id] = user_id;
+  ++num_meshes_;
+  committed_ = false;
+  return id;  // the scene holds its own reference to the geometry
+}
+
+void
+pcl::RaycastScene::removeMesh (std::uint32_t geometry_id)
+{
+  if (geometry_id >= user_ids_.size () || !rtcGetGeometry (scene_.get (), geometry_id))
+    return;
+  rtcDetachGeometry (scene_.get (), geometry_id);
+  --num_meshes_;
+  committed_ = false;
+}
+
+void
+pcl::RaycastScene::commit ()
+{
+  rtcCommitScene (scene_.get ());
+  committed_ = true;
+}
+
+void
+pcl::RaycastScene::castRays (const std::vector<Ray>& rays, std::vector<RayHit>& hits) const
+{
+  if (!committed_)
+    throw pcl::PCLException ("RaycastScene: commit() the scene before casting rays", __FILE__, __func__, __LINE__);
+  hits.assign (rays.size (), RayHit ());
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t> (rays.size ());
+#pragma omp parallel
+  {
+    embree::ScopedDenormalsOff denormals_off;
+    RTCIntersectContext context;
+    rtcInitIntersectContext (&context);
+#pragma omp for schedule(dynamic, 1024)
+    for (std::ptrdiff_t i = 0; i < n; ++i)
+    {
+      const Ray& r = rays[i];
+      RTCRayHit rh;
+      embree::initRayHit (rh, r.origin.data (), r.direction.data (), r.t_near, r.t_far);
+      rtcIntersect1 (scene_.get (), &context, &rh);
+      if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID)
+        continue;
+      RayHit& h = hits[i];
+      h.t = rh.ray.tfar;
+      h.geometry_id = rh.hit.geomID;
+      h.primitive_id = rh.hit.primID;
+      h.user_id = user_ids_[rh.hit.geomID];
+      Eigen::Vector3f n (rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
+      n.normalize ();
+      if (n.dot (r.direction) > 0.f)
+        n = -n;
+      h.normal = n;
+    }
+  }
+}
+
+void
+pcl::RaycastScene::castCamera (const CameraIntrinsics& k, const Eigen::Isometry3f& camera_to_map,
+                               std::vector<RayHit>& hits, float max_depth) const
+{
+  std::string why;
+  if (!k.isValid (&why))
+    throw pcl::BadArgumentException ("RaycastScene::castCamera: " + why, __FILE__, __func__, __LINE__);
+  std::vector<Ray> rays (static_cast<std::size_t> (k.width) * k.height);
+  const Eigen::Matrix3f r = camera_to_map.linear ();
+  const Eigen::Vector3f o = camera_to_map.translation ();
+  for (int v = 0; v < k.height; ++v)
+    for (int u = 0; u < k.width; ++u)
+    {
+      Ray& ray = rays[static_cast<std::size_t> (v) * k.width + u];
+      ray.origin = o;
+      // Direction with unit z in the camera frame, so t is the depth along the optical axis.
+      ray.direction = r * Eigen::Vector3f ((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.f);
+      ray.t_far = max_depth;
+    }
+  castRays (rays, hits);
+}
