@@ -45,7 +45,7 @@ target_include_directories(pcl_grasp_envelope PUBLIC
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(pcl_grasp_envelope
   PUBLIC ${PCL_GE_PCL_CORE_TARGETS} embree Eigen3::Eigen
-  PRIVATE nlohmann_json::nlohmann_json tsl::robin_map OpenMP::OpenMP_CXX)
+  PRIVATE nlohmann_json::nlohmann_json tsl::robin_map OpenMP::OpenMP_CXX PNG::PNG)
 target_compile_definitions(pcl_grasp_envelope PUBLIC ${PCL_GE_PCL_DEFINITIONS})
 target_compile_options(pcl_grasp_envelope PRIVATE -Wall -Wextra -Wno-unused-parameter)
 set_target_properties(pcl_grasp_envelope PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})

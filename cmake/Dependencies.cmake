@@ -1,8 +1,8 @@
 # Dependencies shared by the build tree and (through pcl_grasp_envelopeConfig.cmake) by users.
 # The Debian packages behind them are listed once, in scripts/debian-packages.txt.
 
-# find_package(PNG) first silences PCL's png/pcap warning.
-find_package(PNG QUIET)
+# find_package(PNG) first silences PCL's png/pcap warning; libpng also reads/writes depth PNGs.
+find_package(PNG REQUIRED)
 set(PCL_GE_PCL_CORE_COMPONENTS common io kdtree search octree features sample_consensus segmentation filters surface)
 find_package(PCL 1.12 REQUIRED COMPONENTS ${PCL_GE_PCL_CORE_COMPONENTS})
 find_package(PCL 1.12 QUIET COMPONENTS visualization)
