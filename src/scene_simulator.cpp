@@ -387,58 +387,81 @@ pcl::SceneSimulator::generateLayout (SimulatedScene& scene)
   const bool shelf = kind_ == SimulatedSceneKind::SHELF;
   const float gap = shelf ? 0.02f : 0.08f, target_gap = 0.06f;
   const Eigen::Vector2f lo = scene.support_min, hi = scene.support_max;
-  for (int i = 0; i < num_objects_; ++i)
+  // Random sequential placement can jam; start over (deterministically) a few times before
+  // reporting that the objects do not fit.
+  SimulatedObjectKind failed_kind = target_kind_;
+  int failed_index = -1;
+  for (int restart = 0; restart < 30; ++restart)
   {
-    const SimulatedObjectKind kind = i == 0 ? target_kind_ : others[(i - 1) % others.size ()];
-    ObjectModel model = makeObject (kind, rng);
-    float radius, z_min;
-    Eigen::Vector3f size;
-    footprint (model.mesh, radius, z_min, size);
-    bool placed = false;
-    Eigen::Vector2f xy;
-    for (int attempt = 0; attempt < 1000 && !placed; ++attempt)
+    if (restart > 0)
     {
-      if (i == 0)
-        xy = shelf ? Eigen::Vector2f (uniform (rng, -0.02f, 0.02f), lo.y () + radius + uniform (rng, 0.08f, 0.10f))
-                   : Eigen::Vector2f (uniform (rng, -0.03f, 0.03f), 0.5f * (lo.y () + hi.y ()) + uniform (rng, -0.03f, 0.03f));
-      else
-        xy = Eigen::Vector2f (uniform (rng, lo.x () + radius, hi.x () - radius), uniform (rng, lo.y () + radius, hi.y () - radius));
-      if (xy.x () - radius < lo.x () || xy.x () + radius > hi.x () || xy.y () - radius < lo.y () ||
-          xy.y () + radius > hi.y ())
-        continue;
-      placed = true;
-      for (const auto& o : scene.objects)
-      {
-        const Eigen::Vector2f oxy = o.pose.translation ().head<2> ();
-        const float need = radius + o.footprint_radius + (o.id == 1 ? target_gap : gap);
-        if ((xy - oxy).norm () < need)
-          placed = false;
-        // Keep the space between the target and the open side (−y) clear.
-        if (o.id == 1 && xy.y () < oxy.y () && std::abs (xy.x () - oxy.x ()) < radius + o.footprint_radius + target_gap)
-          placed = false;
-      }
+      std::seed_seq seq{static_cast<std::uint32_t> (seed_), static_cast<std::uint32_t> (seed_ >> 32),
+                        static_cast<std::uint32_t> (restart)};
+      rng.seed (seq);
     }
-    if (!placed)
-      return fail ("could not place object " + std::to_string (i + 1) + " (" + toString (kind) + ") on the " +
-                   (shelf ? "shelf board" : "table") + " without overlap; use fewer than " +
-                   std::to_string (num_objects_) + " objects");
-    const float yaw = uniform (rng, -kPi, kPi);
-    SimulatedObject object;
-    object.id = static_cast<std::uint32_t> (i + 1);
-    object.kind = kind;
-    object.pose = Eigen::Isometry3f::Identity ();
-    object.pose.translation () = Eigen::Vector3f (xy.x (), xy.y (), scene.support_height - z_min);
-    object.pose.linear () = Eigen::AngleAxisf (yaw, Eigen::Vector3f::UnitZ ()).toRotationMatrix ();
-    object.size = size;
-    object.footprint_radius = radius;
-    object.color = objectColor (kind, rng);
-    object.primitive = model.primitive;
-    object.primitive.center = object.pose.translation ();
-    object.primitive.axis = Eigen::Vector3f::UnitZ ();
-    object.mesh = model.mesh;
-    object.mesh.transform (Eigen::Affine3f (object.pose.matrix ()));
-    scene.objects.push_back (std::move (object));
+    scene.objects.clear ();
+    failed_index = -1;
+    for (int i = 0; i < num_objects_; ++i)
+    {
+      const SimulatedObjectKind kind = i == 0 ? target_kind_ : others[(i - 1) % others.size ()];
+      ObjectModel model = makeObject (kind, rng);
+      float radius, z_min;
+      Eigen::Vector3f size;
+      footprint (model.mesh, radius, z_min, size);
+      bool placed = false;
+      Eigen::Vector2f xy;
+      for (int attempt = 0; attempt < 1000 && !placed; ++attempt)
+      {
+        if (i == 0)
+          xy = shelf ? Eigen::Vector2f (uniform (rng, -0.02f, 0.02f), lo.y () + radius + uniform (rng, 0.08f, 0.10f))
+                     : Eigen::Vector2f (uniform (rng, -0.03f, 0.03f), 0.5f * (lo.y () + hi.y ()) + uniform (rng, -0.03f, 0.03f));
+        else
+          xy = Eigen::Vector2f (uniform (rng, lo.x () + radius, hi.x () - radius), uniform (rng, lo.y () + radius, hi.y () - radius));
+        if (xy.x () - radius < lo.x () || xy.x () + radius > hi.x () || xy.y () - radius < lo.y () ||
+            xy.y () + radius > hi.y ())
+          continue;
+        placed = true;
+        for (const auto& o : scene.objects)
+        {
+          const Eigen::Vector2f oxy = o.pose.translation ().head<2> ();
+          const float need = radius + o.footprint_radius + (o.id == 1 ? target_gap : gap);
+          if ((xy - oxy).norm () < need)
+            placed = false;
+          // Keep the space between the target and the open side (−y) clear.
+          if (o.id == 1 && xy.y () < oxy.y () && std::abs (xy.x () - oxy.x ()) < radius + o.footprint_radius + target_gap)
+            placed = false;
+        }
+      }
+      if (!placed)
+      {
+        failed_kind = kind;
+        failed_index = i;
+        break;
+      }
+      const float yaw = uniform (rng, -kPi, kPi);
+      SimulatedObject object;
+      object.id = static_cast<std::uint32_t> (i + 1);
+      object.kind = kind;
+      object.pose = Eigen::Isometry3f::Identity ();
+      object.pose.translation () = Eigen::Vector3f (xy.x (), xy.y (), scene.support_height - z_min);
+      object.pose.linear () = Eigen::AngleAxisf (yaw, Eigen::Vector3f::UnitZ ()).toRotationMatrix ();
+      object.size = size;
+      object.footprint_radius = radius;
+      object.color = objectColor (kind, rng);
+      object.primitive = model.primitive;
+      object.primitive.center = object.pose.translation ();
+      object.primitive.axis = Eigen::Vector3f::UnitZ ();
+      object.mesh = model.mesh;
+      object.mesh.transform (Eigen::Affine3f (object.pose.matrix ()));
+      scene.objects.push_back (std::move (object));
+    }
+    if (failed_index < 0)
+      break;
   }
+  if (failed_index >= 0)
+    return fail ("could not place object " + std::to_string (failed_index + 1) + " (" + toString (failed_kind) +
+                 ") on the " + (shelf ? "shelf board" : "table") + " without overlap; use fewer than " +
+                 std::to_string (num_objects_) + " objects");
   scene.target_id = 1;
   return true;
 }
