@@ -108,6 +108,80 @@ pcl::RaycastScene::castRays (const std::vector<Ray>& rays, std::vector<RayHit>& 
   }
 }
 
+namespace {
+
+// Traces one ray per pixel as 16-ray packets over 4 × 4 tiles (coherent rays share BVH
+// nodes, which is where packets win) and hands each hit pixel to `store`.
+template <typename Store> void
+traceCameraTiles (RTCScene scene, const pcl::CameraIntrinsics& k, const Eigen::Isometry3f& camera_to_map,
+                  float max_depth, Store&& store)
+{
+  const Eigen::Matrix3f r = camera_to_map.linear ();
+  const Eigen::Vector3f o = camera_to_map.translation ();
+  const int tiles_u = (k.width + 3) / 4, tiles_v = (k.height + 3) / 4;
+  const int num_tiles = tiles_u * tiles_v;
+#pragma omp parallel
+  {
+    pcl::embree::ScopedDenormalsOff denormals_off;
+    RTCIntersectContext context;
+    rtcInitIntersectContext (&context);
+    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    alignas (64) RTCRayHit16 packet;
+    alignas (64) int valid[16];
+#pragma omp for schedule(dynamic, 16)
+    for (int tile = 0; tile < num_tiles; ++tile)
+    {
+      const int u0 = (tile % tiles_u) * 4, v0 = (tile / tiles_u) * 4;
+      for (int l = 0; l < 16; ++l)
+      {
+        const int u = u0 + (l & 3), v = v0 + (l >> 2);
+        valid[l] = (u < k.width && v < k.height) ? -1 : 0;
+        // Direction with unit z in the camera frame, so t is the depth along the optical axis.
+        const Eigen::Vector3f d = r * Eigen::Vector3f ((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.f);
+        packet.ray.org_x[l] = o.x ();
+        packet.ray.org_y[l] = o.y ();
+        packet.ray.org_z[l] = o.z ();
+        packet.ray.dir_x[l] = d.x ();
+        packet.ray.dir_y[l] = d.y ();
+        packet.ray.dir_z[l] = d.z ();
+        packet.ray.tnear[l] = 0.f;
+        packet.ray.tfar[l] = max_depth;
+        packet.ray.time[l] = 0.f;
+        packet.ray.mask[l] = 0xFFFFFFFFu;  // Debian's Embree has ray masks: 0 hits nothing
+        packet.ray.id[l] = static_cast<unsigned> (l);
+        packet.ray.flags[l] = 0;
+        packet.hit.geomID[l] = RTC_INVALID_GEOMETRY_ID;
+        packet.hit.primID[l] = RTC_INVALID_GEOMETRY_ID;
+        packet.hit.instID[0][l] = RTC_INVALID_GEOMETRY_ID;
+      }
+      rtcIntersect16 (valid, scene, &context, &packet);
+      for (int l = 0; l < 16; ++l)
+      {
+        if (!valid[l] || packet.hit.geomID[l] == RTC_INVALID_GEOMETRY_ID)
+          continue;
+        const int u = u0 + (l & 3), v = v0 + (l >> 2);
+        Eigen::Vector3f n (packet.hit.Ng_x[l], packet.hit.Ng_y[l], packet.hit.Ng_z[l]);
+        n.normalize ();
+        const Eigen::Vector3f d (packet.ray.dir_x[l], packet.ray.dir_y[l], packet.ray.dir_z[l]);
+        if (n.dot (d) > 0.f)
+          n = -n;
+        store (static_cast<std::size_t> (v) * k.width + u, packet.ray.tfar[l], packet.hit.geomID[l],
+               packet.hit.primID[l], n);
+      }
+    }
+  }
+}
+
+} // namespace
+
+void
+pcl::RaycastScene::setDynamic (bool dynamic)
+{
+  rtcSetSceneFlags (scene_.get (), dynamic ? (RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_DYNAMIC) : RTC_SCENE_FLAG_ROBUST);
+  rtcSetSceneBuildQuality (scene_.get (), dynamic ? RTC_BUILD_QUALITY_LOW : RTC_BUILD_QUALITY_HIGH);
+  committed_ = false;
+}
+
 void
 pcl::RaycastScene::castCamera (const CameraIntrinsics& k, const Eigen::Isometry3f& camera_to_map,
                                std::vector<RayHit>& hits, float max_depth) const
@@ -115,17 +189,43 @@ pcl::RaycastScene::castCamera (const CameraIntrinsics& k, const Eigen::Isometry3
   std::string why;
   if (!k.isValid (&why))
     throw pcl::BadArgumentException ("RaycastScene::castCamera: " + why, __FILE__, __func__, __LINE__);
-  std::vector<Ray> rays (static_cast<std::size_t> (k.width) * k.height);
-  const Eigen::Matrix3f r = camera_to_map.linear ();
-  const Eigen::Vector3f o = camera_to_map.translation ();
-  for (int v = 0; v < k.height; ++v)
-    for (int u = 0; u < k.width; ++u)
-    {
-      Ray& ray = rays[static_cast<std::size_t> (v) * k.width + u];
-      ray.origin = o;
-      // Direction with unit z in the camera frame, so t is the depth along the optical axis.
-      ray.direction = r * Eigen::Vector3f ((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.f);
-      ray.t_far = max_depth;
-    }
-  castRays (rays, hits);
+  if (!committed_)
+    throw pcl::PCLException ("RaycastScene: commit() the scene before casting rays", __FILE__, __func__, __LINE__);
+  hits.assign (static_cast<std::size_t> (k.width) * k.height, RayHit ());
+  traceCameraTiles (scene_.get (), k, camera_to_map, max_depth,
+                    [&] (std::size_t pix, float t, unsigned geom, unsigned prim, const Eigen::Vector3f& n) {
+                      RayHit& h = hits[pix];
+                      h.t = t;
+                      h.geometry_id = geom;
+                      h.primitive_id = prim;
+                      h.user_id = user_ids_[geom];
+                      h.normal = n;
+                    });
+}
+
+void
+pcl::RaycastScene::castCameraImages (const CameraIntrinsics& k, const Eigen::Isometry3f& camera_to_map,
+                                     std::vector<float>& depth, std::vector<float>* normals,
+                                     std::vector<std::uint32_t>* user_ids, float max_depth) const
+{
+  std::string why;
+  if (!k.isValid (&why))
+    throw pcl::BadArgumentException ("RaycastScene::castCameraImages: " + why, __FILE__, __func__, __LINE__);
+  if (!committed_)
+    throw pcl::PCLException ("RaycastScene: commit() the scene before casting rays", __FILE__, __func__, __LINE__);
+  const std::size_t n = static_cast<std::size_t> (k.width) * k.height;
+  depth.assign (n, std::numeric_limits<float>::quiet_NaN ());
+  if (normals)
+    normals->assign (3 * n, std::numeric_limits<float>::quiet_NaN ());
+  if (user_ids)
+    user_ids->assign (n, 0u);
+  traceCameraTiles (scene_.get (), k, camera_to_map, max_depth,
+                    [&] (std::size_t pix, float t, unsigned geom, unsigned, const Eigen::Vector3f& nm) {
+                      depth[pix] = t;
+                      if (normals)
+                        for (int c = 0; c < 3; ++c)
+                          (*normals)[3 * pix + c] = nm[c];
+                      if (user_ids)
+                        (*user_ids)[pix] = user_ids_[geom];
+                    });
 }

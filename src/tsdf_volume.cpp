@@ -237,11 +237,10 @@ namespace {
 // depths d − trunc and d + trunc (the voxels projective integration will update).
 std::vector<std::uint64_t>
 collectBandBlocks (const float* depth, int width, int height, const pcl::CameraIntrinsics& k,
-                   const Eigen::Isometry3f& camera_to_map, float trunc, float block_size)
+                   const Eigen::Isometry3f& camera_to_map, float trunc, float block_size, int num_threads)
 {
   const Eigen::Matrix3f r = camera_to_map.linear () / block_size;
   const Eigen::Vector3f t = camera_to_map.translation () / block_size;
-  const int num_threads = omp_get_max_threads ();
   std::vector<pcl::detail::KeySet> sets (num_threads);
 #pragma omp parallel num_threads(num_threads)
   {
@@ -345,7 +344,7 @@ std::vector<std::uint64_t>
 collectFreeBlocks (const float* depth, int width, int height, const pcl::CameraIntrinsics& k,
                    const Eigen::Isometry3f& camera_to_map, float trunc, float block_size, float min_depth,
                    const pcl::detail::BlockMap& blocks, const pcl::detail::KeySet& known_free,
-                   const std::vector<std::uint64_t>& band)
+                   const std::vector<std::uint64_t>& band, int num_threads)
 {
   const TileImage tiles = makeTiles (depth, width, height);
   const Eigen::Matrix3f r = camera_to_map.linear () / block_size;
@@ -353,7 +352,6 @@ collectFreeBlocks (const float* depth, int width, int height, const pcl::CameraI
   const Eigen::Matrix3f r_cw = camera_to_map.linear ().transpose ();
   const Eigen::Vector3f t_cw = -(r_cw * camera_to_map.translation ());
   pcl::detail::KeySet band_set (band.begin (), band.end ());
-  const int num_threads = omp_get_max_threads ();
   std::vector<std::vector<std::uint64_t>> found (num_threads);
   std::vector<pcl::detail::KeySet> tried (num_threads);
 #pragma omp parallel num_threads(num_threads)
@@ -425,17 +423,18 @@ pcl::TSDFVolume::integrate ()
   const float vs = parameters_.voxel_size;
   const float trunc = parameters_.truncation_distance;
   const float block_size = vs * kSide;
+  const int num_threads = parameters_.num_threads > 0 ? parameters_.num_threads : omp_get_max_threads ();
 
   // 1. The blocks of the truncation band; nothing is written before the budget check.
   const std::vector<std::uint64_t> band =
-      collectBandBlocks (f.depth, f.width, f.height, f.k, f.camera_to_map, trunc, block_size);
+      collectBandBlocks (f.depth, f.width, f.height, f.k, f.camera_to_map, trunc, block_size, num_threads);
   std::size_t new_blocks = 0;
   for (std::uint64_t key : band)
     new_blocks += impl_->blocks.count (key) == 0;
   std::vector<std::uint64_t> free_keys;
   if (parameters_.track_free_space)
     free_keys = collectFreeBlocks (f.depth, f.width, f.height, f.k, f.camera_to_map, trunc, block_size,
-                                   parameters_.min_depth, impl_->blocks, impl_->free_blocks, band);
+                                   parameters_.min_depth, impl_->blocks, impl_->free_blocks, band, num_threads);
   if (parameters_.memory_budget_bytes > 0)
   {
     // Hash tables grow by doubling: count the growth the insertions would trigger.
@@ -507,11 +506,13 @@ pcl::TSDFVolume::integrate ()
   const int width = f.width, height = f.height;
   const float max_weight = parameters_.max_weight;
   const bool depth_weighting = parameters_.depth_weighting;
+  // With truncation of one voxel the drop-off would divide by zero: nothing to drop then.
+  const bool dropoff = parameters_.weight_dropoff && trunc > vs * 1.001f;
   const Eigen::Matrix3f r_cw = f.r_cw;
   const Eigen::Vector3f t_cw = f.t_cw;
   const Eigen::Vector3f ax = r_cw.col (0) * vs, ay = r_cw.col (1) * vs, az = r_cw.col (2) * vs;
   const std::ptrdiff_t num_targets = static_cast<std::ptrdiff_t> (targets.size ());
-#pragma omp parallel for schedule(dynamic, 16)
+#pragma omp parallel for schedule(dynamic, 16) num_threads(num_threads)
   for (std::ptrdiff_t bi = 0; bi < num_targets; ++bi)
   {
     TSDFBlock& block = *targets[bi];
@@ -540,7 +541,13 @@ pcl::TSDFVolume::integrate ()
           if (sdf < -trunc)
             continue;
           sdf = std::min (sdf, trunc);
-          const float w = depth_weighting ? std::min (1.f, 1.f / (d * d)) : 1.f;
+          float w = depth_weighting ? std::min (1.f, 1.f / (d * d)) : 1.f;
+          if (dropoff && sdf < -vs)
+          {
+            w *= (trunc + sdf) / (trunc - vs);
+            if (!(w > 0.f))
+              continue;
+          }
           TSDFVoxel& vox = voxels[ix];
           const float w_sum = vox.weight + w;
           vox.sdf = (vox.sdf * vox.weight + sdf * w) / w_sum;

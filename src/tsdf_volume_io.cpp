@@ -4,7 +4,7 @@
 //   char[8]  "PCLGTSDF"
 //   uint32   version (1)
 //   float    voxel_size, truncation_distance, max_weight, min_depth, max_depth
-//   uint8    use_color, depth_weighting, track_free_space, 0
+//   uint8    use_color, depth_weighting, track_free_space, weight_dropoff
 //   uint64   modification_count, number of blocks, number of free blocks
 //   blocks   int32 index[3], uint64 stamp, 512 × (float sdf, float weight), [512 × 3 rgb]
 //   uint64   free block keys
@@ -81,7 +81,7 @@ pcl::TSDFVolume::save (const std::string& path) const
     const Parameters& p = parameters_;
     w.put (p.voxel_size); w.put (p.truncation_distance); w.put (p.max_weight);
     w.put (p.min_depth); w.put (p.max_depth);
-    const std::uint8_t flags[4] = {p.use_color, p.depth_weighting, p.track_free_space, 0};
+    const std::uint8_t flags[4] = {p.use_color, p.depth_weighting, p.track_free_space, p.weight_dropoff};
     w.write (flags, 4);
     w.put (static_cast<std::uint64_t> (modification_count_));
     w.put (static_cast<std::uint64_t> (impl_->blocks.size ()));
@@ -166,6 +166,7 @@ pcl::TSDFVolume::load (const std::string& path, std::string* why)
   p.use_color = flags[0] != 0;
   p.depth_weighting = flags[1] != 0;
   p.track_free_space = flags[2] != 0;
+  p.weight_dropoff = flags[3] != 0;
   const std::uint64_t block_bytes = 12 + 8 + sizeof (TSDFVoxel) * TSDFBlock::kVoxels + (p.use_color ? 3 * TSDFBlock::kVoxels : 0);
   const std::uint64_t header_bytes = 8 + 4 + 5 * 4 + 4 + 3 * 8;
   // Check the counts against the file size before allocating anything they imply.

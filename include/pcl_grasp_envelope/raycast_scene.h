@@ -74,10 +74,27 @@ public:
   castRays (const std::vector<Ray>& rays, std::vector<RayHit>& hits) const;
 
   /** \brief One ray per pixel of a camera (intrinsics, camera-to-map pose): hits in row-major
-    * order (index v·width + u), t being the depth along the optical axis (z) in metres. */
+    * order (index v·width + u), t being the depth along the optical axis (z) in metres.
+    * Traced as 16-ray packets over 4 × 4 pixel tiles (rtcIntersect16), OpenMP over tiles;
+    * the hits equal castRays() on the same rays. */
   void
   castCamera (const CameraIntrinsics& intrinsics, const Eigen::Isometry3f& camera_to_map,
               std::vector<RayHit>& hits, float max_depth = std::numeric_limits<float>::infinity ()) const;
+
+  /** \brief Like castCamera() but only into flat images (row-major, NaN / 0 where nothing
+    * is hit), skipping the RayHit array: \a depth (metres along the optical axis), and when
+    * not null \a normals_map (unit geometric normal in the map frame facing the camera, 3
+    * floats per pixel) and \a user_ids (the user id of the mesh hit, 0 for none). */
+  void
+  castCameraImages (const CameraIntrinsics& intrinsics, const Eigen::Isometry3f& camera_to_map,
+                    std::vector<float>& depth, std::vector<float>* normals_map = nullptr,
+                    std::vector<std::uint32_t>* user_ids = nullptr,
+                    float max_depth = std::numeric_limits<float>::infinity ()) const;
+
+  /** \brief For scenes that change often (meshes replaced between commits): a dynamic
+    * scene with a faster, lower-quality build. Call before adding meshes. */
+  void
+  setDynamic (bool dynamic);
 
 private:
   embree::DevicePtr device_;

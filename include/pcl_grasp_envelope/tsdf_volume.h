@@ -64,6 +64,10 @@ struct TSDFVolumeParameters
   /** \brief Weight a measurement at depth z by min(1, (1 m / z)²) instead of 1
     * (far depths of structured-light sensors are noisier). */
   bool depth_weighting = false;
+  /** \brief Behind the surface (distance below −1 voxel) the weight of a measurement falls
+    * linearly to 0 at −truncation, so views of the far side of a thin wall do not erase its
+    * near side (voxblox's weight drop-off). */
+  bool weight_dropoff = true;
   float min_depth = 0.1f;             ///< metres; nearer pixels are ignored
   float max_depth = 4.0f;             ///< metres; farther pixels are ignored
   /** \brief Also record, at block granularity, space seen to be empty in front of the
@@ -73,6 +77,9 @@ struct TSDFVolumeParameters
   /** \brief Maximum bytes the volume may hold (blocks and free-space entries); 0: no
     * limit. An integration that would exceed it fails and leaves the map unchanged. */
   std::size_t memory_budget_bytes = 0;
+  /** \brief Threads for integration (OpenMP); 0: OpenMP's default. The result is the same
+    * for any count. */
+  int num_threads = 0;
 };
 
 /** \brief Block-sparse truncated signed distance field of depth frames (KinectFusion-style
