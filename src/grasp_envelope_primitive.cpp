@@ -13,6 +13,9 @@ namespace {
 constexpr double kTwoPi = 2.0 * M_PI;
 // Tolerance on "the wrap axis spans 2π": float rounding of 2π and of user input.
 constexpr float kWrapRangeTolerance = 1e-4f;
+// Positions closer than this to the primitive's z axis (m) take their angle from the gripper's
+// y axis: float rounding of a map transform leaves ~1e-7 m of noise on a pose at the pole.
+constexpr float kOnAxisDistance = 1e-4f;
 
 int
 positiveModulo (int i, int n)
@@ -277,9 +280,10 @@ pcl::GraspEnvelopePrimitive::parametersOfPose (const Eigen::Isometry3f& g, Eigen
   const Eigen::Vector3f t = g.translation ();
   const Eigen::Vector3f y_axis = g.linear ().col (1);
   const float horizontal = std::hypot (t.x (), t.y ());
-  // The angle of the position, or (on the z axis, where it is undefined) of the gripper's y axis,
-  // which is (−sin a, cos a, 0) for every posture of the family.
-  double angle = horizontal > 1e-9f ? std::atan2 (t.y (), t.x ()) : std::atan2 (-y_axis.x (), y_axis.y ());
+  // The angle of the position, or (within 0.1 mm of the z axis, where it is undefined or
+  // dominated by rounding) of the gripper's y axis, which is (−sin a, cos a, 0) for every
+  // posture of the family.
+  double angle = horizontal > kOnAxisDistance ? std::atan2 (t.y (), t.x ()) : std::atan2 (-y_axis.x (), y_axis.y ());
   const double lo = axes_[1].min;
   angle = lo + std::fmod (std::fmod (angle - lo, kTwoPi) + kTwoPi, kTwoPi);
   if (angle >= lo + kTwoPi)

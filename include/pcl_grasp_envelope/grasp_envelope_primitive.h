@@ -221,8 +221,9 @@ public:
   getPose () const { return pose_; }
 
   /** \brief Continuous parameters (grid-axis order) of a gripper pose given in the primitive
-    * frame: the position determines d / r, h / θ and the angle; where the position lies on the
-    * primitive's z axis (angle undefined) the angle is taken from the gripper's y axis. The
+    * frame: the position determines d / r, h / θ and the angle; where the position lies within
+    * 0.1 mm of the primitive's z axis (angle undefined) the angle is taken from the gripper's
+    * y axis. The
     * angle is reduced into [min, min + 2π) of the angular axis. \a orientation_error (if
     * given) receives the rotation angle (rad) between the pose and the primitive's pose at
     * those parameters: 0 for a posture of the primitive's family.
