@@ -484,6 +484,9 @@ pcl::GraspEnvelopeVisualizer::drawStatic ()
                 dropped, mesh_->polygons.size ());
     auto actor = makeActor (poly);
     actor->GetProperty ()->SetInterpolationToGouraud ();
+    // Some ambient light keeps surfaces seen at grazing angles (the table) readable.
+    actor->GetProperty ()->SetAmbient (0.35);
+    actor->GetProperty ()->SetDiffuse (0.7);
     impl.setActor ("mesh", actor);
   }
   else
@@ -596,7 +599,7 @@ pcl::GraspEnvelopeVisualizer::drawSelection ()
     auto actor = makeActor (viewer_geometry::makeBoxesPolyData (member_boxes, member_colors));
     actor->GetProperty ()->SetRepresentationToWireframe ();
     actor->GetProperty ()->LightingOff ();
-    actor->GetProperty ()->SetOpacity (0.5);
+    actor->GetProperty ()->SetOpacity (0.4);
     impl.setActor ("members", actor);
   }
   else
@@ -655,7 +658,7 @@ pcl::GraspEnvelopeVisualizer::placeCamera ()
       has_primitive_ ? Eigen::Vector3f (primitive_.getPose ().linear ().col (2)) : Eigen::Vector3f::UnitZ ();
 
   // Look from the side the envelope's postures come from (their mean approach axis points
-  // towards the object), turned 35° about the up axis and raised, so object, glyphs and
+  // towards the object), turned 70° about the up axis and raised, so object, glyphs and
   // footprint overlap as little as possible.
   Eigen::Vector3f approach = Eigen::Vector3f::Zero ();
   if (!envelopes_.empty ())
@@ -667,8 +670,8 @@ pcl::GraspEnvelopeVisualizer::placeCamera ()
     side = up.unitOrthogonal ();
   }
   side.normalize ();
-  side = Eigen::AngleAxisf (static_cast<float> (35.0 * M_PI / 180.0), up) * side;
-  const Eigen::Vector3f direction = (side + 0.7f * up).normalized ();
+  side = Eigen::AngleAxisf (static_cast<float> (70.0 * M_PI / 180.0), up) * side;
+  const Eigen::Vector3f direction = (side + 0.8f * up).normalized ();
   // 30° is PCLVisualizer's view angle; keep the bounding sphere inside it with a margin.
   const float distance = 1.1f * radius / std::sin (static_cast<float> (15.0 * M_PI / 180.0));
   const Eigen::Vector3f eye = center + distance * direction;

@@ -101,11 +101,12 @@ pcl::viewer_geometry::instanceColor (std::uint32_t id)
 {
   if (id == 0)
     return kGrey;
-  // Tableau-like palette: distinct hues that stay readable on a white background.
+  // Muted, distinct hues: the scene is the backdrop, the glyphs and footprint drawn over it
+  // must stand out.
   static const Rgb palette[] = {
-      {31, 119, 180}, {255, 127, 14}, {44, 160, 44},  {214, 39, 40},  {148, 103, 189},
-      {140, 86, 75},  {227, 119, 194}, {188, 189, 34}, {23, 190, 207}, {255, 187, 120},
-      {152, 223, 138}, {197, 176, 213}};
+      {196, 178, 150}, {120, 160, 200}, {150, 200, 140}, {220, 150, 150}, {180, 160, 210},
+      {200, 170, 120}, {230, 170, 210}, {200, 200, 120}, {130, 200, 210}, {240, 200, 150},
+      {170, 210, 170}, {210, 190, 230}};
   return palette[(id - 1) % (sizeof (palette) / sizeof (palette[0]))];
 }
 
