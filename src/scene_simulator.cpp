@@ -639,6 +639,25 @@ pcl::SceneSimulator::compute (SimulatedScene& scene)
   return true;
 }
 
+std::vector<pcl::Frame>
+pcl::toFrames (const SimulatedScene& scene)
+{
+  std::vector<Frame> frames;
+  for (std::size_t i = 0; i < scene.frames.size (); ++i)
+  {
+    Frame f;
+    f.cloud = scene.frames[i].cloud;
+    f.has_pose = true;
+    f.camera_to_map = scene.frames[i].camera_to_map;
+    f.intrinsics = scene.intrinsics;
+    f.timestamp = scene.frames[i].timestamp;
+    f.source_path = "simulator:frame-" + std::to_string (i);
+    f.index = f.file_index = i;
+    frames.push_back (std::move (f));
+  }
+  return frames;
+}
+
 pcl::PolygonMesh
 pcl::SimulatedScene::toPolygonMesh () const
 {

@@ -56,6 +56,45 @@ sameCloud (const pcl::PointCloud<pcl::PointXYZRGBL>& a, const pcl::PointCloud<pc
   return true;
 }
 
+// Exact reference for the renderer: the nearest Möller–Trumbore intersection over every
+// triangle of every mesh (no acceleration structure). Returns t (infinity: no hit) and the label.
+std::pair<double, std::uint32_t>
+castBruteForce (const pcl::SimulatedScene& scene, const Eigen::Vector3d& o, const Eigen::Vector3d& d)
+{
+  double best = std::numeric_limits<double>::infinity ();
+  std::uint32_t label = 0;
+  auto test = [&] (const pcl::TriangleMesh& m, std::uint32_t id) {
+    for (const auto& t : m.triangles)
+    {
+      const Eigen::Vector3d a = m.vertices[t[0]].cast<double> (), b = m.vertices[t[1]].cast<double> (),
+                            c = m.vertices[t[2]].cast<double> ();
+      const Eigen::Vector3d e1 = b - a, e2 = c - a, p = d.cross (e2);
+      const double det = e1.dot (p);
+      if (std::abs (det) < 1e-15)
+        continue;
+      const Eigen::Vector3d s = o - a;
+      const double u = s.dot (p) / det;
+      if (u < 0.0 || u > 1.0)
+        continue;
+      const Eigen::Vector3d q = s.cross (e1);
+      const double v = d.dot (q) / det;
+      if (v < 0.0 || u + v > 1.0)
+        continue;
+      const double tt = e2.dot (q) / det;
+      if (tt > 0.0 && tt < best)
+      {
+        best = tt;
+        label = id;
+      }
+    }
+  };
+  for (const auto& s : scene.background)
+    test (s.mesh, 0);
+  for (const auto& o : scene.objects)
+    test (o.mesh, o.id);
+  return {best, label};
+}
+
 std::string
 scratchDir (const std::string& name)
 {
@@ -351,6 +390,55 @@ TEST (SceneSimulator, LabelsMatchTheInstanceWhoseMeshWasHit)
   for (const auto& o : scene.objects)
     EXPECT_GT (seen[o.id], 0u) << "object " << o.id << " (" << pcl::toString (o.kind) << ") never seen";
   EXPECT_GT (seen[scene.target_id], 500u);
+}
+
+TEST (SceneSimulator, RenderingAgreesWithBruteForceRayCasting)
+{
+  pcl::SceneSimulator sim;
+  sim.setNoise (false);
+  pcl::SimulatedScene scene;
+  ASSERT_TRUE (sim.compute (scene)) << sim.getLastError ();
+  const pcl::CameraIntrinsics& k = scene.intrinsics;
+  const unsigned seed = 2024;
+  std::mt19937 rng (seed);
+  std::uniform_int_distribution<int> du (0, k.width - 1), dv (0, k.height - 1);
+  std::size_t compared = 0;
+  for (int n = 0; n < 300; ++n)
+  {
+    const std::size_t fi = n % scene.frames.size ();
+    const auto& frame = scene.frames[fi];
+    int u = du (rng), v = dv (rng);
+    const auto& p = (*frame.cloud) (u, v);
+    const Eigen::Vector3d o = frame.camera_to_map.translation ().cast<double> ();
+    const Eigen::Vector3d d = (frame.camera_to_map.linear () *
+                               Eigen::Vector3f ((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.f)).cast<double> ();
+    const auto [t, label] = castBruteForce (scene, o, d);
+    const bool in_range = t >= scene.noise_model.min_range && t <= scene.noise_model.max_range;
+    ASSERT_EQ (std::isfinite (p.z), in_range) << "seed " << seed << " frame " << fi << " pixel " << u << "," << v;
+    if (!in_range)
+      continue;
+    EXPECT_NEAR (p.z, t, 1e-4) << "seed " << seed << " frame " << fi << " pixel " << u << "," << v;
+    EXPECT_EQ (p.label, label) << "seed " << seed << " frame " << fi << " pixel " << u << "," << v;
+    ++compared;
+  }
+  EXPECT_GT (compared, 200u);
+}
+
+TEST (SceneSimulator, FramesConvertToTheSequenceForm)
+{
+  pcl::SceneSimulator sim;
+  pcl::SimulatedScene scene;
+  ASSERT_TRUE (sim.compute (scene));
+  const auto frames = pcl::toFrames (scene);
+  ASSERT_EQ (frames.size (), 3u);
+  for (std::size_t i = 0; i < frames.size (); ++i)
+  {
+    EXPECT_EQ (frames[i].cloud, scene.frames[i].cloud);
+    EXPECT_TRUE (frames[i].has_pose);
+    EXPECT_TRUE (frames[i].camera_to_map.isApprox (scene.frames[i].camera_to_map));
+    EXPECT_FLOAT_EQ (frames[i].intrinsics.fx, 525.f);
+    EXPECT_FALSE (frames[i].intrinsics_estimated);
+  }
 }
 
 TEST (SceneSimulator, NoisyFramesKeepLabelsAndRangeLimits)

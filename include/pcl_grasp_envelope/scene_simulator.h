@@ -2,6 +2,7 @@
 
 #include <pcl_grasp_envelope/camera_intrinsics.h>
 #include <pcl_grasp_envelope/depth_noise_model.h>
+#include <pcl_grasp_envelope/frame_sequence.h>
 #include <pcl_grasp_envelope/triangle_mesh.h>
 
 #include <pcl/PolygonMesh.h>
@@ -222,6 +223,12 @@ private:
   DepthNoiseModel noise_model_;
   std::string last_error_;
 };
+
+/** \brief The rendered frames of \a scene as pcl::Frame (the form FrameSequence gives), so a
+  * pipeline treats the simulator like a recorded sequence without files. Clouds are shared,
+  * not copied; source_path is "simulator:frame-N"; poses and the scene's intrinsics are given. */
+std::vector<Frame>
+toFrames (const SimulatedScene& scene);
 
 /** \brief A look-at camera pose: optical frame (z forward, x right, y down) at \a eye looking at
   * \a target with the map's +z as up. */
