@@ -83,6 +83,7 @@ readPNGRows (std::FILE* file, PNGErrorState& state, int& width, int& height, int
   }
   // PNG stores 16-bit samples big-endian; ask for host (little-endian) order.
   png_set_swap (png);
+  png_set_interlace_handling (png);  // Adam7 files are de-interlaced by png_read_image
   png_read_update_info (png, info);
   std::uint16_t* pixels = allocate (user, width, height);
   if (!pixels)

@@ -24,6 +24,7 @@
 #include <X11/Xlib.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -31,6 +32,7 @@
 #include <limits>
 #include <map>
 #include <sstream>
+#include <thread>
 
 namespace {
 
@@ -123,13 +125,42 @@ formatIndex (const pcl::GraspEnvelopePrimitive::Index& index)
 
 } // namespace
 
+namespace {
+
+/** \brief XOpenDisplay with retries. Xvfb on some virtual machines drops a few percent of new
+  * connections during the connection setup; VTK aborts the process when its own
+  * XOpenDisplay fails, so the visualizer opens the connection itself and hands it to VTK. */
+Display*
+openDisplayWithRetry ()
+{
+  for (int attempt = 0; attempt < 50; ++attempt)
+  {
+    if (Display* display = XOpenDisplay (nullptr))
+      return display;
+    std::this_thread::sleep_for (std::chrono::milliseconds (20));
+  }
+  return nullptr;
+}
+
+} // namespace
+
 struct pcl::GraspEnvelopeVisualizer::Impl
 {
+  /** \brief The X connection the render window uses (owned here, not by VTK). */
+  Display* display = nullptr;
   pcl::visualization::PCLVisualizer::Ptr viewer;
   bool offscreen = false;
   bool static_drawn = false;
   bool camera_placed = false;
   std::map<std::string, vtkSmartPointer<vtkActor>> actors;
+
+  ~Impl ()
+  {
+    actors.clear ();
+    viewer.reset ();  // the window lets go of the display before it is closed
+    if (display)
+      XCloseDisplay (display);
+  }
 
   vtkRenderer*
   renderer () const
@@ -429,7 +460,7 @@ pcl::GraspEnvelopeVisualizer::isDisplayAvailable (std::string* why)
       *why = "DISPLAY is not set (no X server; run under xvfb-run -a -s \"-screen 0 1280x1024x24\")";
     return false;
   }
-  Display* connection = XOpenDisplay (nullptr);
+  Display* connection = openDisplayWithRetry ();
   if (!connection)
   {
     if (why)
@@ -454,11 +485,25 @@ pcl::GraspEnvelopeVisualizer::ensureViewer (bool offscreen)
   // VTK 9 warns about deprecated shader accessors on every first render; keep errors only.
   vtkLogger::SetStderrVerbosity (vtkLogger::VERBOSITY_ERROR);
   impl_->actors.clear ();
-  impl_->viewer.reset (new pcl::visualization::PCLVisualizer ("pcl_grasp_envelope", !offscreen));
+  impl_->viewer.reset ();
+  if (!impl_->display)
+    impl_->display = openDisplayWithRetry ();
+  if (!impl_->display)
+  {
+    PCL_ERROR ("[pcl::GraspEnvelopeVisualizer] cannot render: cannot connect to the X server at DISPLAY=%s\n",
+               std::getenv ("DISPLAY"));
+    return false;
+  }
+  // The window is given our connection before PCLVisualizer asks it for the screen size, so
+  // VTK never opens (and never aborts on) a connection of its own.
+  auto renderer = vtkSmartPointer<vtkRenderer>::New ();
+  auto window = vtkSmartPointer<vtkRenderWindow>::New ();
+  window->SetDisplayId (impl_->display);
+  impl_->viewer.reset (
+      new pcl::visualization::PCLVisualizer (renderer, window, "pcl_grasp_envelope", !offscreen));
   impl_->offscreen = offscreen;
   impl_->static_drawn = false;
   impl_->camera_placed = false;
-  vtkRenderWindow* window = impl_->viewer->getRenderWindow ();
   if (offscreen)
     window->SetOffScreenRendering (1);
   window->SetSize (width_, height_);
