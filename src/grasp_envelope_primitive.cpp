@@ -144,35 +144,34 @@ pcl::GraspEnvelopePrimitive::axisName (Type type, int dim)
   return type == Type::CYLINDER ? cylinder_names[dim] : sphere_names[dim];
 }
 
-void
-pcl::GraspEnvelopePrimitive::checkAxis (int dim, const GraspEnvelopeAxis& axis) const
+bool
+pcl::GraspEnvelopePrimitive::isValidAxis (int dim, const GraspEnvelopeAxis& axis, std::string* why) const
 {
-  auto fail = [&] (const std::string& message) {
-    throw pcl::BadArgumentException ("GraspEnvelopePrimitive (" + getTypeName () + "): " + message, __FILE__,
-                                     "setAxis", __LINE__);
-  };
-  const std::string expected = axisName (type_, dim);
-  if (axis.name != expected)
-    fail ("axis " + std::to_string (dim) + " must be named '" + expected + "', not '" + axis.name + "'");
-  std::string why;
-  if (!axis.isValid (&why))
-    fail (why);
-  if (axis.wrap && dim != 1)
-    fail ("axis '" + expected + "' cannot wrap around (only the angular axis 1 can)");
-  if (axis.wrap && std::abs ((static_cast<double> (axis.max) - axis.min) - kTwoPi) > kWrapRangeTolerance)
+  std::ostringstream s;
+  if (dim < 0 || dim > 2)
+    s << "axis " << dim << " does not exist (0, 1 or 2)";
+  else
   {
-    std::ostringstream s;
-    s << "wrap axis '" << expected << "' must span 2π (max − min = " << axis.max - axis.min << ")";
-    fail (s.str ());
+    const std::string expected = axisName (type_, dim);
+    std::string reason;
+    if (axis.name != expected)
+      s << "axis " << dim << " must be named '" << expected << "', not '" << axis.name << "'";
+    else if (!axis.isValid (&reason))
+      s << reason;
+    else if (axis.wrap && dim != 1)
+      s << "axis '" << expected << "' cannot wrap around (only the angular axis 1 can)";
+    else if (axis.wrap && std::abs ((static_cast<double> (axis.max) - axis.min) - kTwoPi) > kWrapRangeTolerance)
+      s << "wrap axis '" << expected << "' must span 2π (max − min = " << axis.max - axis.min << ")";
+    else if (dim == 0 && axis.min < 0.f)
+      s << "axis '" << expected << "' is a distance and cannot be negative (min " << axis.min << ")";
+    else if (type_ == Type::SPHERE && dim == 2 && (axis.min < 0.f || axis.max > static_cast<float> (M_PI) + 1e-6f))
+      s << "inclination axis 'theta' must lie in [0, π] (got [" << axis.min << ", " << axis.max << "])";
   }
-  if (dim == 0 && axis.min < 0.f)
-    fail ("axis '" + expected + "' is a distance and cannot be negative (min " + std::to_string (axis.min) + ")");
-  if (type_ == Type::SPHERE && dim == 2 && (axis.min < 0.f || axis.max > static_cast<float> (M_PI) + 1e-6f))
-  {
-    std::ostringstream s;
-    s << "inclination axis 'theta' must lie in [0, π] (got [" << axis.min << ", " << axis.max << "])";
-    fail (s.str ());
-  }
+  if (s.tellp () == 0)
+    return true;
+  if (why)
+    *why = "GraspEnvelopePrimitive (" + getTypeName () + "): " + s.str ();
+  return false;
 }
 
 void
@@ -181,9 +180,9 @@ pcl::GraspEnvelopePrimitive::setAxis (int dim, const GraspEnvelopeAxis& axis)
   GraspEnvelopeAxis a = axis;
   if (dim >= 0 && dim <= 2 && a.name.empty ())
     a.name = axisName (type_, dim);
-  if (dim < 0 || dim > 2)
-    axisName (type_, dim); // throws with the message
-  checkAxis (dim, a);
+  std::string why;
+  if (!isValidAxis (dim, a, &why))
+    throw pcl::BadArgumentException (why, __FILE__, "setAxis", __LINE__);
   axes_[dim] = a;
 }
 

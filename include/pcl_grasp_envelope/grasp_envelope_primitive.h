@@ -269,9 +269,12 @@ public:
   sameGrid (const GraspEnvelopePrimitive& other) const
   { return type_ == other.type_ && axes_ == other.axes_; }
 
+  /** \brief The checks of setAxis without throwing: false with the reason in \a why (if
+    * given). The name must be axisName(type, dim) here (no filling in). */
+  bool
+  isValidAxis (int dim, const GraspEnvelopeAxis& axis, std::string* why = nullptr) const;
+
 private:
-  void
-  checkAxis (int dim, const GraspEnvelopeAxis& axis) const;
 
   Type type_;
   std::array<GraspEnvelopeAxis, 3> axes_;
