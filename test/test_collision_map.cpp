@@ -126,6 +126,79 @@ checkConservative (bool sphere, float res, unsigned seed)
   EXPECT_GT (finger_checked, 1000);
 }
 
+// The converse of checkConservative: whatever the map lists at a point's bin has a reason.
+// A point p of a bin lies within half the bin's diagonal (≤ √3/2·R) of the bin centre, and
+// the map lists a solid when it comes within getMargin() of the centre; so every palm entry
+// listed at p must have p within margin + √3/2·R of the palm box, and every finger interval
+// must lie within the finger-cover hull of p at that margin (one quantization level of
+// slack). Bounds how loose the rasterization is, not only that it is conservative.
+void
+checkTight (bool sphere, float res, unsigned seed, bool parallel_jaw = false)
+{
+  const pcl::CollisionMap* map_ptr = &cachedMap (sphere, res);
+  pcl::CollisionMap jaw_map;
+  if (parallel_jaw)
+  {
+    pcl::CollisionMapPrecompute pre;
+    pre.setGripper (pcl::GripperModel::parallelJaw ());
+    pre.setPrimitive (sphere ? smallSphere () : smallCylinder ());
+    pre.setResolution (res);
+    ASSERT_TRUE (pre.compute (jaw_map));
+    map_ptr = &jaw_map;
+  }
+  const pcl::CollisionMap& map = *map_ptr;
+  const pcl::GraspEnvelopePrimitive prim = sphere ? smallSphere () : smallCylinder ();
+  const pcl::GripperModel& g = map.getGripper ();
+  const auto dims = prim.getDimensions ();
+  const int n = map.getStepCount ();
+  const float slack = map.getMargin () + 0.5f * std::sqrt (3.f) * res + 1e-5f;
+  const float level = g.getOpeningMax () / pcl::CollisionMap::kOpeningLevels;
+  std::mt19937 rng (seed);
+  const float reach = map.getReachRadius ();
+  const Eigen::Vector2f heights = map.getReachHeights ();
+  std::uniform_real_distribution<float> ux (-reach, reach), uz (heights[0], heights[1]);
+  std::size_t palm_checked = 0, finger_checked = 0;
+  std::vector<pcl::OpeningInterval> unused;
+  for (int trial = 0; trial < 3000; ++trial)
+  {
+    const Eigen::Vector3f p (ux (rng), ux (rng), uz (rng));
+    std::uint32_t key;
+    int t;
+    if (!map.lookup (p, key, t))
+      continue;
+    auto [pb, pe] = map.palmRuns (key);
+    for (auto r = pb; r != pe; ++r)
+      for (int i = 0; i < r->length; ++i)
+      {
+        const int j = ((t - r->s_end + i) % n + n) % n;
+        const pcl::GraspEnvelopePrimitive::Index idx {r->posture / dims[2], j, r->posture % dims[2]};
+        const Eigen::Vector3f local = prim.samplePose (idx).inverse () * p;
+        ASSERT_TRUE (g.palmContains (local, slack)) << "seed " << seed << " trial " << trial << " sample " << idx[0]
+                                                    << "," << idx[1] << "," << idx[2];
+        ++palm_checked;
+      }
+    auto [fb, fe] = map.fingerRuns (key);
+    for (auto r = fb; r != fe; ++r)
+      for (int i = 0; i < r->length; ++i)
+      {
+        const int j = ((t - r->s_end + i) % n + n) % n;
+        const pcl::GraspEnvelopePrimitive::Index idx {r->posture / dims[2], j, r->posture % dims[2]};
+        const Eigen::Vector3f local = prim.samplePose (idx).inverse () * p;
+        pcl::OpeningInterval hull;
+        ASSERT_TRUE (g.fingerCoverHull (local, slack, hull))
+            << "seed " << seed << " trial " << trial << ": finger entry where no finger comes near";
+        const float lo = map.openingOfLevel (map.getOpeningLo ()[r->data + i]);
+        const float hi = map.openingOfLevel (map.getOpeningHi ()[r->data + i]);
+        EXPECT_LE (lo, hi);
+        ASSERT_GE (lo, hull.lo - level - 1e-5f) << "seed " << seed << " trial " << trial;
+        ASSERT_LE (hi, hull.hi + level + 1e-5f) << "seed " << seed << " trial " << trial;
+        ++finger_checked;
+      }
+  }
+  EXPECT_GT (palm_checked, 100u);
+  EXPECT_GT (finger_checked, 100u);
+}
+
 std::string
 tempPath (const std::string& name)
 {
@@ -137,6 +210,44 @@ tempPath (const std::string& name)
 TEST (CollisionMap, CylinderFootprintsAreConservative10mm) { checkConservative (false, 0.01f, 11); }
 TEST (CollisionMap, CylinderFootprintsAreConservative5mm) { checkConservative (false, 0.005f, 12); }
 TEST (CollisionMap, SphereFootprintsAreConservative10mm) { checkConservative (true, 0.01f, 13); }
+
+TEST (CollisionMap, SphereFootprintsAreConservative5mm) { checkConservative (true, 0.005f, 14); }
+
+TEST (CollisionMap, CylinderEntriesHaveAReason10mm) { checkTight (false, 0.01f, 21); }
+TEST (CollisionMap, CylinderEntriesHaveAReason5mm) { checkTight (false, 0.005f, 22); }
+TEST (CollisionMap, SphereEntriesHaveAReason10mm) { checkTight (true, 0.01f, 23); }
+TEST (CollisionMap, ParallelJawEntriesHaveAReason10mm) { checkTight (false, 0.01f, 24, true); }
+
+// The symmetry layout's point (issue 3: ≤ 64 MB at 5 mm for the 10 500-sample grid): the
+// tables list each slice posture once per polar bin its footprint covers, so their size does
+// not grow with the number of angular samples, where a per-sample cell list grows with it.
+TEST (CollisionMap, SizeDoesNotGrowWithAngularSamples)
+{
+  const pcl::CollisionMap& map = cachedMap (false, 0.01f);
+  std::size_t palm_entries = 0;
+  for (std::uint32_t key = 0; key < map.getKeyCount (); ++key)
+  {
+    auto [pb, pe] = map.palmRuns (key);
+    for (auto r = pb; r != pe; ++r)
+      palm_entries += r->length;
+  }
+  EXPECT_GT (palm_entries, 0u);
+  EXPECT_LE (palm_entries, map.getEntryCount ());
+  // Memory is the tables: about 6 bytes per palm run, 12 per finger run and 2 per finger step.
+  EXPECT_LT (map.getMemoryBytes (), 16u * map.getEntryCount () + 64u * map.getKeyCount () + 4096u);
+  // The same map for a grid with twice the angular samples: a per-sample list would double;
+  // the slice holds the same postures over polar bins of about the same size (only their
+  // rounding to whole bins per step changes).
+  pcl::CollisionMapPrecompute pre;
+  pre.setGripper (pcl::GripperModel::velvetFingers ());
+  pre.setPrimitive (pcl::GraspEnvelopePrimitive::cylinder (0.1f, 0.3f, 5, 72, -0.1f, 0.1f, 3));
+  pre.setResolution (0.01f);
+  pcl::CollisionMap fine;
+  ASSERT_TRUE (pre.compute (fine));
+  const double ratio = static_cast<double> (fine.getEntryCount ()) / map.getEntryCount ();
+  EXPECT_GT (ratio, 0.8);
+  EXPECT_LT (ratio, 1.5);
+}
 
 TEST (CollisionMap, FarPointsAreOutsideTheReach)
 {
