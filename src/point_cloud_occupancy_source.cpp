@@ -20,6 +20,22 @@ packIndex (const Eigen::Vector3i& i)
          static_cast<std::uint64_t> (i.z () + kCellRange);
 }
 
+// The packed key keeps z in the low bits; robin_map masks the hash with a power of two, so an
+// identity hash would put whole x/y columns in one bucket run. Mix all bits (splitmix64 finalizer).
+struct MixedKeyHash
+{
+  std::size_t
+  operator() (std::uint64_t k) const noexcept
+  {
+    k ^= k >> 30;
+    k *= 0xbf58476d1ce4e5b9ULL;
+    k ^= k >> 27;
+    k *= 0x94d049bb133111ebULL;
+    k ^= k >> 31;
+    return static_cast<std::size_t> (k);
+  }
+};
+
 } // namespace
 
 void
@@ -28,7 +44,7 @@ pcl::detail::voxelizePoints (const std::vector<Eigen::Vector3f>& points, const s
 {
   cells.clear ();
   std::size_t skip = 0;
-  tsl::robin_map<std::uint64_t, std::uint32_t> slot;
+  tsl::robin_map<std::uint64_t, std::uint32_t, MixedKeyHash> slot;
   slot.reserve (points.size () / 4 + 16);
   const float inv = 1.f / resolution;
   for (std::size_t n = 0; n < points.size (); ++n)

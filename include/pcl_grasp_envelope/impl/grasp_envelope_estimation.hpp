@@ -6,6 +6,8 @@
 
 #include <pcl/console/print.h>
 #include <pcl/exceptions.h>
+#include <pcl/point_types.h>
+#include <pcl/type_traits.h>
 
 #include <chrono>
 #include <cmath>
@@ -67,6 +69,15 @@ pcl::GraspEnvelopeEstimation<PointT>::gatherCells (std::vector<detail::FlaggedCe
     return fail ("no scene: call setInputCloud() or setOccupancySource()");
   if (!has_target_)
     return fail ("no target: call setIndices() or setTargetLabel() (or use an occupancy source that labels the target)");
+  if (use_label_ && label_divisor_ == 0)
+    return fail ("the target label divisor must be positive");
+  if (use_label_ && !pcl::traits::has_label<PointT>::value)
+    return fail ("a target label was set but the point type has no label field (use setIndices())");
+  if (!use_label_)
+    for (const int idx : target_indices_)
+      if (idx < 0 || static_cast<std::size_t> (idx) >= cloud_->size ())
+        return fail ("target index " + std::to_string (idx) + " is out of range (the cloud has " +
+                     std::to_string (cloud_->size ()) + " points)");
   if (cloud_dirty_ || cloud_source_.getCachedCellCount () == 0 || cached_resolution_ != res)
   {
     const auto t0 = Clock::now ();
