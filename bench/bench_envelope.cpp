@@ -1,0 +1,290 @@
+// Envelope extraction (paper Sec. III-C + III-D) on a cluttered shelf scene, at 10 mm and
+// 5 mm, for the paper's 15 × 100 × 7 cylinder primitive and the velvet_fingers gripper. The
+// paper's figures to beat: ~20–40 ms at 10 mm, ~200 ms at 5 mm on one 3.5 GHz core.
+//
+// Peers in the same run:
+// - extract_*: GraspEnvelopeEstimation with the precomputed collision map (the scene cloud is
+//   voxelized once, as a map would be; extract_with_voxelization_* redoes it every time).
+// - extract_fcl_*: the brute-force baseline a user would otherwise write (issue 3): FCL
+//   collision queries of each sample's gripper boxes against fcl::OcTree's of the scene at the
+//   same resolution (one of the target, one of everything else): the palm box, then, for a
+//   posture whose palm is free, both finger boxes at kFclOpenings openings over [0, q_open]
+//   against both trees; q_min = the widest opening at which a finger touches the target,
+//   q_max = the narrowest at which one touches anything else, valid when q_min < q_max and the
+//   target was touched (DESIGN.md collision rules, openings discretized). Then the same box
+//   search (GraspEnvelopeFitting) as the fast path. The octrees are built once, outside the
+//   timed loop, like the fast path's voxelization.
+//
+// Counters: valid (valid samples), quality (Q of the best envelope), and for the FCL baseline
+// fcl_queries (box–octree collide calls per extraction) and fast_valid_not_fcl (samples the
+// fast path keeps that the baseline rejects), split by the baseline's reason: palm, no
+// contact, empty opening interval. The map is conservative for collisions (palm, interval),
+// but its contact test is grown by the same margin, so it also accepts contacts up to ~√3·R
+// beyond the finger (see pcl::reference::sampleStatesExhaustive's contact margin).
+#include <pcl_grasp_envelope/collision_map.h>
+#include <pcl_grasp_envelope/grasp_envelope_estimation.h>
+#include <pcl_grasp_envelope/grasp_envelope_fitting.h>
+
+#include <common/cluttered_scene.h>
+
+#include <benchmark/benchmark.h>
+
+#ifdef PCL_GE_HAVE_FCL
+#include <fcl/fcl.h>
+#include <fcl/geometry/octree/octree.h>
+#include <octomap/octomap.h>
+#endif
+
+#include <map>
+#include <memory>
+#include <set>
+
+namespace {
+
+constexpr unsigned kSceneSeed = 7;
+constexpr int kClutter = 6;
+
+struct Fixture
+{
+  pcl_ge_test::ClutteredScene scene;
+  pcl::GraspEnvelopePrimitive primitive;
+  pcl::CollisionMap::ConstPtr map;
+  std::vector<pcl::GraspSampleState> fast_states;  // of the fast path, for the comparison
+};
+
+// One fixture per resolution (mm), built on first use: scene, posed primitive, map.
+Fixture&
+fixture (int mm)
+{
+  static std::map<int, std::unique_ptr<Fixture>> cache;
+  auto& f = cache[mm];
+  if (!f)
+  {
+    f = std::make_unique<Fixture> ();
+    f->scene = pcl_ge_test::makeClutteredShelf (kSceneSeed, kClutter);
+    f->primitive = pcl::GraspEnvelopePrimitive::cylinder ();
+    f->primitive.setPose (f->scene.primitive_pose);
+    pcl::CollisionMapPrecompute pre;
+    pre.setGripper (pcl::GripperModel::velvetFingers ());
+    pre.setPrimitive (pcl::GraspEnvelopePrimitive::cylinder ());
+    pre.setResolution (mm * 1e-3f);
+    auto map = std::make_shared<pcl::CollisionMap> ();
+    if (!pre.compute (*map))
+      return *f;
+    f->map = map;
+  }
+  return *f;
+}
+
+void
+extract (benchmark::State& state, int mm, bool revoxelize)
+{
+  Fixture& f = fixture (mm);
+  if (!f.map)
+  {
+    state.SkipWithError ("collision map precompute failed");
+    return;
+  }
+  pcl::GraspEnvelopeEstimation<pcl::PointXYZL> est;
+  est.setInputCloud (f.scene.cloud);
+  est.setIndices (f.scene.target_indices);
+  est.setPrimitive (f.primitive);
+  est.setCollisionMap (f.map);
+  std::vector<pcl::GraspEnvelope> envelopes;
+  double collision_ms = 0.0, box_ms = 0.0, voxel_ms = 0.0;
+  for (auto _ : state)
+  {
+    if (revoxelize)
+      est.setInputCloud (f.scene.cloud);
+    if (!est.compute (envelopes))
+    {
+      state.SkipWithError (est.getReason ().c_str ());
+      return;
+    }
+    benchmark::DoNotOptimize (envelopes.data ());
+    collision_ms += est.getTiming ().collision_ms + est.getTiming ().cells_ms;
+    box_ms += est.getTiming ().box_search_ms;
+    voxel_ms += est.getTiming ().voxelization_ms;
+  }
+  const double n = static_cast<double> (state.iterations ());
+  state.counters["valid"] = static_cast<double> (est.getValidCount ());
+  state.counters["quality"] = envelopes.empty () ? 0.0 : static_cast<double> (envelopes[0].quality);
+  state.counters["collision_ms"] = collision_ms / n;
+  state.counters["box_search_ms"] = box_ms / n;
+  state.counters["voxelization_ms"] = voxel_ms / n;
+  state.counters["cells_in_reach"] = static_cast<double> (est.getTiming ().pass.cells_in_reach);
+  f.fast_states = est.getSampleStates ();
+}
+
+void
+BM_extract (benchmark::State& state, int mm)
+{
+  extract (state, mm, false);
+}
+
+void
+BM_extract_with_voxelization (benchmark::State& state, int mm)
+{
+  extract (state, mm, true);
+}
+
+#ifdef PCL_GE_HAVE_FCL
+
+constexpr int kFclOpenings = 16;  // openings checked per finger, 0 and q_open included
+
+using Box = fcl::Boxf;
+using Object = fcl::CollisionObjectf;
+
+std::shared_ptr<fcl::OcTreef>
+octreeOf (const pcl::PointCloud<pcl::PointXYZL>& cloud, const std::vector<std::uint8_t>& pick, float resolution)
+{
+  auto tree = std::make_shared<octomap::OcTree> (resolution);
+  for (std::size_t i = 0; i < cloud.size (); ++i)
+  {
+    const auto& p = cloud[i];
+    if (pick[i] && std::isfinite (p.x) && std::isfinite (p.y) && std::isfinite (p.z))
+      tree->updateNode (octomap::point3d (p.x, p.y, p.z), true);
+  }
+  tree->updateInnerOccupancy ();
+  return std::make_shared<fcl::OcTreef> (std::shared_ptr<const octomap::OcTree> (tree));
+}
+
+fcl::Transform3f
+transformOf (const Eigen::Isometry3f& gripper_in_map, const pcl::OrientedBox& box)
+{
+  fcl::Transform3f t = fcl::Transform3f::Identity ();
+  t.linear () = gripper_in_map.linear () * box.axes;
+  t.translation () = gripper_in_map * box.center;
+  return t;
+}
+
+bool
+collides (Object& box, const Object& tree)
+{
+  fcl::CollisionRequestf request;  // one contact is enough
+  fcl::CollisionResultf result;
+  fcl::collide (&box, &tree, request, result);
+  return result.isCollision ();
+}
+
+// The per-sample baseline: states of every sample of the posed primitive against the trees.
+void
+fclSampleStates (const pcl::GraspEnvelopePrimitive& primitive, const pcl::GripperModel& gripper, const Object& target,
+                 const Object& others, std::vector<pcl::GraspSampleState>& states, std::size_t& queries)
+{
+  const float q_open = gripper.getOpeningMax ();
+  const pcl::OrientedBox palm = gripper.palmBox ();
+  auto palm_shape = std::make_shared<Box> (2.f * palm.half_extents);
+  const pcl::OrientedBox finger0 = gripper.fingerBox (1, 0.f);
+  auto finger_shape = std::make_shared<Box> (2.f * finger0.half_extents);
+  Object palm_object (palm_shape), finger_object (finger_shape);
+  states.assign (primitive.size (), pcl::GraspSampleState (q_open));
+  queries = 0;
+  for (std::size_t l = 0; l < primitive.size (); ++l)
+  {
+    pcl::GraspSampleState& s = states[l];
+    const Eigen::Isometry3f pose = primitive.sampleMapPose (primitive.gridIndex (l));
+    palm_object.setTransform (transformOf (pose, palm));
+    palm_object.computeAABB ();
+    queries += 2;
+    if (collides (palm_object, target) || collides (palm_object, others))
+    {
+      s.palm_collision = true;
+      continue;
+    }
+    for (int level = 0; level <= kFclOpenings; ++level)
+    {
+      const float q = q_open * level / kFclOpenings;
+      bool hits_target = false, hits_other = false;
+      for (int side : {1, -1})
+      {
+        finger_object.setTransform (transformOf (pose, gripper.fingerBox (side, q)));
+        finger_object.computeAABB ();
+        queries += 2;
+        hits_target = hits_target || collides (finger_object, target);
+        hits_other = hits_other || collides (finger_object, others);
+      }
+      if (hits_target)
+      {
+        s.target_contact = true;
+        s.q_min = std::max (s.q_min, q);
+      }
+      if (hits_other)
+        s.q_max = std::min (s.q_max, q);
+    }
+  }
+}
+
+void
+BM_extract_fcl (benchmark::State& state, int mm)
+{
+  Fixture& f = fixture (mm);
+  const pcl::GripperModel gripper = pcl::GripperModel::velvetFingers ();
+  const auto& cloud = *f.scene.cloud;
+  std::vector<std::uint8_t> is_target (cloud.size (), 0), is_other (cloud.size (), 1);
+  for (int i : f.scene.target_indices)
+  {
+    is_target[i] = 1;
+    is_other[i] = 0;
+  }
+  const float res = mm * 1e-3f;
+  const Object target (octreeOf (cloud, is_target, res)), others (octreeOf (cloud, is_other, res));
+  std::vector<pcl::GraspSampleState> states;
+  std::vector<pcl::GraspEnvelope> envelopes;
+  std::size_t queries = 0;
+  for (auto _ : state)
+  {
+    fclSampleStates (f.primitive, gripper, target, others, states, queries);
+    pcl::GraspEnvelopeFitting fitting;
+    fitting.setPrimitive (f.primitive);
+    fitting.setSampleStates (states);
+    fitting.compute (envelopes);
+    benchmark::DoNotOptimize (envelopes.data ());
+  }
+  std::size_t valid = 0, fast_not_fcl = 0, by_palm = 0, by_contact = 0, by_interval = 0;
+  for (std::size_t l = 0; l < states.size (); ++l)
+  {
+    const pcl::GraspSampleState& s = states[l];
+    valid += s.valid ();
+    if (l < f.fast_states.size () && f.fast_states[l].valid () && !s.valid ())
+    {
+      ++fast_not_fcl;
+      if (s.palm_collision)
+        ++by_palm;
+      else if (!s.target_contact)
+        ++by_contact;
+      else
+        ++by_interval;
+    }
+  }
+  state.counters["valid"] = static_cast<double> (valid);
+  state.counters["quality"] = envelopes.empty () ? 0.0 : static_cast<double> (envelopes[0].quality);
+  state.counters["fcl_queries"] = static_cast<double> (queries);
+  if (!f.fast_states.empty ())
+  {
+    state.counters["fast_valid_not_fcl"] = static_cast<double> (fast_not_fcl);
+    // Why the baseline rejects them: its palm hits a voxel, its fingers at the checked
+    // openings never touch a target voxel (the map's contact test is grown by its margin,
+    // so it finds contact up to ~√3·R farther out), or its opening interval is empty.
+    state.counters["not_fcl_palm"] = static_cast<double> (by_palm);
+    state.counters["not_fcl_no_contact"] = static_cast<double> (by_contact);
+    state.counters["not_fcl_interval"] = static_cast<double> (by_interval);
+  }
+}
+
+#endif
+
+} // namespace
+
+// The fast path first: the FCL runs compare their valid samples with its states.
+BENCHMARK_CAPTURE (BM_extract, 10mm, 10)->Unit (benchmark::kMillisecond);
+BENCHMARK_CAPTURE (BM_extract, 5mm, 5)->Unit (benchmark::kMillisecond);
+BENCHMARK_CAPTURE (BM_extract_with_voxelization, 10mm, 10)->Unit (benchmark::kMillisecond);
+BENCHMARK_CAPTURE (BM_extract_with_voxelization, 5mm, 5)->Unit (benchmark::kMillisecond);
+#ifdef PCL_GE_HAVE_FCL
+// Seconds per extraction: a few iterations are enough.
+BENCHMARK_CAPTURE (BM_extract_fcl, 10mm, 10)->Unit (benchmark::kMillisecond)->Iterations (1);
+BENCHMARK_CAPTURE (BM_extract_fcl, 5mm, 5)->Unit (benchmark::kMillisecond)->Iterations (1);
+#endif
+
+BENCHMARK_MAIN ();
