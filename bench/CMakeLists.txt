@@ -21,5 +21,10 @@ foreach(src ${PCL_GE_BENCH_SOURCES})
   if(Open3D_FOUND)
     target_link_libraries(${name} PRIVATE Open3D::Open3D)
     target_compile_definitions(${name} PRIVATE PCL_GE_HAVE_OPEN3D=1)
+    # Open3D peers of bench_<x> live in their own translation units, bench/peers/open3d_<x>*.cpp
+    # (Open3D's and PCL's Eigen/fmt headers do not mix in one file).
+    string(REGEX REPLACE "^bench_" "" short ${name})
+    file(GLOB peer_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/peers/open3d_${short}*.cpp)
+    target_sources(${name} PRIVATE ${peer_sources})
   endif()
 endforeach()

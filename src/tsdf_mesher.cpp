@@ -119,10 +119,9 @@ meshBlock (const pcl::TSDFBlock* blocks[8], float vs, float min_weight, bool col
         {
           const Eigen::Vector3i tri (vert[pcl::triTable[cube_index][t]], vert[pcl::triTable[cube_index][t + 1]],
                                      vert[pcl::triTable[cube_index][t + 2]]);
-          // Degenerate triangles (a vertex at a voxel centre shared by two edges) add nothing.
-          const Eigen::Vector3f& p0 = out.vertices[tri[0]];
-          if ((out.vertices[tri[1]] - p0).cross (out.vertices[tri[2]] - p0).squaredNorm () > 0.f)
-            out.triangles.push_back (tri);
+          // Zero-area triangles (a vertex at a voxel centre, t = 0 or 1) are kept: their
+          // vertices have distinct edge ids, and dropping them would open the welded surface.
+          out.triangles.push_back (tri);
         }
       }
 }
@@ -362,7 +361,14 @@ pcl::saveMesh (const std::string& path, const pcl::PolygonMesh& mesh)
   else if (ext == ".vtk")
     rc = pcl::io::saveVTKFile (path, mesh, 5);
   else if (ext == ".pcd")
-    rc = pcl::io::savePCDFile (path, mesh.cloud, Eigen::Vector4f::Zero (), Eigen::Quaternionf::Identity (), true);
+  {
+    // PCL's blob writer pads between fields assuming they are sorted by offset, which
+    // PointXYZRGBNormal's are not (rgb after the normal): sort them first.
+    pcl::PCLPointCloud2 sorted = mesh.cloud;
+    std::sort (sorted.fields.begin (), sorted.fields.end (),
+               [] (const pcl::PCLPointField& a, const pcl::PCLPointField& b) { return a.offset < b.offset; });
+    rc = pcl::io::savePCDFile (path, sorted, Eigen::Vector4f::Zero (), Eigen::Quaternionf::Identity (), true);
+  }
   else
   {
     PCL_ERROR ("[pcl::saveMesh] unknown extension '%s' of %s (use .ply, .vtk or .pcd)\n", ext.c_str (), path.c_str ());
@@ -421,12 +427,9 @@ pcl::reference::marchingCubesSoup (const TSDFVolume& volume, std::vector<Eigen::
           const Eigen::Vector3f& p0 = vert[pcl::triTable[cube_index][t]];
           const Eigen::Vector3f& p1 = vert[pcl::triTable[cube_index][t + 1]];
           const Eigen::Vector3f& p2 = vert[pcl::triTable[cube_index][t + 2]];
-          if ((p1 - p0).cross (p2 - p0).squaredNorm () > 0.f)
-          {
-            out.push_back (p0);
-            out.push_back (p1);
-            out.push_back (p2);
-          }
+          out.push_back (p0);
+          out.push_back (p1);
+          out.push_back (p2);
         }
       }
 }

@@ -21,6 +21,10 @@ foreach(src ${PCL_GE_TEST_SOURCES})
     target_link_libraries(${name} PRIVATE pcl_grasp_envelope_visualization)
   endif()
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  # Suites that run a program (test_tsdf_fusion runs pcl_ge_fuse) build it first.
+  if(name STREQUAL "test_tsdf_fusion" AND TARGET pcl_ge_fuse)
+    add_dependencies(${name} pcl_ge_fuse)
+  endif()
   target_compile_definitions(${name} PRIVATE
     PCL_GE_TEST_DATA="${PCL_GE_TEST_DATA}"
     PCL_GE_BINARY_DIR="${CMAKE_BINARY_DIR}"

@@ -19,6 +19,7 @@
 #include <map>
 #include <random>
 #include <set>
+#include <tuple>
 
 #include <unistd.h>
 
@@ -71,18 +72,6 @@ rmsToSurface (const pcl::TSDFMesher& mesher, const AnalyticScene& scene, std::si
   return v.empty () ? INFINITY : static_cast<float> (std::sqrt (sum / v.size ()));
 }
 
-using Triangle = std::array<std::array<float, 3>, 3>;
-
-// A triangle as a rotation-invariant key (smallest vertex first, orientation kept).
-Triangle
-canonical (const Eigen::Vector3f& a, const Eigen::Vector3f& b, const Eigen::Vector3f& c)
-{
-  std::array<std::array<float, 3>, 3> t = {{{a.x (), a.y (), a.z ()}, {b.x (), b.y (), b.z ()}, {c.x (), c.y (), c.z ()}}};
-  const int m = static_cast<int> (std::min_element (t.begin (), t.end ()) - t.begin ());
-  std::rotate (t.begin (), t.begin () + m, t.end ());
-  return t;
-}
-
 } // namespace
 
 // ------------------------------------------------------------------------------ mesher
@@ -99,32 +88,42 @@ TEST (TSDFMesher, MatchesThePerCubeReference)
   std::vector<Eigen::Vector3f> soup;
   pcl::reference::marchingCubesSoup (*volume, soup);
   ASSERT_EQ (soup.size (), 3 * t.size ());
-  std::multiset<Triangle> ours, ref;
-  for (const auto& tri : t)
-    ours.insert (canonical (v[tri[0]], v[tri[1]], v[tri[2]]));
+  // Each of our triangles has a reference triangle with the same vertices in the same cyclic
+  // order (vertices are computed the same way up to float rounding of the interpolation):
+  // candidates come from a hash of centroids on a 0.1 mm grid, neighbouring cells included.
+  auto cell = [] (const Eigen::Vector3f& c) {
+    const Eigen::Vector3i q = (c / 1e-4f).array ().floor ().cast<int> ();
+    return std::make_tuple (q.x (), q.y (), q.z ());
+  };
+  std::map<std::tuple<int, int, int>, std::vector<std::size_t>> by_cell;
   for (std::size_t i = 0; i < soup.size (); i += 3)
-    ref.insert (canonical (soup[i], soup[i + 1], soup[i + 2]));
-  // Vertices are computed the same way up to float rounding of the interpolation.
+    by_cell[cell ((soup[i] + soup[i + 1] + soup[i + 2]) / 3.f)].push_back (i);
   std::size_t matched = 0;
-  for (const auto& tri : ours)
+  for (const auto& tri : t)
   {
-    auto it = ref.lower_bound (tri);
-    for (auto jt : {it, it == ref.begin () ? it : std::prev (it)})
-    {
-      if (jt == ref.end ())
-        continue;
-      float err = 0.f;
-      for (int a = 0; a < 3; ++a)
-        for (int c = 0; c < 3; ++c)
-          err = std::max (err, std::abs ((*jt)[a][c] - tri[a][c]));
-      if (err < 1e-5f)
-      {
-        ++matched;
-        break;
-      }
-    }
+    const Eigen::Vector3f a = v[tri[0]], b = v[tri[1]], c = v[tri[2]];
+    const auto [cx, cy, cz] = cell ((a + b + c) / 3.f);
+    bool found = false;
+    for (int dx = -1; dx <= 1 && !found; ++dx)
+      for (int dy = -1; dy <= 1 && !found; ++dy)
+        for (int dz = -1; dz <= 1 && !found; ++dz)
+        {
+          auto it = by_cell.find ({cx + dx, cy + dy, cz + dz});
+          if (it == by_cell.end ())
+            continue;
+          for (std::size_t i : it->second)
+            for (int r = 0; r < 3 && !found; ++r)
+            {
+              const float err = std::max ({(soup[i + r] - a).cwiseAbs ().maxCoeff (),
+                                           (soup[i + (r + 1) % 3] - b).cwiseAbs ().maxCoeff (),
+                                           (soup[i + (r + 2) % 3] - c).cwiseAbs ().maxCoeff ()});
+              found = err < 1e-5f;
+            }
+        }
+    matched += found;
   }
-  EXPECT_GT (matched, ours.size () * 99 / 100) << "of " << ours.size ();
+  const std::size_t ours_size = t.size ();
+  EXPECT_EQ (matched, ours_size);
 }
 
 TEST (TSDFMesher, WeldedSphereIsClosedAndOriented)
