@@ -508,6 +508,9 @@ pcl::TSDFVolume::integrate ()
   const bool depth_weighting = parameters_.depth_weighting;
   // With truncation of one voxel the drop-off would divide by zero: nothing to drop then.
   const bool dropoff = parameters_.weight_dropoff && trunc > vs * 1.001f;
+  // The weight reaches its floor two voxels behind the surface (or at −truncation).
+  const float dropoff_end = std::min (trunc, 2.f * vs);
+  constexpr float kBehindWeight = 0.01f;
   const Eigen::Matrix3f r_cw = f.r_cw;
   const Eigen::Vector3f t_cw = f.t_cw;
   const Eigen::Vector3f ax = r_cw.col (0) * vs, ay = r_cw.col (1) * vs, az = r_cw.col (2) * vs;
@@ -544,7 +547,10 @@ pcl::TSDFVolume::integrate ()
           float w = depth_weighting ? std::min (1.f, 1.f / (d * d)) : 1.f;
           if (dropoff && sdf < -vs)
           {
-            w *= (trunc + sdf) / (trunc - vs);
+            // Linear from 1 at −1 voxel to 0 at −dropoff_end; beyond, a floor weight keeps
+            // the space behind the surface observed without moving a thin wall's far face.
+            const float fall = (dropoff_end + sdf) / (dropoff_end - vs);
+            w *= dropoff_end < trunc ? std::max (kBehindWeight, fall) : fall;
             if (!(w > 0.f))
               continue;
           }

@@ -45,7 +45,8 @@ fused (const AnalyticScene& scene, const std::vector<Eigen::Isometry3f>& poses, 
   return volume;
 }
 
-// Cameras all around and above an object (and one from straight above, into a cup).
+// Cameras all around, above and below an object (one from straight above, into a cup, and
+// one from straight below, so closed objects are seen whole).
 std::vector<Eigen::Isometry3f>
 aroundPoses (const Eigen::Vector3f& c, float radius)
 {
@@ -53,6 +54,7 @@ aroundPoses (const Eigen::Vector3f& c, float radius)
   auto low = pcl_ge_test::posesAround (c, radius, -0.3f * radius, 4, 0.4f);
   poses.insert (poses.end (), low.begin (), low.end ());
   poses.push_back (pcl_ge_test::lookAt (c + Eigen::Vector3f (0.05f, 0.f, radius), c));
+  poses.push_back (pcl_ge_test::lookAt (c - Eigen::Vector3f (0.05f, 0.f, radius), c));
   return poses;
 }
 
@@ -445,14 +447,21 @@ TEST (SurfaceRaycaster, UpdatesOnlyChangedBlocks)
   const std::size_t first = caster.update ();
   EXPECT_GT (first, 0u);
   EXPECT_EQ (caster.update (), 0u);
+  const std::uint64_t first_generation = caster.getMesher ().generation ();
+  std::size_t first_with_triangles = 0;
+  caster.getMesher ().forEachBlockMesh ([&] (const pcl::TSDFBlockMesh& m) { first_with_triangles += !m.triangles.empty (); });
+  EXPECT_EQ (caster.numGeometries (), first_with_triangles);
   // A view of a far part of the floor: old geometries stay, new ones are added.
   integrate (pcl_ge_test::lookAt ({0.8f, 0.f, 0.6f}, {0.8f, 0.1f, 0.f}));
   const std::size_t geometries_before = caster.numGeometries ();
   const std::size_t second = caster.update ();
   EXPECT_GT (second, 0u);
   EXPECT_GT (caster.numGeometries (), geometries_before);
-  std::size_t with_triangles = 0;
-  caster.getMesher ().forEachBlockMesh ([&] (const pcl::TSDFBlockMesh& m) { with_triangles += !m.triangles.empty (); });
+  std::size_t with_triangles = 0, untouched = 0;
+  caster.getMesher ().forEachBlockMesh ([&] (const pcl::TSDFBlockMesh& m) {
+    with_triangles += !m.triangles.empty ();
+    untouched += !m.triangles.empty () && m.generation == first_generation;
+  });
   EXPECT_EQ (caster.numGeometries (), with_triangles);
-  EXPECT_LT (second, with_triangles) << "the first view's geometries were not rebuilt";
+  EXPECT_EQ (untouched, first_with_triangles) << "the first view's geometries were not rebuilt";
 }

@@ -65,8 +65,9 @@ struct TSDFVolumeParameters
     * (far depths of structured-light sensors are noisier). */
   bool depth_weighting = false;
   /** \brief Behind the surface (distance below −1 voxel) the weight of a measurement falls
-    * linearly to 0 at −truncation, so views of the far side of a thin wall do not erase its
-    * near side (voxblox's weight drop-off). */
+    * linearly to 0 at −min(truncation, 2 voxels) (voxblox's weight drop-off, shortened), and
+    * beyond that down to −truncation stays at 1 % (the space stays observed), so views of the
+    * far side of a wall two voxels thin hardly move its near side. */
   bool weight_dropoff = true;
   float min_depth = 0.1f;             ///< metres; nearer pixels are ignored
   float max_depth = 4.0f;             ///< metres; farther pixels are ignored
