@@ -6,6 +6,7 @@
 //   build/bin/bench_tsdf --benchmark_filter=integrate --benchmark_repetitions=5 \
 //       --benchmark_report_aggregates_only=true
 //   /usr/bin/time -v build/bin/bench_tsdf --benchmark_filter=aisle   # peak RSS of the aisle
+// Integration times are per frame (manual time; median_ms is the median over the 60 frames).
 #include <pcl_grasp_envelope/depth_image.h>
 #include <pcl_grasp_envelope/frame_sequence.h>
 #include <pcl_grasp_envelope/pose_io.h>
@@ -28,6 +29,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -37,7 +39,12 @@
 
 namespace {
 
-constexpr int kThreads = 2;
+// Threads of ours and of the peers: 2 (the figure), or PCL_GE_BENCH_THREADS (1 gives
+// figures that suffer less from a machine shared with other jobs).
+const int kThreads = [] {
+  const char* env = std::getenv ("PCL_GE_BENCH_THREADS");
+  return env && std::atoi (env) > 0 ? std::atoi (env) : 2;
+}();
 constexpr int kFrames = 60;            // the first 60 frames of the sequence
 constexpr float kTruncVoxels = 4.f;    // truncation 4 voxels (as the Open3D figures)
 constexpr float kMaxDepth = 4.f;       // metres; Open3D's depth_trunc set the same
