@@ -426,9 +426,29 @@ pcl::TSDFVolume::integrate ()
   const float trunc = parameters_.truncation_distance;
   const float block_size = vs * kSide;
 
+  // Carve-only pixels (setInputCarveOnlyMask) allocate no band blocks.
+  const std::size_t num_pixels = static_cast<std::size_t> (f.width) * f.height;
+  const std::uint8_t* carve_only = nullptr;
+  std::vector<float> band_depth;
+  if (!input_carve_only_.empty ())
+  {
+    if (input_carve_only_.size () != num_pixels)
+    {
+      PCL_ERROR ("[pcl::TSDFVolume::integrate] the carve-only mask has %zu entries for a %d x %d input\n",
+                 input_carve_only_.size (), f.width, f.height);
+      return false;
+    }
+    carve_only = input_carve_only_.data ();
+    band_depth.assign (f.depth, f.depth + num_pixels);
+    for (std::size_t i = 0; i < num_pixels; ++i)
+      if (carve_only[i])
+        band_depth[i] = kNaN;
+  }
+
   // 1. The blocks of the truncation band; nothing is written before the budget check.
   const std::vector<std::uint64_t> band =
-      collectBandBlocks (f.depth, f.width, f.height, f.k, f.camera_to_map, trunc, block_size);
+      collectBandBlocks (carve_only ? band_depth.data () : f.depth, f.width, f.height, f.k, f.camera_to_map,
+                         trunc, block_size);
   std::size_t new_blocks = 0;
   for (std::uint64_t key : band)
     new_blocks += impl_->blocks.count (key) == 0;
@@ -537,6 +557,8 @@ pcl::TSDFVolume::integrate ()
           if (!(d > 0.f))
             continue;
           float sdf = d - z;  // projective distance along the optical axis
+          if (carve_only && carve_only[pix] && sdf < trunc)
+            continue;  // a carve-only pixel clears space, it adds no surface
           if (sdf < -trunc)
             continue;
           sdf = std::min (sdf, trunc);

@@ -141,6 +141,14 @@ public:
   void
   setInputDepthImage (const float* depth, int width, int height, const std::uint8_t* rgb = nullptr);
 
+  /** \brief Pixels of the input that only carve free space: one byte per pixel (row-major,
+    * non-zero: carve only), or empty for none. Such a pixel updates only voxels at least one
+    * truncation distance in front of its depth and allocates no blocks, so it clears space
+    * without adding its surface (MultiTSDFMap: object pixels in the background map). Kept
+    * until replaced; integrate() fails when its size does not match the input. */
+  void
+  setInputCarveOnlyMask (std::vector<std::uint8_t> mask) { input_carve_only_ = std::move (mask); }
+
   /** \brief Pinhole intrinsics of the input; without them, integrate() estimates them from
     * the organized input cloud (a depth image needs them). */
   void
@@ -252,6 +260,7 @@ private:
   // Input of the next integrate(): depth (metres, NaN = none) and optional RGB, row-major.
   std::vector<float> input_depth_;
   std::vector<std::uint8_t> input_rgb_;
+  std::vector<std::uint8_t> input_carve_only_;  // see setInputCarveOnlyMask()
   int input_width_ = 0;
   int input_height_ = 0;
   bool input_organized_ = false;

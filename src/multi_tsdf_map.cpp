@@ -1,0 +1,876 @@
+#include <pcl_grasp_envelope/multi_tsdf_map.h>
+#include <pcl_grasp_envelope/impl/multi_tsdf_map.hpp>
+#include <pcl_grasp_envelope/pose_utils.h>
+
+#include <pcl/console/print.h>
+#include <pcl/exceptions.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/io/ply_io.h>
+
+#include <nlohmann/json.hpp>
+#include <tsl/robin_map.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <tuple>
+
+namespace {
+
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN ();
+constexpr const char* kFormat = "pcl_grasp_envelope/multi_tsdf_map/1";
+
+std::uint64_t
+packCell (const Eigen::Vector3i& c)
+{
+  constexpr std::int64_t off = 1 << 20;
+  return (static_cast<std::uint64_t> (c.x () + off) & 0x1fffff) |
+         ((static_cast<std::uint64_t> (c.y () + off) & 0x1fffff) << 21) |
+         ((static_cast<std::uint64_t> (c.z () + off) & 0x1fffff) << 42);
+}
+
+nlohmann::json
+volumeParametersToJson (const pcl::TSDFVolumeParameters& p)
+{
+  return {{"voxel_size", p.voxel_size}, {"truncation_distance", p.truncation_distance},
+          {"max_weight", p.max_weight}, {"use_color", p.use_color},
+          {"depth_weighting", p.depth_weighting}, {"min_depth", p.min_depth},
+          {"max_depth", p.max_depth}, {"track_free_space", p.track_free_space}};
+}
+
+pcl::TSDFVolumeParameters
+volumeParametersFromJson (const nlohmann::json& j)
+{
+  pcl::TSDFVolumeParameters p;
+  p.voxel_size = j.at ("voxel_size").get<float> ();
+  p.truncation_distance = j.at ("truncation_distance").get<float> ();
+  p.max_weight = j.at ("max_weight").get<float> ();
+  p.use_color = j.at ("use_color").get<bool> ();
+  p.depth_weighting = j.at ("depth_weighting").get<bool> ();
+  p.min_depth = j.at ("min_depth").get<float> ();
+  p.max_depth = j.at ("max_depth").get<float> ();
+  p.track_free_space = j.at ("track_free_space").get<bool> ();
+  return p;
+}
+
+} // namespace
+
+// ------------------------------------------------------------------------ ObjectInstance
+std::string
+pcl::ObjectInstance::classLabel () const
+{
+  std::string best;
+  std::size_t votes = 0;
+  for (const auto& [name, n] : class_votes)  // std::map: alphabetical, so ties keep the first
+    if (n > votes)
+      best = name, votes = n;
+  return best;
+}
+
+// ------------------------------------------------------------------------- construction
+struct pcl::MultiTSDFMap::Frame
+{
+  CameraIntrinsics k;
+  Eigen::Isometry3f camera_to_map;
+  int width = 0, height = 0;
+  const float* depth = nullptr;             // metres, NaN = none
+  const std::uint32_t* labels = nullptr;
+  std::map<std::uint32_t, std::vector<int>> segments;  // label → pixels with depth
+};
+
+pcl::MultiTSDFMap::MultiTSDFMap (const Parameters& parameters) : parameters_ (parameters)
+{
+  auto bad = [] (const std::string& what) {
+    throw pcl::BadArgumentException ("MultiTSDFMap: " + what, __FILE__, "MultiTSDFMap", __LINE__);
+  };
+  if (!(parameters.min_association_iou > 0.f && parameters.min_association_iou <= 1.f))
+    bad ("min_association_iou must be in (0, 1]");
+  if (!(parameters.association_depth_tolerance > 0.f))
+    bad ("association_depth_tolerance must be positive");
+  background_ = std::make_shared<TSDFVolume> (parameters.background);  // throws on bad settings
+  TSDFVolume probe (parameters.instance);                               // validates them now
+}
+
+pcl::MultiTSDFMap::~MultiTSDFMap () = default;
+
+void
+pcl::MultiTSDFMap::setInputLabels (const std::vector<std::uint32_t>& labels, int width, int height)
+{
+  input_labels_ = labels;
+  labels_width_ = width;
+  labels_height_ = height;
+  has_labels_ = true;
+}
+
+std::vector<std::uint32_t>
+pcl::MultiTSDFMap::getInstanceIds () const
+{
+  std::vector<std::uint32_t> ids;
+  for (const auto& entry : instances_)
+    ids.push_back (entry.first);
+  return ids;
+}
+
+pcl::ObjectInstance::ConstPtr
+pcl::MultiTSDFMap::getInstance (std::uint32_t id) const
+{
+  const auto it = instances_.find (id);
+  return it == instances_.end () ? nullptr : it->second;
+}
+
+bool
+pcl::MultiTSDFMap::removeInstance (std::uint32_t id)
+{
+  if (target_id_ == id)
+    target_id_ = 0;
+  return instances_.erase (id) > 0;
+}
+
+pcl::ObjectInstance::Ptr
+pcl::MultiTSDFMap::createInstance (std::uint32_t id)
+{
+  auto instance = std::make_shared<ObjectInstance> ();
+  instance->id = id;
+  instance->volume = std::make_shared<TSDFVolume> (parameters_.instance);
+  instances_[id] = instance;
+  next_id_ = std::max (next_id_, id + 1);
+  return instance;
+}
+
+// ---------------------------------------------------------------------------- integration
+bool
+pcl::MultiTSDFMap::prepareFrame (Frame& f, std::string& why) const
+{
+  if (!has_input_)
+  {
+    why = "no input: call setInputCloud() first";
+    return false;
+  }
+  if (!input_organized_)
+  {
+    why = "the input cloud is not organized (" + std::to_string (input_width_) + " x " +
+          std::to_string (input_height_) + "); projective integration needs an organized cloud";
+    return false;
+  }
+  if (!has_labels_)
+  {
+    why = std::string ("labels absent: the cloud type has no label field and no setInputLabels() was given (mode ") +
+          (parameters_.label_mode == InstanceLabelMode::ConsistentIds ? "consistent ids" : "per-frame segments") +
+          " needs labels)";
+    return false;
+  }
+  if (labels_width_ != input_width_ || labels_height_ != input_height_ ||
+      input_labels_.size () != static_cast<std::size_t> (input_width_) * input_height_)
+  {
+    why = "label image is " + std::to_string (labels_width_) + " x " + std::to_string (labels_height_) + " (" +
+          std::to_string (input_labels_.size ()) + " labels) but the cloud is " + std::to_string (input_width_) +
+          " x " + std::to_string (input_height_);
+    return false;
+  }
+  if (has_intrinsics_)
+    f.k = intrinsics_;
+  else if (has_estimated_intrinsics_)
+    f.k = estimated_intrinsics_;
+  else
+  {
+    why = "no intrinsics given and they could not be estimated from the cloud";
+    return false;
+  }
+  std::string reason;
+  if (!f.k.isValid (&reason))
+  {
+    why = "invalid intrinsics: " + reason;
+    return false;
+  }
+  if (!f.k.matchesSize (input_width_, input_height_))
+  {
+    why = "intrinsics are for " + std::to_string (f.k.width) + " x " + std::to_string (f.k.height) +
+          " but the input is " + std::to_string (input_width_) + " x " + std::to_string (input_height_);
+    return false;
+  }
+  if (!isRigidTransform (pose_, 1e-3f, &reason))
+  {
+    why = "the sensor pose is not rigid: " + reason;
+    return false;
+  }
+  f.camera_to_map = pose_;
+  f.width = input_width_;
+  f.height = input_height_;
+  f.depth = input_depth_.data ();
+  f.labels = input_labels_.data ();
+  const std::size_t n = input_depth_.size ();
+  std::size_t valid = 0;
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    const float d = input_depth_[i];
+    if (!(d > 0.f))
+      continue;
+    ++valid;
+    if (input_labels_[i] != parameters_.background_label)
+      f.segments[input_labels_[i]].push_back (static_cast<int> (i));
+  }
+  if (valid == 0)
+  {
+    why = "the frame has no valid depth (empty or all-NaN)";
+    return false;
+  }
+  return true;
+}
+
+void
+pcl::MultiTSDFMap::associateSegments (const Frame& f, FrameAssociation& a)
+{
+  const bool consistent = parameters_.label_mode == InstanceLabelMode::ConsistentIds;
+  std::vector<std::uint32_t> unmatched;
+  if (consistent)
+  {
+    for (const auto& [label, pixels] : f.segments)
+    {
+      if (label != 0 && instances_.count (label))
+        a.segment_to_instance[label] = label;
+      else
+        unmatched.push_back (label);
+    }
+  }
+  else
+  {
+    // Sec. "labels in": overlap with the label image the current maps raycast into the view.
+    std::vector<std::uint32_t> rendered;
+    std::vector<float> rendered_depth;
+    if (!instances_.empty ())
+      renderLabels (f.k, f.camera_to_map, rendered, &rendered_depth);
+    std::map<std::uint32_t, std::size_t> rendered_area;
+    for (const std::uint32_t r : rendered)
+      if (r != 0)
+        ++rendered_area[r];
+    std::vector<std::tuple<float, std::uint32_t, std::uint32_t>> candidates;  // IoU, segment, instance
+    for (const auto& [label, pixels] : f.segments)
+    {
+      std::map<std::uint32_t, std::size_t> overlap;
+      if (!rendered.empty ())
+        for (const int i : pixels)
+        {
+          const std::uint32_t r = rendered[i];
+          if (r != 0 && std::abs (rendered_depth[i] - f.depth[i]) <= parameters_.association_depth_tolerance)
+            ++overlap[r];
+        }
+      for (const auto& [instance, common] : overlap)
+      {
+        const float iou = static_cast<float> (common) /
+                          static_cast<float> (pixels.size () + rendered_area[instance] - common);
+        if (iou >= parameters_.min_association_iou)
+          candidates.emplace_back (iou, label, instance);
+      }
+    }
+    // Greedy one-to-one matching, best overlaps first.
+    std::sort (candidates.begin (), candidates.end (),
+               [] (const auto& x, const auto& y) { return std::get<0> (x) > std::get<0> (y); });
+    std::map<std::uint32_t, bool> instance_taken;
+    for (const auto& [iou, label, instance] : candidates)
+      if (!a.segment_to_instance.count (label) && !instance_taken[instance])
+      {
+        a.segment_to_instance[label] = instance;
+        a.segment_iou[label] = iou;
+        instance_taken[instance] = true;
+      }
+    for (const auto& entry : f.segments)
+      if (!a.segment_to_instance.count (entry.first))
+        unmatched.push_back (entry.first);
+  }
+  for (const std::uint32_t label : unmatched)
+  {
+    if (f.segments.at (label).size () < parameters_.min_segment_pixels || (consistent && label == 0))
+    {
+      a.ignored_segments.push_back (label);
+      continue;
+    }
+    const std::uint32_t id = consistent ? label : next_id_;
+    a.segment_to_instance[label] = id;
+    a.new_instances.push_back (id);
+    if (!consistent)
+      ++next_id_;  // reserved now; the instance is created when its first integration succeeds
+  }
+}
+
+bool
+pcl::MultiTSDFMap::integrate ()
+{
+  Frame f;
+  std::string why;
+  if (!prepareFrame (f, why))
+  {
+    PCL_ERROR ("[pcl::MultiTSDFMap::integrate] %s\n", why.c_str ());
+    return false;
+  }
+  FrameAssociation a;
+  associateSegments (f, a);
+
+  // Background: every pixel; object pixels (matched, new or ignored) only carve free space.
+  const std::size_t n = static_cast<std::size_t> (f.width) * f.height;
+  std::vector<std::uint8_t> carve_only (n, 0);
+  for (const auto& entry : f.segments)
+    for (const int i : entry.second)
+      carve_only[i] = 1;
+  background_->setInputDepthImage (f.depth, f.width, f.height);
+  background_->setInputCarveOnlyMask (std::move (carve_only));
+  background_->setIntrinsics (f.k);
+  background_->setSensorPose (f.camera_to_map);
+  if (!background_->integrate ())
+  {
+    PCL_ERROR ("[pcl::MultiTSDFMap::integrate] the background map rejected the frame (see above)\n");
+    background_->setInputCarveOnlyMask ({});
+    return false;
+  }
+  background_->setInputCarveOnlyMask ({});
+
+  // Instances: each through a crop of the image around its pixels (exact: pixels outside
+  // the crop have no depth for this instance anyway), so small objects cost little.
+  const Eigen::Matrix3f r = f.camera_to_map.linear ();
+  const Eigen::Vector3f t = f.camera_to_map.translation ();
+  std::vector<float> crop;
+  for (const auto& [label, id] : a.segment_to_instance)
+  {
+    const std::vector<int>& pixels = f.segments.at (label);
+    int u0 = f.width, v0 = f.height, u1 = -1, v1 = -1;
+    for (const int i : pixels)
+    {
+      const int u = i % f.width, v = i / f.width;
+      u0 = std::min (u0, u); u1 = std::max (u1, u);
+      v0 = std::min (v0, v); v1 = std::max (v1, v);
+    }
+    const int cw = u1 - u0 + 1, ch = v1 - v0 + 1;
+    crop.assign (static_cast<std::size_t> (cw) * ch, kNaN);
+    Eigen::AlignedBox3f box;
+    for (const int i : pixels)
+    {
+      const int u = i % f.width, v = i / f.width;
+      crop[static_cast<std::size_t> (v - v0) * cw + (u - u0)] = f.depth[i];
+      box.extend (r * f.k.backProject (static_cast<float> (u), static_cast<float> (v), f.depth[i]) + t);
+    }
+    CameraIntrinsics k = f.k;
+    k.cx -= static_cast<float> (u0);
+    k.cy -= static_cast<float> (v0);
+    k.width = cw;
+    k.height = ch;
+
+    const bool is_new = !instances_.count (id);
+    ObjectInstance::Ptr instance = is_new ? createInstance (id) : instances_.at (id);
+    instance->volume->setInputDepthImage (crop.data (), cw, ch);
+    instance->volume->setIntrinsics (k);
+    instance->volume->setSensorPose (f.camera_to_map);
+    if (!instance->volume->integrate ())
+    {
+      PCL_WARN ("[pcl::MultiTSDFMap::integrate] instance %u rejected segment %u (see above); skipped\n", id, label);
+      if (is_new)
+      {
+        instances_.erase (id);
+        a.new_instances.erase (std::remove (a.new_instances.begin (), a.new_instances.end (), id),
+                               a.new_instances.end ());
+      }
+      continue;
+    }
+    ++instance->observations;
+    instance->observed_pixels += pixels.size ();
+    instance->point_bounds.extend (box);
+    const auto cls = segment_classes_.find (label);
+    if (cls != segment_classes_.end () && !cls->second.empty ())
+      ++instance->class_votes[cls->second];
+  }
+  for (auto it = a.segment_to_instance.begin (); it != a.segment_to_instance.end ();)
+    it = instances_.count (it->second) ? std::next (it) : a.segment_to_instance.erase (it);
+  segment_classes_.clear ();
+  association_ = std::move (a);
+  return true;
+}
+
+// ------------------------------------------------------------------------------- surfaces
+void
+pcl::detail::extractSurfacePoints (const TSDFVolume& volume, pcl::PointCloud<pcl::PointXYZ>& points)
+{
+  points.clear ();
+  const float vs = volume.getVoxelSize ();
+  constexpr int side = TSDFBlock::kSide;
+  for (const Eigen::Vector3i& b : volume.getBlockIndices ())
+  {
+    const TSDFBlock* block = volume.findBlock (b);
+    if (!block)
+      continue;
+    const TSDFBlock* next[3] = {volume.findBlock (b + Eigen::Vector3i::UnitX ()),
+                                volume.findBlock (b + Eigen::Vector3i::UnitY ()),
+                                volume.findBlock (b + Eigen::Vector3i::UnitZ ())};
+    for (int k = 0; k < side; ++k)
+      for (int j = 0; j < side; ++j)
+        for (int i = 0; i < side; ++i)
+        {
+          const TSDFVoxel& v = block->voxels[TSDFBlock::linear (i, j, k)];
+          if (!(v.weight > 0.f))
+            continue;
+          const Eigen::Vector3i local (i, j, k);
+          for (int axis = 0; axis < 3; ++axis)
+          {
+            Eigen::Vector3i nl = local;
+            ++nl[axis];
+            const TSDFBlock* nb = block;
+            if (nl[axis] == side)
+            {
+              nb = next[axis];
+              nl[axis] = 0;
+            }
+            if (!nb)
+              continue;
+            const TSDFVoxel& w = nb->voxels[TSDFBlock::linear (nl.x (), nl.y (), nl.z ())];
+            if (!(w.weight > 0.f) || ((v.sdf > 0.f) == (w.sdf > 0.f)))
+              continue;
+            const float s = v.sdf / (v.sdf - w.sdf);
+            Eigen::Vector3f p = ((b * side + local).cast<float> () + Eigen::Vector3f::Constant (0.5f)) * vs;
+            p[axis] += s * vs;
+            points.push_back (pcl::PointXYZ (p.x (), p.y (), p.z ()));
+          }
+        }
+  }
+  points.width = static_cast<std::uint32_t> (points.size ());
+  points.height = 1;
+}
+
+bool
+pcl::MultiTSDFMap::getInstanceSurface (std::uint32_t id, pcl::PointCloud<pcl::PointXYZ>& surface) const
+{
+  const auto it = instances_.find (id);
+  if (it == instances_.end ())
+  {
+    PCL_ERROR ("[pcl::MultiTSDFMap::getInstanceSurface] no instance with id %u (the map has %zu)\n", id,
+               instances_.size ());
+    surface.clear ();
+    return false;
+  }
+  detail::extractSurfacePoints (*it->second->volume, surface);
+  return true;
+}
+
+void
+pcl::MultiTSDFMap::getSurfaceCloud (pcl::PointCloud<pcl::PointXYZL>& surface) const
+{
+  surface.clear ();
+  pcl::PointCloud<pcl::PointXYZ> points;
+  auto append = [&] (std::uint32_t label) {
+    for (const auto& p : points)
+    {
+      pcl::PointXYZL q;
+      q.x = p.x; q.y = p.y; q.z = p.z;
+      q.label = label;
+      surface.push_back (q);
+    }
+  };
+  detail::extractSurfacePoints (*background_, points);
+  append (parameters_.background_label);
+  for (const auto& [id, instance] : instances_)
+  {
+    detail::extractSurfacePoints (*instance->volume, points);
+    append (id);
+  }
+  surface.width = static_cast<std::uint32_t> (surface.size ());
+  surface.height = 1;
+}
+
+void
+pcl::MultiTSDFMap::renderLabels (const CameraIntrinsics& k, const Eigen::Isometry3f& camera_to_map,
+                                 std::vector<std::uint32_t>& labels, std::vector<float>* depth_out) const
+{
+  // Z-buffered splats of the surface points of every map, one voxel wide: the background is
+  // drawn too (label 0) so that it occludes instances behind it.
+  const std::size_t n = static_cast<std::size_t> (std::max (k.width, 0)) * std::max (k.height, 0);
+  labels.assign (n, 0);
+  std::vector<float> zbuf (n, std::numeric_limits<float>::infinity ());
+  const Eigen::Matrix3f r_cw = camera_to_map.linear ().transpose ();
+  const Eigen::Vector3f t_cw = -(r_cw * camera_to_map.translation ());
+  pcl::PointCloud<pcl::PointXYZ> points;
+  auto draw = [&] (const TSDFVolume& volume, std::uint32_t label) {
+    detail::extractSurfacePoints (volume, points);
+    const float vs = volume.getVoxelSize ();
+    for (const auto& p : points)
+    {
+      const Eigen::Vector3f c = r_cw * p.getVector3fMap () + t_cw;
+      float u, v;
+      if (!k.project (c, u, v))
+        continue;
+      const int radius = static_cast<int> (std::lround (0.5f * k.fx * vs / c.z ()));
+      const int uc = static_cast<int> (std::lround (u)), vc = static_cast<int> (std::lround (v));
+      for (int y = std::max (vc - radius, 0); y <= std::min (vc + radius, k.height - 1); ++y)
+        for (int x = std::max (uc - radius, 0); x <= std::min (uc + radius, k.width - 1); ++x)
+        {
+          const std::size_t i = static_cast<std::size_t> (y) * k.width + x;
+          if (c.z () < zbuf[i])
+          {
+            zbuf[i] = c.z ();
+            labels[i] = label;
+          }
+        }
+    }
+  };
+  draw (*background_, 0);
+  for (const auto& [id, instance] : instances_)
+    draw (*instance->volume, id);
+  if (depth_out)
+  {
+    depth_out->resize (n);
+    for (std::size_t i = 0; i < n; ++i)
+      (*depth_out)[i] = std::isfinite (zbuf[i]) ? zbuf[i] : kNaN;
+  }
+}
+
+std::uint32_t
+pcl::MultiTSDFMap::instanceAt (const Eigen::Vector3f& p) const
+{
+  std::uint32_t best = 0;
+  float best_sdf = std::numeric_limits<float>::infinity ();
+  for (const auto& [id, instance] : instances_)
+  {
+    TSDFVoxel v;
+    const float occupied = 0.5f * std::sqrt (3.f) * instance->volume->getVoxelSize ();
+    if (instance->volume->getVoxel (instance->volume->voxelIndexOf (p), v) && v.weight > 0.f &&
+        v.sdf <= occupied && std::abs (v.sdf) < best_sdf)
+    {
+      best = id;
+      best_sdf = std::abs (v.sdf);
+    }
+  }
+  return best;
+}
+
+// ------------------------------------------------------------------------- occupancy
+bool
+pcl::MultiTSDFMap::setTargetInstance (std::uint32_t id)
+{
+  if (!instances_.count (id))
+  {
+    PCL_ERROR ("[pcl::MultiTSDFMap::setTargetInstance] no instance with id %u (the map has %zu)\n", id,
+               instances_.size ());
+    return false;
+  }
+  target_id_ = id;
+  return true;
+}
+
+bool
+pcl::MultiTSDFMap::getCells (const Eigen::AlignedBox3f& region, float resolution, bool include_unknown,
+                             std::vector<OccupancyCell>& cells) const
+{
+  if (!(resolution > 0.f) || !std::isfinite (resolution) || region.isEmpty () ||
+      !region.min ().allFinite () || !region.max ().allFinite ())
+  {
+    PCL_ERROR ("[pcl::MultiTSDFMap::getCells] resolution must be positive and the region finite and non-empty\n");
+    return false;
+  }
+  tsl::robin_map<std::uint64_t, OccupancyCell> merged;
+  std::vector<OccupancyCell> part;
+  if (!background_->getCells (region, resolution, include_unknown, part))
+    return false;
+  for (const OccupancyCell& c : part)
+    merged[packCell (c.index)] = c;
+  // Instances override: CellLabel is ordered Unknown < Background < OtherObject < Target.
+  for (const auto& [id, instance] : instances_)
+  {
+    const Eigen::AlignedBox3f b = instance->volume->bounds ();
+    if (b.isEmpty () || !b.intersects (region))
+      continue;
+    part.clear ();
+    if (!instance->volume->getCells (region.intersection (b), resolution, false, part))
+      return false;
+    const CellLabel label = id == target_id_ ? CellLabel::Target : CellLabel::OtherObject;
+    for (OccupancyCell c : part)
+    {
+      c.label = label;
+      auto it = merged.find (packCell (c.index));
+      if (it == merged.end ())
+        merged.emplace (packCell (c.index), c);
+      else if (static_cast<int> (label) > static_cast<int> (it->second.label))
+        it.value ().label = label;
+    }
+  }
+  cells.reserve (cells.size () + merged.size ());
+  for (const auto& entry : merged)
+  {
+    const OccupancyCell& c = entry.second;
+    if (c.label == CellLabel::Unknown)
+    {
+      // Unknown to the background, but an instance map may have seen it free.
+      const Eigen::Vector3f centre = (c.index.cast<float> () + Eigen::Vector3f::Constant (0.5f)) * resolution;
+      bool seen_free = false;
+      for (const auto& inst : instances_)
+        if (inst.second->volume->bounds ().contains (centre) &&
+            inst.second->volume->labelAt (centre, resolution) == CellLabel::Free)
+        {
+          seen_free = true;
+          break;
+        }
+      if (seen_free)
+        continue;
+    }
+    cells.push_back (c);
+  }
+  return true;
+}
+
+pcl::CellLabel
+pcl::MultiTSDFMap::labelAt (const Eigen::Vector3f& p, float resolution) const
+{
+  CellLabel best = CellLabel::Free;
+  bool instance_free = false;
+  for (const auto& [id, instance] : instances_)
+  {
+    if (!instance->volume->bounds ().contains (p))
+      continue;
+    const CellLabel l = instance->volume->labelAt (p, resolution);
+    if (l == CellLabel::Background)  // a TSDFVolume reports occupied cells as Background
+    {
+      const CellLabel mine = id == target_id_ ? CellLabel::Target : CellLabel::OtherObject;
+      if (static_cast<int> (mine) > static_cast<int> (best))
+        best = mine;
+    }
+    else if (l == CellLabel::Free)
+      instance_free = true;
+  }
+  if (best != CellLabel::Free)
+    return best;
+  const CellLabel bg = background_->labelAt (p, resolution);
+  if (bg == CellLabel::Unknown && instance_free)
+    return CellLabel::Free;
+  return bg;
+}
+
+Eigen::AlignedBox3f
+pcl::MultiTSDFMap::bounds () const
+{
+  Eigen::AlignedBox3f b = background_->bounds ();
+  for (const auto& entry : instances_)
+  {
+    const Eigen::AlignedBox3f ib = entry.second->volume->bounds ();
+    if (!ib.isEmpty ())
+      b.extend (ib);
+  }
+  return b;
+}
+
+// ---------------------------------------------------------------------------- persistence
+bool
+pcl::MultiTSDFMap::save (const std::string& directory) const
+{
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories (directory, ec);
+  if (ec)
+  {
+    PCL_ERROR ("[pcl::MultiTSDFMap::save] cannot create directory %s: %s\n", directory.c_str (),
+               ec.message ().c_str ());
+    return false;
+  }
+  nlohmann::json j;
+  j["format"] = kFormat;
+  j["background_parameters"] = volumeParametersToJson (parameters_.background);
+  j["instance_parameters"] = volumeParametersToJson (parameters_.instance);
+  j["label_mode"] = parameters_.label_mode == InstanceLabelMode::ConsistentIds ? "consistent_ids" : "per_frame_segments";
+  j["background_label"] = parameters_.background_label;
+  j["min_association_iou"] = parameters_.min_association_iou;
+  j["association_depth_tolerance"] = parameters_.association_depth_tolerance;
+  j["min_segment_pixels"] = parameters_.min_segment_pixels;
+  j["next_id"] = next_id_;
+  j["background"] = "background.tsdf";
+  j["instances"] = nlohmann::json::array ();
+  if (!background_->save ((fs::path (directory) / "background.tsdf").string ()))
+    return false;
+  for (const auto& [id, instance] : instances_)
+  {
+    const std::string file = "instance_" + std::to_string (id) + ".tsdf";
+    if (!instance->volume->save ((fs::path (directory) / file).string ()))
+      return false;
+    nlohmann::json e;
+    e["id"] = id;
+    e["file"] = file;
+    e["class_votes"] = instance->class_votes;
+    e["observations"] = instance->observations;
+    e["observed_pixels"] = instance->observed_pixels;
+    if (!instance->point_bounds.isEmpty ())
+      e["point_bounds"] = {instance->point_bounds.min ().x (), instance->point_bounds.min ().y (),
+                           instance->point_bounds.min ().z (), instance->point_bounds.max ().x (),
+                           instance->point_bounds.max ().y (), instance->point_bounds.max ().z ()};
+    j["instances"].push_back (e);
+  }
+  const fs::path json_path = fs::path (directory) / "map.json";
+  const fs::path tmp = json_path.string () + ".tmp";
+  {
+    std::ofstream out (tmp);
+    out << j.dump (2) << "\n";
+    if (!out)
+    {
+      PCL_ERROR ("[pcl::MultiTSDFMap::save] cannot write %s\n", tmp.string ().c_str ());
+      return false;
+    }
+  }
+  fs::rename (tmp, json_path, ec);
+  if (ec)
+  {
+    PCL_ERROR ("[pcl::MultiTSDFMap::save] cannot rename %s: %s\n", tmp.string ().c_str (), ec.message ().c_str ());
+    return false;
+  }
+  return true;
+}
+
+pcl::MultiTSDFMap::Ptr
+pcl::MultiTSDFMap::load (const std::string& directory, std::string* why)
+{
+  namespace fs = std::filesystem;
+  auto fail = [&] (const std::string& reason) -> Ptr {
+    if (why)
+      *why = reason;
+    return nullptr;
+  };
+  const fs::path json_path = fs::path (directory) / "map.json";
+  std::ifstream in (json_path);
+  if (!in)
+    return fail ("cannot open " + json_path.string ());
+  try
+  {
+    nlohmann::json j;
+    in >> j;
+    if (j.value ("format", std::string ()) != kFormat)
+      return fail (json_path.string () + " is not a " + std::string (kFormat) + " file");
+    Parameters p;
+    p.background = volumeParametersFromJson (j.at ("background_parameters"));
+    p.instance = volumeParametersFromJson (j.at ("instance_parameters"));
+    const std::string mode = j.at ("label_mode").get<std::string> ();
+    if (mode != "consistent_ids" && mode != "per_frame_segments")
+      return fail ("unknown label_mode '" + mode + "'");
+    p.label_mode = mode == "consistent_ids" ? InstanceLabelMode::ConsistentIds : InstanceLabelMode::PerFrameSegments;
+    p.background_label = j.at ("background_label").get<std::uint32_t> ();
+    p.min_association_iou = j.at ("min_association_iou").get<float> ();
+    p.association_depth_tolerance = j.at ("association_depth_tolerance").get<float> ();
+    p.min_segment_pixels = j.at ("min_segment_pixels").get<std::size_t> ();
+    Ptr map;
+    try
+    {
+      map = std::make_shared<MultiTSDFMap> (p);
+    }
+    catch (const pcl::PCLException& e)
+    {
+      return fail (std::string ("invalid parameters in map.json: ") + e.what ());
+    }
+    auto read_volume = [&] (const std::string& file, const TSDFVolumeParameters& expected,
+                            std::string& reason) -> TSDFVolume::Ptr {
+      std::string inner;
+      TSDFVolume::Ptr v = TSDFVolume::load ((fs::path (directory) / file).string (), &inner);
+      if (!v)
+      {
+        reason = file + ": " + inner;
+        return nullptr;
+      }
+      if (std::abs (v->getVoxelSize () - expected.voxel_size) > 1e-7f)
+      {
+        reason = file + " has voxel size " + std::to_string (v->getVoxelSize ()) + " m but map.json says " +
+                 std::to_string (expected.voxel_size) + " m";
+        return nullptr;
+      }
+      return v;
+    };
+    std::string reason;
+    map->background_ = read_volume (j.at ("background").get<std::string> (), p.background, reason);
+    if (!map->background_)
+      return fail (reason);
+    for (const auto& e : j.at ("instances"))
+    {
+      const std::uint32_t id = e.at ("id").get<std::uint32_t> ();
+      if (id == 0 || map->instances_.count (id))
+        return fail ("instance id " + std::to_string (id) + " is zero or repeated in map.json");
+      auto instance = std::make_shared<ObjectInstance> ();
+      instance->id = id;
+      instance->volume = read_volume (e.at ("file").get<std::string> (), p.instance, reason);
+      if (!instance->volume)
+        return fail (reason);
+      instance->class_votes = e.at ("class_votes").get<std::map<std::string, std::size_t>> ();
+      instance->observations = e.at ("observations").get<std::size_t> ();
+      instance->observed_pixels = e.at ("observed_pixels").get<std::size_t> ();
+      if (e.contains ("point_bounds"))
+      {
+        const auto b = e.at ("point_bounds").get<std::vector<float>> ();
+        if (b.size () != 6)
+          return fail ("point_bounds of instance " + std::to_string (id) + " needs 6 numbers");
+        instance->point_bounds = Eigen::AlignedBox3f (Eigen::Vector3f (b[0], b[1], b[2]), Eigen::Vector3f (b[3], b[4], b[5]));
+      }
+      map->instances_[id] = instance;
+    }
+    map->next_id_ = std::max<std::uint32_t> (j.at ("next_id").get<std::uint32_t> (),
+                                             map->instances_.empty () ? 1 : map->instances_.rbegin ()->first + 1);
+    return map;
+  }
+  catch (const nlohmann::json::exception& e)
+  {
+    return fail (json_path.string () + " is corrupt: " + e.what ());
+  }
+}
+
+Eigen::Vector3i
+pcl::MultiTSDFMap::instanceColour (std::uint32_t id)
+{
+  if (id == 0)
+    return {160, 160, 160};
+  // Hues spaced by the golden angle: neighbouring ids get distinct colours.
+  const float h = std::fmod (id * 0.61803398875f, 1.f) * 6.f;
+  const float s = 0.75f, v = 0.95f;
+  const int sector = static_cast<int> (h) % 6;
+  const float frac = h - std::floor (h);
+  const float pv = v * (1 - s), q = v * (1 - s * frac), t = v * (1 - s * (1 - frac));
+  float rgb[6][3] = {{v, t, pv}, {q, v, pv}, {pv, v, t}, {pv, q, v}, {t, pv, v}, {v, pv, q}};
+  return {static_cast<int> (255 * rgb[sector][0]), static_cast<int> (255 * rgb[sector][1]),
+          static_cast<int> (255 * rgb[sector][2])};
+}
+
+bool
+pcl::MultiTSDFMap::saveColouredSurface (const std::string& path) const
+{
+  pcl::PointCloud<pcl::PointXYZL> surface;
+  getSurfaceCloud (surface);
+  pcl::PointCloud<pcl::PointXYZRGB> coloured;
+  coloured.reserve (surface.size ());
+  for (const auto& p : surface)
+  {
+    const Eigen::Vector3i c = instanceColour (p.label == parameters_.background_label ? 0 : p.label);
+    pcl::PointXYZRGB q (static_cast<std::uint8_t> (c[0]), static_cast<std::uint8_t> (c[1]),
+                        static_cast<std::uint8_t> (c[2]));
+    q.x = p.x; q.y = p.y; q.z = p.z;
+    coloured.push_back (q);
+  }
+  coloured.width = static_cast<std::uint32_t> (coloured.size ());
+  coloured.height = 1;
+  const std::string ext = std::filesystem::path (path).extension ().string ();
+  int rc = -1;
+  if (coloured.empty ())
+  {
+    PCL_ERROR ("[pcl::MultiTSDFMap::saveColouredSurface] the map has no surface to write\n");
+    return false;
+  }
+  if (ext == ".pcd")
+    rc = pcl::io::savePCDFileBinary (path, coloured);
+  else if (ext == ".ply")
+    rc = pcl::io::savePLYFileBinary (path, coloured);
+  else
+  {
+    PCL_ERROR ("[pcl::MultiTSDFMap::saveColouredSurface] unknown extension '%s' (use .pcd or .ply)\n", ext.c_str ());
+    return false;
+  }
+  if (rc != 0)
+  {
+    PCL_ERROR ("[pcl::MultiTSDFMap::saveColouredSurface] cannot write %s\n", path.c_str ());
+    return false;
+  }
+  return true;
+}
+
+#define PCL_GE_INSTANTIATE_MULTI_TSDF_INPUT(T) \
+  template void pcl::MultiTSDFMap::setInputCloud<T> (const pcl::PointCloud<T>::ConstPtr&);
+PCL_GE_INSTANTIATE_MULTI_TSDF_INPUT (pcl::PointXYZ)
+PCL_GE_INSTANTIATE_MULTI_TSDF_INPUT (pcl::PointXYZRGB)
+PCL_GE_INSTANTIATE_MULTI_TSDF_INPUT (pcl::PointXYZRGBA)
+PCL_GE_INSTANTIATE_MULTI_TSDF_INPUT (pcl::PointXYZRGBL)
+PCL_GE_INSTANTIATE_MULTI_TSDF_INPUT (pcl::PointXYZL)
