@@ -1,7 +1,12 @@
 #include <pcl_grasp_envelope/multi_tsdf_map.h>
 #include <pcl_grasp_envelope/impl/multi_tsdf_map.hpp>
 #include <pcl_grasp_envelope/pose_utils.h>
+#include <pcl_grasp_envelope/surface_raycaster.h>
+#include <pcl_grasp_envelope/tsdf_mesher.h>
 
+#include "tsdf_volume_impl.h"  // detail::KeyHash
+
+#include <pcl/conversions.h>
 #include <pcl/console/print.h>
 #include <pcl/exceptions.h>
 #include <pcl/io/pcd_io.h>
@@ -126,7 +131,10 @@ pcl::MultiTSDFMap::removeInstance (std::uint32_t id)
 {
   if (target_id_ == id)
     target_id_ = 0;
-  return instances_.erase (id) > 0;
+  if (instances_.erase (id) == 0)
+    return false;
+  ++structure_version_;
+  return true;
 }
 
 pcl::ObjectInstance::Ptr
@@ -137,6 +145,7 @@ pcl::MultiTSDFMap::createInstance (std::uint32_t id)
   instance->volume = std::make_shared<TSDFVolume> (parameters_.instance);
   instances_[id] = instance;
   next_id_ = std::max (next_id_, id + 1);
+  ++structure_version_;
   return instance;
 }
 
@@ -367,6 +376,7 @@ pcl::MultiTSDFMap::integrate ()
       if (is_new)
       {
         instances_.erase (id);
+        ++structure_version_;
         a.new_instances.erase (std::remove (a.new_instances.begin (), a.new_instances.end (), id),
                                a.new_instances.end ());
       }
@@ -450,6 +460,37 @@ pcl::MultiTSDFMap::getInstanceSurface (std::uint32_t id, pcl::PointCloud<pcl::Po
   return true;
 }
 
+bool
+pcl::MultiTSDFMap::fitInstancePrimitive (std::uint32_t id, TargetPrimitive& primitive, std::string* why,
+                                         TargetPrimitiveFitting<pcl::PointXYZ>* fitting) const
+{
+  const auto it = instances_.find (id);
+  if (it == instances_.end ())
+  {
+    if (why)
+      *why = "no instance with id " + std::to_string (id) + " (the map has " + std::to_string (instances_.size ()) +
+             ")";
+    return false;
+  }
+  TargetPrimitiveFitting<pcl::PointXYZ> own;
+  TargetPrimitiveFitting<pcl::PointXYZ>& fit = fitting ? *fitting : own;
+  pcl::PointCloud<pcl::PointXYZ>::Ptr surface (new pcl::PointCloud<pcl::PointXYZ>);
+  detail::extractSurfacePoints (*it->second->volume, *surface);
+  fit.setInputCloud (surface);
+  TargetShape shape;
+  const std::string cls = it->second->classLabel ();
+  using Choice = TargetPrimitiveFitting<pcl::PointXYZ>::ShapeChoice;
+  const Choice before = fit.getShape ();
+  if (before == Choice::Automatic && !cls.empty () && shapeForClass (cls, shape))
+    fit.setShape (shape == TargetShape::Sphere ? Choice::Sphere : Choice::Cylinder);
+  const bool ok = fit.compute (primitive);
+  fit.setShape (before);
+  if (!ok && why)
+    *why = "instance " + std::to_string (id) + " (" + std::to_string (surface->size ()) +
+           " surface points): " + fit.getErrorMessage ();
+  return ok;
+}
+
 void
 pcl::MultiTSDFMap::getSurfaceCloud (pcl::PointCloud<pcl::PointXYZL>& surface) const
 {
@@ -479,46 +520,21 @@ void
 pcl::MultiTSDFMap::renderLabels (const CameraIntrinsics& k, const Eigen::Isometry3f& camera_to_map,
                                  std::vector<std::uint32_t>& labels, std::vector<float>* depth_out) const
 {
-  // Z-buffered splats of the surface points of every map, one voxel wide: the background is
-  // drawn too (label 0) so that it occludes instances behind it.
-  const std::size_t n = static_cast<std::size_t> (std::max (k.width, 0)) * std::max (k.height, 0);
-  labels.assign (n, 0);
-  std::vector<float> zbuf (n, std::numeric_limits<float>::infinity ());
-  const Eigen::Matrix3f r_cw = camera_to_map.linear ().transpose ();
-  const Eigen::Vector3f t_cw = -(r_cw * camera_to_map.translation ());
-  pcl::PointCloud<pcl::PointXYZ> points;
-  auto draw = [&] (const TSDFVolume& volume, std::uint32_t label) {
-    detail::extractSurfacePoints (volume, points);
-    const float vs = volume.getVoxelSize ();
-    for (const auto& p : points)
-    {
-      const Eigen::Vector3f c = r_cw * p.getVector3fMap () + t_cw;
-      float u, v;
-      if (!k.project (c, u, v))
-        continue;
-      const int radius = static_cast<int> (std::lround (0.5f * k.fx * vs / c.z ()));
-      const int uc = static_cast<int> (std::lround (u)), vc = static_cast<int> (std::lround (v));
-      for (int y = std::max (vc - radius, 0); y <= std::min (vc + radius, k.height - 1); ++y)
-        for (int x = std::max (uc - radius, 0); x <= std::min (uc + radius, k.width - 1); ++x)
-        {
-          const std::size_t i = static_cast<std::size_t> (y) * k.width + x;
-          if (c.z () < zbuf[i])
-          {
-            zbuf[i] = c.z ();
-            labels[i] = label;
-          }
-        }
-    }
-  };
-  draw (*background_, 0);
-  for (const auto& [id, instance] : instances_)
-    draw (*instance->volume, id);
-  if (depth_out)
+  std::lock_guard<std::mutex> lock (raycaster_mutex_);
+  if (!raycaster_ || raycaster_structure_ != structure_version_)
   {
-    depth_out->resize (n);
-    for (std::size_t i = 0; i < n; ++i)
-      (*depth_out)[i] = std::isfinite (zbuf[i]) ? zbuf[i] : kNaN;
+    // The background is rendered too (label 0) so that it occludes instances behind it.
+    raycaster_ = std::make_unique<SurfaceRaycaster> ();
+    raycaster_->addVolume (background_, 0);
+    for (const auto& [id, instance] : instances_)
+      raycaster_->addVolume (instance->volume, id);
+    raycaster_structure_ = structure_version_;
   }
+  raycaster_->update ();  // re-meshes only the blocks changed since the last render
+  std::vector<float> depth;
+  raycaster_->renderDepth (k, camera_to_map, depth, nullptr, &labels);
+  if (depth_out)
+    *depth_out = std::move (depth);
 }
 
 std::uint32_t
@@ -564,7 +580,7 @@ pcl::MultiTSDFMap::getCells (const Eigen::AlignedBox3f& region, float resolution
     PCL_ERROR ("[pcl::MultiTSDFMap::getCells] resolution must be positive and the region finite and non-empty\n");
     return false;
   }
-  tsl::robin_map<std::uint64_t, OccupancyCell> merged;
+  tsl::robin_map<std::uint64_t, OccupancyCell, detail::KeyHash> merged;  // mixing hash: packed keys are regular
   std::vector<OccupancyCell> part;
   if (!background_->getCells (region, resolution, include_unknown, part))
     return false;
@@ -800,6 +816,7 @@ pcl::MultiTSDFMap::load (const std::string& directory, std::string* why)
       }
       map->instances_[id] = instance;
     }
+    ++map->structure_version_;
     map->next_id_ = std::max<std::uint32_t> (j.at ("next_id").get<std::uint32_t> (),
                                              map->instances_.empty () ? 1 : map->instances_.rbegin ()->first + 1);
     return map;
@@ -808,6 +825,128 @@ pcl::MultiTSDFMap::load (const std::string& directory, std::string* why)
   {
     return fail (json_path.string () + " is corrupt: " + e.what ());
   }
+}
+
+namespace {
+
+/** Appends the welded marching-cubes mesh of \a volume, vertices coloured \a colour. */
+void
+appendColouredMesh (const pcl::TSDFVolume::ConstPtr& volume, const Eigen::Vector3i& colour,
+                    pcl::PointCloud<pcl::PointXYZRGBNormal>& vertices, std::vector<pcl::Vertices>& polygons)
+{
+  pcl::TSDFMesher mesher;
+  mesher.setInputVolume (volume);
+  mesher.update ();
+  std::vector<Eigen::Vector3f> v, n;
+  std::vector<Eigen::Vector3i> t;
+  mesher.getWeldedMesh (v, t, &n);
+  const auto offset = static_cast<std::uint32_t> (vertices.size ());
+  for (std::size_t i = 0; i < v.size (); ++i)
+  {
+    pcl::PointXYZRGBNormal p;
+    p.getVector3fMap () = v[i];
+    p.getNormalVector3fMap () = n[i];
+    p.r = static_cast<std::uint8_t> (colour[0]);
+    p.g = static_cast<std::uint8_t> (colour[1]);
+    p.b = static_cast<std::uint8_t> (colour[2]);
+    p.a = 255;
+    p.curvature = 0.f;
+    vertices.push_back (p);
+  }
+  for (const Eigen::Vector3i& tri : t)
+  {
+    pcl::Vertices poly;
+    poly.vertices = {offset + static_cast<std::uint32_t> (tri[0]), offset + static_cast<std::uint32_t> (tri[1]),
+                     offset + static_cast<std::uint32_t> (tri[2])};
+    polygons.push_back (std::move (poly));
+  }
+}
+
+void
+finishMesh (pcl::PointCloud<pcl::PointXYZRGBNormal>& vertices, std::vector<pcl::Vertices>& polygons,
+            pcl::PolygonMesh& mesh)
+{
+  vertices.width = static_cast<std::uint32_t> (vertices.size ());
+  vertices.height = 1;
+  pcl::toPCLPointCloud2 (vertices, mesh.cloud);
+  mesh.polygons = std::move (polygons);
+}
+
+} // namespace
+
+bool
+pcl::MultiTSDFMap::getInstanceMesh (std::uint32_t id, pcl::PolygonMesh& mesh) const
+{
+  mesh = pcl::PolygonMesh ();
+  const auto it = instances_.find (id);
+  if (it == instances_.end ())
+  {
+    PCL_ERROR ("[pcl::MultiTSDFMap::getInstanceMesh] no instance with id %u (the map has %zu)\n", id,
+               instances_.size ());
+    return false;
+  }
+  pcl::PointCloud<pcl::PointXYZRGBNormal> vertices;
+  std::vector<pcl::Vertices> polygons;
+  appendColouredMesh (it->second->volume, instanceColour (id), vertices, polygons);
+  finishMesh (vertices, polygons, mesh);
+  return true;
+}
+
+void
+pcl::MultiTSDFMap::getColouredMesh (pcl::PolygonMesh& mesh, bool with_background) const
+{
+  pcl::PointCloud<pcl::PointXYZRGBNormal> vertices;
+  std::vector<pcl::Vertices> polygons;
+  if (with_background)
+    appendColouredMesh (background_, instanceColour (0), vertices, polygons);
+  for (const auto& [id, instance] : instances_)
+    appendColouredMesh (instance->volume, instanceColour (id), vertices, polygons);
+  finishMesh (vertices, polygons, mesh);
+}
+
+bool
+pcl::MultiTSDFMap::saveColouredMesh (const std::string& path, bool with_background) const
+{
+  pcl::PolygonMesh mesh;
+  getColouredMesh (mesh, with_background);
+  if (mesh.polygons.empty ())
+  {
+    PCL_ERROR ("[pcl::MultiTSDFMap::saveColouredMesh] the map has no surface to write to %s\n", path.c_str ());
+    return false;
+  }
+  return saveMesh (path, mesh);
+}
+
+bool
+pcl::MultiTSDFMap::saveInstanceMeshes (const std::string& directory) const
+{
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories (directory, ec);
+  if (ec)
+  {
+    PCL_ERROR ("[pcl::MultiTSDFMap::saveInstanceMeshes] cannot create directory %s: %s\n", directory.c_str (),
+               ec.message ().c_str ());
+    return false;
+  }
+  for (const auto& entry : instances_)
+  {
+    pcl::PolygonMesh mesh;
+    getInstanceMesh (entry.first, mesh);
+    const std::string path = (fs::path (directory) / ("instance_" + std::to_string (entry.first) + ".ply")).string ();
+    if (!saveMesh (path, mesh))
+      return false;
+  }
+  return true;
+}
+
+std::size_t
+pcl::MultiTSDFMap::memoryUsage () const
+{
+  std::size_t bytes = background_->memoryUsage ();
+  for (const auto& entry : instances_)
+    bytes += entry.second->volume->memoryUsage ();
+  return bytes;
 }
 
 Eigen::Vector3i

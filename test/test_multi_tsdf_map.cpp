@@ -6,12 +6,15 @@
 #include "common/semantic_scenes.h"
 #include "common/test_data_path.h"
 
+#include <pcl/conversions.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
 #include <pcl/kdtree/kdtree_flann.h>
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -131,6 +134,44 @@ TEST (MultiTSDFMap, PerFrameSegmentsAreAssociatedByRenderedOverlap)
     EXPECT_GT (entry.second, 0.5f);
 }
 
+TEST (MultiTSDFMap, RenderedLabelImageMatchesTheScene)
+{
+  const auto map = fuseShelf (pcl::InstanceLabelMode::ConsistentIds);
+  const auto scene = pcl_ge_test::shelfScene ();
+  // A view between the fused ones: the Embree label rendering of the maps against the
+  // labels of the true scene from there.
+  const auto pose = pcl_ge_test::frontViews (5, 0.75f, 0.5f, 0.45f)[1];
+  const auto truth = pcl_ge_test::renderLabelled (scene, kCamera, pose);
+  std::vector<std::uint32_t> labels;
+  std::vector<float> depth;
+  map->renderLabels (kCamera, pose, labels, &depth);
+  ASSERT_EQ (labels.size (), truth->size ());
+  ASSERT_EQ (depth.size (), truth->size ());
+  std::size_t object_pixels = 0, agree = 0, depth_ok = 0, both = 0;
+  for (std::size_t i = 0; i < labels.size (); ++i)
+  {
+    const auto& t = (*truth)[i];
+    if (t.label != 0)
+    {
+      ++object_pixels;
+      agree += labels[i] == t.label;
+    }
+    if (std::isfinite (t.z) && std::isfinite (depth[i]))
+    {
+      ++both;
+      depth_ok += std::abs (depth[i] - t.z) < 0.01f;
+    }
+  }
+  ASSERT_GT (object_pixels, 5000u);
+  EXPECT_GE (static_cast<double> (agree) / object_pixels, 0.9) << agree << " of " << object_pixels;
+  EXPECT_GE (static_cast<double> (depth_ok) / both, 0.9);
+  // Removing an instance removes it from the rendering (the raycaster is rebuilt).
+  ASSERT_TRUE (map->removeInstance (2));
+  map->renderLabels (kCamera, pose, labels);
+  EXPECT_EQ (std::count (labels.begin (), labels.end (), 2u), 0);
+  EXPECT_GT (std::count (labels.begin (), labels.end (), 1u), 500);
+}
+
 TEST (MultiTSDFMap, BackgroundGrowsNoSurfaceInsideObjects)
 {
   const auto map = fuseShelf (pcl::InstanceLabelMode::ConsistentIds);
@@ -177,16 +218,10 @@ TEST (MultiTSDFMap, FittedPrimitivesOfInstancesWithinOneVoxel)
     const pcl_ge_test::SceneObject& o = scene.objects[label];
     if (o.kind == pcl_ge_test::SceneObject::Kind::Box)
       continue;
-    pcl::PointCloud<pcl::PointXYZ>::Ptr surface (new pcl::PointCloud<pcl::PointXYZ>);
-    ASSERT_TRUE (map->getInstanceSurface (id, *surface));
-    pcl::TargetPrimitiveFitting<pcl::PointXYZ> fitting;
-    fitting.setInputCloud (surface);
-    pcl::TargetShape hint;
-    if (pcl::shapeForClass (map->getInstance (id)->classLabel (), hint))
-      fitting.setShape (hint == pcl::TargetShape::Sphere ? pcl::TargetPrimitiveFitting<pcl::PointXYZ>::ShapeChoice::Sphere
-                                                          : pcl::TargetPrimitiveFitting<pcl::PointXYZ>::ShapeChoice::Cylinder);
+    // The class ("can", "ball") picks the shape.
     pcl::TargetPrimitive primitive;
-    ASSERT_TRUE (fitting.compute (primitive)) << fitting.getErrorMessage ();
+    std::string why;
+    ASSERT_TRUE (map->fitInstancePrimitive (id, primitive, &why)) << why;
     SCOPED_TRACE ("object " + std::to_string (label));
     EXPECT_NEAR (primitive.radius, o.size.x (), kFine);
     EXPECT_LT ((primitive.center ().head<2> () - o.center.head<2> ()).norm (), kFine);
@@ -202,10 +237,33 @@ TEST (MultiTSDFMap, FittedPrimitivesOfInstancesWithinOneVoxel)
       EXPECT_NEAR (primitive.center ().z (), o.center.z (), kFine);
     }
     // Without the class hint the residual chooses the same shape.
-    fitting.setShape (pcl::TargetPrimitiveFitting<pcl::PointXYZ>::ShapeChoice::Automatic);
+    pcl::PointCloud<pcl::PointXYZ>::Ptr surface (new pcl::PointCloud<pcl::PointXYZ>);
+    ASSERT_TRUE (map->getInstanceSurface (id, *surface));
+    pcl::TargetPrimitiveFitting<pcl::PointXYZ> fitting;
+    fitting.setInputCloud (surface);
     pcl::TargetPrimitive automatic;
-    ASSERT_TRUE (fitting.compute (automatic));
+    ASSERT_TRUE (fitting.compute (automatic)) << fitting.getErrorMessage ();
     EXPECT_EQ (automatic.shape, primitive.shape);
+    // A forced shape wins over the class.
+    pcl::TargetPrimitiveFitting<pcl::PointXYZ> forced;
+    forced.setShape (o.kind == pcl_ge_test::SceneObject::Kind::Sphere
+                         ? pcl::TargetPrimitiveFitting<pcl::PointXYZ>::ShapeChoice::Cylinder
+                         : pcl::TargetPrimitiveFitting<pcl::PointXYZ>::ShapeChoice::Sphere);
+    pcl::TargetPrimitive other;
+    if (map->fitInstancePrimitive (id, other, &why, &forced))
+      EXPECT_NE (other.shape, primitive.shape);
+    // A manual pose and size override stays available.
+    pcl::TargetPrimitive manual;
+    manual.shape = pcl::TargetShape::Cylinder;
+    manual.pose = pcl::makePrimitivePose (o.center, Eigen::Vector3f::UnitZ ());
+    manual.radius = 0.05f;
+    manual.height = 0.2f;
+    pcl::TargetPrimitiveFitting<pcl::PointXYZ> with_manual;
+    with_manual.setManualPrimitive (manual);
+    pcl::TargetPrimitive got;
+    ASSERT_TRUE (map->fitInstancePrimitive (id, got, &why, &with_manual)) << why;
+    EXPECT_TRUE (got.manual);
+    EXPECT_FLOAT_EQ (got.radius, 0.05f);
   }
 }
 
@@ -221,7 +279,10 @@ TEST (MultiTSDFMap, OccupancyReadsTargetOthersBackgroundAndUnknown)
   const pcl_ge_test::SceneObject& other = scene.objects[2];
   EXPECT_EQ (map->labelAt (other.center - Eigen::Vector3f (0.f, other.size.x (), 0.f), kFine), pcl::CellLabel::OtherObject);
   EXPECT_EQ (map->labelAt ({0.3f, -0.15f, -0.001f}, 0.01f), pcl::CellLabel::Background);  // board top
-  EXPECT_EQ (map->labelAt ({0.f, -0.35f, 0.25f}, 0.01f), pcl::CellLabel::Free);            // air in front
+  // Air just above the board in front of the objects (seen free within the truncation band;
+  // farther out the scene's open sky keeps TSDFVolume from certifying whole blocks free).
+  const Eigen::Vector3f air (0.3f, -0.15f, 0.025f);
+  EXPECT_EQ (map->labelAt (air, 0.01f), pcl::CellLabel::Free);
   EXPECT_EQ (map->labelAt ({0.f, 0.f, -0.1f}, 0.01f), pcl::CellLabel::Unknown);             // under the board
 
   const Eigen::AlignedBox3f region (target.center - Eigen::Vector3f::Constant (0.15f),
@@ -264,7 +325,7 @@ TEST (MultiTSDFMap, OccupancyReadsTargetOthersBackgroundAndUnknown)
   EXPECT_EQ (map->labelAt (target_front, kFine), pcl::CellLabel::OtherObject);
   EXPECT_TRUE (map->bounds ().contains (target.center));
   EXPECT_EQ (map->instanceAt (target_front), 1u);
-  EXPECT_EQ (map->instanceAt ({0.f, -0.35f, 0.25f}), 0u);
+  EXPECT_EQ (map->instanceAt (air), 0u);
 }
 
 TEST (MultiTSDFMap, SaveAndLoadKeepInstancesAndOccupancy)
@@ -295,6 +356,41 @@ TEST (MultiTSDFMap, SaveAndLoadKeepInstancesAndOccupancy)
   for (const auto& p : coloured)
     colours.insert (p.rgba & 0xffffff);
   EXPECT_EQ (colours.size (), 5u);  // four instances and the grey background
+
+  // Meshes coloured by instance: each instance's mesh lies on its object, in its colour.
+  const auto scene = pcl_ge_test::shelfScene ();
+  for (const std::uint32_t id : map->getInstanceIds ())
+  {
+    pcl::PolygonMesh instance_mesh;
+    ASSERT_TRUE (map->getInstanceMesh (id, instance_mesh));
+    ASSERT_GT (instance_mesh.polygons.size (), 100u) << "instance " << id;
+    pcl::PointCloud<pcl::PointXYZRGBNormal> vertices;
+    pcl::fromPCLPointCloud2 (instance_mesh.cloud, vertices);
+    const Eigen::Vector3i c = pcl::MultiTSDFMap::instanceColour (id);
+    std::size_t on_object = 0;
+    for (const auto& v : vertices)
+    {
+      EXPECT_EQ (Eigen::Vector3i (v.r, v.g, v.b), c);
+      on_object += std::abs (scene.objects[id].distance (v.getVector3fMap ())) < 2 * kFine;
+    }
+    EXPECT_GE (static_cast<double> (on_object) / vertices.size (), 0.95) << "instance " << id;
+  }
+  pcl::PolygonMesh all, objects_only;
+  map->getColouredMesh (all);
+  map->getColouredMesh (objects_only, false);
+  EXPECT_GT (all.polygons.size (), objects_only.polygons.size ());
+  ASSERT_TRUE (map->saveColouredMesh (dir + "/mesh.ply"));
+  pcl::PolygonMesh reread;
+  ASSERT_EQ (pcl::io::loadPLYFile (dir + "/mesh.ply", reread), 0);
+  EXPECT_EQ (reread.polygons.size (), all.polygons.size ());
+  ASSERT_TRUE (map->saveInstanceMeshes (dir + "/meshes"));
+  for (const std::uint32_t id : map->getInstanceIds ())
+    EXPECT_TRUE (std::filesystem::exists (dir + "/meshes/instance_" + std::to_string (id) + ".ply"));
+  EXPECT_FALSE (map->saveColouredMesh (dir + "/mesh.xyz"));  // unknown extension
+  pcl::PolygonMesh none;
+  EXPECT_FALSE (map->getInstanceMesh (42, none));
+  EXPECT_FALSE (pcl::MultiTSDFMap ().saveColouredMesh (dir + "/empty.ply"));  // nothing to write
+  EXPECT_GT (map->memoryUsage (), map->getBackground ().memoryUsage ());
 
   // Corrupt and missing files are reported, not loaded.
   {
@@ -368,8 +464,14 @@ TEST (MultiTSDFMap, BadInputIsReported)
   pcl::PointCloud<pcl::PointXYZL>::Ptr speck (new pcl::PointCloud<pcl::PointXYZL> (*labelled));
   for (auto& p : *speck)
     p.label = 0;
-  for (int u = 300; u < 305; ++u)
-    speck->at (u, 200).label = 77;
+  int specks = 0;
+  for (std::size_t i = speck->size () / 2; i < speck->size () && specks < 5; ++i)
+    if (std::isfinite ((*speck)[i].z))
+    {
+      (*speck)[i].label = 77;
+      ++specks;
+    }
+  ASSERT_EQ (specks, 5);
   pcl::MultiTSDFMap small;
   small.setInputCloud<pcl::PointXYZL> (speck);
   small.setIntrinsics (kCamera);
@@ -399,14 +501,15 @@ TEST (MultiTSDFMap, TooFewPointsToFitAnInstanceIsAnError)
   map.setSensorPose (pose);
   ASSERT_TRUE (map.integrate ());
   ASSERT_TRUE (map.hasInstance (1));
-  pcl::PointCloud<pcl::PointXYZ>::Ptr surface (new pcl::PointCloud<pcl::PointXYZ>);
-  ASSERT_TRUE (map.getInstanceSurface (1, *surface));
   pcl::TargetPrimitiveFitting<pcl::PointXYZ> fitting;
-  fitting.setInputCloud (surface);
   fitting.setMinPoints (200);
   pcl::TargetPrimitive primitive;
-  EXPECT_FALSE (fitting.compute (primitive));
-  EXPECT_NE (fitting.getErrorMessage ().find ("too few"), std::string::npos) << fitting.getErrorMessage ();
+  std::string why;
+  EXPECT_FALSE (map.fitInstancePrimitive (1, primitive, &why, &fitting));
+  EXPECT_NE (why.find ("too few"), std::string::npos) << why;
+  EXPECT_NE (why.find ("instance 1"), std::string::npos) << why;
+  EXPECT_FALSE (map.fitInstancePrimitive (42, primitive, &why));
+  EXPECT_NE (why.find ("no instance with id 42"), std::string::npos) << why;
 }
 
 namespace {

@@ -2,8 +2,10 @@
 
 #include <pcl_grasp_envelope/camera_intrinsics.h>
 #include <pcl_grasp_envelope/occupancy_source.h>
+#include <pcl_grasp_envelope/target_primitive_fitting.h>
 #include <pcl_grasp_envelope/tsdf_volume.h>
 
+#include <pcl/PolygonMesh.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
@@ -12,10 +14,13 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
 namespace pcl {
+
+class SurfaceRaycaster;
 
 /** \brief How the labels of the input frames name object instances. */
 enum class InstanceLabelMode : std::uint8_t
@@ -188,14 +193,25 @@ public:
   bool
   getInstanceSurface (std::uint32_t id, pcl::PointCloud<pcl::PointXYZ>& surface) const;
 
+  /** \brief Fits the grasp-envelope primitive of instance \a id to its surface points
+    * (TargetPrimitiveFitting<PointXYZ>): unless \a fitting forces a shape, the shape its
+    * class names (shapeForClass), else the lower residual; \a fitting carries the other settings (up vector, thresholds, a manual
+    * primitive, which then wins). \return false with the reason in \a why when there is no
+    * such instance or the fit fails (e.g. too few points). */
+  bool
+  fitInstancePrimitive (std::uint32_t id, TargetPrimitive& primitive, std::string* why = nullptr,
+                        TargetPrimitiveFitting<pcl::PointXYZ>* fitting = nullptr) const;
+
   /** \brief Surface points of every map: label = instance id, background_label for the
     * background map. */
   void
   getSurfaceCloud (pcl::PointCloud<pcl::PointXYZL>& surface) const;
 
   /** \brief Instance labels seen by a camera (row-major, 0 = nothing or background): the
-    * label image the maps raycast into the view, as used for per-frame association.
-    * \a depth (if given) gets the rendered depth (metres, NaN for no hit). */
+    * label image the maps raycast into the view (Embree, SurfaceRaycaster over the
+    * marching-cubes surfaces of all maps; the background occludes), as used for per-frame
+    * association. \a depth (if given) gets the rendered depth along the optical axis
+    * (metres, NaN for no hit). The meshes are updated incrementally. */
   void
   renderLabels (const CameraIntrinsics& intrinsics, const Eigen::Isometry3f& camera_to_map,
                 std::vector<std::uint32_t>& labels, std::vector<float>* depth = nullptr) const;
@@ -235,6 +251,30 @@ public:
   bool
   saveColouredSurface (const std::string& path) const;
 
+  /** \brief The marching-cubes mesh of instance \a id (map frame), vertices coloured
+    * instanceColour(id). \return false (PCL_ERROR) when there is no such instance. */
+  bool
+  getInstanceMesh (std::uint32_t id, pcl::PolygonMesh& mesh) const;
+
+  /** \brief The meshes of all maps in one pcl::PolygonMesh, vertices coloured by instance
+    * (the background grey; \a with_background false leaves it out). */
+  void
+  getColouredMesh (pcl::PolygonMesh& mesh, bool with_background = true) const;
+
+  /** \brief Writes getColouredMesh() by extension (.ply, .vtk, .pcd: see saveMesh()).
+    * \return false with a PCL_ERROR (also for an empty map). */
+  bool
+  saveColouredMesh (const std::string& path, bool with_background = true) const;
+
+  /** \brief Writes one mesh file per instance, \a directory/instance_<id>.ply (created if
+    * needed). \return false with a PCL_ERROR. */
+  bool
+  saveInstanceMeshes (const std::string& directory) const;
+
+  /** \brief Bytes held by all maps (TSDFVolume::memoryUsage() summed). */
+  std::size_t
+  memoryUsage () const;
+
   /** \brief Colour of instance \a id in exports (0: background grey). */
   static Eigen::Vector3i
   instanceColour (std::uint32_t id);
@@ -265,6 +305,13 @@ private:
   bool has_intrinsics_ = false, has_estimated_intrinsics_ = false;
   Eigen::Isometry3f pose_ = Eigen::Isometry3f::Identity ();
   FrameAssociation association_;
+
+  // Embree label rendering (renderLabels): rebuilt when the set of maps changes, else
+  // updated incrementally; guarded so that const renders may run from several threads.
+  mutable std::mutex raycaster_mutex_;
+  mutable std::unique_ptr<SurfaceRaycaster> raycaster_;
+  mutable std::uint64_t raycaster_structure_ = ~std::uint64_t (0);
+  std::uint64_t structure_version_ = 0;  // bumped when a map is created, removed or replaced
 };
 
 namespace detail {
