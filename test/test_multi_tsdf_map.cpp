@@ -1,3 +1,6 @@
+#include <pcl_grasp_envelope/collision_map.h>
+#include <pcl_grasp_envelope/grasp_envelope_estimation.h>
+#include <pcl_grasp_envelope/grasp_envelope_reference.h>
 #include <pcl_grasp_envelope/multi_tsdf_map.h>
 #include <pcl_grasp_envelope/target_primitive_fitting.h>
 #include <pcl_grasp_envelope/tsdf_volume.h>
@@ -304,7 +307,8 @@ TEST (MultiTSDFMap, OccupancyReadsTargetOthersBackgroundAndUnknown)
       ++target_off_surface;
     if (c.label == pcl::CellLabel::Background)
       for (std::size_t o = 1; o < scene.objects.size (); ++o)
-        ASSERT_GT (scene.objects[o].distance (centre), -0.01f) << "background cell inside object " << o;
+        if (scene.objects[o].label != 0)
+          ASSERT_GT (scene.objects[o].distance (centre), -0.01f) << "background cell inside object " << o;
   }
   EXPECT_GT (counts[pcl::CellLabel::Target], 100u);
   EXPECT_GT (counts[pcl::CellLabel::Background], 100u);
@@ -614,4 +618,82 @@ TEST (MultiTSDFMap, MosdLabelledAndUnlabelledPathsFindTheSameObjects)
       EXPECT_EQ (cluster_of[id], 1u) << "instance " << id;
     EXPECT_EQ (result.clusters.size (), ids.size ());
   }
+}
+
+TEST (MultiTSDFMap, GraspEnvelopeEstimationReadsTargetOthersAndBackground)
+{
+  // Target = cylinder 1's fine map, other objects = the other instances, environment = the
+  // background. With the default unknown policy (occupied for the palm) these four views
+  // from the front leave every palm pose of this small grid touching unobserved space (the
+  // background certifies free space in whole 8 cm blocks only), so the envelopes are checked
+  // with unknown space free, and the default policy may only remove samples.
+  const auto map = fuseShelf (pcl::InstanceLabelMode::ConsistentIds);
+  const auto scene = pcl_ge_test::shelfScene ();
+  ASSERT_TRUE (map->setTargetInstance (1));
+  pcl::TargetPrimitive fitted;
+  std::string why;
+  ASSERT_TRUE (map->fitInstancePrimitive (1, fitted, &why)) << why;
+  ASSERT_EQ (fitted.shape, pcl::TargetShape::Cylinder);
+
+  const float res = 0.01f;
+  pcl::GraspEnvelopePrimitive prim = pcl::GraspEnvelopePrimitive::cylinder (0.1f, 0.2f, 5, 40, -0.03f, 0.03f, 3);
+  prim.setPose (fitted.pose);
+  pcl::CollisionMapPrecompute pre;
+  pre.setGripper (pcl::GripperModel::velvetFingers ());
+  pre.setPrimitive (prim);
+  pre.setResolution (res);
+  auto collision_map = std::make_shared<pcl::CollisionMap> ();
+  ASSERT_TRUE (pre.compute (*collision_map));
+
+  pcl::GraspEnvelopeEstimation<pcl::PointXYZ> est;
+  est.setOccupancySource (map);
+  est.setPrimitive (prim);
+  est.setCollisionMap (collision_map);
+  est.setMaxEnvelopes (3);
+  std::vector<pcl::GraspEnvelope> envelopes;
+  ASSERT_TRUE (est.compute (envelopes)) << est.getReason ();
+  EXPECT_GT (est.getTiming ().pass.target_cells, 0u);
+  std::printf ("unknown palm-occupied: %zu envelopes, %zu valid samples of %zu (%s)\n", envelopes.size (),
+               est.getValidCount (), est.getSampleStates ().size (), est.getReason ().c_str ());
+  // The exact reference on the same occupancy (known cells as points at their centres, the
+  // unknown ones occupied for the palm only is not expressible there: compare the pass with
+  // unknown space free against the reference on the known cells).
+  std::vector<pcl::OccupancyCell> cells;
+  ASSERT_TRUE (map->getCells (pcl::detail::reachRegion (*collision_map, prim.getPose ()), res, false, cells));
+  std::vector<Eigen::Vector3f> points;
+  std::vector<std::uint8_t> is_target;
+  std::size_t others = 0;
+  for (const auto& c : cells)
+  {
+    points.push_back ((c.index.cast<float> () + Eigen::Vector3f::Constant (0.5f)) * res);
+    is_target.push_back (c.label == pcl::CellLabel::Target);
+    others += c.label == pcl::CellLabel::OtherObject;
+  }
+  EXPECT_GT (others, 0u) << "the reach must include other objects, or the test proves little";
+  pcl::GraspEnvelopeEstimation<pcl::PointXYZ> known_only;
+  known_only.setOccupancySource (map);
+  known_only.setPrimitive (prim);
+  known_only.setCollisionMap (collision_map);
+  known_only.setUnknownPolicy (false, false);
+  std::vector<pcl::GraspEnvelope> free_envelopes;
+  ASSERT_TRUE (known_only.compute (free_envelopes)) << known_only.getReason ();
+  ASSERT_FALSE (free_envelopes.empty ()) << known_only.getReason ();
+  std::printf ("unknown free: %zu envelopes, Q %zu, %zu valid samples of %zu\n", free_envelopes.size (),
+               free_envelopes[0].quality, known_only.getValidCount (), known_only.getSampleStates ().size ());
+  std::vector<pcl::GraspSampleState> exact;
+  pcl::reference::sampleStatesExhaustive (prim, collision_map->getGripper (), points, is_target,
+                                          2.f * collision_map->getMargin (), exact);
+  const auto cmp = pcl::reference::compareSampleStates (prim, known_only.getSampleStates (), exact);
+  EXPECT_TRUE (cmp.sound ()) << cmp.first_problem;
+  EXPECT_GT (cmp.fast_valid, 0u);
+  EXPECT_EQ (pcl::reference::verifyEnvelopes (free_envelopes, exact, &why), 0u) << why;
+  // Treating unknown space as palm-occupied can only remove valid samples.
+  EXPECT_LE (est.getValidCount (), known_only.getValidCount ());
+
+  // Without a target the map has no target cells: the envelope estimation says so.
+  map->clearTargetInstance ();
+  std::vector<pcl::GraspEnvelope> none;
+  ASSERT_TRUE (known_only.compute (none)) << known_only.getReason ();
+  EXPECT_TRUE (none.empty ());
+  EXPECT_FALSE (known_only.getReason ().empty ());
 }

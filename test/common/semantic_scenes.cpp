@@ -118,6 +118,7 @@ pcl_ge_test::shelfScene ()
   s.objects.push_back ({K::Cylinder, 2, {0.02f, 0.08f, 0.09f}, {0.03f, 0.03f, 0.18f}});
   s.objects.push_back ({K::Sphere, 3, {0.2f, -0.04f, 0.045f}, {0.045f, 0.045f, 0.045f}});
   s.objects.push_back ({K::Box, 4, {-0.06f, -0.1f, 0.05f}, {0.06f, 0.05f, 0.1f}});
+  s.objects.push_back ({K::Box, 0, {0.f, 0.21f, 0.2f}, {0.8f, 0.02f, 0.44f}});  // back panel
   return s;
 }
 

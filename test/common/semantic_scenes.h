@@ -33,8 +33,9 @@ struct SemanticScene
   int nearest (const Eigen::Vector3f& p, float* distance = nullptr) const;
 };
 
-/** \brief A 0.8 m × 0.4 m shelf board (top at z = 0) with two cylinders (labels 1, 2), a
-  * sphere (3) and a box (4) standing apart on it. */
+/** \brief A 0.8 m × 0.4 m shelf board (top at z = 0) with a back panel (label 0, at
+  * y = 0.2 … 0.22) and two cylinders (labels 1, 2), a sphere (3) and a box (4) standing apart
+  * on it. objects[0] is the board, objects[label] object \a label, objects[5] the panel. */
 SemanticScene
 shelfScene ();
 
