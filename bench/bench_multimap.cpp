@@ -2,9 +2,17 @@
 // 5 and 20 object instances on a shelf board, against a single TSDFVolume at the fine
 // resolution (5 mm) over the whole scene; the memory of both is reported as counters
 // (bytes after fusing the views). Scenes: a 0.9 m × 0.45 m board with a back wall and N
-// cylinders in a grid, rendered with Embree (RaycastScene) from a front camera at 0.8 m,
+// cylinders in a grid, rendered with Embree (RaycastScene) from 3 front cameras at 0.8 m,
 // labels = instance ids.
+// Envelope extraction (GraspEnvelopeEstimation, collision pass + box search) on the
+// multi-map (target instance at 5 mm, background at 10 mm) against a single 5 mm TSDF whose
+// target cells are marked by the labelled target points (TargetMarkingOccupancySource), same
+// primitive (fitted to the target instance), same 5 mm collision map; counters: Q of the
+// best envelope and the number of valid samples, for both unknown-space policies.
+#include <pcl_grasp_envelope/collision_map.h>
+#include <pcl_grasp_envelope/grasp_envelope_estimation.h>
 #include <pcl_grasp_envelope/multi_tsdf_map.h>
+#include <pcl_grasp_envelope/point_cloud_occupancy_source.h>
 #include <pcl_grasp_envelope/raycast_scene.h>
 #include <pcl_grasp_envelope/scene_simulator.h>
 #include <pcl_grasp_envelope/triangle_mesh.h>
@@ -17,6 +25,8 @@
 #include <map>
 #include <memory>
 #include <random>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 namespace {
@@ -205,8 +215,95 @@ BM_MultiTSDFMap_IntegratePerFrameSegments (benchmark::State& state)
   state.counters["instances"] = static_cast<double> (map.numInstances ());
 }
 
+struct EnvelopeSetup
+{
+  std::shared_ptr<pcl::MultiTSDFMap> multi;
+  std::shared_ptr<pcl::TSDFVolume> single;
+  std::shared_ptr<pcl::TargetMarkingOccupancySource> single_marked;
+  pcl::GraspEnvelopePrimitive primitive;
+  pcl::CollisionMap::ConstPtr collision_map;
+};
+
+constexpr std::uint32_t kEnvelopeTarget = 3;  // middle cylinder of the front row
+
+const EnvelopeSetup&
+envelopeSetup ()
+{
+  static std::unique_ptr<EnvelopeSetup> setup;
+  if (setup)
+    return *setup;
+  setup = std::make_unique<EnvelopeSetup> ();
+  const BenchScene& s = scene (5);
+  setup->multi = std::make_shared<pcl::MultiTSDFMap> (multiParameters ());
+  setup->single = std::make_shared<pcl::TSDFVolume> (fineParameters ());
+  std::vector<Eigen::Vector3f> target_points;
+  for (std::size_t f = 0; f < s.clouds.size (); ++f)
+  {
+    fuse (*setup->multi, s, f);
+    fuse (*setup->single, s, f);
+    for (const auto& p : *s.clouds[f])
+      if (p.label == kEnvelopeTarget && std::isfinite (p.z))
+        target_points.push_back (s.poses[f] * p.getVector3fMap ());
+  }
+  setup->single_marked = std::make_shared<pcl::TargetMarkingOccupancySource> (setup->single);
+  setup->single_marked->setTargetPoints (target_points);
+  if (!setup->multi->setTargetInstance (kEnvelopeTarget))
+    throw std::runtime_error ("no target instance");
+  pcl::TargetPrimitive fitted;
+  std::string why;
+  if (!setup->multi->fitInstancePrimitive (kEnvelopeTarget, fitted, &why))
+    throw std::runtime_error ("fit failed: " + why);
+  setup->primitive = pcl::GraspEnvelopePrimitive::cylinder (0.1f, 0.25f, 8, 60, -0.04f, 0.04f, 5);
+  setup->primitive.setPose (fitted.pose);
+  pcl::CollisionMapPrecompute pre;
+  pre.setGripper (pcl::GripperModel::velvetFingers ());
+  pre.setPrimitive (setup->primitive);
+  pre.setResolution (0.005f);
+  auto map = std::make_shared<pcl::CollisionMap> ();
+  if (!pre.compute (*map))
+    throw std::runtime_error ("collision map precompute failed");
+  setup->collision_map = map;
+  return *setup;
+}
+
+void
+runEnvelope (benchmark::State& state, const pcl::OccupancySource::ConstPtr& source)
+{
+  const EnvelopeSetup& setup = envelopeSetup ();
+  const bool unknown_occupied = state.range (0) != 0;
+  pcl::GraspEnvelopeEstimation<pcl::PointXYZ> est;
+  est.setOccupancySource (source);
+  est.setPrimitive (setup.primitive);
+  est.setCollisionMap (setup.collision_map);
+  est.setUnknownPolicy (unknown_occupied, false);
+  std::vector<pcl::GraspEnvelope> envelopes;
+  for (auto _ : state)
+  {
+    if (!est.compute (envelopes))
+      throw std::runtime_error ("estimation failed: " + est.getReason ());
+  }
+  state.counters["Q"] = envelopes.empty () ? 0.0 : static_cast<double> (envelopes[0].quality);
+  state.counters["valid"] = static_cast<double> (est.getValidCount ());
+  state.counters["cells"] = static_cast<double> (est.getTiming ().pass.cells);
+}
+
+// Arg: 1 = unknown space occupied for the palm (default policy), 0 = unknown free.
+void
+BM_Envelope_MultiTSDFMap (benchmark::State& state)
+{
+  runEnvelope (state, envelopeSetup ().multi);
+}
+
+void
+BM_Envelope_SingleFineTSDF (benchmark::State& state)
+{
+  runEnvelope (state, envelopeSetup ().single_marked);
+}
+
 } // namespace
 
+BENCHMARK (BM_Envelope_MultiTSDFMap)->Arg (1)->Arg (0)->Unit (benchmark::kMillisecond);
+BENCHMARK (BM_Envelope_SingleFineTSDF)->Arg (1)->Arg (0)->Unit (benchmark::kMillisecond);
 BENCHMARK (BM_MultiTSDFMap_Integrate)->Arg (1)->Arg (5)->Arg (20)->Unit (benchmark::kMillisecond);
 BENCHMARK (BM_SingleFineTSDF_Integrate)->Arg (1)->Arg (5)->Arg (20)->Unit (benchmark::kMillisecond);
 BENCHMARK (BM_MultiTSDFMap_IntegratePerFrameSegments)->Arg (1)->Arg (5)->Arg (20)->Unit (benchmark::kMillisecond);

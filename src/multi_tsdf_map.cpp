@@ -15,6 +15,8 @@
 #include <nlohmann/json.hpp>
 #include <tsl/robin_map.h>
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -142,7 +144,12 @@ pcl::MultiTSDFMap::createInstance (std::uint32_t id)
 {
   auto instance = std::make_shared<ObjectInstance> ();
   instance->id = id;
-  instance->volume = std::make_shared<TSDFVolume> (parameters_.instance);
+  // Instance maps run one thread each, in parallel over instances (integrate()), unless
+  // the parameters ask for a thread count.
+  TSDFVolumeParameters p = parameters_.instance;
+  if (p.num_threads <= 0)
+    p.num_threads = 1;
+  instance->volume = std::make_shared<TSDFVolume> (p);
   instances_[id] = instance;
   next_id_ = std::max (next_id_, id + 1);
   ++structure_version_;
@@ -336,10 +343,21 @@ pcl::MultiTSDFMap::integrate ()
   background_->setInputCarveOnlyMask ({});
 
   // Instances: each through a crop of the image around its pixels (exact: pixels outside
-  // the crop have no depth for this instance anyway), so small objects cost little.
+  // the crop have no depth for this instance anyway), so small objects cost little. The
+  // instance maps are integrated in parallel, one thread each (see createInstance).
   const Eigen::Matrix3f r = f.camera_to_map.linear ();
   const Eigen::Vector3f t = f.camera_to_map.translation ();
-  std::vector<float> crop;
+  struct Job
+  {
+    std::uint32_t label = 0, id = 0;
+    std::vector<float> crop;
+    CameraIntrinsics k;
+    Eigen::AlignedBox3f box;
+    ObjectInstance::Ptr instance;
+    bool is_new = false, ok = false;
+  };
+  std::vector<Job> jobs;
+  jobs.reserve (a.segment_to_instance.size ());
   for (const auto& [label, id] : a.segment_to_instance)
   {
     const std::vector<int>& pixels = f.segments.at (label);
@@ -350,44 +368,60 @@ pcl::MultiTSDFMap::integrate ()
       u0 = std::min (u0, u); u1 = std::max (u1, u);
       v0 = std::min (v0, v); v1 = std::max (v1, v);
     }
+    Job job;
+    job.label = label;
+    job.id = id;
     const int cw = u1 - u0 + 1, ch = v1 - v0 + 1;
-    crop.assign (static_cast<std::size_t> (cw) * ch, kNaN);
-    Eigen::AlignedBox3f box;
+    job.crop.assign (static_cast<std::size_t> (cw) * ch, kNaN);
     for (const int i : pixels)
     {
       const int u = i % f.width, v = i / f.width;
-      crop[static_cast<std::size_t> (v - v0) * cw + (u - u0)] = f.depth[i];
-      box.extend (r * f.k.backProject (static_cast<float> (u), static_cast<float> (v), f.depth[i]) + t);
+      job.crop[static_cast<std::size_t> (v - v0) * cw + (u - u0)] = f.depth[i];
+      job.box.extend (r * f.k.backProject (static_cast<float> (u), static_cast<float> (v), f.depth[i]) + t);
     }
-    CameraIntrinsics k = f.k;
-    k.cx -= static_cast<float> (u0);
-    k.cy -= static_cast<float> (v0);
-    k.width = cw;
-    k.height = ch;
-
-    const bool is_new = !instances_.count (id);
-    ObjectInstance::Ptr instance = is_new ? createInstance (id) : instances_.at (id);
-    instance->volume->setInputDepthImage (crop.data (), cw, ch);
-    instance->volume->setIntrinsics (k);
-    instance->volume->setSensorPose (f.camera_to_map);
-    if (!instance->volume->integrate ())
+    job.k = f.k;
+    job.k.cx -= static_cast<float> (u0);
+    job.k.cy -= static_cast<float> (v0);
+    job.k.width = cw;
+    job.k.height = ch;
+    job.is_new = !instances_.count (id);
+    job.instance = job.is_new ? createInstance (id) : instances_.at (id);
+    jobs.push_back (std::move (job));
+  }
+  const int num_jobs = static_cast<int> (jobs.size ());
+  const int threads = parameters_.instance.num_threads > 0 ? 1 : std::max (1, std::min (omp_get_max_threads (), num_jobs));
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+  for (int j = 0; j < num_jobs; ++j)
+  {
+    Job& job = jobs[j];
+    TSDFVolume& volume = *job.instance->volume;
+    volume.setInputDepthImage (job.crop.data (), job.k.width, job.k.height);
+    volume.setIntrinsics (job.k);
+    volume.setSensorPose (f.camera_to_map);
+    job.ok = volume.integrate ();
+  }
+  for (const Job& job : jobs)
+  {
+    if (!job.ok)
     {
-      PCL_WARN ("[pcl::MultiTSDFMap::integrate] instance %u rejected segment %u (see above); skipped\n", id, label);
-      if (is_new)
+      PCL_WARN ("[pcl::MultiTSDFMap::integrate] instance %u rejected segment %u (see above); skipped\n", job.id,
+                job.label);
+      if (job.is_new)
       {
-        instances_.erase (id);
+        instances_.erase (job.id);
         ++structure_version_;
-        a.new_instances.erase (std::remove (a.new_instances.begin (), a.new_instances.end (), id),
+        a.new_instances.erase (std::remove (a.new_instances.begin (), a.new_instances.end (), job.id),
                                a.new_instances.end ());
       }
       continue;
     }
-    ++instance->observations;
-    instance->observed_pixels += pixels.size ();
-    instance->point_bounds.extend (box);
-    const auto cls = segment_classes_.find (label);
+    ObjectInstance& instance = *job.instance;
+    ++instance.observations;
+    instance.observed_pixels += f.segments.at (job.label).size ();
+    instance.point_bounds.extend (job.box);
+    const auto cls = segment_classes_.find (job.label);
     if (cls != segment_classes_.end () && !cls->second.empty ())
-      ++instance->class_votes[cls->second];
+      ++instance.class_votes[cls->second];
   }
   for (auto it = a.segment_to_instance.begin (); it != a.segment_to_instance.end ();)
     it = instances_.count (it->second) ? std::next (it) : a.segment_to_instance.erase (it);

@@ -66,6 +66,23 @@ fuseShelf (pcl::InstanceLabelMode mode, std::map<std::uint32_t, std::uint32_t>* 
   return map;
 }
 
+/** fuseShelf with explicit instance parameters (thread count). */
+pcl::MultiTSDFMap::Ptr
+fuseShelfWith (const pcl::MultiTSDFMap::Parameters& p)
+{
+  const auto scene = pcl_ge_test::shelfScene ();
+  auto map = std::make_shared<pcl::MultiTSDFMap> (p);
+  const auto views = pcl_ge_test::frontViews (4);
+  for (std::size_t f = 0; f < views.size (); ++f)
+  {
+    map->setInputCloud<pcl::PointXYZL> (pcl_ge_test::renderLabelled (scene, kCamera, views[f], 0.001f, static_cast<unsigned> (f + 1)));
+    map->setIntrinsics (kCamera);
+    map->setSensorPose (views[f]);
+    EXPECT_TRUE (map->integrate ());
+  }
+  return map;
+}
+
 /** Instance id → true scene label, by majority of its surface points' nearest objects;
   * \a purity gets the fraction of surface points (all instances) on their true object. */
 std::map<std::uint32_t, std::uint32_t>
@@ -696,4 +713,34 @@ TEST (MultiTSDFMap, GraspEnvelopeEstimationReadsTargetOthersAndBackground)
   ASSERT_TRUE (known_only.compute (none)) << known_only.getReason ();
   EXPECT_TRUE (none.empty ());
   EXPECT_FALSE (known_only.getReason ().empty ());
+}
+
+TEST (MultiTSDFMap, ParallelInstanceIntegrationEqualsSerial)
+{
+  // Default: instance maps integrated in parallel, one thread each; with an explicit thread
+  // count they run one after the other. Same voxels either way.
+  pcl::MultiTSDFMap::Parameters parallel;
+  pcl::MultiTSDFMap::Parameters serial;
+  serial.instance.num_threads = 1;
+  const auto a = fuseShelfWith (parallel);
+  const auto b = fuseShelfWith (serial);
+  ASSERT_EQ (a->getInstanceIds (), b->getInstanceIds ());
+  for (const std::uint32_t id : a->getInstanceIds ())
+  {
+    const pcl::TSDFVolume& va = *a->getInstance (id)->volume;
+    const pcl::TSDFVolume& vb = *b->getInstance (id)->volume;
+    ASSERT_EQ (va.numBlocks (), vb.numBlocks ()) << "instance " << id;
+    for (const Eigen::Vector3i& block : va.getBlockIndices ())
+    {
+      const pcl::TSDFBlock* x = va.findBlock (block);
+      const pcl::TSDFBlock* y = vb.findBlock (block);
+      ASSERT_TRUE (x && y);
+      for (int i = 0; i < pcl::TSDFBlock::kVoxels; ++i)
+      {
+        ASSERT_EQ (x->voxels[i].weight, y->voxels[i].weight);
+        ASSERT_EQ (x->voxels[i].sdf, y->voxels[i].sdf);
+      }
+    }
+    EXPECT_EQ (a->getInstance (id)->observations, b->getInstance (id)->observations);
+  }
 }
