@@ -135,6 +135,10 @@ pcl::MultiTSDFMap::removeInstance (std::uint32_t id)
     target_id_ = 0;
   if (instances_.erase (id) == 0)
     return false;
+  {
+    std::lock_guard<std::mutex> lock (bounds_mutex_);
+    bounds_cache_.erase (id);
+  }
   ++structure_version_;
   return true;
 }
@@ -623,7 +627,7 @@ pcl::MultiTSDFMap::getCells (const Eigen::AlignedBox3f& region, float resolution
   // Instances override: CellLabel is ordered Unknown < Background < OtherObject < Target.
   for (const auto& [id, instance] : instances_)
   {
-    const Eigen::AlignedBox3f b = instance->volume->bounds ();
+    const Eigen::AlignedBox3f& b = instanceBounds (id);
     if (b.isEmpty () || !b.intersects (region))
       continue;
     part.clear ();
@@ -640,6 +644,14 @@ pcl::MultiTSDFMap::getCells (const Eigen::AlignedBox3f& region, float resolution
         it.value ().label = label;
     }
   }
+  // Instances whose maps reach into the region, with their bounds (fetched once).
+  std::vector<std::pair<Eigen::AlignedBox3f, const TSDFVolume*>> near;
+  for (const auto& [id, instance] : instances_)
+  {
+    const Eigen::AlignedBox3f& b = instanceBounds (id);
+    if (!b.isEmpty () && b.intersects (region))
+      near.emplace_back (b, instance->volume.get ());
+  }
   cells.reserve (cells.size () + merged.size ());
   for (const auto& entry : merged)
   {
@@ -649,9 +661,8 @@ pcl::MultiTSDFMap::getCells (const Eigen::AlignedBox3f& region, float resolution
       // Unknown to the background, but an instance map may have seen it free.
       const Eigen::Vector3f centre = (c.index.cast<float> () + Eigen::Vector3f::Constant (0.5f)) * resolution;
       bool seen_free = false;
-      for (const auto& inst : instances_)
-        if (inst.second->volume->bounds ().contains (centre) &&
-            inst.second->volume->labelAt (centre, resolution) == CellLabel::Free)
+      for (const auto& [box, volume] : near)
+        if (box.contains (centre) && volume->labelAt (centre, resolution) == CellLabel::Free)
         {
           seen_free = true;
           break;
@@ -671,7 +682,7 @@ pcl::MultiTSDFMap::labelAt (const Eigen::Vector3f& p, float resolution) const
   bool instance_free = false;
   for (const auto& [id, instance] : instances_)
   {
-    if (!instance->volume->bounds ().contains (p))
+    if (!instanceBounds (id).contains (p))
       continue;
     const CellLabel l = instance->volume->labelAt (p, resolution);
     if (l == CellLabel::Background)  // a TSDFVolume reports occupied cells as Background
@@ -691,13 +702,30 @@ pcl::MultiTSDFMap::labelAt (const Eigen::Vector3f& p, float resolution) const
   return bg;
 }
 
+const Eigen::AlignedBox3f&
+pcl::MultiTSDFMap::instanceBounds (std::uint32_t id) const
+{
+  // TSDFVolume::bounds() visits every block: cache it per instance, keyed by the volume's
+  // modification count (queries run concurrently, hence the lock).
+  std::lock_guard<std::mutex> lock (bounds_mutex_);
+  const ObjectInstance& instance = *instances_.at (id);
+  auto& entry = bounds_cache_[id];
+  if (entry.volume != instance.volume.get () || entry.modification != instance.volume->modificationCount ())
+  {
+    entry.volume = instance.volume.get ();
+    entry.modification = instance.volume->modificationCount ();
+    entry.box = instance.volume->bounds ();
+  }
+  return entry.box;
+}
+
 Eigen::AlignedBox3f
 pcl::MultiTSDFMap::bounds () const
 {
   Eigen::AlignedBox3f b = background_->bounds ();
   for (const auto& entry : instances_)
   {
-    const Eigen::AlignedBox3f ib = entry.second->volume->bounds ();
+    const Eigen::AlignedBox3f& ib = instanceBounds (entry.first);
     if (!ib.isEmpty ())
       b.extend (ib);
   }

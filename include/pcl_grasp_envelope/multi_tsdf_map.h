@@ -287,6 +287,8 @@ private:
   createInstance (std::uint32_t id);
   void
   associateSegments (const Frame& frame, FrameAssociation& association);
+  const Eigen::AlignedBox3f&
+  instanceBounds (std::uint32_t id) const;
 
   Parameters parameters_;
   TSDFVolume::Ptr background_;
@@ -312,6 +314,16 @@ private:
   mutable std::unique_ptr<SurfaceRaycaster> raycaster_;
   mutable std::uint64_t raycaster_structure_ = ~std::uint64_t (0);
   std::uint64_t structure_version_ = 0;  // bumped when a map is created, removed or replaced
+
+  // Bounds of the instance maps (TSDFVolume::bounds() visits all blocks), see instanceBounds().
+  struct CachedBounds
+  {
+    const TSDFVolume* volume = nullptr;
+    std::uint64_t modification = ~std::uint64_t (0);
+    Eigen::AlignedBox3f box;
+  };
+  mutable std::mutex bounds_mutex_;
+  mutable std::map<std::uint32_t, CachedBounds> bounds_cache_;
 };
 
 namespace detail {
