@@ -425,9 +425,29 @@ pcl::TSDFVolume::integrate ()
   const float block_size = vs * kSide;
   const int num_threads = parameters_.num_threads > 0 ? parameters_.num_threads : omp_get_max_threads ();
 
+  // Carve-only pixels (setInputCarveOnlyMask) allocate no band blocks.
+  const std::size_t num_pixels = static_cast<std::size_t> (f.width) * f.height;
+  const std::uint8_t* carve_only = nullptr;
+  std::vector<float> band_depth;
+  if (!input_carve_only_.empty ())
+  {
+    if (input_carve_only_.size () != num_pixels)
+    {
+      PCL_ERROR ("[pcl::TSDFVolume::integrate] the carve-only mask has %zu entries for a %d x %d input\n",
+                 input_carve_only_.size (), f.width, f.height);
+      return false;
+    }
+    carve_only = input_carve_only_.data ();
+    band_depth.assign (f.depth, f.depth + num_pixels);
+    for (std::size_t i = 0; i < num_pixels; ++i)
+      if (carve_only[i])
+        band_depth[i] = kNaN;
+  }
+
   // 1. The blocks of the truncation band; nothing is written before the budget check.
   const std::vector<std::uint64_t> band =
-      collectBandBlocks (f.depth, f.width, f.height, f.k, f.camera_to_map, trunc, block_size, num_threads);
+      collectBandBlocks (carve_only ? band_depth.data () : f.depth, f.width, f.height, f.k, f.camera_to_map,
+                         trunc, block_size, num_threads);
   std::size_t new_blocks = 0;
   for (std::uint64_t key : band)
     new_blocks += impl_->blocks.count (key) == 0;
@@ -508,6 +528,9 @@ pcl::TSDFVolume::integrate ()
   const bool depth_weighting = parameters_.depth_weighting;
   // With truncation of one voxel the drop-off would divide by zero: nothing to drop then.
   const bool dropoff = parameters_.weight_dropoff && trunc > vs * 1.001f;
+  // The weight reaches its floor two voxels behind the surface (or at −truncation).
+  const float dropoff_end = std::min (trunc, 2.f * vs);
+  constexpr float kBehindWeight = 0.01f;
   const Eigen::Matrix3f r_cw = f.r_cw;
   const Eigen::Vector3f t_cw = f.t_cw;
   const Eigen::Vector3f ax = r_cw.col (0) * vs, ay = r_cw.col (1) * vs, az = r_cw.col (2) * vs;
@@ -538,13 +561,18 @@ pcl::TSDFVolume::integrate ()
           if (!(d > 0.f))
             continue;
           float sdf = d - z;  // projective distance along the optical axis
+          if (carve_only && carve_only[pix] && sdf < trunc)
+            continue;  // a carve-only pixel clears space, it adds no surface
           if (sdf < -trunc)
             continue;
           sdf = std::min (sdf, trunc);
           float w = depth_weighting ? std::min (1.f, 1.f / (d * d)) : 1.f;
           if (dropoff && sdf < -vs)
           {
-            w *= (trunc + sdf) / (trunc - vs);
+            // Linear from 1 at −1 voxel to 0 at −dropoff_end; beyond, a floor weight keeps
+            // the space behind the surface observed without moving a thin wall's far face.
+            const float fall = (dropoff_end + sdf) / (dropoff_end - vs);
+            w *= dropoff_end < trunc ? std::max (kBehindWeight, fall) : fall;
             if (!(w > 0.f))
               continue;
           }

@@ -65,8 +65,9 @@ struct TSDFVolumeParameters
     * (far depths of structured-light sensors are noisier). */
   bool depth_weighting = false;
   /** \brief Behind the surface (distance below −1 voxel) the weight of a measurement falls
-    * linearly to 0 at −truncation, so views of the far side of a thin wall do not erase its
-    * near side (voxblox's weight drop-off). */
+    * linearly to 0 at −min(truncation, 2 voxels) (voxblox's weight drop-off, shortened), and
+    * beyond that down to −truncation stays at 1 % (the space stays observed), so views of the
+    * far side of a wall two voxels thin hardly move its near side. */
   bool weight_dropoff = true;
   float min_depth = 0.1f;             ///< metres; nearer pixels are ignored
   float max_depth = 4.0f;             ///< metres; farther pixels are ignored
@@ -147,6 +148,14 @@ public:
   /** \brief Float depth image in metres (NaN, ≤ 0: no measurement). */
   void
   setInputDepthImage (const float* depth, int width, int height, const std::uint8_t* rgb = nullptr);
+
+  /** \brief Pixels of the input that only carve free space: one byte per pixel (row-major,
+    * non-zero: carve only), or empty for none. Such a pixel updates only voxels at least one
+    * truncation distance in front of its depth and allocates no blocks, so it clears space
+    * without adding its surface (MultiTSDFMap: object pixels in the background map). Kept
+    * until replaced; integrate() fails when its size does not match the input. */
+  void
+  setInputCarveOnlyMask (std::vector<std::uint8_t> mask) { input_carve_only_ = std::move (mask); }
 
   /** \brief Pinhole intrinsics of the input; without them, integrate() estimates them from
     * the organized input cloud (a depth image needs them). */
@@ -259,6 +268,7 @@ private:
   // Input of the next integrate(): depth (metres, NaN = none) and optional RGB, row-major.
   std::vector<float> input_depth_;
   std::vector<std::uint8_t> input_rgb_;
+  std::vector<std::uint8_t> input_carve_only_;  // see setInputCarveOnlyMask()
   int input_width_ = 0;
   int input_height_ = 0;
   bool input_organized_ = false;
