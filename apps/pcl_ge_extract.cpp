@@ -1,0 +1,440 @@
+// pcl_ge_extract: grasp envelopes of a target in a scene cloud (paper Sec. III-C/D) from a
+// collision map written by pcl_ge_precompute; envelope JSON (DESIGN.md) on -o.
+#include <pcl_grasp_envelope/collision_map.h>
+#include <pcl_grasp_envelope/grasp_envelope_estimation.h>
+#include <pcl_grasp_envelope/pcd_inspection.h>
+#include <pcl_grasp_envelope/pose_utils.h>
+#include <pcl_grasp_envelope/target_primitive_fitting.h>
+
+#include <pcl/ModelCoefficients.h>
+#include <pcl/PointIndices.h>
+#include <pcl/common/io.h>
+#include <pcl/conversions.h>
+#include <pcl/filters/filter.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/point_types.h>
+#include <pcl/sample_consensus/method_types.h>
+#include <pcl/sample_consensus/model_types.h>
+#include <pcl/segmentation/sac_segmentation.h>
+
+#include <boost/program_options.hpp>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+namespace po = boost::program_options;
+using json = nlohmann::json;
+
+namespace {
+
+const char* const kProgram = "pcl_ge_extract";
+
+int
+failWith (const std::string& message, int code = 1)
+{
+  std::cerr << kProgram << ": " << message << "\n";
+  return code;
+}
+
+json
+vec3 (const Eigen::Vector3f& v)
+{
+  return json::array ({v.x (), v.y (), v.z ()});
+}
+
+json
+poseJson (const Eigen::Isometry3f& pose)
+{
+  const auto v = pcl::poseToVector (pose);
+  return json (std::vector<float> (v.begin (), v.end ()));
+}
+
+/** Reads whitespace- or comma-separated integer indices; false with the reason. */
+bool
+readIndices (const std::string& path, std::vector<int>& indices, std::string& why)
+{
+  std::ifstream in (path);
+  if (!in)
+  {
+    why = "cannot open the target indices file " + path;
+    return false;
+  }
+  std::string token;
+  std::size_t line_count = 0;
+  std::string line;
+  while (std::getline (in, line))
+  {
+    ++line_count;
+    for (char& c : line)
+      if (c == ',')
+        c = ' ';
+    std::istringstream ls (line);
+    while (ls >> token)
+    {
+      std::size_t used = 0;
+      long long v = 0;
+      try
+      {
+        v = std::stoll (token, &used);
+      }
+      catch (const std::exception&)
+      {
+        used = 0;
+      }
+      if (used != token.size ())
+      {
+        why = path + ":" + std::to_string (line_count) + ": '" + token + "' is not an integer index";
+        return false;
+      }
+      if (v < 0 || v > std::numeric_limits<int>::max ())
+      {
+        why = path + ":" + std::to_string (line_count) + ": target index " + token + " is out of range";
+        return false;
+      }
+      indices.push_back (static_cast<int> (v));
+    }
+  }
+  return true;
+}
+
+/** The dominant plane of the finite points (the support surface), normal oriented towards the
+  * sensor side (\a sensor lies on its positive side). False when there is no plane. */
+bool
+dominantPlaneNormal (const pcl::PointCloud<pcl::PointXYZL>& cloud, const Eigen::Vector3f& sensor,
+                     Eigen::Vector3f& normal, std::size_t& inliers_out)
+{
+  pcl::PointCloud<pcl::PointXYZL>::Ptr finite (new pcl::PointCloud<pcl::PointXYZL>);
+  for (const auto& p : cloud)
+    if (std::isfinite (p.x) && std::isfinite (p.y) && std::isfinite (p.z))
+      finite->push_back (p);
+  if (finite->size () < 3)
+    return false;
+  pcl::SACSegmentation<pcl::PointXYZL> seg;
+  seg.setOptimizeCoefficients (true);
+  seg.setModelType (pcl::SACMODEL_PLANE);
+  seg.setMethodType (pcl::SAC_RANSAC);
+  seg.setDistanceThreshold (0.01);
+  seg.setMaxIterations (200);
+  seg.setInputCloud (finite);
+  pcl::ModelCoefficients coefficients;
+  pcl::PointIndices inliers;
+  seg.segment (inliers, coefficients);
+  if (inliers.indices.size () < 3 || coefficients.values.size () != 4)
+    return false;
+  normal = Eigen::Vector3f (coefficients.values[0], coefficients.values[1], coefficients.values[2]);
+  if (!normal.allFinite () || normal.norm () < 1e-6f)
+    return false;
+  const float norm = normal.norm ();
+  normal /= norm;
+  const float offset = coefficients.values[3] / norm;
+  if (normal.dot (sensor) + offset < 0.f)
+    normal = -normal;
+  inliers_out = inliers.indices.size ();
+  return true;
+}
+
+json
+envelopeJson (const pcl::GraspEnvelope& env)
+{
+  const auto dims = env.primitive.getDimensions ();
+  const auto hi = env.index_box.hi (dims);
+  json e;
+  e["rank"] = env.rank;
+  e["quality"] = env.quality;
+  e["index_box"] = {{"lo", env.index_box.lo}, {"hi", hi}};
+  json bounds = json::object ();
+  for (int a = 0; a < 3; ++a)
+    bounds[env.primitive.getAxis (a).name] = {env.parameter_bounds[a][0], env.parameter_bounds[a][1]};
+  e["bounds"] = bounds;
+  e["q_min"] = env.q_min;
+  e["q_max"] = env.q_max;
+  json constraints = json::array ();
+  for (const auto& c : env.constraints)
+    constraints.push_back ({{"type", pcl::CartesianConstraint::typeName (c.type)},
+                            {"point", vec3 (c.point)},
+                            {"direction", vec3 (c.direction)},
+                            {"reference", vec3 (c.reference)},
+                            {"lower", c.lower},
+                            {"upper", c.upper}});
+  e["constraints"] = constraints;
+  json samples = json::array ();
+  for (const auto& m : env.samples)
+    samples.push_back ({{"index", m.index}, {"pose", poseJson (m.pose)}, {"q_min", m.q_min}, {"q_max", m.q_max}});
+  e["samples"] = samples;
+  return e;
+}
+
+} // namespace
+
+int
+main (int argc, char** argv)
+{
+  std::string scene_path, map_path, output, indices_path, primitive_name, gripper_name;
+  std::vector<float> pose_values, axis_values, cone_values;
+  long long target_label = -1;
+  unsigned label_divisor = 1;
+  int top = 1;
+  float resolution = 0.f, cone_width = static_cast<float> (M_PI / 2.0);
+  bool unknown_free = false;
+  po::options_description opts (
+      "pcl_ge_extract: grasp envelopes of a target in a scene cloud\n"
+      "usage: pcl_ge_extract SCENE.pcd --map MAP (--target-label L | --target-indices FILE | --primitive-pose ...) -o OUT.json\n"
+      "Options");
+  opts.add_options () ("help,h", "this help")
+    ("scene", po::value (&scene_path), "scene cloud (PCD, map frame, metres); also the first positional argument")
+    ("map", po::value (&map_path), "collision map written by pcl_ge_precompute (required)")
+    ("target-label", po::value (&target_label), "target = points whose label field / label-divisor equals L")
+    ("label-divisor", po::value (&label_divisor)->default_value (label_divisor), "divide labels by this first (10 for mOSD object ids)")
+    ("target-indices", po::value (&indices_path), "file of target point indices (whitespace or comma separated)")
+    ("primitive-pose", po::value (&pose_values)->multitoken (), "x y z qx qy qz qw: primitive pose in the map frame")
+    ("axis", po::value (&axis_values)->multitoken (), "x y z: primitive axis when no pose is given (default: normal of the dominant plane, towards the sensor)")
+    ("primitive", po::value (&primitive_name), "cylinder | sphere (checked against the map)")
+    ("gripper", po::value (&gripper_name), "gripper preset or JSON file (checked against the map)")
+    ("resolution", po::value (&resolution), "expected map resolution, metres (checked against the map)")
+    ("top", po::value (&top)->default_value (top), "number of envelopes (N ≥ 1)")
+    ("cone", po::value (&cone_values)->multitoken (), "x y z: keep approach directions within a cone around this direction")
+    ("cone-width", po::value (&cone_width)->default_value (cone_width), "full cone width, radians")
+    ("unknown-free", po::bool_switch (&unknown_free), "treat unobserved space as free for the palm (default occupied; a plain cloud has none)")
+    ("output,o", po::value (&output), "envelope JSON file to write (required; '-' for stdout)");
+  po::positional_options_description pos;
+  pos.add ("scene", 1);
+  po::variables_map vm;
+  try
+  {
+    po::store (po::command_line_parser (argc, argv).options (opts).positional (pos).run (), vm);
+    po::notify (vm);
+  }
+  catch (const std::exception& e)
+  {
+    std::cerr << kProgram << ": " << e.what () << "\n(see --help)\n";
+    return 2;
+  }
+  if (vm.count ("help"))
+  {
+    std::cout << opts << "\n";
+    return 0;
+  }
+  if (scene_path.empty ())
+    return failWith ("a scene PCD is required (first argument or --scene)", 2);
+  if (map_path.empty ())
+    return failWith ("--map FILE is required", 2);
+  if (output.empty ())
+    return failWith ("-o FILE is required", 2);
+  const int target_modes = (vm.count ("target-label") ? 1 : 0) + (vm.count ("target-indices") ? 1 : 0);
+  if (target_modes > 1)
+    return failWith ("give either --target-label or --target-indices, not both", 2);
+  if (target_modes == 0 && !vm.count ("primitive-pose"))
+    return failWith ("no target: give --target-label, --target-indices or --primitive-pose", 2);
+  if (top < 1)
+    return failWith ("--top must be at least 1 (got " + std::to_string (top) + ")", 2);
+  if (label_divisor == 0)
+    return failWith ("--label-divisor must be positive", 2);
+  if (vm.count ("target-label") && (target_label < 0 || target_label > std::numeric_limits<std::uint32_t>::max ()))
+    return failWith ("--target-label must be a non-negative 32-bit label (got " + std::to_string (target_label) + ")", 2);
+  if (vm.count ("primitive-pose") && pose_values.size () != 7)
+    return failWith ("--primitive-pose needs 7 numbers x y z qx qy qz qw (got " + std::to_string (pose_values.size ()) + ")", 2);
+  if (vm.count ("axis") && axis_values.size () != 3)
+    return failWith ("--axis needs 3 numbers (got " + std::to_string (axis_values.size ()) + ")", 2);
+  if (vm.count ("cone") && cone_values.size () != 3)
+    return failWith ("--cone needs 3 numbers (got " + std::to_string (cone_values.size ()) + ")", 2);
+  if (vm.count ("resolution") && !(std::isfinite (resolution) && resolution > 0.f))
+    return failWith ("--resolution must be positive (got " + std::to_string (resolution) + ")", 2);
+
+  const auto t_start = std::chrono::steady_clock::now ();
+  // The map: its gripper, grid and resolution define the extraction; options only check it.
+  auto map = std::make_shared<pcl::CollisionMap> ();
+  std::string why;
+  if (!pcl::CollisionMap::load (map_path, *map, &why))
+    return failWith ("cannot use the collision map " + map_path + ": " + why);
+  pcl::GripperModel gripper = map->getGripper ();
+  if (!gripper_name.empty () && !pcl::GripperModel::fromPresetOrFile (gripper_name, gripper, &why))
+    return failWith (why);
+  pcl::GraspEnvelopePrimitive primitive = map->getPrimitive ();
+  if (!primitive_name.empty ())
+  {
+    pcl::GraspEnvelopePrimitive::Type type;
+    if (!pcl::GraspEnvelopePrimitive::typeFromName (primitive_name, type))
+      return failWith ("--primitive must be cylinder or sphere (got " + primitive_name + ")", 2);
+    if (type != primitive.getType ())
+      return failWith ("the collision map " + map_path + " was built for a " + primitive.getTypeName () +
+                       " primitive, not a " + primitive_name);
+  }
+  if (!map->isCompatible (gripper, primitive, vm.count ("resolution") ? resolution : map->getResolution (), &why))
+    return failWith ("the collision map " + map_path + " does not match: " + why);
+  const double map_ms = std::chrono::duration<double, std::milli> (std::chrono::steady_clock::now () - t_start).count ();
+
+  // The scene: label field used when present.
+  pcl::PCLPointCloud2 blob;
+  if (!std::filesystem::is_regular_file (scene_path))
+    return failWith ("the scene " + scene_path + " does not exist or is not a file");
+  // Header first: PCDReader::read can crash on a file whose header is not a PCD header, and
+  // readHeader accepts such a file as a cloud without fields or points.
+  pcl::PCDFileInfo info;
+  if (!pcl::readPCDFileInfo (scene_path, info, &why))
+    return failWith ("cannot read the scene " + scene_path + " as PCD: " + why);
+  auto has_field = [&] (const char* name) {
+    return std::find (info.fields.begin (), info.fields.end (), name) != info.fields.end ();
+  };
+  if (!has_field ("x") || !has_field ("y") || !has_field ("z"))
+    return failWith ("the scene " + scene_path + " is not a PCD point cloud with x/y/z fields (fields: '" +
+                     info.fieldString () + "')");
+  const bool has_label = has_field ("label");
+  if (vm.count ("target-label") && !has_label)
+    return failWith ("--target-label given but the scene " + scene_path + " has no 'label' field");
+  auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZL>> ();
+  if (static_cast<std::size_t> (info.width) * info.height > 0)
+  {
+    try
+    {
+      if (pcl::io::loadPCDFile (scene_path, blob) < 0)
+        return failWith ("cannot read the scene " + scene_path + " as PCD (bad or truncated data)");
+    }
+    catch (const std::exception& e)
+    {
+      return failWith ("cannot read the scene " + scene_path + ": " + e.what ());
+    }
+    if (blob.data.size () < static_cast<std::size_t> (blob.row_step) * blob.height)
+      return failWith ("the scene " + scene_path + " is truncated");
+    pcl::fromPCLPointCloud2 (blob, *cloud);
+  }
+  Eigen::Vector3f sensor = cloud->sensor_origin_.head<3> ();
+  if (!sensor.allFinite ())
+    sensor.setZero ();
+
+  std::vector<int> target_indices;
+  if (!indices_path.empty () && !readIndices (indices_path, target_indices, why))
+    return failWith (why);
+  for (const int idx : target_indices)
+    if (static_cast<std::size_t> (idx) >= cloud->size ())
+      return failWith ("target index " + std::to_string (idx) + " is out of range (the scene has " +
+                       std::to_string (cloud->size ()) + " points)");
+
+  json out;
+  out["format"] = "pcl_grasp_envelope/1";
+  out["frame"] = "map";
+  out["scene"] = scene_path;
+  out["gripper"] = json::parse (gripper.toJson ());
+  out["map_resolution"] = map->getResolution ();
+  out["envelopes"] = json::array ();
+  std::string reason;
+
+  // The primitive pose: given, or centred on the target's centroid.
+  Eigen::Isometry3f pose = Eigen::Isometry3f::Identity ();
+  bool have_pose = false;
+  if (!pose_values.empty ())
+  {
+    std::array<float, 7> v;
+    std::copy (pose_values.begin (), pose_values.end (), v.begin ());
+    if (!pcl::poseFromVector (v, pose, &why))
+      return failWith ("--primitive-pose: " + why);
+    have_pose = true;
+  }
+  else
+  {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero ();
+    std::size_t count = 0;
+    auto add = [&] (const pcl::PointXYZL& p) {
+      if (std::isfinite (p.x) && std::isfinite (p.y) && std::isfinite (p.z))
+      {
+        sum += p.getVector3fMap ().cast<double> ();
+        ++count;
+      }
+    };
+    if (vm.count ("target-label"))
+    {
+      for (const auto& p : *cloud)
+        if (p.label / label_divisor == static_cast<std::uint32_t> (target_label))
+          add (p);
+    }
+    else
+      for (const int idx : target_indices)
+        add ((*cloud)[idx]);
+    if (count == 0)
+      reason = "the target has no finite points in the scene, so no primitive can be placed on it";
+    else
+    {
+      const Eigen::Vector3f centroid = (sum / static_cast<double> (count)).cast<float> ();
+      Eigen::Vector3f axis;
+      if (!axis_values.empty ())
+      {
+        axis = Eigen::Vector3f (axis_values[0], axis_values[1], axis_values[2]);
+        if (!axis.allFinite () || axis.norm () < 1e-6f)
+          return failWith ("--axis must be a non-zero finite vector");
+      }
+      else
+      {
+        std::size_t inliers = 0;
+        if (!dominantPlaneNormal (*cloud, sensor, axis, inliers))
+          return failWith ("no dominant plane found in the scene to orient the primitive; give --axis x y z");
+        std::cerr << kProgram << ": axis = support plane normal (" << axis.x () << ", " << axis.y () << ", "
+                  << axis.z () << "), " << inliers << " inliers\n";
+      }
+      pose = pcl::makePrimitivePose (centroid, axis.normalized ());
+      have_pose = true;
+      std::cerr << kProgram << ": primitive centred on the target centroid (" << centroid.x () << ", "
+                << centroid.y () << ", " << centroid.z () << ") of " << count << " points\n";
+    }
+  }
+
+  pcl::GraspEnvelopeEstimation<pcl::PointXYZL> estimation;
+  std::vector<pcl::GraspEnvelope> envelopes;
+  if (have_pose)
+  {
+    primitive.setPose (pose);
+    estimation.setInputCloud (cloud);
+    if (vm.count ("target-label"))
+      estimation.setTargetLabel (static_cast<std::uint32_t> (target_label), label_divisor);
+    else
+      estimation.setIndices (target_indices);  // empty with a pose only: no target (empty result)
+    estimation.setPrimitive (primitive);
+    estimation.setCollisionMap (map);
+    estimation.setGripper (gripper);
+    estimation.setMaxEnvelopes (static_cast<std::size_t> (top));
+    estimation.setUnknownPolicy (!unknown_free, false);
+    if (!cone_values.empty ())
+      estimation.setApproachCone (Eigen::Vector3f (cone_values[0], cone_values[1], cone_values[2]), cone_width);
+    if (!estimation.compute (envelopes))
+      return failWith (estimation.getReason ());
+    reason = estimation.getReason ();
+  }
+
+  json prim;
+  prim["type"] = primitive.getTypeName ();
+  prim["pose"] = poseJson (primitive.getPose ());
+  json axes = json::array ();
+  for (const auto& a : primitive.getAxes ())
+    axes.push_back ({{"name", a.name}, {"min", a.min}, {"max", a.max}, {"samples", a.samples}, {"wrap", a.wrap}});
+  prim["axes"] = axes;
+  out["primitive"] = prim;
+  for (const auto& env : envelopes)
+    out["envelopes"].push_back (envelopeJson (env));
+  if (!reason.empty ())
+    out["reason"] = reason;
+  const auto& t = estimation.getTiming ();
+  out["valid_samples"] = estimation.getValidCount ();
+  out["timing_ms"] = {{"map_load", map_ms},          {"voxelization", t.voxelization_ms}, {"cells", t.cells_ms},
+                      {"collision", t.collision_ms}, {"box_search", t.box_search_ms},    {"total", t.total_ms}};
+
+  const std::string text = out.dump (2) + "\n";
+  if (output == "-")
+    std::cout << text;
+  else
+  {
+    std::ofstream f (output);
+    if (!(f << text))
+      return failWith ("cannot write " + output);
+  }
+  std::cerr << kProgram << ": " << envelopes.size () << " envelope(s)";
+  if (!envelopes.empty ())
+    std::cerr << ", best quality " << envelopes.front ().quality;
+  if (!reason.empty ())
+    std::cerr << " (" << reason << ")";
+  std::cerr << "; collision " << t.collision_ms << " ms, box search " << t.box_search_ms << " ms\n";
+  return 0;
+}
