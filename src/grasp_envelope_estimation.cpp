@@ -20,6 +20,11 @@ pcl::detail::reachRegion (const CollisionMap& map, const Eigen::Isometry3f& prim
 // Sec. III-C. Per slice posture the state lives in rows of 2·n1 entries: a run that starts at
 // sample j0 < n1 and spans ≤ n1 samples never wraps inside the row, and the two halves are
 // folded (j and j + n1 are the same sample) at the end.
+//
+// Two phases. Contact comes only from target cells, so they go first; afterwards a posture row
+// in which no sample has contact without a palm hit cannot become valid, and the other cells
+// skip its runs (the states of such invalid samples are then partial: their q bounds are not
+// tightened further). Valid samples get exactly the state a single pass would give.
 void
 pcl::detail::collisionPass (const CollisionMap& map, const Eigen::Isometry3f& primitive_in_map,
                             const std::vector<FlaggedCell>& cells, bool palm_unknown_occupied,
@@ -31,19 +36,20 @@ pcl::detail::collisionPass (const CollisionMap& map, const Eigen::Isometry3f& pr
   const std::size_t row = 2 * static_cast<std::size_t> (n1);
   std::vector<std::uint8_t> palm (postures * row, 0), qlo (postures * row, 0),
       qhi (postures * row, CollisionMap::kOpeningLevels), contact (postures * row, 0);
+  std::vector<std::uint8_t> live (postures, 1);
   const Eigen::Isometry3f to_primitive = primitive_in_map.inverse ();
   const float res = map.getResolution ();
   const std::uint8_t* open_lo = map.getOpeningLo ();
   const std::uint8_t* open_hi = map.getOpeningHi ();
   CollisionPassStats st;
   st.cells = cells.size ();
-  for (const auto& cell : cells)
-  {
+
+  auto apply = [&] (const FlaggedCell& cell) {
     const Eigen::Vector3f centre = (cell.index.cast<float> ().array () + 0.5f) * res;
     std::uint32_t key;
     int t;
     if (!map.lookup (to_primitive * centre, key, t))
-      continue;
+      return;
     ++st.cells_in_reach;
     const bool unknown = (cell.flags & CELL_UNKNOWN) != 0;
     const bool target = (cell.flags & CELL_TARGET) != 0;
@@ -53,9 +59,11 @@ pcl::detail::collisionPass (const CollisionMap& map, const Eigen::Isometry3f& pr
     if (palm_hit)
     {
       const auto [b, e] = map.palmRuns (key);
-      st.runs_visited += static_cast<std::size_t> (e - b);
       for (auto r = b; r != e; ++r)
       {
+        if (!live[r->posture])
+          continue;
+        ++st.runs_visited;
         int j0 = t - r->s_end;
         if (j0 < 0)
           j0 += n1;
@@ -63,11 +71,13 @@ pcl::detail::collisionPass (const CollisionMap& map, const Eigen::Isometry3f& pr
       }
     }
     if (!target && !obstacle)
-      continue;
+      return;
     const auto [b, e] = map.fingerRuns (key);
-    st.runs_visited += static_cast<std::size_t> (e - b);
     for (auto r = b; r != e; ++r)
     {
+      if (!live[r->posture])
+        continue;
+      ++st.runs_visited;
       int j0 = t - r->s_end;
       if (j0 < 0)
         j0 += n1;
@@ -92,7 +102,23 @@ pcl::detail::collisionPass (const CollisionMap& map, const Eigen::Isometry3f& pr
           qh[i] = std::min (qh[i], lo[i]);
       }
     }
+  };
+
+  for (const auto& cell : cells)
+    if (cell.flags & CELL_TARGET)
+      apply (cell);
+  for (int p = 0; p < postures; ++p)
+  {
+    const std::uint8_t* pa = palm.data () + p * row;
+    const std::uint8_t* ct = contact.data () + p * row;
+    bool any = false;
+    for (int j = 0; j < n1 && !any; ++j)
+      any = (ct[j] | ct[j + n1]) != 0 && (pa[j] | pa[j + n1]) == 0;
+    live[p] = any ? 1 : 0;
   }
+  for (const auto& cell : cells)
+    if (!(cell.flags & CELL_TARGET))
+      apply (cell);
 
   const auto dims = map.getPrimitive ().getDimensions ();
   const float q_open = map.getGripper ().getOpeningMax ();

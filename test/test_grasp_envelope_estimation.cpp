@@ -72,7 +72,7 @@ struct Comparison
 Comparison
 runAgainstReference (unsigned seed, bool sphere, float res, int clutter)
 {
-  const auto scene = pcl_ge_test::makeClutteredShelf (seed, clutter);
+  const auto scene = pcl_ge_test::makeClutteredShelf (seed, clutter, 0.005f);
   pcl::GraspEnvelopePrimitive prim = smallGrid (sphere);
   // A little tilt and rotation: the map must not depend on the scene being grid-aligned.
   Eigen::Isometry3f pose = scene.primitive_pose;

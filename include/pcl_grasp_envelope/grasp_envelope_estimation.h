@@ -33,7 +33,10 @@ struct CollisionPassStats
 /** \brief The collision pass of paper Sec. III-C on flagged cells (map-aligned grid of the
   * map's resolution): palm hits, finger opening bounds and contact per sample, into \a states
   * (one per sample of the map's primitive, linear-index order). Unknown cells count as
-  * occupied for the palm / fingers when the respective flag is set. */
+  * occupied for the palm / fingers when the respective flag is set. Target cells are applied
+  * first; runs of slice postures left without any sample that has contact and no palm hit are
+  * then skipped, so the q bounds of such (invalid) samples may be partial. Valid samples get
+  * the full state. */
 void
 collisionPass (const CollisionMap& map, const Eigen::Isometry3f& primitive_in_map,
                const std::vector<FlaggedCell>& cells, bool palm_unknown_occupied,
