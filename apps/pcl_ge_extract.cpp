@@ -2,6 +2,7 @@
 // collision map written by pcl_ge_precompute; envelope JSON (DESIGN.md) on -o.
 #include <pcl_grasp_envelope/collision_map.h>
 #include <pcl_grasp_envelope/grasp_envelope_estimation.h>
+#include <pcl_grasp_envelope/grasp_envelope_set.h>
 #include <pcl_grasp_envelope/pcd_inspection.h>
 #include <pcl_grasp_envelope/pose_utils.h>
 #include <pcl_grasp_envelope/target_primitive_fitting.h>
@@ -40,19 +41,6 @@ failWith (const std::string& message, int code = 1)
 {
   std::cerr << kProgram << ": " << message << "\n";
   return code;
-}
-
-json
-vec3 (const Eigen::Vector3f& v)
-{
-  return json::array ({v.x (), v.y (), v.z ()});
-}
-
-json
-poseJson (const Eigen::Isometry3f& pose)
-{
-  const auto v = pcl::poseToVector (pose);
-  return json (std::vector<float> (v.begin (), v.end ()));
 }
 
 /** Reads whitespace- or comma-separated integer indices; false with the reason. */
@@ -137,37 +125,6 @@ dominantPlaneNormal (const pcl::PointCloud<pcl::PointXYZL>& cloud, const Eigen::
     normal = -normal;
   inliers_out = inliers.indices.size ();
   return true;
-}
-
-json
-envelopeJson (const pcl::GraspEnvelope& env)
-{
-  const auto dims = env.primitive.getDimensions ();
-  const auto hi = env.index_box.hi (dims);
-  json e;
-  e["rank"] = env.rank;
-  e["quality"] = env.quality;
-  e["index_box"] = {{"lo", env.index_box.lo}, {"hi", hi}};
-  json bounds = json::object ();
-  for (int a = 0; a < 3; ++a)
-    bounds[env.primitive.getAxis (a).name] = {env.parameter_bounds[a][0], env.parameter_bounds[a][1]};
-  e["bounds"] = bounds;
-  e["q_min"] = env.q_min;
-  e["q_max"] = env.q_max;
-  json constraints = json::array ();
-  for (const auto& c : env.constraints)
-    constraints.push_back ({{"type", pcl::CartesianConstraint::typeName (c.type)},
-                            {"point", vec3 (c.point)},
-                            {"direction", vec3 (c.direction)},
-                            {"reference", vec3 (c.reference)},
-                            {"lower", c.lower},
-                            {"upper", c.upper}});
-  e["constraints"] = constraints;
-  json samples = json::array ();
-  for (const auto& m : env.samples)
-    samples.push_back ({{"index", m.index}, {"pose", poseJson (m.pose)}, {"q_min", m.q_min}, {"q_max", m.q_max}});
-  e["samples"] = samples;
-  return e;
 }
 
 } // namespace
@@ -315,13 +272,6 @@ main (int argc, char** argv)
       return failWith ("target index " + std::to_string (idx) + " is out of range (the scene has " +
                        std::to_string (cloud->size ()) + " points)");
 
-  json out;
-  out["format"] = "pcl_grasp_envelope/1";
-  out["frame"] = "map";
-  out["scene"] = scene_path;
-  out["gripper"] = json::parse (gripper.toJson ());
-  out["map_resolution"] = map->getResolution ();
-  out["envelopes"] = json::array ();
   std::string reason;
 
   // The primitive pose: given, or centred on the target's centroid.
@@ -404,22 +354,23 @@ main (int argc, char** argv)
     reason = estimation.getReason ();
   }
 
-  json prim;
-  prim["type"] = primitive.getTypeName ();
-  prim["pose"] = poseJson (primitive.getPose ());
-  json axes = json::array ();
-  for (const auto& a : primitive.getAxes ())
-    axes.push_back ({{"name", a.name}, {"min", a.min}, {"max", a.max}, {"samples", a.samples}, {"wrap", a.wrap}});
-  prim["axes"] = axes;
-  out["primitive"] = prim;
-  for (const auto& env : envelopes)
-    out["envelopes"].push_back (envelopeJson (env));
-  if (!reason.empty ())
-    out["reason"] = reason;
   const auto& t = estimation.getTiming ();
+  pcl::GraspEnvelopeSet result;
+  result.primitive = primitive;
+  result.gripper = gripper;
+  result.map_resolution = map->getResolution ();
+  result.envelopes = envelopes;
+  result.timing_ms.collision = t.collision_ms;
+  result.timing_ms.box_search = t.box_search_ms;
+  result.timing_ms.total = t.total_ms;
+  result.reason = reason;
+  // The GraspEnvelopeSet document, plus what this program knows beyond it.
+  json out = json::parse (result.toJson ());
+  out["scene"] = scene_path;
   out["valid_samples"] = estimation.getValidCount ();
-  out["timing_ms"] = {{"map_load", map_ms},          {"voxelization", t.voxelization_ms}, {"cells", t.cells_ms},
-                      {"collision", t.collision_ms}, {"box_search", t.box_search_ms},    {"total", t.total_ms}};
+  out["timing_ms"]["map_load"] = map_ms;
+  out["timing_ms"]["voxelization"] = t.voxelization_ms;
+  out["timing_ms"]["cells"] = t.cells_ms;
 
   const std::string text = out.dump (2) + "\n";
   if (output == "-")

@@ -2,6 +2,8 @@
 // inputs (non-zero exit and a message naming the problem; empty results with a reason).
 #include "common/test_data_path.h"
 
+#include <pcl_grasp_envelope/grasp_envelope_set.h>
+
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
 
@@ -138,6 +140,10 @@ TEST (GraspEnvelopePrograms, ExtractOnARealScanByLabelIndicesAndPose)
                                            by_label.string ());
   ASSERT_EQ (r.code, 0) << r.err;
   const auto j = readJson (by_label);
+  pcl::GraspEnvelopeSet set;
+  std::string why;
+  EXPECT_TRUE (pcl::GraspEnvelopeSet::load (by_label.string (), set, &why)) << why;
+  EXPECT_EQ (set.envelopes.size (), j["envelopes"].size ());
   EXPECT_EQ (j["format"], "pcl_grasp_envelope/1");
   EXPECT_EQ (j["primitive"]["type"], "cylinder");
   ASSERT_EQ (j["primitive"]["pose"].size (), 7u);
