@@ -2,13 +2,15 @@
 # Runs the given command with an X display: the current one if DISPLAY is set, otherwise a
 # private Xvfb server on a display number the server picks itself (-displayfd), so that
 # parallel runs on one machine never share or race for a display (as `xvfb-run -a` can).
+# -noreset: by default Xvfb resets when its last client disconnects and drops the connections
+# that arrive meanwhile, which made screenshot tests fail at random.
 # Usage: scripts/with_display.sh COMMAND [ARG...]
 set -euo pipefail
 if [ -n "${DISPLAY:-}" ] || ! command -v Xvfb >/dev/null; then
   exec "$@"
 fi
 number_file="$(mktemp)"
-Xvfb -displayfd 3 -screen 0 1280x1024x24 -nolisten tcp 3>"${number_file}" >/dev/null 2>&1 &
+Xvfb -displayfd 3 -screen 0 1280x1024x24 -nolisten tcp -noreset 3>"${number_file}" >/dev/null 2>&1 &
 xvfb_pid=$!
 cleanup() { kill "${xvfb_pid}" 2>/dev/null || true; wait "${xvfb_pid}" 2>/dev/null || true; rm -f "${number_file}"; }
 trap cleanup EXIT
