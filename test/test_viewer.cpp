@@ -5,6 +5,7 @@
 #include <pcl_grasp_envelope/visualization/viewer_geometry.h>
 
 #include <pcl/conversions.h>
+#include <pcl/io/ply_io.h>
 #include <pcl/point_types.h>
 
 #include <vtkCellData.h>
@@ -16,7 +17,11 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+
 #include <cmath>
+#include <cstdio>
+#include <fstream>
 #include <filesystem>
 #include <random>
 #include <set>
@@ -100,14 +105,15 @@ makeTableAndCylinder (float cx, float cy, float r, float hgt)
   return mesh;
 }
 
-/// A cylinder primitive around the object of makeTableAndCylinder and one envelope of real
-/// sample poses (an index box of the default grid; the q ranges are made up for display).
+/// A cylinder primitive around the object of makeTableAndCylinder and two envelopes built by
+/// GraspEnvelope::fromBox from sample states (valid, q in [0.3, 0.9]) inside two index boxes;
+/// the first crosses the α wrap border.
 struct Scene
 {
   pcl::PolygonMesh::Ptr mesh;
   GraspEnvelopePrimitive primitive = GraspEnvelopePrimitive::cylinder ();
   GripperModel gripper = GripperModel::velvetFingers ();
-  std::vector<GraspEnvelopeVisualizer::Envelope> envelopes;
+  std::vector<pcl::GraspEnvelope> envelopes;
 };
 
 Scene
@@ -118,27 +124,23 @@ makeScene ()
   Eigen::Isometry3f pose = Eigen::Isometry3f::Identity ();
   pose.translation () = Eigen::Vector3f (0.1f, 0.05f, 0.1f);
   s.primitive.setPose (pose);
+  std::vector<pcl::IndexBox> boxes (2);
+  boxes[0].lo = {4, 95, 2};
+  boxes[0].extent = {5, 10, 3};
+  boxes[1].lo = {4, 40, 2};
+  boxes[1].extent = {5, 10, 3};
+  std::vector<pcl::GraspSampleState> states (s.primitive.size (), pcl::GraspSampleState (s.gripper.getOpeningMax ()));
+  const auto dims = s.primitive.getDimensions ();
+  for (std::size_t l = 0; l < states.size (); ++l)
+    for (const auto& box : boxes)
+      if (box.contains (s.primitive.gridIndex (l), dims))
+      {
+        states[l].q_min = 0.3f;
+        states[l].q_max = 0.9f;
+        states[l].target_contact = true;
+      }
   for (int rank = 0; rank < 2; ++rank)
-  {
-    GraspEnvelopeVisualizer::Envelope e;
-    e.rank = rank;
-    e.q_min = 0.3f;
-    e.q_max = 0.9f;
-    const int j0 = rank == 0 ? 95 : 40; // the first crosses the α wrap border
-    for (int i = 4; i <= 8; ++i)
-      for (int dj = 0; dj < 10; ++dj)
-        for (int k = 2; k <= 4; ++k)
-        {
-          GraspEnvelopeVisualizer::Posture m;
-          m.index = {i, (j0 + dj) % 100, k};
-          m.pose = s.primitive.sampleMapPose (m.index);
-          m.q_min = 0.3f;
-          m.q_max = 0.9f;
-          e.members.push_back (m);
-        }
-    e.quality = static_cast<double> (e.members.size ());
-    s.envelopes.push_back (e);
-  }
+    s.envelopes.push_back (pcl::GraspEnvelope::fromBox (s.primitive, boxes[rank], states, rank));
   return s;
 }
 
@@ -146,7 +148,6 @@ void
 configure (GraspEnvelopeVisualizer& vis, const Scene& s)
 {
   vis.setSceneMesh (s.mesh);
-  vis.setPrimitive (s.primitive);
   vis.setGripper (s.gripper);
   vis.setMapResolution (0.01f);
   ASSERT_TRUE (vis.setEnvelopes (s.envelopes));
@@ -423,7 +424,7 @@ TEST (GraspEnvelopeVisualizer, SelectionStaysInsideTheEnvelopes)
   EXPECT_FALSE (vis.setCurrentEnvelope (2));
   EXPECT_EQ (vis.getCurrentEnvelope (), 0u);
   EXPECT_TRUE (vis.setSample ({6, 97, 3}));
-  EXPECT_EQ (s.envelopes[0].members[vis.getSamplePosition ()].index, (GraspEnvelopePrimitive::Index{6, 97, 3}));
+  EXPECT_EQ (s.envelopes[0].samples[vis.getSamplePosition ()].index, (GraspEnvelopePrimitive::Index{6, 97, 3}));
   EXPECT_FALSE (vis.setSample ({6, 50, 3})) << "a sample of the other envelope";
   vis.stepEnvelope (1);
   EXPECT_EQ (vis.getCurrentEnvelope (), 1u);
@@ -431,8 +432,8 @@ TEST (GraspEnvelopeVisualizer, SelectionStaysInsideTheEnvelopes)
   EXPECT_EQ (vis.getCurrentEnvelope (), 0u);
   vis.stepEnvelope (-1);
   EXPECT_EQ (vis.getCurrentEnvelope (), 1u);
-  const std::size_t n = s.envelopes[1].members.size ();
-  ASSERT_TRUE (vis.setSample (s.envelopes[1].members[0].index));
+  const std::size_t n = s.envelopes[1].samples.size ();
+  ASSERT_TRUE (vis.setSample (s.envelopes[1].samples[0].index));
   vis.stepSample (-1);
   EXPECT_EQ (vis.getSamplePosition (), n - 1);
   vis.stepSample (2);
@@ -444,7 +445,7 @@ TEST (GraspEnvelopeVisualizer, CentreMemberIsChosenFirst)
   const Scene s = makeScene ();
   GraspEnvelopeVisualizer vis;
   configure (vis, s);
-  const auto& chosen = s.envelopes[0].members[vis.getSamplePosition ()].index;
+  const auto& chosen = s.envelopes[0].samples[vis.getSamplePosition ()].index;
   EXPECT_EQ (chosen[0], 6);
   EXPECT_EQ (chosen[2], 3);
   EXPECT_TRUE (chosen[1] == 99 || chosen[1] == 0) << "middle of α 95..4 across the wrap border, got " << chosen[1];
@@ -456,7 +457,7 @@ TEST (GraspEnvelopeVisualizer, GlyphsAreCappedAndIncludeTheChosenSample)
   GraspEnvelopeVisualizer vis;
   configure (vis, s);
   vis.setMaxGlyphs (10);
-  ASSERT_TRUE (vis.setSample (s.envelopes[0].members[17].index));
+  ASSERT_TRUE (vis.setSample (s.envelopes[0].samples[17].index));
   const auto glyphs = vis.getMemberGlyphs ();
   EXPECT_LE (glyphs.size (), 11u);
   EXPECT_GE (glyphs.size (), 10u);
@@ -478,7 +479,7 @@ TEST (GraspEnvelopeVisualizer, GlyphsAreCappedAndIncludeTheChosenSample)
 TEST (GraspEnvelopeVisualizer, NonRigidMemberPoseIsRejected)
 {
   Scene s = makeScene ();
-  s.envelopes[1].members[3].pose.linear () *= 2.f;
+  s.envelopes[1].samples[3].pose.linear () *= 2.f;
   GraspEnvelopeVisualizer vis;
   EXPECT_FALSE (vis.setEnvelopes (s.envelopes));
   EXPECT_EQ (vis.getCaption (), "no envelopes");
@@ -540,4 +541,207 @@ TEST (GraspEnvelopeVisualizer, ScreenshotIntoAMissingDirectoryFails)
   GraspEnvelopeVisualizer vis;
   EXPECT_FALSE (vis.renderToFile (outputPath ("no_such_dir/x/shot.png")));
   EXPECT_FALSE (vis.renderToFile (""));
+}
+
+// -------------------------------------------------------- envelope file and program
+
+namespace {
+
+pcl::GraspEnvelopeSet
+makeSet (const Scene& s)
+{
+  pcl::GraspEnvelopeSet set;
+  set.primitive = s.primitive;
+  set.gripper = s.gripper;
+  set.map_resolution = 0.01f;
+  set.envelopes = s.envelopes;
+  return set;
+}
+
+/// Runs a shell command line, returns its exit status and (stdout + stderr) in \a output.
+int
+run (const std::string& command, std::string& output)
+{
+  output.clear ();
+  FILE* pipe = popen ((command + " 2>&1").c_str (), "r");
+  if (!pipe)
+    return -1;
+  char buffer[4096];
+  while (std::fgets (buffer, sizeof (buffer), pipe))
+    output += buffer;
+  const int status = pclose (pipe);
+  return WIFEXITED (status) ? WEXITSTATUS (status) : -1;
+}
+
+std::string
+viewerProgram ()
+{
+  return (std::filesystem::path (PCL_GE_BINARY_DIR) / "bin" / "pcl_ge_viewer").string ();
+}
+
+void
+writeText (const std::string& path, const std::string& text)
+{
+  std::ofstream f (path, std::ios::binary);
+  f << text;
+}
+
+/// The scene mesh as a PLY written by pcl::io (colours per instance: PCL's PLY writer keeps
+/// rgb, not labels), the envelopes as JSON written by GraspEnvelopeSet.
+void
+writeInputs (const Scene& s, const std::string& mesh_path, const std::string& envelope_path)
+{
+  pcl::PointCloud<pcl::PointXYZL> labelled;
+  pcl::fromPCLPointCloud2 (s.mesh->cloud, labelled);
+  pcl::PointCloud<pcl::PointXYZRGB> coloured;
+  for (const auto& p : labelled)
+  {
+    pcl::PointXYZRGB q;
+    q.getVector3fMap () = p.getVector3fMap ();
+    const auto c = pcl::viewer_geometry::instanceColor (p.label);
+    q.r = c[0]; q.g = c[1]; q.b = c[2];
+    coloured.push_back (q);
+  }
+  pcl::PolygonMesh mesh;
+  pcl::toPCLPointCloud2 (coloured, mesh.cloud);
+  mesh.polygons = s.mesh->polygons;
+  ASSERT_EQ (pcl::io::savePLYFileBinary (mesh_path, mesh), 0);
+  ASSERT_TRUE (makeSet (s).save (envelope_path));
+}
+
+#define PCL_GE_REQUIRE_VIEWER_PROGRAM()                                                      \
+  do {                                                                                       \
+    if (!std::filesystem::exists (viewerProgram ()))                                         \
+      GTEST_SKIP () << "pcl_ge_viewer not built (PCL_GE_BUILD_APPS=OFF?): " << viewerProgram (); \
+  } while (0)
+
+} // namespace
+
+TEST (GraspEnvelopeVisualizer, LoadsTheEnvelopeFileWrittenByGraspEnvelopeSet)
+{
+  const Scene s = makeScene ();
+  const std::string path = outputPath ("viewer_envelope.json");
+  ASSERT_TRUE (makeSet (s).save (path));
+  GraspEnvelopeVisualizer vis;
+  std::string why;
+  ASSERT_TRUE (vis.loadEnvelopeFile (path, &why)) << why;
+  ASSERT_TRUE (vis.setCurrentEnvelopeByRank (1));
+  EXPECT_EQ (vis.getCurrentEnvelope (), 1u);
+  EXPECT_FALSE (vis.setCurrentEnvelopeByRank (5));
+  EXPECT_TRUE (vis.setSample ({5, 42, 3}));
+  // The glyph of a loaded member is the gripper at that sample's pose.
+  pcl::GripperGlyph glyph;
+  ASSERT_TRUE (vis.getSampleGlyph (glyph));
+  const auto expected = movedBoxCorners (s.primitive.sampleMapPose ({5, 42, 3}), s.gripper.getPalmCenter (),
+                                         s.gripper.getPalmSize ());
+  const auto corners = glyph.palm.corners ();
+  for (int c = 0; c < 8; ++c)
+    EXPECT_LT ((corners[c] - expected[c]).norm (), 1e-4f);
+}
+
+TEST (GraspEnvelopeVisualizer, CorruptEnvelopeFilesAreRejectedWithAReason)
+{
+  const Scene s = makeScene ();
+  const std::string good = makeSet (s).toJson ();
+  GraspEnvelopeVisualizer vis;
+  ASSERT_TRUE (vis.setEnvelopes (s.envelopes));
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"truncated", good.substr (0, good.size () / 2)},
+      {"not json", "\x89PNG garbage"},
+      {"wrong format", "{\"format\": \"something/2\"}"},
+      {"empty", ""}};
+  for (const auto& c : cases)
+  {
+    const std::string path = outputPath ("viewer_bad_" + std::to_string (&c - &cases[0]) + ".json");
+    writeText (path, c.second);
+    std::string why;
+    EXPECT_FALSE (vis.loadEnvelopeFile (path, &why)) << c.first;
+    EXPECT_FALSE (why.empty ()) << c.first;
+  }
+  std::string why;
+  EXPECT_FALSE (vis.loadEnvelopeFile (outputPath ("does_not_exist.json"), &why));
+  // Nothing changed: the envelopes set before are still there.
+  EXPECT_NE (vis.getCaption (), "no envelopes");
+}
+
+TEST (PclGeViewer, HelpNamesTheOptions)
+{
+  PCL_GE_REQUIRE_VIEWER_PROGRAM ();
+  std::string out;
+  EXPECT_EQ (run (viewerProgram () + " --help", out), 0);
+  for (const char* option : {"--mesh", "--envelope", "--cloud", "--envelope-rank", "--sample", "--screenshot"})
+    EXPECT_NE (out.find (option), std::string::npos) << option;
+}
+
+TEST (PclGeViewer, BadInputsGiveAClearErrorAndNonZeroExit)
+{
+  PCL_GE_REQUIRE_VIEWER_PROGRAM ();
+  const Scene s = makeScene ();
+  const std::string mesh = outputPath ("viewer_cli_mesh.ply"), envelope = outputPath ("viewer_cli_envelope.json");
+  writeInputs (s, mesh, envelope);
+  const std::string junk_mesh = outputPath ("viewer_cli_junk.ply"), junk_json = outputPath ("viewer_cli_junk.json");
+  writeText (junk_mesh, "this is not a ply file\n");
+  writeText (junk_json, "{\"format\": \"pcl_grasp_envelope/1\", \"envelopes\": [");
+  const std::string shot = " --screenshot " + outputPath ("viewer_cli_never.png");
+  const std::string p = viewerProgram ();
+  struct Case
+  {
+    std::string args, expect;
+  };
+  const std::vector<Case> cases = {
+      {"", "give --mesh"},
+      {" --mesh /no/such/mesh.ply" + shot, "does not exist"},
+      {" --mesh " + junk_mesh + shot, "not a valid PLY"},
+      {" --envelope " + junk_json + shot, "cannot read the envelope file"},
+      {" --envelope /no/such.json" + shot, "does not exist"},
+      {" --mesh " + mesh + " --envelope " + envelope + " --envelope-rank 7" + shot, "no envelope of rank 7"},
+      {" --mesh " + mesh + " --envelope " + envelope + " --sample 1 2" + shot, "three grid indices"},
+      {" --mesh " + mesh + " --envelope " + envelope + " --sample 0 0 0" + shot, "is not a member"},
+      {" --mesh " + mesh + " --cloud " + junk_mesh + shot, "not a valid PCD"},
+      {" --mesh " + mesh + " --bogus-option", "unrecognised option"},
+      {" --mesh " + mesh + " --screenshot /no/such/dir/x.png", "screenshot"},
+  };
+  for (const auto& c : cases)
+  {
+    std::string out;
+    EXPECT_NE (run (p + c.args, out), 0) << c.args << "\n" << out;
+    EXPECT_NE (out.find (c.expect), std::string::npos) << c.args << "\n" << out;
+    EXPECT_EQ (out.find ("Segmentation"), std::string::npos) << out;
+  }
+  EXPECT_FALSE (std::filesystem::exists (outputPath ("viewer_cli_never.png")));
+}
+
+TEST (PclGeViewer, WithoutADisplayAndWithoutScreenshotItSaysSo)
+{
+  PCL_GE_REQUIRE_VIEWER_PROGRAM ();
+  const Scene s = makeScene ();
+  const std::string mesh = outputPath ("viewer_nodisplay_mesh.ply"), envelope = outputPath ("viewer_nodisplay.json");
+  writeInputs (s, mesh, envelope);
+  std::string out;
+  EXPECT_NE (run ("env -u DISPLAY " + viewerProgram () + " --mesh " + mesh + " --envelope " + envelope, out), 0);
+  EXPECT_NE (out.find ("cannot open a window"), std::string::npos) << out;
+  EXPECT_NE (out.find ("--screenshot"), std::string::npos) << out;
+}
+
+TEST (PclGeViewer, ScreenshotEndToEnd)
+{
+  PCL_GE_REQUIRE_VIEWER_PROGRAM ();
+  PCL_GE_REQUIRE_DISPLAY ();
+  const Scene s = makeScene ();
+  const std::string mesh = outputPath ("viewer_e2e_mesh.ply"), envelope = outputPath ("viewer_e2e.json");
+  writeInputs (s, mesh, envelope);
+  const std::string png = outputPath ("viewer_e2e.png");
+  std::filesystem::remove (png);
+  std::string out;
+  ASSERT_EQ (run (viewerProgram () + " --mesh " + mesh + " --envelope " + envelope +
+                      " --envelope-rank 1 --sample 6 44 3 --width 800 --height 600 --screenshot " + png, out), 0)
+      << out;
+  EXPECT_NE (out.find ("rank 1"), std::string::npos) << out;
+  EXPECT_NE (out.find ("(6, 44, 3)"), std::string::npos) << out;
+  ImageStats stats;
+  ASSERT_TRUE (readPng (png, stats));
+  EXPECT_EQ (stats.width, 800);
+  EXPECT_EQ (stats.height, 600);
+  EXPECT_GT (stats.variance, 200.0);
+  EXPECT_GT (stats.non_white, 0.05);
 }

@@ -201,46 +201,85 @@ pcl::GraspEnvelopeVisualizer::setImageSize (int width, int height)
 }
 
 bool
-pcl::GraspEnvelopeVisualizer::setEnvelopes (const std::vector<Envelope>& envelopes)
+pcl::GraspEnvelopeVisualizer::setEnvelopes (const std::vector<GraspEnvelope>& envelopes)
 {
   for (std::size_t e = 0; e < envelopes.size (); ++e)
-    for (std::size_t m = 0; m < envelopes[e].members.size (); ++m)
+    for (std::size_t m = 0; m < envelopes[e].samples.size (); ++m)
     {
       std::string why;
-      if (!isRigidTransform (envelopes[e].members[m].pose, 1e-3f, &why))
+      if (!isRigidTransform (envelopes[e].samples[m].pose, 1e-3f, &why))
       {
         PCL_ERROR ("[pcl::GraspEnvelopeVisualizer::setEnvelopes] envelope %zu (rank %d), member "
                    "%zu %s: the pose is not rigid (%s)\n",
-                   e, envelopes[e].rank, m, formatIndex (envelopes[e].members[m].index).c_str (),
+                   e, envelopes[e].rank, m, formatIndex (envelopes[e].samples[m].index).c_str (),
                    why.c_str ());
         return false;
       }
     }
   envelopes_ = envelopes;
+  if (!envelopes_.empty ())
+  {
+    primitive_ = envelopes_.front ().primitive;
+    has_primitive_ = true;
+    impl_->static_drawn = false;
+  }
   current_envelope_ = 0;
   current_sample_ = envelopes_.empty () ? 0 : centreMember (envelopes_.front ());
   impl_->camera_placed = false;
   return true;
 }
 
+bool
+pcl::GraspEnvelopeVisualizer::setEnvelopeSet (const GraspEnvelopeSet& set)
+{
+  std::vector<GraspEnvelope> envelopes = set.envelopes;
+  if (!setEnvelopes (envelopes))
+    return false;
+  setPrimitive (set.primitive);
+  setGripper (set.gripper);
+  if (set.map_resolution > 0.f)
+    setMapResolution (set.map_resolution);
+  return true;
+}
+
+bool
+pcl::GraspEnvelopeVisualizer::loadEnvelopeFile (const std::string& path, std::string* why)
+{
+  GraspEnvelopeSet set;
+  std::string reason;
+  if (!GraspEnvelopeSet::load (path, set, &reason))
+  {
+    if (why)
+      *why = reason;
+    return false;
+  }
+  if (!setEnvelopeSet (set))
+  {
+    if (why)
+      *why = "an envelope member has a non-rigid pose";
+    return false;
+  }
+  return true;
+}
+
 // --------------------------------------------------------------------- selection
 
 std::size_t
-pcl::GraspEnvelopeVisualizer::centreMember (const Envelope& envelope) const
+pcl::GraspEnvelopeVisualizer::centreMember (const GraspEnvelope& envelope) const
 {
   // The member nearest to the members' mean position: a representative posture in the middle
   // of the envelope, whatever order the members are listed in.
-  if (envelope.members.empty ())
+  if (envelope.samples.empty ())
     return 0;
   Eigen::Vector3f mean = Eigen::Vector3f::Zero ();
-  for (const auto& m : envelope.members)
+  for (const auto& m : envelope.samples)
     mean += m.pose.translation ();
-  mean /= static_cast<float> (envelope.members.size ());
+  mean /= static_cast<float> (envelope.samples.size ());
   std::size_t best = 0;
   float best_distance = std::numeric_limits<float>::infinity ();
-  for (std::size_t i = 0; i < envelope.members.size (); ++i)
+  for (std::size_t i = 0; i < envelope.samples.size (); ++i)
   {
-    const float d = (envelope.members[i].pose.translation () - mean).squaredNorm ();
+    const float d = (envelope.samples[i].pose.translation () - mean).squaredNorm ();
     if (d < best_distance)
     {
       best_distance = d;
@@ -266,6 +305,18 @@ pcl::GraspEnvelopeVisualizer::setCurrentEnvelope (std::size_t position)
 }
 
 bool
+pcl::GraspEnvelopeVisualizer::setCurrentEnvelopeByRank (int rank)
+{
+  for (std::size_t e = 0; e < envelopes_.size (); ++e)
+    if (envelopes_[e].rank == rank)
+      return setCurrentEnvelope (e);
+  PCL_ERROR ("[pcl::GraspEnvelopeVisualizer::setCurrentEnvelopeByRank] there is no envelope of "
+             "rank %d (%zu envelopes)\n",
+             rank, envelopes_.size ());
+  return false;
+}
+
+bool
 pcl::GraspEnvelopeVisualizer::setSample (const Index& index)
 {
   if (envelopes_.empty ())
@@ -273,7 +324,7 @@ pcl::GraspEnvelopeVisualizer::setSample (const Index& index)
     PCL_ERROR ("[pcl::GraspEnvelopeVisualizer::setSample] no envelopes are set\n");
     return false;
   }
-  const auto& members = envelopes_[current_envelope_].members;
+  const auto& members = envelopes_[current_envelope_].samples;
   for (std::size_t i = 0; i < members.size (); ++i)
     if (members[i].index == index)
     {
@@ -299,9 +350,9 @@ pcl::GraspEnvelopeVisualizer::stepEnvelope (int step)
 void
 pcl::GraspEnvelopeVisualizer::stepSample (int step)
 {
-  if (envelopes_.empty () || envelopes_[current_envelope_].members.empty ())
+  if (envelopes_.empty () || envelopes_[current_envelope_].samples.empty ())
     return;
-  const long n = static_cast<long> (envelopes_[current_envelope_].members.size ());
+  const long n = static_cast<long> (envelopes_[current_envelope_].samples.size ());
   current_sample_ = static_cast<std::size_t> (((static_cast<long> (current_sample_) + step) % n + n) % n);
 }
 
@@ -313,7 +364,7 @@ pcl::GraspEnvelopeVisualizer::drawnMemberPositions () const
   std::vector<std::size_t> positions;
   if (envelopes_.empty ())
     return positions;
-  const std::size_t n = envelopes_[current_envelope_].members.size ();
+  const std::size_t n = envelopes_[current_envelope_].samples.size ();
   if (n <= max_glyphs_)
   {
     for (std::size_t i = 0; i < n; ++i)
@@ -333,7 +384,7 @@ pcl::GraspEnvelopeVisualizer::getMemberGlyphs () const
   std::vector<GripperGlyph> glyphs;
   for (const std::size_t i : drawnMemberPositions ())
   {
-    const Posture& m = envelopes_[current_envelope_].members[i];
+    const GraspEnvelopeMember& m = envelopes_[current_envelope_].samples[i];
     glyphs.push_back (makeGripperGlyph (gripper_, m.pose, glyphOpening (gripper_, m.q_min, m.q_max)));
   }
   return glyphs;
@@ -342,9 +393,9 @@ pcl::GraspEnvelopeVisualizer::getMemberGlyphs () const
 bool
 pcl::GraspEnvelopeVisualizer::getSampleGlyph (GripperGlyph& glyph) const
 {
-  if (envelopes_.empty () || envelopes_[current_envelope_].members.empty ())
+  if (envelopes_.empty () || envelopes_[current_envelope_].samples.empty ())
     return false;
-  const Posture& m = envelopes_[current_envelope_].members[current_sample_];
+  const GraspEnvelopeMember& m = envelopes_[current_envelope_].samples[current_sample_];
   glyph = makeGripperGlyph (gripper_, m.pose, glyphOpening (gripper_, m.q_min, m.q_max));
   return true;
 }
@@ -352,9 +403,9 @@ pcl::GraspEnvelopeVisualizer::getSampleGlyph (GripperGlyph& glyph) const
 std::vector<pcl::FootprintCell>
 pcl::GraspEnvelopeVisualizer::getSampleFootprint () const
 {
-  if (envelopes_.empty () || envelopes_[current_envelope_].members.empty ())
+  if (envelopes_.empty () || envelopes_[current_envelope_].samples.empty ())
     return {};
-  const Posture& m = envelopes_[current_envelope_].members[current_sample_];
+  const GraspEnvelopeMember& m = envelopes_[current_envelope_].samples[current_sample_];
   // The collision map's grid lives in the primitive frame (Sec. III-B); without a primitive
   // the map frame stands in for it.
   const Eigen::Isometry3f primitive_in_map =
@@ -404,13 +455,13 @@ pcl::GraspEnvelopeVisualizer::getCaption () const
     s << "no envelopes";
     return s.str ();
   }
-  const Envelope& e = envelopes_[current_envelope_];
+  const GraspEnvelope& e = envelopes_[current_envelope_];
   s << "envelope " << current_envelope_ + 1 << "/" << envelopes_.size () << " (rank " << e.rank
     << ")   Q = " << e.quality << "   q in [" << e.q_min << ", " << e.q_max << "] rad   "
-    << e.members.size () << " members";
-  if (!e.members.empty ())
+    << e.samples.size () << " members";
+  if (!e.samples.empty ())
   {
-    const Posture& m = e.members[current_sample_];
+    const GraspEnvelopeMember& m = e.samples[current_sample_];
     s << "\nsample " << formatIndex (m.index) << "   q in [" << m.q_min << ", " << m.q_max
       << "] rad   footprint: palm red, fingers blue";
   }
@@ -662,7 +713,7 @@ pcl::GraspEnvelopeVisualizer::placeCamera ()
   // footprint overlap as little as possible.
   Eigen::Vector3f approach = Eigen::Vector3f::Zero ();
   if (!envelopes_.empty ())
-    for (const auto& m : envelopes_[current_envelope_].members)
+    for (const auto& m : envelopes_[current_envelope_].samples)
       approach += m.pose.linear ().col (2);
   Eigen::Vector3f side = -(approach - approach.dot (up) * up);
   if (side.norm () < 1e-3f)

@@ -1,6 +1,8 @@
 #pragma once
 
+#include <pcl_grasp_envelope/grasp_envelope.h>
 #include <pcl_grasp_envelope/grasp_envelope_primitive.h>
+#include <pcl_grasp_envelope/grasp_envelope_set.h>
 #include <pcl_grasp_envelope/gripper_model.h>
 #include <pcl_grasp_envelope/visualization/gripper_glyph.h>
 
@@ -50,25 +52,6 @@ public:
   using ConstPtr = std::shared_ptr<const GraspEnvelopeVisualizer>;
   using Index = GraspEnvelopePrimitive::Index;
 
-  /** \brief One member posture of an envelope. */
-  struct Posture
-  {
-    Index index{{0, 0, 0}};                                     ///< grid index in the primitive's S
-    Eigen::Isometry3f pose = Eigen::Isometry3f::Identity (); ///< gripper frame → map frame
-    float q_min = 0.f;                                       ///< lowest valid opening, rad
-    float q_max = 0.f;                                       ///< highest valid opening, rad
-  };
-
-  /** \brief What the viewer draws of one envelope. */
-  struct Envelope
-  {
-    int rank = 0;             ///< 0 = best
-    double quality = 0.0;     ///< Q, the number of valid samples inside
-    float q_min = 0.f;        ///< envelope-wide opening bounds, rad
-    float q_max = 0.f;
-    std::vector<Posture> members;
-  };
-
   GraspEnvelopeVisualizer ();
   ~GraspEnvelopeVisualizer ();
 
@@ -97,14 +80,26 @@ public:
   void
   setMapResolution (float resolution) { map_resolution_ = resolution; }
 
-  /** \brief The envelopes, best first. Members with non-rigid poses are rejected: false with a
-    * PCL_ERROR naming the envelope and the member, and nothing is changed. Resets the current
-    * envelope to the first and the sample to its centre member. */
+  /** \brief The envelopes, best first (their primitive replaces setPrimitive()'s). Members with
+    * non-rigid poses are rejected: false with a PCL_ERROR naming the envelope and the member,
+    * and nothing is changed. Resets the current envelope to the first and the sample to its
+    * centre member. */
   bool
-  setEnvelopes (const std::vector<Envelope>& envelopes);
+  setEnvelopes (const std::vector<GraspEnvelope>& envelopes);
+
+  /** \brief Everything of an extraction result: primitive, gripper, map resolution (when
+    * known, i.e. > 0) and envelopes (see setEnvelopes()). */
+  bool
+  setEnvelopeSet (const GraspEnvelopeSet& set);
+
+  /** \brief Reads an envelope JSON file (format pcl_grasp_envelope/1, validated by
+    * GraspEnvelopeSet::load) and calls setEnvelopeSet(); false with the reason in \a why
+    * (and nothing changed) when the file is missing, corrupt or inconsistent. */
+  bool
+  loadEnvelopeFile (const std::string& path, std::string* why = nullptr);
 
   /** \brief Draw at most \a n member glyphs per envelope (evenly spread over the members; the
-    * chosen sample is always drawn). Default 60. */
+    * chosen sample is always drawn). Default 24. */
   void
   setMaxGlyphs (std::size_t n) { max_glyphs_ = n; }
 
@@ -117,6 +112,11 @@ public:
     * centre member; false with a PCL_ERROR when there is no such envelope. */
   bool
   setCurrentEnvelope (std::size_t position);
+
+  /** \brief Makes the envelope whose rank is \a rank current (see setCurrentEnvelope()); false
+    * with a PCL_ERROR when there is none. */
+  bool
+  setCurrentEnvelopeByRank (int rank);
 
   /** \brief Position of the current envelope (0 when there are none). */
   std::size_t
@@ -202,7 +202,7 @@ private:
   drawnMemberPositions () const;
 
   std::size_t
-  centreMember (const Envelope& envelope) const;
+  centreMember (const GraspEnvelope& envelope) const;
 
   pcl::PolygonMesh::ConstPtr mesh_;
   pcl::PCLPointCloud2::ConstPtr cloud_;
@@ -210,10 +210,10 @@ private:
   bool has_primitive_ = false;
   GripperModel gripper_;
   float map_resolution_ = 0.01f;
-  std::vector<Envelope> envelopes_;
+  std::vector<GraspEnvelope> envelopes_;
   std::size_t current_envelope_ = 0;
   std::size_t current_sample_ = 0;
-  std::size_t max_glyphs_ = 60;
+  std::size_t max_glyphs_ = 24;
   int width_ = 1280;
   int height_ = 960;
   std::unique_ptr<Impl> impl_;
