@@ -1,3 +1,6 @@
+#include <pcl_grasp_envelope/collision_map.h>
+#include <pcl_grasp_envelope/grasp_envelope_estimation.h>
+#include <pcl_grasp_envelope/grasp_envelope_reference.h>
 #include <pcl_grasp_envelope/multi_tsdf_map.h>
 #include <pcl_grasp_envelope/target_primitive_fitting.h>
 #include <pcl_grasp_envelope/tsdf_volume.h>
@@ -6,12 +9,15 @@
 #include "common/semantic_scenes.h"
 #include "common/test_data_path.h"
 
+#include <pcl/conversions.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
 #include <pcl/kdtree/kdtree_flann.h>
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -131,6 +137,44 @@ TEST (MultiTSDFMap, PerFrameSegmentsAreAssociatedByRenderedOverlap)
     EXPECT_GT (entry.second, 0.5f);
 }
 
+TEST (MultiTSDFMap, RenderedLabelImageMatchesTheScene)
+{
+  const auto map = fuseShelf (pcl::InstanceLabelMode::ConsistentIds);
+  const auto scene = pcl_ge_test::shelfScene ();
+  // A view between the fused ones: the Embree label rendering of the maps against the
+  // labels of the true scene from there.
+  const auto pose = pcl_ge_test::frontViews (5, 0.75f, 0.5f, 0.45f)[1];
+  const auto truth = pcl_ge_test::renderLabelled (scene, kCamera, pose);
+  std::vector<std::uint32_t> labels;
+  std::vector<float> depth;
+  map->renderLabels (kCamera, pose, labels, &depth);
+  ASSERT_EQ (labels.size (), truth->size ());
+  ASSERT_EQ (depth.size (), truth->size ());
+  std::size_t object_pixels = 0, agree = 0, depth_ok = 0, both = 0;
+  for (std::size_t i = 0; i < labels.size (); ++i)
+  {
+    const auto& t = (*truth)[i];
+    if (t.label != 0)
+    {
+      ++object_pixels;
+      agree += labels[i] == t.label;
+    }
+    if (std::isfinite (t.z) && std::isfinite (depth[i]))
+    {
+      ++both;
+      depth_ok += std::abs (depth[i] - t.z) < 0.01f;
+    }
+  }
+  ASSERT_GT (object_pixels, 5000u);
+  EXPECT_GE (static_cast<double> (agree) / object_pixels, 0.9) << agree << " of " << object_pixels;
+  EXPECT_GE (static_cast<double> (depth_ok) / both, 0.9);
+  // Removing an instance removes it from the rendering (the raycaster is rebuilt).
+  ASSERT_TRUE (map->removeInstance (2));
+  map->renderLabels (kCamera, pose, labels);
+  EXPECT_EQ (std::count (labels.begin (), labels.end (), 2u), 0);
+  EXPECT_GT (std::count (labels.begin (), labels.end (), 1u), 500);
+}
+
 TEST (MultiTSDFMap, BackgroundGrowsNoSurfaceInsideObjects)
 {
   const auto map = fuseShelf (pcl::InstanceLabelMode::ConsistentIds);
@@ -177,16 +221,10 @@ TEST (MultiTSDFMap, FittedPrimitivesOfInstancesWithinOneVoxel)
     const pcl_ge_test::SceneObject& o = scene.objects[label];
     if (o.kind == pcl_ge_test::SceneObject::Kind::Box)
       continue;
-    pcl::PointCloud<pcl::PointXYZ>::Ptr surface (new pcl::PointCloud<pcl::PointXYZ>);
-    ASSERT_TRUE (map->getInstanceSurface (id, *surface));
-    pcl::TargetPrimitiveFitting<pcl::PointXYZ> fitting;
-    fitting.setInputCloud (surface);
-    pcl::TargetShape hint;
-    if (pcl::shapeForClass (map->getInstance (id)->classLabel (), hint))
-      fitting.setShape (hint == pcl::TargetShape::Sphere ? pcl::TargetPrimitiveFitting<pcl::PointXYZ>::ShapeChoice::Sphere
-                                                          : pcl::TargetPrimitiveFitting<pcl::PointXYZ>::ShapeChoice::Cylinder);
+    // The class ("can", "ball") picks the shape.
     pcl::TargetPrimitive primitive;
-    ASSERT_TRUE (fitting.compute (primitive)) << fitting.getErrorMessage ();
+    std::string why;
+    ASSERT_TRUE (map->fitInstancePrimitive (id, primitive, &why)) << why;
     SCOPED_TRACE ("object " + std::to_string (label));
     EXPECT_NEAR (primitive.radius, o.size.x (), kFine);
     EXPECT_LT ((primitive.center ().head<2> () - o.center.head<2> ()).norm (), kFine);
@@ -202,10 +240,33 @@ TEST (MultiTSDFMap, FittedPrimitivesOfInstancesWithinOneVoxel)
       EXPECT_NEAR (primitive.center ().z (), o.center.z (), kFine);
     }
     // Without the class hint the residual chooses the same shape.
-    fitting.setShape (pcl::TargetPrimitiveFitting<pcl::PointXYZ>::ShapeChoice::Automatic);
+    pcl::PointCloud<pcl::PointXYZ>::Ptr surface (new pcl::PointCloud<pcl::PointXYZ>);
+    ASSERT_TRUE (map->getInstanceSurface (id, *surface));
+    pcl::TargetPrimitiveFitting<pcl::PointXYZ> fitting;
+    fitting.setInputCloud (surface);
     pcl::TargetPrimitive automatic;
-    ASSERT_TRUE (fitting.compute (automatic));
+    ASSERT_TRUE (fitting.compute (automatic)) << fitting.getErrorMessage ();
     EXPECT_EQ (automatic.shape, primitive.shape);
+    // A forced shape wins over the class.
+    pcl::TargetPrimitiveFitting<pcl::PointXYZ> forced;
+    forced.setShape (o.kind == pcl_ge_test::SceneObject::Kind::Sphere
+                         ? pcl::TargetPrimitiveFitting<pcl::PointXYZ>::ShapeChoice::Cylinder
+                         : pcl::TargetPrimitiveFitting<pcl::PointXYZ>::ShapeChoice::Sphere);
+    pcl::TargetPrimitive other;
+    if (map->fitInstancePrimitive (id, other, &why, &forced))
+      EXPECT_NE (other.shape, primitive.shape);
+    // A manual pose and size override stays available.
+    pcl::TargetPrimitive manual;
+    manual.shape = pcl::TargetShape::Cylinder;
+    manual.pose = pcl::makePrimitivePose (o.center, Eigen::Vector3f::UnitZ ());
+    manual.radius = 0.05f;
+    manual.height = 0.2f;
+    pcl::TargetPrimitiveFitting<pcl::PointXYZ> with_manual;
+    with_manual.setManualPrimitive (manual);
+    pcl::TargetPrimitive got;
+    ASSERT_TRUE (map->fitInstancePrimitive (id, got, &why, &with_manual)) << why;
+    EXPECT_TRUE (got.manual);
+    EXPECT_FLOAT_EQ (got.radius, 0.05f);
   }
 }
 
@@ -221,7 +282,10 @@ TEST (MultiTSDFMap, OccupancyReadsTargetOthersBackgroundAndUnknown)
   const pcl_ge_test::SceneObject& other = scene.objects[2];
   EXPECT_EQ (map->labelAt (other.center - Eigen::Vector3f (0.f, other.size.x (), 0.f), kFine), pcl::CellLabel::OtherObject);
   EXPECT_EQ (map->labelAt ({0.3f, -0.15f, -0.001f}, 0.01f), pcl::CellLabel::Background);  // board top
-  EXPECT_EQ (map->labelAt ({0.f, -0.35f, 0.25f}, 0.01f), pcl::CellLabel::Free);            // air in front
+  // Air just above the board in front of the objects (seen free within the truncation band;
+  // farther out the scene's open sky keeps TSDFVolume from certifying whole blocks free).
+  const Eigen::Vector3f air (0.3f, -0.15f, 0.025f);
+  EXPECT_EQ (map->labelAt (air, 0.01f), pcl::CellLabel::Free);
   EXPECT_EQ (map->labelAt ({0.f, 0.f, -0.1f}, 0.01f), pcl::CellLabel::Unknown);             // under the board
 
   const Eigen::AlignedBox3f region (target.center - Eigen::Vector3f::Constant (0.15f),
@@ -243,7 +307,8 @@ TEST (MultiTSDFMap, OccupancyReadsTargetOthersBackgroundAndUnknown)
       ++target_off_surface;
     if (c.label == pcl::CellLabel::Background)
       for (std::size_t o = 1; o < scene.objects.size (); ++o)
-        ASSERT_GT (scene.objects[o].distance (centre), -0.01f) << "background cell inside object " << o;
+        if (scene.objects[o].label != 0)
+          ASSERT_GT (scene.objects[o].distance (centre), -0.01f) << "background cell inside object " << o;
   }
   EXPECT_GT (counts[pcl::CellLabel::Target], 100u);
   EXPECT_GT (counts[pcl::CellLabel::Background], 100u);
@@ -264,7 +329,7 @@ TEST (MultiTSDFMap, OccupancyReadsTargetOthersBackgroundAndUnknown)
   EXPECT_EQ (map->labelAt (target_front, kFine), pcl::CellLabel::OtherObject);
   EXPECT_TRUE (map->bounds ().contains (target.center));
   EXPECT_EQ (map->instanceAt (target_front), 1u);
-  EXPECT_EQ (map->instanceAt ({0.f, -0.35f, 0.25f}), 0u);
+  EXPECT_EQ (map->instanceAt (air), 0u);
 }
 
 TEST (MultiTSDFMap, SaveAndLoadKeepInstancesAndOccupancy)
@@ -295,6 +360,41 @@ TEST (MultiTSDFMap, SaveAndLoadKeepInstancesAndOccupancy)
   for (const auto& p : coloured)
     colours.insert (p.rgba & 0xffffff);
   EXPECT_EQ (colours.size (), 5u);  // four instances and the grey background
+
+  // Meshes coloured by instance: each instance's mesh lies on its object, in its colour.
+  const auto scene = pcl_ge_test::shelfScene ();
+  for (const std::uint32_t id : map->getInstanceIds ())
+  {
+    pcl::PolygonMesh instance_mesh;
+    ASSERT_TRUE (map->getInstanceMesh (id, instance_mesh));
+    ASSERT_GT (instance_mesh.polygons.size (), 100u) << "instance " << id;
+    pcl::PointCloud<pcl::PointXYZRGBNormal> vertices;
+    pcl::fromPCLPointCloud2 (instance_mesh.cloud, vertices);
+    const Eigen::Vector3i c = pcl::MultiTSDFMap::instanceColour (id);
+    std::size_t on_object = 0;
+    for (const auto& v : vertices)
+    {
+      EXPECT_EQ (Eigen::Vector3i (v.r, v.g, v.b), c);
+      on_object += std::abs (scene.objects[id].distance (v.getVector3fMap ())) < 2 * kFine;
+    }
+    EXPECT_GE (static_cast<double> (on_object) / vertices.size (), 0.95) << "instance " << id;
+  }
+  pcl::PolygonMesh all, objects_only;
+  map->getColouredMesh (all);
+  map->getColouredMesh (objects_only, false);
+  EXPECT_GT (all.polygons.size (), objects_only.polygons.size ());
+  ASSERT_TRUE (map->saveColouredMesh (dir + "/mesh.ply"));
+  pcl::PolygonMesh reread;
+  ASSERT_EQ (pcl::io::loadPLYFile (dir + "/mesh.ply", reread), 0);
+  EXPECT_EQ (reread.polygons.size (), all.polygons.size ());
+  ASSERT_TRUE (map->saveInstanceMeshes (dir + "/meshes"));
+  for (const std::uint32_t id : map->getInstanceIds ())
+    EXPECT_TRUE (std::filesystem::exists (dir + "/meshes/instance_" + std::to_string (id) + ".ply"));
+  EXPECT_FALSE (map->saveColouredMesh (dir + "/mesh.xyz"));  // unknown extension
+  pcl::PolygonMesh none;
+  EXPECT_FALSE (map->getInstanceMesh (42, none));
+  EXPECT_FALSE (pcl::MultiTSDFMap ().saveColouredMesh (dir + "/empty.ply"));  // nothing to write
+  EXPECT_GT (map->memoryUsage (), map->getBackground ().memoryUsage ());
 
   // Corrupt and missing files are reported, not loaded.
   {
@@ -368,8 +468,14 @@ TEST (MultiTSDFMap, BadInputIsReported)
   pcl::PointCloud<pcl::PointXYZL>::Ptr speck (new pcl::PointCloud<pcl::PointXYZL> (*labelled));
   for (auto& p : *speck)
     p.label = 0;
-  for (int u = 300; u < 305; ++u)
-    speck->at (u, 200).label = 77;
+  int specks = 0;
+  for (std::size_t i = speck->size () / 2; i < speck->size () && specks < 5; ++i)
+    if (std::isfinite ((*speck)[i].z))
+    {
+      (*speck)[i].label = 77;
+      ++specks;
+    }
+  ASSERT_EQ (specks, 5);
   pcl::MultiTSDFMap small;
   small.setInputCloud<pcl::PointXYZL> (speck);
   small.setIntrinsics (kCamera);
@@ -399,14 +505,15 @@ TEST (MultiTSDFMap, TooFewPointsToFitAnInstanceIsAnError)
   map.setSensorPose (pose);
   ASSERT_TRUE (map.integrate ());
   ASSERT_TRUE (map.hasInstance (1));
-  pcl::PointCloud<pcl::PointXYZ>::Ptr surface (new pcl::PointCloud<pcl::PointXYZ>);
-  ASSERT_TRUE (map.getInstanceSurface (1, *surface));
   pcl::TargetPrimitiveFitting<pcl::PointXYZ> fitting;
-  fitting.setInputCloud (surface);
   fitting.setMinPoints (200);
   pcl::TargetPrimitive primitive;
-  EXPECT_FALSE (fitting.compute (primitive));
-  EXPECT_NE (fitting.getErrorMessage ().find ("too few"), std::string::npos) << fitting.getErrorMessage ();
+  std::string why;
+  EXPECT_FALSE (map.fitInstancePrimitive (1, primitive, &why, &fitting));
+  EXPECT_NE (why.find ("too few"), std::string::npos) << why;
+  EXPECT_NE (why.find ("instance 1"), std::string::npos) << why;
+  EXPECT_FALSE (map.fitInstancePrimitive (42, primitive, &why));
+  EXPECT_NE (why.find ("no instance with id 42"), std::string::npos) << why;
 }
 
 namespace {
@@ -511,4 +618,82 @@ TEST (MultiTSDFMap, MosdLabelledAndUnlabelledPathsFindTheSameObjects)
       EXPECT_EQ (cluster_of[id], 1u) << "instance " << id;
     EXPECT_EQ (result.clusters.size (), ids.size ());
   }
+}
+
+TEST (MultiTSDFMap, GraspEnvelopeEstimationReadsTargetOthersAndBackground)
+{
+  // Target = cylinder 1's fine map, other objects = the other instances, environment = the
+  // background. With the default unknown policy (occupied for the palm) these four views
+  // from the front leave every palm pose of this small grid touching unobserved space (the
+  // background certifies free space in whole 8 cm blocks only), so the envelopes are checked
+  // with unknown space free, and the default policy may only remove samples.
+  const auto map = fuseShelf (pcl::InstanceLabelMode::ConsistentIds);
+  const auto scene = pcl_ge_test::shelfScene ();
+  ASSERT_TRUE (map->setTargetInstance (1));
+  pcl::TargetPrimitive fitted;
+  std::string why;
+  ASSERT_TRUE (map->fitInstancePrimitive (1, fitted, &why)) << why;
+  ASSERT_EQ (fitted.shape, pcl::TargetShape::Cylinder);
+
+  const float res = 0.01f;
+  pcl::GraspEnvelopePrimitive prim = pcl::GraspEnvelopePrimitive::cylinder (0.1f, 0.2f, 5, 40, -0.03f, 0.03f, 3);
+  prim.setPose (fitted.pose);
+  pcl::CollisionMapPrecompute pre;
+  pre.setGripper (pcl::GripperModel::velvetFingers ());
+  pre.setPrimitive (prim);
+  pre.setResolution (res);
+  auto collision_map = std::make_shared<pcl::CollisionMap> ();
+  ASSERT_TRUE (pre.compute (*collision_map));
+
+  pcl::GraspEnvelopeEstimation<pcl::PointXYZ> est;
+  est.setOccupancySource (map);
+  est.setPrimitive (prim);
+  est.setCollisionMap (collision_map);
+  est.setMaxEnvelopes (3);
+  std::vector<pcl::GraspEnvelope> envelopes;
+  ASSERT_TRUE (est.compute (envelopes)) << est.getReason ();
+  EXPECT_GT (est.getTiming ().pass.target_cells, 0u);
+  std::printf ("unknown palm-occupied: %zu envelopes, %zu valid samples of %zu (%s)\n", envelopes.size (),
+               est.getValidCount (), est.getSampleStates ().size (), est.getReason ().c_str ());
+  // The exact reference on the same occupancy (known cells as points at their centres, the
+  // unknown ones occupied for the palm only is not expressible there: compare the pass with
+  // unknown space free against the reference on the known cells).
+  std::vector<pcl::OccupancyCell> cells;
+  ASSERT_TRUE (map->getCells (pcl::detail::reachRegion (*collision_map, prim.getPose ()), res, false, cells));
+  std::vector<Eigen::Vector3f> points;
+  std::vector<std::uint8_t> is_target;
+  std::size_t others = 0;
+  for (const auto& c : cells)
+  {
+    points.push_back ((c.index.cast<float> () + Eigen::Vector3f::Constant (0.5f)) * res);
+    is_target.push_back (c.label == pcl::CellLabel::Target);
+    others += c.label == pcl::CellLabel::OtherObject;
+  }
+  EXPECT_GT (others, 0u) << "the reach must include other objects, or the test proves little";
+  pcl::GraspEnvelopeEstimation<pcl::PointXYZ> known_only;
+  known_only.setOccupancySource (map);
+  known_only.setPrimitive (prim);
+  known_only.setCollisionMap (collision_map);
+  known_only.setUnknownPolicy (false, false);
+  std::vector<pcl::GraspEnvelope> free_envelopes;
+  ASSERT_TRUE (known_only.compute (free_envelopes)) << known_only.getReason ();
+  ASSERT_FALSE (free_envelopes.empty ()) << known_only.getReason ();
+  std::printf ("unknown free: %zu envelopes, Q %zu, %zu valid samples of %zu\n", free_envelopes.size (),
+               free_envelopes[0].quality, known_only.getValidCount (), known_only.getSampleStates ().size ());
+  std::vector<pcl::GraspSampleState> exact;
+  pcl::reference::sampleStatesExhaustive (prim, collision_map->getGripper (), points, is_target,
+                                          2.f * collision_map->getMargin (), exact);
+  const auto cmp = pcl::reference::compareSampleStates (prim, known_only.getSampleStates (), exact);
+  EXPECT_TRUE (cmp.sound ()) << cmp.first_problem;
+  EXPECT_GT (cmp.fast_valid, 0u);
+  EXPECT_EQ (pcl::reference::verifyEnvelopes (free_envelopes, exact, &why), 0u) << why;
+  // Treating unknown space as palm-occupied can only remove valid samples.
+  EXPECT_LE (est.getValidCount (), known_only.getValidCount ());
+
+  // Without a target the map has no target cells: the envelope estimation says so.
+  map->clearTargetInstance ();
+  std::vector<pcl::GraspEnvelope> none;
+  ASSERT_TRUE (known_only.compute (none)) << known_only.getReason ();
+  EXPECT_TRUE (none.empty ());
+  EXPECT_FALSE (known_only.getReason ().empty ());
 }
