@@ -1,0 +1,374 @@
+// pcl_ge_pipeline: the end-to-end job. Frames (simulator by default, a PCD or depth-image
+// directory, or a live OpenNI2 sensor) are fused into TSDF maps, the target object is chosen and
+// its primitive fitted, the grasp envelopes are extracted, and envelope.json, mesh.ply and
+// screenshot.png are written into --out DIR with a summary table on stdout.
+#include <pcl_grasp_envelope/depth_image.h>
+#include <pcl_grasp_envelope/frame_source.h>
+#include <pcl_grasp_envelope/grasp_envelope_pipeline.h>
+#include <pcl_grasp_envelope/grasp_envelope_set.h>
+#include <pcl_grasp_envelope/tsdf_mesher.h>
+#ifdef PCL_GE_HAVE_VISUALIZATION
+#include <pcl_grasp_envelope/visualization/grasp_envelope_visualizer.h>
+#endif
+
+#include <pcl/console/print.h>
+#include <pcl/conversions.h>
+#include <pcl/point_types.h>
+
+#include <boost/program_options.hpp>
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+namespace po = boost::program_options;
+namespace fs = std::filesystem;
+
+#ifndef PCL_GE_CACHE_DIR
+#define PCL_GE_CACHE_DIR ""
+#endif
+
+namespace {
+
+constexpr const char* kProgram = "pcl_ge_pipeline";
+
+int
+error (const std::string& message, int code = 1)
+{
+  std::cerr << kProgram << ": " << message << "\n";
+  return code;
+}
+
+/** A one-line progress bar on stderr, redrawn in place. */
+class ProgressBar
+{
+public:
+  explicit ProgressBar (bool enabled) : enabled_ (enabled), tty_ (isatty (STDERR_FILENO) != 0) {}
+
+  void
+  update (std::size_t done, std::size_t total)
+  {
+    if (!enabled_)
+      return;
+    // Off a terminal, only the last state is worth a line.
+    if (!tty_ && (total == 0 || done < total))
+      return;
+    const int width = 30;
+    std::ostringstream s;
+    s << "\rfusing frames [";
+    const int filled = total ? static_cast<int> (width * done / total) : width;
+    for (int i = 0; i < width; ++i)
+      s << (i < filled ? '#' : '.');
+    s << "] " << done;
+    if (total)
+      s << "/" << total;
+    std::cerr << s.str () << (total && done >= total ? "\n" : "") << std::flush;
+    finished_ = total && done >= total;
+  }
+
+  void
+  close ()
+  {
+    if (enabled_ && tty_ && !finished_)
+      std::cerr << "\n";
+  }
+
+private:
+  bool enabled_;
+  bool tty_;
+  bool finished_ = false;
+};
+
+std::string
+formatBounds (const std::array<float, 2>& b, int precision = 3)
+{
+  std::ostringstream s;
+  s << std::fixed << std::setprecision (precision) << b[0] << " .. " << b[1];
+  return s.str ();
+}
+
+void
+printSummary (const pcl::FrameSource& source, const pcl::GraspEnvelopePipelineResult& r, double total_ms)
+{
+  std::cout << std::fixed;
+  std::cout << "source      " << source.describe () << ": " << r.num_frames << " frames"
+            << (r.labelled ? ", instance labels (semantic multi-map)" : ", no labels (one TSDF + clusters)")
+            << (r.has_poses ? "" : ", no poses (static camera)") << "\n";
+  std::cout << "objects     " << r.objects.size () << "; target " << r.target_id << ": "
+            << pcl::toString (r.target.shape) << std::setprecision (3) << " r " << r.target.radius << " m";
+  if (r.target.shape == pcl::TargetShape::Cylinder)
+    std::cout << ", h " << r.target.height << " m";
+  const Eigen::Vector3f c = r.target.center ();
+  std::cout << " at (" << c.x () << ", " << c.y () << ", " << c.z () << ")\n";
+  std::cout << "samples     " << r.primitive.size () << " (" << r.primitive.getDimensions ()[0] << " x "
+            << r.primitive.getDimensions ()[1] << " x " << r.primitive.getDimensions ()[2] << "), valid "
+            << r.valid_samples << "; collision map: " << r.collision_map_origin << "\n\n";
+
+  const auto& axes = r.primitive.getAxes ();
+  std::cout << std::left << std::setw (6) << "rank" << std::setw (7) << "Q" << std::setw (18) << "q [rad]";
+  for (const auto& a : axes)
+    std::cout << std::setw (20) << (a.name + (a.name == "alpha" || a.name == "phi" || a.name == "theta" ? " [rad]" : " [m]"));
+  std::cout << "\n";
+  for (const auto& e : r.envelopes)
+  {
+    std::cout << std::setw (6) << e.rank << std::setw (7) << e.quality << std::setw (18)
+              << formatBounds ({e.q_min, e.q_max}, 2);
+    for (int a = 0; a < 3; ++a)
+      std::cout << std::setw (20) << formatBounds (e.parameter_bounds[a]);
+    std::cout << "\n";
+  }
+  if (r.envelopes.empty ())
+    std::cout << "(no envelope: " << r.reason << ")\n";
+  std::cout << "\n" << std::right << "stage times [ms]:";
+  for (const auto& s : r.stages)
+    std::cout << "  " << s.name << " " << std::setprecision (1) << s.ms;
+  std::cout << "\n  (estimation: collision pass " << std::setprecision (2) << r.collision_ms << ", box search "
+            << r.box_search_ms << ")   total " << std::setprecision (1) << total_ms << " ms\n";
+}
+
+} // namespace
+
+int
+main (int argc, char** argv)
+{
+  const auto t_start = std::chrono::steady_clock::now ();
+  std::string out_dir = "out", pcd_dir, depth_dir, poses, openni2_uri, gripper_name = "velvet_fingers";
+  std::vector<std::string> intrinsics_words;
+  std::string scene_kind = "shelf", cameras = "robot", target_kind = "bottle", cache_dir = PCL_GE_CACHE_DIR;
+  float depth_scale = 1000.f, resolution = 0.01f, max_depth = 3.f;
+  std::size_t envelopes = 5, max_frames = 0, stride = 1, openni2_frames = 10;
+  std::uint64_t seed = 1;
+  int objects = 5, frames = 30;
+  std::uint32_t target_label = 0;
+  std::vector<float> target_near;
+
+  po::options_description sources ("Sources (one of them; the simulator when none is given)");
+  sources.add_options ()
+    ("openni2", po::value (&openni2_uri)->implicit_value (""), "live OpenNI2 sensor (Asus Xtion); optional device URI or #N")
+    ("openni2-frames", po::value (&openni2_frames)->default_value (openni2_frames), "frames to grab from the sensor")
+    ("pcd-dir", po::value (&pcd_dir), "directory of organized PCD frames (x y z [rgb] [label])")
+    ("depth-dir", po::value (&depth_dir), "directory of 16-bit depth PNGs (needs --intrinsics)")
+    ("poses", po::value (&poses), "TUM trajectory (timestamp tx ty tz qx qy qz qw, camera-to-map), one line per frame")
+    ("intrinsics", po::value (&intrinsics_words)->multitoken (),
+     "FX FY CX CY [WIDTH HEIGHT] of the depth camera, pixels (as pcl_ge_fuse), or 'primesense'")
+    ("depth-scale", po::value (&depth_scale)->default_value (depth_scale), "depth units per metre (1000: mm, 5000: TUM)")
+    ("max-frames", po::value (&max_frames)->default_value (0), "use at most this many frames (0: all)")
+    ("stride", po::value (&stride)->default_value (1), "use every k-th frame of a directory")
+    ("scene", po::value (&scene_kind)->default_value (scene_kind), "simulator: shelf | table")
+    ("seed", po::value (&seed)->default_value (seed), "simulator: random seed")
+    ("objects", po::value (&objects)->default_value (objects), "simulator: objects incl. the target (1-12)")
+    ("target-kind", po::value (&target_kind)->default_value (target_kind),
+     "simulator: bottle | mug | box | ball | plush_toy | brick_stack")
+    ("cameras", po::value (&cameras)->default_value (cameras), "simulator: robot (3 views) | handheld")
+    ("frames", po::value (&frames)->default_value (frames), "simulator: hand-held frames");
+  po::options_description job ("Target, envelopes and output");
+  job.add_options ()
+    ("help,h", "this help")
+    ("out,o", po::value (&out_dir)->default_value (out_dir), "output directory (created): envelope.json, mesh.ply, screenshot.png")
+    ("target-label", po::value (&target_label), "target: the instance with this label (labelled sources)")
+    ("target-near", po::value (&target_near)->multitoken (), "target: the object nearest the point x y z (map frame, m)")
+    ("envelopes,n", po::value (&envelopes)->default_value (envelopes), "top-N envelopes to extract")
+    ("resolution", po::value (&resolution)->default_value (resolution), "collision map / background TSDF cell, m")
+    ("max-depth", po::value (&max_depth)->default_value (max_depth), "ignore depth beyond this, m")
+    ("gripper", po::value (&gripper_name)->default_value (gripper_name), "gripper preset (velvet_fingers, parallel_jaw) or JSON file")
+    ("cache-dir", po::value (&cache_dir)->default_value (cache_dir), "collision-map cache directory ('' to precompute each run)")
+    ("no-screenshot", "do not render screenshot.png (no X server needed)")
+    ("quiet,q", "no progress bar and no summary (errors only)");
+  po::options_description all;
+  all.add (sources).add (job);
+
+  po::variables_map vm;
+  try
+  {
+    po::store (po::parse_command_line (argc, argv, all), vm);
+    po::notify (vm);
+  }
+  catch (const std::exception& e)
+  {
+    return error (std::string (e.what ()) + " (see --help)", 2);
+  }
+  if (vm.count ("help"))
+  {
+    std::cout << kProgram << " [SOURCE] [options]: fuse frames, choose the target, fit its primitive, extract\n"
+              << "the top-N grasp envelopes; writes DIR/envelope.json, DIR/mesh.ply and DIR/screenshot.png.\n\n"
+              << all << "\nExamples:\n  " << kProgram << " --out out\n  " << kProgram
+              << " --pcd-dir ../shared/data/pcl_test_clouds/grabber_sequence --out out_pcd\n  " << kProgram
+              << " --depth-dir frames/ --intrinsics 585 585 320 240 --depth-scale 1000 --poses poses.txt --out out_depth\n";
+    return 0;
+  }
+  const bool quiet = vm.count ("quiet") > 0;
+  const int n_sources = (vm.count ("openni2") ? 1 : 0) + (vm.count ("pcd-dir") ? 1 : 0) + (vm.count ("depth-dir") ? 1 : 0);
+  if (n_sources > 1)
+    return error ("give one source: --openni2, --pcd-dir or --depth-dir", 2);
+  if (vm.count ("target-label") && vm.count ("target-near"))
+    return error ("give --target-label or --target-near, not both", 2);
+  if (vm.count ("target-near") && target_near.size () != 3)
+    return error ("--target-near takes three numbers x y z", 2);
+  if (!vm.count ("depth-dir") && vm.count ("intrinsics"))
+    return error ("--intrinsics applies to --depth-dir only", 2);
+  if (vm.count ("poses") && !vm.count ("pcd-dir") && !vm.count ("depth-dir"))
+    return error ("--poses applies to --pcd-dir and --depth-dir", 2);
+  if (out_dir.empty ())
+    return error ("--out must name a directory", 2);
+  if (envelopes < 1)
+    return error ("--envelopes must be at least 1", 2);
+
+  pcl::GraspEnvelopePipelineParameters parameters;
+  std::string why;
+  if (!pcl::GripperModel::fromPresetOrFile (gripper_name, parameters.gripper, &why))
+    return error ("gripper: " + why, 2);
+  parameters.resolution = resolution;
+  parameters.max_depth = max_depth;
+  parameters.max_envelopes = envelopes;
+  parameters.cache_directory = cache_dir;
+  if (vm.count ("target-label"))
+  {
+    parameters.target_selection = pcl::TargetSelection::LABEL;
+    parameters.target_label = target_label;
+  }
+  else if (vm.count ("target-near"))
+  {
+    parameters.target_selection = pcl::TargetSelection::NEAR_POINT;
+    parameters.target_point = Eigen::Vector3f (target_near[0], target_near[1], target_near[2]);
+  }
+
+  // ------------------------------------------------------------------------ source
+  pcl::FrameSource::Ptr source;
+  if (vm.count ("openni2"))
+    source = std::make_shared<pcl::OpenNI2Source> (openni2_uri, openni2_frames);
+  else if (vm.count ("pcd-dir"))
+    source = pcl::SequenceFrameSource::pcdDirectory (pcd_dir, poses, max_frames, stride);
+  else if (vm.count ("depth-dir"))
+  {
+    if (intrinsics_words.empty ())
+      return error ("--depth-dir needs --intrinsics FX FY CX CY [WIDTH HEIGHT] (or 'primesense')", 2);
+    std::string text;
+    for (const auto& w : intrinsics_words)
+      text += (text.empty () ? "" : " ") + w;
+    if (intrinsics_words.size () == 4)
+    {
+      // Image size from the first frame, as pcl_ge_fuse does.
+      std::vector<std::string> files;
+      if (!pcl::listFilesWithSuffix (depth_dir, ".depth.png", files, &why))
+        return error (why);
+      if (files.empty () && !pcl::listFilesWithSuffix (depth_dir, ".png", files, &why))
+        return error (why);
+      if (files.empty ())
+        return error ("no frames: no *.depth.png or *.png files in " + depth_dir);
+      pcl::DepthImage first;
+      if (!pcl::readDepthPNG (files.front (), first, &why))
+        return error (why);
+      text += " " + std::to_string (first.width) + " " + std::to_string (first.height);
+    }
+    pcl::CameraIntrinsics k;
+    if (!pcl::parseIntrinsics (text, k, &why))
+      return error (why, 2);
+    source = pcl::SequenceFrameSource::depthDirectory (depth_dir, k, depth_scale, poses, max_frames, stride);
+  }
+  else
+  {
+    auto sim = std::make_shared<pcl::SimulatorFrameSource> ();
+    pcl::SceneSimulator& s = sim->getSimulator ();
+    if (scene_kind == "shelf")
+      s.setSceneKind (pcl::SimulatedSceneKind::SHELF);
+    else if (scene_kind == "table")
+      s.setSceneKind (pcl::SimulatedSceneKind::TABLE);
+    else
+      return error ("unknown --scene '" + scene_kind + "' (shelf or table)", 2);
+    if (cameras == "robot")
+      s.setCameraMode (pcl::SimulatedCameraMode::ROBOT);
+    else if (cameras == "handheld")
+      s.setCameraMode (pcl::SimulatedCameraMode::HANDHELD);
+    else
+      return error ("unknown --cameras '" + cameras + "' (robot or handheld)", 2);
+    pcl::SimulatedObjectKind kind;
+    if (!pcl::objectKindFromString (target_kind, kind))
+      return error ("unknown --target-kind '" + target_kind + "'", 2);
+    s.setTargetKind (kind);
+    s.setSeed (seed);
+    s.setNumObjects (objects);
+    s.setNumFrames (frames);
+    source = sim;
+  }
+
+  // Library messages are for the reasons returned here; warnings stay visible unless --quiet.
+  pcl::console::setVerbosityLevel (quiet ? pcl::console::L_ALWAYS : pcl::console::L_WARN);
+  pcl::GraspEnvelopePipeline pipeline;
+  pipeline.setParameters (parameters);
+  ProgressBar bar (!quiet);
+  pipeline.setProgressCallback ([&bar] (std::size_t done, std::size_t total) { bar.update (done, total); });
+  pcl::GraspEnvelopePipelineResult result;
+  const bool ok = pipeline.compute (*source, result);
+  bar.close ();
+  if (!ok)
+    return error (pipeline.getLastError ());
+
+  // ------------------------------------------------------------------------ output
+  auto t = std::chrono::steady_clock::now ();
+  std::error_code ec;
+  fs::create_directories (out_dir, ec);
+  if (ec || !fs::is_directory (out_dir))
+    return error ("cannot create the output directory " + out_dir + (ec ? ": " + ec.message () : ""));
+  const std::string envelope_path = (fs::path (out_dir) / "envelope.json").string ();
+  const std::string mesh_path = (fs::path (out_dir) / "mesh.ply").string ();
+  const std::string screenshot_path = (fs::path (out_dir) / "screenshot.png").string ();
+
+  pcl::GraspEnvelopeSet set;
+  set.primitive = result.primitive;
+  set.gripper = parameters.gripper;
+  set.map_resolution = parameters.resolution;
+  set.envelopes = result.envelopes;
+  set.timing_ms.collision = result.collision_ms;
+  set.timing_ms.box_search = result.box_search_ms;
+  set.timing_ms.total = result.totalMs ();
+  set.reason = result.reason;
+  if (!set.save (envelope_path))
+    return error ("cannot write " + envelope_path);
+  {
+    // PLY has no "label" property: the file keeps positions and the instance colours.
+    pcl::PolygonMesh file_mesh;
+    pcl::PointCloud<pcl::PointXYZRGB> vertices;
+    pcl::fromPCLPointCloud2 (result.mesh->cloud, vertices);
+    pcl::toPCLPointCloud2 (vertices, file_mesh.cloud);
+    file_mesh.polygons = result.mesh->polygons;
+    if (!pcl::saveMesh (mesh_path, file_mesh))
+      return error ("cannot write " + mesh_path);
+  }
+  result.stages.push_back ({"write", std::chrono::duration<double, std::milli> (std::chrono::steady_clock::now () - t).count ()});
+
+  bool screenshot_written = false;
+  if (!vm.count ("no-screenshot"))
+  {
+    t = std::chrono::steady_clock::now ();
+#ifdef PCL_GE_HAVE_VISUALIZATION
+    if (!pcl::GraspEnvelopeVisualizer::isDisplayAvailable (&why))
+      return error ("cannot render " + screenshot_path + ": " + why +
+                    " (run under xvfb-run -a, or pass --no-screenshot); envelope.json and mesh.ply are written");
+    pcl::GraspEnvelopeVisualizer viewer;
+    viewer.setSceneMesh (result.mesh);
+    viewer.setPrimitive (result.primitive);
+    viewer.setGripper (parameters.gripper);
+    viewer.setMapResolution (parameters.resolution);
+    if (!viewer.setEnvelopes (result.envelopes) || !viewer.renderToFile (screenshot_path))
+      return error ("cannot render " + screenshot_path);
+    screenshot_written = true;
+#else
+    return error ("this build has no viewer library (PCL visualization not found): pass --no-screenshot");
+#endif
+    result.stages.push_back ({"screenshot", std::chrono::duration<double, std::milli> (std::chrono::steady_clock::now () - t).count ()});
+  }
+
+  if (!quiet)
+  {
+    printSummary (*source, result,
+                  std::chrono::duration<double, std::milli> (std::chrono::steady_clock::now () - t_start).count ());
+    std::cout << "wrote " << envelope_path << ", " << mesh_path << (screenshot_written ? ", " + screenshot_path : "")
+              << "\n";
+  }
+  return 0;
+}
