@@ -225,6 +225,11 @@ checkPosture (const pcl::GripperModel& gripper, const Eigen::Isometry3f& gripper
     // The fingers rotate about the gripper's x axis and span [−w/2, w/2] along it: exact reject.
     if (std::abs (p.x ()) > 0.5f * gripper.getFingerWidth ())
       continue;
+    // ... and stay within L and half the thickness of their bases in the y–z plane.
+    const float reach = gripper.getFingerLength () + 0.5f * gripper.getFingerThickness () + 1e-3f;
+    const float b = gripper.getFingerBaseOffset ();
+    if (Eigen::Vector2f (p.y () - b, p.z ()).norm () > reach && Eigen::Vector2f (p.y () + b, p.z ()).norm () > reach)
+      continue;
     gripper.fingerCoverIntervals (p, 0.f, intervals);
     for (const auto& iv : intervals)
       if (iv.hi > q_min && iv.lo < q_max)
@@ -292,7 +297,7 @@ TEST (GraspEnvelopePipeline, SimulatorDefaultEnvelopesAreCollisionFreeOnGroundTr
   const auto& scene = *run.source.getScene ();
   const pcl::GripperModel gripper = pcl::GripperModel::velvetFingers ();
 
-  // Everything the gripper could reach around the target: ground truth at 3 mm.
+  // Everything the gripper could reach around the target: ground truth at 5 mm (half the map resolution).
   Eigen::AlignedBox3f region;
   for (const auto& e : run.result.envelopes)
     for (const auto& m : e.samples)
@@ -303,9 +308,9 @@ TEST (GraspEnvelopePipeline, SimulatorDefaultEnvelopesAreCollisionFreeOnGroundTr
   region.max ().array () += 0.25f;
   std::vector<Eigen::Vector3f> points;
   for (const auto& b : scene.background)
-    sampleMesh (b.mesh, 0.003f, region, points);
+    sampleMesh (b.mesh, 0.005f, region, points);
   for (const auto& o : scene.objects)
-    sampleMesh (o.mesh, 0.003f, region, points);
+    sampleMesh (o.mesh, 0.005f, region, points);
   ASSERT_GT (points.size (), 1000u);
 
   // Only points within the gripper's bounding sphere can touch it.

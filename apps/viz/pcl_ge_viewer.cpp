@@ -136,6 +136,21 @@ main (int argc, char** argv)
     if (!readableFile (cloud_path, "cloud"))
       return 1;
     pcl::PCLPointCloud2::Ptr cloud (new pcl::PCLPointCloud2);
+    // Check the header first: PCL's reader does not survive every malformed file.
+    {
+      pcl::PCDReader reader;
+      pcl::PCLPointCloud2 header;
+      Eigen::Vector4f origin;
+      Eigen::Quaternionf orientation;
+      int version = 0, data_type = 0;
+      unsigned int data_idx = 0;
+      if (reader.readHeader (cloud_path, header, origin, orientation, version, data_type, data_idx) < 0 ||
+          header.fields.empty () || header.width * header.height == 0)
+      {
+        std::cerr << "pcl_ge_viewer: cannot read the cloud " << cloud_path << " (not a valid PCD file)\n";
+        return 1;
+      }
+    }
     if (pcl::io::loadPCDFile (cloud_path, *cloud) < 0)
     {
       std::cerr << "pcl_ge_viewer: cannot read the cloud " << cloud_path << " (not a valid PCD file)\n";

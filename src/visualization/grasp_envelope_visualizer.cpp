@@ -480,6 +480,13 @@ pcl::GraspEnvelopeVisualizer::isDisplayAvailable (std::string* why)
       *why = "DISPLAY is not set (no X server; run under xvfb-run -a -s \"-screen 0 1280x1024x24\")";
     return false;
   }
+  // The probe connection stays open for the life of the process: an X server started without
+  // -noreset (xvfb-run's default) resets when its last client disconnects, and a render window
+  // opened during that reset fails with "bad X server connection".
+  static Display* probe = nullptr;
+  static std::string probed_display;
+  if (probe && probed_display == display)
+    return true;
   Display* connection = XOpenDisplay (nullptr);
   if (!connection)
   {
@@ -487,7 +494,10 @@ pcl::GraspEnvelopeVisualizer::isDisplayAvailable (std::string* why)
       *why = std::string ("cannot connect to the X server at DISPLAY=") + display;
     return false;
   }
-  XCloseDisplay (connection);
+  if (probe)
+    XCloseDisplay (probe);
+  probe = connection;
+  probed_display = display;
   return true;
 }
 
