@@ -17,6 +17,7 @@
 #include <sstream>
 #include <string>
 #include <sys/wait.h>
+#include <unistd.h>
 
 namespace fs = std::filesystem;
 
@@ -29,7 +30,10 @@ fs::path
 scratch ()
 {
   static const fs::path dir = [] {
-    const fs::path d = fs::path (PCL_GE_BINARY_DIR) / "test_scratch" / "ge_programs";
+    // One folder per test process: ctest runs the tests of this file in parallel processes,
+    // each numbering its runs from 1, so a shared folder would mix their outputs.
+    const fs::path d =
+        fs::path (PCL_GE_BINARY_DIR) / "test_scratch" / ("ge_programs_" + std::to_string (::getpid ()));
     fs::create_directories (d);
     return d;
   }();
