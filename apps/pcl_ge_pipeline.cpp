@@ -93,7 +93,8 @@ formatBounds (const std::array<float, 2>& b, int precision = 3)
 }
 
 void
-printSummary (const pcl::FrameSource& source, const pcl::GraspEnvelopePipelineResult& r, double total_ms)
+printSummary (const pcl::FrameSource& source, const pcl::GraspEnvelopePipelineResult& r, double total_ms,
+              bool unknown_occupied)
 {
   std::cout << std::fixed;
   std::cout << "source      " << source.describe () << ": " << r.num_frames << " frames"
@@ -107,7 +108,11 @@ printSummary (const pcl::FrameSource& source, const pcl::GraspEnvelopePipelineRe
   std::cout << " at (" << c.x () << ", " << c.y () << ", " << c.z () << ")\n";
   std::cout << "samples     " << r.primitive.size () << " (" << r.primitive.getDimensions ()[0] << " x "
             << r.primitive.getDimensions ()[1] << " x " << r.primitive.getDimensions ()[2] << "), valid "
-            << r.valid_samples << "; collision map: " << r.collision_map_origin << "\n\n";
+            << r.valid_samples << "; collision map: " << r.collision_map_origin << "\n";
+  std::cout << "unknown     never-observed space is "
+            << (unknown_occupied ? "occupied (conservative, --unknown-occupied)"
+                                              : "free (not certified by the map; --unknown-occupied for the conservative rule)")
+            << "\n\n";
 
   const auto& axes = r.primitive.getAxes ();
   std::cout << std::left << std::setw (6) << "rank" << std::setw (7) << "Q" << std::setw (18) << "q [rad]";
@@ -177,6 +182,8 @@ main (int argc, char** argv)
     ("max-depth", po::value (&max_depth)->default_value (max_depth), "ignore depth beyond this, m")
     ("gripper", po::value (&gripper_name)->default_value (gripper_name), "gripper preset (velvet_fingers, parallel_jaw) or JSON file")
     ("cache-dir", po::value (&cache_dir)->default_value (cache_dir), "collision-map cache directory ('' to precompute each run)")
+    ("unknown-occupied", "conservative rule: never-observed space blocks the palm (and the fingers); "
+                         "by default it is treated as free, see the summary line 'unknown'")
     ("no-screenshot", "do not render screenshot.png (no X server needed)")
     ("quiet,q", "no progress bar and no summary (errors only)");
   po::options_description all;
@@ -226,6 +233,8 @@ main (int argc, char** argv)
   parameters.max_depth = max_depth;
   parameters.max_envelopes = envelopes;
   parameters.cache_directory = cache_dir;
+  if (vm.count ("unknown-occupied"))
+    parameters.palm_unknown_occupied = parameters.fingers_unknown_occupied = true;
   if (vm.count ("target-label"))
   {
     parameters.target_selection = pcl::TargetSelection::LABEL;
@@ -366,7 +375,8 @@ main (int argc, char** argv)
   if (!quiet)
   {
     printSummary (*source, result,
-                  std::chrono::duration<double, std::milli> (std::chrono::steady_clock::now () - t_start).count ());
+                  std::chrono::duration<double, std::milli> (std::chrono::steady_clock::now () - t_start).count (),
+                  parameters.palm_unknown_occupied);
     std::cout << "wrote " << envelope_path << ", " << mesh_path << (screenshot_written ? ", " + screenshot_path : "")
               << "\n";
   }
