@@ -199,23 +199,8 @@ pcl::MultiTSDFMap::prepareFrame (Frame& f, std::string& why) const
     why = "no intrinsics given and they could not be estimated from the cloud";
     return false;
   }
-  std::string reason;
-  if (!f.k.isValid (&reason))
-  {
-    why = "invalid intrinsics: " + reason;
+  if (!detail::checkProjection (f.k, input_width_, input_height_, pose_, why))
     return false;
-  }
-  if (!f.k.matchesSize (input_width_, input_height_))
-  {
-    why = "intrinsics are for " + std::to_string (f.k.width) + " x " + std::to_string (f.k.height) +
-          " but the input is " + std::to_string (input_width_) + " x " + std::to_string (input_height_);
-    return false;
-  }
-  if (!isRigidTransform (pose_, 1e-3f, &reason))
-  {
-    why = "the sensor pose is not rigid: " + reason;
-    return false;
-  }
   f.camera_to_map = pose_;
   f.width = input_width_;
   f.height = input_height_;

@@ -182,23 +182,8 @@ pcl::TSDFVolume::prepareFrame (Frame& f, std::string& why) const
                           : "a depth image needs intrinsics: call setIntrinsics()";
     return false;
   }
-  std::string reason;
-  if (!f.k.isValid (&reason))
-  {
-    why = "invalid intrinsics: " + reason;
+  if (!detail::checkProjection (f.k, input_width_, input_height_, pose_, why))
     return false;
-  }
-  if (!f.k.matchesSize (input_width_, input_height_))
-  {
-    why = "intrinsics are for " + std::to_string (f.k.width) + " × " + std::to_string (f.k.height) +
-          " but the input is " + std::to_string (input_width_) + " × " + std::to_string (input_height_);
-    return false;
-  }
-  if (!isRigidTransform (pose_, 1e-3f, &reason))
-  {
-    why = "the sensor pose is not rigid: " + reason;
-    return false;
-  }
   f.width = input_width_;
   f.height = input_height_;
   const std::size_t n = static_cast<std::size_t> (f.width) * f.height;

@@ -2,6 +2,8 @@
 // users do not need tsl::robin_map).
 #pragma once
 
+#include <pcl_grasp_envelope/camera_intrinsics.h>
+#include <pcl_grasp_envelope/pose_utils.h>
 #include <pcl_grasp_envelope/tsdf_volume.h>
 
 #include <tsl/robin_map.h>
@@ -9,9 +11,37 @@
 
 #include <cstdint>
 #include <memory>
+#include <string>
 
 namespace pcl {
 namespace detail {
+
+/** \brief The checks every projective integration makes before touching a map: valid
+  * intrinsics for a \a width × \a height image and a rigid sensor pose. False with the
+  * reason in \a why. */
+inline bool
+checkProjection (const CameraIntrinsics& k, int width, int height, const Eigen::Isometry3f& camera_to_map,
+                 std::string& why)
+{
+  std::string reason;
+  if (!k.isValid (&reason))
+  {
+    why = "invalid intrinsics: " + reason;
+    return false;
+  }
+  if (!k.matchesSize (width, height))
+  {
+    why = "intrinsics are for " + std::to_string (k.width) + " × " + std::to_string (k.height) +
+          " but the input is " + std::to_string (width) + " × " + std::to_string (height);
+    return false;
+  }
+  if (!isRigidTransform (camera_to_map, 1e-3f, &reason))
+  {
+    why = "the sensor pose is not rigid: " + reason;
+    return false;
+  }
+  return true;
+}
 
 /** \brief 21 bits per coordinate (±2^20 blocks: ±42 km at 5 mm voxels). */
 inline std::uint64_t
