@@ -32,7 +32,8 @@
 namespace po = boost::program_options;
 using json = nlohmann::json;
 
-namespace {
+namespace
+{
 
 const char* const kProgram = "pcl_ge_extract";
 
@@ -92,7 +93,7 @@ readIndices (const std::string& path, std::vector<int>& indices, std::string& wh
 }
 
 /** The dominant plane of the finite points (the support surface), normal oriented towards the
-  * sensor side (\a sensor lies on its positive side). False when there is no plane. */
+ * sensor side (\a sensor lies on its positive side). False when there is no plane. */
 bool
 dominantPlaneNormal (const pcl::PointCloud<pcl::PointXYZL>& cloud, const Eigen::Vector3f& sensor,
                      Eigen::Vector3f& normal, std::size_t& inliers_out)
@@ -139,26 +140,33 @@ main (int argc, char** argv)
   int top = 1;
   float resolution = 0.f, cone_width = static_cast<float> (M_PI / 2.0);
   bool unknown_free = false;
-  po::options_description opts (
-      "pcl_ge_extract: grasp envelopes of a target in a scene cloud\n"
-      "usage: pcl_ge_extract SCENE.pcd --map MAP (--target-label L | --target-indices FILE | --primitive-pose ...) -o OUT.json\n"
-      "Options");
-  opts.add_options () ("help,h", "this help")
-    ("scene", po::value (&scene_path), "scene cloud (PCD, map frame, metres); also the first positional argument")
-    ("map", po::value (&map_path), "collision map written by pcl_ge_precompute (required)")
-    ("target-label", po::value (&target_label), "target = points whose label field / label-divisor equals L")
-    ("label-divisor", po::value (&label_divisor)->default_value (label_divisor), "divide labels by this first (10 for mOSD object ids)")
-    ("target-indices", po::value (&indices_path), "file of target point indices (whitespace or comma separated)")
-    ("primitive-pose", po::value (&pose_values)->multitoken (), "x y z qx qy qz qw: primitive pose in the map frame")
-    ("axis", po::value (&axis_values)->multitoken (), "x y z: primitive axis when no pose is given (default: normal of the dominant plane, towards the sensor)")
-    ("primitive", po::value (&primitive_name), "cylinder | sphere (checked against the map)")
-    ("gripper", po::value (&gripper_name), "gripper preset or JSON file (checked against the map)")
-    ("resolution", po::value (&resolution), "expected map resolution, metres (checked against the map)")
-    ("top", po::value (&top)->default_value (top), "number of envelopes (N ≥ 1)")
-    ("cone", po::value (&cone_values)->multitoken (), "x y z: keep approach directions within a cone around this direction")
-    ("cone-width", po::value (&cone_width)->default_value (cone_width), "full cone width, radians")
-    ("unknown-free", po::bool_switch (&unknown_free), "treat unobserved space as free for the palm (default occupied; a plain cloud has none)")
-    ("output,o", po::value (&output), "envelope JSON file to write (required; '-' for stdout)");
+  po::options_description opts ("pcl_ge_extract: grasp envelopes of a target in a scene cloud\n"
+                                "usage: pcl_ge_extract SCENE.pcd --map MAP (--target-label L | "
+                                "--target-indices FILE | --primitive-pose ...) -o OUT.json\n"
+                                "Options");
+  opts.add_options () ("help,h", "this help") (
+    "scene", po::value (&scene_path),
+    "scene cloud (PCD, map frame, metres); also the first positional argument") (
+    "map", po::value (&map_path), "collision map written by pcl_ge_precompute (required)") (
+    "target-label", po::value (&target_label), "target = points whose label field / label-divisor equals L") (
+    "label-divisor", po::value (&label_divisor)->default_value (label_divisor),
+    "divide labels by this first (10 for mOSD object ids)") (
+    "target-indices", po::value (&indices_path),
+    "file of target point indices (whitespace or comma separated)") (
+    "primitive-pose", po::value (&pose_values)->multitoken (),
+    "x y z qx qy qz qw: primitive pose in the map frame") (
+    "axis", po::value (&axis_values)->multitoken (),
+    "x y z: primitive axis when no pose is given (default: normal of the dominant plane, towards the "
+    "sensor)") ("primitive", po::value (&primitive_name), "cylinder | sphere (checked against the map)") (
+    "gripper", po::value (&gripper_name), "gripper preset or JSON file (checked against the map)") (
+    "resolution", po::value (&resolution), "expected map resolution, metres (checked against the map)") (
+    "top", po::value (&top)->default_value (top),
+    "number of envelopes (N ≥ 1)") ("cone", po::value (&cone_values)->multitoken (),
+                                    "x y z: keep approach directions within a cone around this direction") (
+    "cone-width", po::value (&cone_width)->default_value (cone_width), "full cone width, radians") (
+    "unknown-free", po::bool_switch (&unknown_free),
+    "treat unobserved space as free for the palm (default occupied; a plain cloud has none)") (
+    "output,o", po::value (&output), "envelope JSON file to write (required; '-' for stdout)");
   po::positional_options_description pos;
   pos.add ("scene", 1);
   po::variables_map vm;
@@ -192,10 +200,14 @@ main (int argc, char** argv)
     return failWith ("--top must be at least 1 (got " + std::to_string (top) + ")", 2);
   if (label_divisor == 0)
     return failWith ("--label-divisor must be positive", 2);
-  if (vm.count ("target-label") && (target_label < 0 || target_label > std::numeric_limits<std::uint32_t>::max ()))
-    return failWith ("--target-label must be a non-negative 32-bit label (got " + std::to_string (target_label) + ")", 2);
+  if (vm.count ("target-label")
+      && (target_label < 0 || target_label > std::numeric_limits<std::uint32_t>::max ()))
+    return failWith (
+      "--target-label must be a non-negative 32-bit label (got " + std::to_string (target_label) + ")", 2);
   if (vm.count ("primitive-pose") && pose_values.size () != 7)
-    return failWith ("--primitive-pose needs 7 numbers x y z qx qy qz qw (got " + std::to_string (pose_values.size ()) + ")", 2);
+    return failWith ("--primitive-pose needs 7 numbers x y z qx qy qz qw (got "
+                       + std::to_string (pose_values.size ()) + ")",
+                     2);
   if (vm.count ("axis") && axis_values.size () != 3)
     return failWith ("--axis needs 3 numbers (got " + std::to_string (axis_values.size ()) + ")", 2);
   if (vm.count ("cone") && cone_values.size () != 3)
@@ -219,12 +231,14 @@ main (int argc, char** argv)
     if (!pcl::GraspEnvelopePrimitive::typeFromName (primitive_name, type))
       return failWith ("--primitive must be cylinder or sphere (got " + primitive_name + ")", 2);
     if (type != primitive.getType ())
-      return failWith ("the collision map " + map_path + " was built for a " + primitive.getTypeName () +
-                       " primitive, not a " + primitive_name);
+      return failWith ("the collision map " + map_path + " was built for a " + primitive.getTypeName ()
+                       + " primitive, not a " + primitive_name);
   }
-  if (!map->isCompatible (gripper, primitive, vm.count ("resolution") ? resolution : map->getResolution (), &why))
+  if (!map->isCompatible (gripper, primitive, vm.count ("resolution") ? resolution : map->getResolution (),
+                          &why))
     return failWith ("the collision map " + map_path + " does not match: " + why);
-  const double map_ms = std::chrono::duration<double, std::milli> (std::chrono::steady_clock::now () - t_start).count ();
+  const double map_ms
+    = std::chrono::duration<double, std::milli> (std::chrono::steady_clock::now () - t_start).count ();
 
   // The scene: label field used when present.
   pcl::PCLPointCloud2 blob;
@@ -235,12 +249,11 @@ main (int argc, char** argv)
   pcl::PCDFileInfo info;
   if (!pcl::readPCDFileInfo (scene_path, info, &why))
     return failWith ("cannot read the scene " + scene_path + " as PCD: " + why);
-  auto has_field = [&] (const char* name) {
-    return std::find (info.fields.begin (), info.fields.end (), name) != info.fields.end ();
-  };
+  auto has_field = [&] (const char* name)
+  { return std::find (info.fields.begin (), info.fields.end (), name) != info.fields.end (); };
   if (!has_field ("x") || !has_field ("y") || !has_field ("z"))
-    return failWith ("the scene " + scene_path + " is not a PCD point cloud with x/y/z fields (fields: '" +
-                     info.fieldString () + "')");
+    return failWith ("the scene " + scene_path + " is not a PCD point cloud with x/y/z fields (fields: '"
+                     + info.fieldString () + "')");
   const bool has_label = has_field ("label");
   if (vm.count ("target-label") && !has_label)
     return failWith ("--target-label given but the scene " + scene_path + " has no 'label' field");
@@ -269,8 +282,8 @@ main (int argc, char** argv)
     return failWith (why);
   for (const int idx : target_indices)
     if (static_cast<std::size_t> (idx) >= cloud->size ())
-      return failWith ("target index " + std::to_string (idx) + " is out of range (the scene has " +
-                       std::to_string (cloud->size ()) + " points)");
+      return failWith ("target index " + std::to_string (idx) + " is out of range (the scene has "
+                       + std::to_string (cloud->size ()) + " points)");
 
   std::string reason;
 
@@ -289,7 +302,8 @@ main (int argc, char** argv)
   {
     Eigen::Vector3d sum = Eigen::Vector3d::Zero ();
     std::size_t count = 0;
-    auto add = [&] (const pcl::PointXYZL& p) {
+    auto add = [&] (const pcl::PointXYZL& p)
+    {
       if (std::isfinite (p.x) && std::isfinite (p.y) && std::isfinite (p.z))
       {
         sum += p.getVector3fMap ().cast<double> ();
@@ -341,14 +355,15 @@ main (int argc, char** argv)
     if (vm.count ("target-label"))
       estimation.setTargetLabel (static_cast<std::uint32_t> (target_label), label_divisor);
     else
-      estimation.setIndices (target_indices);  // empty with a pose only: no target (empty result)
+      estimation.setIndices (target_indices); // empty with a pose only: no target (empty result)
     estimation.setPrimitive (primitive);
     estimation.setCollisionMap (map);
     estimation.setGripper (gripper);
     estimation.setMaxEnvelopes (static_cast<std::size_t> (top));
     estimation.setUnknownPolicy (!unknown_free, false);
     if (!cone_values.empty ())
-      estimation.setApproachCone (Eigen::Vector3f (cone_values[0], cone_values[1], cone_values[2]), cone_width);
+      estimation.setApproachCone (Eigen::Vector3f (cone_values[0], cone_values[1], cone_values[2]),
+                                  cone_width);
     if (!estimation.compute (envelopes))
       return failWith (estimation.getReason ());
     reason = estimation.getReason ();

@@ -18,12 +18,12 @@
 #include <iomanip>
 #include <iostream>
 #include <sstream>
-
 #include <unistd.h>
 
 namespace po = boost::program_options;
 
-namespace {
+namespace
+{
 
 using Clock = std::chrono::steady_clock;
 
@@ -39,8 +39,7 @@ class ProgressBar
 public:
   ProgressBar (std::size_t total, bool enabled) : total_ (total), enabled_ (enabled), tty_ (::isatty (2)) {}
 
-  void
-  update (std::size_t done, double ms_per_frame, std::size_t blocks)
+  void update (std::size_t done, double ms_per_frame, std::size_t blocks)
   {
     if (!enabled_ || total_ == 0)
       return;
@@ -53,9 +52,9 @@ public:
     constexpr int kWidth = 30;
     const int filled = static_cast<int> (kWidth * done / total_);
     std::ostringstream line;
-    line << "[" << std::string (filled, '#') << std::string (kWidth - filled, ' ') << "] " << done << "/" << total_
-         << " frames, " << std::fixed << std::setprecision (1) << ms_per_frame << " ms/frame, " << blocks
-         << " blocks";
+    line << "[" << std::string (filled, '#') << std::string (kWidth - filled, ' ') << "] " << done << "/"
+         << total_ << " frames, " << std::fixed << std::setprecision (1) << ms_per_frame << " ms/frame, "
+         << blocks << " blocks";
     std::cerr << (tty_ ? "\r" : "") << line.str () << (tty_ && done != total_ ? "" : "\n") << std::flush;
   }
 
@@ -84,38 +83,41 @@ main (int argc, char** argv)
   std::size_t every = 1, max_frames = 0;
   int threads = 0, eval_step = 2;
   po::options_description opts (
-      "pcl_ge_fuse (--pcd-dir DIR | --depth-dir DIR --intrinsics FX FY CX CY [--depth-scale S]) -o PREFIX [options]\n"
-      "Fuses a recorded depth sequence into a block-sparse TSDF volume and writes PREFIX.tsdf (the volume,\n"
-      "loadable with pcl::TSDFVolume::load) and PREFIX.ply (its marching-cubes mesh with normals).\n"
-      "Frames: the organized *.pcd files of a directory, or its 16-bit depth PNGs (*.depth.png, else *.png),\n"
-      "in name order. Poses (camera-to-map): a TUM file (--poses: `timestamp tx ty tz qx qy qz qw`, one line\n"
-      "per frame file), else per-frame 4 x 4 matrices beside the frames (frame-N.depth.png + frame-N.pose.txt,\n"
-      "the 7-Scenes layout), else --static-camera (every frame at the identity).\nOptions");
-  opts.add_options () ("help,h", "this help")
-      ("pcd-dir", po::value (&pcd_dir), "directory of organized PCD frames (camera frame, metres)")
-      ("depth-dir", po::value (&depth_dir), "directory of 16-bit depth PNG frames")
-      ("intrinsics", po::value (&intrinsics)->multitoken (),
-       "FX FY CX CY of the depth camera, pixels (needed with --depth-dir; optional with --pcd-dir, where they are "
-       "otherwise estimated from each cloud)")
-      ("depth-scale", po::value (&depth_scale)->default_value (depth_scale),
-       "depth units per metre of the PNGs (1000: millimetres, 5000: TUM)")
-      ("poses", po::value (&tum_file), "TUM trajectory file, one camera-to-map pose per frame file")
-      ("static-camera", "no poses: fuse every frame at the identity pose (a camera on a tripod)")
-      ("output,o", po::value (&prefix), "output prefix: writes PREFIX.tsdf and PREFIX.ply")
-      ("voxel", po::value (&voxel)->default_value (voxel), "voxel size, metres (> 0)")
-      ("trunc", po::value (&trunc), "truncation distance, metres (≥ one voxel; default 4 voxels)")
-      ("every", po::value (&every)->default_value (every), "use every K-th frame file (K ≥ 1)")
-      ("max-frames", po::value (&max_frames)->default_value (max_frames), "fuse at most N frames (0: all)")
-      ("min-depth", po::value (&min_depth)->default_value (min_depth), "ignore nearer depths, metres")
-      ("max-depth", po::value (&max_depth)->default_value (max_depth), "ignore farther depths, metres")
-      ("color", "keep colour per voxel (PCD frames with rgb)")
-      ("threads", po::value (&threads)->default_value (threads), "integration threads (0: OpenMP default)")
-      ("memory-budget-mb", po::value (&budget_mb)->default_value (budget_mb),
-       "stop with an error (writing nothing) when the volume would exceed this many MiB (0: no limit)")
-      ("evaluate", "after fusing, print the median distance of the fused depth points to the nearest mesh vertex")
-      ("evaluate-step", po::value (&eval_step)->default_value (eval_step),
-       "pixel step (in u and v) of the points used by --evaluate")
-      ("quiet,q", "no progress bar");
+    "pcl_ge_fuse (--pcd-dir DIR | --depth-dir DIR --intrinsics FX FY CX CY [--depth-scale S]) -o PREFIX "
+    "[options]\n"
+    "Fuses a recorded depth sequence into a block-sparse TSDF volume and writes PREFIX.tsdf (the volume,\n"
+    "loadable with pcl::TSDFVolume::load) and PREFIX.ply (its marching-cubes mesh with normals).\n"
+    "Frames: the organized *.pcd files of a directory, or its 16-bit depth PNGs (*.depth.png, else *.png),\n"
+    "in name order. Poses (camera-to-map): a TUM file (--poses: `timestamp tx ty tz qx qy qz qw`, one line\n"
+    "per frame file), else per-frame 4 x 4 matrices beside the frames (frame-N.depth.png + "
+    "frame-N.pose.txt,\n"
+    "the 7-Scenes layout), else --static-camera (every frame at the identity).\nOptions");
+  opts.add_options () ("help,h", "this help") ("pcd-dir", po::value (&pcd_dir),
+                                               "directory of organized PCD frames (camera frame, metres)") (
+    "depth-dir", po::value (&depth_dir),
+    "directory of 16-bit depth PNG frames") ("intrinsics", po::value (&intrinsics)->multitoken (),
+                                             "FX FY CX CY of the depth camera, pixels (needed with "
+                                             "--depth-dir; optional with --pcd-dir, where they are "
+                                             "otherwise estimated from each cloud)") (
+    "depth-scale", po::value (&depth_scale)->default_value (depth_scale),
+    "depth units per metre of the PNGs (1000: millimetres, 5000: TUM)") (
+    "poses", po::value (&tum_file), "TUM trajectory file, one camera-to-map pose per frame file") (
+    "static-camera", "no poses: fuse every frame at the identity pose (a camera on a tripod)") (
+    "output,o", po::value (&prefix), "output prefix: writes PREFIX.tsdf and PREFIX.ply") (
+    "voxel", po::value (&voxel)->default_value (voxel), "voxel size, metres (> 0)") (
+    "trunc", po::value (&trunc), "truncation distance, metres (≥ one voxel; default 4 voxels)") (
+    "every", po::value (&every)->default_value (every), "use every K-th frame file (K ≥ 1)") (
+    "max-frames", po::value (&max_frames)->default_value (max_frames), "fuse at most N frames (0: all)") (
+    "min-depth", po::value (&min_depth)->default_value (min_depth), "ignore nearer depths, metres") (
+    "max-depth", po::value (&max_depth)->default_value (max_depth),
+    "ignore farther depths, metres") ("color", "keep colour per voxel (PCD frames with rgb)") (
+    "threads", po::value (&threads)->default_value (threads), "integration threads (0: OpenMP default)") (
+    "memory-budget-mb", po::value (&budget_mb)->default_value (budget_mb),
+    "stop with an error (writing nothing) when the volume would exceed this many MiB (0: no limit)") (
+    "evaluate",
+    "after fusing, print the median distance of the fused depth points to the nearest mesh vertex") (
+    "evaluate-step", po::value (&eval_step)->default_value (eval_step),
+    "pixel step (in u and v) of the points used by --evaluate") ("quiet,q", "no progress bar");
   po::variables_map vm;
   try
   {
@@ -137,7 +139,8 @@ main (int argc, char** argv)
   if (prefix.empty ())
     return fail ("an output prefix is required (-o PREFIX)");
   if (!intrinsics.empty () && intrinsics.size () != 4)
-    return fail ("--intrinsics takes 4 numbers: FX FY CX CY (got " + std::to_string (intrinsics.size ()) + ")");
+    return fail ("--intrinsics takes 4 numbers: FX FY CX CY (got " + std::to_string (intrinsics.size ())
+                 + ")");
   if (!depth_dir.empty () && intrinsics.empty ())
     return fail ("--depth-dir needs --intrinsics FX FY CX CY");
   if (!(voxel > 0.f) || !std::isfinite (voxel))
@@ -145,8 +148,8 @@ main (int argc, char** argv)
   if (!vm.count ("trunc"))
     trunc = 4.f * voxel;
   if (!(trunc >= voxel))
-    return fail ("the truncation distance (" + std::to_string (trunc) + " m) must be at least one voxel (" +
-                 std::to_string (voxel) + " m)");
+    return fail ("the truncation distance (" + std::to_string (trunc) + " m) must be at least one voxel ("
+                 + std::to_string (voxel) + " m)");
   if (every == 0)
     return fail ("--every must be at least 1");
   if (eval_step < 1)
@@ -172,8 +175,8 @@ main (int argc, char** argv)
       pcl::Frame first;
       if (!probe.readFrame (0, first))
         return fail (probe.getLastError ());
-      sequence.setIntrinsics (pcl::CameraIntrinsics (intrinsics[0], intrinsics[1], intrinsics[2], intrinsics[3],
-                                                     static_cast<int> (first.cloud->width),
+      sequence.setIntrinsics (pcl::CameraIntrinsics (intrinsics[0], intrinsics[1], intrinsics[2],
+                                                     intrinsics[3], static_cast<int> (first.cloud->width),
                                                      static_cast<int> (first.cloud->height)));
     }
     opened = sequence.openPCDDirectory (pcd_dir, tum_file);
@@ -195,15 +198,16 @@ main (int argc, char** argv)
                                    first.height);
     // Intrinsics whose principal point lies outside the image belong to another image size.
     if (!(k.cx > 0.f && k.cx < k.width && k.cy > 0.f && k.cy < k.height))
-      return fail ("the intrinsics' principal point (" + std::to_string (k.cx) + ", " + std::to_string (k.cy) +
-                   ") lies outside the " + std::to_string (k.width) + " x " + std::to_string (k.height) +
-                   " depth images of " + depth_dir + ": intrinsics for another image size?");
+      return fail ("the intrinsics' principal point (" + std::to_string (k.cx) + ", " + std::to_string (k.cy)
+                   + ") lies outside the " + std::to_string (k.width) + " x " + std::to_string (k.height)
+                   + " depth images of " + depth_dir + ": intrinsics for another image size?");
     opened = sequence.openDepthDirectory (depth_dir, k, depth_scale, tum_file);
   }
   if (!opened)
     return fail (sequence.getLastError ());
   if (!sequence.hasPoses () && !vm.count ("static-camera"))
-    return fail ("no poses: give --poses TUM_FILE, put frame-N.pose.txt beside the frames, or say --static-camera");
+    return fail (
+      "no poses: give --poses TUM_FILE, put frame-N.pose.txt beside the frames, or say --static-camera");
   if (sequence.size () == 0)
     return fail ("no frames left after --every / --max-frames");
 
@@ -251,10 +255,11 @@ main (int argc, char** argv)
       for (const auto& p : frame.cloud->points)
         in_range += std::isfinite (p.z) && p.z >= min_depth && p.z <= max_depth;
       if (in_range > 0)
-        return fail ("frame " + frame.source_path + " could not be fused" +
-                     (parameters.memory_budget_bytes > 0 ? " within the memory budget of " + std::to_string (budget_mb) + " MiB"
-                                                         : std::string ()) +
-                     " (see the error above); nothing written");
+        return fail ("frame " + frame.source_path + " could not be fused"
+                     + (parameters.memory_budget_bytes > 0
+                          ? " within the memory budget of " + std::to_string (budget_mb) + " MiB"
+                          : std::string ())
+                     + " (see the error above); nothing written");
       std::cerr << "pcl_ge_fuse: skipped frame " << frame.source_path << " (no depth in range)\n";
       ++skipped;
     }
@@ -285,11 +290,12 @@ main (int argc, char** argv)
     return fail ("cannot write " + mesh_path);
 
   std::vector<float> median_frame (per_frame_ms.begin (), per_frame_ms.end ());
-  std::cout << std::fixed << std::setprecision (2) << "fused " << fused << " of " << n << " frames (" << skipped
-            << " skipped) in " << total_ms / 1000.0 << " s; integration median " << pcl::medianOf (median_frame)
-            << " ms/frame\n"
-            << "volume: " << volume->numBlocks () << " blocks, " << volume->numObservedVoxels () << " observed voxels, "
-            << volume->memoryUsage () / (1024.0 * 1024.0) << " MiB -> " << volume_path << "\n"
+  std::cout << std::fixed << std::setprecision (2) << "fused " << fused << " of " << n << " frames ("
+            << skipped << " skipped) in " << total_ms / 1000.0 << " s; integration median "
+            << pcl::medianOf (median_frame) << " ms/frame\n"
+            << "volume: " << volume->numBlocks () << " blocks, " << volume->numObservedVoxels ()
+            << " observed voxels, " << volume->memoryUsage () / (1024.0 * 1024.0) << " MiB -> " << volume_path
+            << "\n"
             << "mesh: " << mesh.cloud.width * mesh.cloud.height << " vertices, " << mesh.polygons.size ()
             << " triangles (" << mesh_ms << " ms) -> " << mesh_path << "\n";
 

@@ -17,14 +17,13 @@
 
 #include <boost/program_options.hpp>
 
-#include <unistd.h>
-
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
+#include <unistd.h>
 
 namespace po = boost::program_options;
 namespace fs = std::filesystem;
@@ -33,7 +32,8 @@ namespace fs = std::filesystem;
 #define PCL_GE_CACHE_DIR ""
 #endif
 
-namespace {
+namespace
+{
 
 constexpr const char* kProgram = "pcl_ge_pipeline";
 
@@ -50,8 +50,7 @@ class ProgressBar
 public:
   explicit ProgressBar (bool enabled) : enabled_ (enabled), tty_ (isatty (STDERR_FILENO) != 0) {}
 
-  void
-  update (std::size_t done, std::size_t total)
+  void update (std::size_t done, std::size_t total)
   {
     if (!enabled_)
       return;
@@ -71,8 +70,7 @@ public:
     finished_ = total && done >= total;
   }
 
-  void
-  close ()
+  void close ()
   {
     if (enabled_ && tty_ && !finished_)
       std::cerr << "\n";
@@ -110,14 +108,16 @@ printSummary (const pcl::FrameSource& source, const pcl::GraspEnvelopePipelineRe
             << r.primitive.getDimensions ()[1] << " x " << r.primitive.getDimensions ()[2] << "), valid "
             << r.valid_samples << "; collision map: " << r.collision_map_origin << "\n";
   std::cout << "unknown     never-observed space is "
-            << (unknown_occupied ? "occupied (conservative, --unknown-occupied)"
-                                              : "free (not certified by the map; --unknown-occupied for the conservative rule)")
+            << (unknown_occupied
+                  ? "occupied (conservative, --unknown-occupied)"
+                  : "free (not certified by the map; --unknown-occupied for the conservative rule)")
             << "\n\n";
 
   const auto& axes = r.primitive.getAxes ();
   std::cout << std::left << std::setw (6) << "rank" << std::setw (7) << "Q" << std::setw (18) << "q [rad]";
   for (const auto& a : axes)
-    std::cout << std::setw (20) << (a.name + (a.name == "alpha" || a.name == "phi" || a.name == "theta" ? " [rad]" : " [m]"));
+    std::cout << std::setw (20)
+              << (a.name + (a.name == "alpha" || a.name == "phi" || a.name == "theta" ? " [rad]" : " [m]"));
   std::cout << "\n";
   for (const auto& e : r.envelopes)
   {
@@ -132,8 +132,9 @@ printSummary (const pcl::FrameSource& source, const pcl::GraspEnvelopePipelineRe
   std::cout << "\n" << std::right << "stage times [ms]:";
   for (const auto& s : r.stages)
     std::cout << "  " << s.name << " " << std::setprecision (1) << s.ms;
-  std::cout << "\n  (estimation: collision pass " << std::setprecision (2) << r.collision_ms << ", box search "
-            << r.box_search_ms << ")   total " << std::setprecision (1) << total_ms << " ms\n";
+  std::cout << "\n  (estimation: collision pass " << std::setprecision (2) << r.collision_ms
+            << ", box search " << r.box_search_ms << ")   total " << std::setprecision (1) << total_ms
+            << " ms\n";
 }
 
 } // namespace
@@ -153,39 +154,46 @@ main (int argc, char** argv)
   std::vector<float> target_near;
 
   po::options_description sources ("Sources (one of them; the simulator when none is given)");
-  sources.add_options ()
-    ("openni2", po::value (&openni2_uri)->implicit_value (""), "live OpenNI2 sensor (Asus Xtion); optional device URI or #N")
-    ("openni2-frames", po::value (&openni2_frames)->default_value (openni2_frames), "frames to grab from the sensor")
-    ("pcd-dir", po::value (&pcd_dir), "directory of organized PCD frames (x y z [rgb] [label])")
-    ("depth-dir", po::value (&depth_dir), "directory of 16-bit depth PNGs (needs --intrinsics)")
-    ("poses", po::value (&poses), "TUM trajectory (timestamp tx ty tz qx qy qz qw, camera-to-map), one line per frame")
-    ("intrinsics", po::value (&intrinsics_words)->multitoken (),
-     "FX FY CX CY [WIDTH HEIGHT] of the depth camera, pixels (as pcl_ge_fuse), or 'primesense'")
-    ("depth-scale", po::value (&depth_scale)->default_value (depth_scale), "depth units per metre (1000: mm, 5000: TUM)")
-    ("max-frames", po::value (&max_frames)->default_value (0), "use at most this many frames (0: all)")
-    ("stride", po::value (&stride)->default_value (1), "use every k-th frame of a directory")
-    ("scene", po::value (&scene_kind)->default_value (scene_kind), "simulator: shelf | table")
-    ("seed", po::value (&seed)->default_value (seed), "simulator: random seed")
-    ("objects", po::value (&objects)->default_value (objects), "simulator: objects incl. the target (1-12)")
-    ("target-kind", po::value (&target_kind)->default_value (target_kind),
-     "simulator: bottle | mug | box | ball | plush_toy | brick_stack")
-    ("cameras", po::value (&cameras)->default_value (cameras), "simulator: robot (3 views) | handheld")
-    ("frames", po::value (&frames)->default_value (frames), "simulator: hand-held frames");
+  sources.add_options () ("openni2", po::value (&openni2_uri)->implicit_value (""),
+                          "live OpenNI2 sensor (Asus Xtion); optional device URI or #N") (
+    "openni2-frames", po::value (&openni2_frames)->default_value (openni2_frames),
+    "frames to grab from the sensor") ("pcd-dir", po::value (&pcd_dir),
+                                       "directory of organized PCD frames (x y z [rgb] [label])") (
+    "depth-dir", po::value (&depth_dir), "directory of 16-bit depth PNGs (needs --intrinsics)") (
+    "poses", po::value (&poses),
+    "TUM trajectory (timestamp tx ty tz qx qy qz qw, camera-to-map), one line per frame") (
+    "intrinsics", po::value (&intrinsics_words)->multitoken (),
+    "FX FY CX CY [WIDTH HEIGHT] of the depth camera, pixels (as pcl_ge_fuse), or 'primesense'") (
+    "depth-scale", po::value (&depth_scale)->default_value (depth_scale),
+    "depth units per metre (1000: mm, 5000: TUM)") ("max-frames", po::value (&max_frames)->default_value (0),
+                                                    "use at most this many frames (0: all)") (
+    "stride", po::value (&stride)->default_value (1), "use every k-th frame of a directory") (
+    "scene", po::value (&scene_kind)->default_value (scene_kind),
+    "simulator: shelf | table") ("seed", po::value (&seed)->default_value (seed), "simulator: random seed") (
+    "objects", po::value (&objects)->default_value (objects), "simulator: objects incl. the target (1-12)") (
+    "target-kind", po::value (&target_kind)->default_value (target_kind),
+    "simulator: bottle | mug | box | ball | plush_toy | brick_stack") (
+    "cameras", po::value (&cameras)->default_value (cameras), "simulator: robot (3 views) | handheld") (
+    "frames", po::value (&frames)->default_value (frames), "simulator: hand-held frames");
   po::options_description job ("Target, envelopes and output");
-  job.add_options ()
-    ("help,h", "this help")
-    ("out,o", po::value (&out_dir)->default_value (out_dir), "output directory (created): envelope.json, mesh.ply, screenshot.png")
-    ("target-label", po::value (&target_label), "target: the instance with this label (labelled sources)")
-    ("target-near", po::value (&target_near)->multitoken (), "target: the object nearest the point x y z (map frame, m)")
-    ("envelopes,n", po::value (&envelopes)->default_value (envelopes), "top-N envelopes to extract")
-    ("resolution", po::value (&resolution)->default_value (resolution), "collision map / background TSDF cell, m")
-    ("max-depth", po::value (&max_depth)->default_value (max_depth), "ignore depth beyond this, m")
-    ("gripper", po::value (&gripper_name)->default_value (gripper_name), "gripper preset (velvet_fingers, parallel_jaw) or JSON file")
-    ("cache-dir", po::value (&cache_dir)->default_value (cache_dir), "collision-map cache directory ('' to precompute each run)")
-    ("unknown-occupied", "conservative rule: never-observed space blocks the palm (and the fingers); "
-                         "by default it is treated as free, see the summary line 'unknown'")
-    ("no-screenshot", "do not render screenshot.png (no X server needed)")
-    ("quiet,q", "no progress bar and no summary (errors only)");
+  job.add_options () ("help,h",
+                      "this help") ("out,o", po::value (&out_dir)->default_value (out_dir),
+                                    "output directory (created): envelope.json, mesh.ply, screenshot.png") (
+    "target-label", po::value (&target_label), "target: the instance with this label (labelled sources)") (
+    "target-near", po::value (&target_near)->multitoken (),
+    "target: the object nearest the point x y z (map frame, m)") (
+    "envelopes,n", po::value (&envelopes)->default_value (envelopes),
+    "top-N envelopes to extract") ("resolution", po::value (&resolution)->default_value (resolution),
+                                   "collision map / background TSDF cell, m") (
+    "max-depth", po::value (&max_depth)->default_value (max_depth),
+    "ignore depth beyond this, m") ("gripper", po::value (&gripper_name)->default_value (gripper_name),
+                                    "gripper preset (velvet_fingers, parallel_jaw) or JSON file") (
+    "cache-dir", po::value (&cache_dir)->default_value (cache_dir),
+    "collision-map cache directory ('' to precompute each run)") (
+    "unknown-occupied", "conservative rule: never-observed space blocks the palm (and the fingers); "
+                        "by default it is treated as free, see the summary line 'unknown'") (
+    "no-screenshot", "do not render screenshot.png (no X server needed)") (
+    "quiet,q", "no progress bar and no summary (errors only)");
   po::options_description all;
   all.add (sources).add (job);
 
@@ -201,15 +209,18 @@ main (int argc, char** argv)
   }
   if (vm.count ("help"))
   {
-    std::cout << kProgram << " [SOURCE] [options]: fuse frames, choose the target, fit its primitive, extract\n"
-              << "the top-N grasp envelopes; writes DIR/envelope.json, DIR/mesh.ply and DIR/screenshot.png.\n\n"
-              << all << "\nExamples:\n  " << kProgram << " --out out\n  " << kProgram
-              << " --pcd-dir ../shared/data/pcl_test_clouds/grabber_sequence --out out_pcd\n  " << kProgram
-              << " --depth-dir frames/ --intrinsics 585 585 320 240 --depth-scale 1000 --poses poses.txt --out out_depth\n";
+    std::cout
+      << kProgram << " [SOURCE] [options]: fuse frames, choose the target, fit its primitive, extract\n"
+      << "the top-N grasp envelopes; writes DIR/envelope.json, DIR/mesh.ply and DIR/screenshot.png.\n\n"
+      << all << "\nExamples:\n  " << kProgram << " --out out\n  " << kProgram
+      << " --pcd-dir ../shared/data/pcl_test_clouds/grabber_sequence --out out_pcd\n  " << kProgram
+      << " --depth-dir frames/ --intrinsics 585 585 320 240 --depth-scale 1000 --poses poses.txt --out "
+         "out_depth\n";
     return 0;
   }
   const bool quiet = vm.count ("quiet") > 0;
-  const int n_sources = (vm.count ("openni2") ? 1 : 0) + (vm.count ("pcd-dir") ? 1 : 0) + (vm.count ("depth-dir") ? 1 : 0);
+  const int n_sources
+    = (vm.count ("openni2") ? 1 : 0) + (vm.count ("pcd-dir") ? 1 : 0) + (vm.count ("depth-dir") ? 1 : 0);
   if (n_sources > 1)
     return error ("give one source: --openni2, --pcd-dir or --depth-dir", 2);
   if (vm.count ("target-label") && vm.count ("target-near"))
@@ -348,7 +359,8 @@ main (int argc, char** argv)
     if (!pcl::saveMesh (mesh_path, file_mesh))
       return error ("cannot write " + mesh_path);
   }
-  result.stages.push_back ({"write", std::chrono::duration<double, std::milli> (std::chrono::steady_clock::now () - t).count ()});
+  result.stages.push_back (
+    {"write", std::chrono::duration<double, std::milli> (std::chrono::steady_clock::now () - t).count ()});
 
   bool screenshot_written = false;
   if (!vm.count ("no-screenshot"))
@@ -356,8 +368,9 @@ main (int argc, char** argv)
     t = std::chrono::steady_clock::now ();
 #ifdef PCL_GE_HAVE_VISUALIZATION
     if (!pcl::GraspEnvelopeVisualizer::isDisplayAvailable (&why))
-      return error ("cannot render " + screenshot_path + ": " + why +
-                    " (run under xvfb-run -a, or pass --no-screenshot); envelope.json and mesh.ply are written");
+      return error (
+        "cannot render " + screenshot_path + ": " + why
+        + " (run under xvfb-run -a, or pass --no-screenshot); envelope.json and mesh.ply are written");
     pcl::GraspEnvelopeVisualizer viewer;
     viewer.setSceneMesh (result.mesh);
     viewer.setPrimitive (result.primitive);
@@ -369,16 +382,19 @@ main (int argc, char** argv)
 #else
     return error ("this build has no viewer library (PCL visualization not found): pass --no-screenshot");
 #endif
-    result.stages.push_back ({"screenshot", std::chrono::duration<double, std::milli> (std::chrono::steady_clock::now () - t).count ()});
+    result.stages.push_back (
+      {"screenshot",
+       std::chrono::duration<double, std::milli> (std::chrono::steady_clock::now () - t).count ()});
   }
 
   if (!quiet)
   {
-    printSummary (*source, result,
-                  std::chrono::duration<double, std::milli> (std::chrono::steady_clock::now () - t_start).count (),
-                  parameters.palm_unknown_occupied);
-    std::cout << "wrote " << envelope_path << ", " << mesh_path << (screenshot_written ? ", " + screenshot_path : "")
-              << "\n";
+    printSummary (
+      *source, result,
+      std::chrono::duration<double, std::milli> (std::chrono::steady_clock::now () - t_start).count (),
+      parameters.palm_unknown_occupied);
+    std::cout << "wrote " << envelope_path << ", " << mesh_path
+              << (screenshot_written ? ", " + screenshot_path : "") << "\n";
   }
   return 0;
 }

@@ -20,20 +20,25 @@ main (int argc, char** argv)
   float theta_min = 0.f, theta_max = static_cast<float> (M_PI / 2.0);
   int radial_samples = 15, angular_samples = 100, height_samples = 7;
   po::options_description opts ("pcl_ge_precompute: collision map of a grasp envelope primitive\nOptions");
-  opts.add_options () ("help,h", "this help")
-    ("gripper", po::value (&gripper_name)->default_value (gripper_name), "gripper preset (velvet_fingers, parallel_jaw) or gripper JSON file")
-    ("primitive", po::value (&primitive_name)->default_value (primitive_name), "cylinder | sphere")
-    ("resolution", po::value (&resolution)->default_value (resolution), "cell size R in metres (e.g. 0.01 or 0.005)")
-    ("radial-samples", po::value (&radial_samples)->default_value (radial_samples), "samples of d (cylinder) or r (sphere)")
-    ("radial-min", po::value (&radial_min)->default_value (radial_min), "smallest d / r, metres")
-    ("radial-max", po::value (&radial_max)->default_value (radial_max), "largest d / r, metres")
-    ("angular-samples", po::value (&angular_samples)->default_value (angular_samples), "samples of alpha / phi over [0, 2 pi)")
-    ("height-samples", po::value (&height_samples)->default_value (height_samples), "samples of h (cylinder) or theta (sphere)")
-    ("height-min", po::value (&height_min)->default_value (height_min), "cylinder: lowest h, metres")
-    ("height-max", po::value (&height_max)->default_value (height_max), "cylinder: highest h, metres")
-    ("theta-min", po::value (&theta_min)->default_value (theta_min), "sphere: smallest inclination, radians")
-    ("theta-max", po::value (&theta_max)->default_value (theta_max), "sphere: largest inclination, radians")
-    ("output,o", po::value (&output), "collision map file to write (required)");
+  opts.add_options () ("help,h",
+                       "this help") ("gripper", po::value (&gripper_name)->default_value (gripper_name),
+                                     "gripper preset (velvet_fingers, parallel_jaw) or gripper JSON file") (
+    "primitive", po::value (&primitive_name)->default_value (primitive_name),
+    "cylinder | sphere") ("resolution", po::value (&resolution)->default_value (resolution),
+                          "cell size R in metres (e.g. 0.01 or 0.005)") (
+    "radial-samples", po::value (&radial_samples)->default_value (radial_samples),
+    "samples of d (cylinder) or r (sphere)") (
+    "radial-min", po::value (&radial_min)->default_value (radial_min), "smallest d / r, metres") (
+    "radial-max", po::value (&radial_max)->default_value (radial_max), "largest d / r, metres") (
+    "angular-samples", po::value (&angular_samples)->default_value (angular_samples),
+    "samples of alpha / phi over [0, 2 pi)") ("height-samples",
+                                              po::value (&height_samples)->default_value (height_samples),
+                                              "samples of h (cylinder) or theta (sphere)") (
+    "height-min", po::value (&height_min)->default_value (height_min), "cylinder: lowest h, metres") (
+    "height-max", po::value (&height_max)->default_value (height_max), "cylinder: highest h, metres") (
+    "theta-min", po::value (&theta_min)->default_value (theta_min), "sphere: smallest inclination, radians") (
+    "theta-max", po::value (&theta_max)->default_value (theta_max), "sphere: largest inclination, radians") (
+    "output,o", po::value (&output), "collision map file to write (required)");
   po::variables_map vm;
   try
   {
@@ -71,19 +76,20 @@ main (int argc, char** argv)
   try
   {
     if (radial_samples <= 0 || angular_samples <= 0 || height_samples <= 0)
-      throw pcl::BadArgumentException ("grid sizes must be positive (radial " + std::to_string (radial_samples) +
-                                           ", angular " + std::to_string (angular_samples) + ", height " +
-                                           std::to_string (height_samples) + ")",
-                                       __FILE__, "main", __LINE__);
+      throw pcl::BadArgumentException (
+        "grid sizes must be positive (radial " + std::to_string (radial_samples) + ", angular "
+          + std::to_string (angular_samples) + ", height " + std::to_string (height_samples) + ")",
+        __FILE__, "main", __LINE__);
     if (primitive_name == "cylinder")
-      primitive = pcl::GraspEnvelopePrimitive::cylinder (radial_min, radial_max, radial_samples, angular_samples,
-                                                         height_min, height_max, height_samples);
+      primitive = pcl::GraspEnvelopePrimitive::cylinder (
+        radial_min, radial_max, radial_samples, angular_samples, height_min, height_max, height_samples);
     else if (primitive_name == "sphere")
-      primitive = pcl::GraspEnvelopePrimitive::sphere (radial_min, radial_max, radial_samples, angular_samples,
-                                                       theta_min, theta_max, height_samples);
+      primitive = pcl::GraspEnvelopePrimitive::sphere (radial_min, radial_max, radial_samples,
+                                                       angular_samples, theta_min, theta_max, height_samples);
     else
     {
-      std::cerr << "pcl_ge_precompute: --primitive must be cylinder or sphere (got " << primitive_name << ")\n";
+      std::cerr << "pcl_ge_precompute: --primitive must be cylinder or sphere (got " << primitive_name
+                << ")\n";
       return 1;
     }
   }
@@ -97,10 +103,12 @@ main (int argc, char** argv)
   pre.setGripper (gripper);
   pre.setPrimitive (primitive);
   pre.setResolution (resolution);
-  pre.setProgressCallback ([] (int done, int total) {
-    if (done == total || done % 10 == 0)
-      std::cerr << "\rpcl_ge_precompute: posture " << done << " / " << total << std::flush;
-  });
+  pre.setProgressCallback (
+    [] (int done, int total)
+    {
+      if (done == total || done % 10 == 0)
+        std::cerr << "\rpcl_ge_precompute: posture " << done << " / " << total << std::flush;
+    });
   const auto t0 = std::chrono::steady_clock::now ();
   pcl::CollisionMap map;
   if (!pre.compute (map))

@@ -17,7 +17,8 @@
 #include <string>
 #include <tuple>
 
-namespace {
+namespace
+{
 
 pcl::GraspEnvelopePrimitive
 primitiveOf (int sphere)
@@ -40,9 +41,10 @@ resolutionOf (int millimetres)
 std::string
 mapPath (int sphere, int parallel_jaw, int millimetres)
 {
-  return (std::filesystem::temp_directory_path () /
-          ("bench_collision_map_" + std::string (sphere ? "sphere" : "cylinder") + "_" +
-           (parallel_jaw ? "parallel_jaw" : "velvet_fingers") + "_" + std::to_string (millimetres) + "mm.gecm"))
+  return (std::filesystem::temp_directory_path ()
+          / ("bench_collision_map_" + std::string (sphere ? "sphere" : "cylinder") + "_"
+             + (parallel_jaw ? "parallel_jaw" : "velvet_fingers") + "_" + std::to_string (millimetres)
+             + "mm.gecm"))
     .string ();
 }
 
@@ -51,8 +53,8 @@ setSizeCounters (benchmark::State& state, const pcl::CollisionMap& map, const st
 {
   state.counters["memory_MB"] = static_cast<double> (map.getMemoryBytes ()) / (1024.0 * 1024.0);
   state.counters["entries"] = static_cast<double> (map.getEntryCount ());
-  state.counters["naive_MB"] =
-    static_cast<double> (map.getEntryCount ()) * map.getStepCount () * 8.0 / (1024.0 * 1024.0);
+  state.counters["naive_MB"]
+    = static_cast<double> (map.getEntryCount ()) * map.getStepCount () * 8.0 / (1024.0 * 1024.0);
   state.counters["keys"] = static_cast<double> (map.getKeyCount ());
   if (!path.empty () && std::filesystem::exists (path))
     state.counters["file_MB"] = static_cast<double> (std::filesystem::file_size (path)) / (1024.0 * 1024.0);
@@ -131,7 +133,10 @@ precomputeArgs (benchmark::internal::Benchmark* b)
 
 } // namespace
 
-BENCHMARK (BM_CollisionMap_Precompute)->Apply (precomputeArgs)->Unit (benchmark::kMillisecond)->Iterations (1);
+BENCHMARK (BM_CollisionMap_Precompute)
+  ->Apply (precomputeArgs)
+  ->Unit (benchmark::kMillisecond)
+  ->Iterations (1);
 BENCHMARK (BM_CollisionMap_Load)->Apply (precomputeArgs)->Unit (benchmark::kMillisecond);
 
 BENCHMARK_MAIN ();

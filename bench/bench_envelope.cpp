@@ -24,8 +24,6 @@
 #include <pcl_grasp_envelope/collision_map.h>
 #include <pcl_grasp_envelope/grasp_envelope_estimation.h>
 #include <pcl_grasp_envelope/grasp_envelope_fitting.h>
-
-#include <common/cluttered_scene.h>
 #include <pcl_grasp_envelope/point_cloud_occupancy_source.h>
 #include <pcl_grasp_envelope/target_primitive_fitting.h>
 
@@ -36,10 +34,11 @@
 #include <pcl/sample_consensus/model_types.h>
 #include <pcl/segmentation/sac_segmentation.h>
 
+#include <benchmark/benchmark.h>
+
+#include <common/cluttered_scene.h>
 #include <filesystem>
 #include <string>
-
-#include <benchmark/benchmark.h>
 
 #ifdef PCL_GE_HAVE_FCL
 #include <fcl/fcl.h>
@@ -51,7 +50,8 @@
 #include <memory>
 #include <set>
 
-namespace {
+namespace
+{
 
 constexpr unsigned kSceneSeed = 7;
 constexpr int kClutter = 6;
@@ -61,7 +61,7 @@ struct Fixture
   pcl_ge_test::ClutteredScene scene;
   pcl::GraspEnvelopePrimitive primitive;
   pcl::CollisionMap::ConstPtr map;
-  std::vector<pcl::GraspSampleState> fast_states;  // of the fast path, for the comparison
+  std::vector<pcl::GraspSampleState> fast_states; // of the fast path, for the comparison
 };
 
 // One fixture per resolution (mm), built on first use: scene, posed primitive, map.
@@ -142,13 +142,14 @@ BM_extract_with_voxelization (benchmark::State& state, int mm)
 
 #ifdef PCL_GE_HAVE_FCL
 
-constexpr int kFclOpenings = 16;  // openings checked per finger, 0 and q_open included
+constexpr int kFclOpenings = 16; // openings checked per finger, 0 and q_open included
 
 using Box = fcl::Boxf;
 using Object = fcl::CollisionObjectf;
 
 std::shared_ptr<fcl::OcTreef>
-octreeOf (const pcl::PointCloud<pcl::PointXYZL>& cloud, const std::vector<std::uint8_t>& pick, float resolution)
+octreeOf (const pcl::PointCloud<pcl::PointXYZL>& cloud, const std::vector<std::uint8_t>& pick,
+          float resolution)
 {
   auto tree = std::make_shared<octomap::OcTree> (resolution);
   for (std::size_t i = 0; i < cloud.size (); ++i)
@@ -173,7 +174,7 @@ transformOf (const Eigen::Isometry3f& gripper_in_map, const pcl::OrientedBox& bo
 bool
 collides (Object& box, const Object& tree)
 {
-  fcl::CollisionRequestf request;  // one contact is enough
+  fcl::CollisionRequestf request; // one contact is enough
   fcl::CollisionResultf result;
   fcl::collide (&box, &tree, request, result);
   return result.isCollision ();
@@ -181,8 +182,9 @@ collides (Object& box, const Object& tree)
 
 // The per-sample baseline: states of every sample of the posed primitive against the trees.
 void
-fclSampleStates (const pcl::GraspEnvelopePrimitive& primitive, const pcl::GripperModel& gripper, const Object& target,
-                 const Object& others, std::vector<pcl::GraspSampleState>& states, std::size_t& queries)
+fclSampleStates (const pcl::GraspEnvelopePrimitive& primitive, const pcl::GripperModel& gripper,
+                 const Object& target, const Object& others, std::vector<pcl::GraspSampleState>& states,
+                 std::size_t& queries)
 {
   const float q_open = gripper.getOpeningMax ();
   const pcl::OrientedBox palm = gripper.palmBox ();
@@ -299,13 +301,13 @@ BENCHMARK_CAPTURE (BM_extract_fcl, 10mm, 10)->Unit (benchmark::kMillisecond)->It
 BENCHMARK_CAPTURE (BM_extract_fcl, 5mm, 5)->Unit (benchmark::kMillisecond)->Iterations (1);
 #endif
 
-
 // ---------------------------------------------------------------------------------------
 // Extraction from an occupancy source (the scene voxelized once at the map resolution, as a
 // map would be) + primitive pose + loaded map -> envelopes, one thread, on a cluttered shelf
 // (seed 7, 8 objects) and on a real mOSD scan (learn33, object 2); the voxelization on its own
 // as BM_extract_voxelization_*.
-namespace scenes {
+namespace scenes
+{
 
 using Cloud = pcl::PointCloud<pcl::PointXYZL>;
 
@@ -341,7 +343,8 @@ struct Scene
 const Scene&
 shelfScene ()
 {
-  static const Scene scene = [] {
+  static const Scene scene = []
+  {
     Scene s;
     const auto shelf = pcl_ge_test::makeClutteredShelf (7, 8);
     s.cloud = shelf.cloud;
@@ -357,7 +360,8 @@ shelfScene ()
 const Scene&
 scanScene ()
 {
-  static const Scene scene = [] {
+  static const Scene scene = []
+  {
     Scene s;
     const std::string path = std::string (PCL_GE_TEST_DATA) + "/mosd_tabletop/learn33.pcd";
     auto cloud = std::make_shared<Cloud> ();
@@ -397,7 +401,7 @@ scanScene ()
       return s;
     }
     Eigen::Vector3f normal (coeff.values[0], coeff.values[1], coeff.values[2]);
-    if (coeff.values[3] < 0.f)  // camera at the origin on the positive side
+    if (coeff.values[3] < 0.f) // camera at the origin on the positive side
       normal = -normal;
     s.pose = pcl::makePrimitivePose ((sum / double (n)).cast<float> (), normal.normalized ());
     return s;
@@ -482,14 +486,46 @@ voxelize (benchmark::State& state, const Scene& scene, float resolution)
   state.counters["cells"] = static_cast<double> (source.getCachedCellCount ());
 }
 
-void BM_extract_shelf_10mm (benchmark::State& s) { extract (s, shelfScene (), 0.01f); }
-void BM_extract_shelf_5mm (benchmark::State& s) { extract (s, shelfScene (), 0.005f); }
-void BM_extract_mosd_learn33_10mm (benchmark::State& s) { extract (s, scanScene (), 0.01f); }
-void BM_extract_mosd_learn33_5mm (benchmark::State& s) { extract (s, scanScene (), 0.005f); }
-void BM_extract_voxelization_shelf_10mm (benchmark::State& s) { voxelize (s, shelfScene (), 0.01f); }
-void BM_extract_voxelization_shelf_5mm (benchmark::State& s) { voxelize (s, shelfScene (), 0.005f); }
-void BM_extract_voxelization_mosd_learn33_10mm (benchmark::State& s) { voxelize (s, scanScene (), 0.01f); }
-void BM_extract_voxelization_mosd_learn33_5mm (benchmark::State& s) { voxelize (s, scanScene (), 0.005f); }
+void
+BM_extract_shelf_10mm (benchmark::State& s)
+{
+  extract (s, shelfScene (), 0.01f);
+}
+void
+BM_extract_shelf_5mm (benchmark::State& s)
+{
+  extract (s, shelfScene (), 0.005f);
+}
+void
+BM_extract_mosd_learn33_10mm (benchmark::State& s)
+{
+  extract (s, scanScene (), 0.01f);
+}
+void
+BM_extract_mosd_learn33_5mm (benchmark::State& s)
+{
+  extract (s, scanScene (), 0.005f);
+}
+void
+BM_extract_voxelization_shelf_10mm (benchmark::State& s)
+{
+  voxelize (s, shelfScene (), 0.01f);
+}
+void
+BM_extract_voxelization_shelf_5mm (benchmark::State& s)
+{
+  voxelize (s, shelfScene (), 0.005f);
+}
+void
+BM_extract_voxelization_mosd_learn33_10mm (benchmark::State& s)
+{
+  voxelize (s, scanScene (), 0.01f);
+}
+void
+BM_extract_voxelization_mosd_learn33_5mm (benchmark::State& s)
+{
+  voxelize (s, scanScene (), 0.005f);
+}
 
 } // namespace scenes
 

@@ -9,7 +9,8 @@
 #include <cmath>
 #include <random>
 
-namespace {
+namespace
+{
 
 const std::array<int, 3> kDims{15, 100, 7};
 const std::array<bool, 3> kWrap{false, true, false};

@@ -29,7 +29,8 @@
 #include <string>
 #include <vector>
 
-namespace {
+namespace
+{
 
 const pcl::CameraIntrinsics kCamera = pcl::CameraIntrinsics::primeSenseDefault ();
 
@@ -40,7 +41,7 @@ struct BenchScene
 };
 
 /** Board (top at z = 0), back wall, and \a n cylinders in a grid on the board, seen from 3
-  * front views; 1 mm Gaussian depth noise. */
+ * front views; 1 mm Gaussian depth noise. */
 const BenchScene&
 scene (int n)
 {
@@ -80,7 +81,8 @@ scene (int n)
     const Eigen::Isometry3f pose = pcl::lookAtCameraPose (eye, target);
     std::vector<pcl::RayHit> hits;
     raycast.castCamera (kCamera, pose, hits);
-    pcl::PointCloud<pcl::PointXYZL>::Ptr cloud (new pcl::PointCloud<pcl::PointXYZL> (kCamera.width, kCamera.height));
+    pcl::PointCloud<pcl::PointXYZL>::Ptr cloud (
+      new pcl::PointCloud<pcl::PointXYZL> (kCamera.width, kCamera.height));
     for (int v = 0; v < kCamera.height; ++v)
       for (int u = 0; u < kCamera.width; ++u)
       {
@@ -92,7 +94,8 @@ scene (int n)
           p.x = p.y = p.z = nan;
           continue;
         }
-        p.getVector3fMap () = kCamera.backProject (static_cast<float> (u), static_cast<float> (v), h.t + noise (rng));
+        p.getVector3fMap ()
+          = kCamera.backProject (static_cast<float> (u), static_cast<float> (v), h.t + noise (rng));
       }
     s.clouds.push_back (cloud);
     s.poses.push_back (pose);
@@ -103,7 +106,7 @@ scene (int n)
 pcl::MultiTSDFMapParameters
 multiParameters ()
 {
-  pcl::MultiTSDFMapParameters p;  // background 10 mm (trunc 4 cm), instances 5 mm (trunc 2 cm)
+  pcl::MultiTSDFMapParameters p; // background 10 mm (trunc 4 cm), instances 5 mm (trunc 2 cm)
   return p;
 }
 
@@ -224,7 +227,7 @@ struct EnvelopeSetup
   pcl::CollisionMap::ConstPtr collision_map;
 };
 
-constexpr std::uint32_t kEnvelopeTarget = 3;  // middle cylinder of the front row
+constexpr std::uint32_t kEnvelopeTarget = 3; // middle cylinder of the front row
 
 const EnvelopeSetup&
 envelopeSetup ()
@@ -306,7 +309,11 @@ BENCHMARK (BM_Envelope_MultiTSDFMap)->Arg (1)->Arg (0)->Unit (benchmark::kMillis
 BENCHMARK (BM_Envelope_SingleFineTSDF)->Arg (1)->Arg (0)->Unit (benchmark::kMillisecond);
 BENCHMARK (BM_MultiTSDFMap_Integrate)->Arg (1)->Arg (5)->Arg (20)->Unit (benchmark::kMillisecond);
 BENCHMARK (BM_SingleFineTSDF_Integrate)->Arg (1)->Arg (5)->Arg (20)->Unit (benchmark::kMillisecond);
-BENCHMARK (BM_MultiTSDFMap_IntegratePerFrameSegments)->Arg (1)->Arg (5)->Arg (20)->Unit (benchmark::kMillisecond);
+BENCHMARK (BM_MultiTSDFMap_IntegratePerFrameSegments)
+  ->Arg (1)
+  ->Arg (5)
+  ->Arg (20)
+  ->Unit (benchmark::kMillisecond);
 BENCHMARK (BM_MultiTSDFMap_FuseFresh3Views)->Arg (1)->Arg (5)->Arg (20)->Unit (benchmark::kMillisecond);
 BENCHMARK (BM_SingleFineTSDF_FuseFresh3Views)->Arg (1)->Arg (5)->Arg (20)->Unit (benchmark::kMillisecond);
 

@@ -24,8 +24,6 @@
 
 #include <benchmark/benchmark.h>
 
-#include <omp.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -33,21 +31,24 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <omp.h>
 #include <random>
 #include <string>
 #include <vector>
 
-namespace {
+namespace
+{
 
 // Threads of ours and of the peers: 2 (the figure), or PCL_GE_BENCH_THREADS (1 gives
 // figures that suffer less from a machine shared with other jobs).
-const int kThreads = [] {
+const int kThreads = []
+{
   const char* env = std::getenv ("PCL_GE_BENCH_THREADS");
   return env && std::atoi (env) > 0 ? std::atoi (env) : 2;
 }();
-constexpr int kFrames = 60;            // the first 60 frames of the sequence
-constexpr float kTruncVoxels = 4.f;    // truncation 4 voxels (as the Open3D figures)
-constexpr float kMaxDepth = 4.f;       // metres; Open3D's depth_trunc set the same
+constexpr int kFrames = 60;         // the first 60 frames of the sequence
+constexpr float kTruncVoxels = 4.f; // truncation 4 voxels (as the Open3D figures)
+constexpr float kMaxDepth = 4.f;    // metres; Open3D's depth_trunc set the same
 const pcl::CameraIntrinsics kKinect (585.f, 585.f, 320.f, 240.f, 640, 480);
 
 struct Sequence
@@ -60,7 +61,8 @@ struct Sequence
 const Sequence&
 redkitchen ()
 {
-  static const Sequence seq = [] {
+  static const Sequence seq = []
+  {
     Sequence s;
     const std::string dir = std::string (PCL_GE_TEST_DATA) + "/7scenes_redkitchen/frames";
     std::vector<std::string> files;
@@ -76,7 +78,8 @@ redkitchen ()
     {
       pcl::DepthImage image;
       Eigen::Isometry3f pose;
-      const std::string pose_file = f.substr (0, f.size () - std::string (".depth.png").size ()) + ".pose.txt";
+      const std::string pose_file
+        = f.substr (0, f.size () - std::string (".depth.png").size ()) + ".pose.txt";
       if (!pcl::readDepthPNG (f, image, &s.error) || !pcl::readPoseMatrixFile (pose_file, pose, &s.error))
         return s;
       s.depth.push_back (std::move (image));
@@ -128,7 +131,8 @@ double
 medianOf (std::vector<double> v)
 {
   std::sort (v.begin (), v.end ());
-  return v.empty () ? 0.0 : (v.size () % 2 ? v[v.size () / 2] : 0.5 * (v[v.size () / 2 - 1] + v[v.size () / 2]));
+  return v.empty () ? 0.0
+                    : (v.size () % 2 ? v[v.size () / 2] : 0.5 * (v[v.size () / 2 - 1] + v[v.size () / 2]));
 }
 
 using Clock = std::chrono::steady_clock;
@@ -169,18 +173,20 @@ BM_integrate (benchmark::State& state, float voxel)
   const Sequence& seq = redkitchen ();
   pcl::TSDFVolume::Ptr volume;
   runIntegration (
-      state,
-      [&] {
-        volume.reset (new pcl::TSDFVolume (parameters (voxel)));
-        volume->setIntrinsics (kKinect);
-      },
-      [] (std::size_t) {},
-      [&] (std::size_t i) {
-        volume->setInputDepthImage (seq.depth[i].data.data (), 640, 480, 1000.f);
-        volume->setSensorPose (seq.poses[i]);
-        if (!volume->integrate ())
-          state.SkipWithError ("integrate failed");
-      });
+    state,
+    [&]
+    {
+      volume.reset (new pcl::TSDFVolume (parameters (voxel)));
+      volume->setIntrinsics (kKinect);
+    },
+    [] (std::size_t) {},
+    [&] (std::size_t i)
+    {
+      volume->setInputDepthImage (seq.depth[i].data.data (), 640, 480, 1000.f);
+      volume->setSensorPose (seq.poses[i]);
+      if (!volume->integrate ())
+        state.SkipWithError ("integrate failed");
+    });
   // Memory of the 60-frame volume: per allocated voxel, per observed voxel, per m² of surface.
   volume = fuseRedkitchen (voxel);
   pcl::TSDFMesher mesher;
@@ -223,11 +229,10 @@ BM_integrate_open3d (benchmark::State& state, float voxel, bool scalable)
   }
   // Our timing includes the depth conversion; Open3D's RGBD image is made outside it.
   runIntegration (
-      state, [&] { peer->reset (); },
-      [&] (std::size_t i) { peer->setFrame (seq.depth[i].data.data (), 640, 480, 1000.0, kMaxDepth); },
-      [&] (std::size_t i) {
-        peer->integrate (kKinect.fx, kKinect.fy, kKinect.cx, kKinect.cy, seq.poses[i].matrix ().data ());
-      });
+    state, [&] { peer->reset (); },
+    [&] (std::size_t i) { peer->setFrame (seq.depth[i].data.data (), 640, 480, 1000.0, kMaxDepth); },
+    [&] (std::size_t i)
+    { peer->integrate (kKinect.fx, kKinect.fy, kKinect.cx, kKinect.cy, seq.poses[i].matrix ().data ()); });
 }
 #endif
 
@@ -269,7 +274,8 @@ BM_raycast (benchmark::State& state, float voxel)
     f.caster->renderDepth (kKinect, pose, depth, &normals, nullptr, kMaxDepth);
     benchmark::DoNotOptimize (depth.data ());
   }
-  state.counters["hits"] = static_cast<double> (std::count_if (depth.begin (), depth.end (), [] (float d) { return std::isfinite (d); }));
+  state.counters["hits"] = static_cast<double> (
+    std::count_if (depth.begin (), depth.end (), [] (float d) { return std::isfinite (d); }));
 }
 
 void
@@ -302,7 +308,8 @@ BM_raycast_raymarch (benchmark::State& state, float voxel)
     pcl::reference::raymarchTSDF (*f.volume, kKinect, pose, image, 0.1f, kMaxDepth);
     benchmark::DoNotOptimize (image.data ());
   }
-  state.counters["hits"] = static_cast<double> (std::count_if (image.begin (), image.end (), [] (const pcl::PointNormal& p) { return std::isfinite (p.z); }));
+  state.counters["hits"] = static_cast<double> (std::count_if (
+    image.begin (), image.end (), [] (const pcl::PointNormal& p) { return std::isfinite (p.z); }));
 }
 
 // ------------------------------------------------------------------------- aisle memory
@@ -313,26 +320,27 @@ pcl::TriangleMesh
 aisleMesh ()
 {
   pcl::TriangleMesh scene;
-  auto add = [&] (const Eigen::Vector3f& centre, const Eigen::Vector3f& size) {
-    scene.append (pcl::mesh_primitives::box (size), Eigen::Affine3f (Eigen::Translation3f (centre)));
-  };
-  add ({5.f, 0.f, -0.01f}, {10.f, 3.f, 0.02f});  // floor
+  auto add = [&] (const Eigen::Vector3f& centre, const Eigen::Vector3f& size)
+  { scene.append (pcl::mesh_primitives::box (size), Eigen::Affine3f (Eigen::Translation3f (centre))); };
+  add ({5.f, 0.f, -0.01f}, {10.f, 3.f, 0.02f}); // floor
   std::mt19937 rng (7);
   std::uniform_real_distribution<float> unit (0.f, 1.f);
   for (const float side : {-1.f, 1.f})
   {
     const float y_back = side * 1.49f, y_front = side * 1.0f, y_mid = 0.5f * (y_back + y_front);
-    add ({5.f, y_back, 1.25f}, {10.f, 0.02f, 2.5f});                       // back panel
-    for (int b = 0; b < 5; ++b)                                            // boards
+    add ({5.f, y_back, 1.25f}, {10.f, 0.02f, 2.5f}); // back panel
+    for (int b = 0; b < 5; ++b)                      // boards
       add ({5.f, y_mid, 0.1f + 0.55f * b}, {10.f, 0.5f, 0.02f});
-    for (int u = 0; u <= 10; ++u)                                          // uprights
+    for (int u = 0; u <= 10; ++u) // uprights
       add ({static_cast<float> (u), y_mid, 1.25f}, {0.03f, 0.5f, 2.5f});
-    for (int b = 0; b < 4; ++b)                                            // goods
+    for (int b = 0; b < 4; ++b) // goods
       for (float x = 0.05f; x < 9.8f;)
       {
-        const Eigen::Vector3f size (0.1f + 0.3f * unit (rng), 0.1f + 0.3f * unit (rng), 0.05f + 0.35f * unit (rng));
+        const Eigen::Vector3f size (0.1f + 0.3f * unit (rng), 0.1f + 0.3f * unit (rng),
+                                    0.05f + 0.35f * unit (rng));
         if (unit (rng) < 0.8f)
-          add ({x + 0.5f * size.x (), y_mid + side * 0.1f * unit (rng), 0.11f + 0.55f * b + 0.5f * size.z ()}, size);
+          add ({x + 0.5f * size.x (), y_mid + side * 0.1f * unit (rng), 0.11f + 0.55f * b + 0.5f * size.z ()},
+               size);
         x += size.x () + 0.02f + 0.1f * unit (rng);
       }
   }
@@ -349,7 +357,8 @@ aislePoses ()
       {
         // Optical z towards the shelves (tilted 10° down), image y down.
         const Eigen::Vector3f eye (0.1f * i, 0.f, height);
-        const Eigen::Vector3f z = Eigen::Vector3f (0.f, side * std::cos (0.17f), -std::sin (0.17f)).normalized ();
+        const Eigen::Vector3f z
+          = Eigen::Vector3f (0.f, side * std::cos (0.17f), -std::sin (0.17f)).normalized ();
         const Eigen::Vector3f x = z.cross (Eigen::Vector3f::UnitZ ()).normalized () * -1.f;
         const Eigen::Vector3f y = z.cross (x);
         Eigen::Isometry3f pose = Eigen::Isometry3f::Identity ();
@@ -404,20 +413,63 @@ BM_memory_aisle (benchmark::State& state, float voxel)
 
 } // namespace
 
-BENCHMARK_CAPTURE (BM_integrate, 5mm, 0.005f)->Name ("BM_integrate_5mm")->Iterations (kFrames)->UseManualTime ()->Unit (benchmark::kMillisecond);
-BENCHMARK_CAPTURE (BM_integrate, 10mm, 0.01f)->Name ("BM_integrate_10mm")->Iterations (kFrames)->UseManualTime ()->Unit (benchmark::kMillisecond);
+BENCHMARK_CAPTURE (BM_integrate, 5mm, 0.005f)
+  ->Name ("BM_integrate_5mm")
+  ->Iterations (kFrames)
+  ->UseManualTime ()
+  ->Unit (benchmark::kMillisecond);
+BENCHMARK_CAPTURE (BM_integrate, 10mm, 0.01f)
+  ->Name ("BM_integrate_10mm")
+  ->Iterations (kFrames)
+  ->UseManualTime ()
+  ->Unit (benchmark::kMillisecond);
 #ifdef PCL_GE_HAVE_OPEN3D
-BENCHMARK_CAPTURE (BM_integrate_open3d, scalable_5mm, 0.005f, true)->Name ("BM_integrate_open3d_scalable_5mm")->Iterations (kFrames)->UseManualTime ()->Unit (benchmark::kMillisecond);
-BENCHMARK_CAPTURE (BM_integrate_open3d, scalable_10mm, 0.01f, true)->Name ("BM_integrate_open3d_scalable_10mm")->Iterations (kFrames)->UseManualTime ()->Unit (benchmark::kMillisecond);
-BENCHMARK_CAPTURE (BM_integrate_open3d, uniform_5mm, 0.005f, false)->Name ("BM_integrate_open3d_uniform_5mm")->Iterations (kFrames)->UseManualTime ()->Unit (benchmark::kMillisecond);
-BENCHMARK_CAPTURE (BM_integrate_open3d, uniform_10mm, 0.01f, false)->Name ("BM_integrate_open3d_uniform_10mm")->Iterations (kFrames)->UseManualTime ()->Unit (benchmark::kMillisecond);
+BENCHMARK_CAPTURE (BM_integrate_open3d, scalable_5mm, 0.005f, true)
+  ->Name ("BM_integrate_open3d_scalable_5mm")
+  ->Iterations (kFrames)
+  ->UseManualTime ()
+  ->Unit (benchmark::kMillisecond);
+BENCHMARK_CAPTURE (BM_integrate_open3d, scalable_10mm, 0.01f, true)
+  ->Name ("BM_integrate_open3d_scalable_10mm")
+  ->Iterations (kFrames)
+  ->UseManualTime ()
+  ->Unit (benchmark::kMillisecond);
+BENCHMARK_CAPTURE (BM_integrate_open3d, uniform_5mm, 0.005f, false)
+  ->Name ("BM_integrate_open3d_uniform_5mm")
+  ->Iterations (kFrames)
+  ->UseManualTime ()
+  ->Unit (benchmark::kMillisecond);
+BENCHMARK_CAPTURE (BM_integrate_open3d, uniform_10mm, 0.01f, false)
+  ->Name ("BM_integrate_open3d_uniform_10mm")
+  ->Iterations (kFrames)
+  ->UseManualTime ()
+  ->Unit (benchmark::kMillisecond);
 #endif
-BENCHMARK_CAPTURE (BM_raycast, 5mm, 0.005f)->Name ("BM_raycast_embree_5mm")->Unit (benchmark::kMillisecond)->UseRealTime ();
-BENCHMARK_CAPTURE (BM_raycast, 10mm, 0.01f)->Name ("BM_raycast_embree_10mm")->Unit (benchmark::kMillisecond)->UseRealTime ();
-BENCHMARK_CAPTURE (BM_raycast_image, 5mm, 0.005f)->Name ("BM_raycast_embree_organized_5mm")->Unit (benchmark::kMillisecond)->UseRealTime ();
-BENCHMARK_CAPTURE (BM_raycast_raymarch, 5mm, 0.005f)->Name ("BM_raycast_raymarch_5mm")->Unit (benchmark::kMillisecond)->UseRealTime ();
-BENCHMARK_CAPTURE (BM_raycast_raymarch, 10mm, 0.01f)->Name ("BM_raycast_raymarch_10mm")->Unit (benchmark::kMillisecond)->UseRealTime ();
-BENCHMARK_CAPTURE (BM_memory_aisle, 5mm, 0.005f)->Name ("BM_memory_aisle_5mm")->Iterations (1)->Unit (benchmark::kMillisecond)->UseRealTime ();
+BENCHMARK_CAPTURE (BM_raycast, 5mm, 0.005f)
+  ->Name ("BM_raycast_embree_5mm")
+  ->Unit (benchmark::kMillisecond)
+  ->UseRealTime ();
+BENCHMARK_CAPTURE (BM_raycast, 10mm, 0.01f)
+  ->Name ("BM_raycast_embree_10mm")
+  ->Unit (benchmark::kMillisecond)
+  ->UseRealTime ();
+BENCHMARK_CAPTURE (BM_raycast_image, 5mm, 0.005f)
+  ->Name ("BM_raycast_embree_organized_5mm")
+  ->Unit (benchmark::kMillisecond)
+  ->UseRealTime ();
+BENCHMARK_CAPTURE (BM_raycast_raymarch, 5mm, 0.005f)
+  ->Name ("BM_raycast_raymarch_5mm")
+  ->Unit (benchmark::kMillisecond)
+  ->UseRealTime ();
+BENCHMARK_CAPTURE (BM_raycast_raymarch, 10mm, 0.01f)
+  ->Name ("BM_raycast_raymarch_10mm")
+  ->Unit (benchmark::kMillisecond)
+  ->UseRealTime ();
+BENCHMARK_CAPTURE (BM_memory_aisle, 5mm, 0.005f)
+  ->Name ("BM_memory_aisle_5mm")
+  ->Iterations (1)
+  ->Unit (benchmark::kMillisecond)
+  ->UseRealTime ();
 
 int
 main (int argc, char** argv)

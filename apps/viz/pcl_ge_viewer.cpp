@@ -16,7 +16,8 @@
 
 namespace po = boost::program_options;
 
-namespace {
+namespace
+{
 
 bool
 readableFile (const std::string& path, const char* what)
@@ -49,17 +50,22 @@ main (int argc, char** argv)
   po::options_description options ("pcl_ge_viewer: grasp envelopes over a scene mesh (PCLVisualizer)\n\n"
                                    "Keys: '.' / ',' next / previous envelope, ']' / '[' next / previous "
                                    "sample, 'h' PCLVisualizer's keys, 'q' quit.\n\nOptions");
-  options.add_options ()
-    ("help,h", "show this help")
-    ("mesh", po::value<std::string> (&mesh_path), "scene mesh (PLY), map frame; coloured by its per-vertex 'label' (instance) or its colours")
-    ("envelope", po::value<std::string> (&envelope_path), "envelope JSON (format pcl_grasp_envelope/1), as pcl_ge_pipeline writes it")
-    ("cloud", po::value<std::string> (&cloud_path), "optional point cloud (PCD) to show as well, map frame")
-    ("envelope-rank", po::value<int> (&rank), "envelope to show first, by its rank (default: the best)")
-    ("sample", po::value<std::vector<int>> (&sample)->multitoken (), "i j k: grid index of the sample whose glyph and footprint to show (default: the envelope's centre member)")
-    ("screenshot", po::value<std::string> (&screenshot_path), "render off-screen to this PNG and exit (needs an X server; use xvfb-run on headless machines)")
-    ("width", po::value<int> (&width)->default_value (1280), "image / window width, pixels")
-    ("height", po::value<int> (&height)->default_value (960), "image / window height, pixels")
-    ("max-glyphs", po::value<std::size_t> (&max_glyphs)->default_value (24), "member glyphs drawn per envelope at most");
+  options.add_options () ("help,h", "show this help") (
+    "mesh", po::value<std::string> (&mesh_path),
+    "scene mesh (PLY), map frame; coloured by its per-vertex 'label' (instance) or its colours") (
+    "envelope", po::value<std::string> (&envelope_path),
+    "envelope JSON (format pcl_grasp_envelope/1), as pcl_ge_pipeline writes it") (
+    "cloud", po::value<std::string> (&cloud_path), "optional point cloud (PCD) to show as well, map frame") (
+    "envelope-rank", po::value<int> (&rank), "envelope to show first, by its rank (default: the best)") (
+    "sample", po::value<std::vector<int>> (&sample)->multitoken (),
+    "i j k: grid index of the sample whose glyph and footprint to show (default: the envelope's centre "
+    "member)") (
+    "screenshot", po::value<std::string> (&screenshot_path),
+    "render off-screen to this PNG and exit (needs an X server; use xvfb-run on headless machines)") (
+    "width", po::value<int> (&width)->default_value (1280), "image / window width, pixels") (
+    "height", po::value<int> (&height)->default_value (960),
+    "image / window height, pixels") ("max-glyphs", po::value<std::size_t> (&max_glyphs)->default_value (24),
+                                      "member glyphs drawn per envelope at most");
 
   po::variables_map vm;
   try
@@ -74,8 +80,9 @@ main (int argc, char** argv)
   }
   if (vm.count ("help"))
   {
-    std::cout << options << "\nExample:\n  pcl_ge_viewer --mesh out/mesh.ply --envelope out/envelope.json"
-                            " --screenshot out/view.png\n";
+    std::cout << options
+              << "\nExample:\n  pcl_ge_viewer --mesh out/mesh.ply --envelope out/envelope.json"
+                 " --screenshot out/view.png\n";
     return 0;
   }
   if (mesh_path.empty () && envelope_path.empty ())
@@ -144,8 +151,8 @@ main (int argc, char** argv)
       Eigen::Quaternionf orientation;
       int version = 0, data_type = 0;
       unsigned int data_idx = 0;
-      if (reader.readHeader (cloud_path, header, origin, orientation, version, data_type, data_idx) < 0 ||
-          header.fields.empty () || header.width * header.height == 0)
+      if (reader.readHeader (cloud_path, header, origin, orientation, version, data_type, data_idx) < 0
+          || header.fields.empty () || header.width * header.height == 0)
       {
         std::cerr << "pcl_ge_viewer: cannot read the cloud " << cloud_path << " (not a valid PCD file)\n";
         return 1;
@@ -193,8 +200,8 @@ main (int argc, char** argv)
       std::cerr << "pcl_ge_viewer: could not write the screenshot " << screenshot_path << "\n";
       return 1;
     }
-    std::cout << "wrote " << screenshot_path << " (" << width << " x " << height << "): "
-              << visualizer.getCaption () << "\n";
+    std::cout << "wrote " << screenshot_path << " (" << width << " x " << height
+              << "): " << visualizer.getCaption () << "\n";
     return 0;
   }
   return visualizer.spin () ? 0 : 1;
