@@ -1,6 +1,6 @@
 cmake_minimum_required(VERSION 3.20)
-# C is needed: VTK's config (pulled by PCL) looks for MPI::MPI_C.
-project(pcl_grasp_envelope VERSION 0.1.0 LANGUAGES C CXX)
+# C is needed: VTK's config (pulled by PCL's io and visualization) looks for MPI::MPI_C.
+project(pcl_grasp_envelope VERSION 0.2.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -14,7 +14,7 @@ endif()
 option(PCL_GE_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(PCL_GE_BUILD_BENCH "Build the Google Benchmark programs" OFF)
 option(PCL_GE_BUILD_APPS "Build the command-line programs" ON)
-option(PCL_GE_BUILD_VISUALIZATION "Build the PCLVisualizer-based viewer library" ON)
+option(PCL_GE_BUILD_VISUALIZATION "Build the PCLVisualizer-based viewer module" ON)
 set(PCL_GE_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined")
 set(PCL_GE_TEST_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Root of the real sensor data used by tests")
 
@@ -33,61 +33,100 @@ if(PCL_GE_SANITIZE)
   add_link_options(-fsanitize=${PCL_GE_SANITIZE})
 endif()
 
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
 include(cmake/Dependencies.cmake)
+include(cmake/Modules.cmake)
 
-# ---------------------------------------------------------------- core library
-# Every src/*.cpp belongs to the core library; src/visualization/*.cpp to the viewer library.
-file(GLOB PCL_GE_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp)
-add_library(pcl_grasp_envelope SHARED ${PCL_GE_CORE_SOURCES})
-add_library(pcl_grasp_envelope::pcl_grasp_envelope ALIAS pcl_grasp_envelope)
-target_include_directories(pcl_grasp_envelope PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:include>)
-target_link_libraries(pcl_grasp_envelope
-  PUBLIC ${PCL_GE_PCL_CORE_TARGETS} embree Eigen3::Eigen
-  PRIVATE nlohmann_json::nlohmann_json tsl::robin_map OpenMP::OpenMP_CXX PNG::PNG)
-target_compile_definitions(pcl_grasp_envelope PUBLIC ${PCL_GE_PCL_DEFINITIONS})
-target_compile_options(pcl_grasp_envelope PRIVATE -Wall -Wextra -Wno-unused-parameter)
-set_target_properties(pcl_grasp_envelope PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
-target_compile_definitions(pcl_grasp_envelope PRIVATE PCL_GE_VERSION="${PROJECT_VERSION}")
 
-# ------------------------------------------------------------ viewer library
+# ------------------------------------------------------------------ modules
+# Dependencies point down only; docs/architecture.md draws them. A module's PUBLIC libraries
+# are those its headers need; everything else is PRIVATE and does not reach consumers.
+pcl_ge_add_module(common
+  PUBLIC pcl_common Eigen3::Eigen
+  FIND_DEPENDENCIES "find_dependency(Eigen3 3.3 NO_MODULE)\nfind_dependency(PCL 1.12 COMPONENTS common)")
+pcl_ge_add_module(envelope DEPENDS common
+  PRIVATE nlohmann_json::nlohmann_json tsl::robin_map Boost::boost)
+pcl_ge_add_module(segmentation DEPENDS common
+  PUBLIC pcl_segmentation pcl_sample_consensus pcl_search pcl_kdtree pcl_filters
+  PRIVATE pcl_features
+  FIND_DEPENDENCIES "find_dependency(PCL 1.12 COMPONENTS segmentation sample_consensus search kdtree filters)")
+pcl_ge_add_module(raycast DEPENDS common
+  PUBLIC embree
+  PRIVATE OpenMP::OpenMP_CXX
+  FIND_DEPENDENCIES "find_dependency(embree 3)")
+pcl_ge_add_module(tsdf DEPENDS common raycast
+  PRIVATE pcl_io pcl_kdtree nlohmann_json::nlohmann_json tsl::robin_map OpenMP::OpenMP_CXX Boost::boost)
+set(PCL_GE_IO_SOURCES
+  src/io/depth_image.cpp src/io/frame_sequence.cpp src/io/frame_source.cpp
+  src/io/pcd_inspection.cpp src/io/pose_io.cpp)
+if(PCL_GE_HAVE_OPENNI2)
+  list(APPEND PCL_GE_IO_SOURCES src/io/openni2_frame_source.cpp)
+endif()
+pcl_ge_add_module(io DEPENDS common
+  SOURCES ${PCL_GE_IO_SOURCES}
+  PRIVATE pcl_io PNG::PNG Boost::boost)
+pcl_ge_add_module(simulation DEPENDS common raycast io
+  PRIVATE pcl_io nlohmann_json::nlohmann_json)
+pcl_ge_add_module(pipeline DEPENDS envelope segmentation tsdf io
+  PRIVATE pcl_filters)
 set(PCL_GE_HAVE_VISUALIZATION OFF)
-file(GLOB PCL_GE_VIS_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/visualization/*.cpp)
-if(PCL_GE_BUILD_VISUALIZATION AND PCL_GE_VIS_SOURCES AND PCL_VISUALIZATION_FOUND)
-  add_library(pcl_grasp_envelope_visualization SHARED ${PCL_GE_VIS_SOURCES})
-  add_library(pcl_grasp_envelope::visualization ALIAS pcl_grasp_envelope_visualization)
-  target_link_libraries(pcl_grasp_envelope_visualization PUBLIC pcl_grasp_envelope pcl_visualization)
-  set_target_properties(pcl_grasp_envelope_visualization PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+if(PCL_GE_BUILD_VISUALIZATION AND PCL_VISUALIZATION_FOUND)
+  pcl_ge_add_module(visualization DEPENDS envelope
+    PUBLIC pcl_visualization
+    PRIVATE X11::X11
+    FIND_DEPENDENCIES "pcl_grasp_envelope_enable_c()
+find_package(PCL 1.12 QUIET COMPONENTS visualization)
+if(NOT PCL_VISUALIZATION_FOUND)
+  set(_pcl_ge_dependencies_found FALSE)
+endif()")
   set(PCL_GE_HAVE_VISUALIZATION ON)
 endif()
+if(NOT PCL_GE_HAVE_OPENNI2)
+  # its header is installed only when its source is built
+  install(CODE "file(REMOVE \"\$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_INCLUDEDIR}/pcl_grasp_envelope/io/openni2_frame_source.h\")")
+endif()
+# Build options a consumer's code may test: include/pcl_grasp_envelope/common/config.h.
+set(PCL_GE_HAVE_OPENNI2_01 0)
+set(PCL_GE_HAVE_VISUALIZATION_01 0)
+if(PCL_GE_HAVE_OPENNI2)
+  set(PCL_GE_HAVE_OPENNI2_01 1)
+endif()
+if(PCL_GE_HAVE_VISUALIZATION)
+  set(PCL_GE_HAVE_VISUALIZATION_01 1)
+endif()
+configure_file(cmake/config.h.in ${PROJECT_BINARY_DIR}/include/pcl_grasp_envelope/common/config.h @ONLY)
+install(FILES ${PROJECT_BINARY_DIR}/include/pcl_grasp_envelope/common/config.h
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/pcl_grasp_envelope/common)
+pcl_ge_write_module_dependencies(${PROJECT_BINARY_DIR}/module_dependencies.cmake)
+get_property(PCL_GE_MODULE_LIST GLOBAL PROPERTY PCL_GE_MODULES)
+
+# The umbrella: every module built here.
+add_library(pcl_grasp_envelope INTERFACE)
+add_library(pcl_grasp_envelope::pcl_grasp_envelope ALIAS pcl_grasp_envelope)
+foreach(m ${PCL_GE_MODULE_LIST})
+  target_link_libraries(pcl_grasp_envelope INTERFACE pcl_grasp_envelope_${m})
+endforeach()
 
 # ------------------------------------------------------------------ programs
-# apps/pcl_ge_*.cpp each become build/bin/pcl_ge_*; apps/viz/pcl_ge_*.cpp also link the viewer library.
+# apps/pcl_ge_*.cpp each become build/bin/pcl_ge_*; apps/viz/pcl_ge_*.cpp need the viewer.
 if(PCL_GE_BUILD_APPS)
-  find_package(Boost REQUIRED COMPONENTS program_options)
   file(GLOB PCL_GE_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/apps/pcl_ge_*.cpp)
+  if(PCL_GE_HAVE_VISUALIZATION)
+    file(GLOB PCL_GE_VIZ_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/apps/viz/pcl_ge_*.cpp)
+    list(APPEND PCL_GE_APP_SOURCES ${PCL_GE_VIZ_APP_SOURCES})
+  endif()
   foreach(src ${PCL_GE_APP_SOURCES})
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
-    target_link_libraries(${name} PRIVATE pcl_grasp_envelope Boost::program_options nlohmann_json::nlohmann_json)
-    target_compile_definitions(${name} PRIVATE PCL_GE_DEFAULT_DATA="${PCL_GE_TEST_DATA}"
-      PCL_GE_CACHE_DIR="${CMAKE_BINARY_DIR}/cache")
-    # The pipeline renders its screenshot with the viewer library when it is built.
-    if(name STREQUAL "pcl_ge_pipeline" AND PCL_GE_HAVE_VISUALIZATION)
-      target_link_libraries(${name} PRIVATE pcl_grasp_envelope_visualization)
-      target_compile_definitions(${name} PRIVATE PCL_GE_HAVE_VISUALIZATION)
-    endif()
+    target_link_libraries(${name} PRIVATE pcl_grasp_envelope Boost::program_options nlohmann_json::nlohmann_json
+      pcl_io)
+    target_compile_definitions(${name} PRIVATE ${PCL_GE_PCL_DEFINITIONS}
+      PCL_GE_DEFAULT_DATA="${PCL_GE_TEST_DATA}" PCL_GE_CACHE_DIR="${CMAKE_BINARY_DIR}/cache")
     list(APPEND PCL_GE_INSTALLED_PROGRAMS ${name})
   endforeach()
-  if(PCL_GE_HAVE_VISUALIZATION)
-    file(GLOB PCL_GE_VIZ_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/apps/viz/pcl_ge_*.cpp)
-    foreach(src ${PCL_GE_VIZ_APP_SOURCES})
-      get_filename_component(name ${src} NAME_WE)
-      add_executable(${name} ${src})
-      target_link_libraries(${name} PRIVATE pcl_grasp_envelope_visualization Boost::program_options nlohmann_json::nlohmann_json)
-      list(APPEND PCL_GE_INSTALLED_PROGRAMS ${name})
-    endforeach()
+  if(PCL_GE_INSTALLED_PROGRAMS)
+    install(TARGETS ${PCL_GE_INSTALLED_PROGRAMS} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   endif()
 endif()
 
@@ -102,25 +141,16 @@ if(PCL_GE_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 
-# ------------------------------------------------------------------ install
-include(GNUInstallDirs)
-include(CMakePackageConfigHelpers)
-set(PCL_GE_EXPORT_TARGETS pcl_grasp_envelope)
-if(PCL_GE_HAVE_VISUALIZATION)
-  list(APPEND PCL_GE_EXPORT_TARGETS pcl_grasp_envelope_visualization)
-  set_target_properties(pcl_grasp_envelope_visualization PROPERTIES EXPORT_NAME visualization)
-endif()
-install(TARGETS ${PCL_GE_EXPORT_TARGETS} EXPORT pcl_grasp_envelopeTargets
-  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
-  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-if(PCL_GE_INSTALLED_PROGRAMS)
-  install(TARGETS ${PCL_GE_INSTALLED_PROGRAMS} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-endif()
-install(DIRECTORY include/pcl_grasp_envelope DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(EXPORT pcl_grasp_envelopeTargets NAMESPACE pcl_grasp_envelope::
-  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/pcl_grasp_envelope)
+# ------------------------------------------------------------------ package
+# find_package(pcl_grasp_envelope [COMPONENTS <module>...]): the config loads the requested
+# modules (all, when none are named) with their module and external dependencies.
+set(PCL_GE_CONFIG_MODULES "")
+foreach(m ${PCL_GE_MODULE_LIST})
+  get_property(deps GLOBAL PROPERTY PCL_GE_MODULE_DEPENDS_${m})
+  get_property(find GLOBAL PROPERTY PCL_GE_MODULE_FIND_${m})
+  string(APPEND PCL_GE_CONFIG_MODULES "set(_pcl_ge_depends_${m} ${deps})\n")
+  string(APPEND PCL_GE_CONFIG_MODULES "macro(_pcl_ge_find_${m})\n${find}\nendmacro()\n")
+endforeach()
 configure_package_config_file(cmake/pcl_grasp_envelopeConfig.cmake.in
   ${CMAKE_BINARY_DIR}/pcl_grasp_envelopeConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/pcl_grasp_envelope)

@@ -1,11 +1,11 @@
 // pcl_ge_extract: grasp envelopes of a target in a scene cloud (paper Sec. III-C/D) from a
 // collision map written by pcl_ge_precompute; envelope JSON (DESIGN.md) on -o.
-#include <pcl_grasp_envelope/collision_map.h>
-#include <pcl_grasp_envelope/grasp_envelope_estimation.h>
-#include <pcl_grasp_envelope/grasp_envelope_set.h>
-#include <pcl_grasp_envelope/pcd_inspection.h>
-#include <pcl_grasp_envelope/pose_utils.h>
-#include <pcl_grasp_envelope/target_primitive_fitting.h>
+#include <pcl_grasp_envelope/envelope/collision_map.h>
+#include <pcl_grasp_envelope/envelope/grasp_envelope_estimation.h>
+#include <pcl_grasp_envelope/envelope/grasp_envelope_set.h>
+#include <pcl_grasp_envelope/io/pcd_inspection.h>
+#include <pcl_grasp_envelope/common/pose_utils.h>
+#include <pcl_grasp_envelope/segmentation/target_primitive_fitting.h>
 
 #include <pcl/ModelCoefficients.h>
 #include <pcl/PointIndices.h>
@@ -227,8 +227,8 @@ main (int argc, char** argv)
   pcl::GraspEnvelopePrimitive primitive = map->getPrimitive ();
   if (!primitive_name.empty ())
   {
-    pcl::GraspEnvelopePrimitive::Type type;
-    if (!pcl::GraspEnvelopePrimitive::typeFromName (primitive_name, type))
+    pcl::PrimitiveShape type;
+    if (!pcl::parsePrimitiveShape (primitive_name, type))
       return failWith ("--primitive must be cylinder or sphere (got " + primitive_name + ")", 2);
     if (type != primitive.getType ())
       return failWith ("the collision map " + map_path + " was built for a " + primitive.getTypeName ()

@@ -1,10 +1,10 @@
 // pcl_ge_fuse: fuses a recorded depth sequence (organized PCD files or 16-bit depth PNGs) with
 // its camera poses into a block-sparse TSDF volume, and writes the volume and its mesh.
-#include <pcl_grasp_envelope/depth_image.h>
-#include <pcl_grasp_envelope/frame_sequence.h>
-#include <pcl_grasp_envelope/surface_distance.h>
-#include <pcl_grasp_envelope/tsdf_mesher.h>
-#include <pcl_grasp_envelope/tsdf_volume.h>
+#include <pcl_grasp_envelope/io/depth_image.h>
+#include <pcl_grasp_envelope/io/frame_sequence.h>
+#include <pcl_grasp_envelope/tsdf/surface_distance.h>
+#include <pcl_grasp_envelope/tsdf/tsdf_mesher.h>
+#include <pcl_grasp_envelope/tsdf/sparse_tsdf_volume.h>
 
 #include <pcl/common/transforms.h>
 #include <pcl/console/print.h>
@@ -86,7 +86,7 @@ main (int argc, char** argv)
     "pcl_ge_fuse (--pcd-dir DIR | --depth-dir DIR --intrinsics FX FY CX CY [--depth-scale S]) -o PREFIX "
     "[options]\n"
     "Fuses a recorded depth sequence into a block-sparse TSDF volume and writes PREFIX.tsdf (the volume,\n"
-    "loadable with pcl::TSDFVolume::load) and PREFIX.ply (its marching-cubes mesh with normals).\n"
+    "loadable with pcl::SparseTSDFVolume::load) and PREFIX.ply (its marching-cubes mesh with normals).\n"
     "Frames: the organized *.pcd files of a directory, or its 16-bit depth PNGs (*.depth.png, else *.png),\n"
     "in name order. Poses (camera-to-map): a TUM file (--poses: `timestamp tx ty tz qx qy qz qw`, one line\n"
     "per frame file), else per-frame 4 x 4 matrices beside the frames (frame-N.depth.png + "
@@ -110,7 +110,7 @@ main (int argc, char** argv)
     "max-frames", po::value (&max_frames)->default_value (max_frames), "fuse at most N frames (0: all)") (
     "min-depth", po::value (&min_depth)->default_value (min_depth), "ignore nearer depths, metres") (
     "max-depth", po::value (&max_depth)->default_value (max_depth),
-    "ignore farther depths, metres") ("color", "keep colour per voxel (PCD frames with rgb)") (
+    "ignore farther depths, metres") ("color", "keep color per voxel (PCD frames with rgb)") (
     "threads", po::value (&threads)->default_value (threads), "integration threads (0: OpenMP default)") (
     "memory-budget-mb", po::value (&budget_mb)->default_value (budget_mb),
     "stop with an error (writing nothing) when the volume would exceed this many MiB (0: no limit)") (
@@ -172,7 +172,7 @@ main (int argc, char** argv)
       pcl::FrameSequence probe;
       if (!probe.openPCDDirectory (pcd_dir))
         return fail (probe.getLastError ());
-      pcl::Frame first;
+      pcl::SensorFrame first;
       if (!probe.readFrame (0, first))
         return fail (probe.getLastError ());
       sequence.setIntrinsics (pcl::CameraIntrinsics (intrinsics[0], intrinsics[1], intrinsics[2],
@@ -191,7 +191,7 @@ main (int argc, char** argv)
       return fail (why);
     if (files.empty ())
       return fail ("no frames: no *.depth.png or *.png files in " + depth_dir);
-    pcl::DepthImage first;
+    pcl::RawDepthImage first;
     if (!pcl::readDepthPNG (files.front (), first, &why))
       return fail (why);
     const pcl::CameraIntrinsics k (intrinsics[0], intrinsics[1], intrinsics[2], intrinsics[3], first.width,
@@ -212,7 +212,7 @@ main (int argc, char** argv)
     return fail ("no frames left after --every / --max-frames");
 
   // ------------------------------------------------------------------ fusion
-  pcl::TSDFVolume::Parameters parameters;
+  pcl::SparseTSDFVolume::Parameters parameters;
   parameters.voxel_size = voxel;
   parameters.truncation_distance = trunc;
   parameters.min_depth = min_depth;
@@ -220,10 +220,10 @@ main (int argc, char** argv)
   parameters.use_color = vm.count ("color") != 0;
   parameters.num_threads = threads;
   parameters.memory_budget_bytes = static_cast<std::size_t> (std::max (0.f, budget_mb) * 1024.f * 1024.f);
-  pcl::TSDFVolume::Ptr volume;
+  pcl::SparseTSDFVolume::Ptr volume;
   try
   {
-    volume.reset (new pcl::TSDFVolume (parameters));
+    volume.reset (new pcl::SparseTSDFVolume (parameters));
   }
   catch (const pcl::PCLException& e)
   {
@@ -236,7 +236,7 @@ main (int argc, char** argv)
   double integrate_ms = 0.0;
   std::vector<double> per_frame_ms;
   const auto t_start = Clock::now ();
-  pcl::Frame frame;
+  pcl::SensorFrame frame;
   for (std::size_t i = 0; i < n; ++i)
   {
     if (!sequence.readFrame (i, frame))

@@ -1,7 +1,7 @@
 // pcl_ge_inspect: prints the header of PCD files (fields, size, organized or not) and, for
 // organized clouds, the pinhole intrinsics implied by the points.
-#include <pcl_grasp_envelope/camera_intrinsics.h>
-#include <pcl_grasp_envelope/pcd_inspection.h>
+#include <pcl_grasp_envelope/common/camera_intrinsics.h>
+#include <pcl_grasp_envelope/io/pcd_inspection.h>
 
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>

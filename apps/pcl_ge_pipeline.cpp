@@ -2,12 +2,17 @@
 // directory, or a live OpenNI2 sensor) are fused into TSDF maps, the target object is chosen and
 // its primitive fitted, the grasp envelopes are extracted, and envelope.json, mesh.ply and
 // screenshot.png are written into --out DIR with a summary table on stdout.
-#include <pcl_grasp_envelope/depth_image.h>
-#include <pcl_grasp_envelope/frame_source.h>
-#include <pcl_grasp_envelope/grasp_envelope_pipeline.h>
-#include <pcl_grasp_envelope/grasp_envelope_set.h>
-#include <pcl_grasp_envelope/tsdf_mesher.h>
-#ifdef PCL_GE_HAVE_VISUALIZATION
+#include <pcl_grasp_envelope/common/config.h>
+#include <pcl_grasp_envelope/io/depth_image.h>
+#include <pcl_grasp_envelope/io/frame_source.h>
+#if PCL_GE_HAVE_OPENNI2
+#include <pcl_grasp_envelope/io/openni2_frame_source.h>
+#endif
+#include <pcl_grasp_envelope/simulation/simulator_frame_source.h>
+#include <pcl_grasp_envelope/pipeline/grasp_envelope_pipeline.h>
+#include <pcl_grasp_envelope/envelope/grasp_envelope_set.h>
+#include <pcl_grasp_envelope/tsdf/tsdf_mesher.h>
+#if PCL_GE_HAVE_VISUALIZATION
 #include <pcl_grasp_envelope/visualization/grasp_envelope_visualizer.h>
 #endif
 
@@ -99,8 +104,8 @@ printSummary (const pcl::FrameSource& source, const pcl::GraspEnvelopePipelineRe
             << (r.labelled ? ", instance labels (semantic multi-map)" : ", no labels (one TSDF + clusters)")
             << (r.has_poses ? "" : ", no poses (static camera)") << "\n";
   std::cout << "objects     " << r.objects.size () << "; target " << r.target_id << ": "
-            << pcl::toString (r.target.shape) << std::setprecision (3) << " r " << r.target.radius << " m";
-  if (r.target.shape == pcl::TargetShape::Cylinder)
+            << pcl::primitiveShapeName (r.target.shape) << std::setprecision (3) << " r " << r.target.radius << " m";
+  if (r.target.shape == pcl::PrimitiveShape::CYLINDER)
     std::cout << ", h " << r.target.height << " m";
   const Eigen::Vector3f c = r.target.center ();
   std::cout << " at (" << c.x () << ", " << c.y () << ", " << c.z () << ")\n";
@@ -260,7 +265,13 @@ main (int argc, char** argv)
   // ------------------------------------------------------------------------ source
   pcl::FrameSource::Ptr source;
   if (vm.count ("openni2"))
+  {
+#if PCL_GE_HAVE_OPENNI2
     source = std::make_shared<pcl::OpenNI2Source> (openni2_uri, openni2_frames);
+#else
+    return error ("--openni2: this build has no OpenNI2 support (PCL was built without OpenNI2)", 2);
+#endif
+  }
   else if (vm.count ("pcd-dir"))
     source = pcl::SequenceFrameSource::pcdDirectory (pcd_dir, poses, max_frames, stride);
   else if (vm.count ("depth-dir"))
@@ -280,7 +291,7 @@ main (int argc, char** argv)
         return error (why);
       if (files.empty ())
         return error ("no frames: no *.depth.png or *.png files in " + depth_dir);
-      pcl::DepthImage first;
+      pcl::RawDepthImage first;
       if (!pcl::readDepthPNG (files.front (), first, &why))
         return error (why);
       text += " " + std::to_string (first.width) + " " + std::to_string (first.height);
@@ -350,7 +361,7 @@ main (int argc, char** argv)
   if (!set.save (envelope_path))
     return error ("cannot write " + envelope_path);
   {
-    // PLY has no "label" property: the file keeps positions and the instance colours.
+    // PLY has no "label" property: the file keeps positions and the instance colors.
     pcl::PolygonMesh file_mesh;
     pcl::PointCloud<pcl::PointXYZRGB> vertices;
     pcl::fromPCLPointCloud2 (result.mesh->cloud, vertices);
@@ -366,7 +377,7 @@ main (int argc, char** argv)
   if (!vm.count ("no-screenshot"))
   {
     t = std::chrono::steady_clock::now ();
-#ifdef PCL_GE_HAVE_VISUALIZATION
+#if PCL_GE_HAVE_VISUALIZATION
     if (!pcl::GraspEnvelopeVisualizer::isDisplayAvailable (&why))
       return error (
         "cannot render " + screenshot_path + ": " + why

@@ -1,6 +1,6 @@
 // pcl_ge_precompute: builds the collision map of a grasp envelope primitive for a gripper
 // (paper Sec. III-B) and writes it to a binary file for pcl_ge_extract.
-#include <pcl_grasp_envelope/collision_map.h>
+#include <pcl_grasp_envelope/envelope/collision_map.h>
 
 #include <pcl/exceptions.h>
 

@@ -1,6 +1,6 @@
 // pcl_ge_simulate: renders a simulated warehouse scene (shelf or table with the paper's objects)
 // as Xtion-like organized clouds, and writes frames, poses and ground truth.
-#include <pcl_grasp_envelope/scene_simulator.h>
+#include <pcl_grasp_envelope/simulation/scene_simulator.h>
 
 #include <pcl/console/print.h>
 
@@ -119,10 +119,10 @@ main (int argc, char** argv)
     c << std::fixed << std::setprecision (3) << o.primitive.center.x () << " " << o.primitive.center.y () << " "
       << o.primitive.center.z ();
     s << std::fixed << std::setprecision (3) << "r " << o.primitive.radius;
-    if (o.primitive.type == pcl::SimulatedPrimitive::Type::CYLINDER)
+    if (o.primitive.type == pcl::PrimitiveShape::CYLINDER)
       s << " h " << o.primitive.height;
-    std::cout << std::setw (4) << o.id << std::setw (13) << pcl::toString (o.kind) << std::setw (28) << c.str ()
-              << std::setw (10) << (o.primitive.type == pcl::SimulatedPrimitive::Type::CYLINDER ? "cylinder" : "sphere")
+    std::cout << std::setw (4) << o.id << std::setw (13) << pcl::simulatedObjectKindName (o.kind) << std::setw (28) << c.str ()
+              << std::setw (10) << (o.primitive.type == pcl::PrimitiveShape::CYLINDER ? "cylinder" : "sphere")
               << s.str () << (o.id == scene.target_id ? "   <- target" : "") << "\n";
   }
   std::size_t valid = 0, total = 0;

@@ -10,7 +10,9 @@ file(GLOB PCL_GE_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ben
 foreach(src ${PCL_GE_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE pcl_grasp_envelope benchmark::benchmark nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
+  target_link_libraries(${name} PRIVATE pcl_grasp_envelope benchmark::benchmark nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX
+    pcl_io pcl_kdtree)
+  target_compile_definitions(${name} PRIVATE ${PCL_GE_PCL_DEFINITIONS})
   target_compile_definitions(${name} PRIVATE PCL_GE_TEST_DATA="${PCL_GE_TEST_DATA}")
   target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/test)
   if(fcl_FOUND AND octomap_FOUND)

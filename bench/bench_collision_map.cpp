@@ -7,7 +7,7 @@
 // Counters: memory_MB (tables in memory), file_MB (the .gecm file), entries (posture-step
 // pairs listed), naive_MB (what a cell → (sample, part, q-interval) list of the full 10 500
 // samples would hold at 8 bytes per entry: entries × n_alpha × 8, for scale).
-#include <pcl_grasp_envelope/collision_map.h>
+#include <pcl_grasp_envelope/envelope/collision_map.h>
 
 #include <benchmark/benchmark.h>
 

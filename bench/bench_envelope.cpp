@@ -20,12 +20,12 @@
 // fast path keeps that the baseline rejects), split by the baseline's reason: palm, no
 // contact, empty opening interval. The map is conservative for collisions (palm, interval),
 // but its contact test is grown by the same margin, so it also accepts contacts up to ~√3·R
-// beyond the finger (see pcl::reference::sampleStatesExhaustive's contact margin).
-#include <pcl_grasp_envelope/collision_map.h>
-#include <pcl_grasp_envelope/grasp_envelope_estimation.h>
-#include <pcl_grasp_envelope/grasp_envelope_fitting.h>
-#include <pcl_grasp_envelope/point_cloud_occupancy_source.h>
-#include <pcl_grasp_envelope/target_primitive_fitting.h>
+// beyond the finger (see pcl::grasp_envelope::reference::sampleStatesExhaustive's contact margin).
+#include <pcl_grasp_envelope/envelope/collision_map.h>
+#include <pcl_grasp_envelope/envelope/grasp_envelope_estimation.h>
+#include <pcl_grasp_envelope/envelope/grasp_envelope_fitting.h>
+#include <pcl_grasp_envelope/envelope/point_cloud_occupancy_source.h>
+#include <pcl_grasp_envelope/segmentation/target_primitive_fitting.h>
 
 #include <pcl/ModelCoefficients.h>
 #include <pcl/PointIndices.h>
@@ -36,7 +36,7 @@
 
 #include <benchmark/benchmark.h>
 
-#include <common/cluttered_scene.h>
+#include <support/cluttered_scene.h>
 #include <filesystem>
 #include <string>
 

@@ -1,7 +1,7 @@
 // MaxVolumeBox (Sec. III-D) on the paper's 15 × 100 × 7 grid (α wraps): time per search,
 // top-1 and top-5, at several densities of valid samples. Two kinds of masks: independent
 // random cells (few large boxes), and clustered masks (valid blobs as after a collision pass).
-#include <pcl_grasp_envelope/max_volume_box.h>
+#include <pcl_grasp_envelope/envelope/max_volume_box.h>
 
 #include <benchmark/benchmark.h>
 
@@ -98,7 +98,7 @@ BM_MaxVolumeBox_ExhaustiveReference_15x20x7 (benchmark::State& state)
     m = (rng () % 100) < static_cast<unsigned> (state.range (0));
   pcl::IndexBox box;
   for (auto _ : state)
-    benchmark::DoNotOptimize (pcl::reference::maxVolumeBoxExhaustive (dims, {false, true, false}, mask, box));
+    benchmark::DoNotOptimize (pcl::grasp_envelope::reference::maxVolumeBoxExhaustive (dims, {false, true, false}, mask, box));
   pcl::MaxVolumeBox fast (dims, {false, true, false});
   fast.setInputMask (mask);
   pcl::IndexBox fast_box;

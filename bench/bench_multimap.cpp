@@ -1,5 +1,5 @@
 // MultiTSDFMap (issue 5, "Speed and memory"): integration time per 640 × 480 frame with 1,
-// 5 and 20 object instances on a shelf board, against a single TSDFVolume at the fine
+// 5 and 20 object instances on a shelf board, against a single SparseTSDFVolume at the fine
 // resolution (5 mm) over the whole scene; the memory of both is reported as counters
 // (bytes after fusing the views). Scenes: a 0.9 m × 0.45 m board with a back wall and N
 // cylinders in a grid, rendered with Embree (RaycastScene) from 3 front cameras at 0.8 m,
@@ -9,14 +9,15 @@
 // target cells are marked by the labelled target points (TargetMarkingOccupancySource), same
 // primitive (fitted to the target instance), same 5 mm collision map; counters: Q of the
 // best envelope and the number of valid samples, for both unknown-space policies.
-#include <pcl_grasp_envelope/collision_map.h>
-#include <pcl_grasp_envelope/grasp_envelope_estimation.h>
-#include <pcl_grasp_envelope/multi_tsdf_map.h>
-#include <pcl_grasp_envelope/point_cloud_occupancy_source.h>
-#include <pcl_grasp_envelope/raycast_scene.h>
-#include <pcl_grasp_envelope/scene_simulator.h>
-#include <pcl_grasp_envelope/triangle_mesh.h>
-#include <pcl_grasp_envelope/tsdf_volume.h>
+#include <pcl_grasp_envelope/envelope/collision_map.h>
+#include <pcl_grasp_envelope/envelope/grasp_envelope_estimation.h>
+#include <pcl_grasp_envelope/pipeline/instance_primitive_fitting.h>
+#include <pcl_grasp_envelope/tsdf/multi_tsdf_map.h>
+#include <pcl_grasp_envelope/envelope/point_cloud_occupancy_source.h>
+#include <pcl_grasp_envelope/raycast/raycast_scene.h>
+#include <pcl_grasp_envelope/simulation/scene_simulator.h>
+#include <pcl_grasp_envelope/simulation/indexed_triangle_mesh.h>
+#include <pcl_grasp_envelope/tsdf/sparse_tsdf_volume.h>
 
 #include <benchmark/benchmark.h>
 
@@ -50,11 +51,11 @@ scene (int n)
   if (it != cache.end ())
     return it->second;
   pcl::RaycastScene raycast;
-  const pcl::TriangleMesh board = pcl::mesh_primitives::box ({0.9f, 0.45f, 0.02f});
-  pcl::TriangleMesh placed = board;
+  const pcl::IndexedTriangleMesh board = pcl::grasp_envelope::mesh_primitives::box ({0.9f, 0.45f, 0.02f});
+  pcl::IndexedTriangleMesh placed = board;
   placed.transform (Eigen::Affine3f (Eigen::Translation3f (0.f, 0.f, -0.01f)));
   raycast.addMesh (placed.vertices, placed.triangles, 0);
-  pcl::TriangleMesh wall = pcl::mesh_primitives::box ({0.9f, 0.02f, 0.4f});
+  pcl::IndexedTriangleMesh wall = pcl::grasp_envelope::mesh_primitives::box ({0.9f, 0.02f, 0.4f});
   wall.transform (Eigen::Affine3f (Eigen::Translation3f (0.f, 0.235f, 0.2f)));
   raycast.addMesh (wall.vertices, wall.triangles, 0);
   // A grid of up to 5 columns × 4 rows, 0.16 m × 0.09 m apart, staggered so rows show.
@@ -65,7 +66,7 @@ scene (int n)
     const float x = (col - 0.5f * (columns - 1)) * 0.16f + (row % 2) * 0.04f;
     const float y = -0.15f + row * 0.09f;
     const float h = 0.08f + 0.03f * row + 0.01f * (i % 3);
-    pcl::TriangleMesh c = pcl::mesh_primitives::cylinder (0.025f + 0.002f * (i % 4), h, 64);
+    pcl::IndexedTriangleMesh c = pcl::grasp_envelope::mesh_primitives::cylinder (0.025f + 0.002f * (i % 4), h, 64);
     c.transform (Eigen::Affine3f (Eigen::Translation3f (x, y, 0.f)));
     raycast.addMesh (c.vertices, c.triangles, static_cast<std::uint32_t> (i + 1));
   }
@@ -79,14 +80,14 @@ scene (int n)
     const Eigen::Vector3f target (0.f, 0.f, 0.06f);
     const Eigen::Vector3f eye = target + Eigen::Vector3f (0.8f * std::sin (a), -0.8f * std::cos (a), 0.4f);
     const Eigen::Isometry3f pose = pcl::lookAtCameraPose (eye, target);
-    std::vector<pcl::RayHit> hits;
+    std::vector<pcl::RaycastScene::Hit> hits;
     raycast.castCamera (kCamera, pose, hits);
     pcl::PointCloud<pcl::PointXYZL>::Ptr cloud (
       new pcl::PointCloud<pcl::PointXYZL> (kCamera.width, kCamera.height));
     for (int v = 0; v < kCamera.height; ++v)
       for (int u = 0; u < kCamera.width; ++u)
       {
-        const pcl::RayHit& h = hits[static_cast<std::size_t> (v) * kCamera.width + u];
+        const pcl::RaycastScene::Hit& h = hits[static_cast<std::size_t> (v) * kCamera.width + u];
         pcl::PointXYZL& p = cloud->at (u, v);
         p.label = h.hit () ? h.user_id : 0;
         if (!h.hit ())
@@ -110,7 +111,7 @@ multiParameters ()
   return p;
 }
 
-pcl::TSDFVolumeParameters
+pcl::SparseTSDFVolumeParameters
 fineParameters ()
 {
   return pcl::MultiTSDFMapParameters::makeVolume (0.005f, 0.02f);
@@ -127,13 +128,13 @@ fuse (pcl::MultiTSDFMap& map, const BenchScene& s, std::size_t frame)
 }
 
 void
-fuse (pcl::TSDFVolume& volume, const BenchScene& s, std::size_t frame)
+fuse (pcl::SparseTSDFVolume& volume, const BenchScene& s, std::size_t frame)
 {
   volume.setInputCloud<pcl::PointXYZL> (s.clouds[frame]);
   volume.setIntrinsics (kCamera);
   volume.setSensorPose (s.poses[frame]);
   if (!volume.integrate ())
-    throw std::runtime_error ("TSDFVolume::integrate failed");
+    throw std::runtime_error ("SparseTSDFVolume::integrate failed");
 }
 
 // Time per frame: each iteration integrates the next of the 3 views into a map that already
@@ -159,7 +160,7 @@ void
 BM_SingleFineTSDF_Integrate (benchmark::State& state)
 {
   const BenchScene& s = scene (static_cast<int> (state.range (0)));
-  pcl::TSDFVolume volume (fineParameters ());
+  pcl::SparseTSDFVolume volume (fineParameters ());
   for (std::size_t f = 0; f < s.clouds.size (); ++f)
     fuse (volume, s, f);
   std::size_t frame = 0;
@@ -191,7 +192,7 @@ BM_SingleFineTSDF_FuseFresh3Views (benchmark::State& state)
   const BenchScene& s = scene (static_cast<int> (state.range (0)));
   for (auto _ : state)
   {
-    pcl::TSDFVolume volume (fineParameters ());
+    pcl::SparseTSDFVolume volume (fineParameters ());
     for (std::size_t f = 0; f < s.clouds.size (); ++f)
       fuse (volume, s, f);
     benchmark::DoNotOptimize (volume.numBlocks ());
@@ -205,7 +206,7 @@ BM_MultiTSDFMap_IntegratePerFrameSegments (benchmark::State& state)
 {
   const BenchScene& s = scene (static_cast<int> (state.range (0)));
   pcl::MultiTSDFMapParameters p = multiParameters ();
-  p.label_mode = pcl::InstanceLabelMode::PerFrameSegments;
+  p.label_mode = pcl::InstanceLabelMode::PER_FRAME_SEGMENTS;
   pcl::MultiTSDFMap map (p);
   for (std::size_t f = 0; f < s.clouds.size (); ++f)
     fuse (map, s, f);
@@ -221,7 +222,7 @@ BM_MultiTSDFMap_IntegratePerFrameSegments (benchmark::State& state)
 struct EnvelopeSetup
 {
   std::shared_ptr<pcl::MultiTSDFMap> multi;
-  std::shared_ptr<pcl::TSDFVolume> single;
+  std::shared_ptr<pcl::SparseTSDFVolume> single;
   std::shared_ptr<pcl::TargetMarkingOccupancySource> single_marked;
   pcl::GraspEnvelopePrimitive primitive;
   pcl::CollisionMap::ConstPtr collision_map;
@@ -238,7 +239,7 @@ envelopeSetup ()
   setup = std::make_unique<EnvelopeSetup> ();
   const BenchScene& s = scene (5);
   setup->multi = std::make_shared<pcl::MultiTSDFMap> (multiParameters ());
-  setup->single = std::make_shared<pcl::TSDFVolume> (fineParameters ());
+  setup->single = std::make_shared<pcl::SparseTSDFVolume> (fineParameters ());
   std::vector<Eigen::Vector3f> target_points;
   for (std::size_t f = 0; f < s.clouds.size (); ++f)
   {
@@ -254,7 +255,7 @@ envelopeSetup ()
     throw std::runtime_error ("no target instance");
   pcl::TargetPrimitive fitted;
   std::string why;
-  if (!setup->multi->fitInstancePrimitive (kEnvelopeTarget, fitted, &why))
+  if (!pcl::fitInstancePrimitive (*setup->multi, kEnvelopeTarget, fitted, &why))
     throw std::runtime_error ("fit failed: " + why);
   setup->primitive = pcl::GraspEnvelopePrimitive::cylinder (0.1f, 0.25f, 8, 60, -0.04f, 0.04f, 5);
   setup->primitive.setPose (fitted.pose);

@@ -7,14 +7,14 @@
 //       --benchmark_report_aggregates_only=true
 //   /usr/bin/time -v build/bin/bench_tsdf --benchmark_filter=aisle   # peak RSS of the aisle
 // Integration times are per frame (manual time; median_ms is the median over the 60 frames).
-#include <pcl_grasp_envelope/depth_image.h>
-#include <pcl_grasp_envelope/frame_sequence.h>
-#include <pcl_grasp_envelope/pose_io.h>
-#include <pcl_grasp_envelope/raycast_scene.h>
-#include <pcl_grasp_envelope/surface_raycaster.h>
-#include <pcl_grasp_envelope/triangle_mesh.h>
-#include <pcl_grasp_envelope/tsdf_mesher.h>
-#include <pcl_grasp_envelope/tsdf_volume.h>
+#include <pcl_grasp_envelope/io/depth_image.h>
+#include <pcl_grasp_envelope/io/frame_sequence.h>
+#include <pcl_grasp_envelope/io/pose_io.h>
+#include <pcl_grasp_envelope/raycast/raycast_scene.h>
+#include <pcl_grasp_envelope/tsdf/surface_raycaster.h>
+#include <pcl_grasp_envelope/simulation/indexed_triangle_mesh.h>
+#include <pcl_grasp_envelope/tsdf/tsdf_mesher.h>
+#include <pcl_grasp_envelope/tsdf/sparse_tsdf_volume.h>
 
 #ifdef PCL_GE_HAVE_OPEN3D
 #include "peers/open3d_tsdf_peer.h"
@@ -53,7 +53,7 @@ const pcl::CameraIntrinsics kKinect (585.f, 585.f, 320.f, 240.f, 640, 480);
 
 struct Sequence
 {
-  std::vector<pcl::DepthImage> depth;
+  std::vector<pcl::RawDepthImage> depth;
   std::vector<Eigen::Isometry3f> poses;
   std::string error;
 };
@@ -76,7 +76,7 @@ redkitchen ()
     files.resize (kFrames);
     for (const auto& f : files)
     {
-      pcl::DepthImage image;
+      pcl::RawDepthImage image;
       Eigen::Isometry3f pose;
       const std::string pose_file
         = f.substr (0, f.size () - std::string (".depth.png").size ()) + ".pose.txt";
@@ -101,10 +101,10 @@ haveData (benchmark::State& state)
   return true;
 }
 
-pcl::TSDFVolume::Parameters
+pcl::SparseTSDFVolume::Parameters
 parameters (float voxel)
 {
-  pcl::TSDFVolume::Parameters p;
+  pcl::SparseTSDFVolume::Parameters p;
   p.voxel_size = voxel;
   p.truncation_distance = kTruncVoxels * voxel;
   p.max_depth = kMaxDepth;
@@ -112,11 +112,11 @@ parameters (float voxel)
   return p;
 }
 
-pcl::TSDFVolume::Ptr
+pcl::SparseTSDFVolume::Ptr
 fuseRedkitchen (float voxel)
 {
   const Sequence& seq = redkitchen ();
-  pcl::TSDFVolume::Ptr volume (new pcl::TSDFVolume (parameters (voxel)));
+  pcl::SparseTSDFVolume::Ptr volume (new pcl::SparseTSDFVolume (parameters (voxel)));
   volume->setIntrinsics (kKinect);
   for (std::size_t i = 0; i < seq.depth.size (); ++i)
   {
@@ -171,12 +171,12 @@ BM_integrate (benchmark::State& state, float voxel)
   if (!haveData (state))
     return;
   const Sequence& seq = redkitchen ();
-  pcl::TSDFVolume::Ptr volume;
+  pcl::SparseTSDFVolume::Ptr volume;
   runIntegration (
     state,
     [&]
     {
-      volume.reset (new pcl::TSDFVolume (parameters (voxel)));
+      volume.reset (new pcl::SparseTSDFVolume (parameters (voxel)));
       volume->setIntrinsics (kKinect);
     },
     [] (std::size_t) {},
@@ -239,7 +239,7 @@ BM_integrate_open3d (benchmark::State& state, float voxel, bool scalable)
 // ------------------------------------------------------------------------- ray casting
 struct RaycastFixture
 {
-  pcl::TSDFVolume::Ptr volume;
+  pcl::SparseTSDFVolume::Ptr volume;
   std::unique_ptr<pcl::SurfaceRaycaster> caster;
 };
 
@@ -305,7 +305,7 @@ BM_raycast_raymarch (benchmark::State& state, float voxel)
   pcl::PointCloud<pcl::PointNormal> image;
   for (auto _ : state)
   {
-    pcl::reference::raymarchTSDF (*f.volume, kKinect, pose, image, 0.1f, kMaxDepth);
+    pcl::grasp_envelope::reference::raymarchTSDF (*f.volume, kKinect, pose, image, 0.1f, kMaxDepth);
     benchmark::DoNotOptimize (image.data ());
   }
   state.counters["hits"] = static_cast<double> (std::count_if (
@@ -316,12 +316,12 @@ BM_raycast_raymarch (benchmark::State& state, float voxel)
 // A warehouse aisle 10 m long, 3 m wide and 2.5 m tall: shelf units 0.5 m deep on both sides
 // (back panel, 5 boards, uprights every metre, boxes on the boards) and the floor between,
 // seen by a camera driven along the aisle at two heights looking at both sides.
-pcl::TriangleMesh
+pcl::IndexedTriangleMesh
 aisleMesh ()
 {
-  pcl::TriangleMesh scene;
+  pcl::IndexedTriangleMesh scene;
   auto add = [&] (const Eigen::Vector3f& centre, const Eigen::Vector3f& size)
-  { scene.append (pcl::mesh_primitives::box (size), Eigen::Affine3f (Eigen::Translation3f (centre))); };
+  { scene.append (pcl::grasp_envelope::mesh_primitives::box (size), Eigen::Affine3f (Eigen::Translation3f (centre))); };
   add ({5.f, 0.f, -0.01f}, {10.f, 3.f, 0.02f}); // floor
   std::mt19937 rng (7);
   std::uniform_real_distribution<float> unit (0.f, 1.f);
@@ -375,7 +375,7 @@ void
 BM_memory_aisle (benchmark::State& state, float voxel)
 {
   omp_set_num_threads (kThreads);
-  const pcl::TriangleMesh mesh = aisleMesh ();
+  const pcl::IndexedTriangleMesh mesh = aisleMesh ();
   pcl::RaycastScene scene;
   scene.addMesh (mesh.vertices, mesh.triangles);
   scene.commit ();
@@ -383,9 +383,9 @@ BM_memory_aisle (benchmark::State& state, float voxel)
   const pcl::CameraIntrinsics k = pcl::CameraIntrinsics::primeSenseDefault ();
   for (auto _ : state)
   {
-    pcl::TSDFVolume::Parameters p = parameters (voxel);
+    pcl::SparseTSDFVolume::Parameters p = parameters (voxel);
     p.max_depth = 3.5f;
-    pcl::TSDFVolume volume (p);
+    pcl::SparseTSDFVolume volume (p);
     volume.setIntrinsics (k);
     std::vector<float> depth;
     std::size_t failed = 0;

@@ -1,6 +1,6 @@
 // A downstream program built against the installed pcl_grasp_envelope package.
-#include <pcl_grasp_envelope/camera_intrinsics.h>
-#include <pcl_grasp_envelope/raycast_scene.h>
+#include <pcl_grasp_envelope/common/camera_intrinsics.h>
+#include <pcl_grasp_envelope/raycast/raycast_scene.h>
 
 #include <pcl/point_types.h>
 
@@ -15,7 +15,7 @@ main ()
                  {{0, 1, 2}, {0, 2, 3}});
   scene.commit ();
   const pcl::CameraIntrinsics k (80.f, 80.f, 39.5f, 29.5f, 80, 60);
-  std::vector<pcl::RayHit> hits;
+  std::vector<pcl::RaycastScene::Hit> hits;
   scene.castCamera (k, Eigen::Isometry3f::Identity (), hits);
   pcl::PointCloud<pcl::PointXYZ> cloud (k.width, k.height);
   for (int v = 0; v < k.height; ++v)

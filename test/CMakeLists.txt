@@ -1,43 +1,63 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# One executable per module: test/test_<module>.cpp -> build/bin/test_<module>.
-# Shared fixtures and reference implementations for tests live in test/common/.
-file(GLOB PCL_GE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
-file(GLOB PCL_GE_TEST_COMMON CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/common/*.cpp)
-if(PCL_GE_TEST_COMMON)
-  add_library(pcl_ge_test_common STATIC ${PCL_GE_TEST_COMMON})
-  target_link_libraries(pcl_ge_test_common PUBLIC pcl_grasp_envelope GTest::gtest)
-  target_include_directories(pcl_ge_test_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-endif()
-foreach(src ${PCL_GE_TEST_SOURCES})
-  get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE pcl_grasp_envelope GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
-  if(TARGET pcl_ge_test_common)
-    target_link_libraries(${name} PRIVATE pcl_ge_test_common)
-  endif()
-  if(name MATCHES "viewer|visualization" AND TARGET pcl_grasp_envelope_visualization)
-    target_link_libraries(${name} PRIVATE pcl_grasp_envelope_visualization)
-  endif()
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  # Suites that run a program (test_tsdf_fusion runs pcl_ge_fuse) build it first.
-  if(name STREQUAL "test_tsdf_fusion" AND TARGET pcl_ge_fuse)
-    add_dependencies(${name} pcl_ge_fuse)
-  endif()
-  target_compile_definitions(${name} PRIVATE
-    PCL_GE_TEST_DATA="${PCL_GE_TEST_DATA}"
-    PCL_GE_BINARY_DIR="${CMAKE_BINARY_DIR}"
-    PCL_GE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+# test/<module>/test_<name>.cpp -> build/bin/test_<name>, linked to that module (and the modules
+# its fixtures need). Shared fixtures and scene builders for tests live in test/support/.
+file(GLOB PCL_GE_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
+add_library(pcl_ge_test_support STATIC ${PCL_GE_TEST_SUPPORT})
+target_link_libraries(pcl_ge_test_support PUBLIC pcl_grasp_envelope_raycast GTest::gtest)
+target_include_directories(pcl_ge_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(pcl_ge_test_support PUBLIC PCL_GE_TEST_DATA="${PCL_GE_TEST_DATA}")
+
+# folder -> libraries its suites link (beyond the support library, GoogleTest and PCL's io)
+set(PCL_GE_TEST_LINK_common pcl_grasp_envelope_common)
+set(PCL_GE_TEST_LINK_raycast pcl_grasp_envelope_raycast)
+set(PCL_GE_TEST_LINK_envelope pcl_grasp_envelope_envelope)
+set(PCL_GE_TEST_LINK_segmentation pcl_grasp_envelope_segmentation)
+set(PCL_GE_TEST_LINK_tsdf pcl_grasp_envelope_tsdf pcl_grasp_envelope_io)
+set(PCL_GE_TEST_LINK_io pcl_grasp_envelope_io)
+set(PCL_GE_TEST_LINK_simulation pcl_grasp_envelope_simulation)
+set(PCL_GE_TEST_LINK_pipeline pcl_grasp_envelope_pipeline pcl_grasp_envelope_simulation)
+set(PCL_GE_TEST_LINK_visualization pcl_grasp_envelope_visualization)
+set(PCL_GE_TEST_LINK_apps pcl_grasp_envelope)
+# suites that run programs build them first
+set(PCL_GE_TEST_PROGRAMS_tsdf pcl_ge_fuse)
+set(PCL_GE_TEST_PROGRAMS_visualization pcl_ge_viewer)
+set(PCL_GE_TEST_PROGRAMS_apps ${PCL_GE_INSTALLED_PROGRAMS})
+
+foreach(module ${PCL_GE_MODULE_LIST} apps)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/test_*.cpp)
+  foreach(src ${sources})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_link_libraries(${name} PRIVATE ${PCL_GE_TEST_LINK_${module}} pcl_ge_test_support
+      GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json pcl_io pcl_kdtree)
+    target_compile_definitions(${name} PRIVATE ${PCL_GE_PCL_DEFINITIONS}
+      PCL_GE_BINARY_DIR="${CMAKE_BINARY_DIR}"
+      PCL_GE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+    foreach(program ${PCL_GE_TEST_PROGRAMS_${module}})
+      if(TARGET ${program})
+        add_dependencies(${name} ${program})
+      endif()
+    endforeach()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ${module})
+  endforeach()
 endforeach()
 
-# The installed package, proven: install to a temporary prefix, build examples/ against it, run it.
-add_test(NAME install_example
+# Every include points down the module graph (cmake/CheckLayering.cmake).
+add_test(NAME layering
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
+    -DDEPENDENCIES=${CMAKE_BINARY_DIR}/module_dependencies.cmake
+    -P ${CMAKE_SOURCE_DIR}/cmake/CheckLayering.cmake)
+
+# The installed package, proven: install to a temporary prefix, then build consumers against
+# that prefix only (test/install/run_consumers.cmake says which and what each checks).
+add_test(NAME install_consumers
   COMMAND ${CMAKE_COMMAND}
     -DBUILD_DIR=${CMAKE_BINARY_DIR}
     -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
-    -DWORK_DIR=${CMAKE_BINARY_DIR}/install_example
+    -DWORK_DIR=${CMAKE_BINARY_DIR}/install_consumers
     -DGENERATOR=${CMAKE_GENERATOR}
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/install_example.cmake)
-set_tests_properties(install_example PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+    -DHAVE_VISUALIZATION=${PCL_GE_HAVE_VISUALIZATION}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run_consumers.cmake)
+set_tests_properties(install_consumers PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)

@@ -52,7 +52,7 @@ main (int argc, char** argv)
                                    "sample, 'h' PCLVisualizer's keys, 'q' quit.\n\nOptions");
   options.add_options () ("help,h", "show this help") (
     "mesh", po::value<std::string> (&mesh_path),
-    "scene mesh (PLY), map frame; coloured by its per-vertex 'label' (instance) or its colours") (
+    "scene mesh (PLY), map frame; colored by its per-vertex 'label' (instance) or its colors") (
     "envelope", po::value<std::string> (&envelope_path),
     "envelope JSON (format pcl_grasp_envelope/1), as pcl_ge_pipeline writes it") (
     "cloud", po::value<std::string> (&cloud_path), "optional point cloud (PCD) to show as well, map frame") (

@@ -7,7 +7,7 @@
 
 namespace pcl_ge_bench {
 
-/** \brief One Open3D 0.16 TSDF volume (pipelines::integration), no colour. */
+/** \brief One Open3D 0.16 TSDF volume (pipelines::integration), no color. */
 class Open3DTSDFPeer
 {
 public:

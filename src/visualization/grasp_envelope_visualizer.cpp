@@ -1,7 +1,7 @@
 #include <pcl_grasp_envelope/visualization/grasp_envelope_visualizer.h>
 #include <pcl_grasp_envelope/visualization/viewer_geometry.h>
 
-#include <pcl_grasp_envelope/pose_utils.h>
+#include <pcl_grasp_envelope/common/pose_utils.h>
 
 #include <pcl/console/print.h>
 #include <pcl/visualization/pcl_visualizer.h>
@@ -36,7 +36,7 @@
 
 namespace {
 
-using pcl::viewer_geometry::Rgb;
+using pcl::grasp_envelope::viewer_geometry::Rgb;
 
 const Rgb kPalmColor = {70, 80, 100};
 const Rgb kFingerColor = {235, 140, 20};
@@ -46,7 +46,7 @@ const Rgb kPrimitiveColor = {20, 150, 60};
 const Rgb kAxisColor = {10, 90, 30};
 const Rgb kFootprintPalmColor = {215, 40, 40};
 
-/// Lines (polyline segments) with one colour per segment.
+/// Lines (polyline segments) with one color per segment.
 struct LineBuilder
 {
   vtkSmartPointer<vtkPoints> points = vtkSmartPointer<vtkPoints>::New ();
@@ -456,7 +456,7 @@ pcl::GraspEnvelopeVisualizer::getFramingBounds () const
     const auto& a2 = primitive_.getAxis (2);
     const float r = a0.max;
     Eigen::AlignedBox3f local;
-    if (primitive_.getType () == GraspEnvelopePrimitive::Type::CYLINDER)
+    if (primitive_.getType () == PrimitiveShape::CYLINDER)
       local = Eigen::AlignedBox3f (Eigen::Vector3f (-r, -r, a2.min), Eigen::Vector3f (r, r, a2.max));
     else
     {
@@ -569,11 +569,11 @@ void
 pcl::GraspEnvelopeVisualizer::drawStatic ()
 {
   Impl& impl = *impl_;
-  // Scene mesh, coloured by instance.
+  // Scene mesh, colored by instance.
   if (mesh_)
   {
     std::size_t dropped = 0;
-    auto poly = viewer_geometry::makeMeshPolyData (*mesh_, &dropped);
+    auto poly = grasp_envelope::viewer_geometry::makeMeshPolyData (*mesh_, &dropped);
     if (dropped > 0)
       PCL_WARN ("[pcl::GraspEnvelopeVisualizer] %zu of %zu mesh polygons were not drawn "
                 "(fewer than 3 vertices, indices out of range or non-finite vertices)\n",
@@ -588,7 +588,7 @@ pcl::GraspEnvelopeVisualizer::drawStatic ()
   else
     impl.removeActor ("mesh");
 
-  // Optional cloud, with its labels or colours.
+  // Optional cloud, with its labels or colors.
   impl.viewer->removePointCloud ("cloud");
   if (cloud_ && cloud_->width * cloud_->height > 0)
   {
@@ -615,7 +615,7 @@ pcl::GraspEnvelopeVisualizer::drawStatic ()
     const auto& a1 = primitive_.getAxis (1);
     const auto& a2 = primitive_.getAxis (2);
     const std::vector<float> angles = angleSamples (a1, 96);
-    if (primitive_.getType () == GraspEnvelopePrimitive::Type::CYLINDER)
+    if (primitive_.getType () == PrimitiveShape::CYLINDER)
     {
       const float margin = 0.25f * (a2.max - a2.min) + 0.02f;
       lines.polyline ({T * Eigen::Vector3f (0, 0, a2.min - margin), T * Eigen::Vector3f (0, 0, a2.max + margin)},
@@ -692,7 +692,7 @@ pcl::GraspEnvelopeVisualizer::drawSelection ()
   }
   if (!member_boxes.empty ())
   {
-    auto actor = makeActor (viewer_geometry::makeBoxesPolyData (member_boxes, member_colors));
+    auto actor = makeActor (grasp_envelope::viewer_geometry::makeBoxesPolyData (member_boxes, member_colors));
     actor->GetProperty ()->SetRepresentationToWireframe ();
     actor->GetProperty ()->LightingOff ();
     actor->GetProperty ()->SetOpacity (0.4);
@@ -704,7 +704,7 @@ pcl::GraspEnvelopeVisualizer::drawSelection ()
   GripperGlyph sample;
   if (getSampleGlyph (sample))
   {
-    auto actor = makeActor (viewer_geometry::makeBoxesPolyData (
+    auto actor = makeActor (grasp_envelope::viewer_geometry::makeBoxesPolyData (
         {sample.palm, sample.finger_plus, sample.finger_minus}, {kPalmColor, kFingerColor, kFingerColor}));
     impl.setActor ("sample", actor);
 
@@ -721,7 +721,7 @@ pcl::GraspEnvelopeVisualizer::drawSelection ()
     const Eigen::Matrix3f axes =
         has_primitive_ ? Eigen::Matrix3f (primitive_.getPose ().linear ()) : Eigen::Matrix3f::Identity ();
     // Slightly shrunken cubes so neighbouring cells read as a grid.
-    auto footprint = makeActor (viewer_geometry::makeCubesPolyData (centers, axes, 0.8f * map_resolution_, colors));
+    auto footprint = makeActor (grasp_envelope::viewer_geometry::makeCubesPolyData (centers, axes, 0.8f * map_resolution_, colors));
     footprint->GetProperty ()->SetOpacity (0.35);
     impl.setActor ("footprint", footprint);
   }

@@ -17,7 +17,7 @@
 
 namespace {
 
-using pcl::viewer_geometry::Rgb;
+using pcl::grasp_envelope::viewer_geometry::Rgb;
 
 const Rgb kGrey = {170, 170, 170};
 
@@ -96,8 +96,8 @@ readLabel (const pcl::PCLPointCloud2& cloud, const pcl::PCLPointField& f, std::s
 
 } // namespace
 
-pcl::viewer_geometry::Rgb
-pcl::viewer_geometry::instanceColor (std::uint32_t id)
+pcl::grasp_envelope::viewer_geometry::Rgb
+pcl::grasp_envelope::viewer_geometry::instanceColor (std::uint32_t id)
 {
   if (id == 0)
     return kGrey;
@@ -111,7 +111,7 @@ pcl::viewer_geometry::instanceColor (std::uint32_t id)
 }
 
 vtkSmartPointer<vtkPolyData>
-pcl::viewer_geometry::makeBoxesPolyData (const std::vector<OrientedBox>& boxes,
+pcl::grasp_envelope::viewer_geometry::makeBoxesPolyData (const std::vector<OrientedBox>& boxes,
                                          const std::vector<Rgb>& colors)
 {
   auto points = vtkSmartPointer<vtkPoints>::New ();
@@ -128,7 +128,7 @@ pcl::viewer_geometry::makeBoxesPolyData (const std::vector<OrientedBox>& boxes,
 }
 
 vtkSmartPointer<vtkPolyData>
-pcl::viewer_geometry::makeCubesPolyData (const std::vector<Eigen::Vector3f>& centers,
+pcl::grasp_envelope::viewer_geometry::makeCubesPolyData (const std::vector<Eigen::Vector3f>& centers,
                                          const Eigen::Matrix3f& axes, float edge,
                                          const std::vector<Rgb>& colors)
 {
@@ -147,7 +147,7 @@ pcl::viewer_geometry::makeCubesPolyData (const std::vector<Eigen::Vector3f>& cen
 }
 
 vtkSmartPointer<vtkPolyData>
-pcl::viewer_geometry::makeMeshPolyData (const pcl::PolygonMesh& mesh, std::size_t* dropped)
+pcl::grasp_envelope::viewer_geometry::makeMeshPolyData (const pcl::PolygonMesh& mesh, std::size_t* dropped)
 {
   const pcl::PCLPointCloud2& cloud = mesh.cloud;
   const std::size_t n = static_cast<std::size_t> (cloud.width) * cloud.height;
@@ -177,8 +177,8 @@ pcl::viewer_geometry::makeMeshPolyData (const pcl::PolygonMesh& mesh, std::size_
     points->SetPoint (static_cast<vtkIdType> (i), p.x (), p.y (), p.z ());
   }
 
-  // Per-vertex colours: instance label first (that is what "coloured by instance" means),
-  // else the mesh's own colours.
+  // Per-vertex colors: instance label first (that is what "colored by instance" means),
+  // else the mesh's own colors.
   auto colors = newColorArray ();
   colors->SetNumberOfTuples (static_cast<vtkIdType> (xyz.size ()));
   const int label_index = pcl::getFieldIndex (cloud, "label");

@@ -1,9 +1,9 @@
 #pragma once
 
-#include <pcl_grasp_envelope/grasp_envelope.h>
-#include <pcl_grasp_envelope/grasp_envelope_primitive.h>
-#include <pcl_grasp_envelope/grasp_envelope_set.h>
-#include <pcl_grasp_envelope/gripper_model.h>
+#include <pcl_grasp_envelope/envelope/grasp_envelope.h>
+#include <pcl_grasp_envelope/envelope/grasp_envelope_primitive.h>
+#include <pcl_grasp_envelope/envelope/grasp_envelope_set.h>
+#include <pcl_grasp_envelope/envelope/gripper_model.h>
 #include <pcl_grasp_envelope/visualization/gripper_glyph.h>
 
 #include <pcl/PCLPointCloud2.h>
@@ -25,8 +25,8 @@ class KeyboardEvent;
   * rendered off-screen to a PNG.
   *
   * What is drawn, all in the map frame:
-  * - the scene mesh, coloured by instance (its "label" field, else its own colours);
-  * - optionally a point cloud (its labels or colours);
+  * - the scene mesh, colored by instance (its "label" field, else its own colors);
+  * - optionally a point cloud (its labels or colors);
   * - the target primitive: its axis, and the inner and outer shell (cylinder: rings at the
   *   lowest and highest height for d_min and d_max; sphere: the r_min and r_max shells over the
   *   inclination range);

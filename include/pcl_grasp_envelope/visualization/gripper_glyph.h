@@ -1,6 +1,6 @@
 #pragma once
 
-#include <pcl_grasp_envelope/gripper_model.h>
+#include <pcl_grasp_envelope/envelope/gripper_model.h>
 
 #include <Eigen/Geometry>
 

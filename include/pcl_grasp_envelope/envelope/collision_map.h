@@ -1,0 +1,259 @@
+#pragma once
+
+#include <pcl_grasp_envelope/envelope/grasp_envelope_primitive.h>
+#include <pcl_grasp_envelope/envelope/gripper_model.h>
+
+#include <Eigen/Core>
+
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace pcl {
+
+/** \brief Offline collision map of a grasp envelope primitive (paper Sec. III-B): for every
+  * cell near the primitive, which samples' palm or fingers occupy it, and at which openings.
+  *
+  * Layout (DESIGN.md performance notes). The primitive is symmetric about its z axis: the
+  * sample (i, j, k) is the sample (i, 0, k) rotated by j angular steps Δ. The map therefore
+  * stores the footprints of one angular slice only (n0 × n2 "postures"), rasterized into a
+  * polar grid in the primitive frame: ring ρ ∈ [r·R, (r+1)·R), height z ∈ [z0 + z·R,
+  * z0 + (z+1)·R), and in ring r, k_r angular bins per step Δ, so that bins are at most
+  * R × R × R. Rotating the scene by one step shifts bin indices by k_r: a scene cell whose
+  * centre falls in angular bin a = k_r·t + res of ring r meets sample j of a posture iff the
+  * slice footprint lists a bin with the same residue res at step s with j = t − s (mod n1).
+  *
+  * Entries are grouped per key (ring, height, residue) into runs of consecutive steps s of
+  * one posture: a palm run marks samples j ∈ [t − s_end, t − s_end + length) as hit; a finger
+  * run carries per-sample opening intervals [a, b] (quantized to 255 levels over
+  * [0, q_open], rounded outwards).
+  *
+  * Conservative: a posture is listed in a bin when its solid (palm box; finger box at some
+  * opening in [a, b]) comes within getMargin() = √3·R of the bin centre — the bin's
+  * circumradius plus the circumradius of any scene cell of size R whose centre lies in the bin,
+  * in whatever orientation the primitive is placed.
+  *
+  * A map is immutable once built or loaded; many estimators may share one const map.
+  */
+class CollisionMap
+{
+public:
+  using Ptr = std::shared_ptr<CollisionMap>;
+  using ConstPtr = std::shared_ptr<const CollisionMap>;
+
+  /** \brief Consecutive steps [s_end − length + 1, s_end] of one posture in one key. */
+  struct PalmRun
+  {
+    std::uint16_t posture;  ///< slice posture i·n2 + k
+    std::uint16_t s_end;    ///< last angular step of the run
+    std::uint16_t length;   ///< number of steps (≥ 1)
+  };
+
+  /** \brief A palm run plus the finger's opening interval per step, stored at
+    * getOpeningLo/Hi()[data + i] for the sample j = t − s_end + i (ascending j). */
+  struct FingerRun
+  {
+    std::uint16_t posture;
+    std::uint16_t s_end;
+    std::uint16_t length;
+    std::uint16_t reserved;
+    std::uint32_t data;
+  };
+
+  /** \brief Quantization levels of openings: level 255 is q_open. */
+  static constexpr int kOpeningLevels = 255;
+
+  CollisionMap () = default;
+
+  /** \brief True once built by CollisionMapPrecompute or loaded. */
+  bool
+  empty () const { return key_count_ == 0; }
+
+  /** \brief Cell size R of the polar grid and of the scene cells it expects, metres. */
+  float
+  getResolution () const { return resolution_; }
+
+  /** \brief The gripper the map was built for. */
+  const GripperModel&
+  getGripper () const { return gripper_; }
+
+  /** \brief The primitive grid the map was built for (pose: identity). */
+  const GraspEnvelopePrimitive&
+  getPrimitive () const { return primitive_; }
+
+  /** \brief Distance within which a solid is listed for a bin centre, metres (√3·R). */
+  float
+  getMargin () const { return margin_; }
+
+  /** \brief Radius of the reach cylinder about the primitive's z axis, metres. */
+  float
+  getReachRadius () const { return ring_count_ * resolution_; }
+
+  /** \brief Height range [z0, z1] of the reach cylinder (primitive frame), metres. */
+  Eigen::Vector2f
+  getReachHeights () const { return {z0_, z0_ + height_count_ * resolution_}; }
+
+  /** \brief True when the map was built for this gripper geometry, primitive grid and
+    * resolution; otherwise false, with the mismatch named in \a why. */
+  bool
+  isCompatible (const GripperModel& gripper, const GraspEnvelopePrimitive& primitive,
+                float resolution, std::string* why = nullptr) const;
+
+  /** \brief Key of the polar bin holding \a p (primitive frame) and its angular step \a t;
+    * false when p lies outside the reach cylinder. */
+  bool
+  lookup (const Eigen::Vector3f& p, std::uint32_t& key, int& t) const
+  {
+    const float rho = std::sqrt (p.x () * p.x () + p.y () * p.y ());
+    const int ring = static_cast<int> (rho * inv_resolution_);
+    const float zf = (p.z () - z0_) * inv_resolution_;
+    if (!(zf >= 0.f) || ring >= ring_count_)
+      return false;
+    const int zb = static_cast<int> (zf);
+    if (zb >= height_count_)
+      return false;
+    float a = std::atan2 (p.y (), p.x ()) - angle0_;
+    a -= two_pi_ * std::floor (a * inv_two_pi_);
+    const int k = ring_bins_per_step_[ring];
+    int bin = static_cast<int> (a * inv_step_ * k);
+    const int bins = k * steps_;
+    if (bin >= bins)
+      bin -= bins;
+    if (bin < 0)
+      bin = 0;
+    t = bin / k;
+    key = ring_key_base_[ring] + static_cast<std::uint32_t> (zb * k + (bin - t * k));
+    return true;
+  }
+
+  /** \brief Palm runs of \a key: [first, last). */
+  std::pair<const PalmRun*, const PalmRun*>
+  palmRuns (std::uint32_t key) const
+  { return {palm_runs_.data () + palm_offsets_[key], palm_runs_.data () + palm_offsets_[key + 1]}; }
+
+  /** \brief Finger runs of \a key: [first, last). */
+  std::pair<const FingerRun*, const FingerRun*>
+  fingerRuns (std::uint32_t key) const
+  { return {finger_runs_.data () + finger_offsets_[key], finger_runs_.data () + finger_offsets_[key + 1]}; }
+
+  /** \brief Quantized lower opening bounds a of the finger runs' steps. */
+  const std::uint8_t*
+  getOpeningLo () const { return opening_lo_.data (); }
+
+  /** \brief Quantized upper opening bounds b of the finger runs' steps. */
+  const std::uint8_t*
+  getOpeningHi () const { return opening_hi_.data (); }
+
+  /** \brief Opening (radians) of quantization level \a level. */
+  float
+  openingOfLevel (int level) const { return gripper_.getOpeningMax () * level / kOpeningLevels; }
+
+  /** \brief Number of slice postures n0 · n2. */
+  int
+  getPostureCount () const { return posture_count_; }
+
+  /** \brief Number of angular steps n1. */
+  int
+  getStepCount () const { return steps_; }
+
+  /** \brief Number of keys (ring, height, residue). */
+  std::uint32_t
+  getKeyCount () const { return key_count_; }
+
+  /** \brief Total (posture, step) entries listed (palm + finger). */
+  std::size_t
+  getEntryCount () const;
+
+  /** \brief Bytes held in memory by the tables. */
+  std::size_t
+  getMemoryBytes () const;
+
+  /** \brief Writes the binary file (magic, version, parameters, tables, CRC-32); false with a
+    * PCL_ERROR when it cannot be written. */
+  bool
+  save (const std::string& path) const;
+
+  /** \brief Reads a file written by save(). Rejects, with the reason in \a why, a file that is
+    * missing, not a collision map (magic), of another version, truncated (shorter than its
+    * header declares) or corrupted (CRC mismatch or inconsistent tables). */
+  static bool
+  load (const std::string& path, CollisionMap& map, std::string* why = nullptr);
+
+  /** \brief load() followed by isCompatible(). */
+  static bool
+  load (const std::string& path, const GripperModel& gripper, const GraspEnvelopePrimitive& primitive,
+        float resolution, CollisionMap& map, std::string* why = nullptr);
+
+private:
+  friend class CollisionMapPrecompute;
+
+  void
+  finalizeLookup ();
+
+  GripperModel gripper_;
+  GraspEnvelopePrimitive primitive_;
+  float resolution_ = 0.f;
+  float margin_ = 0.f;
+  float z0_ = 0.f;
+  float angle0_ = 0.f;
+  int ring_count_ = 0;
+  int height_count_ = 0;
+  int steps_ = 0;
+  int posture_count_ = 0;
+  std::uint32_t key_count_ = 0;
+  std::vector<std::uint16_t> ring_bins_per_step_;
+  std::vector<std::uint32_t> ring_key_base_;
+  std::vector<std::uint32_t> palm_offsets_;
+  std::vector<std::uint32_t> finger_offsets_;
+  std::vector<PalmRun> palm_runs_;
+  std::vector<FingerRun> finger_runs_;
+  std::vector<std::uint8_t> opening_lo_;
+  std::vector<std::uint8_t> opening_hi_;
+  // derived, for lookup()
+  float inv_resolution_ = 0.f;
+  float inv_step_ = 0.f;
+  float two_pi_ = 6.28318530717958647692f;
+  float inv_two_pi_ = 1.f / 6.28318530717958647692f;
+};
+
+/** \brief Builds a CollisionMap (paper Sec. III-B): rasterizes the palm and finger footprints
+  * of one angular slice of the primitive's samples into the polar grid, conservatively.
+  *
+  * \code
+  * pcl::CollisionMapPrecompute pre;
+  * pre.setGripper (pcl::GripperModel::velvetFingers ());
+  * pre.setPrimitive (pcl::GraspEnvelopePrimitive::cylinder ());
+  * pre.setResolution (0.01f);
+  * pcl::CollisionMap map;
+  * if (pre.compute (map)) map.save ("cylinder_10mm.gecm");
+  * \endcode
+  */
+class CollisionMapPrecompute
+{
+public:
+  using ProgressCallback = std::function<void (int done, int total)>;
+
+  void setGripper (const GripperModel& gripper) { gripper_ = gripper; }
+  void setPrimitive (const GraspEnvelopePrimitive& primitive) { primitive_ = primitive; }
+  /** \brief Cell size R, metres (> 0). */
+  void setResolution (float resolution) { resolution_ = resolution; }
+  /** \brief Called after each slice posture with (done, total). */
+  void setProgressCallback (const ProgressCallback& cb) { progress_ = cb; }
+
+  /** \brief Builds the map; false with a PCL_ERROR naming the problem (invalid gripper,
+    * resolution ≤ 0 or not finite, a primitive whose angular axis does not wrap the full circle,
+    * a grid too large for the 16-bit tables, or a map that would exceed 2³² entries). */
+  bool
+  compute (CollisionMap& map) const;
+
+private:
+  GripperModel gripper_;
+  GraspEnvelopePrimitive primitive_;
+  float resolution_ = 0.01f;
+  ProgressCallback progress_;
+};
+
+} // namespace pcl

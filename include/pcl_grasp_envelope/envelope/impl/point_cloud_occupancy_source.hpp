@@ -1,0 +1,189 @@
+#pragma once
+
+#include <pcl_grasp_envelope/envelope/point_cloud_occupancy_source.h>
+
+#include <pcl/console/print.h>
+#include <pcl/point_types.h>
+#include <pcl/type_traits.h>
+
+#include <cmath>
+
+template <typename PointT> bool
+pcl::PointCloudOccupancySource<PointT>::collect (std::vector<Eigen::Vector3f>& points,
+                                                 std::vector<std::uint8_t>& target,
+                                                 std::string& why) const
+{
+  if (!cloud_)
+  {
+    why = "no input cloud";
+    return false;
+  }
+  points.resize (cloud_->size ());
+  for (std::size_t i = 0; i < cloud_->size (); ++i)
+    points[i] = (*cloud_)[i].getVector3fMap ();
+  target.clear ();
+  if (!has_target_)
+    return true;
+  target.assign (cloud_->size (), 0);
+  if (use_label_)
+  {
+    if (label_divisor_ == 0)
+    {
+      why = "the label divisor must be positive";
+      return false;
+    }
+    if constexpr (pcl::traits::has_label<PointT>::value)
+    {
+      for (std::size_t i = 0; i < cloud_->size (); ++i)
+        target[i] = ((*cloud_)[i].label / label_divisor_ == target_label_) ? 1 : 0;
+    }
+    else
+    {
+      why = "a target label was set but the point type has no label field";
+      return false;
+    }
+  }
+  else
+  {
+    for (const int idx : target_indices_)
+    {
+      if (idx < 0 || static_cast<std::size_t> (idx) >= cloud_->size ())
+      {
+        why = "target index " + std::to_string (idx) + " is out of range (cloud has " +
+              std::to_string (cloud_->size ()) + " points)";
+        return false;
+      }
+      target[idx] = 1;
+    }
+  }
+  return true;
+}
+
+template <typename PointT> bool
+pcl::PointCloudOccupancySource<PointT>::voxelize (float resolution,
+                                                  std::vector<grasp_envelope::detail::FlaggedCell>& cells) const
+{
+  if (!(std::isfinite (resolution) && resolution > 0.f))
+  {
+    PCL_ERROR ("[pcl::PointCloudOccupancySource] The resolution must be positive and finite (got %g)\n", resolution);
+    return false;
+  }
+  std::vector<Eigen::Vector3f> points;
+  std::vector<std::uint8_t> target;
+  std::string why;
+  if (!collect (points, target, why))
+  {
+    PCL_ERROR ("[pcl::PointCloudOccupancySource] %s\n", why.c_str ());
+    return false;
+  }
+  grasp_envelope::detail::voxelizePoints (points, target, resolution, cells);
+  return true;
+}
+
+template <typename PointT> bool
+pcl::PointCloudOccupancySource<PointT>::prepare (float resolution)
+{
+  cache_.clear ();
+  cache_resolution_ = 0.f;
+  if (!voxelize (resolution, cache_))
+    return false;
+  cache_resolution_ = resolution;
+  std::vector<Eigen::Vector3f> points;
+  std::vector<std::uint8_t> target;
+  std::string why;
+  target_point_count_ = 0;
+  if (collect (points, target, why))
+    for (std::size_t i = 0; i < target.size (); ++i)
+      target_point_count_ += (target[i] && points[i].allFinite ()) ? 1 : 0;
+  return true;
+}
+
+template <typename PointT> bool
+pcl::PointCloudOccupancySource<PointT>::targetCentroid (Eigen::Vector3f& centroid) const
+{
+  std::vector<Eigen::Vector3f> points;
+  std::vector<std::uint8_t> target;
+  std::string why;
+  if (!collect (points, target, why) || target.empty ())
+    return false;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero ();
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < points.size (); ++i)
+    if (target[i] && points[i].allFinite ())
+    {
+      sum += points[i].cast<double> ();
+      ++n;
+    }
+  if (n == 0)
+    return false;
+  centroid = (sum / static_cast<double> (n)).cast<float> ();
+  return true;
+}
+
+template <typename PointT> bool
+pcl::PointCloudOccupancySource<PointT>::getFlaggedCells (const Eigen::AlignedBox3f& region, float resolution,
+                                                         std::vector<grasp_envelope::detail::FlaggedCell>& cells) const
+{
+  cells.clear ();
+  if (region.isEmpty () || !region.min ().allFinite () || !region.max ().allFinite ())
+  {
+    PCL_ERROR ("[pcl::PointCloudOccupancySource::getCells] The query region is empty or not finite\n");
+    return false;
+  }
+  std::vector<grasp_envelope::detail::FlaggedCell> fresh;
+  const std::vector<grasp_envelope::detail::FlaggedCell>* all = &cache_;
+  if (cache_resolution_ != resolution)
+  {
+    if (!voxelize (resolution, fresh))
+      return false;
+    all = &fresh;
+  }
+  for (const auto& c : *all)
+  {
+    const Eigen::Vector3f centre = (c.index.cast<float> ().array () + 0.5f) * resolution;
+    if (region.contains (centre))
+      cells.push_back (c);
+  }
+  return true;
+}
+
+template <typename PointT> bool
+pcl::PointCloudOccupancySource<PointT>::getCells (const Eigen::AlignedBox3f& region, float resolution,
+                                                  bool /*include_unknown*/,
+                                                  std::vector<OccupancyCell>& cells) const
+{
+  std::vector<grasp_envelope::detail::FlaggedCell> flagged;
+  if (!getFlaggedCells (region, resolution, flagged))
+    return false;
+  for (const auto& c : flagged)
+    cells.push_back ({c.index, grasp_envelope::detail::labelOfFlags (c.flags)});
+  return true;
+}
+
+template <typename PointT> pcl::CellLabel
+pcl::PointCloudOccupancySource<PointT>::labelAt (const Eigen::Vector3f& point_map, float resolution) const
+{
+  if (!point_map.allFinite () || !(resolution > 0.f))
+    return CellLabel::FREE;
+  const Eigen::Vector3i index = (point_map / resolution).array ().floor ().template cast<int> ();
+  const Eigen::Vector3f centre = (index.cast<float> ().array () + 0.5f) * resolution;
+  const Eigen::AlignedBox3f box (centre.array () - 0.25f * resolution, centre.array () + 0.25f * resolution);
+  std::vector<grasp_envelope::detail::FlaggedCell> cells;
+  if (!getFlaggedCells (box, resolution, cells))
+    return CellLabel::FREE;
+  for (const auto& c : cells)
+    if (c.index == index)
+      return grasp_envelope::detail::labelOfFlags (c.flags);
+  return CellLabel::FREE;
+}
+
+template <typename PointT> Eigen::AlignedBox3f
+pcl::PointCloudOccupancySource<PointT>::bounds () const
+{
+  Eigen::AlignedBox3f b;
+  if (cloud_)
+    for (const auto& p : *cloud_)
+      if (p.getVector3fMap ().allFinite ())
+        b.extend (p.getVector3fMap ());
+  return b;
+}

@@ -1,0 +1,588 @@
+#include <pcl_grasp_envelope/envelope/collision_map.h>
+
+#include <pcl/console/print.h>
+#include <pcl/exceptions.h>
+
+#include <boost/crc.hpp>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+namespace {
+
+constexpr char kMagic[8] = {'P', 'C', 'L', 'G', 'E', 'C', 'M', 'P'};
+constexpr std::uint32_t kVersion = 1;
+constexpr double kTwoPi = 6.28318530717958647692;
+
+bool
+setWhy (std::string* why, const std::string& reason)
+{
+  if (why)
+    *why = reason;
+  return false;
+}
+
+std::string
+hex64 (std::uint64_t v)
+{
+  char buf[24];
+  std::snprintf (buf, sizeof (buf), "%016llx", static_cast<unsigned long long> (v));
+  return buf;
+}
+
+// Axis-aligned bounds of a set of points, grown by margin.
+Eigen::AlignedBox3f
+boundsOf (const std::vector<Eigen::Vector3f>& pts, float margin)
+{
+  Eigen::AlignedBox3f b;
+  for (const auto& p : pts)
+    b.extend (p);
+  b.min ().array () -= margin;
+  b.max ().array () += margin;
+  return b;
+}
+
+// One (key, posture, step) hit of the rasterization, before runs are formed.
+struct RawEntry
+{
+  std::uint32_t key;
+  std::uint16_t posture;
+  std::uint16_t step;
+  std::uint8_t lo;
+  std::uint8_t hi;
+  bool
+  operator< (const RawEntry& o) const
+  {
+    if (key != o.key)
+      return key < o.key;
+    if (posture != o.posture)
+      return posture < o.posture;
+    return step < o.step;
+  }
+};
+
+// Polar extent of an axis-aligned box (primitive frame): ring-radius range and, when the
+// box does not contain the z axis, its angular span [lo, hi] (hi − lo < π).
+struct PolarExtent
+{
+  float rho_min, rho_max;
+  bool full_circle;
+  double angle_lo, angle_hi;
+};
+
+PolarExtent
+polarExtentOf (const Eigen::AlignedBox3f& b)
+{
+  PolarExtent e;
+  const float cx = std::clamp (0.f, b.min ().x (), b.max ().x ());
+  const float cy = std::clamp (0.f, b.min ().y (), b.max ().y ());
+  e.rho_min = std::sqrt (cx * cx + cy * cy);
+  e.rho_max = 0.f;
+  for (int i = 0; i < 4; ++i)
+  {
+    const float x = (i & 1) ? b.max ().x () : b.min ().x ();
+    const float y = (i & 2) ? b.max ().y () : b.min ().y ();
+    e.rho_max = std::max (e.rho_max, std::sqrt (x * x + y * y));
+  }
+  e.full_circle = e.rho_min <= 0.f;
+  if (!e.full_circle)
+  {
+    const double mid = std::atan2 (0.5 * (b.min ().y () + b.max ().y ()), 0.5 * (b.min ().x () + b.max ().x ()));
+    e.angle_lo = e.angle_hi = 0.0;
+    for (int i = 0; i < 4; ++i)
+    {
+      const double x = (i & 1) ? b.max ().x () : b.min ().x ();
+      const double y = (i & 2) ? b.max ().y () : b.min ().y ();
+      double rel = std::atan2 (y, x) - mid;
+      rel -= kTwoPi * std::floor ((rel + M_PI) / kTwoPi);
+      e.angle_lo = std::min (e.angle_lo, rel);
+      e.angle_hi = std::max (e.angle_hi, rel);
+    }
+    e.angle_lo += mid;
+    e.angle_hi += mid;
+  }
+  return e;
+}
+
+template <typename T> void
+appendPod (std::string& out, const std::vector<T>& v)
+{
+  out.append (reinterpret_cast<const char*> (v.data ()), v.size () * sizeof (T));
+}
+
+template <typename T> void
+readPod (const char*& p, std::vector<T>& v, std::size_t n)
+{
+  v.resize (n);
+  std::memcpy (v.data (), p, n * sizeof (T));
+  p += n * sizeof (T);
+}
+
+} // namespace
+
+// ------------------------------------------------------------------ CollisionMap
+
+void
+pcl::CollisionMap::finalizeLookup ()
+{
+  inv_resolution_ = 1.f / resolution_;
+  inv_step_ = 1.f / primitive_.getSymmetryStep ();
+}
+
+std::size_t
+pcl::CollisionMap::getEntryCount () const
+{
+  std::size_t n = 0;
+  for (const auto& r : palm_runs_)
+    n += r.length;
+  return n + opening_lo_.size ();
+}
+
+std::size_t
+pcl::CollisionMap::getMemoryBytes () const
+{
+  return ring_bins_per_step_.size () * sizeof (std::uint16_t) +
+         ring_key_base_.size () * sizeof (std::uint32_t) +
+         (palm_offsets_.size () + finger_offsets_.size ()) * sizeof (std::uint32_t) +
+         palm_runs_.size () * sizeof (PalmRun) + finger_runs_.size () * sizeof (FingerRun) +
+         opening_lo_.size () + opening_hi_.size ();
+}
+
+bool
+pcl::CollisionMap::isCompatible (const GripperModel& gripper, const GraspEnvelopePrimitive& primitive,
+                                 float resolution, std::string* why) const
+{
+  if (empty ())
+    return setWhy (why, "the collision map is empty (not built or loaded)");
+  if (gripper.parameterHash () != gripper_.parameterHash ())
+    return setWhy (why, "the collision map was built for another gripper: map '" + gripper_.getName () +
+                            "' (" + gripper_.signature () + "), requested '" + gripper.getName () +
+                            "' (" + gripper.signature () + ")");
+  if (!primitive.sameGrid (primitive_))
+    return setWhy (why, "the collision map was built for another primitive: map " +
+                            primitive_.getParameterSignature () + ", requested " +
+                            primitive.getParameterSignature ());
+  if (!(std::abs (resolution - resolution_) <= 1e-6f * std::max (1.f, resolution_)))
+  {
+    std::ostringstream s;
+    s << "the collision map was built for another resolution: map " << resolution_
+      << " m, requested " << resolution << " m";
+    return setWhy (why, s.str ());
+  }
+  return true;
+}
+
+bool
+pcl::CollisionMap::save (const std::string& path) const
+{
+  if (empty ())
+  {
+    PCL_ERROR ("[pcl::CollisionMap::save] The map is empty; nothing written to %s\n", path.c_str ());
+    return false;
+  }
+  nlohmann::ordered_json h;
+  h["gripper"] = nlohmann::json::parse (gripper_.toJson (-1));
+  h["gripper_hash"] = hex64 (gripper_.parameterHash ());
+  nlohmann::ordered_json axes = nlohmann::json::array ();
+  for (const auto& a : primitive_.getAxes ())
+    axes.push_back ({{"name", a.name}, {"min", a.min}, {"max", a.max}, {"samples", a.samples}, {"wrap", a.wrap}});
+  h["primitive"] = {{"type", primitive_.getTypeName ()}, {"axes", axes},
+                    {"signature", primitive_.getParameterSignature ()}};
+  h["resolution"] = resolution_;
+  h["margin"] = margin_;
+  h["z0"] = z0_;
+  h["angle0"] = angle0_;
+  h["rings"] = ring_count_;
+  h["heights"] = height_count_;
+  h["steps"] = steps_;
+  h["postures"] = posture_count_;
+  h["keys"] = key_count_;
+  h["palm_runs"] = palm_runs_.size ();
+  h["finger_runs"] = finger_runs_.size ();
+  h["opening_entries"] = opening_lo_.size ();
+  const std::string header = h.dump ();
+
+  std::string out (kMagic, sizeof (kMagic));
+  const std::uint32_t version = kVersion, header_len = static_cast<std::uint32_t> (header.size ());
+  out.append (reinterpret_cast<const char*> (&version), 4);
+  out.append (reinterpret_cast<const char*> (&header_len), 4);
+  out += header;
+  appendPod (out, ring_bins_per_step_);
+  appendPod (out, palm_offsets_);
+  appendPod (out, finger_offsets_);
+  appendPod (out, palm_runs_);
+  appendPod (out, finger_runs_);
+  appendPod (out, opening_lo_);
+  appendPod (out, opening_hi_);
+  boost::crc_32_type crc;
+  crc.process_bytes (out.data (), out.size ());
+  const std::uint32_t checksum = crc.checksum ();
+  out.append (reinterpret_cast<const char*> (&checksum), 4);
+
+  std::ofstream f (path, std::ios::binary);
+  f.write (out.data (), static_cast<std::streamsize> (out.size ()));
+  if (!f)
+  {
+    PCL_ERROR ("[pcl::CollisionMap::save] Cannot write %s\n", path.c_str ());
+    return false;
+  }
+  return true;
+}
+
+bool
+pcl::CollisionMap::load (const std::string& path, CollisionMap& map, std::string* why)
+{
+  std::ifstream f (path, std::ios::binary | std::ios::ate);
+  if (!f)
+    return setWhy (why, "cannot open collision map " + path);
+  const std::streamoff size = f.tellg ();
+  if (size < 16)
+    return setWhy (why, path + " is truncated: " + std::to_string (size) + " bytes, not a collision map");
+  std::string data (static_cast<std::size_t> (size), '\0');
+  f.seekg (0);
+  f.read (data.data (), size);
+  if (!f)
+    return setWhy (why, "cannot read collision map " + path);
+  if (std::memcmp (data.data (), kMagic, sizeof (kMagic)) != 0)
+    return setWhy (why, path + " is not a collision map (bad magic)");
+  std::uint32_t version, header_len;
+  std::memcpy (&version, data.data () + 8, 4);
+  std::memcpy (&header_len, data.data () + 12, 4);
+  if (version != kVersion)
+    return setWhy (why, path + " has collision map format version " + std::to_string (version) +
+                            ", this library reads version " + std::to_string (kVersion));
+  if (16ull + header_len + 4ull > static_cast<unsigned long long> (size))
+    return setWhy (why, path + " is truncated (header of " + std::to_string (header_len) +
+                            " bytes does not fit in " + std::to_string (size) + " bytes)");
+  CollisionMap m;
+  std::uint64_t palm_runs = 0, finger_runs = 0, opening_entries = 0;
+  try
+  {
+    const nlohmann::json h = nlohmann::json::parse (data.begin () + 16, data.begin () + 16 + header_len);
+    std::string reason;
+    if (!GripperModel::fromJson (h.at ("gripper").dump (), m.gripper_, &reason))
+      return setWhy (why, path + " is corrupted: " + reason);
+    PrimitiveShape type;
+    if (!parsePrimitiveShape (h.at ("primitive").at ("type").get<std::string> (), type))
+      return setWhy (why, path + " is corrupted: unknown primitive type");
+    m.primitive_ = GraspEnvelopePrimitive (type);
+    const auto& axes = h.at ("primitive").at ("axes");
+    if (!axes.is_array () || axes.size () != 3)
+      return setWhy (why, path + " is corrupted: primitive needs 3 axes");
+    for (int d = 0; d < 3; ++d)
+      m.primitive_.setAxis (d, GraspEnvelopeAxis (axes[d].at ("name").get<std::string> (),
+                                                  axes[d].at ("min").get<float> (),
+                                                  axes[d].at ("max").get<float> (),
+                                                  axes[d].at ("samples").get<int> (),
+                                                  axes[d].at ("wrap").get<bool> ()));
+    m.resolution_ = h.at ("resolution").get<float> ();
+    m.margin_ = h.at ("margin").get<float> ();
+    m.z0_ = h.at ("z0").get<float> ();
+    m.angle0_ = h.at ("angle0").get<float> ();
+    m.ring_count_ = h.at ("rings").get<int> ();
+    m.height_count_ = h.at ("heights").get<int> ();
+    m.steps_ = h.at ("steps").get<int> ();
+    m.posture_count_ = h.at ("postures").get<int> ();
+    m.key_count_ = h.at ("keys").get<std::uint32_t> ();
+    palm_runs = h.at ("palm_runs").get<std::uint64_t> ();
+    finger_runs = h.at ("finger_runs").get<std::uint64_t> ();
+    opening_entries = h.at ("opening_entries").get<std::uint64_t> ();
+  }
+  catch (const std::exception& e)
+  {
+    return setWhy (why, path + " has a corrupted header: " + e.what ());
+  }
+  const auto dims = m.primitive_.getDimensions ();
+  if (!(m.resolution_ > 0.f) || !std::isfinite (m.z0_) || m.ring_count_ <= 0 || m.ring_count_ > 1000000 ||
+      m.height_count_ <= 0 || m.height_count_ > 1000000 || m.steps_ != dims[1] ||
+      m.posture_count_ != dims[0] * dims[2] || m.key_count_ == 0 ||
+      palm_runs > (1ull << 32) || finger_runs > (1ull << 32) || opening_entries > (1ull << 32))
+    return setWhy (why, path + " has a corrupted header (inconsistent sizes)");
+  const unsigned long long expected =
+      16ull + header_len + 2ull * m.ring_count_ + 2ull * 4ull * (m.key_count_ + 1ull) +
+      palm_runs * sizeof (PalmRun) + finger_runs * sizeof (FingerRun) + 2ull * opening_entries + 4ull;
+  if (static_cast<unsigned long long> (size) < expected)
+    return setWhy (why, path + " is truncated: " + std::to_string (size) + " bytes, the header declares " +
+                            std::to_string (expected));
+  if (static_cast<unsigned long long> (size) > expected)
+    return setWhy (why, path + " is corrupted: " + std::to_string (size - expected) + " bytes beyond the declared end");
+  boost::crc_32_type crc;
+  crc.process_bytes (data.data (), data.size () - 4);
+  std::uint32_t stored;
+  std::memcpy (&stored, data.data () + data.size () - 4, 4);
+  if (crc.checksum () != stored)
+    return setWhy (why, path + " is corrupted (CRC-32 mismatch)");
+
+  const char* p = data.data () + 16 + header_len;
+  readPod (p, m.ring_bins_per_step_, m.ring_count_);
+  readPod (p, m.palm_offsets_, m.key_count_ + 1);
+  readPod (p, m.finger_offsets_, m.key_count_ + 1);
+  readPod (p, m.palm_runs_, palm_runs);
+  readPod (p, m.finger_runs_, finger_runs);
+  readPod (p, m.opening_lo_, opening_entries);
+  readPod (p, m.opening_hi_, opening_entries);
+
+  // The CRC guards against accidents; these checks keep a crafted file from indexing out of
+  // bounds.
+  m.ring_key_base_.resize (m.ring_count_);
+  std::uint64_t keys = 0;
+  for (int r = 0; r < m.ring_count_; ++r)
+  {
+    if (m.ring_bins_per_step_[r] == 0)
+      return setWhy (why, path + " is corrupted: ring with 0 bins");
+    m.ring_key_base_[r] = static_cast<std::uint32_t> (keys);
+    keys += static_cast<std::uint64_t> (m.height_count_) * m.ring_bins_per_step_[r];
+  }
+  if (keys != m.key_count_ || m.palm_offsets_.front () != 0 || m.finger_offsets_.front () != 0 ||
+      m.palm_offsets_.back () != palm_runs || m.finger_offsets_.back () != finger_runs)
+    return setWhy (why, path + " is corrupted: key tables inconsistent");
+  for (std::uint32_t k = 0; k < m.key_count_; ++k)
+    if (m.palm_offsets_[k] > m.palm_offsets_[k + 1] || m.finger_offsets_[k] > m.finger_offsets_[k + 1])
+      return setWhy (why, path + " is corrupted: key offsets not monotone");
+  for (const auto& r : m.palm_runs_)
+    if (r.posture >= m.posture_count_ || r.s_end >= m.steps_ || r.length == 0 || r.length > m.steps_)
+      return setWhy (why, path + " is corrupted: palm run out of range");
+  for (const auto& r : m.finger_runs_)
+    if (r.posture >= m.posture_count_ || r.s_end >= m.steps_ || r.length == 0 || r.length > m.steps_ ||
+        static_cast<std::uint64_t> (r.data) + r.length > opening_entries)
+      return setWhy (why, path + " is corrupted: finger run out of range");
+  m.finalizeLookup ();
+  map = std::move (m);
+  return true;
+}
+
+bool
+pcl::CollisionMap::load (const std::string& path, const GripperModel& gripper,
+                         const GraspEnvelopePrimitive& primitive, float resolution,
+                         CollisionMap& map, std::string* why)
+{
+  CollisionMap m;
+  if (!load (path, m, why))
+    return false;
+  std::string reason;
+  if (!m.isCompatible (gripper, primitive, resolution, &reason))
+    return setWhy (why, path + ": " + reason);
+  map = std::move (m);
+  return true;
+}
+
+// --------------------------------------------------------- CollisionMapPrecompute
+
+bool
+pcl::CollisionMapPrecompute::compute (CollisionMap& map) const
+{
+  std::string why;
+  if (!gripper_.isValid (&why))
+  {
+    PCL_ERROR ("[pcl::CollisionMapPrecompute::compute] Invalid gripper: %s\n", why.c_str ());
+    return false;
+  }
+  if (!(std::isfinite (resolution_) && resolution_ > 0.f))
+  {
+    PCL_ERROR ("[pcl::CollisionMapPrecompute::compute] The resolution must be positive and finite (got %g m)\n",
+               resolution_);
+    return false;
+  }
+  if (!primitive_.hasFullRotationalSymmetry ())
+  {
+    PCL_ERROR ("[pcl::CollisionMapPrecompute::compute] The primitive's angular axis must wrap the full "
+               "circle: the map stores one angular slice and rotates it\n");
+    return false;
+  }
+  const auto dims = primitive_.getDimensions ();
+  if (dims[1] > 65535 || dims[0] * dims[2] > 65535)
+  {
+    PCL_ERROR ("[pcl::CollisionMapPrecompute::compute] Grid %d x %d x %d too large (at most 65535 "
+               "angular steps and 65535 postures per slice)\n", dims[0], dims[1], dims[2]);
+    return false;
+  }
+  const float res = resolution_;
+  const float margin = std::sqrt (3.f) * res + 1e-5f;
+  const double step = primitive_.getSymmetryStep ();
+  const int steps = dims[1];
+  const int postures = dims[0] * dims[2];
+  const float q_open = gripper_.getOpeningMax ();
+
+  // Solids of every slice posture in the primitive frame, and their bounds.
+  const int sweep_steps = 64;
+  const float corner_radius = std::sqrt (gripper_.getFingerLength () * gripper_.getFingerLength () +
+                                         0.25f * gripper_.getFingerThickness () * gripper_.getFingerThickness ());
+  const float sagitta = corner_radius * (1.f - std::cos (0.5f * q_open / sweep_steps));
+  std::vector<Eigen::Isometry3f> poses (postures);
+  std::vector<Eigen::AlignedBox3f> palm_bounds (postures), finger_bounds (postures);
+  Eigen::AlignedBox3f all;
+  for (int i = 0; i < dims[0]; ++i)
+    for (int k = 0; k < dims[2]; ++k)
+    {
+      const int p = i * dims[2] + k;
+      poses[p] = primitive_.samplePose (GraspEnvelopePrimitive::Index {i, 0, k});
+      palm_bounds[p] = boundsOf (gripper_.palmBox ().transformed (poses[p]).corners (), margin);
+      std::vector<Eigen::Vector3f> pts;
+      for (int side : {1, -1})
+        for (int s = 0; s <= sweep_steps; ++s)
+          for (const auto& c : gripper_.fingerBox (side, q_open * s / sweep_steps).transformed (poses[p]).corners ())
+            pts.push_back (c);
+      finger_bounds[p] = boundsOf (pts, margin + sagitta);
+      all.extend (palm_bounds[p]);
+      all.extend (finger_bounds[p]);
+    }
+
+  CollisionMap m;
+  m.gripper_ = gripper_;
+  m.primitive_ = primitive_;
+  m.primitive_.setPose (Eigen::Isometry3f::Identity ());
+  m.resolution_ = res;
+  m.margin_ = margin;
+  m.angle0_ = primitive_.getAxis (1).min;
+  m.steps_ = steps;
+  m.posture_count_ = postures;
+  const PolarExtent whole = polarExtentOf (all);
+  m.ring_count_ = static_cast<int> (std::ceil (whole.rho_max / res)) + 1;
+  m.z0_ = std::floor (all.min ().z () / res) * res;
+  m.height_count_ = static_cast<int> (std::ceil ((all.max ().z () - m.z0_) / res)) + 1;
+  m.ring_bins_per_step_.resize (m.ring_count_);
+  m.ring_key_base_.resize (m.ring_count_);
+  std::uint64_t keys = 0;
+  for (int r = 0; r < m.ring_count_; ++r)
+  {
+    // Ring r's outer arc per bin, (r + 1)·R·Δ / k, stays ≤ R.
+    const int k = std::max (1, static_cast<int> (std::ceil ((r + 1) * step - 1e-9)));
+    m.ring_bins_per_step_[r] = static_cast<std::uint16_t> (k);
+    m.ring_key_base_[r] = static_cast<std::uint32_t> (keys);
+    keys += static_cast<std::uint64_t> (m.height_count_) * k;
+  }
+  if (keys >= std::numeric_limits<std::uint32_t>::max () / 2)
+  {
+    PCL_ERROR ("[pcl::CollisionMapPrecompute::compute] Resolution %g m is too fine for this primitive "
+               "(%llu keys)\n", res, static_cast<unsigned long long> (keys));
+    return false;
+  }
+  m.key_count_ = static_cast<std::uint32_t> (keys);
+
+  std::vector<RawEntry> palm_raw, finger_raw;
+  for (int p = 0; p < postures; ++p)
+  {
+    const Eigen::Isometry3f to_gripper = poses[p].inverse ();
+    for (int part = 0; part < 2; ++part)
+    {
+      const Eigen::AlignedBox3f& b = part == 0 ? palm_bounds[p] : finger_bounds[p];
+      const PolarExtent e = polarExtentOf (b);
+      const int r_lo = std::max (0, static_cast<int> (std::floor (e.rho_min / res)));
+      const int r_hi = std::min (m.ring_count_ - 1, static_cast<int> (std::floor (e.rho_max / res)));
+      const int z_lo = std::max (0, static_cast<int> (std::floor ((b.min ().z () - m.z0_) / res)));
+      const int z_hi = std::min (m.height_count_ - 1, static_cast<int> (std::floor ((b.max ().z () - m.z0_) / res)));
+      for (int r = r_lo; r <= r_hi; ++r)
+      {
+        const int k = m.ring_bins_per_step_[r];
+        const int bins = k * steps;
+        const double bin_angle = step / k;
+        long a_lo = 0, a_hi = bins - 1;
+        if (!e.full_circle)
+        {
+          a_lo = static_cast<long> (std::floor ((e.angle_lo - m.angle0_) / bin_angle));
+          a_hi = static_cast<long> (std::floor ((e.angle_hi - m.angle0_) / bin_angle));
+          if (a_hi - a_lo >= bins)
+          {
+            a_lo = 0;
+            a_hi = bins - 1;
+          }
+        }
+        const float rho_c = (r + 0.5f) * res;
+        for (long a = a_lo; a <= a_hi; ++a)
+        {
+          const double theta = m.angle0_ + (a + 0.5) * bin_angle;
+          const float cx = static_cast<float> (rho_c * std::cos (theta));
+          const float cy = static_cast<float> (rho_c * std::sin (theta));
+          long am = a % bins;
+          if (am < 0)
+            am += bins;
+          const std::uint16_t s = static_cast<std::uint16_t> (am / k);
+          const int residue = static_cast<int> (am % k);
+          for (int z = z_lo; z <= z_hi; ++z)
+          {
+            const Eigen::Vector3f c (cx, cy, m.z0_ + (z + 0.5f) * res);
+            const Eigen::Vector3f g = to_gripper * c;
+            const std::uint32_t key = m.ring_key_base_[r] + static_cast<std::uint32_t> (z * k + residue);
+            if (part == 0)
+            {
+              if (gripper_.palmContains (g, margin))
+                palm_raw.push_back ({key, static_cast<std::uint16_t> (p), s, 0, 0});
+            }
+            else
+            {
+              OpeningInterval hull;
+              if (std::abs (g.x ()) <= 0.5f * gripper_.getFingerWidth () + margin &&
+                  gripper_.fingerCoverHull (g, margin, hull))
+              {
+                // Outward rounding keeps the quantized interval a superset.
+                const int lo = std::clamp (static_cast<int> (std::floor (hull.lo / q_open * CollisionMap::kOpeningLevels)), 0, 255);
+                const int hi = std::clamp (static_cast<int> (std::ceil (hull.hi / q_open * CollisionMap::kOpeningLevels)), 0, 255);
+                finger_raw.push_back ({key, static_cast<std::uint16_t> (p), s,
+                                       static_cast<std::uint8_t> (lo), static_cast<std::uint8_t> (hi)});
+              }
+            }
+          }
+        }
+      }
+    }
+    if (progress_)
+      progress_ (p + 1, postures);
+  }
+  if (finger_raw.size () >= std::numeric_limits<std::uint32_t>::max ())
+  {
+    PCL_ERROR ("[pcl::CollisionMapPrecompute::compute] Too many finger entries (%zu)\n", finger_raw.size ());
+    return false;
+  }
+
+  // Runs of consecutive steps per (key, posture).
+  std::sort (palm_raw.begin (), palm_raw.end ());
+  std::sort (finger_raw.begin (), finger_raw.end ());
+  m.palm_offsets_.assign (m.key_count_ + 1, 0);
+  m.finger_offsets_.assign (m.key_count_ + 1, 0);
+  for (std::size_t i = 0; i < palm_raw.size ();)
+  {
+    std::size_t j = i + 1;
+    while (j < palm_raw.size () && palm_raw[j].key == palm_raw[i].key &&
+           palm_raw[j].posture == palm_raw[i].posture && palm_raw[j].step == palm_raw[j - 1].step + 1)
+      ++j;
+    m.palm_runs_.push_back ({palm_raw[i].posture, palm_raw[j - 1].step, static_cast<std::uint16_t> (j - i)});
+    ++m.palm_offsets_[palm_raw[i].key + 1];
+    i = j;
+  }
+  for (std::size_t i = 0; i < finger_raw.size ();)
+  {
+    std::size_t j = i + 1;
+    while (j < finger_raw.size () && finger_raw[j].key == finger_raw[i].key &&
+           finger_raw[j].posture == finger_raw[i].posture && finger_raw[j].step == finger_raw[j - 1].step + 1)
+      ++j;
+    CollisionMap::FingerRun run;
+    run.posture = finger_raw[i].posture;
+    run.s_end = finger_raw[j - 1].step;
+    run.length = static_cast<std::uint16_t> (j - i);
+    run.reserved = 0;
+    run.data = static_cast<std::uint32_t> (m.opening_lo_.size ());
+    // Ascending sample j = t − s: descending step s.
+    for (std::size_t e = j; e-- > i;)
+    {
+      m.opening_lo_.push_back (finger_raw[e].lo);
+      m.opening_hi_.push_back (finger_raw[e].hi);
+    }
+    m.finger_runs_.push_back (run);
+    ++m.finger_offsets_[finger_raw[i].key + 1];
+    i = j;
+  }
+  for (std::uint32_t k = 0; k < m.key_count_; ++k)
+  {
+    m.palm_offsets_[k + 1] += m.palm_offsets_[k];
+    m.finger_offsets_[k + 1] += m.finger_offsets_[k];
+  }
+  m.finalizeLookup ();
+  map = std::move (m);
+  return true;
+}

@@ -1,0 +1,435 @@
+#include <pcl_grasp_envelope/envelope/gripper_model.h>
+
+#include <pcl/console/print.h>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+namespace {
+
+constexpr float kPi = 3.14159265358979323846f;
+
+bool
+setWhy (std::string* why, const std::string& reason)
+{
+  if (why)
+    *why = reason;
+  return false;
+}
+
+bool
+finitePositive (float v)
+{
+  return std::isfinite (v) && v > 0.f;
+}
+
+// Merges sorted-by-lo intervals that touch or overlap.
+void
+mergeIntervals (std::vector<pcl::OpeningInterval>& v)
+{
+  std::sort (v.begin (), v.end (),
+             [] (const pcl::OpeningInterval& a, const pcl::OpeningInterval& b) { return a.lo < b.lo; });
+  std::size_t out = 0;
+  for (std::size_t i = 0; i < v.size (); ++i)
+  {
+    if (out > 0 && v[i].lo <= v[out - 1].hi)
+      v[out - 1].hi = std::max (v[out - 1].hi, v[i].hi);
+    else
+      v[out++] = v[i];
+  }
+  v.resize (out);
+}
+
+// The shortest decimal that reads back as the same float: JSON files stay readable.
+double
+clean (float v)
+{
+  char buf[32];
+  for (int digits = 6; digits < 9; ++digits)
+  {
+    std::snprintf (buf, sizeof (buf), "%.*g", digits, v);
+    if (std::strtof (buf, nullptr) == v)
+      return std::strtod (buf, nullptr);
+  }
+  std::snprintf (buf, sizeof (buf), "%.9g", v);
+  return std::strtod (buf, nullptr);
+}
+
+} // namespace
+
+std::vector<Eigen::Vector3f>
+pcl::OrientedBox::corners () const
+{
+  std::vector<Eigen::Vector3f> c;
+  c.reserve (8);
+  for (int i = 0; i < 8; ++i)
+  {
+    const Eigen::Vector3f s ((i & 1) ? 1.f : -1.f, (i & 2) ? 1.f : -1.f, (i & 4) ? 1.f : -1.f);
+    c.push_back (center + axes * s.cwiseProduct (half_extents));
+  }
+  return c;
+}
+
+pcl::GripperModel::GripperModel () : GripperModel (velvetFingers ()) {}
+
+pcl::GripperModel::GripperModel (const std::string& name, const Eigen::Vector3f& palm_center,
+                                 const Eigen::Vector3f& palm_size, float finger_base_offset,
+                                 float finger_length, float finger_width,
+                                 float finger_thickness, float opening_max)
+  : name_ (name), palm_center_ (palm_center), palm_size_ (palm_size),
+    finger_base_offset_ (finger_base_offset), finger_length_ (finger_length),
+    finger_width_ (finger_width), finger_thickness_ (finger_thickness), opening_max_ (opening_max)
+{}
+
+pcl::GripperModel
+pcl::GripperModel::velvetFingers ()
+{
+  return {"velvet_fingers", {0.f, 0.f, -0.04f}, {0.09f, 0.09f, 0.08f},
+          0.035f, 0.11f, 0.04f, 0.025f, 1.0f};
+}
+
+pcl::GripperModel
+pcl::GripperModel::parallelJaw ()
+{
+  // See the header: b = δ = half of one jaw's 42.5 mm travel, L = √(δ² + pad length²),
+  // t = 2·(δ + pad thickness / 2), q_open = 2·asin(δ / L).
+  const float delta = 0.02125f;
+  const float pad_length = 0.04f;
+  const float pad_thickness = 0.008f;
+  const float length = std::sqrt (delta * delta + pad_length * pad_length);
+  return {"parallel_jaw", {0.f, 0.f, -0.055f}, {0.075f, 0.15f, 0.11f},
+          delta, length, 0.025f, 2.f * (delta + 0.5f * pad_thickness),
+          2.f * std::asin (delta / length)};
+}
+
+std::vector<std::string>
+pcl::GripperModel::presetNames ()
+{
+  return {"velvet_fingers", "parallel_jaw"};
+}
+
+bool
+pcl::GripperModel::fromPreset (const std::string& name, GripperModel& gripper)
+{
+  if (name == "velvet_fingers")
+    gripper = velvetFingers ();
+  else if (name == "parallel_jaw")
+    gripper = parallelJaw ();
+  else
+    return false;
+  return true;
+}
+
+bool
+pcl::GripperModel::fromPresetOrFile (const std::string& name_or_path, GripperModel& gripper,
+                                     std::string* why)
+{
+  if (fromPreset (name_or_path, gripper))
+    return true;
+  std::ifstream probe (name_or_path);
+  if (!probe)
+  {
+    std::string names;
+    for (const auto& n : presetNames ())
+      names += (names.empty () ? "" : ", ") + n;
+    return setWhy (why, "'" + name_or_path + "' is neither a gripper preset (" + names +
+                            ") nor a readable gripper JSON file");
+  }
+  return load (name_or_path, gripper, why);
+}
+
+bool
+pcl::GripperModel::isValid (std::string* why) const
+{
+  std::ostringstream r;
+  if (!palm_center_.allFinite ())
+    r << "palm center is not finite";
+  else if (!(finitePositive (palm_size_.x ()) && finitePositive (palm_size_.y ()) &&
+             finitePositive (palm_size_.z ())))
+    r << "palm size must be positive and finite (" << palm_size_.transpose () << ")";
+  else if (!finitePositive (finger_length_))
+    r << "finger length must be positive and finite (" << finger_length_ << ")";
+  else if (!finitePositive (finger_width_))
+    r << "finger width must be positive and finite (" << finger_width_ << ")";
+  else if (!finitePositive (finger_thickness_))
+    r << "finger thickness must be positive and finite (" << finger_thickness_ << ")";
+  else if (!(std::isfinite (finger_base_offset_) && finger_base_offset_ >= 0.f &&
+             finger_base_offset_ < finger_length_))
+    r << "finger base offset b must satisfy 0 <= b < length (b " << finger_base_offset_
+      << ", length " << finger_length_ << ")";
+  else if (!(std::isfinite (opening_max_) && opening_max_ > 0.f && opening_max_ <= kPi))
+    r << "q_open must be in (0, pi] (" << opening_max_ << ")";
+  if (r.tellp () == 0)
+    return true;
+  return setWhy (why, r.str ());
+}
+
+float
+pcl::GripperModel::getFingerParallelOpening () const
+{
+  return std::asin (std::clamp (finger_base_offset_ / finger_length_, 0.f, 1.f));
+}
+
+std::string
+pcl::GripperModel::toJson (int indent) const
+{
+  nlohmann::ordered_json j;
+  j["name"] = name_;
+  j["palm"] = {{"center", {clean (palm_center_.x ()), clean (palm_center_.y ()), clean (palm_center_.z ())}},
+               {"size", {clean (palm_size_.x ()), clean (palm_size_.y ()), clean (palm_size_.z ())}}};
+  j["finger"] = {{"base", {0.0, clean (finger_base_offset_), 0.0}},
+                 {"length", clean (finger_length_)},
+                 {"width", clean (finger_width_)},
+                 {"thickness", clean (finger_thickness_)}};
+  j["q_open"] = clean (opening_max_);
+  return j.dump (indent);
+}
+
+bool
+pcl::GripperModel::fromJson (const std::string& text, GripperModel& gripper, std::string* why)
+{
+  nlohmann::json j;
+  try
+  {
+    j = nlohmann::json::parse (text);
+  }
+  catch (const nlohmann::json::exception& e)
+  {
+    return setWhy (why, std::string ("gripper JSON does not parse: ") + e.what ());
+  }
+  auto number = [&] (const nlohmann::json& obj, const char* key, float& out, const char* where) {
+    if (!obj.is_object () || !obj.contains (key) || !obj[key].is_number ())
+      return setWhy (why, std::string ("gripper JSON: missing or non-numeric \"") + where + key + "\"");
+    out = obj[key].get<float> ();
+    return true;
+  };
+  auto vec3 = [&] (const nlohmann::json& obj, const char* key, Eigen::Vector3f& out, const char* where) {
+    if (!obj.is_object () || !obj.contains (key) || !obj[key].is_array () || obj[key].size () != 3)
+      return setWhy (why, std::string ("gripper JSON: \"") + where + key + "\" must be an array of 3 numbers");
+    for (int i = 0; i < 3; ++i)
+    {
+      if (!obj[key][i].is_number ())
+        return setWhy (why, std::string ("gripper JSON: \"") + where + key + "\" must be an array of 3 numbers");
+      out[i] = obj[key][i].get<float> ();
+    }
+    return true;
+  };
+  if (!j.is_object ())
+    return setWhy (why, "gripper JSON must be an object");
+  GripperModel g;
+  g.name_ = (j.contains ("name") && j["name"].is_string ()) ? j["name"].get<std::string> () : "custom";
+  if (!j.contains ("palm") || !j.contains ("finger"))
+    return setWhy (why, "gripper JSON needs \"palm\" and \"finger\" objects");
+  Eigen::Vector3f base;
+  if (!vec3 (j["palm"], "center", g.palm_center_, "palm.") ||
+      !vec3 (j["palm"], "size", g.palm_size_, "palm.") ||
+      !vec3 (j["finger"], "base", base, "finger.") ||
+      !number (j["finger"], "length", g.finger_length_, "finger.") ||
+      !number (j["finger"], "width", g.finger_width_, "finger.") ||
+      !number (j["finger"], "thickness", g.finger_thickness_, "finger.") ||
+      !number (j, "q_open", g.opening_max_, ""))
+    return false;
+  if (base.x () != 0.f || base.z () != 0.f)
+    return setWhy (why, "gripper JSON: finger.base must be [0, b, 0] (fingers mounted on the y axis)");
+  g.finger_base_offset_ = base.y ();
+  std::string reason;
+  if (!g.isValid (&reason))
+    return setWhy (why, "gripper JSON: " + reason);
+  gripper = g;
+  return true;
+}
+
+bool
+pcl::GripperModel::save (const std::string& path) const
+{
+  std::ofstream out (path);
+  if (out)
+    out << toJson (2) << "\n";
+  if (!out)
+  {
+    PCL_ERROR ("[pcl::GripperModel::save] Cannot write %s\n", path.c_str ());
+    return false;
+  }
+  return true;
+}
+
+bool
+pcl::GripperModel::load (const std::string& path, GripperModel& gripper, std::string* why)
+{
+  std::ifstream in (path);
+  if (!in)
+    return setWhy (why, "cannot read gripper file " + path);
+  std::stringstream text;
+  text << in.rdbuf ();
+  std::string reason;
+  if (!fromJson (text.str (), gripper, &reason))
+    return setWhy (why, path + ": " + reason);
+  return true;
+}
+
+std::string
+pcl::GripperModel::signature () const
+{
+  char buf[512];
+  std::snprintf (buf, sizeof (buf),
+                 "palm_center=%.9g,%.9g,%.9g;palm_size=%.9g,%.9g,%.9g;finger_b=%.9g;"
+                 "finger_L=%.9g;finger_w=%.9g;finger_t=%.9g;q_open=%.9g",
+                 palm_center_.x (), palm_center_.y (), palm_center_.z (), palm_size_.x (),
+                 palm_size_.y (), palm_size_.z (), finger_base_offset_, finger_length_,
+                 finger_width_, finger_thickness_, opening_max_);
+  return buf;
+}
+
+std::uint64_t
+pcl::GripperModel::parameterHash () const
+{
+  std::uint64_t h = 1469598103934665603ull;
+  for (const char c : signature ())
+  {
+    h ^= static_cast<unsigned char> (c);
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+pcl::OrientedBox
+pcl::GripperModel::palmBox () const
+{
+  OrientedBox b;
+  b.center = palm_center_;
+  b.half_extents = 0.5f * palm_size_;
+  return b;
+}
+
+pcl::OrientedBox
+pcl::GripperModel::fingerBox (int side, float q) const
+{
+  const float s = side >= 0 ? 1.f : -1.f;
+  const float phi = q - getFingerParallelOpening ();
+  const Eigen::Vector3f u (0.f, s * std::sin (phi), std::cos (phi));
+  const Eigen::Vector3f x = Eigen::Vector3f::UnitX ();
+  OrientedBox b;
+  b.axes.col (0) = x;
+  b.axes.col (1) = u;
+  b.axes.col (2) = x.cross (u);
+  b.center = Eigen::Vector3f (0.f, s * finger_base_offset_, 0.f) + 0.5f * finger_length_ * u;
+  b.half_extents = Eigen::Vector3f (0.5f * finger_width_, 0.5f * finger_length_,
+                                    0.5f * finger_thickness_);
+  return b;
+}
+
+std::size_t
+pcl::GripperModel::fingerCoverIntervals (const Eigen::Vector3f& p, float margin,
+                                         std::vector<OpeningInterval>& intervals) const
+{
+  intervals.clear ();
+  margin = std::max (margin, 0.f);
+  if (!p.allFinite () || std::abs (p.x ()) > 0.5f * finger_width_ + margin)
+    return 0;
+  const float q0 = getFingerParallelOpening ();
+  const double along_lo = -margin, along_hi = finger_length_ + margin;
+  const double across = 0.5 * finger_thickness_ + margin;
+  const double two_pi = 2.0 * kPi;
+  for (const int side : {1, -1})
+  {
+    // Mirroring y maps the −y finger onto the +y finger at the same opening.
+    const double vy = side * p.y () - finger_base_offset_;
+    const double vz = p.z ();
+    const double rho = std::sqrt (vy * vy + vz * vz);
+    // In the finger's rotation plane (y, z) the point is v = ρ (sin β, cos β); at finger angle
+    // φ = q − q0 its coordinates along u and across it are ρ cos(β − φ) and ρ sin(β − φ).
+    // The set of Δ = β − φ where the point is inside the rectangle [along_lo, along_hi] ×
+    // [−across, across] follows from the circle's crossings of the four edges.
+    std::vector<std::pair<double, double>> delta_set;
+    if (rho < 1e-9)
+    {
+      delta_set.emplace_back (-kPi, kPi);  // the base itself is inside at every angle
+    }
+    else
+    {
+      std::vector<double> cuts = {-kPi, kPi};
+      for (const double c : {along_lo, along_hi})
+        if (std::abs (c) <= rho)
+        {
+          const double a = std::acos (c / rho);
+          cuts.push_back (a);
+          cuts.push_back (-a);
+        }
+      if (across <= rho)
+      {
+        const double a = std::asin (across / rho);
+        for (const double v : {a, -a, kPi - a, -kPi + a})
+          cuts.push_back (v);
+      }
+      std::sort (cuts.begin (), cuts.end ());
+      for (std::size_t i = 0; i + 1 < cuts.size (); ++i)
+      {
+        if (cuts[i + 1] - cuts[i] <= 0.0)
+          continue;
+        const double mid = 0.5 * (cuts[i] + cuts[i + 1]);
+        const double a = rho * std::cos (mid), c = rho * std::sin (mid);
+        if (a >= along_lo && a <= along_hi && std::abs (c) <= across)
+        {
+          if (!delta_set.empty () && delta_set.back ().second >= cuts[i])
+            delta_set.back ().second = cuts[i + 1];
+          else
+            delta_set.emplace_back (cuts[i], cuts[i + 1]);
+        }
+      }
+    }
+    const double beta = std::atan2 (vy, vz);
+    for (const auto& d : delta_set)
+    {
+      // q = β − Δ + q0, modulo 2π.
+      const double qlo = beta - d.second + q0, qhi = beta - d.first + q0;
+      for (int k = -2; k <= 2; ++k)
+      {
+        const double lo = std::max (qlo + k * two_pi, 0.0);
+        const double hi = std::min (qhi + k * two_pi, static_cast<double> (opening_max_));
+        if (lo <= hi)
+          intervals.push_back ({static_cast<float> (lo), static_cast<float> (hi)});
+      }
+    }
+  }
+  mergeIntervals (intervals);
+  return intervals.size ();
+}
+
+bool
+pcl::GripperModel::fingerCoverHull (const Eigen::Vector3f& p, float margin,
+                                    OpeningInterval& hull) const
+{
+  thread_local std::vector<OpeningInterval> tmp;
+  if (fingerCoverIntervals (p, margin, tmp) == 0)
+    return false;
+  hull.lo = tmp.front ().lo;
+  hull.hi = tmp.back ().hi;
+  return true;
+}
+
+Eigen::AlignedBox3f
+pcl::GripperModel::boundingBox (float margin) const
+{
+  Eigen::AlignedBox3f box;
+  for (const auto& c : palmBox ().corners ())
+    box.extend (c);
+  // Finger corners move on circles about the base; sampling q and growing by the largest
+  // chord-to-arc gap (the sagitta) bounds the sweep.
+  const int steps = 64;
+  const float corner_radius = std::sqrt (finger_length_ * finger_length_ +
+                                         0.25f * finger_thickness_ * finger_thickness_);
+  const float sagitta = corner_radius * (1.f - std::cos (0.5f * opening_max_ / steps));
+  for (int side : {1, -1})
+    for (int i = 0; i <= steps; ++i)
+      for (const auto& c : fingerBox (side, opening_max_ * i / steps).corners ())
+        box.extend (c);
+  box.min ().array () -= margin + sagitta;
+  box.max ().array () += margin + sagitta;
+  return box;
+}

@@ -1,0 +1,198 @@
+#include <pcl_grasp_envelope/io/depth_image.h>
+#include <pcl_grasp_envelope/io/impl/depth_image.hpp>
+
+#include <pcl/point_types.h>
+
+#include <png.h>
+
+#include <cerrno>
+#include <csetjmp>
+#include <cstdio>
+#include <cstring>
+#include <cstdlib>
+#include <memory>
+
+// libpng rather than VTK's vtkPNGReader: it is a direct dependency of PCL's io already, reads
+// 16-bit grayscale losslessly with no intermediate vtkImageData copy, and reports truncated or
+// corrupt files through its error callback, which we turn into a message (not a crash).
+
+namespace {
+
+struct PNGErrorState
+{
+  std::jmp_buf jump;
+  char message[256] = {0};
+};
+
+void
+pngError (png_structp png, png_const_charp msg)
+{
+  auto* state = static_cast<PNGErrorState*> (png_get_error_ptr (png));
+  std::snprintf (state->message, sizeof (state->message), "%s", msg);
+  std::longjmp (state->jump, 1);
+}
+
+void
+pngWarning (png_structp, png_const_charp)
+{
+  // Benign (e.g. unknown ancillary chunks); errors go through pngError.
+}
+
+struct FileCloser { void operator() (std::FILE* f) const { if (f) std::fclose (f); } };
+
+bool
+fail (std::string* why, const std::string& reason)
+{
+  if (why)
+    *why = reason;
+  return false;
+}
+
+// The libpng parts live in functions without C++ objects that need destruction between
+// setjmp and longjmp (jumping over destructors is undefined behaviour).
+bool
+readPNGRows (std::FILE* file, PNGErrorState& state, int& width, int& height, int& bit_depth, int& color_type,
+             std::uint16_t* (*allocate) (void*, int, int), void* user)
+{
+  png_structp png = png_create_read_struct (PNG_LIBPNG_VER_STRING, &state, pngError, pngWarning);
+  if (!png)
+  {
+    std::snprintf (state.message, sizeof (state.message), "out of memory");
+    return false;
+  }
+  png_infop info = png_create_info_struct (png);
+  png_bytep* volatile rows = nullptr;  // volatile: changed after setjmp, read after longjmp
+  if (!info || setjmp (state.jump))
+  {
+    std::free (rows);
+    png_destroy_read_struct (&png, info ? &info : nullptr, nullptr);
+    if (state.message[0] == 0)
+      std::snprintf (state.message, sizeof (state.message), "out of memory");
+    return false;
+  }
+  png_init_io (png, file);
+  png_read_info (png, info);
+  width = static_cast<int> (png_get_image_width (png, info));
+  height = static_cast<int> (png_get_image_height (png, info));
+  bit_depth = png_get_bit_depth (png, info);
+  color_type = png_get_color_type (png, info);
+  if (bit_depth != 16 || color_type != PNG_COLOR_TYPE_GRAY)
+  {
+    png_destroy_read_struct (&png, &info, nullptr);
+    return true;  // the caller reports the format
+  }
+  // PNG stores 16-bit samples big-endian; ask for host (little-endian) order.
+  png_set_swap (png);
+  png_set_interlace_handling (png);  // Adam7 files are de-interlaced by png_read_image
+  png_read_update_info (png, info);
+  std::uint16_t* pixels = allocate (user, width, height);
+  if (!pixels)
+  {
+    png_destroy_read_struct (&png, &info, nullptr);
+    std::snprintf (state.message, sizeof (state.message), "out of memory for the image");
+    return false;
+  }
+  rows = static_cast<png_bytep*> (std::malloc (sizeof (png_bytep) * static_cast<std::size_t> (height)));
+  if (!rows)
+    png_error (png, "out of memory for row pointers");
+  for (int v = 0; v < height; ++v)
+    rows[v] = reinterpret_cast<png_bytep> (pixels + static_cast<std::size_t> (v) * width);
+  png_read_image (png, rows);
+  png_read_end (png, nullptr);
+  std::free (rows);
+  png_destroy_read_struct (&png, &info, nullptr);
+  return true;
+}
+
+bool
+writePNGRows (std::FILE* file, PNGErrorState& state, const std::uint16_t* pixels, int width, int height)
+{
+  png_structp png = png_create_write_struct (PNG_LIBPNG_VER_STRING, &state, pngError, pngWarning);
+  if (!png)
+  {
+    std::snprintf (state.message, sizeof (state.message), "out of memory");
+    return false;
+  }
+  png_infop info = png_create_info_struct (png);
+  if (!info || setjmp (state.jump))
+  {
+    png_destroy_write_struct (&png, info ? &info : nullptr);
+    if (state.message[0] == 0)
+      std::snprintf (state.message, sizeof (state.message), "out of memory");
+    return false;
+  }
+  png_init_io (png, file);
+  png_set_IHDR (png, info, static_cast<png_uint_32> (width), static_cast<png_uint_32> (height), 16,
+                PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_write_info (png, info);
+  png_set_swap (png);
+  for (int v = 0; v < height; ++v)
+    png_write_row (png, reinterpret_cast<png_const_bytep> (pixels + static_cast<std::size_t> (v) * width));
+  png_write_end (png, info);
+  png_destroy_write_struct (&png, &info);
+  return true;
+}
+
+} // namespace
+
+bool
+pcl::readDepthPNG (const std::string& path, RawDepthImage& image, std::string* why)
+{
+  std::unique_ptr<std::FILE, FileCloser> file (std::fopen (path.c_str (), "rb"));
+  if (!file)
+    return fail (why, "cannot open the depth PNG " + path + ": " + std::strerror (errno));
+  unsigned char signature[8];
+  if (std::fread (signature, 1, 8, file.get ()) != 8 || png_sig_cmp (signature, 0, 8) != 0)
+    return fail (why, path + " is not a PNG file (bad signature)");
+  std::rewind (file.get ());
+
+  PNGErrorState state;
+  int width = 0, height = 0, bit_depth = 0, color_type = 0;
+  RawDepthImage result;
+  auto allocate = [] (void* user, int w, int h) -> std::uint16_t* {
+    auto* img = static_cast<RawDepthImage*> (user);
+    try
+    {
+      *img = RawDepthImage (w, h);
+    }
+    catch (const std::bad_alloc&)
+    {
+      return nullptr;
+    }
+    return img->data.data ();
+  };
+  if (!readPNGRows (file.get (), state, width, height, bit_depth, color_type, allocate, &result))
+    return fail (why, "corrupt or truncated PNG " + path + ": " + state.message);
+  if (bit_depth != 16 || color_type != PNG_COLOR_TYPE_GRAY)
+    return fail (why, path + " is not a 16-bit grayscale PNG (bit depth " + std::to_string (bit_depth) +
+                          ", color type " + std::to_string (color_type) + "); depth images must be 16-bit");
+  image = std::move (result);
+  return true;
+}
+
+bool
+pcl::writeDepthPNG (const std::string& path, const RawDepthImage& image, std::string* why)
+{
+  if (image.width <= 0 || image.height <= 0 ||
+      image.data.size () != static_cast<std::size_t> (image.width) * image.height)
+    return fail (why, "cannot write an empty depth image or one whose data does not match its size");
+  std::unique_ptr<std::FILE, FileCloser> file (std::fopen (path.c_str (), "wb"));
+  if (!file)
+    return fail (why, "cannot create " + path + ": " + std::strerror (errno));
+  PNGErrorState state;
+  if (!writePNGRows (file.get (), state, image.data.data (), image.width, image.height))
+    return fail (why, "writing the PNG " + path + " failed: " + state.message);
+  if (std::fclose (file.release ()) != 0)
+    return fail (why, "write error on " + path);
+  return true;
+}
+
+#define PCL_GE_INSTANTIATE_DEPTH_IMAGE(T)                                                                    \
+  template bool pcl::depthImageToCloud<T> (const RawDepthImage&, const CameraIntrinsics&, float,                \
+                                           pcl::PointCloud<T>&, std::string*, float);                       \
+  template bool pcl::cloudToDepthImage<T> (const pcl::PointCloud<T>&, float, RawDepthImage&, std::string*);
+PCL_GE_INSTANTIATE_DEPTH_IMAGE (pcl::PointXYZ)
+PCL_GE_INSTANTIATE_DEPTH_IMAGE (pcl::PointXYZRGB)
+PCL_GE_INSTANTIATE_DEPTH_IMAGE (pcl::PointXYZRGBA)
+PCL_GE_INSTANTIATE_DEPTH_IMAGE (pcl::PointXYZRGBL)
+PCL_GE_INSTANTIATE_DEPTH_IMAGE (pcl::PointXYZL)

@@ -1,0 +1,156 @@
+#include <pcl_grasp_envelope/io/frame_source.h>
+
+#include <pcl/console/print.h>
+#include <pcl/exceptions.h>
+
+#include <boost/algorithm/string.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <mutex>
+#include <sstream>
+
+// ----------------------------------------------------------------------------- FrameSource
+
+bool
+pcl::FrameSource::fail (const std::string& reason)
+{
+  last_error_ = reason;
+  return false;
+}
+
+// --------------------------------------------------------------------- SequenceFrameSource
+
+pcl::FrameSource::Ptr
+pcl::SequenceFrameSource::pcdDirectory (const std::string& directory, const std::string& tum_poses,
+                                        std::size_t max_frames, std::size_t stride)
+{
+  std::shared_ptr<SequenceFrameSource> s (new SequenceFrameSource);
+  s->directory_ = directory;
+  s->tum_poses_ = tum_poses;
+  s->sequence_.setMaxFrames (max_frames);
+  s->sequence_.setStride (stride);
+  return s;
+}
+
+pcl::FrameSource::Ptr
+pcl::SequenceFrameSource::depthDirectory (const std::string& directory, const CameraIntrinsics& intrinsics,
+                                          float depth_scale, const std::string& tum_poses, std::size_t max_frames,
+                                          std::size_t stride)
+{
+  std::shared_ptr<SequenceFrameSource> s (new SequenceFrameSource);
+  s->depth_ = true;
+  s->directory_ = directory;
+  s->tum_poses_ = tum_poses;
+  s->intrinsics_ = intrinsics;
+  s->depth_scale_ = depth_scale;
+  s->sequence_.setMaxFrames (max_frames);
+  s->sequence_.setStride (stride);
+  return s;
+}
+
+bool
+pcl::SequenceFrameSource::open ()
+{
+  last_error_.clear ();
+  position_ = 0;
+  has_labels_ = false;
+  const bool ok = depth_ ? sequence_.openDepthDirectory (directory_, intrinsics_, depth_scale_, tum_poses_)
+                         : sequence_.openPCDDirectory (directory_, tum_poses_);
+  if (!ok)
+    return fail (sequence_.getLastError ());
+  if (sequence_.size () == 0)
+    return fail ("no frames in " + directory_);
+  if (!depth_)
+  {
+    // Labels are instance ids when the first frame has any; checking it also fails early on an
+    // unreadable first file.
+    SensorFrame first;
+    if (!sequence_.readFrame (0, first))
+      return fail (sequence_.getLastError ());
+    for (const auto& p : *first.cloud)
+      if (p.label != 0)
+      {
+        has_labels_ = true;
+        break;
+      }
+  }
+  return true;
+}
+
+bool
+pcl::SequenceFrameSource::next (SensorFrame& frame)
+{
+  if (position_ >= sequence_.size ())
+    return false;
+  if (!sequence_.readFrame (position_, frame))
+    return fail (sequence_.getLastError ());
+  ++position_;
+  return true;
+}
+
+std::string
+pcl::SequenceFrameSource::describe () const
+{
+  return std::string (depth_ ? "depth images in " : "PCD files in ") + directory_;
+}
+
+// ------------------------------------------------------------------------- parseIntrinsics
+
+bool
+pcl::parseIntrinsics (const std::string& text, CameraIntrinsics& intrinsics, std::string* why)
+{
+  const std::string t = boost::algorithm::trim_copy (text);
+  if (boost::algorithm::iequals (t, "primesense") || boost::algorithm::iequals (t, "xtion") ||
+      boost::algorithm::iequals (t, "kinect"))
+  {
+    intrinsics = CameraIntrinsics::primeSenseDefault ();
+    return true;
+  }
+  std::vector<std::string> parts;
+  boost::algorithm::split (parts, t, boost::algorithm::is_any_of (" ,"), boost::algorithm::token_compress_on);
+  if (parts.size () != 6)
+  {
+    if (why)
+      *why = "intrinsics '" + text + "': expected 6 numbers \"fx fy cx cy width height\" or 'primesense', got " +
+             std::to_string (parts.size ()) + " fields";
+    return false;
+  }
+  double v[6];
+  for (int i = 0; i < 6; ++i)
+  {
+    std::size_t used = 0;
+    try
+    {
+      v[i] = std::stod (parts[i], &used);
+    }
+    catch (...)
+    {
+      used = 0;
+    }
+    if (used != parts[i].size () || !std::isfinite (v[i]))
+    {
+      if (why)
+        *why = "intrinsics '" + text + "': '" + parts[i] + "' is not a number";
+      return false;
+    }
+  }
+  if (v[4] != std::floor (v[4]) || v[5] != std::floor (v[5]))
+  {
+    if (why)
+      *why = "intrinsics '" + text + "': width and height must be whole pixels";
+    return false;
+  }
+  CameraIntrinsics k (static_cast<float> (v[0]), static_cast<float> (v[1]), static_cast<float> (v[2]),
+                      static_cast<float> (v[3]), static_cast<int> (v[4]), static_cast<int> (v[5]));
+  std::string reason;
+  if (!k.isValid (&reason))
+  {
+    if (why)
+      *why = "intrinsics '" + text + "': " + reason;
+    return false;
+  }
+  intrinsics = k;
+  return true;
+}

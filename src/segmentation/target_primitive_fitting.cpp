@@ -1,0 +1,276 @@
+#include <pcl_grasp_envelope/segmentation/target_primitive_fitting.h>
+#include <pcl_grasp_envelope/segmentation/impl/target_primitive_fitting.hpp>
+
+#include <pcl/features/normal_3d.h>
+#include <pcl/point_types.h>
+#include <pcl/sample_consensus/ransac.h>
+#include <pcl/sample_consensus/sac_model_circle.h>
+#include <pcl/sample_consensus/sac_model_sphere.h>
+#include <pcl/search/kdtree.h>
+
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <cctype>
+#include <limits>
+
+Eigen::Isometry3f
+pcl::makePrimitivePose (const Eigen::Vector3f& center, const Eigen::Vector3f& axis)
+{
+  const Eigen::Vector3f z = axis.normalized ();
+  Eigen::Vector3f x = Eigen::Vector3f::UnitX ();
+  if (std::abs (x.dot (z)) > 0.9f)
+    x = Eigen::Vector3f::UnitY ();
+  x = (x - x.dot (z) * z).normalized ();
+  Eigen::Isometry3f pose = Eigen::Isometry3f::Identity ();
+  pose.linear ().col (0) = x;
+  pose.linear ().col (1) = z.cross (x);
+  pose.linear ().col (2) = z;
+  pose.translation () = center;
+  return pose;
+}
+
+bool
+pcl::shapeForClass (const std::string& class_name, PrimitiveShape& shape)
+{
+  std::string name = class_name;
+  std::transform (name.begin (), name.end (), name.begin (),
+                  [] (unsigned char c) { return static_cast<char> (std::tolower (c)); });
+  for (const char* c : {"can", "bottle", "mug", "cup", "jar", "cylinder"})
+    if (name == c)
+    {
+      shape = PrimitiveShape::CYLINDER;
+      return true;
+    }
+  for (const char* s : {"ball", "sphere", "orange", "apple"})
+    if (name == s)
+    {
+      shape = PrimitiveShape::SPHERE;
+      return true;
+    }
+  return false;
+}
+
+namespace {
+
+/** Distance of a point, given in the cylinder's frame as radial distance rho and axial
+  * coordinate s, to the surface of the closed cylinder of radius r over [s0, s1]. */
+float
+distanceToClosedCylinder (float rho, float s, float r, float s0, float s1)
+{
+  const float dr = rho - r;                        // > 0 outside the mantle
+  const float ds = std::max (s0 - s, s - s1);      // > 0 beyond a cap
+  if (dr <= 0.f && ds <= 0.f)                      // inside: nearest of mantle and caps
+    return std::min (-dr, -ds);
+  return std::sqrt (std::max (dr, 0.f) * std::max (dr, 0.f) + std::max (ds, 0.f) * std::max (ds, 0.f));
+}
+
+} // namespace
+
+pcl::grasp_envelope::detail::ShapeFit
+pcl::grasp_envelope::detail::fitCylinderWithAxis (const pcl::PointCloud<pcl::PointXYZ>& points,
+                                  const Eigen::Vector3f& axis_in, float threshold,
+                                  float min_radius, float max_radius, int iterations)
+{
+  ShapeFit fit;
+  const Eigen::Vector3f axis = axis_in.normalized ();
+  const Eigen::Isometry3f frame = makePrimitivePose (Eigen::Vector3f::Zero (), axis);
+  const Eigen::Matrix3f to_frame = frame.linear ().transpose ();
+
+  // Projection onto the plane normal to the axis (x, y) and the axial coordinate (z).
+  pcl::PointCloud<pcl::PointXYZ>::Ptr projected (new pcl::PointCloud<pcl::PointXYZ>);
+  projected->resize (points.size ());
+  std::vector<float> axial (points.size ());
+  for (std::size_t i = 0; i < points.size (); ++i)
+  {
+    const Eigen::Vector3f q = to_frame * points[i].getVector3fMap ();
+    (*projected)[i] = pcl::PointXYZ (q.x (), q.y (), 0.f);
+    axial[i] = q.z ();
+  }
+
+  auto model = std::make_shared<pcl::SampleConsensusModelCircle2D<pcl::PointXYZ>> (projected);
+  model->setRadiusLimits (min_radius, max_radius);
+  pcl::RandomSampleConsensus<pcl::PointXYZ> ransac (model, threshold);
+  ransac.setMaxIterations (iterations);
+  if (!ransac.computeModel ())
+  {
+    fit.why = "no circle within the radius limits in the plane normal to the axis";
+    return fit;
+  }
+  pcl::Indices inliers;
+  ransac.getInliers (inliers);
+  Eigen::VectorXf coefficients, refined;
+  ransac.getModelCoefficients (coefficients);
+  model->optimizeModelCoefficients (inliers, coefficients, refined);
+  if (refined.size () != 3 || !refined.allFinite () || !(refined[2] >= min_radius && refined[2] <= max_radius))
+  {
+    fit.why = "refined circle radius is outside the radius limits";
+    return fit;
+  }
+  const Eigen::Vector2f c (refined[0], refined[1]);
+  const float r = refined[2];
+
+  // Height: the axial extent of the mantle inliers, taking the largest run without gaps so
+  // that clutter above or below on the same circle cannot stretch it; an end where a cap is
+  // visible is then set to the median height of the cap points, because the extreme of noisy
+  // cap points overshoots by several sigma.
+  std::vector<float> rho (points.size ());
+  std::vector<float> mantle;
+  for (std::size_t i = 0; i < points.size (); ++i)
+  {
+    rho[i] = ((*projected)[i].getVector3fMap ().head<2> () - c).norm ();
+    if (std::abs (rho[i] - r) <= threshold)
+      mantle.push_back (axial[i]);
+  }
+  if (mantle.size () < 3)
+  {
+    fit.why = "too few points on the fitted mantle";
+    return fit;
+  }
+  std::sort (mantle.begin (), mantle.end ());
+  const float max_gap = std::max (4.f * threshold, 0.02f);
+  std::size_t best_begin = 0, best_end = 0;
+  for (std::size_t begin = 0, i = 1; i <= mantle.size (); ++i)
+    if (i == mantle.size () || mantle[i] - mantle[i - 1] > max_gap)
+    {
+      if (i - begin > best_end - best_begin)
+        best_begin = begin, best_end = i;
+      begin = i;
+    }
+  float s0 = mantle[best_begin], s1 = mantle[best_end - 1];
+  std::vector<float> bottom_cap, top_cap;
+  for (std::size_t i = 0; i < points.size (); ++i)
+    if (rho[i] < r - threshold)
+    {
+      if (std::abs (axial[i] - s0) <= 2.f * threshold)
+        bottom_cap.push_back (axial[i]);
+      else if (std::abs (axial[i] - s1) <= 2.f * threshold)
+        top_cap.push_back (axial[i]);
+    }
+  const auto median = [] (std::vector<float>& v) {
+    std::nth_element (v.begin (), v.begin () + v.size () / 2, v.end ());
+    return v[v.size () / 2];
+  };
+  constexpr std::size_t min_cap_points = 10;
+  if (bottom_cap.size () >= min_cap_points)
+    s0 = median (bottom_cap);
+  if (top_cap.size () >= min_cap_points)
+    s1 = median (top_cap);
+  if (!(s1 > s0))
+  {
+    fit.why = "the points have no extent along the axis";
+    return fit;
+  }
+
+  double cost = 0.0, sq_inliers = 0.0;
+  for (std::size_t i = 0; i < points.size (); ++i)
+  {
+    const float d = distanceToClosedCylinder (rho[i], axial[i], r, s0, s1);
+    cost += std::min (d * d, threshold * threshold);
+    if (d <= threshold)
+    {
+      ++fit.num_inliers;
+      sq_inliers += d * d;
+    }
+  }
+  fit.ok = true;
+  fit.axis = axis;
+  fit.radius = r;
+  fit.height = s1 - s0;
+  fit.center = frame.linear () * Eigen::Vector3f (c.x (), c.y (), 0.5f * (s0 + s1));
+  fit.cost = static_cast<float> (cost / points.size ());
+  fit.rms_inliers = fit.num_inliers ? static_cast<float> (std::sqrt (sq_inliers / fit.num_inliers)) : 0.f;
+  return fit;
+}
+
+pcl::grasp_envelope::detail::ShapeFit
+pcl::grasp_envelope::detail::fitSphere (const pcl::PointCloud<pcl::PointXYZ>& points, float threshold,
+                        float min_radius, float max_radius, int iterations)
+{
+  ShapeFit fit;
+  auto cloud = points.makeShared ();
+  auto model = std::make_shared<pcl::SampleConsensusModelSphere<pcl::PointXYZ>> (cloud);
+  model->setRadiusLimits (min_radius, max_radius);
+  pcl::RandomSampleConsensus<pcl::PointXYZ> ransac (model, threshold);
+  ransac.setMaxIterations (iterations);
+  if (!ransac.computeModel ())
+  {
+    fit.why = "no sphere within the radius limits";
+    return fit;
+  }
+  pcl::Indices inliers;
+  ransac.getInliers (inliers);
+  Eigen::VectorXf coefficients, refined;
+  ransac.getModelCoefficients (coefficients);
+  model->optimizeModelCoefficients (inliers, coefficients, refined);
+  if (refined.size () != 4 || !refined.allFinite () || !(refined[3] >= min_radius && refined[3] <= max_radius))
+  {
+    fit.why = "refined sphere radius is outside the radius limits";
+    return fit;
+  }
+  const Eigen::Vector3f c = refined.head<3> ();
+  const float r = refined[3];
+  double cost = 0.0, sq_inliers = 0.0;
+  for (const auto& p : points)
+  {
+    const float d = std::abs ((p.getVector3fMap () - c).norm () - r);
+    cost += std::min (d * d, threshold * threshold);
+    if (d <= threshold)
+    {
+      ++fit.num_inliers;
+      sq_inliers += d * d;
+    }
+  }
+  fit.ok = true;
+  fit.center = c;
+  fit.radius = r;
+  fit.height = 2.f * r;
+  fit.cost = static_cast<float> (cost / points.size ());
+  fit.rms_inliers = fit.num_inliers ? static_cast<float> (std::sqrt (sq_inliers / fit.num_inliers)) : 0.f;
+  return fit;
+}
+
+bool
+pcl::grasp_envelope::detail::axisFromNormals (const pcl::PointCloud<pcl::PointXYZ>& points, int k, Eigen::Vector3f& axis)
+{
+  auto cloud = points.makeShared ();
+  pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> estimation;
+  estimation.setInputCloud (cloud);
+  estimation.setSearchMethod (std::make_shared<pcl::search::KdTree<pcl::PointXYZ>> ());
+  estimation.setKSearch (k);
+  pcl::PointCloud<pcl::Normal> normals;
+  estimation.compute (normals);
+
+  // The mantle's normals are all orthogonal to the axis; cap normals are parallel to it.
+  // Start from all normals, then drop those within 60° of the current axis estimate and
+  // solve again, so a visible cap cannot pull the axis into the mantle plane.
+  Eigen::Vector3f current = Eigen::Vector3f::Zero ();
+  for (int round = 0; round < 3; ++round)
+  {
+    Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero ();
+    std::size_t used = 0;
+    for (const auto& n : normals)
+    {
+      const Eigen::Vector3f v = n.getNormalVector3fMap ();
+      if (!v.allFinite ())
+        continue;
+      if (round > 0 && std::abs (v.dot (current)) > 0.5f)
+        continue;
+      scatter += (v.cast<double> () * v.cast<double> ().transpose ());
+      ++used;
+    }
+    if (used < 3)
+      return round > 0 ? (axis = current, true) : false;
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver (scatter);
+    current = solver.eigenvectors ().col (0).cast<float> ().normalized ();
+  }
+  axis = current;
+  return true;
+}
+
+#define PCL_GE_INSTANTIATE_TARGET_FITTING(T) template class pcl::TargetPrimitiveFitting<T>;
+PCL_GE_INSTANTIATE_TARGET_FITTING (pcl::PointXYZ)
+PCL_GE_INSTANTIATE_TARGET_FITTING (pcl::PointXYZRGB)
+PCL_GE_INSTANTIATE_TARGET_FITTING (pcl::PointXYZRGBA)
+PCL_GE_INSTANTIATE_TARGET_FITTING (pcl::PointXYZRGBL)
+PCL_GE_INSTANTIATE_TARGET_FITTING (pcl::PointXYZL)

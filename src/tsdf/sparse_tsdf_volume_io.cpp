@@ -1,0 +1,225 @@
+// SparseTSDFVolume save / load: a versioned little-endian binary file with a CRC-32 of
+// everything before it.
+//
+//   char[8]  "PCLGTSDF"
+//   uint32   version (1)
+//   float    voxel_size, truncation_distance, max_weight, min_depth, max_depth
+//   uint8    use_color, depth_weighting, track_free_space, weight_dropoff
+//   uint64   modification_count, number of blocks, number of free blocks
+//   blocks   int32 index[3], uint64 stamp, 512 × (float sdf, float weight), [512 × 3 rgb]
+//   uint64   free block keys
+//   uint32   CRC-32 of all bytes above
+#include <pcl_grasp_envelope/tsdf/sparse_tsdf_volume.h>
+
+#include "sparse_tsdf_volume_impl.h"
+
+#include <pcl/console/print.h>
+
+#include <boost/crc.hpp>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+namespace {
+
+constexpr char kMagic[8] = {'P', 'C', 'L', 'G', 'T', 'S', 'D', 'F'};
+constexpr std::uint32_t kVersion = 1;
+
+class CrcWriter
+{
+public:
+  explicit CrcWriter (std::ofstream& out) : out_ (out) {}
+  void write (const void* data, std::size_t n)
+  {
+    crc_.process_bytes (data, n);
+    out_.write (static_cast<const char*> (data), static_cast<std::streamsize> (n));
+  }
+  template <typename T> void put (const T& v) { write (&v, sizeof (T)); }
+  std::uint32_t checksum () const { return crc_.checksum (); }
+private:
+  std::ofstream& out_;
+  boost::crc_32_type crc_;
+};
+
+class CrcReader
+{
+public:
+  explicit CrcReader (std::ifstream& in) : in_ (in) {}
+  bool read (void* data, std::size_t n)
+  {
+    in_.read (static_cast<char*> (data), static_cast<std::streamsize> (n));
+    if (static_cast<std::size_t> (in_.gcount ()) != n)
+      return false;
+    crc_.process_bytes (data, n);
+    return true;
+  }
+  template <typename T> bool get (T& v) { return read (&v, sizeof (T)); }
+  std::uint32_t checksum () const { return crc_.checksum (); }
+private:
+  std::ifstream& in_;
+  boost::crc_32_type crc_;
+};
+
+} // namespace
+
+bool
+pcl::SparseTSDFVolume::save (const std::string& path) const
+{
+  namespace fs = std::filesystem;
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out (tmp, std::ios::binary | std::ios::trunc);
+    if (!out)
+    {
+      PCL_ERROR ("[pcl::SparseTSDFVolume::save] cannot open %s for writing\n", tmp.c_str ());
+      return false;
+    }
+    CrcWriter w (out);
+    w.write (kMagic, sizeof (kMagic));
+    w.put (kVersion);
+    const Parameters& p = parameters_;
+    w.put (p.voxel_size); w.put (p.truncation_distance); w.put (p.max_weight);
+    w.put (p.min_depth); w.put (p.max_depth);
+    const std::uint8_t flags[4] = {p.use_color, p.depth_weighting, p.track_free_space, p.weight_dropoff};
+    w.write (flags, 4);
+    w.put (static_cast<std::uint64_t> (modification_count_));
+    w.put (static_cast<std::uint64_t> (impl_->blocks.size ()));
+    w.put (static_cast<std::uint64_t> (impl_->free_blocks.size ()));
+    // Sorted keys: the same volume always gives the same bytes.
+    std::vector<std::uint64_t> keys;
+    keys.reserve (impl_->blocks.size ());
+    for (const auto& kv : impl_->blocks)
+      keys.push_back (kv.first);
+    std::sort (keys.begin (), keys.end ());
+    for (std::uint64_t key : keys)
+    {
+      const TSDFBlock& b = *impl_->blocks.find (key)->second;
+      const std::int32_t idx[3] = {b.index.x (), b.index.y (), b.index.z ()};
+      w.write (idx, sizeof (idx));
+      w.put (static_cast<std::uint64_t> (b.stamp));
+      static_assert (sizeof (TSDFVoxel) == 8, "voxel layout is part of the file format");
+      w.write (b.voxels.data (), sizeof (TSDFVoxel) * TSDFBlock::kVoxels);
+      if (p.use_color)
+        w.write (b.rgb.data (), 3 * TSDFBlock::kVoxels);
+    }
+    keys.assign (impl_->free_blocks.begin (), impl_->free_blocks.end ());
+    std::sort (keys.begin (), keys.end ());
+    for (std::uint64_t key : keys)
+      w.put (key);
+    const std::uint32_t crc = w.checksum ();
+    out.write (reinterpret_cast<const char*> (&crc), sizeof (crc));
+    out.flush ();
+    if (!out)
+    {
+      PCL_ERROR ("[pcl::SparseTSDFVolume::save] write to %s failed (disk full?); %s is untouched\n", tmp.c_str (),
+                 path.c_str ());
+      std::error_code ec;
+      out.close ();
+      fs::remove (tmp, ec);
+      return false;
+    }
+  }
+  std::error_code ec;
+  fs::rename (tmp, path, ec);
+  if (ec)
+  {
+    PCL_ERROR ("[pcl::SparseTSDFVolume::save] cannot rename %s to %s: %s\n", tmp.c_str (), path.c_str (),
+               ec.message ().c_str ());
+    fs::remove (tmp, ec);
+    return false;
+  }
+  return true;
+}
+
+pcl::SparseTSDFVolume::Ptr
+pcl::SparseTSDFVolume::load (const std::string& path, std::string* why)
+{
+  auto fail = [&] (const std::string& reason) -> Ptr {
+    if (why)
+      *why = path + ": " + reason;
+    return nullptr;
+  };
+  std::error_code ec;
+  const auto file_size = std::filesystem::file_size (path, ec);
+  if (ec)
+    return fail ("cannot read the file (" + ec.message () + ")");
+  std::ifstream in (path, std::ios::binary);
+  if (!in)
+    return fail ("cannot open the file");
+  CrcReader r (in);
+  char magic[8];
+  if (!r.read (magic, 8) || std::memcmp (magic, kMagic, 8) != 0)
+    return fail ("not a TSDF volume file (bad magic)");
+  std::uint32_t version = 0;
+  if (!r.get (version))
+    return fail ("truncated header");
+  if (version != kVersion)
+    return fail ("unsupported version " + std::to_string (version) + " (this library reads version " +
+                 std::to_string (kVersion) + ")");
+  Parameters p;
+  std::uint8_t flags[4];
+  std::uint64_t mod_count = 0, num_blocks = 0, num_free = 0;
+  if (!r.get (p.voxel_size) || !r.get (p.truncation_distance) || !r.get (p.max_weight) || !r.get (p.min_depth) ||
+      !r.get (p.max_depth) || !r.read (flags, 4) || !r.get (mod_count) || !r.get (num_blocks) || !r.get (num_free))
+    return fail ("truncated header");
+  p.use_color = flags[0] != 0;
+  p.depth_weighting = flags[1] != 0;
+  p.track_free_space = flags[2] != 0;
+  p.weight_dropoff = flags[3] != 0;
+  const std::uint64_t block_bytes = 12 + 8 + sizeof (TSDFVoxel) * TSDFBlock::kVoxels + (p.use_color ? 3 * TSDFBlock::kVoxels : 0);
+  const std::uint64_t header_bytes = 8 + 4 + 5 * 4 + 4 + 3 * 8;
+  // Check the counts against the file size before allocating anything they imply.
+  if (num_blocks > file_size / block_bytes || num_free > file_size / 8 ||
+      header_bytes + num_blocks * block_bytes + num_free * 8 + 4 != file_size)
+    return fail ("the file size (" + std::to_string (file_size) + " bytes) does not match its header (" +
+                 std::to_string (num_blocks) + " blocks, " + std::to_string (num_free) + " free blocks): truncated or corrupt");
+  Ptr volume;
+  try
+  {
+    volume.reset (new SparseTSDFVolume (p));
+  }
+  catch (const std::exception& e)
+  {
+    return fail (std::string ("invalid parameters in the header: ") + e.what ());
+  }
+  volume->impl_->blocks.reserve (num_blocks);
+  for (std::uint64_t i = 0; i < num_blocks; ++i)
+  {
+    std::unique_ptr<TSDFBlock> b (new TSDFBlock);
+    std::int32_t idx[3];
+    std::uint64_t stamp;
+    if (!r.read (idx, sizeof (idx)) || !r.get (stamp) || !r.read (b->voxels.data (), sizeof (TSDFVoxel) * TSDFBlock::kVoxels))
+      return fail ("truncated block data");
+    if (p.use_color)
+    {
+      b->rgb.resize (3 * TSDFBlock::kVoxels);
+      if (!r.read (b->rgb.data (), b->rgb.size ()))
+        return fail ("truncated color data");
+    }
+    b->index = Eigen::Vector3i (idx[0], idx[1], idx[2]);
+    if (b->index.cwiseAbs ().maxCoeff () > grasp_envelope::detail::kMaxBlockCoordinate)
+      return fail ("block index out of range (corrupt)");
+    b->stamp = stamp;
+    const std::uint64_t key = grasp_envelope::detail::packBlockKey (b->index);
+    if (!volume->impl_->blocks.emplace (key, std::move (b)).second)
+      return fail ("duplicate block (corrupt)");
+  }
+  volume->impl_->free_blocks.reserve (num_free);
+  for (std::uint64_t i = 0; i < num_free; ++i)
+  {
+    std::uint64_t key;
+    if (!r.get (key))
+      return fail ("truncated free-space data");
+    volume->impl_->free_blocks.insert (key);
+  }
+  const std::uint32_t computed = r.checksum ();
+  std::uint32_t stored = 0;
+  in.read (reinterpret_cast<char*> (&stored), sizeof (stored));
+  if (in.gcount () != sizeof (stored))
+    return fail ("missing checksum (truncated)");
+  if (stored != computed)
+    return fail ("checksum mismatch (the file is corrupt)");
+  volume->modification_count_ = mod_count + 1;
+  return volume;
+}

@@ -1,0 +1,291 @@
+// pcl_ge_precompute and pcl_ge_extract as processes: a real mOSD scan end to end, and bad
+// inputs (non-zero exit and a message naming the problem; empty results with a reason).
+#include "support/test_data_path.h"
+
+#include <pcl_grasp_envelope/envelope/grasp_envelope_set.h>
+
+#include <pcl/io/pcd_io.h>
+#include <pcl/point_types.h>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+#include <unistd.h>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kBin = std::string (PCL_GE_BINARY_DIR) + "/bin/";
+const std::string kScan = "mosd_tabletop/learn33.pcd";
+
+fs::path
+scratch ()
+{
+  static const fs::path dir = [] {
+    // One folder per test process: ctest runs the tests of this file in parallel processes,
+    // each numbering its runs from 1, so a shared folder would mix their outputs.
+    const fs::path d =
+        fs::path (PCL_GE_BINARY_DIR) / "test_scratch" / ("ge_programs_" + std::to_string (::getpid ()));
+    fs::create_directories (d);
+    return d;
+  }();
+  return dir;
+}
+
+struct ProgramRun
+{
+  int code = -1;
+  std::string err;
+  std::string out;
+};
+
+// Runs a program with a time limit (no input may hang it); stdout and stderr captured.
+ProgramRun
+run (const std::string& program, const std::string& args)
+{
+  static int counter = 0;
+  const fs::path out = scratch () / ("run" + std::to_string (++counter) + ".out");
+  const fs::path err = scratch () / ("run" + std::to_string (counter) + ".err");
+  const std::string cmd = "timeout 120 " + kBin + program + " " + args + " > " + out.string () + " 2> " + err.string ();
+  const int status = std::system (cmd.c_str ());
+  ProgramRun r;
+  r.code = WIFEXITED (status) ? WEXITSTATUS (status) : -1;
+  auto slurp = [] (const fs::path& p) {
+    std::ifstream f (p);
+    std::stringstream s;
+    s << f.rdbuf ();
+    return s.str ();
+  };
+  r.out = slurp (out);
+  r.err = slurp (err);
+  return r;
+}
+
+// A small grid keeps the precomputation fast; the programs take any grid.
+const std::string kSmallGrid = "--radial-samples 5 --angular-samples 40 --height-samples 4";
+
+const fs::path&
+cylinderMap ()
+{
+  static const fs::path p = [] {
+    const fs::path m = scratch () / "cylinder_10mm.gecm";
+    const ProgramRun r = run ("pcl_ge_precompute", "--primitive cylinder --resolution 0.01 " + kSmallGrid + " -o " + m.string ());
+    EXPECT_EQ (r.code, 0) << r.err;
+    return m;
+  }();
+  return p;
+}
+
+nlohmann::json
+readJson (const fs::path& p)
+{
+  std::ifstream f (p);
+  return nlohmann::json::parse (f);
+}
+
+void
+expectFailure (const ProgramRun& r, const std::string& needle)
+{
+  EXPECT_NE (r.code, 0) << r.err;
+  EXPECT_NE (r.code, -1) << "crashed or timed out: " << r.err;
+  EXPECT_NE (r.err.find (needle), std::string::npos) << "message should mention '" << needle << "': " << r.err;
+}
+
+} // namespace
+
+TEST (GraspEnvelopePrograms, Help)
+{
+  for (const char* p : {"pcl_ge_precompute", "pcl_ge_extract"})
+  {
+    const ProgramRun r = run (p, "--help");
+    EXPECT_EQ (r.code, 0) << p;
+    EXPECT_NE (r.out.find ("--resolution"), std::string::npos) << p << ": " << r.out;
+  }
+}
+
+TEST (GraspEnvelopePrograms, PrecomputeWritesAMapWithProgress)
+{
+  const fs::path m = scratch () / "sphere_10mm.gecm";
+  const ProgramRun r = run ("pcl_ge_precompute", "--primitive sphere --resolution 0.01 " + kSmallGrid + " -o " + m.string ());
+  ASSERT_EQ (r.code, 0) << r.err;
+  EXPECT_TRUE (fs::exists (m));
+  EXPECT_GT (fs::file_size (m), 1000u);
+  EXPECT_NE (r.err.find ("posture"), std::string::npos) << "progress on stderr: " << r.err;
+}
+
+TEST (GraspEnvelopePrograms, PrecomputeBadInput)
+{
+  const std::string o = " -o " + (scratch () / "bad.gecm").string ();
+  expectFailure (run ("pcl_ge_precompute", "--resolution 0" + o), "resolution");
+  expectFailure (run ("pcl_ge_precompute", "--resolution -0.01" + o), "resolution");
+  expectFailure (run ("pcl_ge_precompute", "--radial-samples 0" + o), "grid sizes");
+  expectFailure (run ("pcl_ge_precompute", "--angular-samples 0" + o), "grid sizes");
+  expectFailure (run ("pcl_ge_precompute", "--primitive cone" + o), "cylinder or sphere");
+  expectFailure (run ("pcl_ge_precompute", "--gripper no_such_gripper_file.json" + o), "no_such_gripper_file");
+  expectFailure (run ("pcl_ge_precompute", "--resolution 0.01"), "-o");
+  expectFailure (run ("pcl_ge_precompute", "--resolution abc" + o), "resolution");
+}
+
+TEST (GraspEnvelopePrograms, ExtractOnARealScanByLabelIndicesAndPose)
+{
+  PCL_GE_REQUIRE_DATA (kScan);
+  const std::string scan = pcl_ge_test::dataPath (kScan);
+  const std::string map = cylinderMap ().string ();
+  const fs::path by_label = scratch () / "learn33_label.json";
+  const ProgramRun r = run ("pcl_ge_extract", scan + " --map " + map + " --target-label 2 --label-divisor 10 --top 3 -o " +
+                                           by_label.string ());
+  ASSERT_EQ (r.code, 0) << r.err;
+  const auto j = readJson (by_label);
+  pcl::GraspEnvelopeSet set;
+  std::string why;
+  EXPECT_TRUE (pcl::GraspEnvelopeSet::load (by_label.string (), set, &why)) << why;
+  EXPECT_EQ (set.envelopes.size (), j["envelopes"].size ());
+  EXPECT_EQ (j["format"], "pcl_grasp_envelope/1");
+  EXPECT_EQ (j["primitive"]["type"], "cylinder");
+  ASSERT_EQ (j["primitive"]["pose"].size (), 7u);
+  ASSERT_FALSE (j["envelopes"].empty ()) << j.dump ();
+  EXPECT_LE (j["envelopes"].size (), 3u);
+  for (const auto& e : j["envelopes"])
+  {
+    EXPECT_EQ (e["quality"].get<std::size_t> (), e["samples"].size ());
+    EXPECT_LT (e["q_min"].get<float> (), e["q_max"].get<float> ());
+    for (const auto& s : e["samples"])
+      EXPECT_EQ (s["pose"].size (), 7u);
+  }
+  // The axis is the table normal, towards the camera (at the origin, above the table).
+  const auto pose = j["primitive"]["pose"];
+  const Eigen::Quaternionf q (pose[6].get<float> (), pose[3].get<float> (), pose[4].get<float> (), pose[5].get<float> ());
+  const Eigen::Vector3f axis = q.toRotationMatrix ().col (2);
+  const Eigen::Vector3f centre (pose[0].get<float> (), pose[1].get<float> (), pose[2].get<float> ());
+  EXPECT_GT (axis.dot (-centre.normalized ()), 0.3f) << "axis should point to the sensor side";
+
+  // The same target by indices, then the same primitive by pose: the same envelopes.
+  pcl::PointCloud<pcl::PointXYZL> cloud;
+  ASSERT_EQ (pcl::io::loadPCDFile (scan, cloud), 0);
+  const fs::path indices = scratch () / "learn33_indices.txt";
+  {
+    std::ofstream f (indices);
+    for (std::size_t i = 0; i < cloud.size (); ++i)
+      if (cloud[i].label / 10 == 2)
+        f << i << "\n";
+  }
+  const fs::path by_indices = scratch () / "learn33_indices.json";
+  const ProgramRun ri = run ("pcl_ge_extract", scan + " --map " + map + " --target-indices " + indices.string () +
+                                            " --top 3 -o " + by_indices.string ());
+  ASSERT_EQ (ri.code, 0) << ri.err;
+  const auto ji = readJson (by_indices);
+  ASSERT_EQ (ji["envelopes"].size (), j["envelopes"].size ());
+  for (std::size_t e = 0; e < j["envelopes"].size (); ++e)
+    EXPECT_EQ (ji["envelopes"][e]["index_box"], j["envelopes"][e]["index_box"]);
+
+  std::string pose_args;
+  for (const auto& v : pose)
+    pose_args += " " + std::to_string (v.get<double> ());
+  const fs::path by_pose = scratch () / "learn33_pose.json";
+  const ProgramRun rp = run ("pcl_ge_extract", scan + " --map " + map + " --target-label 2 --label-divisor 10 --primitive-pose" +
+                                            pose_args + " --top 3 -o " + by_pose.string ());
+  ASSERT_EQ (rp.code, 0) << rp.err;
+  const auto jp = readJson (by_pose);
+  ASSERT_FALSE (jp["envelopes"].empty ());
+  EXPECT_EQ (jp["envelopes"][0]["quality"], j["envelopes"][0]["quality"]);
+}
+
+TEST (GraspEnvelopePrograms, ExtractEmptyResultsCarryAReason)
+{
+  PCL_GE_REQUIRE_DATA (kScan);
+  const std::string scan = pcl_ge_test::dataPath (kScan);
+  const std::string map = cylinderMap ().string ();
+  // A label no point has: exit 0, no envelope, a reason.
+  const fs::path none = scratch () / "none.json";
+  ProgramRun r = run ("pcl_ge_extract", scan + " --map " + map + " --target-label 99 --label-divisor 10 -o " + none.string ());
+  ASSERT_EQ (r.code, 0) << r.err;
+  auto j = readJson (none);
+  EXPECT_TRUE (j["envelopes"].empty ());
+  EXPECT_FALSE (j["reason"].get<std::string> ().empty ());
+  // An empty scene with a pose.
+  const fs::path empty_pcd = scratch () / "empty.pcd";
+  {
+    pcl::PointCloud<pcl::PointXYZL> empty;
+    pcl::PointXYZL p;
+    p.x = p.y = p.z = std::numeric_limits<float>::quiet_NaN ();
+    empty.push_back (p);  // PCL writes no file for 0 points; one NaN point is an empty scene
+    pcl::io::savePCDFileASCII (empty_pcd.string (), empty);
+  }
+  r = run ("pcl_ge_extract", empty_pcd.string () + " --map " + map + " --primitive-pose 0 0 0.5 0 0 0 1 -o " + none.string ());
+  ASSERT_EQ (r.code, 0) << r.err;
+  j = readJson (none);
+  EXPECT_TRUE (j["envelopes"].empty ());
+  EXPECT_FALSE (j["reason"].get<std::string> ().empty ());
+  // The primitive far from the target: no sample touches it.
+  r = run ("pcl_ge_extract", scan + " --map " + map + " --target-label 2 --label-divisor 10 --primitive-pose 5 5 5 0 0 0 1 -o " +
+                                 none.string ());
+  ASSERT_EQ (r.code, 0) << r.err;
+  j = readJson (none);
+  EXPECT_TRUE (j["envelopes"].empty ());
+  EXPECT_FALSE (j["reason"].get<std::string> ().empty ());
+}
+
+TEST (GraspEnvelopePrograms, ExtractBadInput)
+{
+  PCL_GE_REQUIRE_DATA (kScan);
+  const std::string scan = pcl_ge_test::dataPath (kScan);
+  const std::string map = cylinderMap ().string ();
+  const std::string o = " -o " + (scratch () / "bad.json").string ();
+  const std::string label = " --target-label 2 --label-divisor 10";
+
+  // Maps: missing, truncated, corrupted, built for another primitive / gripper / resolution.
+  expectFailure (run ("pcl_ge_extract", scan + " --map " + (scratch () / "missing.gecm").string () + label + o), "missing.gecm");
+  const auto bytes = [&] {
+    std::ifstream f (map, std::ios::binary);
+    return std::string ((std::istreambuf_iterator<char> (f)), std::istreambuf_iterator<char> ());
+  }();
+  const fs::path truncated = scratch () / "truncated.gecm", corrupted = scratch () / "corrupted.gecm";
+  std::ofstream (truncated, std::ios::binary) << bytes.substr (0, bytes.size () / 2);
+  {
+    std::string c = bytes;
+    c[c.size () / 2] = static_cast<char> (c[c.size () / 2] ^ 0x5a);
+    std::ofstream (corrupted, std::ios::binary) << c;
+  }
+  expectFailure (run ("pcl_ge_extract", scan + " --map " + truncated.string () + label + o), "truncated");
+  expectFailure (run ("pcl_ge_extract", scan + " --map " + corrupted.string () + label + o), "corrupt");
+  expectFailure (run ("pcl_ge_extract", scan + " --map " + map + " --primitive sphere" + label + o), "sphere");
+  expectFailure (run ("pcl_ge_extract", scan + " --map " + map + " --gripper parallel_jaw" + label + o), "gripper");
+  expectFailure (run ("pcl_ge_extract", scan + " --map " + map + " --resolution 0.005" + label + o), "resolution");
+  expectFailure (run ("pcl_ge_extract", scan + " --map " + map + " --resolution 0" + label + o), "resolution");
+  expectFailure (run ("pcl_ge_extract", scan + " --map " + scan + label + o), "not a collision map");
+
+  // Targets and poses.
+  const fs::path indices = scratch () / "out_of_range.txt";
+  std::ofstream (indices) << "1 2 3\n307200\n";
+  expectFailure (run ("pcl_ge_extract", scan + " --map " + map + " --target-indices " + indices.string () + o), "out of range");
+  const fs::path not_indices = scratch () / "not_indices.txt";
+  std::ofstream (not_indices) << "1 2 x3\n";
+  expectFailure (run ("pcl_ge_extract", scan + " --map " + map + " --target-indices " + not_indices.string () + o), "x3");
+  expectFailure (run ("pcl_ge_extract", scan + " --map " + map + label + " --primitive-pose 0 0 1 0 0 0 2" + o), "quaternion");
+  expectFailure (run ("pcl_ge_extract", scan + " --map " + map + label + " --primitive-pose 0 0 1 0 0 0" + o), "7 numbers");
+  expectFailure (run ("pcl_ge_extract", scan + " --map " + map + label + " --primitive-pose 0 0 nan 0 0 0 1" + o), "finite");
+  expectFailure (run ("pcl_ge_extract", scan + " --map " + map + label + " --top 0" + o), "--top");
+  expectFailure (run ("pcl_ge_extract", scan + " --map " + map + o), "no target");
+  expectFailure (run ("pcl_ge_extract", scan + label + o), "--map");
+
+  // Scenes: missing, not a PCD, no label field for --target-label.
+  expectFailure (run ("pcl_ge_extract", (scratch () / "missing.pcd").string () + " --map " + map + label + o), "missing.pcd");
+  const fs::path garbage = scratch () / "garbage.pcd";
+  std::ofstream (garbage) << "this is not a point cloud\n";
+  expectFailure (run ("pcl_ge_extract", garbage.string () + " --map " + map + label + o), "garbage.pcd");
+  const fs::path xyz = scratch () / "xyz.pcd";
+  {
+    pcl::PointCloud<pcl::PointXYZ> c;
+    c.push_back ({0.f, 0.f, 1.f});
+    pcl::io::savePCDFileASCII (xyz.string (), c);
+  }
+  expectFailure (run ("pcl_ge_extract", xyz.string () + " --map " + map + label + o), "label");
+}

@@ -1,0 +1,502 @@
+// GraspEnvelopeEstimation: the collision pass against the exact reference on cluttered scenes,
+// envelopes, occupancy sources, unknown-space policy, approach cone and bad input.
+#include <pcl_grasp_envelope/envelope/grasp_envelope_estimation.h>
+#include <pcl_grasp_envelope/envelope/grasp_envelope_reference.h>
+#include <pcl_grasp_envelope/envelope/point_cloud_occupancy_source.h>
+
+#include "support/cluttered_scene.h"
+
+#include <pcl/common/io.h>
+#include <pcl/exceptions.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iostream>
+#include <limits>
+#include <map>
+#include <thread>
+
+namespace {
+
+pcl::GraspEnvelopePrimitive
+smallGrid (bool sphere)
+{
+  return sphere ? pcl::GraspEnvelopePrimitive::sphere (0.1f, 0.3f, 5, 40, 0.f, 1.5f, 4)
+                : pcl::GraspEnvelopePrimitive::cylinder (0.1f, 0.3f, 5, 40, -0.1f, 0.1f, 4);
+}
+
+pcl::CollisionMap::ConstPtr
+mapFor (const pcl::GraspEnvelopePrimitive& prim, float res)
+{
+  static std::map<std::string, pcl::CollisionMap::ConstPtr> cache;
+  const std::string key = prim.getParameterSignature () + "@" + std::to_string (res);
+  auto it = cache.find (key);
+  if (it != cache.end ())
+    return it->second;
+  pcl::CollisionMapPrecompute pre;
+  pre.setGripper (pcl::GripperModel::velvetFingers ());
+  pre.setPrimitive (prim);
+  pre.setResolution (res);
+  auto map = std::make_shared<pcl::CollisionMap> ();
+  EXPECT_TRUE (pre.compute (*map));
+  cache[key] = map;
+  return map;
+}
+
+std::vector<Eigen::Vector3f>
+positions (const pcl::PointCloud<pcl::PointXYZL>& cloud)
+{
+  std::vector<Eigen::Vector3f> p;
+  for (const auto& q : cloud)
+    p.push_back (q.getVector3fMap ());
+  return p;
+}
+
+std::vector<std::uint8_t>
+targetFlags (const pcl::PointCloud<pcl::PointXYZL>& cloud)
+{
+  std::vector<std::uint8_t> t;
+  for (const auto& q : cloud)
+    t.push_back (q.label == pcl_ge_test::kTarget ? 1 : 0);
+  return t;
+}
+
+struct Comparison
+{
+  pcl::grasp_envelope::reference::SampleStateComparison cmp;
+  std::vector<pcl::GraspEnvelope> envelopes;
+  std::vector<pcl::GraspSampleState> exact;
+};
+
+Comparison
+runAgainstReference (unsigned seed, bool sphere, float res, int clutter)
+{
+  const auto scene = pcl_ge_test::makeClutteredShelf (seed, clutter, 0.005f);
+  pcl::GraspEnvelopePrimitive prim = smallGrid (sphere);
+  // A little tilt and rotation: the map must not depend on the scene being grid-aligned.
+  Eigen::Isometry3f pose = scene.primitive_pose;
+  pose.linear () = (Eigen::AngleAxisf (0.3f * (seed % 7), Eigen::Vector3f::UnitZ ()) *
+                    Eigen::AngleAxisf (0.05f * (seed % 3), Eigen::Vector3f::UnitX ())).toRotationMatrix ();
+  prim.setPose (pose);
+  const auto map = mapFor (prim, res);
+
+  pcl::GraspEnvelopeEstimation<pcl::PointXYZL> est;
+  est.setInputCloud (scene.cloud);
+  est.setTargetLabel (pcl_ge_test::kTarget);
+  est.setPrimitive (prim);
+  est.setCollisionMap (map);
+  est.setMaxEnvelopes (3);
+  Comparison out;
+  EXPECT_TRUE (est.compute (out.envelopes)) << est.getReason ();
+  pcl::grasp_envelope::reference::sampleStatesExhaustive (prim, map->getGripper (), positions (*scene.cloud), targetFlags (*scene.cloud),
+                                          2.f * map->getMargin (), out.exact);
+  out.cmp = pcl::grasp_envelope::reference::compareSampleStates (prim, est.getSampleStates (), out.exact);
+  return out;
+}
+
+} // namespace
+
+TEST (GraspEnvelopeEstimation, NoFalseValidSampleOnClutteredScenes)
+{
+  // Randomized: scenes, primitive types, resolutions. Seeds are printed on failure.
+  // kept share = reference-valid samples the fast pass also keeps: the cost of the map's
+  // conservative margin (√3·R around every footprint) and of whole-cell occupancy.
+  std::map<float, double> sum_kept, worst_kept;
+  std::map<float, int> runs;
+  std::size_t total_ref_valid = 0;
+  for (unsigned seed = 1; seed <= 5; ++seed)
+    for (const bool sphere : {false, true})
+      for (const float res : {0.01f, 0.005f})
+      {
+        if (res < 0.009f && seed > 2)
+          continue;  // 5 mm on two scenes keeps the suite fast
+        const Comparison c = runAgainstReference (seed, sphere, res, 4 + static_cast<int> (seed % 4));
+        SCOPED_TRACE (::testing::Message () << "seed " << seed << (sphere ? " sphere " : " cylinder ") << res << " m");
+        EXPECT_TRUE (c.cmp.sound ()) << c.cmp.first_problem;
+        EXPECT_EQ (c.cmp.false_valid, 0u);
+        EXPECT_EQ (c.cmp.interval_escapes, 0u);
+        std::string why;
+        EXPECT_EQ (pcl::grasp_envelope::reference::verifyEnvelopes (c.envelopes, c.exact, &why), 0u) << why;
+        EXPECT_GT (c.cmp.fast_valid, 0u) << "the fast pass keeps nothing";
+        worst_kept.emplace (res, 1.0);
+        worst_kept[res] = std::min (worst_kept[res], c.cmp.keptShare ());
+        sum_kept[res] += c.cmp.keptShare ();
+        ++runs[res];
+        total_ref_valid += c.cmp.reference_valid;
+        std::cout << "[ kept ] seed " << seed << (sphere ? " sphere  " : " cylinder ") << res * 1000 << " mm: fast "
+                  << c.cmp.fast_valid << " / reference " << c.cmp.reference_valid << " valid, kept "
+                  << 100.0 * c.cmp.keptShare () << " %\n";
+      }
+  for (const auto& [res, n] : runs)
+    std::cout << "[ kept ] " << res * 1000 << " mm: mean " << 100.0 * sum_kept[res] / n << " %, worst "
+              << 100.0 * worst_kept[res] << " % over " << n << " runs\n";
+  EXPECT_GT (total_ref_valid, 0u) << "the scenes must leave valid postures, or the test proves nothing";
+  // The cost of being conservative, bounded from the measured shares (10 mm: mean ~0.3,
+  // worst ~0.12; 5 mm: mean ~0.65) with some slack for other random scenes.
+  EXPECT_GE (sum_kept[0.01f] / runs[0.01f], 0.2);
+  EXPECT_GE (worst_kept[0.01f], 0.05);
+  EXPECT_GE (sum_kept[0.005f] / runs[0.005f], 0.45);
+  EXPECT_GE (worst_kept[0.005f], 0.3);
+}
+
+namespace {
+
+// The scene of runAgainstReference, without tilt, for the API tests.
+struct EstimationFixture
+{
+  pcl_ge_test::ClutteredScene scene;
+  pcl::GraspEnvelopePrimitive primitive;
+  pcl::CollisionMap::ConstPtr map;
+};
+
+EstimationFixture
+makeSetup (unsigned seed, bool sphere = false, int clutter = 5)
+{
+  EstimationFixture s;
+  s.scene = pcl_ge_test::makeClutteredShelf (seed, clutter);
+  s.primitive = smallGrid (sphere);
+  s.primitive.setPose (s.scene.primitive_pose);
+  s.map = mapFor (s.primitive, 0.01f);
+  return s;
+}
+
+std::size_t
+countValid (const std::vector<pcl::GraspSampleState>& states)
+{
+  std::size_t n = 0;
+  for (const auto& s : states)
+    n += s.valid () ? 1 : 0;
+  return n;
+}
+
+bool
+sameStates (const std::vector<pcl::GraspSampleState>& a, const std::vector<pcl::GraspSampleState>& b)
+{
+  if (a.size () != b.size ())
+    return false;
+  for (std::size_t n = 0; n < a.size (); ++n)
+    if (a[n].valid () != b[n].valid () || a[n].palm_collision != b[n].palm_collision ||
+        a[n].target_contact != b[n].target_contact || a[n].q_min != b[n].q_min || a[n].q_max != b[n].q_max)
+      return false;
+  return true;
+}
+
+} // namespace
+
+TEST (GraspEnvelopeEstimation, EnvelopesAreRankedValidAndWithinTop)
+{
+  const EstimationFixture s = makeSetup (3);
+  pcl::GraspEnvelopeEstimation<pcl::PointXYZL> est;
+  est.setInputCloud (s.scene.cloud);
+  est.setTargetLabel (pcl_ge_test::kTarget);
+  est.setPrimitive (s.primitive);
+  est.setCollisionMap (s.map);
+  est.setMaxEnvelopes (4);
+  std::vector<pcl::GraspEnvelope> envs;
+  ASSERT_TRUE (est.compute (envs)) << est.getReason ();
+  ASSERT_FALSE (envs.empty ()) << est.getReason ();
+  EXPECT_LE (envs.size (), 4u);
+  const auto& states = est.getSampleStates ();
+  std::vector<bool> used (states.size (), false);
+  for (std::size_t e = 0; e < envs.size (); ++e)
+  {
+    EXPECT_EQ (envs[e].rank, static_cast<int> (e));
+    if (e > 0)
+      EXPECT_LE (envs[e].quality, envs[e - 1].quality);
+    EXPECT_EQ (envs[e].quality, envs[e].samples.size ());
+    EXPECT_LT (envs[e].q_min, envs[e].q_max);
+    for (const auto& m : envs[e].samples)
+    {
+      const std::size_t n = s.primitive.linearIndex (m.index);
+      ASSERT_LT (n, states.size ());
+      EXPECT_TRUE (states[n].valid ());
+      EXPECT_FALSE (used[n]) << "envelopes must be disjoint";
+      used[n] = true;
+      EXPECT_GE (envs[e].q_min, states[n].q_min);
+      EXPECT_LE (envs[e].q_max, states[n].q_max);
+      // The member pose is the primitive pose times the sample pose.
+      const Eigen::Isometry3f expected = s.primitive.getPose () * s.primitive.samplePose (n);
+      EXPECT_TRUE (m.pose.isApprox (expected, 1e-4f));
+    }
+  }
+  EXPECT_EQ (est.getValidCount (), countValid (states));
+  EXPECT_GT (est.getTiming ().pass.target_cells, 0u);
+}
+
+TEST (GraspEnvelopeEstimation, IndicesLabelAndOccupancySourceAgree)
+{
+  // No cell holds both target and other points (board removed under the target), so the
+  // label-only OccupancySource path sees the same cells as the flagged cloud path.
+  EstimationFixture s = makeSetup (5);
+  auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZL>> ();
+  const Eigen::Vector3f c = s.scene.primitive_pose.translation ();
+  std::vector<int> target;
+  for (const auto& p : *s.scene.cloud)
+  {
+    if (p.label != pcl_ge_test::kTarget && std::hypot (p.x - c.x (), p.y - c.y ()) < 0.06f && p.z < 0.03f)
+      continue;
+    if (p.label == pcl_ge_test::kTarget)
+      target.push_back (static_cast<int> (cloud->size ()));
+    cloud->push_back (p);
+  }
+  pcl::GraspEnvelopeEstimation<pcl::PointXYZL> by_label, by_indices, by_source;
+  for (auto* e : {&by_label, &by_indices, &by_source})
+  {
+    e->setPrimitive (s.primitive);
+    e->setCollisionMap (s.map);
+  }
+  by_label.setInputCloud (cloud);
+  by_label.setTargetLabel (pcl_ge_test::kTarget);
+  by_indices.setInputCloud (cloud);
+  by_indices.setIndices (target);
+  auto source = std::make_shared<pcl::PointCloudOccupancySource<pcl::PointXYZL>> ();
+  source->setInputCloud (cloud);
+  source->setTargetIndices (target);
+  ASSERT_TRUE (source->prepare (0.01f));
+  by_source.setOccupancySource (source);
+  std::vector<pcl::GraspEnvelope> a, b, d;
+  ASSERT_TRUE (by_label.compute (a));
+  ASSERT_TRUE (by_indices.compute (b));
+  ASSERT_TRUE (by_source.compute (d));
+  EXPECT_GT (countValid (by_label.getSampleStates ()), 0u);
+  EXPECT_TRUE (sameStates (by_label.getSampleStates (), by_indices.getSampleStates ()));
+  EXPECT_TRUE (sameStates (by_label.getSampleStates (), by_source.getSampleStates ()));
+  ASSERT_EQ (a.size (), d.size ());
+  for (std::size_t e = 0; e < a.size (); ++e)
+    EXPECT_EQ (a[e].quality, d[e].quality);
+  // A second compute reuses the cached voxelization and gives the same result.
+  std::vector<pcl::GraspEnvelope> again;
+  ASSERT_TRUE (by_label.compute (again));
+  EXPECT_EQ (by_label.getTiming ().voxelization_ms, 0.0);
+  ASSERT_EQ (again.size (), a.size ());
+  for (std::size_t e = 0; e < a.size (); ++e)
+    EXPECT_EQ (again[e].quality, a[e].quality);
+}
+
+TEST (GraspEnvelopeEstimation, ApproachConeKeepsOnlyDirectionsInside)
+{
+  const EstimationFixture s = makeSetup (2);
+  pcl::GraspEnvelopeEstimation<pcl::PointXYZL> est;
+  est.setInputCloud (s.scene.cloud);
+  est.setTargetLabel (pcl_ge_test::kTarget);
+  est.setPrimitive (s.primitive);
+  est.setCollisionMap (s.map);
+  est.setMaxEnvelopes (3);
+  std::vector<pcl::GraspEnvelope> free_envs;
+  ASSERT_TRUE (est.compute (free_envs));
+  const std::size_t all_valid = est.getValidCount ();
+  ASSERT_GT (all_valid, 0u);
+
+  // Approach from the open front of the shelf (−y, towards +y): the π/2 cone of Sec. IV-B.
+  const Eigen::Vector3f dir = Eigen::Vector3f::UnitY ();
+  est.setApproachCone (dir);
+  std::vector<pcl::GraspEnvelope> cone_envs;
+  ASSERT_TRUE (est.compute (cone_envs)) << est.getReason ();
+  EXPECT_LT (est.getValidCount (), all_valid);
+  // Brute force: valid samples whose approach axis is within π/4 of the direction.
+  std::size_t expected = 0;
+  for (std::size_t n = 0; n < est.getSampleStates ().size (); ++n)
+    if (est.getSampleStates ()[n].valid ())
+    {
+      const Eigen::Vector3f z = (s.primitive.getPose () * s.primitive.samplePose (n)).linear ().col (2);
+      expected += z.dot (dir) >= std::cos (static_cast<float> (M_PI / 4.0)) ? 1 : 0;
+    }
+  EXPECT_EQ (est.getValidCount (), expected);
+  for (const auto& env : cone_envs)
+    for (const auto& m : env.samples)
+      EXPECT_GE (m.pose.linear ().col (2).dot (dir), std::cos (static_cast<float> (M_PI / 4.0)) - 1e-5f);
+
+  // A full-sphere cone removes nothing; clearing it restores the result.
+  est.setApproachCone (dir, static_cast<float> (2.0 * M_PI));
+  ASSERT_TRUE (est.compute (cone_envs));
+  EXPECT_EQ (est.getValidCount (), all_valid);
+  est.clearApproachCone ();
+  ASSERT_TRUE (est.compute (cone_envs));
+  EXPECT_EQ (est.getValidCount (), all_valid);
+  // A cone pointing where no valid sample approaches from gives an empty result with a reason.
+  est.setApproachCone (-Eigen::Vector3f::UnitZ (), 0.05f);
+  ASSERT_TRUE (est.compute (cone_envs));
+  if (est.getValidCount () == 0)
+  {
+    EXPECT_TRUE (cone_envs.empty ());
+    EXPECT_FALSE (est.getReason ().empty ());
+  }
+}
+
+TEST (GraspEnvelopeEstimation, ConcurrentEstimatorsOnOneSharedMap)
+{
+  const EstimationFixture s = makeSetup (4);
+  const pcl::CollisionMap::ConstPtr map = s.map;
+  auto run = [&] (const Eigen::Vector3f& shift, std::vector<pcl::GraspSampleState>& states, std::size_t& quality) {
+    pcl::GraspEnvelopeEstimation<pcl::PointXYZL> est;
+    est.setInputCloud (s.scene.cloud);
+    est.setTargetLabel (pcl_ge_test::kTarget);
+    pcl::GraspEnvelopePrimitive p = s.primitive;
+    Eigen::Isometry3f pose = p.getPose ();
+    pose.translation () += shift;
+    p.setPose (pose);
+    est.setPrimitive (p);
+    est.setCollisionMap (map);
+    std::vector<pcl::GraspEnvelope> envs;
+    EXPECT_TRUE (est.compute (envs));
+    states = est.getSampleStates ();
+    quality = envs.empty () ? 0 : envs.front ().quality;
+  };
+  const int kThreads = 4;
+  std::vector<std::vector<pcl::GraspSampleState>> serial (kThreads), parallel (kThreads);
+  std::vector<std::size_t> q_serial (kThreads), q_parallel (kThreads);
+  auto shift = [] (int t) { return Eigen::Vector3f (0.005f * t, 0.f, 0.01f * t); };
+  for (int t = 0; t < kThreads; ++t)
+    run (shift (t), serial[t], q_serial[t]);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < kThreads; ++t)
+    threads.emplace_back ([&, t] { run (shift (t), parallel[t], q_parallel[t]); });
+  for (auto& th : threads)
+    th.join ();
+  for (int t = 0; t < kThreads; ++t)
+  {
+    EXPECT_TRUE (sameStates (serial[t], parallel[t])) << "thread " << t;
+    EXPECT_EQ (q_serial[t], q_parallel[t]);
+  }
+}
+
+TEST (GraspEnvelopeEstimation, BadInputErrorsNameTheProblem)
+{
+  const EstimationFixture s = makeSetup (1);
+  auto configured = [&] (pcl::GraspEnvelopeEstimation<pcl::PointXYZL>& est) {
+    est.setInputCloud (s.scene.cloud);
+    est.setTargetLabel (pcl_ge_test::kTarget);
+    est.setPrimitive (s.primitive);
+    est.setCollisionMap (s.map);
+  };
+  std::vector<pcl::GraspEnvelope> envs;
+  {
+    pcl::GraspEnvelopeEstimation<pcl::PointXYZL> est;
+    configured (est);
+    est.setCollisionMap (nullptr);
+    EXPECT_FALSE (est.compute (envs));
+    EXPECT_NE (est.getReason ().find ("collision map"), std::string::npos) << est.getReason ();
+  }
+  {
+    pcl::GraspEnvelopeEstimation<pcl::PointXYZL> est;
+    configured (est);
+    est.setIndices ({0, 1, static_cast<int> (s.scene.cloud->size ())});
+    EXPECT_FALSE (est.compute (envs));
+    EXPECT_NE (est.getReason ().find ("out of range"), std::string::npos) << est.getReason ();
+    est.setIndices ({-3});
+    EXPECT_FALSE (est.compute (envs));
+  }
+  {
+    pcl::GraspEnvelopeEstimation<pcl::PointXYZL> est;
+    configured (est);
+    Eigen::Isometry3f bad = s.primitive.getPose ();
+    bad.linear () (0, 1) += 0.2f;  // not orthonormal
+    EXPECT_FALSE (est.setPrimitivePose (bad));
+    EXPECT_NE (est.getReason ().find ("rigid"), std::string::npos) << est.getReason ();
+    pcl::GraspEnvelopePrimitive p = s.primitive;
+    EXPECT_THROW (p.setPose (bad), pcl::PCLException);
+    // The rejected pose left the previous one in place.
+    EXPECT_TRUE (est.compute (envs)) << est.getReason ();
+    EXPECT_TRUE (est.getPrimitive ().getPose ().isApprox (s.primitive.getPose ()));
+  }
+  {
+    pcl::GraspEnvelopeEstimation<pcl::PointXYZL> est;
+    configured (est);
+    est.setGripper (pcl::GripperModel::parallelJaw ());
+    EXPECT_FALSE (est.compute (envs));
+    EXPECT_NE (est.getReason ().find ("gripper"), std::string::npos) << est.getReason ();
+  }
+  {
+    pcl::GraspEnvelopeEstimation<pcl::PointXYZL> est;
+    configured (est);
+    est.setPrimitive (pcl::GraspEnvelopePrimitive::cylinder (0.1f, 0.3f, 6, 40, -0.1f, 0.1f, 4));
+    EXPECT_FALSE (est.compute (envs)) << "a grid other than the map's";
+    EXPECT_FALSE (est.getReason ().empty ());
+  }
+  {
+    pcl::GraspEnvelopeEstimation<pcl::PointXYZL> est;
+    configured (est);
+    est.setApproachCone (Eigen::Vector3f::Zero ());
+    EXPECT_FALSE (est.compute (envs));
+    EXPECT_NE (est.getReason ().find ("cone"), std::string::npos);
+  }
+  {
+    // A target label on a point type without labels.
+    auto xyz = std::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
+    pcl::copyPointCloud (*s.scene.cloud, *xyz);
+    pcl::GraspEnvelopeEstimation<pcl::PointXYZ> est;
+    est.setInputCloud (xyz);
+    est.setTargetLabel (1);
+    est.setPrimitive (s.primitive);
+    est.setCollisionMap (s.map);
+    EXPECT_FALSE (est.compute (envs));
+    EXPECT_NE (est.getReason ().find ("label"), std::string::npos) << est.getReason ();
+    // With indices, the same cloud works.
+    est.setIndices (s.scene.target_indices);
+    EXPECT_TRUE (est.compute (envs)) << est.getReason ();
+    EXPECT_FALSE (envs.empty ());
+  }
+  {
+    pcl::GraspEnvelopeEstimation<pcl::PointXYZL> est;
+    est.setPrimitive (s.primitive);
+    est.setCollisionMap (s.map);
+    EXPECT_FALSE (est.compute (envs));
+    EXPECT_NE (est.getReason ().find ("no scene"), std::string::npos);
+  }
+}
+
+TEST (GraspEnvelopeEstimation, EmptyResultsCarryAReason)
+{
+  const EstimationFixture s = makeSetup (1);
+  std::vector<pcl::GraspEnvelope> envs;
+  auto expectEmpty = [&] (pcl::GraspEnvelopeEstimation<pcl::PointXYZL>& est, const char* what) {
+    SCOPED_TRACE (what);
+    est.setPrimitive (s.primitive);
+    est.setCollisionMap (s.map);
+    EXPECT_TRUE (est.compute (envs)) << est.getReason ();
+    EXPECT_TRUE (envs.empty ());
+    EXPECT_FALSE (est.getReason ().empty ());
+    EXPECT_EQ (est.getValidCount (), 0u);
+  };
+  {
+    pcl::GraspEnvelopeEstimation<pcl::PointXYZL> est;
+    est.setInputCloud (std::make_shared<pcl::PointCloud<pcl::PointXYZL>> ());
+    est.setIndices ({});
+    expectEmpty (est, "empty scene");
+  }
+  {
+    auto nan_cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZL>> ();
+    pcl::PointXYZL p;
+    p.x = std::numeric_limits<float>::quiet_NaN ();
+    p.y = std::numeric_limits<float>::infinity ();
+    p.z = 0.f;
+    p.label = pcl_ge_test::kTarget;
+    nan_cloud->resize (100, p);
+    pcl::GraspEnvelopeEstimation<pcl::PointXYZL> est;
+    est.setInputCloud (nan_cloud);
+    est.setTargetLabel (pcl_ge_test::kTarget);
+    expectEmpty (est, "only NaN / Inf points");
+  }
+  {
+    pcl::GraspEnvelopeEstimation<pcl::PointXYZL> est;
+    est.setInputCloud (s.scene.cloud);
+    est.setTargetLabel (99);  // no such object
+    expectEmpty (est, "target label absent");
+  }
+  {
+    // The primitive 2 m away from the target: no sample touches it.
+    pcl::GraspEnvelopeEstimation<pcl::PointXYZL> est;
+    est.setInputCloud (s.scene.cloud);
+    est.setTargetLabel (pcl_ge_test::kTarget);
+    pcl::GraspEnvelopePrimitive far = s.primitive;
+    Eigen::Isometry3f pose = far.getPose ();
+    pose.translation () += Eigen::Vector3f (2.f, 0.f, 0.f);
+    far.setPose (pose);
+    est.setPrimitive (far);
+    est.setCollisionMap (s.map);
+    EXPECT_TRUE (est.compute (envs));
+    EXPECT_TRUE (envs.empty ());
+    EXPECT_FALSE (est.getReason ().empty ());
+  }
+}

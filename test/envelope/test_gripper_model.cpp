@@ -1,0 +1,162 @@
+// GripperModel: presets, JSON IO, parameter hash, exact finger-cover intervals.
+#include <pcl_grasp_envelope/envelope/gripper_model.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+namespace {
+
+bool
+coveredAt (const pcl::GripperModel& g, const Eigen::Vector3f& p, float q, float margin)
+{
+  return g.fingerBox (1, q).contains (p, margin) || g.fingerBox (-1, q).contains (p, margin);
+}
+
+bool
+inIntervals (const std::vector<pcl::OpeningInterval>& v, float q, float tol)
+{
+  for (const auto& i : v)
+    if (q >= i.lo - tol && q <= i.hi + tol)
+      return true;
+  return false;
+}
+
+} // namespace
+
+TEST (GripperModel, PresetsAreValid)
+{
+  for (const auto& name : pcl::GripperModel::presetNames ())
+  {
+    pcl::GripperModel g;
+    ASSERT_TRUE (pcl::GripperModel::fromPreset (name, g)) << name;
+    std::string why;
+    EXPECT_TRUE (g.isValid (&why)) << name << ": " << why;
+    EXPECT_EQ (g.getName (), name);
+  }
+  pcl::GripperModel g;
+  EXPECT_FALSE (pcl::GripperModel::fromPreset ("no_such_gripper", g));
+}
+
+TEST (GripperModel, FingertipsMeetOnTheApproachAxisWhenClosed)
+{
+  const pcl::GripperModel g = pcl::GripperModel::velvetFingers ();
+  for (int side : {1, -1})
+  {
+    const pcl::OrientedBox b = g.fingerBox (side, 0.f);
+    const Eigen::Vector3f tip = b.center + b.axes.col (1) * b.half_extents.y ();
+    EXPECT_NEAR (tip.y (), 0.f, 1e-6f);
+    EXPECT_GT (tip.z (), 0.f);
+  }
+}
+
+TEST (GripperModel, ParallelJawOpensTo85mm)
+{
+  const pcl::GripperModel g = pcl::GripperModel::parallelJaw ();
+  const pcl::OrientedBox b = g.fingerBox (1, g.getOpeningMax ());
+  const Eigen::Vector3f tip = b.center + b.axes.col (1) * b.half_extents.y ();
+  EXPECT_NEAR (2.f * tip.y (), 0.085f, 1e-5f);
+}
+
+TEST (GripperModel, JsonRoundTripKeepsGeometryAndHash)
+{
+  const pcl::GripperModel g = pcl::GripperModel::parallelJaw ();
+  pcl::GripperModel back = pcl::GripperModel::velvetFingers ();
+  std::string why;
+  ASSERT_TRUE (pcl::GripperModel::fromJson (g.toJson (), back, &why)) << why;
+  EXPECT_EQ (back.getName (), "parallel_jaw");
+  EXPECT_EQ (back.parameterHash (), g.parameterHash ());
+  EXPECT_EQ (back.signature (), g.signature ());
+
+  const auto path = std::filesystem::temp_directory_path () / "pcl_ge_gripper_test.json";
+  ASSERT_TRUE (g.save (path.string ()));
+  pcl::GripperModel loaded;
+  ASSERT_TRUE (pcl::GripperModel::fromPresetOrFile (path.string (), loaded, &why)) << why;
+  EXPECT_EQ (loaded.parameterHash (), g.parameterHash ());
+  std::filesystem::remove (path);
+}
+
+TEST (GripperModel, HashDiffersForOtherGeometry)
+{
+  pcl::GripperModel a = pcl::GripperModel::velvetFingers ();
+  pcl::GripperModel b = a;
+  b.setOpeningMax (a.getOpeningMax () + 0.01f);
+  EXPECT_NE (a.parameterHash (), b.parameterHash ());
+  b = a;
+  b.setName ("renamed");
+  EXPECT_EQ (a.parameterHash (), b.parameterHash ());
+  EXPECT_NE (pcl::GripperModel::velvetFingers ().parameterHash (),
+             pcl::GripperModel::parallelJaw ().parameterHash ());
+}
+
+TEST (GripperModel, RejectsBadJson)
+{
+  pcl::GripperModel g;
+  std::string why;
+  EXPECT_FALSE (pcl::GripperModel::fromJson ("{not json", g, &why));
+  EXPECT_NE (why.find ("parse"), std::string::npos) << why;
+  EXPECT_FALSE (pcl::GripperModel::fromJson ("{\"palm\": {}, \"finger\": {}}", g, &why));
+  EXPECT_NE (why.find ("palm.center"), std::string::npos) << why;
+  {
+    std::string text = pcl::GripperModel::velvetFingers ().toJson ();
+    const auto pos = text.find ("\"length\": 0.11");
+    ASSERT_NE (pos, std::string::npos) << text;
+    text.replace (pos, 14, "\"length\": -0.1");
+    EXPECT_FALSE (pcl::GripperModel::fromJson (text, g, &why));
+    EXPECT_NE (why.find ("length"), std::string::npos) << why;
+  }
+  EXPECT_FALSE (pcl::GripperModel::fromPresetOrFile ("/no/such/file.json", g, &why));
+  EXPECT_NE (why.find ("velvet_fingers"), std::string::npos) << why;
+}
+
+TEST (GripperModel, CoverIntervalsMatchDenseOpeningScan)
+{
+  const unsigned seed = 20261213;
+  std::mt19937 rng (seed);
+  for (const auto& g : {pcl::GripperModel::velvetFingers (), pcl::GripperModel::parallelJaw ()})
+  {
+    const Eigen::AlignedBox3f box = g.boundingBox (0.02f);
+    std::uniform_real_distribution<float> ux (box.min ().x (), box.max ().x ());
+    std::uniform_real_distribution<float> uy (box.min ().y (), box.max ().y ());
+    std::uniform_real_distribution<float> uz (0.f, box.max ().z ());
+    std::vector<pcl::OpeningInterval> iv;
+    const int steps = 2000;
+    int covered_points = 0;
+    for (int n = 0; n < 3000; ++n)
+    {
+      const Eigen::Vector3f p (ux (rng), uy (rng), uz (rng));
+      const float margin = (n % 3 == 0) ? 0.005f : 0.f;
+      g.fingerCoverIntervals (p, margin, iv);
+      covered_points += iv.empty () ? 0 : 1;
+      for (int i = 0; i <= steps; ++i)
+      {
+        const float q = g.getOpeningMax () * i / steps;
+        const bool dense = coveredAt (g, p, q, margin);
+        // Tolerances absorb float rounding at interval ends only.
+        if (dense)
+          ASSERT_TRUE (inIntervals (iv, q, 1e-4f))
+              << g.getName () << " seed " << seed << " point " << p.transpose () << " q " << q;
+        else if (inIntervals (iv, q, -1e-3f))
+          ADD_FAILURE () << g.getName () << " seed " << seed << " point " << p.transpose ()
+                         << " q " << q << " is inside an interval but not covered";
+      }
+    }
+    EXPECT_GT (covered_points, 100) << g.getName ();
+  }
+}
+
+TEST (GripperModel, BoundingBoxContainsSweepAndPalm)
+{
+  const pcl::GripperModel g = pcl::GripperModel::velvetFingers ();
+  const Eigen::AlignedBox3f box = g.boundingBox ();
+  for (const auto& c : g.palmBox ().corners ())
+    EXPECT_TRUE (box.contains (c));
+  for (int i = 0; i <= 1000; ++i)
+    for (int side : {1, -1})
+      for (const auto& c : g.fingerBox (side, g.getOpeningMax () * i / 1000.f).corners ())
+        EXPECT_TRUE (box.contains (c)) << c.transpose ();
+}

@@ -1,0 +1,292 @@
+#include <pcl_grasp_envelope/common/pose_utils.h>
+#include <pcl_grasp_envelope/segmentation/target_primitive_fitting.h>
+
+#include <pcl/point_types.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+namespace {
+
+constexpr float kVoxel = 0.005f;  // the fine map resolution: the accuracy the issue asks for
+
+/** Points of a cylinder (centre, axis, radius, height) seen from \a camera: mantle and caps
+  * facing the camera, sampled at ~\a spacing, with Gaussian noise \a sigma along the normal. */
+pcl::PointCloud<pcl::PointXYZ>
+cylinderView (const Eigen::Vector3f& center, const Eigen::Vector3f& axis, float r, float h,
+              const Eigen::Vector3f& camera, float sigma, unsigned seed, float spacing = 0.003f)
+{
+  std::mt19937 rng (seed);
+  std::normal_distribution<float> noise (0.f, sigma);
+  const Eigen::Isometry3f frame = pcl::makePrimitivePose (center, axis);
+  pcl::PointCloud<pcl::PointXYZ> cloud;
+  auto emit = [&] (const Eigen::Vector3f& p_local, const Eigen::Vector3f& n_local) {
+    const Eigen::Vector3f p = frame * p_local;
+    const Eigen::Vector3f n = frame.linear () * n_local;
+    if (n.dot (camera - p) <= 0.f)
+      return;  // back-facing: a single-sided view
+    const Eigen::Vector3f q = p + noise (rng) * n;
+    cloud.push_back (pcl::PointXYZ (q.x (), q.y (), q.z ()));
+  };
+  const int na = static_cast<int> (2.f * M_PI * r / spacing), nh = static_cast<int> (h / spacing);
+  for (int i = 0; i < na; ++i)
+    for (int j = 0; j <= nh; ++j)
+    {
+      const float a = 2.f * M_PI * i / na, z = -0.5f * h + h * j / nh;
+      emit ({r * std::cos (a), r * std::sin (a), z}, {std::cos (a), std::sin (a), 0.f});
+    }
+  for (float x = -r; x <= r; x += spacing)
+    for (float y = -r; y <= r; y += spacing)
+      if (x * x + y * y < r * r)
+      {
+        emit ({x, y, 0.5f * h}, Eigen::Vector3f::UnitZ ());
+        emit ({x, y, -0.5f * h}, -Eigen::Vector3f::UnitZ ());
+      }
+  return cloud;
+}
+
+pcl::PointCloud<pcl::PointXYZ>
+sphereView (const Eigen::Vector3f& center, float r, const Eigen::Vector3f& camera, float sigma,
+            unsigned seed, float spacing = 0.003f)
+{
+  std::mt19937 rng (seed);
+  std::normal_distribution<float> noise (0.f, sigma);
+  pcl::PointCloud<pcl::PointXYZ> cloud;
+  const int nt = static_cast<int> (M_PI * r / spacing);
+  for (int i = 0; i <= nt; ++i)
+  {
+    const float t = M_PI * i / nt;
+    const int np = std::max (1, static_cast<int> (2.f * M_PI * r * std::sin (t) / spacing));
+    for (int j = 0; j < np; ++j)
+    {
+      const float p = 2.f * M_PI * j / np;
+      const Eigen::Vector3f n (std::sin (t) * std::cos (p), std::sin (t) * std::sin (p), std::cos (t));
+      const Eigen::Vector3f x = center + r * n;
+      if (n.dot (camera - x) <= 0.f)
+        continue;
+      const Eigen::Vector3f q = x + noise (rng) * n;
+      cloud.push_back (pcl::PointXYZ (q.x (), q.y (), q.z ()));
+    }
+  }
+  return cloud;
+}
+
+pcl::TargetPrimitive
+fit (const pcl::PointCloud<pcl::PointXYZ>& cloud,
+     pcl::TargetPrimitiveFitting<pcl::PointXYZ>::AxisSource axis_source =
+         pcl::TargetPrimitiveFitting<pcl::PointXYZ>::AxisSource::UP_VECTOR,
+     pcl::TargetPrimitiveFitting<pcl::PointXYZ>::ShapeChoice shape =
+         pcl::TargetPrimitiveFitting<pcl::PointXYZ>::ShapeChoice::AUTOMATIC)
+{
+  pcl::TargetPrimitiveFitting<pcl::PointXYZ> fitting;
+  fitting.setInputCloud (cloud.makeShared ());
+  fitting.setAxisSource (axis_source);
+  fitting.setShape (shape);
+  pcl::TargetPrimitive primitive;
+  EXPECT_TRUE (fitting.compute (primitive)) << fitting.getErrorMessage ();
+  return primitive;
+}
+
+using Fitting = pcl::TargetPrimitiveFitting<pcl::PointXYZ>;
+
+} // namespace
+
+TEST (TargetPrimitiveFitting, UprightCylinderFromOneSideWithinOneVoxel)
+{
+  // Random cans seen from the side and slightly above, 1.5 mm noise: every seed within 5 mm.
+  for (unsigned seed = 1; seed <= 10; ++seed)
+  {
+    std::mt19937 rng (seed);
+    std::uniform_real_distribution<float> radius (0.025f, 0.06f), height (0.08f, 0.2f), angle (0.f, 2.f * M_PI);
+    const float r = radius (rng), h = height (rng), a = angle (rng);
+    const Eigen::Vector3f center (0.3f, -0.1f, 0.5f * h + 0.7f);
+    const Eigen::Vector3f camera = center + Eigen::Vector3f (std::cos (a), std::sin (a), 0.4f);
+    const auto cloud = cylinderView (center, Eigen::Vector3f::UnitZ (), r, h, camera, 0.0015f, seed);
+    const pcl::TargetPrimitive p = fit (cloud);
+    SCOPED_TRACE ("seed " + std::to_string (seed) + " r " + std::to_string (r) + " h " + std::to_string (h));
+    EXPECT_EQ (p.shape, pcl::PrimitiveShape::CYLINDER);
+    EXPECT_NEAR (p.radius, r, kVoxel);
+    EXPECT_NEAR (p.height, h, kVoxel);
+    EXPECT_LT ((p.center () - center).norm (), kVoxel);
+    EXPECT_GT (p.axis ().dot (Eigen::Vector3f::UnitZ ()), 0.999f);
+    EXPECT_TRUE (pcl::isRigidTransform (p.pose));
+    EXPECT_FALSE (p.manual);
+    EXPECT_GT (p.inlier_fraction, 0.9f);
+  }
+}
+
+TEST (TargetPrimitiveFitting, TiltedCylinderAxisFromNormals)
+{
+  for (unsigned seed = 1; seed <= 5; ++seed)
+  {
+    std::mt19937 rng (seed);
+    std::uniform_real_distribution<float> tilt (-0.6f, 0.6f);
+    const Eigen::Vector3f axis = Eigen::Vector3f (tilt (rng), tilt (rng), 1.f).normalized ();
+    const Eigen::Vector3f center (0.f, 0.f, 0.8f);
+    const float r = 0.04f, h = 0.18f;
+    const auto cloud = cylinderView (center, axis, r, h, center + Eigen::Vector3f (0.6f, 0.1f, 0.2f), 0.001f, seed);
+    const pcl::TargetPrimitive p = fit (cloud, Fitting::AxisSource::NORMALS, Fitting::ShapeChoice::CYLINDER);
+    SCOPED_TRACE ("seed " + std::to_string (seed));
+    EXPECT_GT (std::abs (p.axis ().dot (axis)), std::cos (3.f * M_PI / 180.f));
+    EXPECT_NEAR (p.radius, r, kVoxel);
+    EXPECT_NEAR (p.height, h, kVoxel);
+    EXPECT_LT ((p.center () - center).norm (), kVoxel);
+  }
+}
+
+TEST (TargetPrimitiveFitting, ElongatedCylinderAxisFromPCA)
+{
+  const Eigen::Vector3f axis = Eigen::Vector3f (1.f, 0.2f, 0.1f).normalized ();  // a bottle lying down
+  const Eigen::Vector3f center (0.1f, 0.2f, 0.03f);
+  const float r = 0.03f, h = 0.3f;
+  const auto cloud = cylinderView (center, axis, r, h, center + Eigen::Vector3f (0.f, -0.3f, 0.6f), 0.001f, 3);
+  const pcl::TargetPrimitive p = fit (cloud, Fitting::AxisSource::PCA, Fitting::ShapeChoice::CYLINDER);
+  EXPECT_GT (std::abs (p.axis ().dot (axis)), std::cos (2.f * M_PI / 180.f));
+  EXPECT_NEAR (p.radius, r, kVoxel);
+  EXPECT_NEAR (p.height, h, kVoxel);
+  EXPECT_LT ((p.center () - center).norm (), kVoxel);
+  EXPECT_GE (p.axis ().z (), 0.f);  // oriented towards the up vector
+}
+
+TEST (TargetPrimitiveFitting, SphereFromOneSideWithinOneVoxel)
+{
+  for (unsigned seed = 1; seed <= 10; ++seed)
+  {
+    std::mt19937 rng (seed);
+    std::uniform_real_distribution<float> radius (0.03f, 0.08f), angle (0.f, 2.f * M_PI);
+    const float r = radius (rng), a = angle (rng);
+    const Eigen::Vector3f center (-0.2f, 0.4f, r + 0.7f);
+    const auto cloud = sphereView (center, r, center + Eigen::Vector3f (std::cos (a), std::sin (a), 0.5f), 0.0015f, seed);
+    const pcl::TargetPrimitive p = fit (cloud);
+    SCOPED_TRACE ("seed " + std::to_string (seed) + " r " + std::to_string (r));
+    EXPECT_EQ (p.shape, pcl::PrimitiveShape::SPHERE);
+    EXPECT_NEAR (p.radius, r, kVoxel);
+    EXPECT_NEAR (p.height, 2.f * r, 2.f * kVoxel);
+    EXPECT_LT ((p.center () - center).norm (), kVoxel);
+    EXPECT_GT (p.axis ().z (), 0.999f);  // z up for the sphere (DESIGN.md)
+    EXPECT_LT (p.sphere_cost, p.cylinder_cost);
+  }
+}
+
+TEST (TargetPrimitiveFitting, AutomaticChoiceFollowsTheResidual)
+{
+  const Eigen::Vector3f c (0.f, 0.f, 0.1f), cam (0.7f, 0.f, 0.4f);
+  const pcl::TargetPrimitive on_cylinder = fit (cylinderView (c, Eigen::Vector3f::UnitZ (), 0.04f, 0.12f, cam, 0.001f, 7));
+  EXPECT_EQ (on_cylinder.shape, pcl::PrimitiveShape::CYLINDER);
+  EXPECT_LT (on_cylinder.cylinder_cost, on_cylinder.sphere_cost);
+  const pcl::TargetPrimitive on_sphere = fit (sphereView (c, 0.05f, cam, 0.001f, 7));
+  EXPECT_EQ (on_sphere.shape, pcl::PrimitiveShape::SPHERE);
+}
+
+TEST (TargetPrimitiveFitting, ForcedShapeOverridesTheResidual)
+{
+  const auto cloud = sphereView ({0.f, 0.f, 0.f}, 0.05f, {0.7f, 0.f, 0.3f}, 0.001f, 2);
+  const pcl::TargetPrimitive p = fit (cloud, Fitting::AxisSource::UP_VECTOR, Fitting::ShapeChoice::CYLINDER);
+  EXPECT_EQ (p.shape, pcl::PrimitiveShape::CYLINDER);
+  EXPECT_EQ (p.sphere_cost, 0.f);  // not fitted
+}
+
+TEST (TargetPrimitiveFitting, OutliersAndNaNsDoNotMoveTheFit)
+{
+  const Eigen::Vector3f center (0.f, 0.f, 0.06f);
+  auto cloud = cylinderView (center, Eigen::Vector3f::UnitZ (), 0.035f, 0.12f, {0.8f, 0.2f, 0.4f}, 0.001f, 5);
+  std::mt19937 rng (5);
+  std::uniform_real_distribution<float> u (-0.15f, 0.15f);
+  const std::size_t n = cloud.size ();
+  for (std::size_t i = 0; i < n / 20; ++i)  // 5 % clutter around the object
+    cloud.push_back (pcl::PointXYZ (u (rng), u (rng), 0.06f + u (rng)));
+  const float nan = std::numeric_limits<float>::quiet_NaN ();
+  for (int i = 0; i < 100; ++i)
+    cloud.push_back (pcl::PointXYZ (nan, nan, nan));
+  const pcl::TargetPrimitive p = fit (cloud);
+  EXPECT_EQ (p.shape, pcl::PrimitiveShape::CYLINDER);
+  EXPECT_NEAR (p.radius, 0.035f, kVoxel);
+  EXPECT_LT ((p.center () - center).norm (), kVoxel);
+  EXPECT_EQ (p.num_points, cloud.size () - 100);
+}
+
+TEST (TargetPrimitiveFitting, TooFewPointsIsAClearError)
+{
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud (new pcl::PointCloud<pcl::PointXYZ>);
+  for (int i = 0; i < 10; ++i)
+    cloud->push_back (pcl::PointXYZ (0.01f * i, 0.f, 0.f));
+  const float nan = std::numeric_limits<float>::quiet_NaN ();
+  for (int i = 0; i < 50; ++i)
+    cloud->push_back (pcl::PointXYZ (nan, nan, nan));  // NaNs do not count
+  Fitting fitting;
+  fitting.setInputCloud (cloud);
+  pcl::TargetPrimitive p;
+  EXPECT_FALSE (fitting.compute (p));
+  EXPECT_NE (fitting.getErrorMessage ().find ("too few finite points"), std::string::npos)
+      << fitting.getErrorMessage ();
+  EXPECT_NE (fitting.getErrorMessage ().find ("10"), std::string::npos);
+}
+
+TEST (TargetPrimitiveFitting, NoInputIsAClearError)
+{
+  Fitting fitting;
+  pcl::TargetPrimitive p;
+  EXPECT_FALSE (fitting.compute (p));
+  EXPECT_NE (fitting.getErrorMessage ().find ("no input"), std::string::npos);
+}
+
+TEST (TargetPrimitiveFitting, ManualPrimitiveBypassesFitting)
+{
+  pcl::TargetPrimitive manual;
+  manual.shape = pcl::PrimitiveShape::CYLINDER;
+  manual.pose = pcl::makePrimitivePose ({0.1f, 0.2f, 0.3f}, {0.f, 0.f, 1.f});
+  manual.radius = 0.04f;
+  manual.height = 0.1f;
+  Fitting fitting;  // no input needed
+  fitting.setManualPrimitive (manual);
+  pcl::TargetPrimitive p;
+  ASSERT_TRUE (fitting.compute (p));
+  EXPECT_TRUE (p.manual);
+  EXPECT_TRUE (p.pose.isApprox (manual.pose));
+  EXPECT_EQ (p.radius, 0.04f);
+
+  manual.pose.linear () *= 2.f;  // a scaling is not a pose
+  fitting.setManualPrimitive (manual);
+  EXPECT_FALSE (fitting.compute (p));
+  EXPECT_NE (fitting.getErrorMessage ().find ("rigid"), std::string::npos);
+  manual.pose = Eigen::Isometry3f::Identity ();
+  manual.radius = -1.f;
+  fitting.setManualPrimitive (manual);
+  EXPECT_FALSE (fitting.compute (p));
+}
+
+TEST (TargetPrimitiveFitting, ClassNamesSuggestAShape)
+{
+  pcl::PrimitiveShape s;
+  ASSERT_TRUE (pcl::shapeForClass ("Can", s));
+  EXPECT_EQ (s, pcl::PrimitiveShape::CYLINDER);
+  ASSERT_TRUE (pcl::shapeForClass ("ball", s));
+  EXPECT_EQ (s, pcl::PrimitiveShape::SPHERE);
+  EXPECT_FALSE (pcl::shapeForClass ("box", s));
+}
+
+TEST (TargetPrimitiveFitting, WorksOnLabelledPointTypes)
+{
+  const auto xyz = cylinderView ({0.f, 0.f, 0.05f}, Eigen::Vector3f::UnitZ (), 0.03f, 0.1f, {0.6f, 0.f, 0.3f}, 0.001f, 9);
+  pcl::PointCloud<pcl::PointXYZRGBL>::Ptr cloud (new pcl::PointCloud<pcl::PointXYZRGBL>);
+  pcl::Indices indices;
+  for (const auto& p : xyz)
+  {
+    pcl::PointXYZRGBL q;
+    q.x = p.x; q.y = p.y; q.z = p.z; q.label = 3;
+    indices.push_back (static_cast<int> (cloud->size ()));
+    cloud->push_back (q);
+    q.x += 1.f;  // a second object, excluded by the indices
+    cloud->push_back (q);
+  }
+  pcl::TargetPrimitiveFitting<pcl::PointXYZRGBL> fitting;
+  fitting.setInputCloud (cloud);
+  fitting.setIndices (std::make_shared<pcl::Indices> (indices));
+  pcl::TargetPrimitive p;
+  ASSERT_TRUE (fitting.compute (p)) << fitting.getErrorMessage ();
+  EXPECT_NEAR (p.radius, 0.03f, kVoxel);
+  EXPECT_LT (std::abs (p.center ().x ()), kVoxel);
+}
