@@ -2,9 +2,9 @@
 // its camera poses into a block-sparse TSDF volume, and writes the volume and its mesh.
 #include <pcl_grasp_envelope/io/depth_image.h>
 #include <pcl_grasp_envelope/io/frame_sequence.h>
+#include <pcl_grasp_envelope/tsdf/sparse_tsdf_volume.h>
 #include <pcl_grasp_envelope/tsdf/surface_distance.h>
 #include <pcl_grasp_envelope/tsdf/tsdf_mesher.h>
-#include <pcl_grasp_envelope/tsdf/sparse_tsdf_volume.h>
 
 #include <pcl/common/transforms.h>
 #include <pcl/console/print.h>

@@ -18,8 +18,9 @@ int
 main (int argc, char** argv)
 {
   std::vector<std::string> inputs;
-  po::options_description opts ("pcl_ge_inspect [PATH...]: describe PCD files (a directory is searched recursively;\n"
-                                "default: the shared data root " PCL_GE_DEFAULT_DATA ")\nOptions");
+  po::options_description opts (
+    "pcl_ge_inspect [PATH...]: describe PCD files (a directory is searched recursively;\n"
+    "default: the shared data root " PCL_GE_DEFAULT_DATA ")\nOptions");
   opts.add_options () ("help,h", "this help") ("input", po::value (&inputs), "PCD file or directory");
   po::positional_options_description pos;
   pos.add ("input", -1);

@@ -8,9 +8,9 @@
 #if PCL_GE_HAVE_OPENNI2
 #include <pcl_grasp_envelope/io/openni2_frame_source.h>
 #endif
-#include <pcl_grasp_envelope/simulation/simulator_frame_source.h>
-#include <pcl_grasp_envelope/pipeline/grasp_envelope_pipeline.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope_set.h>
+#include <pcl_grasp_envelope/pipeline/grasp_envelope_pipeline.h>
+#include <pcl_grasp_envelope/simulation/simulator_frame_source.h>
 #include <pcl_grasp_envelope/tsdf/tsdf_mesher.h>
 #if PCL_GE_HAVE_VISUALIZATION
 #include <pcl_grasp_envelope/visualization/grasp_envelope_visualizer.h>
@@ -104,7 +104,8 @@ printSummary (const pcl::FrameSource& source, const pcl::GraspEnvelopePipelineRe
             << (r.labelled ? ", instance labels (semantic multi-map)" : ", no labels (one TSDF + clusters)")
             << (r.has_poses ? "" : ", no poses (static camera)") << "\n";
   std::cout << "objects     " << r.objects.size () << "; target " << r.target_id << ": "
-            << pcl::primitiveShapeName (r.target.shape) << std::setprecision (3) << " r " << r.target.radius << " m";
+            << pcl::primitiveShapeName (r.target.shape) << std::setprecision (3) << " r " << r.target.radius
+            << " m";
   if (r.target.shape == pcl::PrimitiveShape::CYLINDER)
     std::cout << ", h " << r.target.height << " m";
   const Eigen::Vector3f c = r.target.center ();

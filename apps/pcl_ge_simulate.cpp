@@ -21,22 +21,22 @@ main (int argc, char** argv)
   std::uint64_t seed = 1;
   int objects = 5, frames = 30;
   po::options_description opts (
-      "pcl_ge_simulate -o DIR [options]: simulated shelf/table scene seen by an Xtion-like sensor.\n"
-      "Writes DIR/frame-NNNNNN.pcd (organized PointXYZRGBL, label = instance id), DIR/poses.txt (TUM,\n"
-      "camera-to-map), DIR/scene_mesh.ply, DIR/object-<id>.ply and DIR/ground_truth.json.\nOptions");
-  opts.add_options () ("help,h", "this help")
-      ("output,o", po::value (&out_dir), "output directory (created if needed)")
-      ("scene", po::value (&scene_kind)->default_value (scene_kind), "scene kind: shelf | table")
-      ("seed", po::value (&seed)->default_value (seed), "random seed of layout, camera shake and noise")
-      ("objects", po::value (&objects)->default_value (objects), "number of objects incl. the target (1-12)")
-      ("target-kind", po::value (&target_kind)->default_value (target_kind),
-       "kind of the target: bottle | mug | box | ball | plush_toy | brick_stack")
-      ("cameras", po::value (&cameras)->default_value (cameras),
-       "robot (three observation poses) | handheld (an arc of --frames frames)")
-      ("frames", po::value (&frames)->default_value (frames), "number of hand-held frames")
-      ("no-noise", "render clean depth (range limits only)")
-      ("depth-png", "also write DIR/depth/frame-NNNNNN.depth.png (mm) + .pose.txt (7-Scenes layout)")
-      ("quiet,q", "print nothing but errors");
+    "pcl_ge_simulate -o DIR [options]: simulated shelf/table scene seen by an Xtion-like sensor.\n"
+    "Writes DIR/frame-NNNNNN.pcd (organized PointXYZRGBL, label = instance id), DIR/poses.txt (TUM,\n"
+    "camera-to-map), DIR/scene_mesh.ply, DIR/object-<id>.ply and DIR/ground_truth.json.\nOptions");
+  opts.add_options () ("help,h", "this help") ("output,o", po::value (&out_dir),
+                                               "output directory (created if needed)") (
+    "scene", po::value (&scene_kind)->default_value (scene_kind), "scene kind: shelf | table") (
+    "seed", po::value (&seed)->default_value (seed), "random seed of layout, camera shake and noise") (
+    "objects", po::value (&objects)->default_value (objects), "number of objects incl. the target (1-12)") (
+    "target-kind", po::value (&target_kind)->default_value (target_kind),
+    "kind of the target: bottle | mug | box | ball | plush_toy | brick_stack") (
+    "cameras", po::value (&cameras)->default_value (cameras),
+    "robot (three observation poses) | handheld (an arc of --frames frames)") (
+    "frames", po::value (&frames)->default_value (frames),
+    "number of hand-held frames") ("no-noise", "render clean depth (range limits only)") (
+    "depth-png", "also write DIR/depth/frame-NNNNNN.depth.png (mm) + .pose.txt (7-Scenes layout)") (
+    "quiet,q", "print nothing but errors");
   po::variables_map vm;
   try
   {
@@ -111,19 +111,21 @@ main (int argc, char** argv)
     return 0;
   std::cout << scene_kind << " scene, seed " << seed << ", " << scene.objects.size () << " objects, "
             << scene.frames.size () << " frames (" << cameras << ")\n";
-  std::cout << std::left << std::setw (4) << "id" << std::setw (13) << "kind" << std::setw (28) << "centre (m)"
-            << std::setw (10) << "primitive" << "size (m)\n";
+  std::cout << std::left << std::setw (4) << "id" << std::setw (13) << "kind" << std::setw (28)
+            << "centre (m)" << std::setw (10) << "primitive"
+            << "size (m)\n";
   for (const auto& o : scene.objects)
   {
     std::ostringstream c, s;
-    c << std::fixed << std::setprecision (3) << o.primitive.center.x () << " " << o.primitive.center.y () << " "
-      << o.primitive.center.z ();
+    c << std::fixed << std::setprecision (3) << o.primitive.center.x () << " " << o.primitive.center.y ()
+      << " " << o.primitive.center.z ();
     s << std::fixed << std::setprecision (3) << "r " << o.primitive.radius;
     if (o.primitive.type == pcl::PrimitiveShape::CYLINDER)
       s << " h " << o.primitive.height;
-    std::cout << std::setw (4) << o.id << std::setw (13) << pcl::simulatedObjectKindName (o.kind) << std::setw (28) << c.str ()
-              << std::setw (10) << (o.primitive.type == pcl::PrimitiveShape::CYLINDER ? "cylinder" : "sphere")
-              << s.str () << (o.id == scene.target_id ? "   <- target" : "") << "\n";
+    std::cout << std::setw (4) << o.id << std::setw (13) << pcl::simulatedObjectKindName (o.kind)
+              << std::setw (28) << c.str () << std::setw (10)
+              << (o.primitive.type == pcl::PrimitiveShape::CYLINDER ? "cylinder" : "sphere") << s.str ()
+              << (o.id == scene.target_id ? "   <- target" : "") << "\n";
   }
   std::size_t valid = 0, total = 0;
   for (const auto& f : scene.frames)
@@ -132,8 +134,9 @@ main (int argc, char** argv)
       ++total;
       valid += std::isfinite (p.z) ? 1 : 0;
     }
-  std::cout << std::fixed << std::setprecision (1) << "valid pixels " << 100.0 * valid / std::max<std::size_t> (total, 1)
-            << "%, render " << std::chrono::duration<double, std::milli> (t1 - t0).count () << " ms, write "
+  std::cout << std::fixed << std::setprecision (1) << "valid pixels "
+            << 100.0 * valid / std::max<std::size_t> (total, 1) << "%, render "
+            << std::chrono::duration<double, std::milli> (t1 - t0).count () << " ms, write "
             << std::chrono::duration<double, std::milli> (t2 - t1).count () << " ms -> " << out_dir << "\n";
   return 0;
 }

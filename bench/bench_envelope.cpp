@@ -36,9 +36,9 @@
 
 #include <benchmark/benchmark.h>
 
-#include <support/cluttered_scene.h>
 #include <filesystem>
 #include <string>
+#include <support/cluttered_scene.h>
 
 #ifdef PCL_GE_HAVE_FCL
 #include <fcl/fcl.h>

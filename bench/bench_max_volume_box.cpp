@@ -98,7 +98,8 @@ BM_MaxVolumeBox_ExhaustiveReference_15x20x7 (benchmark::State& state)
     m = (rng () % 100) < static_cast<unsigned> (state.range (0));
   pcl::IndexBox box;
   for (auto _ : state)
-    benchmark::DoNotOptimize (pcl::grasp_envelope::reference::maxVolumeBoxExhaustive (dims, {false, true, false}, mask, box));
+    benchmark::DoNotOptimize (
+      pcl::grasp_envelope::reference::maxVolumeBoxExhaustive (dims, {false, true, false}, mask, box));
   pcl::MaxVolumeBox fast (dims, {false, true, false});
   fast.setInputMask (mask);
   pcl::IndexBox fast_box;

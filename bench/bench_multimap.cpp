@@ -11,12 +11,12 @@
 // best envelope and the number of valid samples, for both unknown-space policies.
 #include <pcl_grasp_envelope/envelope/collision_map.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope_estimation.h>
-#include <pcl_grasp_envelope/pipeline/instance_primitive_fitting.h>
-#include <pcl_grasp_envelope/tsdf/multi_tsdf_map.h>
 #include <pcl_grasp_envelope/envelope/point_cloud_occupancy_source.h>
+#include <pcl_grasp_envelope/pipeline/instance_primitive_fitting.h>
 #include <pcl_grasp_envelope/raycast/raycast_scene.h>
-#include <pcl_grasp_envelope/simulation/scene_simulator.h>
 #include <pcl_grasp_envelope/simulation/indexed_triangle_mesh.h>
+#include <pcl_grasp_envelope/simulation/scene_simulator.h>
+#include <pcl_grasp_envelope/tsdf/multi_tsdf_map.h>
 #include <pcl_grasp_envelope/tsdf/sparse_tsdf_volume.h>
 
 #include <benchmark/benchmark.h>
@@ -66,7 +66,8 @@ scene (int n)
     const float x = (col - 0.5f * (columns - 1)) * 0.16f + (row % 2) * 0.04f;
     const float y = -0.15f + row * 0.09f;
     const float h = 0.08f + 0.03f * row + 0.01f * (i % 3);
-    pcl::IndexedTriangleMesh c = pcl::grasp_envelope::mesh_primitives::cylinder (0.025f + 0.002f * (i % 4), h, 64);
+    pcl::IndexedTriangleMesh c
+      = pcl::grasp_envelope::mesh_primitives::cylinder (0.025f + 0.002f * (i % 4), h, 64);
     c.transform (Eigen::Affine3f (Eigen::Translation3f (x, y, 0.f)));
     raycast.addMesh (c.vertices, c.triangles, static_cast<std::uint32_t> (i + 1));
   }

@@ -11,10 +11,10 @@
 #include <pcl_grasp_envelope/io/frame_sequence.h>
 #include <pcl_grasp_envelope/io/pose_io.h>
 #include <pcl_grasp_envelope/raycast/raycast_scene.h>
-#include <pcl_grasp_envelope/tsdf/surface_raycaster.h>
 #include <pcl_grasp_envelope/simulation/indexed_triangle_mesh.h>
-#include <pcl_grasp_envelope/tsdf/tsdf_mesher.h>
 #include <pcl_grasp_envelope/tsdf/sparse_tsdf_volume.h>
+#include <pcl_grasp_envelope/tsdf/surface_raycaster.h>
+#include <pcl_grasp_envelope/tsdf/tsdf_mesher.h>
 
 #ifdef PCL_GE_HAVE_OPEN3D
 #include "peers/open3d_tsdf_peer.h"
@@ -321,7 +321,10 @@ aisleMesh ()
 {
   pcl::IndexedTriangleMesh scene;
   auto add = [&] (const Eigen::Vector3f& centre, const Eigen::Vector3f& size)
-  { scene.append (pcl::grasp_envelope::mesh_primitives::box (size), Eigen::Affine3f (Eigen::Translation3f (centre))); };
+  {
+    scene.append (pcl::grasp_envelope::mesh_primitives::box (size),
+                  Eigen::Affine3f (Eigen::Translation3f (centre)));
+  };
   add ({5.f, 0.f, -0.01f}, {10.f, 3.f, 0.02f}); // floor
   std::mt19937 rng (7);
   std::uniform_real_distribution<float> unit (0.f, 1.f);

@@ -1,15 +1,16 @@
 #include "open3d_tsdf_peer.h"
 
+#include <Eigen/Core>
+
 #include <open3d/camera/PinholeCameraIntrinsic.h>
 #include <open3d/geometry/Image.h>
-#include <open3d/geometry/RGBDImage.h>
 #include <open3d/geometry/IndexedTriangleMesh.h>
+#include <open3d/geometry/RGBDImage.h>
 #include <open3d/pipelines/integration/ScalableTSDFVolume.h>
 #include <open3d/pipelines/integration/UniformTSDFVolume.h>
 
-#include <Eigen/Core>
-
-namespace {
+namespace
+{
 
 namespace o3i = open3d::pipelines::integration;
 
@@ -18,8 +19,8 @@ class Peer : public pcl_ge_bench::Open3DTSDFPeer
 public:
   explicit Peer (std::unique_ptr<o3i::SparseTSDFVolume> volume) : volume_ (std::move (volume)) {}
 
-  void
-  setFrame (const std::uint16_t* depth, int width, int height, double depth_scale, double max_depth) override
+  void setFrame (const std::uint16_t* depth, int width, int height, double depth_scale,
+                 double max_depth) override
   {
     open3d::geometry::Image d, c;
     d.Prepare (width, height, 1, 2);
@@ -33,8 +34,7 @@ public:
     height_ = height;
   }
 
-  void
-  integrate (double fx, double fy, double cx, double cy, const float camera_to_map[16]) override
+  void integrate (double fx, double fy, double cx, double cy, const float camera_to_map[16]) override
   {
     const open3d::camera::PinholeCameraIntrinsic k (width_, height_, fx, fy, cx, cy);
     const Eigen::Matrix4d pose = Eigen::Map<const Eigen::Matrix4f> (camera_to_map).cast<double> ();
@@ -42,11 +42,9 @@ public:
     volume_->Integrate (*image_, k, pose.inverse ());
   }
 
-  void
-  reset () override { volume_->Reset (); }
+  void reset () override { volume_->Reset (); }
 
-  std::size_t
-  meshVertices () override { return volume_->ExtractTriangleMesh ()->vertices_.size (); }
+  std::size_t meshVertices () override { return volume_->ExtractTriangleMesh ()->vertices_.size (); }
 
 private:
   std::unique_ptr<o3i::SparseTSDFVolume> volume_;
@@ -60,13 +58,14 @@ std::unique_ptr<pcl_ge_bench::Open3DTSDFPeer>
 pcl_ge_bench::Open3DTSDFPeer::scalable (double voxel, double truncation)
 {
   return std::make_unique<Peer> (
-      std::make_unique<o3i::ScalableTSDFVolume> (voxel, truncation, o3i::SparseTSDFVolumeColorType::NoColor));
+    std::make_unique<o3i::ScalableTSDFVolume> (voxel, truncation, o3i::SparseTSDFVolumeColorType::NoColor));
 }
 
 std::unique_ptr<pcl_ge_bench::Open3DTSDFPeer>
-pcl_ge_bench::Open3DTSDFPeer::uniform (double voxel, double truncation, int resolution, const double origin[3])
+pcl_ge_bench::Open3DTSDFPeer::uniform (double voxel, double truncation, int resolution,
+                                       const double origin[3])
 {
   return std::make_unique<Peer> (std::make_unique<o3i::UniformTSDFVolume> (
-      voxel * resolution, resolution, truncation, o3i::SparseTSDFVolumeColorType::NoColor,
-      Eigen::Vector3d (origin[0], origin[1], origin[2])));
+    voxel * resolution, resolution, truncation, o3i::SparseTSDFVolumeColorType::NoColor,
+    Eigen::Vector3d (origin[0], origin[1], origin[2])));
 }

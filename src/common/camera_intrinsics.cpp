@@ -35,14 +35,17 @@ pcl::CameraIntrinsics
 pcl::CameraIntrinsics::scaled (float factor) const
 {
   // Pixel centres at integers: a pixel-centre coordinate c maps to (c + ½)·f − ½.
-  return {fx * factor, fy * factor, (cx + 0.5f) * factor - 0.5f, (cy + 0.5f) * factor - 0.5f,
+  return {fx * factor,
+          fy * factor,
+          (cx + 0.5f) * factor - 0.5f,
+          (cy + 0.5f) * factor - 0.5f,
           static_cast<int> (std::lround (width * factor)),
           static_cast<int> (std::lround (height * factor))};
 }
 
-#define PCL_GE_INSTANTIATE_INTRINSICS(T)                                                   \
-  template bool pcl::estimateIntrinsicsFromOrganizedCloud<T> (                             \
-      const pcl::PointCloud<T>&, CameraIntrinsics&, std::string*, float*);
+#define PCL_GE_INSTANTIATE_INTRINSICS(T)                                                                     \
+  template bool pcl::estimateIntrinsicsFromOrganizedCloud<T> (const pcl::PointCloud<T>&, CameraIntrinsics&,  \
+                                                              std::string*, float*);
 PCL_GE_INSTANTIATE_INTRINSICS (pcl::PointXYZ)
 PCL_GE_INSTANTIATE_INTRINSICS (pcl::PointXYZRGB)
 PCL_GE_INSTANTIATE_INTRINSICS (pcl::PointXYZRGBA)

@@ -5,11 +5,16 @@ pcl::cellLabelName (CellLabel label)
 {
   switch (label)
   {
-    case CellLabel::FREE: return "free";
-    case CellLabel::UNKNOWN: return "unknown";
-    case CellLabel::BACKGROUND: return "background";
-    case CellLabel::OTHER_OBJECT: return "other";
-    case CellLabel::TARGET: return "target";
+  case CellLabel::FREE:
+    return "free";
+  case CellLabel::UNKNOWN:
+    return "unknown";
+  case CellLabel::BACKGROUND:
+    return "background";
+  case CellLabel::OTHER_OBJECT:
+    return "other";
+  case CellLabel::TARGET:
+    return "target";
   }
   return "invalid";
 }

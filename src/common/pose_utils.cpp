@@ -9,8 +9,8 @@ pcl::isRigidTransform (const Eigen::Matrix4f& t, float tolerance, std::string* w
   std::ostringstream reason;
   if (!t.allFinite ())
     reason << "the transform has non-finite entries";
-  else if (!t.row (3).isApprox (Eigen::RowVector4f (0, 0, 0, 1), tolerance) &&
-           (t.row (3) - Eigen::RowVector4f (0, 0, 0, 1)).norm () > tolerance)
+  else if (!t.row (3).isApprox (Eigen::RowVector4f (0, 0, 0, 1), tolerance)
+           && (t.row (3) - Eigen::RowVector4f (0, 0, 0, 1)).norm () > tolerance)
     reason << "the bottom row is not [0 0 0 1]";
   else
   {

@@ -14,7 +14,8 @@
 #include <limits>
 #include <sstream>
 
-namespace {
+namespace
+{
 
 constexpr char kMagic[8] = {'P', 'C', 'L', 'G', 'E', 'C', 'M', 'P'};
 constexpr std::uint32_t kVersion = 1;
@@ -56,8 +57,7 @@ struct RawEntry
   std::uint16_t step;
   std::uint8_t lo;
   std::uint8_t hi;
-  bool
-  operator< (const RawEntry& o) const
+  bool operator<(const RawEntry& o) const
   {
     if (key != o.key)
       return key < o.key;
@@ -93,7 +93,8 @@ polarExtentOf (const Eigen::AlignedBox3f& b)
   e.full_circle = e.rho_min <= 0.f;
   if (!e.full_circle)
   {
-    const double mid = std::atan2 (0.5 * (b.min ().y () + b.max ().y ()), 0.5 * (b.min ().x () + b.max ().x ()));
+    const double mid
+      = std::atan2 (0.5 * (b.min ().y () + b.max ().y ()), 0.5 * (b.min ().x () + b.max ().x ()));
     e.angle_lo = e.angle_hi = 0.0;
     for (int i = 0; i < 4; ++i)
     {
@@ -110,13 +111,15 @@ polarExtentOf (const Eigen::AlignedBox3f& b)
   return e;
 }
 
-template <typename T> void
+template <typename T>
+void
 appendPod (std::string& out, const std::vector<T>& v)
 {
   out.append (reinterpret_cast<const char*> (v.data ()), v.size () * sizeof (T));
 }
 
-template <typename T> void
+template <typename T>
+void
 readPod (const char*& p, std::vector<T>& v, std::size_t n)
 {
   v.resize (n);
@@ -147,11 +150,11 @@ pcl::CollisionMap::getEntryCount () const
 std::size_t
 pcl::CollisionMap::getMemoryBytes () const
 {
-  return ring_bins_per_step_.size () * sizeof (std::uint16_t) +
-         ring_key_base_.size () * sizeof (std::uint32_t) +
-         (palm_offsets_.size () + finger_offsets_.size ()) * sizeof (std::uint32_t) +
-         palm_runs_.size () * sizeof (PalmRun) + finger_runs_.size () * sizeof (FingerRun) +
-         opening_lo_.size () + opening_hi_.size ();
+  return ring_bins_per_step_.size () * sizeof (std::uint16_t)
+         + ring_key_base_.size () * sizeof (std::uint32_t)
+         + (palm_offsets_.size () + finger_offsets_.size ()) * sizeof (std::uint32_t)
+         + palm_runs_.size () * sizeof (PalmRun) + finger_runs_.size () * sizeof (FingerRun)
+         + opening_lo_.size () + opening_hi_.size ();
 }
 
 bool
@@ -161,18 +164,18 @@ pcl::CollisionMap::isCompatible (const GripperModel& gripper, const GraspEnvelop
   if (empty ())
     return setWhy (why, "the collision map is empty (not built or loaded)");
   if (gripper.parameterHash () != gripper_.parameterHash ())
-    return setWhy (why, "the collision map was built for another gripper: map '" + gripper_.getName () +
-                            "' (" + gripper_.signature () + "), requested '" + gripper.getName () +
-                            "' (" + gripper.signature () + ")");
+    return setWhy (why, "the collision map was built for another gripper: map '" + gripper_.getName () + "' ("
+                          + gripper_.signature () + "), requested '" + gripper.getName () + "' ("
+                          + gripper.signature () + ")");
   if (!primitive.sameGrid (primitive_))
-    return setWhy (why, "the collision map was built for another primitive: map " +
-                            primitive_.getParameterSignature () + ", requested " +
-                            primitive.getParameterSignature ());
+    return setWhy (why, "the collision map was built for another primitive: map "
+                          + primitive_.getParameterSignature () + ", requested "
+                          + primitive.getParameterSignature ());
   if (!(std::abs (resolution - resolution_) <= 1e-6f * std::max (1.f, resolution_)))
   {
     std::ostringstream s;
-    s << "the collision map was built for another resolution: map " << resolution_
-      << " m, requested " << resolution << " m";
+    s << "the collision map was built for another resolution: map " << resolution_ << " m, requested "
+      << resolution << " m";
     return setWhy (why, s.str ());
   }
   return true;
@@ -191,9 +194,10 @@ pcl::CollisionMap::save (const std::string& path) const
   h["gripper_hash"] = hex64 (gripper_.parameterHash ());
   nlohmann::ordered_json axes = nlohmann::json::array ();
   for (const auto& a : primitive_.getAxes ())
-    axes.push_back ({{"name", a.name}, {"min", a.min}, {"max", a.max}, {"samples", a.samples}, {"wrap", a.wrap}});
-  h["primitive"] = {{"type", primitive_.getTypeName ()}, {"axes", axes},
-                    {"signature", primitive_.getParameterSignature ()}};
+    axes.push_back (
+      {{"name", a.name}, {"min", a.min}, {"max", a.max}, {"samples", a.samples}, {"wrap", a.wrap}});
+  h["primitive"] = {
+    {"type", primitive_.getTypeName ()}, {"axes", axes}, {"signature", primitive_.getParameterSignature ()}};
   h["resolution"] = resolution_;
   h["margin"] = margin_;
   h["z0"] = z0_;
@@ -255,11 +259,11 @@ pcl::CollisionMap::load (const std::string& path, CollisionMap& map, std::string
   std::memcpy (&version, data.data () + 8, 4);
   std::memcpy (&header_len, data.data () + 12, 4);
   if (version != kVersion)
-    return setWhy (why, path + " has collision map format version " + std::to_string (version) +
-                            ", this library reads version " + std::to_string (kVersion));
+    return setWhy (why, path + " has collision map format version " + std::to_string (version)
+                          + ", this library reads version " + std::to_string (kVersion));
   if (16ull + header_len + 4ull > static_cast<unsigned long long> (size))
-    return setWhy (why, path + " is truncated (header of " + std::to_string (header_len) +
-                            " bytes does not fit in " + std::to_string (size) + " bytes)");
+    return setWhy (why, path + " is truncated (header of " + std::to_string (header_len)
+                          + " bytes does not fit in " + std::to_string (size) + " bytes)");
   CollisionMap m;
   std::uint64_t palm_runs = 0, finger_runs = 0, opening_entries = 0;
   try
@@ -276,11 +280,10 @@ pcl::CollisionMap::load (const std::string& path, CollisionMap& map, std::string
     if (!axes.is_array () || axes.size () != 3)
       return setWhy (why, path + " is corrupted: primitive needs 3 axes");
     for (int d = 0; d < 3; ++d)
-      m.primitive_.setAxis (d, GraspEnvelopeAxis (axes[d].at ("name").get<std::string> (),
-                                                  axes[d].at ("min").get<float> (),
-                                                  axes[d].at ("max").get<float> (),
-                                                  axes[d].at ("samples").get<int> (),
-                                                  axes[d].at ("wrap").get<bool> ()));
+      m.primitive_.setAxis (
+        d, GraspEnvelopeAxis (axes[d].at ("name").get<std::string> (), axes[d].at ("min").get<float> (),
+                              axes[d].at ("max").get<float> (), axes[d].at ("samples").get<int> (),
+                              axes[d].at ("wrap").get<bool> ()));
     m.resolution_ = h.at ("resolution").get<float> ();
     m.margin_ = h.at ("margin").get<float> ();
     m.z0_ = h.at ("z0").get<float> ();
@@ -299,19 +302,20 @@ pcl::CollisionMap::load (const std::string& path, CollisionMap& map, std::string
     return setWhy (why, path + " has a corrupted header: " + e.what ());
   }
   const auto dims = m.primitive_.getDimensions ();
-  if (!(m.resolution_ > 0.f) || !std::isfinite (m.z0_) || m.ring_count_ <= 0 || m.ring_count_ > 1000000 ||
-      m.height_count_ <= 0 || m.height_count_ > 1000000 || m.steps_ != dims[1] ||
-      m.posture_count_ != dims[0] * dims[2] || m.key_count_ == 0 ||
-      palm_runs > (1ull << 32) || finger_runs > (1ull << 32) || opening_entries > (1ull << 32))
+  if (!(m.resolution_ > 0.f) || !std::isfinite (m.z0_) || m.ring_count_ <= 0 || m.ring_count_ > 1000000
+      || m.height_count_ <= 0 || m.height_count_ > 1000000 || m.steps_ != dims[1]
+      || m.posture_count_ != dims[0] * dims[2] || m.key_count_ == 0 || palm_runs > (1ull << 32)
+      || finger_runs > (1ull << 32) || opening_entries > (1ull << 32))
     return setWhy (why, path + " has a corrupted header (inconsistent sizes)");
-  const unsigned long long expected =
-      16ull + header_len + 2ull * m.ring_count_ + 2ull * 4ull * (m.key_count_ + 1ull) +
-      palm_runs * sizeof (PalmRun) + finger_runs * sizeof (FingerRun) + 2ull * opening_entries + 4ull;
+  const unsigned long long expected = 16ull + header_len + 2ull * m.ring_count_
+                                      + 2ull * 4ull * (m.key_count_ + 1ull) + palm_runs * sizeof (PalmRun)
+                                      + finger_runs * sizeof (FingerRun) + 2ull * opening_entries + 4ull;
   if (static_cast<unsigned long long> (size) < expected)
-    return setWhy (why, path + " is truncated: " + std::to_string (size) + " bytes, the header declares " +
-                            std::to_string (expected));
+    return setWhy (why, path + " is truncated: " + std::to_string (size) + " bytes, the header declares "
+                          + std::to_string (expected));
   if (static_cast<unsigned long long> (size) > expected)
-    return setWhy (why, path + " is corrupted: " + std::to_string (size - expected) + " bytes beyond the declared end");
+    return setWhy (why, path + " is corrupted: " + std::to_string (size - expected)
+                          + " bytes beyond the declared end");
   boost::crc_32_type crc;
   crc.process_bytes (data.data (), data.size () - 4);
   std::uint32_t stored;
@@ -339,8 +343,8 @@ pcl::CollisionMap::load (const std::string& path, CollisionMap& map, std::string
     m.ring_key_base_[r] = static_cast<std::uint32_t> (keys);
     keys += static_cast<std::uint64_t> (m.height_count_) * m.ring_bins_per_step_[r];
   }
-  if (keys != m.key_count_ || m.palm_offsets_.front () != 0 || m.finger_offsets_.front () != 0 ||
-      m.palm_offsets_.back () != palm_runs || m.finger_offsets_.back () != finger_runs)
+  if (keys != m.key_count_ || m.palm_offsets_.front () != 0 || m.finger_offsets_.front () != 0
+      || m.palm_offsets_.back () != palm_runs || m.finger_offsets_.back () != finger_runs)
     return setWhy (why, path + " is corrupted: key tables inconsistent");
   for (std::uint32_t k = 0; k < m.key_count_; ++k)
     if (m.palm_offsets_[k] > m.palm_offsets_[k + 1] || m.finger_offsets_[k] > m.finger_offsets_[k + 1])
@@ -349,8 +353,8 @@ pcl::CollisionMap::load (const std::string& path, CollisionMap& map, std::string
     if (r.posture >= m.posture_count_ || r.s_end >= m.steps_ || r.length == 0 || r.length > m.steps_)
       return setWhy (why, path + " is corrupted: palm run out of range");
   for (const auto& r : m.finger_runs_)
-    if (r.posture >= m.posture_count_ || r.s_end >= m.steps_ || r.length == 0 || r.length > m.steps_ ||
-        static_cast<std::uint64_t> (r.data) + r.length > opening_entries)
+    if (r.posture >= m.posture_count_ || r.s_end >= m.steps_ || r.length == 0 || r.length > m.steps_
+        || static_cast<std::uint64_t> (r.data) + r.length > opening_entries)
       return setWhy (why, path + " is corrupted: finger run out of range");
   m.finalizeLookup ();
   map = std::move (m);
@@ -359,8 +363,8 @@ pcl::CollisionMap::load (const std::string& path, CollisionMap& map, std::string
 
 bool
 pcl::CollisionMap::load (const std::string& path, const GripperModel& gripper,
-                         const GraspEnvelopePrimitive& primitive, float resolution,
-                         CollisionMap& map, std::string* why)
+                         const GraspEnvelopePrimitive& primitive, float resolution, CollisionMap& map,
+                         std::string* why)
 {
   CollisionMap m;
   if (!load (path, m, why))
@@ -385,8 +389,9 @@ pcl::CollisionMapPrecompute::compute (CollisionMap& map) const
   }
   if (!(std::isfinite (resolution_) && resolution_ > 0.f))
   {
-    PCL_ERROR ("[pcl::CollisionMapPrecompute::compute] The resolution must be positive and finite (got %g m)\n",
-               resolution_);
+    PCL_ERROR (
+      "[pcl::CollisionMapPrecompute::compute] The resolution must be positive and finite (got %g m)\n",
+      resolution_);
     return false;
   }
   if (!primitive_.hasFullRotationalSymmetry ())
@@ -399,7 +404,8 @@ pcl::CollisionMapPrecompute::compute (CollisionMap& map) const
   if (dims[1] > 65535 || dims[0] * dims[2] > 65535)
   {
     PCL_ERROR ("[pcl::CollisionMapPrecompute::compute] Grid %d x %d x %d too large (at most 65535 "
-               "angular steps and 65535 postures per slice)\n", dims[0], dims[1], dims[2]);
+               "angular steps and 65535 postures per slice)\n",
+               dims[0], dims[1], dims[2]);
     return false;
   }
   const float res = resolution_;
@@ -411,8 +417,9 @@ pcl::CollisionMapPrecompute::compute (CollisionMap& map) const
 
   // Solids of every slice posture in the primitive frame, and their bounds.
   const int sweep_steps = 64;
-  const float corner_radius = std::sqrt (gripper_.getFingerLength () * gripper_.getFingerLength () +
-                                         0.25f * gripper_.getFingerThickness () * gripper_.getFingerThickness ());
+  const float corner_radius
+    = std::sqrt (gripper_.getFingerLength () * gripper_.getFingerLength ()
+                 + 0.25f * gripper_.getFingerThickness () * gripper_.getFingerThickness ());
   const float sagitta = corner_radius * (1.f - std::cos (0.5f * q_open / sweep_steps));
   std::vector<Eigen::Isometry3f> poses (postures);
   std::vector<Eigen::AlignedBox3f> palm_bounds (postures), finger_bounds (postures);
@@ -421,12 +428,13 @@ pcl::CollisionMapPrecompute::compute (CollisionMap& map) const
     for (int k = 0; k < dims[2]; ++k)
     {
       const int p = i * dims[2] + k;
-      poses[p] = primitive_.samplePose (GraspEnvelopePrimitive::Index {i, 0, k});
+      poses[p] = primitive_.samplePose (GraspEnvelopePrimitive::Index{i, 0, k});
       palm_bounds[p] = boundsOf (gripper_.palmBox ().transformed (poses[p]).corners (), margin);
       std::vector<Eigen::Vector3f> pts;
       for (int side : {1, -1})
         for (int s = 0; s <= sweep_steps; ++s)
-          for (const auto& c : gripper_.fingerBox (side, q_open * s / sweep_steps).transformed (poses[p]).corners ())
+          for (const auto& c :
+               gripper_.fingerBox (side, q_open * s / sweep_steps).transformed (poses[p]).corners ())
             pts.push_back (c);
       finger_bounds[p] = boundsOf (pts, margin + sagitta);
       all.extend (palm_bounds[p]);
@@ -460,7 +468,8 @@ pcl::CollisionMapPrecompute::compute (CollisionMap& map) const
   if (keys >= std::numeric_limits<std::uint32_t>::max () / 2)
   {
     PCL_ERROR ("[pcl::CollisionMapPrecompute::compute] Resolution %g m is too fine for this primitive "
-               "(%llu keys)\n", res, static_cast<unsigned long long> (keys));
+               "(%llu keys)\n",
+               res, static_cast<unsigned long long> (keys));
     return false;
   }
   m.key_count_ = static_cast<std::uint32_t> (keys);
@@ -476,7 +485,8 @@ pcl::CollisionMapPrecompute::compute (CollisionMap& map) const
       const int r_lo = std::max (0, static_cast<int> (std::floor (e.rho_min / res)));
       const int r_hi = std::min (m.ring_count_ - 1, static_cast<int> (std::floor (e.rho_max / res)));
       const int z_lo = std::max (0, static_cast<int> (std::floor ((b.min ().z () - m.z0_) / res)));
-      const int z_hi = std::min (m.height_count_ - 1, static_cast<int> (std::floor ((b.max ().z () - m.z0_) / res)));
+      const int z_hi
+        = std::min (m.height_count_ - 1, static_cast<int> (std::floor ((b.max ().z () - m.z0_) / res)));
       for (int r = r_lo; r <= r_hi; ++r)
       {
         const int k = m.ring_bins_per_step_[r];
@@ -517,14 +527,16 @@ pcl::CollisionMapPrecompute::compute (CollisionMap& map) const
             else
             {
               OpeningInterval hull;
-              if (std::abs (g.x ()) <= 0.5f * gripper_.getFingerWidth () + margin &&
-                  gripper_.fingerCoverHull (g, margin, hull))
+              if (std::abs (g.x ()) <= 0.5f * gripper_.getFingerWidth () + margin
+                  && gripper_.fingerCoverHull (g, margin, hull))
               {
                 // Outward rounding keeps the quantized interval a superset.
-                const int lo = std::clamp (static_cast<int> (std::floor (hull.lo / q_open * CollisionMap::kOpeningLevels)), 0, 255);
-                const int hi = std::clamp (static_cast<int> (std::ceil (hull.hi / q_open * CollisionMap::kOpeningLevels)), 0, 255);
-                finger_raw.push_back ({key, static_cast<std::uint16_t> (p), s,
-                                       static_cast<std::uint8_t> (lo), static_cast<std::uint8_t> (hi)});
+                const int lo = std::clamp (
+                  static_cast<int> (std::floor (hull.lo / q_open * CollisionMap::kOpeningLevels)), 0, 255);
+                const int hi = std::clamp (
+                  static_cast<int> (std::ceil (hull.hi / q_open * CollisionMap::kOpeningLevels)), 0, 255);
+                finger_raw.push_back ({key, static_cast<std::uint16_t> (p), s, static_cast<std::uint8_t> (lo),
+                                       static_cast<std::uint8_t> (hi)});
               }
             }
           }
@@ -548,8 +560,8 @@ pcl::CollisionMapPrecompute::compute (CollisionMap& map) const
   for (std::size_t i = 0; i < palm_raw.size ();)
   {
     std::size_t j = i + 1;
-    while (j < palm_raw.size () && palm_raw[j].key == palm_raw[i].key &&
-           palm_raw[j].posture == palm_raw[i].posture && palm_raw[j].step == palm_raw[j - 1].step + 1)
+    while (j < palm_raw.size () && palm_raw[j].key == palm_raw[i].key
+           && palm_raw[j].posture == palm_raw[i].posture && palm_raw[j].step == palm_raw[j - 1].step + 1)
       ++j;
     m.palm_runs_.push_back ({palm_raw[i].posture, palm_raw[j - 1].step, static_cast<std::uint16_t> (j - i)});
     ++m.palm_offsets_[palm_raw[i].key + 1];
@@ -558,8 +570,9 @@ pcl::CollisionMapPrecompute::compute (CollisionMap& map) const
   for (std::size_t i = 0; i < finger_raw.size ();)
   {
     std::size_t j = i + 1;
-    while (j < finger_raw.size () && finger_raw[j].key == finger_raw[i].key &&
-           finger_raw[j].posture == finger_raw[i].posture && finger_raw[j].step == finger_raw[j - 1].step + 1)
+    while (j < finger_raw.size () && finger_raw[j].key == finger_raw[i].key
+           && finger_raw[j].posture == finger_raw[i].posture
+           && finger_raw[j].step == finger_raw[j - 1].step + 1)
       ++j;
     CollisionMap::FingerRun run;
     run.posture = finger_raw[i].posture;

@@ -6,7 +6,8 @@
 #include <cmath>
 #include <sstream>
 
-namespace {
+namespace
+{
 
 constexpr double kTwoPi = 2.0 * M_PI;
 
@@ -36,8 +37,9 @@ angularWidth (const pcl::GraspEnvelopeAxis& axis, int extent, bool* full_ring)
   *full_ring = axis.wrap && extent >= axis.samples;
   if (*full_ring)
     return kTwoPi;
-  const double step = axis.wrap ? (static_cast<double> (axis.max) - axis.min) / axis.samples
-                                : (axis.samples > 1 ? (static_cast<double> (axis.max) - axis.min) / (axis.samples - 1) : 0.0);
+  const double step
+    = axis.wrap ? (static_cast<double> (axis.max) - axis.min) / axis.samples
+                : (axis.samples > 1 ? (static_cast<double> (axis.max) - axis.min) / (axis.samples - 1) : 0.0);
   return (extent - 1) * step;
 }
 
@@ -58,12 +60,18 @@ pcl::CartesianConstraint::typeName (Type type)
 {
   switch (type)
   {
-  case Type::PLANE: return "plane";
-  case Type::DISTANCE_TO_AXIS: return "distance_to_axis";
-  case Type::DISTANCE_TO_POINT: return "distance_to_point";
-  case Type::POLAR_ANGLE: return "polar_angle";
-  case Type::ANGULAR_SECTOR: return "angular_sector";
-  case Type::APPROACH_CONE: return "approach_cone";
+  case Type::PLANE:
+    return "plane";
+  case Type::DISTANCE_TO_AXIS:
+    return "distance_to_axis";
+  case Type::DISTANCE_TO_POINT:
+    return "distance_to_point";
+  case Type::POLAR_ANGLE:
+    return "polar_angle";
+  case Type::ANGULAR_SECTOR:
+    return "angular_sector";
+  case Type::APPROACH_CONE:
+    return "approach_cone";
   }
   return "unknown";
 }
@@ -113,7 +121,7 @@ pcl::CartesianConstraint::violation (const Eigen::Isometry3f& g) const
     const float a = v.dot (reference), b = v.dot (side);
     const double rho = std::hypot (a, b);
     if (rho == 0.0)
-      return 0.f;  // on the axis: in every sector, as for the two planes of a narrow sector
+      return 0.f; // on the axis: in every sector, as for the two planes of a narrow sector
     // In metres, like the planes of a narrow sector: the distance to the nearer bounding
     // half-plane (ρ·sin Δ, or ρ beyond a right angle), so that rounding near the axis, where
     // the angle is meaningless, gives a violation near 0.
@@ -158,7 +166,8 @@ pcl::GraspEnvelope::cartesianConstraints (const GraspEnvelopePrimitive& primitiv
 
   // Radial bounds (Sec. III-A: the gripper lies between two coaxial cylinders / concentric spheres).
   CartesianConstraint radial;
-  radial.type = cylinder ? CartesianConstraint::Type::DISTANCE_TO_AXIS : CartesianConstraint::Type::DISTANCE_TO_POINT;
+  radial.type
+    = cylinder ? CartesianConstraint::Type::DISTANCE_TO_AXIS : CartesianConstraint::Type::DISTANCE_TO_POINT;
   radial.point = centre;
   radial.direction = axis_z;
   radial.lower = bounds[0][0];
@@ -186,19 +195,23 @@ pcl::GraspEnvelope::cartesianConstraints (const GraspEnvelopePrimitive& primitiv
   bool full_ring = false;
   const double width = angularWidth (primitive.getAxis (1), box.extent[1], &full_ring);
   const double lo = bounds[1][0];
-  auto radialAt = [&] (double a) {
-    return Eigen::Vector3f (r * Eigen::Vector3f (static_cast<float> (std::cos (a)), static_cast<float> (std::sin (a)), 0.f));
+  auto radialAt = [&] (double a)
+  {
+    return Eigen::Vector3f (
+      r * Eigen::Vector3f (static_cast<float> (std::cos (a)), static_cast<float> (std::sin (a)), 0.f));
   };
-  auto tangentAt = [&] (double a) {
-    return Eigen::Vector3f (r * Eigen::Vector3f (static_cast<float> (-std::sin (a)), static_cast<float> (std::cos (a)), 0.f));
+  auto tangentAt = [&] (double a)
+  {
+    return Eigen::Vector3f (
+      r * Eigen::Vector3f (static_cast<float> (-std::sin (a)), static_cast<float> (std::cos (a)), 0.f));
   };
   if (!full_ring)
   {
     if (width <= M_PI + 1e-6)
     {
       const Eigen::Vector3f t_lo = tangentAt (lo), t_hi = tangentAt (lo + width);
-      out.push_back (plane (-t_lo, -t_lo.dot (centre)));  // angle ≥ lower
-      out.push_back (plane (t_hi, t_hi.dot (centre)));    // angle ≤ upper
+      out.push_back (plane (-t_lo, -t_lo.dot (centre))); // angle ≥ lower
+      out.push_back (plane (t_hi, t_hi.dot (centre)));   // angle ≤ upper
     }
     else
     {
@@ -220,7 +233,7 @@ pcl::GraspEnvelope::cartesianConstraints (const GraspEnvelopePrimitive& primitiv
   if (cylinder)
   {
     if (full_ring)
-      return out;  // every horizontal direction: no cone narrower than π/2 + … helps
+      return out; // every horizontal direction: no cone narrower than π/2 + … helps
     cone.direction = -radialAt (lo + width / 2.0);
     cone.upper = static_cast<float> (width / 2.0);
   }
@@ -233,7 +246,8 @@ pcl::GraspEnvelope::cartesianConstraints (const GraspEnvelopePrimitive& primitiv
   else
   {
     const double t0 = bounds[2][0], t1 = bounds[2][1];
-    auto approach = [&] (double theta, double phi) {
+    auto approach = [&] (double theta, double phi)
+    {
       const Eigen::Vector3f n (static_cast<float> (std::sin (theta) * std::cos (phi)),
                                static_cast<float> (std::sin (theta) * std::sin (phi)),
                                static_cast<float> (std::cos (theta)));
@@ -247,8 +261,9 @@ pcl::GraspEnvelope::cartesianConstraints (const GraspEnvelopePrimitive& primitiv
     float half_angle = 0.f;
     for (int i = 0; i <= kGrid; ++i)
       for (int j = 0; j <= kGrid; ++j)
-        half_angle = std::max (half_angle, angleBetween (approach (t0 + (t1 - t0) * i / kGrid, lo + width * j / kGrid),
-                                                         cone.direction));
+        half_angle
+          = std::max (half_angle, angleBetween (approach (t0 + (t1 - t0) * i / kGrid, lo + width * j / kGrid),
+                                                cone.direction));
     half_angle += static_cast<float> (((t1 - t0) + width) / (2.0 * kGrid)) + 1e-6f;
     cone.upper = std::min (half_angle, static_cast<float> (M_PI));
   }
@@ -263,11 +278,13 @@ pcl::GraspEnvelope::fromBox (const GraspEnvelopePrimitive& primitive, const Inde
   const auto dims = primitive.getDimensions ();
   std::string why;
   if (!box.isValid (dims, primitive.getWrap (), &why))
-    throw pcl::BadArgumentException ("GraspEnvelope: the index box " + box.toString () + " does not fit the grid: " + why,
+    throw pcl::BadArgumentException ("GraspEnvelope: the index box " + box.toString ()
+                                       + " does not fit the grid: " + why,
                                      __FILE__, "fromBox", __LINE__);
   if (states.size () != primitive.size ())
-    throw pcl::BadArgumentException ("GraspEnvelope: " + std::to_string (states.size ()) + " sample states for a grid of " +
-                                       std::to_string (primitive.size ()) + " samples",
+    throw pcl::BadArgumentException ("GraspEnvelope: " + std::to_string (states.size ())
+                                       + " sample states for a grid of " + std::to_string (primitive.size ())
+                                       + " samples",
                                      __FILE__, "fromBox", __LINE__);
   GraspEnvelope e;
   e.rank = rank;
@@ -286,8 +303,8 @@ pcl::GraspEnvelope::fromBox (const GraspEnvelopePrimitive& primitive, const Inde
         if (!s.valid ())
         {
           std::ostringstream m;
-          m << "GraspEnvelope: sample (" << index[0] << ", " << index[1] << ", " << index[2] << ") of the box "
-            << box.toString () << " is not valid";
+          m << "GraspEnvelope: sample (" << index[0] << ", " << index[1] << ", " << index[2]
+            << ") of the box " << box.toString () << " is not valid";
           throw pcl::BadArgumentException (m.str (), __FILE__, "fromBox", __LINE__);
         }
         GraspEnvelopeMember member;
@@ -337,7 +354,8 @@ pcl::GraspEnvelope::containsParameters (const Eigen::Vector3f& p, float toleranc
 }
 
 bool
-pcl::GraspEnvelope::contains (const Eigen::Isometry3f& gripper_in_map, float q, float orientation_tolerance) const
+pcl::GraspEnvelope::contains (const Eigen::Isometry3f& gripper_in_map, float q,
+                              float orientation_tolerance) const
 {
   if (!(q > q_min && q < q_max))
     return false;

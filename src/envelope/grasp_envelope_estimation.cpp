@@ -13,7 +13,8 @@ pcl::grasp_envelope::detail::reachRegion (const CollisionMap& map, const Eigen::
   const Eigen::Vector2f z = map.getReachHeights ();
   Eigen::AlignedBox3f box;
   for (int i = 0; i < 8; ++i)
-    box.extend (primitive_in_map * Eigen::Vector3f ((i & 1) ? r : -r, (i & 2) ? r : -r, (i & 4) ? z[1] : z[0]));
+    box.extend (primitive_in_map
+                * Eigen::Vector3f ((i & 1) ? r : -r, (i & 2) ? r : -r, (i & 4) ? z[1] : z[0]));
   return box;
 }
 
@@ -26,16 +27,17 @@ pcl::grasp_envelope::detail::reachRegion (const CollisionMap& map, const Eigen::
 // skip its runs (the states of such invalid samples are then partial: their q bounds are not
 // tightened further). Valid samples get exactly the state a single pass would give.
 void
-pcl::grasp_envelope::detail::collisionPass (const CollisionMap& map, const Eigen::Isometry3f& primitive_in_map,
-                            const std::vector<FlaggedCell>& cells, bool palm_unknown_occupied,
-                            bool fingers_unknown_occupied, std::vector<GraspSampleState>& states,
-                            CollisionPassStats* stats)
+pcl::grasp_envelope::detail::collisionPass (const CollisionMap& map,
+                                            const Eigen::Isometry3f& primitive_in_map,
+                                            const std::vector<FlaggedCell>& cells, bool palm_unknown_occupied,
+                                            bool fingers_unknown_occupied,
+                                            std::vector<GraspSampleState>& states, CollisionPassStats* stats)
 {
   const int n1 = map.getStepCount ();
   const int postures = map.getPostureCount ();
   const std::size_t row = 2 * static_cast<std::size_t> (n1);
   std::vector<std::uint8_t> palm (postures * row, 0), qlo (postures * row, 0),
-      qhi (postures * row, CollisionMap::kOpeningLevels), contact (postures * row, 0);
+    qhi (postures * row, CollisionMap::kOpeningLevels), contact (postures * row, 0);
   std::vector<std::uint8_t> live (postures, 1);
   const Eigen::Isometry3f to_primitive = primitive_in_map.inverse ();
   const float res = map.getResolution ();
@@ -44,7 +46,8 @@ pcl::grasp_envelope::detail::collisionPass (const CollisionMap& map, const Eigen
   CollisionPassStats st;
   st.cells = cells.size ();
 
-  auto apply = [&] (const FlaggedCell& cell) {
+  auto apply = [&] (const FlaggedCell& cell)
+  {
     const Eigen::Vector3f centre = (cell.index.cast<float> ().array () + 0.5f) * res;
     std::uint32_t key;
     int t;

@@ -9,7 +9,8 @@
 #include <numeric>
 #include <sstream>
 
-namespace {
+namespace
+{
 
 using Index = pcl::GraspEnvelopePrimitive::Index;
 
@@ -27,14 +28,16 @@ subGrid (const pcl::GraspEnvelopePrimitive& primitive, const std::vector<pcl::Gr
          const pcl::IndexBox& box, const char* caller)
 {
   if (states.size () != primitive.size ())
-    throw pcl::BadArgumentException ("GraspEnvelopeFitting: " + std::to_string (states.size ()) +
-                                       " sample states for a grid of " + std::to_string (primitive.size ()) + " samples",
+    throw pcl::BadArgumentException ("GraspEnvelopeFitting: " + std::to_string (states.size ())
+                                       + " sample states for a grid of " + std::to_string (primitive.size ())
+                                       + " samples",
                                      __FILE__, caller, __LINE__);
   const auto dims = primitive.getDimensions ();
   const auto wrap = primitive.getWrap ();
   std::string why;
   if (!box.isValid (dims, wrap, &why))
-    throw pcl::BadArgumentException ("GraspEnvelopeFitting: the box " + box.toString () + " does not fit the grid: " + why,
+    throw pcl::BadArgumentException ("GraspEnvelopeFitting: the box " + box.toString ()
+                                       + " does not fit the grid: " + why,
                                      __FILE__, caller, __LINE__);
   SubGrid g;
   g.dims = box.extent;
@@ -48,7 +51,8 @@ subGrid (const pcl::GraspEnvelopePrimitive& primitive, const std::vector<pcl::Gr
         const Index idx{(box.lo[0] + i) % dims[0], (box.lo[1] + j) % dims[1], (box.lo[2] + k) % dims[2]};
         const pcl::GraspSampleState& s = states[primitive.linearIndex (idx)];
         if (!s.valid ())
-          throw pcl::BadArgumentException ("GraspEnvelopeFitting: the box " + box.toString () + " has an invalid sample",
+          throw pcl::BadArgumentException ("GraspEnvelopeFitting: the box " + box.toString ()
+                                             + " has an invalid sample",
                                            __FILE__, caller, __LINE__);
         g.members.push_back (&s);
       }
@@ -76,9 +80,10 @@ sharesOpening (const SubGrid& g, const pcl::IndexBox& sub)
     for (int j = 0; j < sub.extent[1]; ++j)
       for (int k = 0; k < sub.extent[2]; ++k)
       {
-        const std::size_t l =
-          (static_cast<std::size_t> ((sub.lo[0] + i) % g.dims[0]) * g.dims[1] + (sub.lo[1] + j) % g.dims[1]) * g.dims[2] +
-          (sub.lo[2] + k) % g.dims[2];
+        const std::size_t l
+          = (static_cast<std::size_t> ((sub.lo[0] + i) % g.dims[0]) * g.dims[1] + (sub.lo[1] + j) % g.dims[1])
+              * g.dims[2]
+            + (sub.lo[2] + k) % g.dims[2];
         lo = std::max (lo, g.members[l]->q_min);
         hi = std::min (hi, g.members[l]->q_max);
       }
@@ -89,7 +94,8 @@ sharesOpening (const SubGrid& g, const pcl::IndexBox& sub)
 
 pcl::IndexBox
 pcl::GraspEnvelopeFitting::shrinkToCommonOpening (const GraspEnvelopePrimitive& primitive,
-                                                  const std::vector<GraspSampleState>& states, const IndexBox& box)
+                                                  const std::vector<GraspSampleState>& states,
+                                                  const IndexBox& box)
 {
   const SubGrid g = subGrid (primitive, states, box, "shrinkToCommonOpening");
   IndexBox whole;
@@ -135,7 +141,7 @@ pcl::GraspEnvelopeFitting::shrinkToCommonOpening (const GraspEnvelopePrimitive& 
   for (const Candidate& c : candidates)
   {
     if (found && c.count < best.volume ())
-      break;  // no box of members valid at this or any later q* can beat the best
+      break; // no box of members valid at this or any later q* can beat the best
     for (std::size_t l = 0; l < mask.size (); ++l)
       mask[l] = g.members[l]->q_min < c.q && c.q < g.members[l]->q_max;
     search.setInputMask (mask);
@@ -152,13 +158,15 @@ pcl::GraspEnvelopeFitting::shrinkToCommonOpening (const GraspEnvelopePrimitive& 
 
 pcl::IndexBox
 pcl::grasp_envelope::reference::shrinkToCommonOpeningExhaustive (const GraspEnvelopePrimitive& primitive,
-                                                 const std::vector<GraspSampleState>& states, const IndexBox& box)
+                                                                 const std::vector<GraspSampleState>& states,
+                                                                 const IndexBox& box)
 {
   const SubGrid g = subGrid (primitive, states, box, "shrinkToCommonOpeningExhaustive");
   bool found = false;
   IndexBox best;
   IndexBox sub;
-  auto max_extent = [&] (int a, int lo) { return g.wrap[a] ? (lo == 0 ? g.dims[a] : g.dims[a] - 1) : g.dims[a] - lo; };
+  auto max_extent
+    = [&] (int a, int lo) { return g.wrap[a] ? (lo == 0 ? g.dims[a] : g.dims[a] - 1) : g.dims[a] - lo; };
   for (sub.lo[0] = 0; sub.lo[0] < g.dims[0]; ++sub.lo[0])
     for (sub.lo[1] = 0; sub.lo[1] < g.dims[1]; ++sub.lo[1])
       for (sub.lo[2] = 0; sub.lo[2] < g.dims[2]; ++sub.lo[2])
@@ -184,8 +192,9 @@ pcl::GraspEnvelopeFitting::compute (std::vector<GraspEnvelope>& envelopes)
   const std::vector<GraspSampleState>& states = shared_states_ ? *shared_states_ : states_;
   if (states.size () != primitive_.size ())
   {
-    PCL_ERROR ("[pcl::GraspEnvelopeFitting::compute] %zu sample states were given for a %s grid of %zu samples.\n",
-               states.size (), primitive_.getTypeName ().c_str (), primitive_.size ());
+    PCL_ERROR (
+      "[pcl::GraspEnvelopeFitting::compute] %zu sample states were given for a %s grid of %zu samples.\n",
+      states.size (), primitive_.getTypeName ().c_str (), primitive_.size ());
     reason_ = "the sample states do not match the primitive";
     return false;
   }
@@ -211,8 +220,8 @@ pcl::GraspEnvelopeFitting::compute (std::vector<GraspEnvelope>& envelopes)
   if (valid_count_ == 0)
   {
     std::ostringstream s;
-    s << "no valid sample among " << states.size () << ": " << palm << " with a palm collision, " << no_contact
-      << " without target contact, " << no_opening << " with q_min >= q_max";
+    s << "no valid sample among " << states.size () << ": " << palm << " with a palm collision, "
+      << no_contact << " without target contact, " << no_opening << " with q_min >= q_max";
     reason_ = s.str ();
     return true;
   }
@@ -228,12 +237,14 @@ pcl::GraspEnvelopeFitting::compute (std::vector<GraspEnvelope>& envelopes)
       break;
     }
     box = shrinkToCommonOpening (primitive_, states, box);
-    envelopes.push_back (GraspEnvelope::fromBox (primitive_, box, states, static_cast<int> (envelopes.size ())));
+    envelopes.push_back (
+      GraspEnvelope::fromBox (primitive_, box, states, static_cast<int> (envelopes.size ())));
     for (int i = 0; i < box.extent[0]; ++i)
       for (int j = 0; j < box.extent[1]; ++j)
         for (int k = 0; k < box.extent[2]; ++k)
           mask[primitive_.linearIndex (
-            {(box.lo[0] + i) % dims[0], (box.lo[1] + j) % dims[1], (box.lo[2] + k) % dims[2]})] = 0;
+            {(box.lo[0] + i) % dims[0], (box.lo[1] + j) % dims[1], (box.lo[2] + k) % dims[2]})]
+            = 0;
   }
   return true;
 }

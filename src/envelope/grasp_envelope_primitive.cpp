@@ -1,5 +1,5 @@
-#include <pcl_grasp_envelope/envelope/grasp_envelope_primitive.h>
 #include <pcl_grasp_envelope/common/pose_utils.h>
+#include <pcl_grasp_envelope/envelope/grasp_envelope_primitive.h>
 
 #include <pcl/exceptions.h>
 
@@ -8,7 +8,8 @@
 #include <cstdio>
 #include <sstream>
 
-namespace {
+namespace
+{
 
 constexpr double kTwoPi = 2.0 * M_PI;
 // Tolerance on "the wrap axis spans 2π": float rounding of 2π and of user input.
@@ -36,7 +37,8 @@ pcl::GraspEnvelopeAxis::value (int i) const
     return static_cast<float> (min + static_cast<double> (i) * (static_cast<double> (max) - min) / samples);
   if (samples <= 1)
     return min;
-  return static_cast<float> (min + static_cast<double> (i) * (static_cast<double> (max) - min) / (samples - 1));
+  return static_cast<float> (min
+                             + static_cast<double> (i) * (static_cast<double> (max) - min) / (samples - 1));
 }
 
 int
@@ -44,8 +46,8 @@ pcl::GraspEnvelopeAxis::nearestIndex (float v) const
 {
   if (samples <= 1)
     return 0;
-  const double s = wrap ? (static_cast<double> (max) - min) / samples
-                        : (static_cast<double> (max) - min) / (samples - 1);
+  const double s
+    = wrap ? (static_cast<double> (max) - min) / samples : (static_cast<double> (max) - min) / (samples - 1);
   if (!(s > 0.0))
     return 0;
   const double t = (static_cast<double> (v) - min) / s;
@@ -93,8 +95,8 @@ pcl::GraspEnvelopePrimitive::GraspEnvelopePrimitive (PrimitiveShape type) : type
 }
 
 pcl::GraspEnvelopePrimitive
-pcl::GraspEnvelopePrimitive::cylinder (float d_min, float d_max, int d_samples, int alpha_samples, float h_min,
-                                       float h_max, int h_samples)
+pcl::GraspEnvelopePrimitive::cylinder (float d_min, float d_max, int d_samples, int alpha_samples,
+                                       float h_min, float h_max, int h_samples)
 {
   GraspEnvelopePrimitive p (PrimitiveShape::CYLINDER);
   p.setAxis (0, GraspEnvelopeAxis ("d", d_min, d_max, d_samples, false));
@@ -104,8 +106,8 @@ pcl::GraspEnvelopePrimitive::cylinder (float d_min, float d_max, int d_samples, 
 }
 
 pcl::GraspEnvelopePrimitive
-pcl::GraspEnvelopePrimitive::sphere (float r_min, float r_max, int r_samples, int phi_samples, float theta_min,
-                                     float theta_max, int theta_samples)
+pcl::GraspEnvelopePrimitive::sphere (float r_min, float r_max, int r_samples, int phi_samples,
+                                     float theta_min, float theta_max, int theta_samples)
 {
   GraspEnvelopePrimitive p (PrimitiveShape::SPHERE);
   p.setAxis (0, GraspEnvelopeAxis ("r", r_min, r_max, r_samples, false));
@@ -120,8 +122,8 @@ pcl::GraspEnvelopePrimitive::axisName (PrimitiveShape type, int dim)
   static const char* const cylinder_names[3] = {"d", "alpha", "h"};
   static const char* const sphere_names[3] = {"r", "phi", "theta"};
   if (dim < 0 || dim > 2)
-    throw pcl::BadArgumentException ("GraspEnvelopePrimitive: axis " + std::to_string (dim) +
-                                       " does not exist (0, 1 or 2)",
+    throw pcl::BadArgumentException ("GraspEnvelopePrimitive: axis " + std::to_string (dim)
+                                       + " does not exist (0, 1 or 2)",
                                      __FILE__, "axisName", __LINE__);
   return type == PrimitiveShape::CYLINDER ? cylinder_names[dim] : sphere_names[dim];
 }
@@ -142,11 +144,13 @@ pcl::GraspEnvelopePrimitive::isValidAxis (int dim, const GraspEnvelopeAxis& axis
       s << reason;
     else if (axis.wrap && dim != 1)
       s << "axis '" << expected << "' cannot wrap around (only the angular axis 1 can)";
-    else if (axis.wrap && std::abs ((static_cast<double> (axis.max) - axis.min) - kTwoPi) > kWrapRangeTolerance)
+    else if (axis.wrap
+             && std::abs ((static_cast<double> (axis.max) - axis.min) - kTwoPi) > kWrapRangeTolerance)
       s << "wrap axis '" << expected << "' must span 2π (max − min = " << axis.max - axis.min << ")";
     else if (dim == 0 && axis.min < 0.f)
       s << "axis '" << expected << "' is a distance and cannot be negative (min " << axis.min << ")";
-    else if (type_ == PrimitiveShape::SPHERE && dim == 2 && (axis.min < 0.f || axis.max > static_cast<float> (M_PI) + 1e-6f))
+    else if (type_ == PrimitiveShape::SPHERE && dim == 2
+             && (axis.min < 0.f || axis.max > static_cast<float> (M_PI) + 1e-6f))
       s << "inclination axis 'theta' must lie in [0, π] (got [" << axis.min << ", " << axis.max << "])";
   }
   if (s.tellp () == 0)
@@ -192,7 +196,8 @@ pcl::GraspEnvelopePrimitive::linearIndex (const Index& index) const
   {
     std::ostringstream s;
     s << "GraspEnvelopePrimitive: index (" << index[0] << ", " << index[1] << ", " << index[2]
-      << ") is outside the grid " << axes_[0].samples << " x " << axes_[1].samples << " x " << axes_[2].samples;
+      << ") is outside the grid " << axes_[0].samples << " x " << axes_[1].samples << " x "
+      << axes_[2].samples;
     throw pcl::BadArgumentException (s.str (), __FILE__, "linearIndex", __LINE__);
   }
   return (static_cast<std::size_t> (index[0]) * axes_[1].samples + index[1]) * axes_[2].samples + index[2];
@@ -202,8 +207,8 @@ pcl::GraspEnvelopePrimitive::Index
 pcl::GraspEnvelopePrimitive::gridIndex (std::size_t linear) const
 {
   if (linear >= size ())
-    throw pcl::BadArgumentException ("GraspEnvelopePrimitive: linear index " + std::to_string (linear) +
-                                       " is outside the grid of " + std::to_string (size ()) + " samples",
+    throw pcl::BadArgumentException ("GraspEnvelopePrimitive: linear index " + std::to_string (linear)
+                                       + " is outside the grid of " + std::to_string (size ()) + " samples",
                                      __FILE__, "gridIndex", __LINE__);
   const std::size_t n2 = axes_[2].samples, n1 = axes_[1].samples;
   return {static_cast<int> (linear / (n1 * n2)), static_cast<int> ((linear / n2) % n1),
@@ -249,8 +254,8 @@ pcl::GraspEnvelopePrimitive::setPose (const Eigen::Isometry3f& primitive_in_map)
 {
   std::string why;
   if (!isRigidTransform (primitive_in_map, 1e-3f, &why))
-    throw pcl::BadArgumentException ("GraspEnvelopePrimitive: the primitive pose is not rigid: " + why, __FILE__,
-                                     "setPose", __LINE__);
+    throw pcl::BadArgumentException ("GraspEnvelopePrimitive: the primitive pose is not rigid: " + why,
+                                     __FILE__, "setPose", __LINE__);
   pose_ = primitive_in_map;
 }
 
@@ -264,7 +269,8 @@ pcl::GraspEnvelopePrimitive::parametersOfPose (const Eigen::Isometry3f& g, Eigen
   // The angle of the position, or (within 0.1 mm of the z axis, where it is undefined or
   // dominated by rounding) of the gripper's y axis, which is (−sin a, cos a, 0) for every
   // posture of the family.
-  double angle = horizontal > kOnAxisDistance ? std::atan2 (t.y (), t.x ()) : std::atan2 (-y_axis.x (), y_axis.y ());
+  double angle
+    = horizontal > kOnAxisDistance ? std::atan2 (t.y (), t.x ()) : std::atan2 (-y_axis.x (), y_axis.y ());
   const double lo = axes_[1].min;
   angle = lo + std::fmod (std::fmod (angle - lo, kTwoPi) + kTwoPi, kTwoPi);
   if (angle >= lo + kTwoPi)
@@ -306,8 +312,8 @@ pcl::GraspEnvelopePrimitive::symmetryRotation (int steps) const
   const GraspEnvelopeAxis& a = axes_[1];
   const double angle = (!a.wrap && a.samples <= 1)
                          ? 0.0
-                         : static_cast<double> (steps) * (static_cast<double> (a.max) - a.min) /
-                             (a.wrap ? a.samples : a.samples - 1);
+                         : static_cast<double> (steps) * (static_cast<double> (a.max) - a.min)
+                             / (a.wrap ? a.samples : a.samples - 1);
   r.linear () = Eigen::AngleAxisf (static_cast<float> (angle), Eigen::Vector3f::UnitZ ()).toRotationMatrix ();
   return r;
 }
@@ -320,8 +326,8 @@ pcl::GraspEnvelopePrimitive::getParameterSignature () const
   char buffer[128];
   for (const auto& a : axes_)
   {
-    std::snprintf (buffer, sizeof (buffer), ";%s:%.9g:%.9g:%d:%d", a.name.c_str (), static_cast<double> (a.min),
-                   static_cast<double> (a.max), a.samples, a.wrap ? 1 : 0);
+    std::snprintf (buffer, sizeof (buffer), ";%s:%.9g:%.9g:%d:%d", a.name.c_str (),
+                   static_cast<double> (a.min), static_cast<double> (a.max), a.samples, a.wrap ? 1 : 0);
     s << buffer;
   }
   return s.str ();

@@ -7,10 +7,12 @@
 #include <sstream>
 
 void
-pcl::grasp_envelope::reference::sampleStatesExhaustive (const GraspEnvelopePrimitive& primitive, const GripperModel& gripper,
-                                        const std::vector<Eigen::Vector3f>& points,
-                                        const std::vector<std::uint8_t>& is_target, float contact_margin,
-                                        std::vector<GraspSampleState>& states)
+pcl::grasp_envelope::reference::sampleStatesExhaustive (const GraspEnvelopePrimitive& primitive,
+                                                        const GripperModel& gripper,
+                                                        const std::vector<Eigen::Vector3f>& points,
+                                                        const std::vector<std::uint8_t>& is_target,
+                                                        float contact_margin,
+                                                        std::vector<GraspSampleState>& states)
 {
   const float q_open = gripper.getOpeningMax ();
   states.assign (primitive.size (), GraspSampleState (q_open));
@@ -68,13 +70,15 @@ pcl::grasp_envelope::reference::sampleStatesExhaustive (const GraspEnvelopePrimi
 }
 
 pcl::grasp_envelope::reference::SampleStateComparison
-pcl::grasp_envelope::reference::compareSampleStates (const GraspEnvelopePrimitive& primitive, const std::vector<GraspSampleState>& fast,
-                                     const std::vector<GraspSampleState>& exact, float tolerance)
+pcl::grasp_envelope::reference::compareSampleStates (const GraspEnvelopePrimitive& primitive,
+                                                     const std::vector<GraspSampleState>& fast,
+                                                     const std::vector<GraspSampleState>& exact,
+                                                     float tolerance)
 {
   if (fast.size () != exact.size () || fast.size () != primitive.size ())
-    throw pcl::BadArgumentException ("compareSampleStates: " + std::to_string (fast.size ()) + " fast and " +
-                                         std::to_string (exact.size ()) + " reference states for " +
-                                         std::to_string (primitive.size ()) + " samples",
+    throw pcl::BadArgumentException ("compareSampleStates: " + std::to_string (fast.size ()) + " fast and "
+                                       + std::to_string (exact.size ()) + " reference states for "
+                                       + std::to_string (primitive.size ()) + " samples",
                                      __FILE__, __func__, __LINE__);
   SampleStateComparison c;
   c.samples = fast.size ();
@@ -90,9 +94,10 @@ pcl::grasp_envelope::reference::compareSampleStates (const GraspEnvelopePrimitiv
       {
         const auto idx = primitive.gridIndex (n);
         std::ostringstream s;
-        s << "sample (" << idx[0] << ", " << idx[1] << ", " << idx[2] << ") is valid in the fast pass [" << fast[n].q_min
-          << ", " << fast[n].q_max << "] but not in the reference (palm " << exact[n].palm_collision << ", contact "
-          << exact[n].target_contact << ", q [" << exact[n].q_min << ", " << exact[n].q_max << "])";
+        s << "sample (" << idx[0] << ", " << idx[1] << ", " << idx[2] << ") is valid in the fast pass ["
+          << fast[n].q_min << ", " << fast[n].q_max << "] but not in the reference (palm "
+          << exact[n].palm_collision << ", contact " << exact[n].target_contact << ", q [" << exact[n].q_min
+          << ", " << exact[n].q_max << "])";
         c.first_problem = s.str ();
       }
     }
@@ -103,7 +108,8 @@ pcl::grasp_envelope::reference::compareSampleStates (const GraspEnvelopePrimitiv
         const auto idx = primitive.gridIndex (n);
         std::ostringstream s;
         s << "sample (" << idx[0] << ", " << idx[1] << ", " << idx[2] << "): fast [" << fast[n].q_min << ", "
-          << fast[n].q_max << "] is not inside the reference [" << exact[n].q_min << ", " << exact[n].q_max << "]";
+          << fast[n].q_max << "] is not inside the reference [" << exact[n].q_min << ", " << exact[n].q_max
+          << "]";
         c.first_problem = s.str ();
       }
     }
@@ -112,16 +118,17 @@ pcl::grasp_envelope::reference::compareSampleStates (const GraspEnvelopePrimitiv
 }
 
 std::size_t
-pcl::grasp_envelope::reference::verifyEnvelopes (const std::vector<GraspEnvelope>& envelopes, const std::vector<GraspSampleState>& exact,
-                                 std::string* why, float tolerance)
+pcl::grasp_envelope::reference::verifyEnvelopes (const std::vector<GraspEnvelope>& envelopes,
+                                                 const std::vector<GraspSampleState>& exact, std::string* why,
+                                                 float tolerance)
 {
   std::size_t bad = 0;
   for (const auto& env : envelopes)
     for (const auto& m : env.samples)
     {
       const std::size_t n = env.primitive.linearIndex (m.index);
-      const bool ok = n < exact.size () && exact[n].valid () && env.q_min >= exact[n].q_min - tolerance &&
-                      env.q_max <= exact[n].q_max + tolerance;
+      const bool ok = n < exact.size () && exact[n].valid () && env.q_min >= exact[n].q_min - tolerance
+                      && env.q_max <= exact[n].q_max + tolerance;
       if (!ok && bad++ == 0 && why)
       {
         std::ostringstream s;

@@ -1,5 +1,5 @@
-#include <pcl_grasp_envelope/envelope/grasp_envelope_set.h>
 #include <pcl_grasp_envelope/common/pose_utils.h>
+#include <pcl_grasp_envelope/envelope/grasp_envelope_set.h>
 
 #include <pcl/console/print.h>
 #include <pcl/exceptions.h>
@@ -13,7 +13,8 @@
 #include <set>
 #include <sstream>
 
-namespace {
+namespace
+{
 
 using ojson = nlohmann::ordered_json;
 using json = nlohmann::json;
@@ -110,15 +111,13 @@ class Reader
 public:
   std::string message;
 
-  bool
-  fail (const std::string& m)
+  bool fail (const std::string& m)
   {
     message = m;
     return false;
   }
 
-  bool
-  object (const json& parent, const char* key, const std::string& where, const json*& out)
+  bool object (const json& parent, const char* key, const std::string& where, const json*& out)
   {
     if (!parent.is_object () || !parent.contains (key) || !parent[key].is_object ())
       return fail ("\"" + where + key + "\" is missing or not an object");
@@ -126,8 +125,7 @@ public:
     return true;
   }
 
-  bool
-  array (const json& parent, const char* key, const std::string& where, const json*& out)
+  bool array (const json& parent, const char* key, const std::string& where, const json*& out)
   {
     if (!parent.is_object () || !parent.contains (key) || !parent[key].is_array ())
       return fail ("\"" + where + key + "\" is missing or not an array");
@@ -135,8 +133,7 @@ public:
     return true;
   }
 
-  bool
-  number (const json& parent, const char* key, const std::string& where, double& out)
+  bool number (const json& parent, const char* key, const std::string& where, double& out)
   {
     if (!parent.is_object () || !parent.contains (key) || !parent[key].is_number ())
       return fail ("\"" + where + key + "\" is missing or not a number");
@@ -146,8 +143,7 @@ public:
     return true;
   }
 
-  bool
-  number (const json& parent, const char* key, const std::string& where, float& out)
+  bool number (const json& parent, const char* key, const std::string& where, float& out)
   {
     double d;
     if (!number (parent, key, where, d))
@@ -156,8 +152,7 @@ public:
     return true;
   }
 
-  bool
-  integer (const json& parent, const char* key, const std::string& where, long long& out)
+  bool integer (const json& parent, const char* key, const std::string& where, long long& out)
   {
     if (!parent.is_object () || !parent.contains (key) || !parent[key].is_number_integer ())
       return fail ("\"" + where + key + "\" is missing or not an integer");
@@ -165,8 +160,7 @@ public:
     return true;
   }
 
-  bool
-  string (const json& parent, const char* key, const std::string& where, std::string& out)
+  bool string (const json& parent, const char* key, const std::string& where, std::string& out)
   {
     if (!parent.is_object () || !parent.contains (key) || !parent[key].is_string ())
       return fail ("\"" + where + key + "\" is missing or not a string");
@@ -174,15 +168,15 @@ public:
     return true;
   }
 
-  bool
-  numbers (const json& parent, const char* key, const std::string& where, std::size_t n, std::vector<double>& out)
+  bool numbers (const json& parent, const char* key, const std::string& where, std::size_t n,
+                std::vector<double>& out)
   {
     const json* a;
     if (!array (parent, key, where, a))
       return false;
     if (a->size () != n)
-      return fail ("\"" + where + key + "\" must have " + std::to_string (n) + " numbers, not " +
-                   std::to_string (a->size ()));
+      return fail ("\"" + where + key + "\" must have " + std::to_string (n) + " numbers, not "
+                   + std::to_string (a->size ()));
     out.clear ();
     for (const auto& x : *a)
     {
@@ -193,8 +187,7 @@ public:
     return true;
   }
 
-  bool
-  vector3 (const json& parent, const char* key, const std::string& where, Eigen::Vector3f& out)
+  bool vector3 (const json& parent, const char* key, const std::string& where, Eigen::Vector3f& out)
   {
     std::vector<double> v;
     if (!numbers (parent, key, where, 3, v))
@@ -203,8 +196,7 @@ public:
     return true;
   }
 
-  bool
-  unit (const json& parent, const char* key, const std::string& where, Eigen::Vector3f& out)
+  bool unit (const json& parent, const char* key, const std::string& where, Eigen::Vector3f& out)
   {
     if (!vector3 (parent, key, where, out))
       return false;
@@ -217,8 +209,7 @@ public:
     return true;
   }
 
-  bool
-  gridIndex (const json& parent, const char* key, const std::string& where, Index& out)
+  bool gridIndex (const json& parent, const char* key, const std::string& where, Index& out)
   {
     const json* a;
     if (!array (parent, key, where, a))
@@ -237,8 +228,7 @@ public:
     return true;
   }
 
-  bool
-  rigidPose (const json& parent, const char* key, const std::string& where, Eigen::Isometry3f& out)
+  bool rigidPose (const json& parent, const char* key, const std::string& where, Eigen::Isometry3f& out)
   {
     std::vector<double> v;
     if (!numbers (parent, key, where, 7, v))
@@ -281,8 +271,8 @@ readConstraint (Reader& r, const json& j, const std::string& where, pcl::Cartesi
       return false;
     break;
   case T::ANGULAR_SECTOR:
-    if (!r.vector3 (j, "point", where, c.point) || !r.unit (j, "axis", where, c.direction) ||
-        !r.unit (j, "reference", where, c.reference))
+    if (!r.vector3 (j, "point", where, c.point) || !r.unit (j, "axis", where, c.direction)
+        || !r.unit (j, "reference", where, c.reference))
       return false;
     break;
   case T::APPROACH_CONE:
@@ -300,8 +290,8 @@ readConstraint (Reader& r, const json& j, const std::string& where, pcl::Cartesi
 }
 
 bool
-readEnvelope (Reader& r, const json& j, const std::string& where, const pcl::GraspEnvelopePrimitive& primitive,
-              float q_open, pcl::GraspEnvelope& e)
+readEnvelope (Reader& r, const json& j, const std::string& where,
+              const pcl::GraspEnvelopePrimitive& primitive, float q_open, pcl::GraspEnvelope& e)
 {
   if (!j.is_object ())
     return r.fail ("\"" + where + "\" is not an object");
@@ -319,15 +309,15 @@ readEnvelope (Reader& r, const json& j, const std::string& where, const pcl::Gra
   // Index box: lo and hi, hi < lo meaning a crossing of a wrap border.
   const json* box_json;
   Index lo, hi;
-  if (!r.object (j, "index_box", where, box_json) || !r.gridIndex (*box_json, "lo", where + "index_box.", lo) ||
-      !r.gridIndex (*box_json, "hi", where + "index_box.", hi))
+  if (!r.object (j, "index_box", where, box_json) || !r.gridIndex (*box_json, "lo", where + "index_box.", lo)
+      || !r.gridIndex (*box_json, "hi", where + "index_box.", hi))
     return false;
   for (int a = 0; a < 3; ++a)
   {
     const std::string axis = primitive.getAxis (a).name;
     if (lo[a] >= dims[a] || hi[a] >= dims[a])
-      return r.fail ("\"" + where + "index_box\" lies outside the grid along '" + axis + "' (" + std::to_string (dims[a]) +
-                     " samples)");
+      return r.fail ("\"" + where + "index_box\" lies outside the grid along '" + axis + "' ("
+                     + std::to_string (dims[a]) + " samples)");
     if (hi[a] < lo[a] && !wrap[a])
       return r.fail ("\"" + where + "index_box\" has hi < lo along '" + axis + "', which does not wrap");
     e.index_box.lo[a] = lo[a];
@@ -337,8 +327,8 @@ readEnvelope (Reader& r, const json& j, const std::string& where, const pcl::Gra
   if (!e.index_box.isValid (dims, wrap, &why))
     return r.fail ("\"" + where + "index_box\" is not a box of the grid: " + why);
   if (e.quality > e.index_box.volume ())
-    return r.fail ("\"" + where + "quality\" " + std::to_string (quality) + " exceeds the box volume " +
-                   std::to_string (e.index_box.volume ()));
+    return r.fail ("\"" + where + "quality\" " + std::to_string (quality) + " exceeds the box volume "
+                   + std::to_string (e.index_box.volume ()));
 
   // Bounds: must be those of the box.
   const json* bounds_json;
@@ -353,22 +343,23 @@ readEnvelope (Reader& r, const json& j, const std::string& where, const pcl::Gra
       return false;
     for (int s = 0; s < 2; ++s)
       if (std::abs (b[s] - expected[a][s]) > 1e-5 * (1.0 + std::abs (expected[a][s])))
-        return r.fail ("\"" + where + "bounds." + name + "\" [" + std::to_string (b[0]) + ", " + std::to_string (b[1]) +
-                       "] does not match the index box (expected [" + std::to_string (expected[a][0]) + ", " +
-                       std::to_string (expected[a][1]) + "])");
+        return r.fail ("\"" + where + "bounds." + name + "\" [" + std::to_string (b[0]) + ", "
+                       + std::to_string (b[1]) + "] does not match the index box (expected ["
+                       + std::to_string (expected[a][0]) + ", " + std::to_string (expected[a][1]) + "])");
     e.parameter_bounds[a] = {static_cast<float> (b[0]), static_cast<float> (b[1])};
   }
 
   if (!r.number (j, "q_min", where, e.q_min) || !r.number (j, "q_max", where, e.q_max))
     return false;
   if (!(e.q_min < e.q_max))
-    return r.fail ("\"" + where + "\" has q_min " + std::to_string (e.q_min) + " ≥ q_max " + std::to_string (e.q_max));
+    return r.fail ("\"" + where + "\" has q_min " + std::to_string (e.q_min) + " ≥ q_max "
+                   + std::to_string (e.q_max));
   // Openings live in the gripper's [0, q_open] (a little slack for the decimal round trip).
   const float q_slack = 1e-5f * (1.f + q_open);
   if (e.q_min < -q_slack || e.q_max > q_open + q_slack)
-    return r.fail ("\"" + where + "\" has [q_min, q_max] = [" + std::to_string (e.q_min) + ", " +
-                   std::to_string (e.q_max) + "] outside the gripper's openings [0, q_open = " +
-                   std::to_string (q_open) + "]");
+    return r.fail ("\"" + where + "\" has [q_min, q_max] = [" + std::to_string (e.q_min) + ", "
+                   + std::to_string (e.q_max)
+                   + "] outside the gripper's openings [0, q_open = " + std::to_string (q_open) + "]");
 
   const json* constraints;
   if (!r.array (j, "constraints", where, constraints))
@@ -387,8 +378,8 @@ readEnvelope (Reader& r, const json& j, const std::string& where, const pcl::Gra
     return false;
   e.samples.clear ();
   if (!samples->empty () && samples->size () != e.quality)
-    return r.fail ("\"" + where + "samples\" lists " + std::to_string (samples->size ()) + " samples, the quality is " +
-                   std::to_string (e.quality));
+    return r.fail ("\"" + where + "samples\" lists " + std::to_string (samples->size ())
+                   + " samples, the quality is " + std::to_string (e.quality));
   std::set<Index> seen;
   for (std::size_t n = 0; n < samples->size (); ++n)
   {
@@ -397,8 +388,8 @@ readEnvelope (Reader& r, const json& j, const std::string& where, const pcl::Gra
     pcl::GraspEnvelopeMember m;
     if (!s.is_object ())
       return r.fail ("\"" + at + "\" is not an object");
-    if (!r.gridIndex (s, "index", at, m.index) || !r.rigidPose (s, "pose", at, m.pose) ||
-        !r.number (s, "q_min", at, m.q_min) || !r.number (s, "q_max", at, m.q_max))
+    if (!r.gridIndex (s, "index", at, m.index) || !r.rigidPose (s, "pose", at, m.pose)
+        || !r.number (s, "q_min", at, m.q_min) || !r.number (s, "q_max", at, m.q_max))
       return false;
     if (!primitive.isInside (m.index) || !e.index_box.contains (m.index, dims))
       return r.fail ("\"" + at + "index\" is not inside the envelope's index box");
@@ -406,15 +397,16 @@ readEnvelope (Reader& r, const json& j, const std::string& where, const pcl::Gra
       return r.fail ("\"" + at + "index\" is listed twice");
     const Eigen::Isometry3f expected_pose = primitive.sampleMapPose (m.index);
     const float position_error = (expected_pose.translation () - m.pose.translation ()).norm ();
-    const float rotation_error =
-      std::abs (Eigen::AngleAxisf (expected_pose.linear ().transpose () * m.pose.linear ()).angle ());
+    const float rotation_error
+      = std::abs (Eigen::AngleAxisf (expected_pose.linear ().transpose () * m.pose.linear ()).angle ());
     if (position_error > 1e-4f || rotation_error > 1e-3f)
-      return r.fail ("\"" + at + "pose\" is not the primitive's sample pose (off by " + std::to_string (position_error) +
-                     " m, " + std::to_string (rotation_error) + " rad)");
+      return r.fail ("\"" + at + "pose\" is not the primitive's sample pose (off by "
+                     + std::to_string (position_error) + " m, " + std::to_string (rotation_error) + " rad)");
     if (m.q_min < -q_slack || m.q_max > q_open + q_slack)
       return r.fail ("\"" + at + "\" has an opening interval outside the gripper's [0, q_open]");
     if (m.q_min > e.q_min || m.q_max < e.q_max)
-      return r.fail ("\"" + at + "\" has an opening interval that does not contain the envelope's [q_min, q_max]");
+      return r.fail ("\"" + at
+                     + "\" has an opening interval that does not contain the envelope's [q_min, q_max]");
     e.samples.push_back (m);
   }
   return true;
@@ -430,9 +422,13 @@ pcl::GraspEnvelopeSet::toJson (int indent, bool include_samples) const
   j["frame"] = "map";
   ojson axes = ojson::array ();
   for (const auto& a : primitive.getAxes ())
-    axes.push_back ({{"name", a.name}, {"min", clean (a.min)}, {"max", clean (a.max)}, {"samples", a.samples},
+    axes.push_back ({{"name", a.name},
+                     {"min", clean (a.min)},
+                     {"max", clean (a.max)},
+                     {"samples", a.samples},
                      {"wrap", a.wrap}});
-  j["primitive"] = {{"type", primitive.getTypeName ()}, {"pose", pose (primitive.getPose ())}, {"axes", axes}};
+  j["primitive"]
+    = {{"type", primitive.getTypeName ()}, {"pose", pose (primitive.getPose ())}, {"axes", axes}};
   j["gripper"] = ojson::parse (gripper.toJson (-1));
   j["map_resolution"] = clean (map_resolution);
   ojson list = ojson::array ();
@@ -445,7 +441,8 @@ pcl::GraspEnvelopeSet::toJson (int indent, bool include_samples) const
     o["index_box"] = {{"lo", index (e.index_box.lo)}, {"hi", index (e.index_box.hi (dims))}};
     ojson bounds;
     for (int a = 0; a < 3; ++a)
-      bounds[primitive.getAxis (a).name] = {clean (e.parameter_bounds[a][0]), clean (e.parameter_bounds[a][1])};
+      bounds[primitive.getAxis (a).name]
+        = {clean (e.parameter_bounds[a][0]), clean (e.parameter_bounds[a][1])};
     o["bounds"] = bounds;
     o["q_min"] = clean (e.q_min);
     o["q_max"] = clean (e.q_max);
@@ -456,13 +453,16 @@ pcl::GraspEnvelopeSet::toJson (int indent, bool include_samples) const
     ojson samples = ojson::array ();
     if (include_samples)
       for (const auto& m : e.samples)
-        samples.push_back (
-          {{"index", index (m.index)}, {"pose", pose (m.pose)}, {"q_min", clean (m.q_min)}, {"q_max", clean (m.q_max)}});
+        samples.push_back ({{"index", index (m.index)},
+                            {"pose", pose (m.pose)},
+                            {"q_min", clean (m.q_min)},
+                            {"q_max", clean (m.q_max)}});
     o["samples"] = samples;
     list.push_back (o);
   }
   j["envelopes"] = list;
-  j["timing_ms"] = {{"collision", timing_ms.collision}, {"box_search", timing_ms.box_search}, {"total", timing_ms.total}};
+  j["timing_ms"]
+    = {{"collision", timing_ms.collision}, {"box_search", timing_ms.box_search}, {"total", timing_ms.total}};
   if (!reason.empty ())
     j["reason"] = reason;
   return j.dump (indent);
@@ -472,7 +472,8 @@ bool
 pcl::GraspEnvelopeSet::fromJson (const std::string& text, GraspEnvelopeSet& out, std::string* why)
 {
   Reader r;
-  auto failed = [&] {
+  auto failed = [&]
+  {
     if (why)
       *why = "envelope JSON: " + r.message;
     return false;
@@ -507,7 +508,8 @@ pcl::GraspEnvelopeSet::fromJson (const std::string& text, GraspEnvelopeSet& out,
     return failed ();
   PrimitiveShape type;
   if (!parsePrimitiveShape (type_name, type))
-    return r.fail ("\"primitive.type\" is \"" + type_name + "\", expected \"cylinder\" or \"sphere\""), failed ();
+    return r.fail ("\"primitive.type\" is \"" + type_name + "\", expected \"cylinder\" or \"sphere\""),
+           failed ();
   set.primitive = GraspEnvelopePrimitive (type);
   const json* axes;
   if (!r.array (*prim, "axes", "primitive.", axes))
@@ -520,8 +522,8 @@ pcl::GraspEnvelopeSet::fromJson (const std::string& text, GraspEnvelopeSet& out,
     const json& x = (*axes)[a];
     GraspEnvelopeAxis axis;
     long long samples;
-    if (!r.string (x, "name", at, axis.name) || !r.number (x, "min", at, axis.min) || !r.number (x, "max", at, axis.max) ||
-        !r.integer (x, "samples", at, samples))
+    if (!r.string (x, "name", at, axis.name) || !r.number (x, "min", at, axis.min)
+        || !r.number (x, "max", at, axis.max) || !r.integer (x, "samples", at, samples))
       return failed ();
     if (!x.contains ("wrap") || !x["wrap"].is_boolean ())
       return r.fail ("\"" + at + "wrap\" is missing or not a boolean"), failed ();
@@ -562,16 +564,17 @@ pcl::GraspEnvelopeSet::fromJson (const std::string& text, GraspEnvelopeSet& out,
     if (!readEnvelope (r, (*list)[n], where, set.primitive, set.gripper.getOpeningMax (), e))
       return failed ();
     if (e.rank != static_cast<int> (n))
-      return r.fail ("\"" + where + "rank\" is " + std::to_string (e.rank) + ", expected " + std::to_string (n) +
-                     " (envelopes are listed best first, ranked 0, 1, …)"),
+      return r.fail ("\"" + where + "rank\" is " + std::to_string (e.rank) + ", expected "
+                     + std::to_string (n) + " (envelopes are listed best first, ranked 0, 1, …)"),
              failed ();
     set.envelopes.push_back (std::move (e));
   }
 
   const json* timing;
-  if (!r.object (j, "timing_ms", "", timing) || !r.number (*timing, "collision", "timing_ms.", set.timing_ms.collision) ||
-      !r.number (*timing, "box_search", "timing_ms.", set.timing_ms.box_search) ||
-      !r.number (*timing, "total", "timing_ms.", set.timing_ms.total))
+  if (!r.object (j, "timing_ms", "", timing)
+      || !r.number (*timing, "collision", "timing_ms.", set.timing_ms.collision)
+      || !r.number (*timing, "box_search", "timing_ms.", set.timing_ms.box_search)
+      || !r.number (*timing, "total", "timing_ms.", set.timing_ms.total))
     return failed ();
   if (set.timing_ms.collision < 0 || set.timing_ms.box_search < 0 || set.timing_ms.total < 0)
     return r.fail ("\"timing_ms\" has a negative time"), failed ();

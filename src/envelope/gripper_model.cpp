@@ -11,7 +11,8 @@
 #include <fstream>
 #include <sstream>
 
-namespace {
+namespace
+{
 
 constexpr float kPi = 3.14159265358979323846f;
 
@@ -80,18 +81,19 @@ pcl::GripperModel::GripperModel () : GripperModel (velvetFingers ()) {}
 
 pcl::GripperModel::GripperModel (const std::string& name, const Eigen::Vector3f& palm_center,
                                  const Eigen::Vector3f& palm_size, float finger_base_offset,
-                                 float finger_length, float finger_width,
-                                 float finger_thickness, float opening_max)
-  : name_ (name), palm_center_ (palm_center), palm_size_ (palm_size),
-    finger_base_offset_ (finger_base_offset), finger_length_ (finger_length),
-    finger_width_ (finger_width), finger_thickness_ (finger_thickness), opening_max_ (opening_max)
-{}
+                                 float finger_length, float finger_width, float finger_thickness,
+                                 float opening_max) :
+  name_ (name),
+  palm_center_ (palm_center), palm_size_ (palm_size), finger_base_offset_ (finger_base_offset),
+  finger_length_ (finger_length), finger_width_ (finger_width), finger_thickness_ (finger_thickness),
+  opening_max_ (opening_max)
+{
+}
 
 pcl::GripperModel
 pcl::GripperModel::velvetFingers ()
 {
-  return {"velvet_fingers", {0.f, 0.f, -0.04f}, {0.09f, 0.09f, 0.08f},
-          0.035f, 0.11f, 0.04f, 0.025f, 1.0f};
+  return {"velvet_fingers", {0.f, 0.f, -0.04f}, {0.09f, 0.09f, 0.08f}, 0.035f, 0.11f, 0.04f, 0.025f, 1.0f};
 }
 
 pcl::GripperModel
@@ -103,8 +105,13 @@ pcl::GripperModel::parallelJaw ()
   const float pad_length = 0.04f;
   const float pad_thickness = 0.008f;
   const float length = std::sqrt (delta * delta + pad_length * pad_length);
-  return {"parallel_jaw", {0.f, 0.f, -0.055f}, {0.075f, 0.15f, 0.11f},
-          delta, length, 0.025f, 2.f * (delta + 0.5f * pad_thickness),
+  return {"parallel_jaw",
+          {0.f, 0.f, -0.055f},
+          {0.075f, 0.15f, 0.11f},
+          delta,
+          length,
+          0.025f,
+          2.f * (delta + 0.5f * pad_thickness),
           2.f * std::asin (delta / length)};
 }
 
@@ -127,8 +134,7 @@ pcl::GripperModel::fromPreset (const std::string& name, GripperModel& gripper)
 }
 
 bool
-pcl::GripperModel::fromPresetOrFile (const std::string& name_or_path, GripperModel& gripper,
-                                     std::string* why)
+pcl::GripperModel::fromPresetOrFile (const std::string& name_or_path, GripperModel& gripper, std::string* why)
 {
   if (fromPreset (name_or_path, gripper))
     return true;
@@ -138,8 +144,8 @@ pcl::GripperModel::fromPresetOrFile (const std::string& name_or_path, GripperMod
     std::string names;
     for (const auto& n : presetNames ())
       names += (names.empty () ? "" : ", ") + n;
-    return setWhy (why, "'" + name_or_path + "' is neither a gripper preset (" + names +
-                            ") nor a readable gripper JSON file");
+    return setWhy (why, "'" + name_or_path + "' is neither a gripper preset (" + names
+                          + ") nor a readable gripper JSON file");
   }
   return load (name_or_path, gripper, why);
 }
@@ -150,8 +156,8 @@ pcl::GripperModel::isValid (std::string* why) const
   std::ostringstream r;
   if (!palm_center_.allFinite ())
     r << "palm center is not finite";
-  else if (!(finitePositive (palm_size_.x ()) && finitePositive (palm_size_.y ()) &&
-             finitePositive (palm_size_.z ())))
+  else if (!(finitePositive (palm_size_.x ()) && finitePositive (palm_size_.y ())
+             && finitePositive (palm_size_.z ())))
     r << "palm size must be positive and finite (" << palm_size_.transpose () << ")";
   else if (!finitePositive (finger_length_))
     r << "finger length must be positive and finite (" << finger_length_ << ")";
@@ -159,10 +165,10 @@ pcl::GripperModel::isValid (std::string* why) const
     r << "finger width must be positive and finite (" << finger_width_ << ")";
   else if (!finitePositive (finger_thickness_))
     r << "finger thickness must be positive and finite (" << finger_thickness_ << ")";
-  else if (!(std::isfinite (finger_base_offset_) && finger_base_offset_ >= 0.f &&
-             finger_base_offset_ < finger_length_))
-    r << "finger base offset b must satisfy 0 <= b < length (b " << finger_base_offset_
-      << ", length " << finger_length_ << ")";
+  else if (!(std::isfinite (finger_base_offset_) && finger_base_offset_ >= 0.f
+             && finger_base_offset_ < finger_length_))
+    r << "finger base offset b must satisfy 0 <= b < length (b " << finger_base_offset_ << ", length "
+      << finger_length_ << ")";
   else if (!(std::isfinite (opening_max_) && opening_max_ > 0.f && opening_max_ <= kPi))
     r << "q_open must be in (0, pi] (" << opening_max_ << ")";
   if (r.tellp () == 0)
@@ -203,19 +209,23 @@ pcl::GripperModel::fromJson (const std::string& text, GripperModel& gripper, std
   {
     return setWhy (why, std::string ("gripper JSON does not parse: ") + e.what ());
   }
-  auto number = [&] (const nlohmann::json& obj, const char* key, float& out, const char* where) {
+  auto number = [&] (const nlohmann::json& obj, const char* key, float& out, const char* where)
+  {
     if (!obj.is_object () || !obj.contains (key) || !obj[key].is_number ())
       return setWhy (why, std::string ("gripper JSON: missing or non-numeric \"") + where + key + "\"");
     out = obj[key].get<float> ();
     return true;
   };
-  auto vec3 = [&] (const nlohmann::json& obj, const char* key, Eigen::Vector3f& out, const char* where) {
+  auto vec3 = [&] (const nlohmann::json& obj, const char* key, Eigen::Vector3f& out, const char* where)
+  {
     if (!obj.is_object () || !obj.contains (key) || !obj[key].is_array () || obj[key].size () != 3)
-      return setWhy (why, std::string ("gripper JSON: \"") + where + key + "\" must be an array of 3 numbers");
+      return setWhy (why,
+                     std::string ("gripper JSON: \"") + where + key + "\" must be an array of 3 numbers");
     for (int i = 0; i < 3; ++i)
     {
       if (!obj[key][i].is_number ())
-        return setWhy (why, std::string ("gripper JSON: \"") + where + key + "\" must be an array of 3 numbers");
+        return setWhy (why,
+                       std::string ("gripper JSON: \"") + where + key + "\" must be an array of 3 numbers");
       out[i] = obj[key][i].get<float> ();
     }
     return true;
@@ -227,13 +237,12 @@ pcl::GripperModel::fromJson (const std::string& text, GripperModel& gripper, std
   if (!j.contains ("palm") || !j.contains ("finger"))
     return setWhy (why, "gripper JSON needs \"palm\" and \"finger\" objects");
   Eigen::Vector3f base;
-  if (!vec3 (j["palm"], "center", g.palm_center_, "palm.") ||
-      !vec3 (j["palm"], "size", g.palm_size_, "palm.") ||
-      !vec3 (j["finger"], "base", base, "finger.") ||
-      !number (j["finger"], "length", g.finger_length_, "finger.") ||
-      !number (j["finger"], "width", g.finger_width_, "finger.") ||
-      !number (j["finger"], "thickness", g.finger_thickness_, "finger.") ||
-      !number (j, "q_open", g.opening_max_, ""))
+  if (!vec3 (j["palm"], "center", g.palm_center_, "palm.") || !vec3 (j["palm"], "size", g.palm_size_, "palm.")
+      || !vec3 (j["finger"], "base", base, "finger.")
+      || !number (j["finger"], "length", g.finger_length_, "finger.")
+      || !number (j["finger"], "width", g.finger_width_, "finger.")
+      || !number (j["finger"], "thickness", g.finger_thickness_, "finger.")
+      || !number (j, "q_open", g.opening_max_, ""))
     return false;
   if (base.x () != 0.f || base.z () != 0.f)
     return setWhy (why, "gripper JSON: finger.base must be [0, b, 0] (fingers mounted on the y axis)");
@@ -280,9 +289,9 @@ pcl::GripperModel::signature () const
   std::snprintf (buf, sizeof (buf),
                  "palm_center=%.9g,%.9g,%.9g;palm_size=%.9g,%.9g,%.9g;finger_b=%.9g;"
                  "finger_L=%.9g;finger_w=%.9g;finger_t=%.9g;q_open=%.9g",
-                 palm_center_.x (), palm_center_.y (), palm_center_.z (), palm_size_.x (),
-                 palm_size_.y (), palm_size_.z (), finger_base_offset_, finger_length_,
-                 finger_width_, finger_thickness_, opening_max_);
+                 palm_center_.x (), palm_center_.y (), palm_center_.z (), palm_size_.x (), palm_size_.y (),
+                 palm_size_.z (), finger_base_offset_, finger_length_, finger_width_, finger_thickness_,
+                 opening_max_);
   return buf;
 }
 
@@ -319,8 +328,7 @@ pcl::GripperModel::fingerBox (int side, float q) const
   b.axes.col (1) = u;
   b.axes.col (2) = x.cross (u);
   b.center = Eigen::Vector3f (0.f, s * finger_base_offset_, 0.f) + 0.5f * finger_length_ * u;
-  b.half_extents = Eigen::Vector3f (0.5f * finger_width_, 0.5f * finger_length_,
-                                    0.5f * finger_thickness_);
+  b.half_extents = Eigen::Vector3f (0.5f * finger_width_, 0.5f * finger_length_, 0.5f * finger_thickness_);
   return b;
 }
 
@@ -349,7 +357,7 @@ pcl::GripperModel::fingerCoverIntervals (const Eigen::Vector3f& p, float margin,
     std::vector<std::pair<double, double>> delta_set;
     if (rho < 1e-9)
     {
-      delta_set.emplace_back (-kPi, kPi);  // the base itself is inside at every angle
+      delta_set.emplace_back (-kPi, kPi); // the base itself is inside at every angle
     }
     else
     {
@@ -402,8 +410,7 @@ pcl::GripperModel::fingerCoverIntervals (const Eigen::Vector3f& p, float margin,
 }
 
 bool
-pcl::GripperModel::fingerCoverHull (const Eigen::Vector3f& p, float margin,
-                                    OpeningInterval& hull) const
+pcl::GripperModel::fingerCoverHull (const Eigen::Vector3f& p, float margin, OpeningInterval& hull) const
 {
   thread_local std::vector<OpeningInterval> tmp;
   if (fingerCoverIntervals (p, margin, tmp) == 0)
@@ -422,8 +429,8 @@ pcl::GripperModel::boundingBox (float margin) const
   // Finger corners move on circles about the base; sampling q and growing by the largest
   // chord-to-arc gap (the sagitta) bounds the sweep.
   const int steps = 64;
-  const float corner_radius = std::sqrt (finger_length_ * finger_length_ +
-                                         0.25f * finger_thickness_ * finger_thickness_);
+  const float corner_radius
+    = std::sqrt (finger_length_ * finger_length_ + 0.25f * finger_thickness_ * finger_thickness_);
   const float sagitta = corner_radius * (1.f - std::cos (0.5f * opening_max_ / steps));
   for (int side : {1, -1})
     for (int i = 0; i <= steps; ++i)

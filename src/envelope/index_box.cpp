@@ -3,7 +3,8 @@
 #include <sstream>
 
 bool
-pcl::IndexBox::isValid (const std::array<int, 3>& dims, const std::array<bool, 3>& wrap, std::string* why) const
+pcl::IndexBox::isValid (const std::array<int, 3>& dims, const std::array<bool, 3>& wrap,
+                        std::string* why) const
 {
   std::ostringstream reason;
   for (int a = 0; a < 3 && reason.tellp () == 0; ++a)
@@ -13,8 +14,8 @@ pcl::IndexBox::isValid (const std::array<int, 3>& dims, const std::array<bool, 3
     else if (lo[a] < 0 || lo[a] >= dims[a])
       reason << "lo " << lo[a] << " along axis " << a << " is outside [0, " << dims[a] << ")";
     else if (!wrap[a] && lo[a] + extent[a] > dims[a])
-      reason << "the box runs past the end of plain axis " << a << " (lo " << lo[a] << " + extent " << extent[a]
-             << " > " << dims[a] << ")";
+      reason << "the box runs past the end of plain axis " << a << " (lo " << lo[a] << " + extent "
+             << extent[a] << " > " << dims[a] << ")";
     else if (wrap[a] && extent[a] == dims[a] && lo[a] != 0)
       reason << "a whole ring along axis " << a << " must have lo 0 (got " << lo[a] << ")";
   }
@@ -29,7 +30,7 @@ std::string
 pcl::IndexBox::toString () const
 {
   std::ostringstream s;
-  s << "lo (" << lo[0] << ", " << lo[1] << ", " << lo[2] << ") extent (" << extent[0] << ", " << extent[1] << ", "
-    << extent[2] << ")";
+  s << "lo (" << lo[0] << ", " << lo[1] << ", " << lo[2] << ") extent (" << extent[0] << ", " << extent[1]
+    << ", " << extent[2] << ")";
   return s.str ();
 }

@@ -5,7 +5,8 @@
 #include <algorithm>
 #include <sstream>
 
-namespace {
+namespace
+{
 
 // Longest extent a box starting at lo may have along an axis of n cells. A whole ring is
 // only generated from lo = 0, its canonical form.
@@ -60,7 +61,7 @@ longestRun (const std::uint64_t* row, int words, int n, bool wrap, int& best_sta
 {
   best_start = 0;
   best_length = 0;
-  int first_end = -1;  // end of the run starting at bit 0, if any
+  int first_end = -1; // end of the run starting at bit 0, if any
   int pos = 0;
   int last_start = -1, last_end = -1;
   while (true)
@@ -84,7 +85,7 @@ longestRun (const std::uint64_t* row, int words, int n, bool wrap, int& best_sta
     return;
   if (first_end == n)
   {
-    best_start = 0;  // the whole ring
+    best_start = 0; // the whole ring
     best_length = n;
     return;
   }
@@ -147,8 +148,8 @@ pcl::MaxVolumeBox::setInputMask (const std::vector<std::uint8_t>& mask)
   if (mask.size () != cells)
   {
     std::ostringstream s;
-    s << "MaxVolumeBox: the mask has " << mask.size () << " entries, the grid " << dims_[0] << " x " << dims_[1]
-      << " x " << dims_[2] << " has " << cells << " cells";
+    s << "MaxVolumeBox: the mask has " << mask.size () << " entries, the grid " << dims_[0] << " x "
+      << dims_[1] << " x " << dims_[2] << " has " << cells << " cells";
     throw pcl::BadArgumentException (s.str (), __FILE__, "setInputMask", __LINE__);
   }
   const int nB = dims_[axis_[1]];
@@ -161,8 +162,8 @@ pcl::MaxVolumeBox::setInputMask (const std::vector<std::uint8_t>& mask)
         if (mask[linear])
         {
           const int c = idx[axis_[2]];
-          rows_[(static_cast<std::size_t> (idx[axis_[0]]) * nB + idx[axis_[1]]) * words_ + (c >> 6)] |=
-            std::uint64_t (1) << (c & 63);
+          rows_[(static_cast<std::size_t> (idx[axis_[0]]) * nB + idx[axis_[1]]) * words_ + (c >> 6)]
+            |= std::uint64_t (1) << (c & 63);
         }
   has_mask_ = true;
 }
@@ -230,7 +231,7 @@ pcl::MaxVolumeBox::search (const std::vector<std::uint64_t>& rows, IndexBox& res
           }
           int& cap = run_cap[static_cast<std::size_t> (sb) * (nB + 1) + lb];
           if (found && static_cast<std::size_t> (la) * max_lb * cap < best_volume)
-            break;  // longer B ranges have runs ≤ cap as well
+            break; // longer B ranges have runs ≤ cap as well
           if (found && static_cast<std::size_t> (la) * lb * cap < best_volume)
             continue;
           int start, length;
@@ -317,20 +318,23 @@ pcl::MaxVolumeBox::computeTop (std::size_t n, std::vector<IndexBox>& boxes) cons
 // ------------------------------------------------------------------------------ reference
 
 bool
-pcl::grasp_envelope::reference::maxVolumeBoxExhaustive (const std::array<int, 3>& dims, const std::array<bool, 3>& wrap,
-                                        const std::vector<std::uint8_t>& mask, IndexBox& result)
+pcl::grasp_envelope::reference::maxVolumeBoxExhaustive (const std::array<int, 3>& dims,
+                                                        const std::array<bool, 3>& wrap,
+                                                        const std::vector<std::uint8_t>& mask,
+                                                        IndexBox& result)
 {
   for (int a = 0; a < 3; ++a)
     if (dims[a] < 1)
-      throw pcl::BadArgumentException ("grasp_envelope::reference::maxVolumeBoxExhaustive: a grid size is below 1", __FILE__,
-                                       "maxVolumeBoxExhaustive", __LINE__);
+      throw pcl::BadArgumentException (
+        "grasp_envelope::reference::maxVolumeBoxExhaustive: a grid size is below 1", __FILE__,
+        "maxVolumeBoxExhaustive", __LINE__);
   const int n0 = dims[0], n1 = dims[1], n2 = dims[2];
   if (mask.size () != static_cast<std::size_t> (n0) * n1 * n2)
-    throw pcl::BadArgumentException ("grasp_envelope::reference::maxVolumeBoxExhaustive: the mask size does not match the grid",
-                                     __FILE__, "maxVolumeBoxExhaustive", __LINE__);
-  auto valid = [&] (int i, int j, int k) {
-    return mask[(static_cast<std::size_t> (i % n0) * n1 + (j % n1)) * n2 + (k % n2)] != 0;
-  };
+    throw pcl::BadArgumentException (
+      "grasp_envelope::reference::maxVolumeBoxExhaustive: the mask size does not match the grid", __FILE__,
+      "maxVolumeBoxExhaustive", __LINE__);
+  auto valid = [&] (int i, int j, int k)
+  { return mask[(static_cast<std::size_t> (i % n0) * n1 + (j % n1)) * n2 + (k % n2)] != 0; };
   bool found = false;
   IndexBox best;
   for (int l0 = 0; l0 < n0; ++l0)
@@ -346,7 +350,7 @@ pcl::grasp_envelope::reference::maxVolumeBoxExhaustive (const std::array<int, 3>
                 for (int j = 0; j < e1 && all; ++j)
                   all = valid (l0 + i, l1 + j, l2 + e2 - 1);
               if (!all)
-                break;  // every longer extent along axis 2 contains this invalid slab
+                break; // every longer extent along axis 2 contains this invalid slab
               IndexBox candidate;
               candidate.lo = {l0, l1, l2};
               candidate.extent = {e0, e1, e2};
@@ -362,8 +366,9 @@ pcl::grasp_envelope::reference::maxVolumeBoxExhaustive (const std::array<int, 3>
 }
 
 std::vector<pcl::IndexBox>
-pcl::grasp_envelope::reference::topMaxVolumeBoxesExhaustive (const std::array<int, 3>& dims, const std::array<bool, 3>& wrap,
-                                             std::vector<std::uint8_t> mask, std::size_t n)
+pcl::grasp_envelope::reference::topMaxVolumeBoxesExhaustive (const std::array<int, 3>& dims,
+                                                             const std::array<bool, 3>& wrap,
+                                                             std::vector<std::uint8_t> mask, std::size_t n)
 {
   std::vector<IndexBox> boxes;
   IndexBox box;
@@ -373,9 +378,10 @@ pcl::grasp_envelope::reference::topMaxVolumeBoxesExhaustive (const std::array<in
     for (int i = 0; i < box.extent[0]; ++i)
       for (int j = 0; j < box.extent[1]; ++j)
         for (int k = 0; k < box.extent[2]; ++k)
-          mask[(static_cast<std::size_t> ((box.lo[0] + i) % dims[0]) * dims[1] + (box.lo[1] + j) % dims[1]) *
-                 dims[2] +
-               (box.lo[2] + k) % dims[2]] = 0;
+          mask[(static_cast<std::size_t> ((box.lo[0] + i) % dims[0]) * dims[1] + (box.lo[1] + j) % dims[1])
+                 * dims[2]
+               + (box.lo[2] + k) % dims[2]]
+            = 0;
   }
   return boxes;
 }

@@ -1,5 +1,5 @@
-#include <pcl_grasp_envelope/envelope/point_cloud_occupancy_source.h>
 #include <pcl_grasp_envelope/envelope/impl/point_cloud_occupancy_source.hpp>
+#include <pcl_grasp_envelope/envelope/point_cloud_occupancy_source.h>
 
 #include <pcl/point_types.h>
 
@@ -8,24 +8,24 @@
 #include <algorithm>
 #include <cmath>
 
-namespace {
+namespace
+{
 
-constexpr int kCellRange = 1 << 20;  // ±10⁶ cells per axis fit 21 bits
+constexpr int kCellRange = 1 << 20; // ±10⁶ cells per axis fit 21 bits
 
 std::uint64_t
 packIndex (const Eigen::Vector3i& i)
 {
-  return (static_cast<std::uint64_t> (i.x () + kCellRange) << 42) |
-         (static_cast<std::uint64_t> (i.y () + kCellRange) << 21) |
-         static_cast<std::uint64_t> (i.z () + kCellRange);
+  return (static_cast<std::uint64_t> (i.x () + kCellRange) << 42)
+         | (static_cast<std::uint64_t> (i.y () + kCellRange) << 21)
+         | static_cast<std::uint64_t> (i.z () + kCellRange);
 }
 
 // The packed key keeps z in the low bits; robin_map masks the hash with a power of two, so an
 // identity hash would put whole x/y columns in one bucket run. Mix all bits (splitmix64 finalizer).
 struct MixedKeyHash
 {
-  std::size_t
-  operator() (std::uint64_t k) const noexcept
+  std::size_t operator() (std::uint64_t k) const noexcept
   {
     k ^= k >> 30;
     k *= 0xbf58476d1ce4e5b9ULL;
@@ -39,8 +39,9 @@ struct MixedKeyHash
 } // namespace
 
 void
-pcl::grasp_envelope::detail::voxelizePoints (const std::vector<Eigen::Vector3f>& points, const std::vector<std::uint8_t>& target,
-                             float resolution, std::vector<FlaggedCell>& cells, std::size_t* skipped)
+pcl::grasp_envelope::detail::voxelizePoints (const std::vector<Eigen::Vector3f>& points,
+                                             const std::vector<std::uint8_t>& target, float resolution,
+                                             std::vector<FlaggedCell>& cells, std::size_t* skipped)
 {
   cells.clear ();
   std::size_t skip = 0;
@@ -83,10 +84,10 @@ pcl::TargetMarkingOccupancySource::isTargetCell (const Eigen::Vector3i& index, f
     if (target_region_.contains (centre))
       return true;
   }
-  return std::binary_search (target_cells.begin (), target_cells.end (), index,
-                             [] (const Eigen::Vector3i& a, const Eigen::Vector3i& b) {
-                               return std::lexicographical_compare (a.data (), a.data () + 3, b.data (), b.data () + 3);
-                             });
+  return std::binary_search (
+    target_cells.begin (), target_cells.end (), index,
+    [] (const Eigen::Vector3i& a, const Eigen::Vector3i& b)
+    { return std::lexicographical_compare (a.data (), a.data () + 3, b.data (), b.data () + 3); });
 }
 
 bool
@@ -105,14 +106,14 @@ pcl::TargetMarkingOccupancySource::getCells (const Eigen::AlignedBox3f& region, 
   for (const auto& p : target_points_)
     if (p.allFinite ())
       target_cells.push_back ((p / resolution).array ().floor ().cast<int> ());
-  auto less = [] (const Eigen::Vector3i& a, const Eigen::Vector3i& b) {
-    return std::lexicographical_compare (a.data (), a.data () + 3, b.data (), b.data () + 3);
-  };
+  auto less = [] (const Eigen::Vector3i& a, const Eigen::Vector3i& b)
+  { return std::lexicographical_compare (a.data (), a.data () + 3, b.data (), b.data () + 3); };
   std::sort (target_cells.begin (), target_cells.end (), less);
   for (std::size_t i = first; i < cells.size (); ++i)
   {
     const CellLabel l = cells[i].label;
-    if (l != CellLabel::UNKNOWN && l != CellLabel::FREE && isTargetCell (cells[i].index, resolution, target_cells))
+    if (l != CellLabel::UNKNOWN && l != CellLabel::FREE
+        && isTargetCell (cells[i].index, resolution, target_cells))
       cells[i].label = CellLabel::TARGET;
   }
   return true;

@@ -3,20 +3,20 @@
 
 #include <pcl/point_types.h>
 
-#include <png.h>
-
 #include <cerrno>
 #include <csetjmp>
 #include <cstdio>
-#include <cstring>
 #include <cstdlib>
+#include <cstring>
 #include <memory>
+#include <png.h>
 
 // libpng rather than VTK's vtkPNGReader: it is a direct dependency of PCL's io already, reads
 // 16-bit grayscale losslessly with no intermediate vtkImageData copy, and reports truncated or
 // corrupt files through its error callback, which we turn into a message (not a crash).
 
-namespace {
+namespace
+{
 
 struct PNGErrorState
 {
@@ -38,7 +38,14 @@ pngWarning (png_structp, png_const_charp)
   // Benign (e.g. unknown ancillary chunks); errors go through pngError.
 }
 
-struct FileCloser { void operator() (std::FILE* f) const { if (f) std::fclose (f); } };
+struct FileCloser
+{
+  void operator() (std::FILE* f) const
+  {
+    if (f)
+      std::fclose (f);
+  }
+};
 
 bool
 fail (std::string* why, const std::string& reason)
@@ -61,7 +68,7 @@ readPNGRows (std::FILE* file, PNGErrorState& state, int& width, int& height, int
     return false;
   }
   png_infop info = png_create_info_struct (png);
-  png_bytep* volatile rows = nullptr;  // volatile: changed after setjmp, read after longjmp
+  png_bytep* volatile rows = nullptr; // volatile: changed after setjmp, read after longjmp
   if (!info || setjmp (state.jump))
   {
     std::free (rows);
@@ -79,11 +86,11 @@ readPNGRows (std::FILE* file, PNGErrorState& state, int& width, int& height, int
   if (bit_depth != 16 || color_type != PNG_COLOR_TYPE_GRAY)
   {
     png_destroy_read_struct (&png, &info, nullptr);
-    return true;  // the caller reports the format
+    return true; // the caller reports the format
   }
   // PNG stores 16-bit samples big-endian; ask for host (little-endian) order.
   png_set_swap (png);
-  png_set_interlace_handling (png);  // Adam7 files are de-interlaced by png_read_image
+  png_set_interlace_handling (png); // Adam7 files are de-interlaced by png_read_image
   png_read_update_info (png, info);
   std::uint16_t* pixels = allocate (user, width, height);
   if (!pixels)
@@ -123,7 +130,8 @@ writePNGRows (std::FILE* file, PNGErrorState& state, const std::uint16_t* pixels
   }
   png_init_io (png, file);
   png_set_IHDR (png, info, static_cast<png_uint_32> (width), static_cast<png_uint_32> (height), 16,
-                PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+                PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
+                PNG_FILTER_TYPE_DEFAULT);
   png_write_info (png, info);
   png_set_swap (png);
   for (int v = 0; v < height; ++v)
@@ -149,7 +157,8 @@ pcl::readDepthPNG (const std::string& path, RawDepthImage& image, std::string* w
   PNGErrorState state;
   int width = 0, height = 0, bit_depth = 0, color_type = 0;
   RawDepthImage result;
-  auto allocate = [] (void* user, int w, int h) -> std::uint16_t* {
+  auto allocate = [] (void* user, int w, int h) -> std::uint16_t*
+  {
     auto* img = static_cast<RawDepthImage*> (user);
     try
     {
@@ -164,8 +173,8 @@ pcl::readDepthPNG (const std::string& path, RawDepthImage& image, std::string* w
   if (!readPNGRows (file.get (), state, width, height, bit_depth, color_type, allocate, &result))
     return fail (why, "corrupt or truncated PNG " + path + ": " + state.message);
   if (bit_depth != 16 || color_type != PNG_COLOR_TYPE_GRAY)
-    return fail (why, path + " is not a 16-bit grayscale PNG (bit depth " + std::to_string (bit_depth) +
-                          ", color type " + std::to_string (color_type) + "); depth images must be 16-bit");
+    return fail (why, path + " is not a 16-bit grayscale PNG (bit depth " + std::to_string (bit_depth)
+                        + ", color type " + std::to_string (color_type) + "); depth images must be 16-bit");
   image = std::move (result);
   return true;
 }
@@ -173,8 +182,8 @@ pcl::readDepthPNG (const std::string& path, RawDepthImage& image, std::string* w
 bool
 pcl::writeDepthPNG (const std::string& path, const RawDepthImage& image, std::string* why)
 {
-  if (image.width <= 0 || image.height <= 0 ||
-      image.data.size () != static_cast<std::size_t> (image.width) * image.height)
+  if (image.width <= 0 || image.height <= 0
+      || image.data.size () != static_cast<std::size_t> (image.width) * image.height)
     return fail (why, "cannot write an empty depth image or one whose data does not match its size");
   std::unique_ptr<std::FILE, FileCloser> file (std::fopen (path.c_str (), "wb"));
   if (!file)
@@ -188,8 +197,8 @@ pcl::writeDepthPNG (const std::string& path, const RawDepthImage& image, std::st
 }
 
 #define PCL_GE_INSTANTIATE_DEPTH_IMAGE(T)                                                                    \
-  template bool pcl::depthImageToCloud<T> (const RawDepthImage&, const CameraIntrinsics&, float,                \
-                                           pcl::PointCloud<T>&, std::string*, float);                       \
+  template bool pcl::depthImageToCloud<T> (const RawDepthImage&, const CameraIntrinsics&, float,             \
+                                           pcl::PointCloud<T>&, std::string*, float);                        \
   template bool pcl::cloudToDepthImage<T> (const pcl::PointCloud<T>&, float, RawDepthImage&, std::string*);
 PCL_GE_INSTANTIATE_DEPTH_IMAGE (pcl::PointXYZ)
 PCL_GE_INSTANTIATE_DEPTH_IMAGE (pcl::PointXYZRGB)

@@ -1,6 +1,6 @@
+#include <pcl_grasp_envelope/common/pose_utils.h>
 #include <pcl_grasp_envelope/io/depth_image.h>
 #include <pcl_grasp_envelope/io/frame_sequence.h>
-#include <pcl_grasp_envelope/common/pose_utils.h>
 
 #include <pcl/common/io.h>
 #include <pcl/console/print.h>
@@ -16,7 +16,8 @@
 
 namespace fs = std::filesystem;
 
-namespace {
+namespace
+{
 
 bool
 endsWith (const std::string& s, const std::string& suffix)
@@ -47,7 +48,8 @@ grabberTimestamp (const std::string& path)
   if (pos == std::string::npos || pos < 8 || pos + 7 > name.size ())
     return std::nan ("");
   const std::string date = name.substr (pos - 8, 8), time = name.substr (pos + 1, 6);
-  if (!std::all_of (date.begin (), date.end (), ::isdigit) || !std::all_of (time.begin (), time.end (), ::isdigit))
+  if (!std::all_of (date.begin (), date.end (), ::isdigit)
+      || !std::all_of (time.begin (), time.end (), ::isdigit))
     return std::nan ("");
   std::tm tm{};
   tm.tm_year = std::stoi (date.substr (0, 4)) - 1900;
@@ -163,11 +165,13 @@ pcl::FrameSequence::openCommon (const std::string& directory, Kind kind, const s
     if (!readTUMPoses (tum_poses, poses_, &why))
       return fail (why);
     if (poses_.size () < files_.size ())
-      return fail ("the pose file " + tum_poses + " has " + std::to_string (poses_.size ()) + " poses for " +
-                   std::to_string (files_.size ()) + " frames in " + directory + " (one line per frame needed)");
+      return fail ("the pose file " + tum_poses + " has " + std::to_string (poses_.size ()) + " poses for "
+                   + std::to_string (files_.size ()) + " frames in " + directory
+                   + " (one line per frame needed)");
     if (poses_.size () > files_.size ())
-      PCL_WARN ("[pcl::FrameSequence] the pose file %s has %zu poses for %zu frames; the extra ones are ignored\n",
-                tum_poses.c_str (), poses_.size (), files_.size ());
+      PCL_WARN (
+        "[pcl::FrameSequence] the pose file %s has %zu poses for %zu frames; the extra ones are ignored\n",
+        tum_poses.c_str (), poses_.size (), files_.size ());
     poses_.resize (files_.size ());
     pose_source_ = PoseSource::TUM_FILE;
   }
@@ -183,8 +187,8 @@ pcl::FrameSequence::openCommon (const std::string& directory, Kind kind, const s
         first_missing = poseFileFor (f);
     }
     if (with_pose > 0 && with_pose < files_.size ())
-      return fail ("only " + std::to_string (with_pose) + " of " + std::to_string (files_.size ()) +
-                   " frames in " + directory + " have a pose file; missing e.g. " + first_missing);
+      return fail ("only " + std::to_string (with_pose) + " of " + std::to_string (files_.size ())
+                   + " frames in " + directory + " have a pose file; missing e.g. " + first_missing);
     if (with_pose == files_.size ())
     {
       poses_.resize (files_.size ());
@@ -218,7 +222,8 @@ pcl::FrameSequence::openDepthDirectory (const std::string& directory, const Came
   if (!intrinsics.isValid (&why))
     return fail ("invalid intrinsics: " + why);
   if (!(depth_scale > 0.f) || !std::isfinite (depth_scale))
-    return fail ("the depth scale must be positive (depth units per metre), got " + std::to_string (depth_scale));
+    return fail ("the depth scale must be positive (depth units per metre), got "
+                 + std::to_string (depth_scale));
   depth_intrinsics_ = intrinsics;
   depth_scale_ = depth_scale;
   if (!openCommon (directory, Kind::DEPTH_PNG, tum_poses))
@@ -233,9 +238,9 @@ pcl::FrameSequence::openDepthDirectory (const std::string& directory, const Came
   if (!intrinsics.matchesSize (first.width, first.height))
   {
     kind_ = Kind::NONE;
-    return fail ("the depth image " + files_.front () + " is " + std::to_string (first.width) + " x " +
-                 std::to_string (first.height) + " but the intrinsics are for " + std::to_string (intrinsics.width) +
-                 " x " + std::to_string (intrinsics.height));
+    return fail ("the depth image " + files_.front () + " is " + std::to_string (first.width) + " x "
+                 + std::to_string (first.height) + " but the intrinsics are for "
+                 + std::to_string (intrinsics.width) + " x " + std::to_string (intrinsics.height));
   }
   return true;
 }
@@ -246,8 +251,8 @@ pcl::FrameSequence::readFrame (std::size_t i, SensorFrame& frame)
   if (kind_ == Kind::NONE)
     return fail ("readFrame: no sequence is open");
   if (i >= size ())
-    return fail ("readFrame: frame " + std::to_string (i) + " is out of range (" + std::to_string (size ()) +
-                 " frames)");
+    return fail ("readFrame: frame " + std::to_string (i) + " is out of range (" + std::to_string (size ())
+                 + " frames)");
   const std::size_t file_index = fileIndex (i);
   const std::string& path = files_[file_index];
   SensorFrame result;
@@ -266,8 +271,8 @@ pcl::FrameSequence::readFrame (std::size_t i, SensorFrame& frame)
     if (!hasField (blob, "x") || !hasField (blob, "y") || !hasField (blob, "z"))
       return fail ("the PCD file " + path + " has no x y z fields");
     if (blob.height < 2)
-      return fail ("the PCD file " + path + " is not an organized cloud (height " + std::to_string (blob.height) +
-                   "); frames must be organized");
+      return fail ("the PCD file " + path + " is not an organized cloud (height "
+                   + std::to_string (blob.height) + "); frames must be organized");
     const bool has_rgb = hasField (blob, "rgb") || hasField (blob, "rgba");
     const bool has_label = hasField (blob, "label");
     SensorFrame::Cloud& cloud = *result.cloud;
@@ -299,9 +304,10 @@ pcl::FrameSequence::readFrame (std::size_t i, SensorFrame& frame)
     if (has_pcd_intrinsics_)
     {
       if (!pcd_intrinsics_.matchesSize (static_cast<int> (cloud.width), static_cast<int> (cloud.height)))
-        return fail ("the cloud " + path + " is " + std::to_string (cloud.width) + " x " +
-                     std::to_string (cloud.height) + " but the intrinsics are for " +
-                     std::to_string (pcd_intrinsics_.width) + " x " + std::to_string (pcd_intrinsics_.height));
+        return fail ("the cloud " + path + " is " + std::to_string (cloud.width) + " x "
+                     + std::to_string (cloud.height) + " but the intrinsics are for "
+                     + std::to_string (pcd_intrinsics_.width) + " x "
+                     + std::to_string (pcd_intrinsics_.height));
       result.intrinsics = pcd_intrinsics_;
     }
     else

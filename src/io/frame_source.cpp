@@ -36,8 +36,8 @@ pcl::SequenceFrameSource::pcdDirectory (const std::string& directory, const std:
 
 pcl::FrameSource::Ptr
 pcl::SequenceFrameSource::depthDirectory (const std::string& directory, const CameraIntrinsics& intrinsics,
-                                          float depth_scale, const std::string& tum_poses, std::size_t max_frames,
-                                          std::size_t stride)
+                                          float depth_scale, const std::string& tum_poses,
+                                          std::size_t max_frames, std::size_t stride)
 {
   std::shared_ptr<SequenceFrameSource> s (new SequenceFrameSource);
   s->depth_ = true;
@@ -102,8 +102,8 @@ bool
 pcl::parseIntrinsics (const std::string& text, CameraIntrinsics& intrinsics, std::string* why)
 {
   const std::string t = boost::algorithm::trim_copy (text);
-  if (boost::algorithm::iequals (t, "primesense") || boost::algorithm::iequals (t, "xtion") ||
-      boost::algorithm::iequals (t, "kinect"))
+  if (boost::algorithm::iequals (t, "primesense") || boost::algorithm::iequals (t, "xtion")
+      || boost::algorithm::iequals (t, "kinect"))
   {
     intrinsics = CameraIntrinsics::primeSenseDefault ();
     return true;
@@ -113,8 +113,9 @@ pcl::parseIntrinsics (const std::string& text, CameraIntrinsics& intrinsics, std
   if (parts.size () != 6)
   {
     if (why)
-      *why = "intrinsics '" + text + "': expected 6 numbers \"fx fy cx cy width height\" or 'primesense', got " +
-             std::to_string (parts.size ()) + " fields";
+      *why = "intrinsics '" + text
+             + "': expected 6 numbers \"fx fy cx cy width height\" or 'primesense', got "
+             + std::to_string (parts.size ()) + " fields";
     return false;
   }
   double v[6];

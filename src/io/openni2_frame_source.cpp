@@ -20,8 +20,8 @@ struct pcl::OpenNI2Source::Impl
   std::uint64_t consumed = 0;
 };
 
-pcl::OpenNI2Source::OpenNI2Source (const std::string& device_uri, std::size_t num_frames, double timeout_s)
-  : device_uri_ (device_uri), num_frames_ (num_frames), timeout_s_ (timeout_s)
+pcl::OpenNI2Source::OpenNI2Source (const std::string& device_uri, std::size_t num_frames, double timeout_s) :
+  device_uri_ (device_uri), num_frames_ (num_frames), timeout_s_ (timeout_s)
 {
 }
 
@@ -47,26 +47,28 @@ pcl::OpenNI2Source::open ()
   if (num_frames_ == 0)
     return fail ("OpenNI2: the number of frames must be at least 1");
   impl_.reset (new Impl);
-  const std::string device = device_uri_.empty () ? "the first OpenNI2 device" : "OpenNI2 device '" + device_uri_ + "'";
+  const std::string device
+    = device_uri_.empty () ? "the first OpenNI2 device" : "OpenNI2 device '" + device_uri_ + "'";
   try
   {
     impl_->grabber.reset (new pcl::io::OpenNI2Grabber (device_uri_));
     Impl* impl = impl_.get ();
-    std::function<void (const pcl::PointCloud<pcl::PointXYZRGBA>::ConstPtr&)> callback =
-        [impl] (const pcl::PointCloud<pcl::PointXYZRGBA>::ConstPtr& cloud) {
-          std::lock_guard<std::mutex> lock (impl->mutex);
-          impl->latest = cloud;
-          ++impl->received;
-          impl->arrived.notify_all ();
-        };
+    std::function<void (const pcl::PointCloud<pcl::PointXYZRGBA>::ConstPtr&)> callback
+      = [impl] (const pcl::PointCloud<pcl::PointXYZRGBA>::ConstPtr& cloud)
+    {
+      std::lock_guard<std::mutex> lock (impl->mutex);
+      impl->latest = cloud;
+      ++impl->received;
+      impl->arrived.notify_all ();
+    };
     impl_->grabber->registerCallback (callback);
     impl_->grabber->start ();
   }
   catch (const pcl::PCLException& e)
   {
     impl_.reset ();
-    return fail ("cannot open " + device + ": " + e.detailedMessage () +
-                 " (is the sensor connected and its OpenNI2 driver installed?)");
+    return fail ("cannot open " + device + ": " + e.detailedMessage ()
+                 + " (is the sensor connected and its OpenNI2 driver installed?)");
   }
   catch (const std::exception& e)
   {
@@ -111,7 +113,8 @@ pcl::OpenNI2Source::next (SensorFrame& frame)
   }
   std::string why;
   if (!estimateIntrinsicsFromOrganizedCloud (*f.cloud, f.intrinsics, &why))
-    return fail ("OpenNI2: cannot estimate the intrinsics of frame " + std::to_string (position_) + ": " + why);
+    return fail ("OpenNI2: cannot estimate the intrinsics of frame " + std::to_string (position_) + ": "
+                 + why);
   f.intrinsics_estimated = true;
   f.has_pose = false;
   f.index = f.file_index = position_;

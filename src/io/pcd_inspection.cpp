@@ -56,8 +56,8 @@ pcl::findPCDFiles (const std::string& root)
   std::error_code ec;
   if (!fs::is_directory (root, ec))
     return files;
-  for (auto it = fs::recursive_directory_iterator (root, ec); !ec && it != fs::recursive_directory_iterator ();
-       it.increment (ec))
+  for (auto it = fs::recursive_directory_iterator (root, ec);
+       !ec && it != fs::recursive_directory_iterator (); it.increment (ec))
     if (it->is_regular_file () && it->path ().extension () == ".pcd")
       files.push_back (it->path ().string ());
   std::sort (files.begin (), files.end ());

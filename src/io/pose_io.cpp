@@ -1,5 +1,5 @@
-#include <pcl_grasp_envelope/io/pose_io.h>
 #include <pcl_grasp_envelope/common/pose_utils.h>
+#include <pcl_grasp_envelope/io/pose_io.h>
 
 #include <cmath>
 #include <cstdio>
@@ -7,7 +7,8 @@
 #include <iomanip>
 #include <sstream>
 
-namespace {
+namespace
+{
 
 bool
 fail (std::string* why, const std::string& reason)
@@ -68,8 +69,8 @@ pcl::readTUMPoses (const std::string& path, std::vector<StampedPose>& poses, std
     if (!parseNumbers (line, values))
       return fail (why, where + ": not a number in '" + line + "'");
     if (values.size () != 8)
-      return fail (why, where + ": expected 8 values (timestamp tx ty tz qx qy qz qw), found " +
-                            std::to_string (values.size ()));
+      return fail (why, where + ": expected 8 values (timestamp tx ty tz qx qy qz qw), found "
+                          + std::to_string (values.size ()));
     std::array<float, 7> v;
     for (int k = 0; k < 7; ++k)
       v[k] = static_cast<float> (values[k + 1]);
@@ -135,8 +136,8 @@ pcl::readPoseMatrixFile (const std::string& path, Eigen::Isometry3f& camera_to_m
     if (!parseNumbers (line, values))
       return fail (why, where + ": not a number in '" + line + "'");
     if (values.size () != 4)
-      return fail (why, where + ": expected 4 values in a row of the 4 x 4 pose matrix, found " +
-                            std::to_string (values.size ()));
+      return fail (why, where + ": expected 4 values in a row of the 4 x 4 pose matrix, found "
+                          + std::to_string (values.size ()));
     for (int c = 0; c < 4; ++c)
       m (row, c) = static_cast<float> (values[c]);
     ++row;

@@ -1,15 +1,14 @@
-#include <pcl_grasp_envelope/pipeline/grasp_envelope_pipeline.h>
-
 #include <pcl_grasp_envelope/envelope/grasp_envelope_estimation.h>
-#include <pcl_grasp_envelope/tsdf/multi_tsdf_map.h>
 #include <pcl_grasp_envelope/envelope/point_cloud_occupancy_source.h>
-#include <pcl_grasp_envelope/tsdf/tsdf_mesher.h>
-#include <pcl_grasp_envelope/tsdf/sparse_tsdf_volume.h>
+#include <pcl_grasp_envelope/pipeline/grasp_envelope_pipeline.h>
 #include <pcl_grasp_envelope/segmentation/unlabelled_instance_segmentation.h>
+#include <pcl_grasp_envelope/tsdf/multi_tsdf_map.h>
+#include <pcl_grasp_envelope/tsdf/sparse_tsdf_volume.h>
+#include <pcl_grasp_envelope/tsdf/tsdf_mesher.h>
 
 #include <pcl/common/io.h>
-#include <pcl/conversions.h>
 #include <pcl/console/print.h>
+#include <pcl/conversions.h>
 #include <pcl/exceptions.h>
 #include <pcl/filters/voxel_grid.h>
 
@@ -23,7 +22,8 @@
 
 namespace fs = std::filesystem;
 
-namespace {
+namespace
+{
 
 using Clock = std::chrono::steady_clock;
 
@@ -34,7 +34,7 @@ millisecondsSince (Clock::time_point start)
 }
 
 /** A shared_ptr that does not own: for handing a volume owned by a MultiTSDFMap to TSDFMesher
-  * while the map outlives the mesher. */
+ * while the map outlives the mesher. */
 pcl::SparseTSDFVolume::ConstPtr
 borrow (const pcl::SparseTSDFVolume& volume)
 {
@@ -69,8 +69,9 @@ appendMesh (const pcl::SparseTSDFVolume::ConstPtr& volume, std::uint32_t label, 
   for (const auto& tri : t)
   {
     pcl::Vertices poly;
-    poly.vertices = {base + static_cast<std::uint32_t> (tri.x ()), base + static_cast<std::uint32_t> (tri.y ()),
-                     base + static_cast<std::uint32_t> (tri.z ())};
+    poly.vertices
+      = {base + static_cast<std::uint32_t> (tri.x ()), base + static_cast<std::uint32_t> (tri.y ()),
+         base + static_cast<std::uint32_t> (tri.z ())};
     polygons.push_back (std::move (poly));
   }
 }
@@ -142,9 +143,12 @@ pcl::objectNearestViewingAxes (const std::vector<PipelineObject>& objects,
       ++n;
     }
     // Objects behind every camera rank last, by distance to the first camera.
-    const double cost = n > 0 ? sum / n
-                              : 1e6 + (camera_poses.empty () ? objects[i].centroid.norm ()
-                                                             : (objects[i].centroid - camera_poses.front ().translation ()).norm ());
+    const double cost = n > 0
+                          ? sum / n
+                          : 1e6
+                              + (camera_poses.empty ()
+                                   ? objects[i].centroid.norm ()
+                                   : (objects[i].centroid - camera_poses.front ().translation ()).norm ());
     if (cost < best_cost)
     {
       best_cost = cost;
@@ -157,9 +161,10 @@ pcl::objectNearestViewingAxes (const std::vector<PipelineObject>& objects,
 // ------------------------------------------------------------------------ collision map cache
 
 pcl::CollisionMap::ConstPtr
-pcl::GraspEnvelopePipeline::obtainCollisionMap (const GripperModel& gripper, const GraspEnvelopePrimitive& primitive,
-                                                float resolution, const std::string& cache_directory,
-                                                std::string* origin, std::string* why)
+pcl::GraspEnvelopePipeline::obtainCollisionMap (const GripperModel& gripper,
+                                                const GraspEnvelopePrimitive& primitive, float resolution,
+                                                const std::string& cache_directory, std::string* origin,
+                                                std::string* why)
 {
   std::string path;
   if (!cache_directory.empty ())
@@ -167,8 +172,9 @@ pcl::GraspEnvelopePipeline::obtainCollisionMap (const GripperModel& gripper, con
     // The name identifies gripper geometry, grid and resolution; load() checks them again.
     char name[160];
     const std::uint64_t grid_hash = std::hash<std::string> () (primitive.getParameterSignature ());
-    std::snprintf (name, sizeof (name), "collision_map_%s_%gmm_%016llx_%08llx.gecm", primitive.getTypeName ().c_str (),
-                   static_cast<double> (resolution) * 1000.0, static_cast<unsigned long long> (gripper.parameterHash ()),
+    std::snprintf (name, sizeof (name), "collision_map_%s_%gmm_%016llx_%08llx.gecm",
+                   primitive.getTypeName ().c_str (), static_cast<double> (resolution) * 1000.0,
+                   static_cast<unsigned long long> (gripper.parameterHash ()),
                    static_cast<unsigned long long> (grid_hash & 0xffffffffULL));
     path = (fs::path (cache_directory) / name).string ();
     std::error_code ec;
@@ -196,8 +202,8 @@ pcl::GraspEnvelopePipeline::obtainCollisionMap (const GripperModel& gripper, con
   if (!pre.compute (*map))
   {
     if (why)
-      *why = "cannot precompute the collision map for gripper " + gripper.getName () + " at " +
-             std::to_string (resolution) + " m";
+      *why = "cannot precompute the collision map for gripper " + gripper.getName () + " at "
+             + std::to_string (resolution) + " m";
     return nullptr;
   }
   if (origin)
@@ -207,8 +213,9 @@ pcl::GraspEnvelopePipeline::obtainCollisionMap (const GripperModel& gripper, con
     std::error_code ec;
     fs::create_directories (cache_directory, ec);
     // Write beside and rename, so concurrent runs never read a half-written file.
-    const std::string tmp = path + ".tmp" + std::to_string (std::hash<std::string> () (path + std::to_string (
-                                                Clock::now ().time_since_epoch ().count ())));
+    const std::string tmp = path + ".tmp"
+                            + std::to_string (std::hash<std::string> () (
+                              path + std::to_string (Clock::now ().time_since_epoch ().count ())));
     if (!ec && map->save (tmp))
     {
       fs::rename (tmp, path, ec);
@@ -218,7 +225,8 @@ pcl::GraspEnvelopePipeline::obtainCollisionMap (const GripperModel& gripper, con
     if (ec || !fs::exists (path))
     {
       fs::remove (tmp, ec);
-      PCL_WARN ("[pcl::GraspEnvelopePipeline] could not cache the collision map in %s\n", cache_directory.c_str ());
+      PCL_WARN ("[pcl::GraspEnvelopePipeline] could not cache the collision map in %s\n",
+                cache_directory.c_str ());
     }
   }
   return map;
@@ -259,7 +267,8 @@ pcl::GraspEnvelopePipeline::compute (FrameSource& source, GraspEnvelopePipelineR
   result.has_poses = source.hasPoses ();
   if (!result.has_poses)
     PCL_WARN ("[pcl::GraspEnvelopePipeline] %s has no camera poses: taking the camera as static (map frame = "
-              "camera frame)\n", source.describe ().c_str ());
+              "camera frame)\n",
+              source.describe ().c_str ());
 
   MultiTSDFMap::Ptr multi;
   SparseTSDFVolume::Ptr volume;
@@ -348,8 +357,8 @@ pcl::GraspEnvelopePipeline::compute (FrameSource& source, GraspEnvelopePipelineR
   if (result.num_frames == 0)
     return fail ("no frames: " + source.describe () + " delivered none");
   if (fused == 0)
-    return fail ("none of the " + std::to_string (result.num_frames) + " frames of " + source.describe () +
-                 " could be fused (e.g. " + first_skip + ": no valid depth in range or bad intrinsics)");
+    return fail ("none of the " + std::to_string (result.num_frames) + " frames of " + source.describe ()
+                 + " could be fused (e.g. " + first_skip + ": no valid depth in range or bad intrinsics)");
   if (skipped > 0)
     PCL_WARN ("[pcl::GraspEnvelopePipeline] %zu of %zu frames could not be fused (first: %s)\n", skipped,
               result.num_frames, first_skip.c_str ());
@@ -363,7 +372,8 @@ pcl::GraspEnvelopePipeline::compute (FrameSource& source, GraspEnvelopePipelineR
     {
       appendMesh (borrow (multi->getBackground ()), 0, MultiTSDFMap::instanceColor (0), vertices, polygons);
       for (const std::uint32_t id : multi->getInstanceIds ())
-        appendMesh (multi->getInstance (id)->volume, id, MultiTSDFMap::instanceColor (id), vertices, polygons);
+        appendMesh (multi->getInstance (id)->volume, id, MultiTSDFMap::instanceColor (id), vertices,
+                    polygons);
     }
     else
       appendMesh (volume, 0, Eigen::Vector3i (170, 170, 170), vertices, polygons);
@@ -436,53 +446,54 @@ pcl::GraspEnvelopePipeline::compute (FrameSource& source, GraspEnvelopePipelineR
     result.up = plane_normals.front ().normalized ();
   }
   if (result.objects.empty ())
-    return fail (std::string ("no objects found in the fused map of ") + source.describe () +
-                 (multi ? " (no labelled instance has a surface)" : " (nothing left above the support plane)"));
+    return fail (
+      std::string ("no objects found in the fused map of ") + source.describe ()
+      + (multi ? " (no labelled instance has a surface)" : " (nothing left above the support plane)"));
 
   // ------------------------------------------------------------------ target choice
   const PipelineObject* target = nullptr;
   switch (P.target_selection)
   {
-    case TargetSelection::LABEL:
-      if (!multi)
-        return fail ("--target-label needs a source with instance labels; " + source.describe () +
-                     " has none (its objects are clusters " + objectIdList (result.objects) +
-                     "; use --target-near x y z)");
-      target = result.object (P.target_label);
-      if (!target)
-        return fail ("target label " + std::to_string (P.target_label) + " not found; the map's objects are " +
-                     objectIdList (result.objects));
-      break;
-    case TargetSelection::NEAR_POINT:
-    {
-      float best = std::numeric_limits<float>::infinity ();
-      for (const auto& o : result.objects)
-        for (const auto& p : *o.surface)
-        {
-          const float d = (p.getVector3fMap () - P.target_point).norm ();
-          if (d < best)
-          {
-            best = d;
-            target = &o;
-          }
-        }
-      if (!target || best > P.target_search_radius)
+  case TargetSelection::LABEL:
+    if (!multi)
+      return fail ("--target-label needs a source with instance labels; " + source.describe ()
+                   + " has none (its objects are clusters " + objectIdList (result.objects)
+                   + "; use --target-near x y z)");
+    target = result.object (P.target_label);
+    if (!target)
+      return fail ("target label " + std::to_string (P.target_label) + " not found; the map's objects are "
+                   + objectIdList (result.objects));
+    break;
+  case TargetSelection::NEAR_POINT:
+  {
+    float best = std::numeric_limits<float>::infinity ();
+    for (const auto& o : result.objects)
+      for (const auto& p : *o.surface)
       {
-        std::ostringstream s;
-        s << "no object near (" << P.target_point.x () << ", " << P.target_point.y () << ", " << P.target_point.z ()
-          << "): the nearest object surface is " << best << " m away (search radius " << P.target_search_radius
-          << " m)";
-        return fail (s.str ());
+        const float d = (p.getVector3fMap () - P.target_point).norm ();
+        if (d < best)
+        {
+          best = d;
+          target = &o;
+        }
       }
-      break;
-    }
-    case TargetSelection::SCENE_CENTRE:
-    default:
+    if (!target || best > P.target_search_radius)
     {
-      const int i = objectNearestViewingAxes (result.objects, result.camera_poses);
-      target = &result.objects[static_cast<std::size_t> (i)];
-      break;
+      std::ostringstream s;
+      s << "no object near (" << P.target_point.x () << ", " << P.target_point.y () << ", "
+        << P.target_point.z () << "): the nearest object surface is " << best << " m away (search radius "
+        << P.target_search_radius << " m)";
+      return fail (s.str ());
     }
+    break;
+  }
+  case TargetSelection::SCENE_CENTRE:
+  default:
+  {
+    const int i = objectNearestViewingAxes (result.objects, result.camera_poses);
+    target = &result.objects[static_cast<std::size_t> (i)];
+    break;
+  }
   }
   result.target_id = target->id;
   stage ("objects + target", t);
@@ -494,17 +505,17 @@ pcl::GraspEnvelopePipeline::compute (FrameSource& source, GraspEnvelopePipelineR
   fitting.setUpVector (result.up);
   fitting.setDistanceThreshold (std::max (0.005f, 0.5f * P.object_voxel_size));
   if (!fitting.compute (result.target))
-    return fail ("cannot fit a primitive to object " + std::to_string (target->id) + ": " + fitting.getErrorMessage ());
-  result.primitive = GraspEnvelopePrimitive (result.target.shape == PrimitiveShape::SPHERE
-                                                 ? PrimitiveShape::SPHERE
-                                                 : PrimitiveShape::CYLINDER);
+    return fail ("cannot fit a primitive to object " + std::to_string (target->id) + ": "
+                 + fitting.getErrorMessage ());
+  result.primitive = GraspEnvelopePrimitive (
+    result.target.shape == PrimitiveShape::SPHERE ? PrimitiveShape::SPHERE : PrimitiveShape::CYLINDER);
   result.primitive.setPose (result.target.pose);
   stage ("fit primitive", t);
 
   // ------------------------------------------------------------------- collision map
   t = Clock::now ();
-  CollisionMap::ConstPtr map = obtainCollisionMap (P.gripper, result.primitive, P.resolution, P.cache_directory,
-                                                   &result.collision_map_origin, &why);
+  CollisionMap::ConstPtr map = obtainCollisionMap (P.gripper, result.primitive, P.resolution,
+                                                   P.cache_directory, &result.collision_map_origin, &why);
   if (!map)
     return fail (why);
   stage ("collision map", t);

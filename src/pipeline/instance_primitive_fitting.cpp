@@ -1,15 +1,15 @@
 #include <pcl_grasp_envelope/pipeline/instance_primitive_fitting.h>
 
 bool
-pcl::fitInstancePrimitive (const MultiTSDFMap& map, std::uint32_t id, TargetPrimitive& primitive, std::string* why,
-                           TargetPrimitiveFitting<pcl::PointXYZ>* fitting)
+pcl::fitInstancePrimitive (const MultiTSDFMap& map, std::uint32_t id, TargetPrimitive& primitive,
+                           std::string* why, TargetPrimitiveFitting<pcl::PointXYZ>* fitting)
 {
   const ObjectInstance::ConstPtr instance = map.getInstance (id);
   if (!instance)
   {
     if (why)
-      *why = "no instance with id " + std::to_string (id) + " (the map has " + std::to_string (map.numInstances ()) +
-             ")";
+      *why = "no instance with id " + std::to_string (id) + " (the map has "
+             + std::to_string (map.numInstances ()) + ")";
     return false;
   }
   TargetPrimitiveFitting<pcl::PointXYZ> own;
@@ -26,7 +26,7 @@ pcl::fitInstancePrimitive (const MultiTSDFMap& map, std::uint32_t id, TargetPrim
   const bool ok = fit.compute (primitive);
   fit.setShape (before);
   if (!ok && why)
-    *why = "instance " + std::to_string (id) + " (" + std::to_string (surface->size ()) +
-           " surface points): " + fit.getErrorMessage ();
+    *why = "instance " + std::to_string (id) + " (" + std::to_string (surface->size ())
+           + " surface points): " + fit.getErrorMessage ();
   return ok;
 }

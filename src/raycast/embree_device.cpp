@@ -2,24 +2,30 @@
 
 #include <pcl/exceptions.h>
 
-#include <xmmintrin.h>
-#include <pmmintrin.h>
-
 #include <limits>
 #include <mutex>
+#include <pmmintrin.h>
+#include <xmmintrin.h>
 
 std::string
 pcl::grasp_envelope::embree::lastError (RTCDevice device)
 {
   switch (rtcGetDeviceError (device))
   {
-    case RTC_ERROR_NONE: return "no error";
-    case RTC_ERROR_UNKNOWN: return "unknown error";
-    case RTC_ERROR_INVALID_ARGUMENT: return "invalid argument";
-    case RTC_ERROR_INVALID_OPERATION: return "invalid operation";
-    case RTC_ERROR_OUT_OF_MEMORY: return "out of memory";
-    case RTC_ERROR_UNSUPPORTED_CPU: return "unsupported CPU";
-    case RTC_ERROR_CANCELLED: return "cancelled";
+  case RTC_ERROR_NONE:
+    return "no error";
+  case RTC_ERROR_UNKNOWN:
+    return "unknown error";
+  case RTC_ERROR_INVALID_ARGUMENT:
+    return "invalid argument";
+  case RTC_ERROR_INVALID_OPERATION:
+    return "invalid operation";
+  case RTC_ERROR_OUT_OF_MEMORY:
+    return "out of memory";
+  case RTC_ERROR_UNSUPPORTED_CPU:
+    return "unsupported CPU";
+  case RTC_ERROR_CANCELLED:
+    return "cancelled";
   }
   return "unrecognized error";
 }
@@ -29,8 +35,8 @@ pcl::grasp_envelope::embree::createDevice (const char* config)
 {
   RTCDevice device = rtcNewDevice (config);
   if (!device)
-    throw pcl::PCLException ("Embree: rtcNewDevice failed: " + lastError (nullptr),
-                             __FILE__, __func__, __LINE__);
+    throw pcl::PCLException ("Embree: rtcNewDevice failed: " + lastError (nullptr), __FILE__, __func__,
+                             __LINE__);
   return DevicePtr (device, DeviceDeleter ());
 }
 
@@ -51,10 +57,14 @@ pcl::grasp_envelope::embree::ScopedDenormalsOff::ScopedDenormalsOff () : saved_c
   _MM_SET_DENORMALS_ZERO_MODE (_MM_DENORMALS_ZERO_ON);
 }
 
-pcl::grasp_envelope::embree::ScopedDenormalsOff::~ScopedDenormalsOff () { _mm_setcsr (saved_csr_); }
+pcl::grasp_envelope::embree::ScopedDenormalsOff::~ScopedDenormalsOff ()
+{
+  _mm_setcsr (saved_csr_);
+}
 
 void
-pcl::grasp_envelope::embree::initRayHit (RTCRayHit& rh, const float o[3], const float d[3], float tnear, float tfar)
+pcl::grasp_envelope::embree::initRayHit (RTCRayHit& rh, const float o[3], const float d[3], float tnear,
+                                         float tfar)
 {
   rh.ray.org_x = o[0];
   rh.ray.org_y = o[1];

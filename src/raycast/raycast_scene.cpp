@@ -4,12 +4,13 @@
 
 #include <cmath>
 
-pcl::RaycastScene::RaycastScene (grasp_envelope::embree::DevicePtr device)
-  : device_ (device ? std::move (device) : grasp_envelope::embree::defaultDevice ())
+pcl::RaycastScene::RaycastScene (grasp_envelope::embree::DevicePtr device) :
+  device_ (device ? std::move (device) : grasp_envelope::embree::defaultDevice ())
 {
   scene_.reset (rtcNewScene (device_.get ()));
   if (!scene_)
-    throw pcl::PCLException ("RaycastScene: rtcNewScene failed: " + grasp_envelope::embree::lastError (device_.get ()),
+    throw pcl::PCLException ("RaycastScene: rtcNewScene failed: "
+                               + grasp_envelope::embree::lastError (device_.get ()),
                              __FILE__, __func__, __LINE__);
   // Robust traversal: rays through shared edges and vertices are not lost (watertight meshes).
   rtcSetSceneFlags (scene_.get (), RTC_SCENE_FLAG_ROBUST);
@@ -25,21 +26,24 @@ pcl::RaycastScene::addMesh (const std::vector<Eigen::Vector3f>& vertices,
   for (const auto& t : triangles)
     for (int k = 0; k < 3; ++k)
       if (t[k] < 0 || static_cast<std::size_t> (t[k]) >= vertices.size ())
-        throw pcl::BadArgumentException ("RaycastScene::addMesh: triangle index " + std::to_string (t[k]) +
-                                             " out of range (" + std::to_string (vertices.size ()) + " vertices)",
+        throw pcl::BadArgumentException ("RaycastScene::addMesh: triangle index " + std::to_string (t[k])
+                                           + " out of range (" + std::to_string (vertices.size ())
+                                           + " vertices)",
                                          __FILE__, __func__, __LINE__);
   grasp_envelope::embree::GeometryPtr geom (rtcNewGeometry (device_.get (), RTC_GEOMETRY_TYPE_TRIANGLE));
   if (!geom)
-    throw pcl::PCLException ("RaycastScene: rtcNewGeometry failed: " + grasp_envelope::embree::lastError (device_.get ()),
+    throw pcl::PCLException ("RaycastScene: rtcNewGeometry failed: "
+                               + grasp_envelope::embree::lastError (device_.get ()),
                              __FILE__, __func__, __LINE__);
   // Embree copies nothing: buffers it allocates are owned by the geometry.
-  auto* vb = static_cast<float*> (rtcSetNewGeometryBuffer (geom.get (), RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                           3 * sizeof (float), vertices.size ()));
-  auto* ib = static_cast<unsigned*> (rtcSetNewGeometryBuffer (geom.get (), RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                              3 * sizeof (unsigned), triangles.size ()));
+  auto* vb = static_cast<float*> (rtcSetNewGeometryBuffer (
+    geom.get (), RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof (float), vertices.size ()));
+  auto* ib = static_cast<unsigned*> (rtcSetNewGeometryBuffer (
+    geom.get (), RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof (unsigned), triangles.size ()));
   if ((!vb && !vertices.empty ()) || (!ib && !triangles.empty ()))
-    throw pcl::PCLException ("RaycastScene: out of memory for a mesh of " + std::to_string (triangles.size ()) +
-                             " triangles", __FILE__, __func__, __LINE__);
+    throw pcl::PCLException ("RaycastScene: out of memory for a mesh of " + std::to_string (triangles.size ())
+                               + " triangles",
+                             __FILE__, __func__, __LINE__);
   for (std::size_t i = 0; i < vertices.size (); ++i)
     for (int k = 0; k < 3; ++k)
       vb[3 * i + k] = vertices[i][k];
@@ -53,7 +57,7 @@ pcl::RaycastScene::addMesh (const std::vector<Eigen::Vector3f>& vertices,
   user_ids_[id] = user_id;
   ++num_meshes_;
   committed_ = false;
-  return id;  // the scene holds its own reference to the geometry
+  return id; // the scene holds its own reference to the geometry
 }
 
 void
@@ -74,10 +78,12 @@ pcl::RaycastScene::commit ()
 }
 
 void
-pcl::RaycastScene::castRays (const std::vector<RaycastScene::Ray>& rays, std::vector<RaycastScene::Hit>& hits) const
+pcl::RaycastScene::castRays (const std::vector<RaycastScene::Ray>& rays,
+                             std::vector<RaycastScene::Hit>& hits) const
 {
   if (!committed_)
-    throw pcl::PCLException ("RaycastScene: commit() the scene before casting rays", __FILE__, __func__, __LINE__);
+    throw pcl::PCLException ("RaycastScene: commit() the scene before casting rays", __FILE__, __func__,
+                             __LINE__);
   hits.assign (rays.size (), RaycastScene::Hit ());
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t> (rays.size ());
 #pragma omp parallel
@@ -108,11 +114,13 @@ pcl::RaycastScene::castRays (const std::vector<RaycastScene::Ray>& rays, std::ve
   }
 }
 
-namespace {
+namespace
+{
 
 // Traces one ray per pixel as 16-ray packets over 4 × 4 tiles (coherent rays share BVH
 // nodes, which is where packets win) and hands each hit pixel to `store`.
-template <typename Store> void
+template <typename Store>
+void
 traceCameraTiles (RTCScene scene, const pcl::CameraIntrinsics& k, const Eigen::Isometry3f& camera_to_map,
                   float max_depth, Store&& store)
 {
@@ -147,7 +155,7 @@ traceCameraTiles (RTCScene scene, const pcl::CameraIntrinsics& k, const Eigen::I
         packet.ray.tnear[l] = 0.f;
         packet.ray.tfar[l] = max_depth;
         packet.ray.time[l] = 0.f;
-        packet.ray.mask[l] = 0xFFFFFFFFu;  // Debian's Embree has ray masks: 0 hits nothing
+        packet.ray.mask[l] = 0xFFFFFFFFu; // Debian's Embree has ray masks: 0 hits nothing
         packet.ray.id[l] = static_cast<unsigned> (l);
         packet.ray.flags[l] = 0;
         packet.hit.geomID[l] = RTC_INVALID_GEOMETRY_ID;
@@ -177,7 +185,8 @@ traceCameraTiles (RTCScene scene, const pcl::CameraIntrinsics& k, const Eigen::I
 void
 pcl::RaycastScene::setDynamic (bool dynamic)
 {
-  rtcSetSceneFlags (scene_.get (), dynamic ? (RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_DYNAMIC) : RTC_SCENE_FLAG_ROBUST);
+  rtcSetSceneFlags (scene_.get (),
+                    dynamic ? (RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_DYNAMIC) : RTC_SCENE_FLAG_ROBUST);
   rtcSetSceneBuildQuality (scene_.get (), dynamic ? RTC_BUILD_QUALITY_LOW : RTC_BUILD_QUALITY_HIGH);
   committed_ = false;
 }
@@ -190,10 +199,12 @@ pcl::RaycastScene::castCamera (const CameraIntrinsics& k, const Eigen::Isometry3
   if (!k.isValid (&why))
     throw pcl::BadArgumentException ("RaycastScene::castCamera: " + why, __FILE__, __func__, __LINE__);
   if (!committed_)
-    throw pcl::PCLException ("RaycastScene: commit() the scene before casting rays", __FILE__, __func__, __LINE__);
+    throw pcl::PCLException ("RaycastScene: commit() the scene before casting rays", __FILE__, __func__,
+                             __LINE__);
   hits.assign (static_cast<std::size_t> (k.width) * k.height, RaycastScene::Hit ());
   traceCameraTiles (scene_.get (), k, camera_to_map, max_depth,
-                    [&] (std::size_t pix, float t, unsigned geom, unsigned prim, const Eigen::Vector3f& n) {
+                    [&] (std::size_t pix, float t, unsigned geom, unsigned prim, const Eigen::Vector3f& n)
+                    {
                       RaycastScene::Hit& h = hits[pix];
                       h.t = t;
                       h.geometry_id = geom;
@@ -212,7 +223,8 @@ pcl::RaycastScene::castCameraImages (const CameraIntrinsics& k, const Eigen::Iso
   if (!k.isValid (&why))
     throw pcl::BadArgumentException ("RaycastScene::castCameraImages: " + why, __FILE__, __func__, __LINE__);
   if (!committed_)
-    throw pcl::PCLException ("RaycastScene: commit() the scene before casting rays", __FILE__, __func__, __LINE__);
+    throw pcl::PCLException ("RaycastScene: commit() the scene before casting rays", __FILE__, __func__,
+                             __LINE__);
   const std::size_t n = static_cast<std::size_t> (k.width) * k.height;
   depth.assign (n, std::numeric_limits<float>::quiet_NaN ());
   if (normals)
@@ -220,7 +232,8 @@ pcl::RaycastScene::castCameraImages (const CameraIntrinsics& k, const Eigen::Iso
   if (user_ids)
     user_ids->assign (n, 0u);
   traceCameraTiles (scene_.get (), k, camera_to_map, max_depth,
-                    [&] (std::size_t pix, float t, unsigned geom, unsigned, const Eigen::Vector3f& nm) {
+                    [&] (std::size_t pix, float t, unsigned geom, unsigned, const Eigen::Vector3f& nm)
+                    {
                       depth[pix] = t;
                       if (normals)
                         for (int c = 0; c < 3; ++c)

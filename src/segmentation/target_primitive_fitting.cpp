@@ -1,5 +1,5 @@
-#include <pcl_grasp_envelope/segmentation/target_primitive_fitting.h>
 #include <pcl_grasp_envelope/segmentation/impl/target_primitive_fitting.hpp>
+#include <pcl_grasp_envelope/segmentation/target_primitive_fitting.h>
 
 #include <pcl/features/normal_3d.h>
 #include <pcl/point_types.h>
@@ -51,16 +51,17 @@ pcl::shapeForClass (const std::string& class_name, PrimitiveShape& shape)
   return false;
 }
 
-namespace {
+namespace
+{
 
 /** Distance of a point, given in the cylinder's frame as radial distance rho and axial
-  * coordinate s, to the surface of the closed cylinder of radius r over [s0, s1]. */
+ * coordinate s, to the surface of the closed cylinder of radius r over [s0, s1]. */
 float
 distanceToClosedCylinder (float rho, float s, float r, float s0, float s1)
 {
-  const float dr = rho - r;                        // > 0 outside the mantle
-  const float ds = std::max (s0 - s, s - s1);      // > 0 beyond a cap
-  if (dr <= 0.f && ds <= 0.f)                      // inside: nearest of mantle and caps
+  const float dr = rho - r;                   // > 0 outside the mantle
+  const float ds = std::max (s0 - s, s - s1); // > 0 beyond a cap
+  if (dr <= 0.f && ds <= 0.f)                 // inside: nearest of mantle and caps
     return std::min (-dr, -ds);
   return std::sqrt (std::max (dr, 0.f) * std::max (dr, 0.f) + std::max (ds, 0.f) * std::max (ds, 0.f));
 }
@@ -69,8 +70,8 @@ distanceToClosedCylinder (float rho, float s, float r, float s0, float s1)
 
 pcl::grasp_envelope::detail::ShapeFit
 pcl::grasp_envelope::detail::fitCylinderWithAxis (const pcl::PointCloud<pcl::PointXYZ>& points,
-                                  const Eigen::Vector3f& axis_in, float threshold,
-                                  float min_radius, float max_radius, int iterations)
+                                                  const Eigen::Vector3f& axis_in, float threshold,
+                                                  float min_radius, float max_radius, int iterations)
 {
   ShapeFit fit;
   const Eigen::Vector3f axis = axis_in.normalized ();
@@ -102,7 +103,8 @@ pcl::grasp_envelope::detail::fitCylinderWithAxis (const pcl::PointCloud<pcl::Poi
   Eigen::VectorXf coefficients, refined;
   ransac.getModelCoefficients (coefficients);
   model->optimizeModelCoefficients (inliers, coefficients, refined);
-  if (refined.size () != 3 || !refined.allFinite () || !(refined[2] >= min_radius && refined[2] <= max_radius))
+  if (refined.size () != 3 || !refined.allFinite ()
+      || !(refined[2] >= min_radius && refined[2] <= max_radius))
   {
     fit.why = "refined circle radius is outside the radius limits";
     return fit;
@@ -147,7 +149,8 @@ pcl::grasp_envelope::detail::fitCylinderWithAxis (const pcl::PointCloud<pcl::Poi
       else if (std::abs (axial[i] - s1) <= 2.f * threshold)
         top_cap.push_back (axial[i]);
     }
-  const auto median = [] (std::vector<float>& v) {
+  const auto median = [] (std::vector<float>& v)
+  {
     std::nth_element (v.begin (), v.begin () + v.size () / 2, v.end ());
     return v[v.size () / 2];
   };
@@ -185,7 +188,7 @@ pcl::grasp_envelope::detail::fitCylinderWithAxis (const pcl::PointCloud<pcl::Poi
 
 pcl::grasp_envelope::detail::ShapeFit
 pcl::grasp_envelope::detail::fitSphere (const pcl::PointCloud<pcl::PointXYZ>& points, float threshold,
-                        float min_radius, float max_radius, int iterations)
+                                        float min_radius, float max_radius, int iterations)
 {
   ShapeFit fit;
   auto cloud = points.makeShared ();
@@ -203,7 +206,8 @@ pcl::grasp_envelope::detail::fitSphere (const pcl::PointCloud<pcl::PointXYZ>& po
   Eigen::VectorXf coefficients, refined;
   ransac.getModelCoefficients (coefficients);
   model->optimizeModelCoefficients (inliers, coefficients, refined);
-  if (refined.size () != 4 || !refined.allFinite () || !(refined[3] >= min_radius && refined[3] <= max_radius))
+  if (refined.size () != 4 || !refined.allFinite ()
+      || !(refined[3] >= min_radius && refined[3] <= max_radius))
   {
     fit.why = "refined sphere radius is outside the radius limits";
     return fit;
@@ -231,7 +235,8 @@ pcl::grasp_envelope::detail::fitSphere (const pcl::PointCloud<pcl::PointXYZ>& po
 }
 
 bool
-pcl::grasp_envelope::detail::axisFromNormals (const pcl::PointCloud<pcl::PointXYZ>& points, int k, Eigen::Vector3f& axis)
+pcl::grasp_envelope::detail::axisFromNormals (const pcl::PointCloud<pcl::PointXYZ>& points, int k,
+                                              Eigen::Vector3f& axis)
 {
   auto cloud = points.makeShared ();
   pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> estimation;

@@ -11,8 +11,8 @@ pcl::DepthNoiseModel::axialSigma (float z, float theta)
   // Nguyen et al. 2012, fitted for 10° < θ < 60° and z up to 3 m; the angular term grows without
   // bound towards 90°, where dropouts take over.
   const float t = std::min (std::abs (theta), half_pi - 0.05f);
-  return 0.0012f + 0.0019f * (z - 0.4f) * (z - 0.4f) +
-         0.0001f / std::sqrt (std::max (z, 1e-3f)) * t * t / ((half_pi - t) * (half_pi - t));
+  return 0.0012f + 0.0019f * (z - 0.4f) * (z - 0.4f)
+         + 0.0001f / std::sqrt (std::max (z, 1e-3f)) * t * t / ((half_pi - t) * (half_pi - t));
 }
 
 float
@@ -24,7 +24,7 @@ pcl::DepthNoiseModel::quantizationStep (float z, float fx) const
 float
 pcl::DepthNoiseModel::quantizeDepth (float z, float fx) const
 {
-  const float bf = baseline * fx * static_cast<float> (subpixel_steps);  // z · disparity steps
+  const float bf = baseline * fx * static_cast<float> (subpixel_steps); // z · disparity steps
   const float steps = std::round (bf / z);
   return steps >= 1.f ? bf / steps : std::numeric_limits<float>::quiet_NaN ();
 }
@@ -36,9 +36,10 @@ pcl::DepthNoiseModel::apply (const CameraIntrinsics& k, const std::vector<float>
 {
   const std::size_t n = static_cast<std::size_t> (k.width) * k.height;
   if (depth.size () != n || (!incidence.empty () && incidence.size () != n))
-    throw pcl::BadArgumentException ("DepthNoiseModel::apply: the depth image (" + std::to_string (depth.size ()) +
-                                         " pixels) does not match the intrinsics (" + std::to_string (n) + ")",
-                                     __FILE__, __func__, __LINE__);
+    throw pcl::BadArgumentException (
+      "DepthNoiseModel::apply: the depth image (" + std::to_string (depth.size ())
+        + " pixels) does not match the intrinsics (" + std::to_string (n) + ")",
+      __FILE__, __func__, __LINE__);
   const float nan = std::numeric_limits<float>::quiet_NaN ();
   std::uniform_real_distribution<float> uniform (0.f, 1.f);
   std::normal_distribution<float> gauss (0.f, 1.f);

@@ -45,7 +45,8 @@ pcl::IndexedTriangleMesh::area () const
 {
   double a = 0.0;
   for (const auto& t : triangles)
-    a += 0.5 * (vertices[t[1]] - vertices[t[0]]).cross (vertices[t[2]] - vertices[t[0]]).cast<double> ().norm ();
+    a += 0.5
+         * (vertices[t[1]] - vertices[t[0]]).cross (vertices[t[2]] - vertices[t[0]]).cast<double> ().norm ();
   return a;
 }
 
@@ -55,7 +56,8 @@ pcl::grasp_envelope::mesh_primitives::box (const Eigen::Vector3f& size)
   IndexedTriangleMesh m;
   const Eigen::Vector3f h = 0.5f * size;
   for (int i = 0; i < 8; ++i)
-    m.vertices.emplace_back ((i & 1) ? h.x () : -h.x (), (i & 2) ? h.y () : -h.y (), (i & 4) ? h.z () : -h.z ());
+    m.vertices.emplace_back ((i & 1) ? h.x () : -h.x (), (i & 2) ? h.y () : -h.y (),
+                             (i & 4) ? h.z () : -h.z ());
   m.triangles = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
                  {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
   return m;
@@ -80,7 +82,8 @@ pcl::grasp_envelope::mesh_primitives::lathe (const std::vector<Eigen::Vector2f>&
       for (int s = 0; s < segments; ++s)
       {
         const float a = 2.f * static_cast<float> (M_PI) * s / segments;
-        m.vertices.emplace_back (profile[p].x () * std::cos (a), profile[p].x () * std::sin (a), profile[p].y ());
+        m.vertices.emplace_back (profile[p].x () * std::cos (a), profile[p].x () * std::sin (a),
+                                 profile[p].y ());
       }
   }
   auto idx = [&] (std::size_t p, int s) { return on_axis[p] ? first[p] : first[p] + (s % segments); };
@@ -109,7 +112,8 @@ pcl::grasp_envelope::mesh_primitives::ellipsoid (const Eigen::Vector3f& radii, i
   std::vector<Eigen::Vector2f> profile;
   for (int i = 0; i <= stacks; ++i)
   {
-    const float polar = static_cast<float> (M_PI) * (1.f - static_cast<float> (i) / stacks);  // from the bottom
+    const float polar
+      = static_cast<float> (M_PI) * (1.f - static_cast<float> (i) / stacks); // from the bottom
     profile.emplace_back (i == 0 || i == stacks ? 0.f : std::sin (polar), std::cos (polar));
   }
   IndexedTriangleMesh m = lathe (profile, slices);
@@ -125,8 +129,8 @@ pcl::grasp_envelope::mesh_primitives::sphere (float radius, int slices, int stac
 }
 
 pcl::IndexedTriangleMesh
-pcl::grasp_envelope::mesh_primitives::torus (float major, float minor, float angle_begin, float angle_end, int ring_segments,
-                             int tube_segments)
+pcl::grasp_envelope::mesh_primitives::torus (float major, float minor, float angle_begin, float angle_end,
+                                             int ring_segments, int tube_segments)
 {
   IndexedTriangleMesh m;
   const bool full = std::abs (angle_end - angle_begin) >= 2.f * static_cast<float> (M_PI) - 1e-6f;
@@ -138,7 +142,8 @@ pcl::grasp_envelope::mesh_primitives::torus (float major, float minor, float ang
     for (int j = 0; j < tube_segments; ++j)
     {
       const float b = 2.f * static_cast<float> (M_PI) * j / tube_segments;
-      m.vertices.push_back ((major + minor * std::cos (b)) * radial + Eigen::Vector3f (0.f, 0.f, minor * std::sin (b)));
+      m.vertices.push_back ((major + minor * std::cos (b)) * radial
+                            + Eigen::Vector3f (0.f, 0.f, minor * std::sin (b)));
     }
   }
   const int steps = ring_segments;
@@ -212,8 +217,8 @@ pcl::fromPolygonMesh (const pcl::PolygonMesh& polygon_mesh, IndexedTriangleMesh&
       if (i < 0 || static_cast<std::size_t> (i) >= cloud.size ())
       {
         if (why)
-          *why = "polygon vertex index " + std::to_string (i) + " out of range (" + std::to_string (cloud.size ()) +
-                 " vertices)";
+          *why = "polygon vertex index " + std::to_string (i) + " out of range ("
+                 + std::to_string (cloud.size ()) + " vertices)";
         mesh = IndexedTriangleMesh ();
         return false;
       }

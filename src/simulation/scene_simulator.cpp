@@ -1,6 +1,6 @@
+#include <pcl_grasp_envelope/common/pose_utils.h>
 #include <pcl_grasp_envelope/io/depth_image.h>
 #include <pcl_grasp_envelope/io/pose_io.h>
-#include <pcl_grasp_envelope/common/pose_utils.h>
 #include <pcl_grasp_envelope/raycast/raycast_scene.h>
 #include <pcl_grasp_envelope/simulation/scene_simulator.h>
 
@@ -19,7 +19,8 @@
 
 namespace fs = std::filesystem;
 
-namespace {
+namespace
+{
 
 constexpr float kPi = static_cast<float> (M_PI);
 
@@ -29,7 +30,7 @@ using Color = std::array<std::uint8_t, 3>;
 struct ObjectModel
 {
   pcl::IndexedTriangleMesh mesh;
-  pcl::SimulatedPrimitive primitive;  // object frame
+  pcl::SimulatedPrimitive primitive; // object frame
 };
 
 float
@@ -57,9 +58,16 @@ makeBottle (std::mt19937_64& rng)
   const float r = uniform (rng, 0.030f, 0.036f), h = uniform (rng, 0.20f, 0.25f);
   const float neck = 0.012f, cap = 0.0135f;
   ObjectModel m;
-  m.mesh = pcl::grasp_envelope::mesh_primitives::lathe ({{0.f, 0.f}, {r, 0.f}, {r, 0.62f * h}, {0.75f * r, 0.72f * h},
-                                         {neck, 0.80f * h}, {neck, 0.93f * h}, {cap, 0.93f * h}, {cap, h}, {0.f, h}},
-                                        48);
+  m.mesh = pcl::grasp_envelope::mesh_primitives::lathe ({{0.f, 0.f},
+                                                         {r, 0.f},
+                                                         {r, 0.62f * h},
+                                                         {0.75f * r, 0.72f * h},
+                                                         {neck, 0.80f * h},
+                                                         {neck, 0.93f * h},
+                                                         {cap, 0.93f * h},
+                                                         {cap, h},
+                                                         {0.f, h}},
+                                                        48);
   recentre (m, {0.f, 0.f, 0.5f * h});
   m.primitive.type = pcl::PrimitiveShape::CYLINDER;
   m.primitive.radius = r;
@@ -75,12 +83,14 @@ makeMug (std::mt19937_64& rng)
   ObjectModel m;
   // Thin-walled hollow cylinder: outer wall, rim, inner wall, inner floor (Sec. IV: the cup's
   // inner and outer walls are both visible).
-  m.mesh = pcl::grasp_envelope::mesh_primitives::lathe ({{0.f, 0.f}, {r, 0.f}, {r, h}, {r - wall, h}, {r - wall, bottom}, {0.f, bottom}},
-                                        64);
+  m.mesh = pcl::grasp_envelope::mesh_primitives::lathe (
+    {{0.f, 0.f}, {r, 0.f}, {r, h}, {r - wall, h}, {r - wall, bottom}, {0.f, bottom}}, 64);
   // Handle: half a torus in the x-z plane, its ends sunk into the wall.
   const float major = 0.3f * h, minor = 0.0065f;
-  pcl::IndexedTriangleMesh handle = pcl::grasp_envelope::mesh_primitives::torus (major, minor, -0.5f * kPi, 0.5f * kPi, 24, 12);
-  Eigen::Affine3f t = at (r - minor, 0.f, 0.5f * h) * Eigen::AngleAxisf (0.5f * kPi, Eigen::Vector3f::UnitX ());
+  pcl::IndexedTriangleMesh handle
+    = pcl::grasp_envelope::mesh_primitives::torus (major, minor, -0.5f * kPi, 0.5f * kPi, 24, 12);
+  Eigen::Affine3f t
+    = at (r - minor, 0.f, 0.5f * h) * Eigen::AngleAxisf (0.5f * kPi, Eigen::Vector3f::UnitX ());
   m.mesh.append (handle, t);
   recentre (m, {0.f, 0.f, 0.5f * h});
   m.primitive.type = pcl::PrimitiveShape::CYLINDER;
@@ -92,7 +102,8 @@ makeMug (std::mt19937_64& rng)
 ObjectModel
 makeBox (std::mt19937_64& rng)
 {
-  const Eigen::Vector3f size (uniform (rng, 0.10f, 0.16f), uniform (rng, 0.06f, 0.085f), uniform (rng, 0.10f, 0.20f));
+  const Eigen::Vector3f size (uniform (rng, 0.10f, 0.16f), uniform (rng, 0.06f, 0.085f),
+                              uniform (rng, 0.10f, 0.20f));
   ObjectModel m;
   m.mesh = pcl::grasp_envelope::mesh_primitives::box (size);
   m.primitive.type = pcl::PrimitiveShape::CYLINDER;
@@ -117,19 +128,20 @@ makePlushToy (std::mt19937_64& rng)
 {
   const float s = uniform (rng, 0.9f, 1.15f);
   ObjectModel m;
-  auto part = [&] (const Eigen::Vector3f& radii, const Eigen::Vector3f& centre) {
+  auto part = [&] (const Eigen::Vector3f& radii, const Eigen::Vector3f& centre)
+  {
     m.mesh.append (pcl::grasp_envelope::mesh_primitives::ellipsoid (s * radii, 28, 14),
                    Eigen::Affine3f (Eigen::Translation3f (s * centre)));
   };
   // A sitting teddy, facing −y in its frame, base at z = 0.
-  part ({0.042f, 0.036f, 0.050f}, {0.f, 0.f, 0.050f});           // body
-  part ({0.034f, 0.034f, 0.034f}, {0.f, 0.f, 0.125f});           // head
-  part ({0.012f, 0.008f, 0.012f}, {0.024f, 0.f, 0.155f});        // ears
+  part ({0.042f, 0.036f, 0.050f}, {0.f, 0.f, 0.050f});    // body
+  part ({0.034f, 0.034f, 0.034f}, {0.f, 0.f, 0.125f});    // head
+  part ({0.012f, 0.008f, 0.012f}, {0.024f, 0.f, 0.155f}); // ears
   part ({0.012f, 0.008f, 0.012f}, {-0.024f, 0.f, 0.155f});
-  part ({0.014f, 0.012f, 0.011f}, {0.f, -0.031f, 0.118f});       // snout
-  part ({0.014f, 0.014f, 0.032f}, {0.046f, -0.005f, 0.065f});    // arms
+  part ({0.014f, 0.012f, 0.011f}, {0.f, -0.031f, 0.118f});    // snout
+  part ({0.014f, 0.014f, 0.032f}, {0.046f, -0.005f, 0.065f}); // arms
   part ({0.014f, 0.014f, 0.032f}, {-0.046f, -0.005f, 0.065f});
-  part ({0.017f, 0.028f, 0.016f}, {0.022f, -0.024f, 0.016f});    // legs
+  part ({0.017f, 0.028f, 0.016f}, {0.022f, -0.024f, 0.016f}); // legs
   part ({0.017f, 0.028f, 0.016f}, {-0.022f, -0.024f, 0.016f});
   const auto b = m.mesh.bounds ();
   const Eigen::Vector3f centre = 0.5f * (b.first + b.second);
@@ -156,8 +168,8 @@ makeBrickStack (std::mt19937_64& rng)
     // Each brick rotated by 0° or 90° and shifted by a stud pitch, like a child's stack.
     const bool turn = std::uniform_int_distribution<int> (0, 1) (rng) == 1;
     const float shift = 0.016f * static_cast<float> (std::uniform_int_distribution<int> (-1, 1) (rng));
-    top = at (turn ? 0.f : shift, turn ? shift : 0.f, z + 0.5f * brick.z ()) *
-          Eigen::AngleAxisf (turn ? 0.5f * kPi : 0.f, Eigen::Vector3f::UnitZ ());
+    top = at (turn ? 0.f : shift, turn ? shift : 0.f, z + 0.5f * brick.z ())
+          * Eigen::AngleAxisf (turn ? 0.5f * kPi : 0.f, Eigen::Vector3f::UnitZ ());
     m.mesh.append (pcl::grasp_envelope::mesh_primitives::box (brick), top);
     z += brick.z ();
   }
@@ -183,12 +195,18 @@ makeObject (pcl::SimulatedObjectKind kind, std::mt19937_64& rng)
 {
   switch (kind)
   {
-    case pcl::SimulatedObjectKind::BOTTLE: return makeBottle (rng);
-    case pcl::SimulatedObjectKind::MUG: return makeMug (rng);
-    case pcl::SimulatedObjectKind::BOX: return makeBox (rng);
-    case pcl::SimulatedObjectKind::BALL: return makeBall (rng);
-    case pcl::SimulatedObjectKind::PLUSH_TOY: return makePlushToy (rng);
-    case pcl::SimulatedObjectKind::BRICK_STACK: return makeBrickStack (rng);
+  case pcl::SimulatedObjectKind::BOTTLE:
+    return makeBottle (rng);
+  case pcl::SimulatedObjectKind::MUG:
+    return makeMug (rng);
+  case pcl::SimulatedObjectKind::BOX:
+    return makeBox (rng);
+  case pcl::SimulatedObjectKind::BALL:
+    return makeBall (rng);
+  case pcl::SimulatedObjectKind::PLUSH_TOY:
+    return makePlushToy (rng);
+  case pcl::SimulatedObjectKind::BRICK_STACK:
+    return makeBrickStack (rng);
   }
   return makeBox (rng);
 }
@@ -205,12 +223,24 @@ objectColor (pcl::SimulatedObjectKind kind, std::mt19937_64& rng)
   const std::vector<Color>* palette = &box;
   switch (kind)
   {
-    case pcl::SimulatedObjectKind::BOTTLE: palette = &bottle; break;
-    case pcl::SimulatedObjectKind::MUG: palette = &mug; break;
-    case pcl::SimulatedObjectKind::BOX: palette = &box; break;
-    case pcl::SimulatedObjectKind::BALL: palette = &ball; break;
-    case pcl::SimulatedObjectKind::PLUSH_TOY: palette = &plush; break;
-    case pcl::SimulatedObjectKind::BRICK_STACK: palette = &bricks; break;
+  case pcl::SimulatedObjectKind::BOTTLE:
+    palette = &bottle;
+    break;
+  case pcl::SimulatedObjectKind::MUG:
+    palette = &mug;
+    break;
+  case pcl::SimulatedObjectKind::BOX:
+    palette = &box;
+    break;
+  case pcl::SimulatedObjectKind::BALL:
+    palette = &ball;
+    break;
+  case pcl::SimulatedObjectKind::PLUSH_TOY:
+    palette = &plush;
+    break;
+  case pcl::SimulatedObjectKind::BRICK_STACK:
+    palette = &bricks;
+    break;
   }
   return (*palette)[std::uniform_int_distribution<std::size_t> (0, palette->size () - 1) (rng)];
 }
@@ -234,7 +264,8 @@ buildShelf (pcl::SimulatedScene& scene)
   floor.mesh.append (pcl::grasp_envelope::mesh_primitives::box ({4.f, 4.f, 0.02f}), at (0.f, 0.6f, -0.01f));
   auto shelf = surface ("shelf", {{160, 120, 80}});
   for (float top : {0.10f, 0.45f, 0.80f, 1.15f, 1.50f})
-    shelf.mesh.append (pcl::grasp_envelope::mesh_primitives::box ({width, depth, board}), at (0.f, 0.5f * depth, top - 0.5f * board));
+    shelf.mesh.append (pcl::grasp_envelope::mesh_primitives::box ({width, depth, board}),
+                       at (0.f, 0.5f * depth, top - 0.5f * board));
   for (float side : {-1.f, 1.f})
     shelf.mesh.append (pcl::grasp_envelope::mesh_primitives::box ({board, depth, height}),
                        at (side * (0.5f * width + 0.5f * board), 0.5f * depth, 0.5f * height));
@@ -254,11 +285,13 @@ buildTable (pcl::SimulatedScene& scene)
   auto floor = surface ("floor", {{120, 120, 125}});
   floor.mesh.append (pcl::grasp_envelope::mesh_primitives::box ({4.f, 4.f, 0.02f}), at (0.f, 0.6f, -0.01f));
   auto table = surface ("table", {{180, 160, 130}});
-  table.mesh.append (pcl::grasp_envelope::mesh_primitives::box ({length, depth, thickness}), at (0.f, 0.5f * depth, top - 0.5f * thickness));
+  table.mesh.append (pcl::grasp_envelope::mesh_primitives::box ({length, depth, thickness}),
+                     at (0.f, 0.5f * depth, top - 0.5f * thickness));
   for (float sx : {-1.f, 1.f})
     for (float sy : {0.f, 1.f})
-      table.mesh.append (pcl::grasp_envelope::mesh_primitives::box ({leg, leg, top - thickness}),
-                         at (sx * (0.5f * length - 0.05f), sy > 0.f ? depth - 0.05f : 0.05f, 0.5f * (top - thickness)));
+      table.mesh.append (
+        pcl::grasp_envelope::mesh_primitives::box ({leg, leg, top - thickness}),
+        at (sx * (0.5f * length - 0.05f), sy > 0.f ? depth - 0.05f : 0.05f, 0.5f * (top - thickness)));
   scene.background = {floor, table};
   scene.support_height = top;
   scene.support_min = Eigen::Vector2f (-0.5f * length + 0.03f, 0.03f);
@@ -284,12 +317,18 @@ pcl::simulatedObjectKindName (SimulatedObjectKind kind)
 {
   switch (kind)
   {
-    case SimulatedObjectKind::BOTTLE: return "bottle";
-    case SimulatedObjectKind::MUG: return "mug";
-    case SimulatedObjectKind::BOX: return "box";
-    case SimulatedObjectKind::BALL: return "ball";
-    case SimulatedObjectKind::PLUSH_TOY: return "plush_toy";
-    case SimulatedObjectKind::BRICK_STACK: return "brick_stack";
+  case SimulatedObjectKind::BOTTLE:
+    return "bottle";
+  case SimulatedObjectKind::MUG:
+    return "mug";
+  case SimulatedObjectKind::BOX:
+    return "box";
+  case SimulatedObjectKind::BALL:
+    return "ball";
+  case SimulatedObjectKind::PLUSH_TOY:
+    return "plush_toy";
+  case SimulatedObjectKind::BRICK_STACK:
+    return "brick_stack";
   }
   return "unknown";
 }
@@ -312,10 +351,10 @@ pcl::lookAtCameraPose (const Eigen::Vector3f& eye, const Eigen::Vector3f& target
 {
   const Eigen::Vector3f z = (target - eye).normalized ();
   Eigen::Vector3f x = z.cross (Eigen::Vector3f::UnitZ ());
-  if (x.norm () < 1e-6f)  // looking straight up or down: any right vector
+  if (x.norm () < 1e-6f) // looking straight up or down: any right vector
     x = Eigen::Vector3f::UnitX ();
   x.normalize ();
-  const Eigen::Vector3f y = z.cross (x);  // image down
+  const Eigen::Vector3f y = z.cross (x); // image down
   Eigen::Isometry3f pose = Eigen::Isometry3f::Identity ();
   pose.linear ().col (0) = x;
   pose.linear ().col (1) = y;
@@ -337,15 +376,15 @@ pcl::SceneSimulator::validate ()
 {
   std::string why;
   if (num_objects_ < 1 || num_objects_ > kMaxObjects)
-    return fail ("the number of objects must be in [1, " + std::to_string (kMaxObjects) + "], got " +
-                 std::to_string (num_objects_));
+    return fail ("the number of objects must be in [1, " + std::to_string (kMaxObjects) + "], got "
+                 + std::to_string (num_objects_));
   if (camera_mode_ == SimulatedCameraMode::HANDHELD && (num_frames_ < 1 || num_frames_ > 10000))
     return fail ("the number of hand-held frames must be in [1, 10000], got " + std::to_string (num_frames_));
   if (!intrinsics_.isValid (&why))
     return fail ("invalid intrinsics: " + why);
   if (static_cast<std::size_t> (intrinsics_.width) * intrinsics_.height > 16u * 1024u * 1024u)
-    return fail ("the image size " + std::to_string (intrinsics_.width) + " x " + std::to_string (intrinsics_.height) +
-                 " is too large (at most 16 Mpixel)");
+    return fail ("the image size " + std::to_string (intrinsics_.width) + " x "
+                 + std::to_string (intrinsics_.height) + " is too large (at most 16 Mpixel)");
   const DepthNoiseModel& m = noise_model_;
   if (!(m.min_range >= 0.f) || !(m.max_range > m.min_range) || !std::isfinite (m.max_range))
     return fail ("the noise model's range must satisfy 0 <= min_range < max_range < infinity");
@@ -375,8 +414,8 @@ pcl::SceneSimulator::generateLayout (SimulatedScene& scene)
 
   std::mt19937_64 rng (seed_);
   // Kinds: the target first, then the others shuffled, cycling when more are asked for.
-  std::vector<SimulatedObjectKind> others{SimulatedObjectKind::BOTTLE, SimulatedObjectKind::MUG,
-                                          SimulatedObjectKind::BOX, SimulatedObjectKind::BALL,
+  std::vector<SimulatedObjectKind> others{SimulatedObjectKind::BOTTLE,    SimulatedObjectKind::MUG,
+                                          SimulatedObjectKind::BOX,       SimulatedObjectKind::BALL,
                                           SimulatedObjectKind::PLUSH_TOY, SimulatedObjectKind::BRICK_STACK};
   others.erase (std::remove (others.begin (), others.end (), target_kind_), others.end ());
   std::shuffle (others.begin (), others.end (), rng);
@@ -413,12 +452,15 @@ pcl::SceneSimulator::generateLayout (SimulatedScene& scene)
       for (int attempt = 0; attempt < 1000 && !placed; ++attempt)
       {
         if (i == 0)
-          xy = shelf ? Eigen::Vector2f (uniform (rng, -0.02f, 0.02f), lo.y () + radius + uniform (rng, 0.08f, 0.10f))
-                     : Eigen::Vector2f (uniform (rng, -0.03f, 0.03f), 0.5f * (lo.y () + hi.y ()) + uniform (rng, -0.03f, 0.03f));
+          xy = shelf ? Eigen::Vector2f (uniform (rng, -0.02f, 0.02f),
+                                        lo.y () + radius + uniform (rng, 0.08f, 0.10f))
+                     : Eigen::Vector2f (uniform (rng, -0.03f, 0.03f),
+                                        0.5f * (lo.y () + hi.y ()) + uniform (rng, -0.03f, 0.03f));
         else
-          xy = Eigen::Vector2f (uniform (rng, lo.x () + radius, hi.x () - radius), uniform (rng, lo.y () + radius, hi.y () - radius));
-        if (xy.x () - radius < lo.x () || xy.x () + radius > hi.x () || xy.y () - radius < lo.y () ||
-            xy.y () + radius > hi.y ())
+          xy = Eigen::Vector2f (uniform (rng, lo.x () + radius, hi.x () - radius),
+                                uniform (rng, lo.y () + radius, hi.y () - radius));
+        if (xy.x () - radius < lo.x () || xy.x () + radius > hi.x () || xy.y () - radius < lo.y ()
+            || xy.y () + radius > hi.y ())
           continue;
         placed = true;
         for (const auto& o : scene.objects)
@@ -428,7 +470,8 @@ pcl::SceneSimulator::generateLayout (SimulatedScene& scene)
           if ((xy - oxy).norm () < need)
             placed = false;
           // Keep the space between the target and the open side (−y) clear.
-          if (o.id == 1 && xy.y () < oxy.y () && std::abs (xy.x () - oxy.x ()) < radius + o.footprint_radius + target_gap)
+          if (o.id == 1 && xy.y () < oxy.y ()
+              && std::abs (xy.x () - oxy.x ()) < radius + o.footprint_radius + target_gap)
             placed = false;
         }
       }
@@ -459,9 +502,9 @@ pcl::SceneSimulator::generateLayout (SimulatedScene& scene)
       break;
   }
   if (failed_index >= 0)
-    return fail ("could not place object " + std::to_string (failed_index + 1) + " (" + simulatedObjectKindName (failed_kind) +
-                 ") on the " + (shelf ? "shelf board" : "table") + " without overlap; use fewer than " +
-                 std::to_string (num_objects_) + " objects");
+    return fail ("could not place object " + std::to_string (failed_index + 1) + " ("
+                 + simulatedObjectKindName (failed_kind) + ") on the " + (shelf ? "shelf board" : "table")
+                 + " without overlap; use fewer than " + std::to_string (num_objects_) + " objects");
   scene.target_id = 1;
   return true;
 }
@@ -471,9 +514,10 @@ pcl::SceneSimulator::cameraPoses (const SimulatedScene& scene) const
 {
   std::vector<Eigen::Isometry3f> poses;
   const SimulatedObject* target = scene.object (scene.target_id);
-  const Eigen::Vector3f centre = target ? target->primitive.center
-                                        : Eigen::Vector3f (0.f, 0.2f, scene.support_height + 0.1f);
-  auto around = [&] (const Eigen::Vector3f& look, float yaw, float elevation, float distance) {
+  const Eigen::Vector3f centre
+    = target ? target->primitive.center : Eigen::Vector3f (0.f, 0.2f, scene.support_height + 0.1f);
+  auto around = [&] (const Eigen::Vector3f& look, float yaw, float elevation, float distance)
+  {
     const Eigen::Vector3f dir (std::sin (yaw) * std::cos (elevation), -std::cos (yaw) * std::cos (elevation),
                                std::sin (elevation));
     return lookAtCameraPose (look + distance * dir, look);
@@ -508,19 +552,21 @@ pcl::SceneSimulator::cameraPoses (const SimulatedScene& scene) const
   return poses;
 }
 
-namespace {
+namespace
+{
 
 // Embree scene of a layout, with the color of each geometry.
 struct RenderScene
 {
   pcl::RaycastScene scene;
-  std::vector<Color> colors;  // by geometry id
+  std::vector<Color> colors; // by geometry id
 };
 
 void
 buildRenderScene (const pcl::SimulatedScene& s, RenderScene& r)
 {
-  auto add = [&r] (const pcl::IndexedTriangleMesh& mesh, std::uint32_t label, const Color& color) {
+  auto add = [&r] (const pcl::IndexedTriangleMesh& mesh, std::uint32_t label, const Color& color)
+  {
     const std::uint32_t id = r.scene.addMesh (mesh.vertices, mesh.triangles, label);
     if (r.colors.size () <= id)
       r.colors.resize (id + 1);
@@ -550,7 +596,8 @@ render (const pcl::SimulatedScene& s, const RenderScene& r, const Eigen::Isometr
       if (!hits[i].hit ())
         continue;
       depth[i] = hits[i].t;
-      const Eigen::Vector3f ray = (rot * Eigen::Vector3f ((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.f)).normalized ();
+      const Eigen::Vector3f ray
+        = (rot * Eigen::Vector3f ((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.f)).normalized ();
       incidence[i] = std::acos (std::min (1.f, std::abs (ray.dot (hits[i].normal))));
     }
   pcl::DepthNoiseModel model = s.noise_model;
@@ -681,9 +728,13 @@ pcl::SimulatedScene::groundTruthJSON (const std::vector<std::string>& frame_file
 {
   using nlohmann::json;
   // Micrometre / micro-radian precision is plenty and keeps the file readable.
-  auto num = [] (float x) { return std::round (static_cast<double> (x) * 1e6) / 1e6 + 0.0; };  // + 0.0: no "-0"
-  auto vec = [num] (const Eigen::Vector3f& v) { return json::array ({num (v.x ()), num (v.y ()), num (v.z ())}); };
-  auto pose = [num] (const Eigen::Isometry3f& p) {
+  auto num
+    = [] (float x) { return std::round (static_cast<double> (x) * 1e6) / 1e6 + 0.0; }; // + 0.0: no "-0"
+  auto vec = [num] (const Eigen::Vector3f& v) {
+    return json::array ({num (v.x ()), num (v.y ()), num (v.z ())});
+  };
+  auto pose = [num] (const Eigen::Isometry3f& p)
+  {
     json a = json::array ();
     for (float x : pcl::poseToVector (p))
       a.push_back (num (x));
@@ -698,13 +749,16 @@ pcl::SimulatedScene::groundTruthJSON (const std::vector<std::string>& frame_file
   j["support"] = {{"height", support_height},
                   {"min", {support_min.x (), support_min.y ()}},
                   {"max", {support_max.x (), support_max.y ()}}};
-  j["intrinsics"] = {{"fx", intrinsics.fx}, {"fy", intrinsics.fy}, {"cx", intrinsics.cx},
+  j["intrinsics"] = {{"fx", intrinsics.fx}, {"fy", intrinsics.fy},       {"cx", intrinsics.cx},
                      {"cy", intrinsics.cy}, {"width", intrinsics.width}, {"height", intrinsics.height}};
   j["noise"] = {{"enabled", noise},
                 {"model", "Nguyen2012 axial + disparity quantization + edge/grazing dropouts"},
-                {"min_range", noise_model.min_range}, {"max_range", noise_model.max_range},
-                {"baseline", noise_model.baseline}, {"subpixel_steps", noise_model.subpixel_steps},
-                {"edge_dropout", noise_model.edge_dropout}, {"random_dropout", noise_model.random_dropout}};
+                {"min_range", noise_model.min_range},
+                {"max_range", noise_model.max_range},
+                {"baseline", noise_model.baseline},
+                {"subpixel_steps", noise_model.subpixel_steps},
+                {"edge_dropout", noise_model.edge_dropout},
+                {"random_dropout", noise_model.random_dropout}};
   json objs = json::array ();
   for (const auto& o : objects)
   {
@@ -717,9 +771,13 @@ pcl::SimulatedScene::groundTruthJSON (const std::vector<std::string>& frame_file
       prim["axis"] = vec (o.primitive.axis);
       prim["height"] = num (o.primitive.height);
     }
-    objs.push_back ({{"id", o.id}, {"kind", simulatedObjectKindName (o.kind)}, {"pose", pose (o.pose)},
-                     {"size", vec (o.size)}, {"footprint_radius", num (o.footprint_radius)},
-                     {"color", {o.color[0], o.color[1], o.color[2]}}, {"primitive", prim},
+    objs.push_back ({{"id", o.id},
+                     {"kind", simulatedObjectKindName (o.kind)},
+                     {"pose", pose (o.pose)},
+                     {"size", vec (o.size)},
+                     {"footprint_radius", num (o.footprint_radius)},
+                     {"color", {o.color[0], o.color[1], o.color[2]}},
+                     {"primitive", prim},
                      {"mesh", "object-" + std::to_string (o.id) + ".ply"},
                      {"num_triangles", o.mesh.triangles.size ()}});
   }
@@ -727,7 +785,8 @@ pcl::SimulatedScene::groundTruthJSON (const std::vector<std::string>& frame_file
   json frames_json = json::array ();
   for (std::size_t i = 0; i < frames.size (); ++i)
   {
-    json f = {{"index", i}, {"timestamp", frames[i].timestamp}, {"camera_to_map", pose (frames[i].camera_to_map)}};
+    json f
+      = {{"index", i}, {"timestamp", frames[i].timestamp}, {"camera_to_map", pose (frames[i].camera_to_map)}};
     if (i < frame_files.size ())
       f["file"] = frame_files[i];
     frames_json.push_back (f);
@@ -737,9 +796,11 @@ pcl::SimulatedScene::groundTruthJSON (const std::vector<std::string>& frame_file
 }
 
 bool
-pcl::writeSimulatedScene (const SimulatedScene& scene, const std::string& directory, std::string* why, bool depth_png)
+pcl::writeSimulatedScene (const SimulatedScene& scene, const std::string& directory, std::string* why,
+                          bool depth_png)
 {
-  auto fail = [why] (const std::string& reason) {
+  auto fail = [why] (const std::string& reason)
+  {
     if (why)
       *why = reason;
     return false;
@@ -771,9 +832,9 @@ pcl::writeSimulatedScene (const SimulatedScene& scene, const std::string& direct
     {
       const fs::path base = fs::path (directory) / "depth" / stem;
       RawDepthImage image;
-      if (!cloudToDepthImage (*scene.frames[i].cloud, 1000.f, image, &reason) ||
-          !writeDepthPNG (base.string () + ".depth.png", image, &reason) ||
-          !writePoseMatrixFile (base.string () + ".pose.txt", scene.frames[i].camera_to_map, &reason))
+      if (!cloudToDepthImage (*scene.frames[i].cloud, 1000.f, image, &reason)
+          || !writeDepthPNG (base.string () + ".depth.png", image, &reason)
+          || !writePoseMatrixFile (base.string () + ".pose.txt", scene.frames[i].camera_to_map, &reason))
         return fail (reason);
     }
   }

@@ -32,8 +32,8 @@ std::string
 pcl::SimulatorFrameSource::describe () const
 {
   std::ostringstream s;
-  s << "simulator (" << (simulator_.getSceneKind () == SimulatedSceneKind::SHELF ? "shelf" : "table") << ", seed "
-    << simulator_.getSeed () << ", " << simulator_.getNumObjects () << " objects, target "
+  s << "simulator (" << (simulator_.getSceneKind () == SimulatedSceneKind::SHELF ? "shelf" : "table")
+    << ", seed " << simulator_.getSeed () << ", " << simulator_.getNumObjects () << " objects, target "
     << simulatedObjectKindName (simulator_.getTargetKind ()) << ")";
   return s.str ();
 }

@@ -1,13 +1,11 @@
-#include <pcl_grasp_envelope/tsdf/multi_tsdf_map.h>
-#include <pcl_grasp_envelope/tsdf/impl/multi_tsdf_map.hpp>
 #include <pcl_grasp_envelope/common/pose_utils.h>
+#include <pcl_grasp_envelope/tsdf/impl/multi_tsdf_map.hpp>
+#include <pcl_grasp_envelope/tsdf/multi_tsdf_map.h>
 #include <pcl_grasp_envelope/tsdf/surface_raycaster.h>
 #include <pcl_grasp_envelope/tsdf/tsdf_mesher.h>
 
-#include "sparse_tsdf_volume_impl.h"  // grasp_envelope::detail::KeyHash
-
-#include <pcl/conversions.h>
 #include <pcl/console/print.h>
+#include <pcl/conversions.h>
 #include <pcl/exceptions.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
@@ -15,17 +13,19 @@
 #include <nlohmann/json.hpp>
 #include <tsl/robin_map.h>
 
-#include <omp.h>
-
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <omp.h>
 #include <sstream>
 #include <tuple>
 
-namespace {
+#include "sparse_tsdf_volume_impl.h" // grasp_envelope::detail::KeyHash
+
+namespace
+{
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN ();
 constexpr const char* kFormat = "pcl_grasp_envelope/multi_tsdf_map/1";
@@ -34,18 +34,22 @@ std::uint64_t
 packCell (const Eigen::Vector3i& c)
 {
   constexpr std::int64_t off = 1 << 20;
-  return (static_cast<std::uint64_t> (c.x () + off) & 0x1fffff) |
-         ((static_cast<std::uint64_t> (c.y () + off) & 0x1fffff) << 21) |
-         ((static_cast<std::uint64_t> (c.z () + off) & 0x1fffff) << 42);
+  return (static_cast<std::uint64_t> (c.x () + off) & 0x1fffff)
+         | ((static_cast<std::uint64_t> (c.y () + off) & 0x1fffff) << 21)
+         | ((static_cast<std::uint64_t> (c.z () + off) & 0x1fffff) << 42);
 }
 
 nlohmann::json
 volumeParametersToJson (const pcl::SparseTSDFVolumeParameters& p)
 {
-  return {{"voxel_size", p.voxel_size}, {"truncation_distance", p.truncation_distance},
-          {"max_weight", p.max_weight}, {"use_color", p.use_color},
-          {"depth_weighting", p.depth_weighting}, {"min_depth", p.min_depth},
-          {"max_depth", p.max_depth}, {"track_free_space", p.track_free_space}};
+  return {{"voxel_size", p.voxel_size},
+          {"truncation_distance", p.truncation_distance},
+          {"max_weight", p.max_weight},
+          {"use_color", p.use_color},
+          {"depth_weighting", p.depth_weighting},
+          {"min_depth", p.min_depth},
+          {"max_depth", p.max_depth},
+          {"track_free_space", p.track_free_space}};
 }
 
 pcl::SparseTSDFVolumeParameters
@@ -71,7 +75,7 @@ pcl::ObjectInstance::classLabel () const
 {
   std::string best;
   std::size_t votes = 0;
-  for (const auto& [name, n] : class_votes)  // std::map: alphabetical, so ties keep the first
+  for (const auto& [name, n] : class_votes) // std::map: alphabetical, so ties keep the first
     if (n > votes)
       best = name, votes = n;
   return best;
@@ -83,22 +87,21 @@ struct pcl::MultiTSDFMap::PreparedFrame
   CameraIntrinsics k;
   Eigen::Isometry3f camera_to_map;
   int width = 0, height = 0;
-  const float* depth = nullptr;             // metres, NaN = none
+  const float* depth = nullptr; // metres, NaN = none
   const std::uint32_t* labels = nullptr;
-  std::map<std::uint32_t, std::vector<int>> segments;  // label → pixels with depth
+  std::map<std::uint32_t, std::vector<int>> segments; // label → pixels with depth
 };
 
 pcl::MultiTSDFMap::MultiTSDFMap (const Parameters& parameters) : parameters_ (parameters)
 {
-  auto bad = [] (const std::string& what) {
-    throw pcl::BadArgumentException ("MultiTSDFMap: " + what, __FILE__, "MultiTSDFMap", __LINE__);
-  };
+  auto bad = [] (const std::string& what)
+  { throw pcl::BadArgumentException ("MultiTSDFMap: " + what, __FILE__, "MultiTSDFMap", __LINE__); };
   if (!(parameters.min_association_iou > 0.f && parameters.min_association_iou <= 1.f))
     bad ("min_association_iou must be in (0, 1]");
   if (!(parameters.association_depth_tolerance > 0.f))
     bad ("association_depth_tolerance must be positive");
-  background_ = std::make_shared<SparseTSDFVolume> (parameters.background);  // throws on bad settings
-  SparseTSDFVolume probe (parameters.instance);                               // validates them now
+  background_ = std::make_shared<SparseTSDFVolume> (parameters.background); // throws on bad settings
+  SparseTSDFVolume probe (parameters.instance);                             // validates them now
 }
 
 pcl::MultiTSDFMap::~MultiTSDFMap () = default;
@@ -171,23 +174,25 @@ pcl::MultiTSDFMap::prepareFrame (PreparedFrame& f, std::string& why) const
   }
   if (!input_organized_)
   {
-    why = "the input cloud is not organized (" + std::to_string (input_width_) + " x " +
-          std::to_string (input_height_) + "); projective integration needs an organized cloud";
+    why = "the input cloud is not organized (" + std::to_string (input_width_) + " x "
+          + std::to_string (input_height_) + "); projective integration needs an organized cloud";
     return false;
   }
   if (!has_labels_)
   {
-    why = std::string ("labels absent: the cloud type has no label field and no setInputLabels() was given (mode ") +
-          (parameters_.label_mode == InstanceLabelMode::CONSISTENT_IDS ? "consistent ids" : "per-frame segments") +
-          " needs labels)";
+    why = std::string (
+            "labels absent: the cloud type has no label field and no setInputLabels() was given (mode ")
+          + (parameters_.label_mode == InstanceLabelMode::CONSISTENT_IDS ? "consistent ids"
+                                                                         : "per-frame segments")
+          + " needs labels)";
     return false;
   }
-  if (labels_width_ != input_width_ || labels_height_ != input_height_ ||
-      input_labels_.size () != static_cast<std::size_t> (input_width_) * input_height_)
+  if (labels_width_ != input_width_ || labels_height_ != input_height_
+      || input_labels_.size () != static_cast<std::size_t> (input_width_) * input_height_)
   {
-    why = "label image is " + std::to_string (labels_width_) + " x " + std::to_string (labels_height_) + " (" +
-          std::to_string (input_labels_.size ()) + " labels) but the cloud is " + std::to_string (input_width_) +
-          " x " + std::to_string (input_height_);
+    why = "label image is " + std::to_string (labels_width_) + " x " + std::to_string (labels_height_) + " ("
+          + std::to_string (input_labels_.size ()) + " labels) but the cloud is "
+          + std::to_string (input_width_) + " x " + std::to_string (input_height_);
     return false;
   }
   if (has_intrinsics_)
@@ -251,7 +256,7 @@ pcl::MultiTSDFMap::associateSegments (const PreparedFrame& f, FrameAssociation& 
     for (const std::uint32_t r : rendered)
       if (r != 0)
         ++rendered_area[r];
-    std::vector<std::tuple<float, std::uint32_t, std::uint32_t>> candidates;  // IoU, segment, instance
+    std::vector<std::tuple<float, std::uint32_t, std::uint32_t>> candidates; // IoU, segment, instance
     for (const auto& [label, pixels] : f.segments)
     {
       std::map<std::uint32_t, std::size_t> overlap;
@@ -264,8 +269,8 @@ pcl::MultiTSDFMap::associateSegments (const PreparedFrame& f, FrameAssociation& 
         }
       for (const auto& [instance, common] : overlap)
       {
-        const float iou = static_cast<float> (common) /
-                          static_cast<float> (pixels.size () + rendered_area[instance] - common);
+        const float iou = static_cast<float> (common)
+                          / static_cast<float> (pixels.size () + rendered_area[instance] - common);
         if (iou >= parameters_.min_association_iou)
           candidates.emplace_back (iou, label, instance);
       }
@@ -296,7 +301,7 @@ pcl::MultiTSDFMap::associateSegments (const PreparedFrame& f, FrameAssociation& 
     a.segment_to_instance[label] = id;
     a.new_instances.push_back (id);
     if (!consistent)
-      ++next_id_;  // reserved now; the instance is created when its first integration succeeds
+      ++next_id_; // reserved now; the instance is created when its first integration succeeds
   }
 }
 
@@ -354,8 +359,10 @@ pcl::MultiTSDFMap::integrate ()
     for (const int i : pixels)
     {
       const int u = i % f.width, v = i / f.width;
-      u0 = std::min (u0, u); u1 = std::max (u1, u);
-      v0 = std::min (v0, v); v1 = std::max (v1, v);
+      u0 = std::min (u0, u);
+      u1 = std::max (u1, u);
+      v0 = std::min (v0, v);
+      v1 = std::max (v1, v);
     }
     Job job;
     job.label = label;
@@ -378,7 +385,8 @@ pcl::MultiTSDFMap::integrate ()
     jobs.push_back (std::move (job));
   }
   const int num_jobs = static_cast<int> (jobs.size ());
-  const int threads = parameters_.instance.num_threads > 0 ? 1 : std::max (1, std::min (omp_get_max_threads (), num_jobs));
+  const int threads
+    = parameters_.instance.num_threads > 0 ? 1 : std::max (1, std::min (omp_get_max_threads (), num_jobs));
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
   for (int j = 0; j < num_jobs; ++j)
   {
@@ -393,8 +401,8 @@ pcl::MultiTSDFMap::integrate ()
   {
     if (!job.ok)
     {
-      PCL_WARN ("[pcl::MultiTSDFMap::integrate] instance %u rejected segment %u (see above); skipped\n", job.id,
-                job.label);
+      PCL_WARN ("[pcl::MultiTSDFMap::integrate] instance %u rejected segment %u (see above); skipped\n",
+                job.id, job.label);
       if (job.is_new)
       {
         instances_.erase (job.id);
@@ -421,7 +429,8 @@ pcl::MultiTSDFMap::integrate ()
 
 // ------------------------------------------------------------------------------- surfaces
 void
-pcl::grasp_envelope::detail::extractSurfacePoints (const SparseTSDFVolume& volume, pcl::PointCloud<pcl::PointXYZ>& points)
+pcl::grasp_envelope::detail::extractSurfacePoints (const SparseTSDFVolume& volume,
+                                                   pcl::PointCloud<pcl::PointXYZ>& points)
 {
   points.clear ();
   const float vs = volume.getVoxelSize ();
@@ -431,9 +440,9 @@ pcl::grasp_envelope::detail::extractSurfacePoints (const SparseTSDFVolume& volum
     const TSDFBlock* block = volume.findBlock (b);
     if (!block)
       continue;
-    const TSDFBlock* next[3] = {volume.findBlock (b + Eigen::Vector3i::UnitX ()),
-                                volume.findBlock (b + Eigen::Vector3i::UnitY ()),
-                                volume.findBlock (b + Eigen::Vector3i::UnitZ ())};
+    const TSDFBlock* next[3]
+      = {volume.findBlock (b + Eigen::Vector3i::UnitX ()), volume.findBlock (b + Eigen::Vector3i::UnitY ()),
+         volume.findBlock (b + Eigen::Vector3i::UnitZ ())};
     for (int k = 0; k < side; ++k)
       for (int j = 0; j < side; ++j)
         for (int i = 0; i < side; ++i)
@@ -488,11 +497,14 @@ pcl::MultiTSDFMap::getSurfaceCloud (pcl::PointCloud<pcl::PointXYZL>& surface) co
 {
   surface.clear ();
   pcl::PointCloud<pcl::PointXYZ> points;
-  auto append = [&] (std::uint32_t label) {
+  auto append = [&] (std::uint32_t label)
+  {
     for (const auto& p : points)
     {
       pcl::PointXYZL q;
-      q.x = p.x; q.y = p.y; q.z = p.z;
+      q.x = p.x;
+      q.y = p.y;
+      q.z = p.z;
       q.label = label;
       surface.push_back (q);
     }
@@ -522,7 +534,7 @@ pcl::MultiTSDFMap::renderLabels (const CameraIntrinsics& k, const Eigen::Isometr
       raycaster_->addVolume (instance->volume, id);
     raycaster_structure_ = structure_version_;
   }
-  raycaster_->update ();  // re-meshes only the blocks changed since the last render
+  raycaster_->update (); // re-meshes only the blocks changed since the last render
   std::vector<float> depth;
   raycaster_->renderDepth (k, camera_to_map, depth, nullptr, &labels);
   if (depth_out)
@@ -538,8 +550,8 @@ pcl::MultiTSDFMap::instanceAt (const Eigen::Vector3f& p) const
   {
     TSDFVoxel v;
     const float occupied = 0.5f * std::sqrt (3.f) * instance->volume->getVoxelSize ();
-    if (instance->volume->getVoxel (instance->volume->voxelIndexOf (p), v) && v.weight > 0.f &&
-        v.sdf <= occupied && std::abs (v.sdf) < best_sdf)
+    if (instance->volume->getVoxel (instance->volume->voxelIndexOf (p), v) && v.weight > 0.f
+        && v.sdf <= occupied && std::abs (v.sdf) < best_sdf)
     {
       best = id;
       best_sdf = std::abs (v.sdf);
@@ -566,13 +578,15 @@ bool
 pcl::MultiTSDFMap::getCells (const Eigen::AlignedBox3f& region, float resolution, bool include_unknown,
                              std::vector<OccupancyCell>& cells) const
 {
-  if (!(resolution > 0.f) || !std::isfinite (resolution) || region.isEmpty () ||
-      !region.min ().allFinite () || !region.max ().allFinite ())
+  if (!(resolution > 0.f) || !std::isfinite (resolution) || region.isEmpty () || !region.min ().allFinite ()
+      || !region.max ().allFinite ())
   {
-    PCL_ERROR ("[pcl::MultiTSDFMap::getCells] resolution must be positive and the region finite and non-empty\n");
+    PCL_ERROR (
+      "[pcl::MultiTSDFMap::getCells] resolution must be positive and the region finite and non-empty\n");
     return false;
   }
-  tsl::robin_map<std::uint64_t, OccupancyCell, grasp_envelope::detail::KeyHash> merged;  // mixing hash: packed keys are regular
+  tsl::robin_map<std::uint64_t, OccupancyCell, grasp_envelope::detail::KeyHash>
+    merged; // mixing hash: packed keys are regular
   std::vector<OccupancyCell> part;
   if (!background_->getCells (region, resolution, include_unknown, part))
     return false;
@@ -639,7 +653,7 @@ pcl::MultiTSDFMap::labelAt (const Eigen::Vector3f& p, float resolution) const
     if (!instanceBounds (id).contains (p))
       continue;
     const CellLabel l = instance->volume->labelAt (p, resolution);
-    if (l == CellLabel::BACKGROUND)  // a SparseTSDFVolume reports occupied cells as Background
+    if (l == CellLabel::BACKGROUND) // a SparseTSDFVolume reports occupied cells as Background
     {
       const CellLabel mine = id == target_id_ ? CellLabel::TARGET : CellLabel::OTHER_OBJECT;
       if (static_cast<int> (mine) > static_cast<int> (best))
@@ -703,7 +717,8 @@ pcl::MultiTSDFMap::save (const std::string& directory) const
   j["format"] = kFormat;
   j["background_parameters"] = volumeParametersToJson (parameters_.background);
   j["instance_parameters"] = volumeParametersToJson (parameters_.instance);
-  j["label_mode"] = parameters_.label_mode == InstanceLabelMode::CONSISTENT_IDS ? "consistent_ids" : "per_frame_segments";
+  j["label_mode"]
+    = parameters_.label_mode == InstanceLabelMode::CONSISTENT_IDS ? "consistent_ids" : "per_frame_segments";
   j["background_label"] = parameters_.background_label;
   j["min_association_iou"] = parameters_.min_association_iou;
   j["association_depth_tolerance"] = parameters_.association_depth_tolerance;
@@ -744,7 +759,8 @@ pcl::MultiTSDFMap::save (const std::string& directory) const
   fs::rename (tmp, json_path, ec);
   if (ec)
   {
-    PCL_ERROR ("[pcl::MultiTSDFMap::save] cannot rename %s: %s\n", tmp.string ().c_str (), ec.message ().c_str ());
+    PCL_ERROR ("[pcl::MultiTSDFMap::save] cannot rename %s: %s\n", tmp.string ().c_str (),
+               ec.message ().c_str ());
     return false;
   }
   return true;
@@ -754,7 +770,8 @@ pcl::MultiTSDFMap::Ptr
 pcl::MultiTSDFMap::load (const std::string& directory, std::string* why)
 {
   namespace fs = std::filesystem;
-  auto fail = [&] (const std::string& reason) -> Ptr {
+  auto fail = [&] (const std::string& reason) -> Ptr
+  {
     if (why)
       *why = reason;
     return nullptr;
@@ -775,7 +792,8 @@ pcl::MultiTSDFMap::load (const std::string& directory, std::string* why)
     const std::string mode = j.at ("label_mode").get<std::string> ();
     if (mode != "consistent_ids" && mode != "per_frame_segments")
       return fail ("unknown label_mode '" + mode + "'");
-    p.label_mode = mode == "consistent_ids" ? InstanceLabelMode::CONSISTENT_IDS : InstanceLabelMode::PER_FRAME_SEGMENTS;
+    p.label_mode
+      = mode == "consistent_ids" ? InstanceLabelMode::CONSISTENT_IDS : InstanceLabelMode::PER_FRAME_SEGMENTS;
     p.background_label = j.at ("background_label").get<std::uint32_t> ();
     p.min_association_iou = j.at ("min_association_iou").get<float> ();
     p.association_depth_tolerance = j.at ("association_depth_tolerance").get<float> ();
@@ -790,7 +808,8 @@ pcl::MultiTSDFMap::load (const std::string& directory, std::string* why)
       return fail (std::string ("invalid parameters in map.json: ") + e.what ());
     }
     auto read_volume = [&] (const std::string& file, const SparseTSDFVolumeParameters& expected,
-                            std::string& reason) -> SparseTSDFVolume::Ptr {
+                            std::string& reason) -> SparseTSDFVolume::Ptr
+    {
       std::string inner;
       SparseTSDFVolume::Ptr v = SparseTSDFVolume::load ((fs::path (directory) / file).string (), &inner);
       if (!v)
@@ -800,8 +819,8 @@ pcl::MultiTSDFMap::load (const std::string& directory, std::string* why)
       }
       if (std::abs (v->getVoxelSize () - expected.voxel_size) > 1e-7f)
       {
-        reason = file + " has voxel size " + std::to_string (v->getVoxelSize ()) + " m but map.json says " +
-                 std::to_string (expected.voxel_size) + " m";
+        reason = file + " has voxel size " + std::to_string (v->getVoxelSize ()) + " m but map.json says "
+                 + std::to_string (expected.voxel_size) + " m";
         return nullptr;
       }
       return v;
@@ -828,13 +847,15 @@ pcl::MultiTSDFMap::load (const std::string& directory, std::string* why)
         const auto b = e.at ("point_bounds").get<std::vector<float>> ();
         if (b.size () != 6)
           return fail ("point_bounds of instance " + std::to_string (id) + " needs 6 numbers");
-        instance->point_bounds = Eigen::AlignedBox3f (Eigen::Vector3f (b[0], b[1], b[2]), Eigen::Vector3f (b[3], b[4], b[5]));
+        instance->point_bounds
+          = Eigen::AlignedBox3f (Eigen::Vector3f (b[0], b[1], b[2]), Eigen::Vector3f (b[3], b[4], b[5]));
       }
       map->instances_[id] = instance;
     }
     ++map->structure_version_;
-    map->next_id_ = std::max<std::uint32_t> (j.at ("next_id").get<std::uint32_t> (),
-                                             map->instances_.empty () ? 1 : map->instances_.rbegin ()->first + 1);
+    map->next_id_
+      = std::max<std::uint32_t> (j.at ("next_id").get<std::uint32_t> (),
+                                 map->instances_.empty () ? 1 : map->instances_.rbegin ()->first + 1);
     return map;
   }
   catch (const nlohmann::json::exception& e)
@@ -843,12 +864,13 @@ pcl::MultiTSDFMap::load (const std::string& directory, std::string* why)
   }
 }
 
-namespace {
+namespace
+{
 
 /** Appends the welded marching-cubes mesh of \a volume, vertices colored \a color. */
 void
 appendColoredMesh (const pcl::SparseTSDFVolume::ConstPtr& volume, const Eigen::Vector3i& color,
-                    pcl::PointCloud<pcl::PointXYZRGBNormal>& vertices, std::vector<pcl::Vertices>& polygons)
+                   pcl::PointCloud<pcl::PointXYZRGBNormal>& vertices, std::vector<pcl::Vertices>& polygons)
 {
   pcl::TSDFMesher mesher;
   mesher.setInputVolume (volume);
@@ -872,8 +894,9 @@ appendColoredMesh (const pcl::SparseTSDFVolume::ConstPtr& volume, const Eigen::V
   for (const Eigen::Vector3i& tri : t)
   {
     pcl::Vertices poly;
-    poly.vertices = {offset + static_cast<std::uint32_t> (tri[0]), offset + static_cast<std::uint32_t> (tri[1]),
-                     offset + static_cast<std::uint32_t> (tri[2])};
+    poly.vertices
+      = {offset + static_cast<std::uint32_t> (tri[0]), offset + static_cast<std::uint32_t> (tri[1]),
+         offset + static_cast<std::uint32_t> (tri[2])};
     polygons.push_back (std::move (poly));
   }
 }
@@ -949,7 +972,8 @@ pcl::MultiTSDFMap::saveInstanceMeshes (const std::string& directory) const
   {
     pcl::PolygonMesh mesh;
     getInstanceMesh (entry.first, mesh);
-    const std::string path = (fs::path (directory) / ("instance_" + std::to_string (entry.first) + ".ply")).string ();
+    const std::string path
+      = (fs::path (directory) / ("instance_" + std::to_string (entry.first) + ".ply")).string ();
     if (!saveMesh (path, mesh))
       return false;
   }
@@ -993,7 +1017,9 @@ pcl::MultiTSDFMap::saveColoredSurface (const std::string& path) const
     const Eigen::Vector3i c = instanceColor (p.label == parameters_.background_label ? 0 : p.label);
     pcl::PointXYZRGB q (static_cast<std::uint8_t> (c[0]), static_cast<std::uint8_t> (c[1]),
                         static_cast<std::uint8_t> (c[2]));
-    q.x = p.x; q.y = p.y; q.z = p.z;
+    q.x = p.x;
+    q.y = p.y;
+    q.z = p.z;
     colored.push_back (q);
   }
   colored.width = static_cast<std::uint32_t> (colored.size ());
@@ -1011,7 +1037,8 @@ pcl::MultiTSDFMap::saveColoredSurface (const std::string& path) const
     rc = pcl::io::savePLYFileBinary (path, colored);
   else
   {
-    PCL_ERROR ("[pcl::MultiTSDFMap::saveColoredSurface] unknown extension '%s' (use .pcd or .ply)\n", ext.c_str ());
+    PCL_ERROR ("[pcl::MultiTSDFMap::saveColoredSurface] unknown extension '%s' (use .pcd or .ply)\n",
+               ext.c_str ());
     return false;
   }
   if (rc != 0)
@@ -1022,7 +1049,7 @@ pcl::MultiTSDFMap::saveColoredSurface (const std::string& path) const
   return true;
 }
 
-#define PCL_GE_INSTANTIATE_MULTI_TSDF_INPUT(T) \
+#define PCL_GE_INSTANTIATE_MULTI_TSDF_INPUT(T)                                                               \
   template void pcl::MultiTSDFMap::setInputCloud<T> (const pcl::PointCloud<T>::ConstPtr&);
 PCL_GE_INSTANTIATE_MULTI_TSDF_INPUT (pcl::PointXYZ)
 PCL_GE_INSTANTIATE_MULTI_TSDF_INPUT (pcl::PointXYZRGB)

@@ -1,26 +1,27 @@
-#include <pcl_grasp_envelope/tsdf/sparse_tsdf_volume.h>
-#include <pcl_grasp_envelope/tsdf/impl/sparse_tsdf_volume.hpp>
 #include <pcl_grasp_envelope/common/pose_utils.h>
-
-#include "sparse_tsdf_volume_impl.h"
+#include <pcl_grasp_envelope/tsdf/impl/sparse_tsdf_volume.hpp>
+#include <pcl_grasp_envelope/tsdf/sparse_tsdf_volume.h>
 
 #include <pcl/console/print.h>
 #include <pcl/exceptions.h>
 #include <pcl/point_types.h>
 
-#include <omp.h>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <omp.h>
 
-namespace {
+#include "sparse_tsdf_volume_impl.h"
+
+namespace
+{
 
 constexpr int kSide = pcl::TSDFBlock::kSide;
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN ();
 
 // Visits the blocks (block-unit grid) crossed by the segment a → b (Amanatides & Woo).
-template <typename Visit> void
+template <typename Visit>
+void
 traverseBlocks (const Eigen::Vector3f& a, const Eigen::Vector3f& b, Visit&& visit)
 {
   Eigen::Vector3i cell (static_cast<int> (std::floor (a.x ())), static_cast<int> (std::floor (a.y ())),
@@ -77,26 +78,25 @@ blockInRange (const Eigen::Vector3i& b)
 // ------------------------------------------------------------------------ frame of input
 struct pcl::SparseTSDFVolume::PreparedFrame
 {
-  const float* depth = nullptr;         // metres, NaN where invalid or out of range
-  const std::uint8_t* rgb = nullptr;    // 3 bytes per pixel or null
+  const float* depth = nullptr;      // metres, NaN where invalid or out of range
+  const std::uint8_t* rgb = nullptr; // 3 bytes per pixel or null
   int width = 0, height = 0;
   CameraIntrinsics k;
-  Eigen::Matrix3f r_cw;                 // map → camera
+  Eigen::Matrix3f r_cw; // map → camera
   Eigen::Vector3f t_cw;
   Eigen::Isometry3f camera_to_map;
-  std::vector<float> filtered;          // owns depth
+  std::vector<float> filtered; // owns depth
 };
 
 pcl::SparseTSDFVolume::SparseTSDFVolume (const Parameters& p) : parameters_ (p), impl_ (new Impl)
 {
-  auto bad = [] (const std::string& what) {
-    throw pcl::BadArgumentException ("SparseTSDFVolume: " + what, __FILE__, "SparseTSDFVolume", __LINE__);
-  };
+  auto bad = [] (const std::string& what)
+  { throw pcl::BadArgumentException ("SparseTSDFVolume: " + what, __FILE__, "SparseTSDFVolume", __LINE__); };
   if (!(p.voxel_size > 0.f) || !std::isfinite (p.voxel_size))
     bad ("voxel size must be positive and finite (got " + std::to_string (p.voxel_size) + ")");
   if (!(p.truncation_distance >= p.voxel_size) || !std::isfinite (p.truncation_distance))
-    bad ("truncation distance " + std::to_string (p.truncation_distance) + " m is below one voxel (" +
-         std::to_string (p.voxel_size) + " m)");
+    bad ("truncation distance " + std::to_string (p.truncation_distance) + " m is below one voxel ("
+         + std::to_string (p.voxel_size) + " m)");
   if (!(p.max_weight > 0.f))
     bad ("max_weight must be positive");
   if (!(p.min_depth >= 0.f) || !(p.max_depth > p.min_depth))
@@ -114,15 +114,16 @@ pcl::SparseTSDFVolume::clear ()
 }
 
 void
-pcl::SparseTSDFVolume::setInputDepthImage (const std::uint16_t* depth, int width, int height, float depth_scale,
-                                     const std::uint8_t* rgb)
+pcl::SparseTSDFVolume::setInputDepthImage (const std::uint16_t* depth, int width, int height,
+                                           float depth_scale, const std::uint8_t* rgb)
 {
   has_input_ = false;
   has_estimated_intrinsics_ = false;
   if (!depth || width <= 0 || height <= 0 || !(depth_scale > 0.f))
   {
-    PCL_ERROR ("[pcl::SparseTSDFVolume::setInputDepthImage] null image, non-positive size or depth scale %g\n",
-               depth_scale);
+    PCL_ERROR (
+      "[pcl::SparseTSDFVolume::setInputDepthImage] null image, non-positive size or depth scale %g\n",
+      depth_scale);
     return;
   }
   const std::size_t n = static_cast<std::size_t> (width) * height;
@@ -130,7 +131,8 @@ pcl::SparseTSDFVolume::setInputDepthImage (const std::uint16_t* depth, int width
   const float inv_scale = 1.f / depth_scale;
   for (std::size_t i = 0; i < n; ++i)
     input_depth_[i] = (depth[i] == 0 || depth[i] == 65535) ? kNaN : depth[i] * inv_scale;
-  input_rgb_.assign (rgb && parameters_.use_color ? rgb : nullptr, rgb && parameters_.use_color ? rgb + 3 * n : nullptr);
+  input_rgb_.assign (rgb && parameters_.use_color ? rgb : nullptr,
+                     rgb && parameters_.use_color ? rgb + 3 * n : nullptr);
   input_width_ = width;
   input_height_ = height;
   input_organized_ = true;
@@ -150,7 +152,8 @@ pcl::SparseTSDFVolume::setInputDepthImage (const float* depth, int width, int he
   }
   const std::size_t n = static_cast<std::size_t> (width) * height;
   input_depth_.assign (depth, depth + n);
-  input_rgb_.assign (rgb && parameters_.use_color ? rgb : nullptr, rgb && parameters_.use_color ? rgb + 3 * n : nullptr);
+  input_rgb_.assign (rgb && parameters_.use_color ? rgb : nullptr,
+                     rgb && parameters_.use_color ? rgb + 3 * n : nullptr);
   input_width_ = width;
   input_height_ = height;
   input_organized_ = true;
@@ -168,8 +171,8 @@ pcl::SparseTSDFVolume::prepareFrame (PreparedFrame& f, std::string& why) const
   }
   if (!input_organized_)
   {
-    why = "the input cloud is not organized (" + std::to_string (input_width_) + " × " +
-          std::to_string (input_height_) + "); projective integration needs an organized cloud";
+    why = "the input cloud is not organized (" + std::to_string (input_width_) + " × "
+          + std::to_string (input_height_) + "); projective integration needs an organized cloud";
     return false;
   }
   if (has_intrinsics_)
@@ -193,14 +196,14 @@ pcl::SparseTSDFVolume::prepareFrame (PreparedFrame& f, std::string& why) const
   for (std::size_t i = 0; i < n; ++i)
   {
     const float d = input_depth_[i];
-    const bool ok = d >= lo && d <= hi;  // false for NaN
+    const bool ok = d >= lo && d <= hi; // false for NaN
     f.filtered[i] = ok ? d : kNaN;
     valid += ok;
   }
   if (valid == 0)
   {
-    why = "the frame has no valid depth in [" + std::to_string (lo) + ", " + std::to_string (hi) +
-          "] m (empty or all-NaN)";
+    why = "the frame has no valid depth in [" + std::to_string (lo) + ", " + std::to_string (hi)
+          + "] m (empty or all-NaN)";
     return false;
   }
   f.depth = f.filtered.data ();
@@ -216,7 +219,8 @@ pcl::SparseTSDFVolume::prepareFrame (PreparedFrame& f, std::string& why) const
 }
 
 // -------------------------------------------------------------------------- integration
-namespace {
+namespace
+{
 
 // Blocks of the truncation band: for every valid pixel, the segment of its ray between
 // depths d − trunc and d + trunc (the voxels projective integration will update).
@@ -242,23 +246,25 @@ collectBandBlocks (const float* depth, int width, int height, const pcl::CameraI
         const Eigen::Vector3f ray ((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.f);
         const Eigen::Vector3f a = r * (ray * (d - trunc)) + t;
         const Eigen::Vector3f b = r * (ray * (d + trunc)) + t;
-        traverseBlocks (a, b, [&] (const Eigen::Vector3i& cell) {
-          if (!blockInRange (cell))
-            return;
-          const std::uint64_t key = pcl::grasp_envelope::detail::packBlockKey (cell);
-          if (key != last_key)  // neighbouring pixels mostly repeat the same blocks
-          {
-            set.insert (key);
-            last_key = key;
-          }
-        });
+        traverseBlocks (a, b,
+                        [&] (const Eigen::Vector3i& cell)
+                        {
+                          if (!blockInRange (cell))
+                            return;
+                          const std::uint64_t key = pcl::grasp_envelope::detail::packBlockKey (cell);
+                          if (key != last_key) // neighbouring pixels mostly repeat the same blocks
+                          {
+                            set.insert (key);
+                            last_key = key;
+                          }
+                        });
       }
   }
   pcl::grasp_envelope::detail::KeySet all = std::move (sets[0]);
   for (int i = 1; i < num_threads; ++i)
     all.insert (sets[i].begin (), sets[i].end ());
   std::vector<std::uint64_t> keys (all.begin (), all.end ());
-  std::sort (keys.begin (), keys.end ());  // a fixed order, whatever the thread count
+  std::sort (keys.begin (), keys.end ()); // a fixed order, whatever the thread count
   return keys;
 }
 
@@ -284,7 +290,7 @@ makeTiles (const float* depth, int width, int height)
     {
       const float d = depth[static_cast<std::size_t> (v) * width + u];
       float& m = t.min_depth[static_cast<std::size_t> (v / kTile) * t.tw + u / kTile];
-      m = (d > 0.f) ? std::min (m, d) : 0.f;  // NaN → 0, and 0 stays 0 (min)
+      m = (d > 0.f) ? std::min (m, d) : 0.f; // NaN → 0, and 0 stays 0 (min)
     }
   return t;
 }
@@ -293,8 +299,8 @@ makeTiles (const float* depth, int width, int height)
 // rays through its image footprint: all pixels of the footprint measured, and the block's
 // largest depth below their smallest depth minus a margin.
 bool
-blockCertifiedFree (const Eigen::Vector3f corners_cam[8], const pcl::CameraIntrinsics& k, const TileImage& tiles,
-                    float min_depth, float margin)
+blockCertifiedFree (const Eigen::Vector3f corners_cam[8], const pcl::CameraIntrinsics& k,
+                    const TileImage& tiles, float min_depth, float margin)
 {
   float u_lo = std::numeric_limits<float>::infinity (), v_lo = u_lo, u_hi = -u_lo, v_hi = -u_lo, z_hi = 0.f;
   for (int c = 0; c < 8; ++c)
@@ -303,13 +309,17 @@ blockCertifiedFree (const Eigen::Vector3f corners_cam[8], const pcl::CameraIntri
     if (!(p.z () > min_depth))
       return false;
     const float u = k.fx * p.x () / p.z () + k.cx, v = k.fy * p.y () / p.z () + k.cy;
-    u_lo = std::min (u_lo, u); u_hi = std::max (u_hi, u);
-    v_lo = std::min (v_lo, v); v_hi = std::max (v_hi, v);
+    u_lo = std::min (u_lo, u);
+    u_hi = std::max (u_hi, u);
+    v_lo = std::min (v_lo, v);
+    v_hi = std::max (v_hi, v);
     z_hi = std::max (z_hi, p.z ());
   }
   // Pixel centres at integers: the footprint's pixels are round(u_lo) .. round(u_hi).
-  const int u0 = static_cast<int> (std::floor (u_lo + 0.5f)), u1 = static_cast<int> (std::floor (u_hi + 0.5f));
-  const int v0 = static_cast<int> (std::floor (v_lo + 0.5f)), v1 = static_cast<int> (std::floor (v_hi + 0.5f));
+  const int u0 = static_cast<int> (std::floor (u_lo + 0.5f)),
+            u1 = static_cast<int> (std::floor (u_hi + 0.5f));
+  const int v0 = static_cast<int> (std::floor (v_lo + 0.5f)),
+            v1 = static_cast<int> (std::floor (v_hi + 0.5f));
   if (u0 < 0 || v0 < 0 || u1 >= k.width || v1 >= k.height)
     return false;
   for (int tv = v0 / kTile; tv <= v1 / kTile; ++tv)
@@ -328,7 +338,8 @@ blockCertifiedFree (const Eigen::Vector3f corners_cam[8], const pcl::CameraIntri
 std::vector<std::uint64_t>
 collectFreeBlocks (const float* depth, int width, int height, const pcl::CameraIntrinsics& k,
                    const Eigen::Isometry3f& camera_to_map, float trunc, float block_size, float min_depth,
-                   const pcl::grasp_envelope::detail::BlockMap& blocks, const pcl::grasp_envelope::detail::KeySet& known_free,
+                   const pcl::grasp_envelope::detail::BlockMap& blocks,
+                   const pcl::grasp_envelope::detail::KeySet& known_free,
                    const std::vector<std::uint64_t>& band, int num_threads)
 {
   const TileImage tiles = makeTiles (depth, width, height);
@@ -351,23 +362,29 @@ collectFreeBlocks (const float* depth, int width, int height, const pcl::CameraI
       const float far = m - trunc - block_size;
       if (!(far > min_depth))
         continue;
-      const float u = (ti % tiles.tw) * kTile + 0.5f * (kTile - 1), v = (ti / tiles.tw) * kTile + 0.5f * (kTile - 1);
+      const float u = (ti % tiles.tw) * kTile + 0.5f * (kTile - 1),
+                  v = (ti / tiles.tw) * kTile + 0.5f * (kTile - 1);
       const Eigen::Vector3f ray ((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.f);
-      traverseBlocks (r * (ray * min_depth) + t, r * (ray * far) + t, [&] (const Eigen::Vector3i& b) {
-        if (!blockInRange (b))
-          return;
-        const std::uint64_t key = pcl::grasp_envelope::detail::packBlockKey (b);
-        if (!tried[tid].insert (key).second || known_free.count (key) || band_set.count (key) || blocks.count (key))
-          return;
-        Eigen::Vector3f corners[8];
-        for (int c = 0; c < 8; ++c)
-        {
-          const Eigen::Vector3f pm = (b + Eigen::Vector3i (c & 1, (c >> 1) & 1, (c >> 2) & 1)).cast<float> () * block_size;
-          corners[c] = r_cw * pm + t_cw;
-        }
-        if (blockCertifiedFree (corners, k, tiles, min_depth, 0.5f * block_size / kSide))
-          found[tid].push_back (key);
-      });
+      traverseBlocks (r * (ray * min_depth) + t, r * (ray * far) + t,
+                      [&] (const Eigen::Vector3i& b)
+                      {
+                        if (!blockInRange (b))
+                          return;
+                        const std::uint64_t key = pcl::grasp_envelope::detail::packBlockKey (b);
+                        if (!tried[tid].insert (key).second || known_free.count (key) || band_set.count (key)
+                            || blocks.count (key))
+                          return;
+                        Eigen::Vector3f corners[8];
+                        for (int c = 0; c < 8; ++c)
+                        {
+                          const Eigen::Vector3f pm
+                            = (b + Eigen::Vector3i (c & 1, (c >> 1) & 1, (c >> 2) & 1)).cast<float> ()
+                              * block_size;
+                          corners[c] = r_cw * pm + t_cw;
+                        }
+                        if (blockCertifiedFree (corners, k, tiles, min_depth, 0.5f * block_size / kSide))
+                          found[tid].push_back (key);
+                      });
     }
   }
   std::vector<std::uint64_t> keys;
@@ -391,8 +408,9 @@ pcl::SparseTSDFVolume::bytesPerBlock () const
 std::size_t
 pcl::SparseTSDFVolume::memoryUsage () const
 {
-  return impl_->blocks.size () * (sizeof (TSDFBlock) + (parameters_.use_color ? 3 * TSDFBlock::kVoxels : 0) + 16) +
-         impl_->blocks.bucket_count () * 24 + impl_->free_blocks.bucket_count () * 16;
+  return impl_->blocks.size ()
+           * (sizeof (TSDFBlock) + (parameters_.use_color ? 3 * TSDFBlock::kVoxels : 0) + 16)
+         + impl_->blocks.bucket_count () * 24 + impl_->free_blocks.bucket_count () * 16;
 }
 
 bool
@@ -418,8 +436,9 @@ pcl::SparseTSDFVolume::integrate ()
   {
     if (input_carve_only_.size () != num_pixels)
     {
-      PCL_ERROR ("[pcl::SparseTSDFVolume::integrate] the carve-only mask has %zu entries for a %d x %d input\n",
-                 input_carve_only_.size (), f.width, f.height);
+      PCL_ERROR (
+        "[pcl::SparseTSDFVolume::integrate] the carve-only mask has %zu entries for a %d x %d input\n",
+        input_carve_only_.size (), f.width, f.height);
       return false;
     }
     carve_only = input_carve_only_.data ();
@@ -430,36 +449,42 @@ pcl::SparseTSDFVolume::integrate ()
   }
 
   // 1. The blocks of the truncation band; nothing is written before the budget check.
-  const std::vector<std::uint64_t> band =
-      collectBandBlocks (carve_only ? band_depth.data () : f.depth, f.width, f.height, f.k, f.camera_to_map,
+  const std::vector<std::uint64_t> band
+    = collectBandBlocks (carve_only ? band_depth.data () : f.depth, f.width, f.height, f.k, f.camera_to_map,
                          trunc, block_size, num_threads);
   std::size_t new_blocks = 0;
   for (std::uint64_t key : band)
     new_blocks += impl_->blocks.count (key) == 0;
   std::vector<std::uint64_t> free_keys;
   if (parameters_.track_free_space)
-    free_keys = collectFreeBlocks (f.depth, f.width, f.height, f.k, f.camera_to_map, trunc, block_size,
-                                   parameters_.min_depth, impl_->blocks, impl_->free_blocks, band, num_threads);
+    free_keys
+      = collectFreeBlocks (f.depth, f.width, f.height, f.k, f.camera_to_map, trunc, block_size,
+                           parameters_.min_depth, impl_->blocks, impl_->free_blocks, band, num_threads);
   if (parameters_.memory_budget_bytes > 0)
   {
     // Hash tables grow by doubling: count the growth the insertions would trigger.
-    auto grown = [] (std::size_t size, std::size_t buckets, std::size_t add, float max_load) {
+    auto grown = [] (std::size_t size, std::size_t buckets, std::size_t add, float max_load)
+    {
       std::size_t b = std::max<std::size_t> (buckets, 16);
       while (static_cast<float> (size + add) > max_load * static_cast<float> (b))
         b *= 2;
       return b;
     };
-    const std::size_t block_bytes = sizeof (TSDFBlock) + (parameters_.use_color ? 3 * TSDFBlock::kVoxels : 0) + 16;
-    const std::size_t needed = (impl_->blocks.size () + new_blocks) * block_bytes +
-                               grown (impl_->blocks.size (), impl_->blocks.bucket_count (), new_blocks,
-                                      impl_->blocks.max_load_factor ()) * 24 +
-                               grown (impl_->free_blocks.size (), impl_->free_blocks.bucket_count (),
-                                      free_keys.size (), impl_->free_blocks.max_load_factor ()) * 16;
+    const std::size_t block_bytes
+      = sizeof (TSDFBlock) + (parameters_.use_color ? 3 * TSDFBlock::kVoxels : 0) + 16;
+    const std::size_t needed = (impl_->blocks.size () + new_blocks) * block_bytes
+                               + grown (impl_->blocks.size (), impl_->blocks.bucket_count (), new_blocks,
+                                        impl_->blocks.max_load_factor ())
+                                   * 24
+                               + grown (impl_->free_blocks.size (), impl_->free_blocks.bucket_count (),
+                                        free_keys.size (), impl_->free_blocks.max_load_factor ())
+                                   * 16;
     if (needed > parameters_.memory_budget_bytes)
     {
-      PCL_ERROR ("[pcl::SparseTSDFVolume::integrate] the frame needs %zu new blocks; the volume would take %zu bytes, "
-                 "over its memory budget of %zu bytes (the volume is unchanged)\n",
-                 new_blocks, needed, parameters_.memory_budget_bytes);
+      PCL_ERROR (
+        "[pcl::SparseTSDFVolume::integrate] the frame needs %zu new blocks; the volume would take %zu bytes, "
+        "over its memory budget of %zu bytes (the volume is unchanged)\n",
+        new_blocks, needed, parameters_.memory_budget_bytes);
       return false;
     }
   }
@@ -493,13 +518,14 @@ pcl::SparseTSDFVolume::integrate ()
     for (std::uint64_t key : band)
     {
       auto it = impl_->blocks.find (key);
-      if (it != impl_->blocks.end () && it->second && it->second->stamp == 0 &&
-          std::all_of (it->second->voxels.begin (), it->second->voxels.end (),
-                       [] (const TSDFVoxel& v) { return v.weight == 0.f; }))
+      if (it != impl_->blocks.end () && it->second && it->second->stamp == 0
+          && std::all_of (it->second->voxels.begin (), it->second->voxels.end (),
+                          [] (const TSDFVoxel& v) { return v.weight == 0.f; }))
         impl_->blocks.erase (it);
     }
-    PCL_ERROR ("[pcl::SparseTSDFVolume::integrate] out of memory allocating %zu blocks (the volume is unchanged)\n",
-               new_blocks);
+    PCL_ERROR (
+      "[pcl::SparseTSDFVolume::integrate] out of memory allocating %zu blocks (the volume is unchanged)\n",
+      new_blocks);
     return false;
   }
 
@@ -524,7 +550,8 @@ pcl::SparseTSDFVolume::integrate ()
   for (std::ptrdiff_t bi = 0; bi < num_targets; ++bi)
   {
     TSDFBlock& block = *targets[bi];
-    const Eigen::Vector3f origin = ((block.index * kSide).cast<float> () + Eigen::Vector3f::Constant (0.5f)) * vs;
+    const Eigen::Vector3f origin
+      = ((block.index * kSide).cast<float> () + Eigen::Vector3f::Constant (0.5f)) * vs;
     const Eigen::Vector3f p0 = r_cw * origin + t_cw;
     bool changed = false;
     for (int kz = 0; kz < kSide; ++kz)
@@ -539,15 +566,17 @@ pcl::SparseTSDFVolume::integrate ()
             continue;
           const float inv_z = 1.f / z;
           const float uf = k.fx * x * inv_z + k.cx + 0.5f, vf = k.fy * y * inv_z + k.cy + 0.5f;
-          if (!(uf >= 0.f && vf >= 0.f && uf < static_cast<float> (width) && vf < static_cast<float> (height)))
+          if (!(uf >= 0.f && vf >= 0.f && uf < static_cast<float> (width)
+                && vf < static_cast<float> (height)))
             continue;
-          const std::size_t pix = static_cast<std::size_t> (static_cast<int> (vf)) * width + static_cast<int> (uf);
+          const std::size_t pix
+            = static_cast<std::size_t> (static_cast<int> (vf)) * width + static_cast<int> (uf);
           const float d = depth[pix];
           if (!(d > 0.f))
             continue;
-          float sdf = d - z;  // projective distance along the optical axis
+          float sdf = d - z; // projective distance along the optical axis
           if (carve_only && carve_only[pix] && sdf < trunc)
-            continue;  // a carve-only pixel clears space, it adds no surface
+            continue; // a carve-only pixel clears space, it adds no surface
           if (sdf < -trunc)
             continue;
           sdf = std::min (sdf, trunc);
@@ -569,7 +598,7 @@ pcl::SparseTSDFVolume::integrate ()
             std::uint8_t* c = &block.rgb[3 * static_cast<std::size_t> (TSDFBlock::linear (ix, jy, kz))];
             for (int ch = 0; ch < 3; ++ch)
               c[ch] = static_cast<std::uint8_t> (
-                  std::lround ((c[ch] * vox.weight + rgb[3 * pix + ch] * w) / w_sum));
+                std::lround ((c[ch] * vox.weight + rgb[3 * pix + ch] * w) / w_sum));
           }
           vox.weight = std::min (w_sum, max_weight);
           changed = true;
@@ -608,10 +637,16 @@ pcl::SparseTSDFVolume::getBlockIndices () const
 }
 
 std::size_t
-pcl::SparseTSDFVolume::numBlocks () const { return impl_->blocks.size (); }
+pcl::SparseTSDFVolume::numBlocks () const
+{
+  return impl_->blocks.size ();
+}
 
 std::size_t
-pcl::SparseTSDFVolume::numFreeBlocks () const { return impl_->free_blocks.size (); }
+pcl::SparseTSDFVolume::numFreeBlocks () const
+{
+  return impl_->free_blocks.size ();
+}
 
 std::size_t
 pcl::SparseTSDFVolume::numObservedVoxels () const
@@ -644,11 +679,13 @@ pcl::SparseTSDFVolume::getVoxel (const Eigen::Vector3i& g, TSDFVoxel& voxel) con
   return true;
 }
 
-namespace {
+namespace
+{
 
 // The 8 voxels around a point for trilinear interpolation; false when one is unobserved.
 bool
-gatherCorners (const pcl::SparseTSDFVolume& volume, const Eigen::Vector3f& p, float values[8], Eigen::Vector3f& frac)
+gatherCorners (const pcl::SparseTSDFVolume& volume, const Eigen::Vector3f& p, float values[8],
+               Eigen::Vector3f& frac)
 {
   const float vs = volume.getVoxelSize ();
   const Eigen::Vector3f q = p / vs - Eigen::Vector3f::Constant (0.5f);
@@ -695,7 +732,8 @@ pcl::SparseTSDFVolume::getDistance (const Eigen::Vector3f& p, float& distance) c
 }
 
 bool
-pcl::SparseTSDFVolume::getDistanceAndGradient (const Eigen::Vector3f& p, float& distance, Eigen::Vector3f& gradient) const
+pcl::SparseTSDFVolume::getDistanceAndGradient (const Eigen::Vector3f& p, float& distance,
+                                               Eigen::Vector3f& gradient) const
 {
   float c[8];
   Eigen::Vector3f f;
@@ -710,12 +748,14 @@ pcl::SparseTSDFVolume::getDistanceAndGradient (const Eigen::Vector3f& p, float& 
   const float dx0 = (1 - y) * (c[1] - c[0]) + y * (c[3] - c[2]);
   const float dx1 = (1 - y) * (c[5] - c[4]) + y * (c[7] - c[6]);
   const float dy0 = c10 - c00, dy1 = c11 - c01;
-  gradient = Eigen::Vector3f ((1 - z) * dx0 + z * dx1, (1 - z) * dy0 + z * dy1, c1 - c0) / parameters_.voxel_size;
+  gradient
+    = Eigen::Vector3f ((1 - z) * dx0 + z * dx1, (1 - z) * dy0 + z * dy1, c1 - c0) / parameters_.voxel_size;
   return true;
 }
 
 bool
-pcl::SparseTSDFVolume::exportDenseRegion (const Eigen::AlignedBox3f& region, TSDFDenseGrid& grid, std::size_t max_voxels) const
+pcl::SparseTSDFVolume::exportDenseRegion (const Eigen::AlignedBox3f& region, TSDFDenseGrid& grid,
+                                          std::size_t max_voxels) const
 {
   if (region.isEmpty () || !region.min ().allFinite () || !region.max ().allFinite ())
   {
@@ -734,8 +774,9 @@ pcl::SparseTSDFVolume::exportDenseRegion (const Eigen::AlignedBox3f& region, TSD
   const double total = static_cast<double> (size.x ()) * size.y () * size.z ();
   if (total > static_cast<double> (max_voxels))
   {
-    PCL_ERROR ("[pcl::SparseTSDFVolume::exportDenseRegion] the region holds %.0f voxels, more than the limit %zu\n", total,
-               max_voxels);
+    PCL_ERROR (
+      "[pcl::SparseTSDFVolume::exportDenseRegion] the region holds %.0f voxels, more than the limit %zu\n",
+      total, max_voxels);
     return false;
   }
   grid.origin_voxel = g0;
@@ -746,7 +787,8 @@ pcl::SparseTSDFVolume::exportDenseRegion (const Eigen::AlignedBox3f& region, TSD
   grid.weight.assign (n, 0.f);
   if (n == 0)
     return true;
-  const Eigen::Vector3i b0 = grasp_envelope::detail::blockOfVoxel (g0), b1 = grasp_envelope::detail::blockOfVoxel (g1);
+  const Eigen::Vector3i b0 = grasp_envelope::detail::blockOfVoxel (g0),
+                        b1 = grasp_envelope::detail::blockOfVoxel (g1);
   for (int bz = b0.z (); bz <= b1.z (); ++bz)
     for (int by = b0.y (); by <= b1.y (); ++by)
       for (int bx = b0.x (); bx <= b1.x (); ++bx)
@@ -761,7 +803,9 @@ pcl::SparseTSDFVolume::exportDenseRegion (const Eigen::AlignedBox3f& region, TSD
               const Eigen::Vector3i g = Eigen::Vector3i (bx, by, bz) * kSide + Eigen::Vector3i (i, j, k) - g0;
               if ((g.array () < 0).any () || (g.array () >= size.array ()).any ())
                 continue;
-              const std::size_t idx = g.x () + static_cast<std::size_t> (size.x ()) * (g.y () + static_cast<std::size_t> (size.y ()) * g.z ());
+              const std::size_t idx = g.x ()
+                                      + static_cast<std::size_t> (size.x ())
+                                          * (g.y () + static_cast<std::size_t> (size.y ()) * g.z ());
               const TSDFVoxel& v = block->voxels[TSDFBlock::linear (i, j, k)];
               grid.sdf[idx] = v.sdf;
               grid.weight[idx] = v.weight;
@@ -775,7 +819,8 @@ pcl::SparseTSDFVolume::bounds () const
 {
   Eigen::AlignedBox3f box;
   const float bs = parameters_.voxel_size * kSide;
-  auto add = [&] (const Eigen::Vector3i& b) {
+  auto add = [&] (const Eigen::Vector3i& b)
+  {
     box.extend (b.cast<float> () * bs);
     box.extend ((b + Eigen::Vector3i::Ones ()).cast<float> () * bs);
   };
@@ -787,15 +832,20 @@ pcl::SparseTSDFVolume::bounds () const
 }
 
 // ---------------------------------------------------------------------------- occupancy
-namespace {
+namespace
+{
 
-enum : std::uint8_t { kCellOccupied = 1, kCellUnknown = 2 };
+enum : std::uint8_t
+{
+  kCellOccupied = 1,
+  kCellUnknown = 2
+};
 
 } // namespace
 
 bool
 pcl::SparseTSDFVolume::getCells (const Eigen::AlignedBox3f& region, float res, bool include_unknown,
-                           std::vector<OccupancyCell>& cells) const
+                                 std::vector<OccupancyCell>& cells) const
 {
   if (!(res > 0.f) || !std::isfinite (res))
   {
@@ -821,7 +871,8 @@ pcl::SparseTSDFVolume::getCells (const Eigen::AlignedBox3f& region, float res, b
   const Eigen::Vector3i dims = c1 - c0 + Eigen::Vector3i::Ones ();
   const std::size_t slab = static_cast<std::size_t> (dims.x ()) * dims.y ();
   // z-slabs of at most ~32 M cells keep the scratch grid bounded for huge regions.
-  const int slab_depth = static_cast<int> (std::max<std::size_t> (1, (std::size_t (1) << 25) / std::max<std::size_t> (slab, 1)));
+  const int slab_depth
+    = static_cast<int> (std::max<std::size_t> (1, (std::size_t (1) << 25) / std::max<std::size_t> (slab, 1)));
   std::vector<std::uint8_t> flags;
   const float bs = vs * kSide;
 
@@ -830,11 +881,14 @@ pcl::SparseTSDFVolume::getCells (const Eigen::AlignedBox3f& region, float res, b
     const int z_end = std::min (c1.z (), z_begin + slab_depth - 1);
     const int nz = z_end - z_begin + 1;
     flags.assign (slab * nz, 0);
-    auto cell_flag = [&] (int ci, int cj, int ck) -> std::uint8_t* {
+    auto cell_flag = [&] (int ci, int cj, int ck) -> std::uint8_t*
+    {
       if (ci < c0.x () || ci > c1.x () || cj < c0.y () || cj > c1.y () || ck < z_begin || ck > z_end)
         return nullptr;
-      return &flags[(ci - c0.x ()) + dims.x () * (static_cast<std::size_t> (cj - c0.y ()) +
-                                                  static_cast<std::size_t> (dims.y ()) * (ck - z_begin))];
+      return &flags[(ci - c0.x ())
+                    + dims.x ()
+                        * (static_cast<std::size_t> (cj - c0.y ())
+                           + static_cast<std::size_t> (dims.y ()) * (ck - z_begin))];
     };
     if (res >= vs)
     {
@@ -894,7 +948,9 @@ pcl::SparseTSDFVolume::getCells (const Eigen::AlignedBox3f& region, float res, b
           for (int ci = c0.x (); ci <= c1.x (); ++ci)
           {
             const CellLabel l = labelAt (Eigen::Vector3f (ci + 0.5f, cj + 0.5f, ck + 0.5f) * res, res);
-            *cell_flag (ci, cj, ck) = l == CellLabel::BACKGROUND ? kCellOccupied : l == CellLabel::UNKNOWN ? kCellUnknown : 0;
+            *cell_flag (ci, cj, ck) = l == CellLabel::BACKGROUND ? kCellOccupied
+                                      : l == CellLabel::UNKNOWN  ? kCellUnknown
+                                                                 : 0;
           }
     }
     for (int ck = z_begin; ck <= z_end; ++ck)
@@ -921,7 +977,8 @@ pcl::SparseTSDFVolume::labelAt (const Eigen::Vector3f& point_map, float res) con
     return CellLabel::UNKNOWN;
   const float vs = parameters_.voxel_size;
   const float occupied_below = 0.5f * std::sqrt (3.f) * vs;
-  auto voxel_state = [&] (const Eigen::Vector3i& g) -> std::uint8_t {
+  auto voxel_state = [&] (const Eigen::Vector3i& g) -> std::uint8_t
+  {
     const Eigen::Vector3i b = grasp_envelope::detail::blockOfVoxel (g);
     if (!blockInRange (b))
       return kCellUnknown;
@@ -970,7 +1027,7 @@ pcl::SparseTSDFVolume::labelAt (const Eigen::Vector3f& point_map, float res) con
 }
 
 // -------------------------------------------------------------------- instantiations
-#define PCL_GE_INSTANTIATE_TSDF(T) \
+#define PCL_GE_INSTANTIATE_TSDF(T)                                                                           \
   template void pcl::SparseTSDFVolume::setInputCloud<T> (const pcl::PointCloud<T>::ConstPtr&);
 PCL_GE_INSTANTIATE_TSDF (pcl::PointXYZ)
 PCL_GE_INSTANTIATE_TSDF (pcl::PointXYZRGB)

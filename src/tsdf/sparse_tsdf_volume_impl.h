@@ -13,13 +13,16 @@
 #include <memory>
 #include <string>
 
-namespace pcl {
-namespace grasp_envelope {
-namespace detail {
+namespace pcl
+{
+namespace grasp_envelope
+{
+namespace detail
+{
 
 /** \brief The checks every projective integration makes before touching a map: valid
-  * intrinsics for a \a width × \a height image and a rigid sensor pose. False with the
-  * reason in \a why. */
+ * intrinsics for a \a width × \a height image and a rigid sensor pose. False with the
+ * reason in \a why. */
 inline bool
 checkProjection (const CameraIntrinsics& k, int width, int height, const Eigen::Isometry3f& camera_to_map,
                  std::string& why)
@@ -32,8 +35,8 @@ checkProjection (const CameraIntrinsics& k, int width, int height, const Eigen::
   }
   if (!k.matchesSize (width, height))
   {
-    why = "intrinsics are for " + std::to_string (k.width) + " × " + std::to_string (k.height) +
-          " but the input is " + std::to_string (width) + " × " + std::to_string (height);
+    why = "intrinsics are for " + std::to_string (k.width) + " × " + std::to_string (k.height)
+          + " but the input is " + std::to_string (width) + " × " + std::to_string (height);
     return false;
   }
   if (!isRigidTransform (camera_to_map, 1e-3f, &reason))
@@ -50,12 +53,15 @@ packBlockKey (int x, int y, int z)
 {
   constexpr std::uint64_t mask = (std::uint64_t (1) << 21) - 1;
   constexpr int offset = 1 << 20;
-  return ((std::uint64_t (x + offset) & mask) << 42) | ((std::uint64_t (y + offset) & mask) << 21) |
-         (std::uint64_t (z + offset) & mask);
+  return ((std::uint64_t (x + offset) & mask) << 42) | ((std::uint64_t (y + offset) & mask) << 21)
+         | (std::uint64_t (z + offset) & mask);
 }
 
 inline std::uint64_t
-packBlockKey (const Eigen::Vector3i& b) { return packBlockKey (b.x (), b.y (), b.z ()); }
+packBlockKey (const Eigen::Vector3i& b)
+{
+  return packBlockKey (b.x (), b.y (), b.z ());
+}
 
 inline Eigen::Vector3i
 unpackBlockKey (std::uint64_t key)
@@ -71,14 +77,21 @@ constexpr int kMaxBlockCoordinate = (1 << 20) - 1;
 
 /** \brief Block of a global voxel index (floor division by 8; arithmetic shift floors). */
 inline Eigen::Vector3i
-blockOfVoxel (const Eigen::Vector3i& g) { return {g.x () >> 3, g.y () >> 3, g.z () >> 3}; }
+blockOfVoxel (const Eigen::Vector3i& g)
+{
+  return {g.x () >> 3, g.y () >> 3, g.z () >> 3};
+}
 
 struct KeyHash
 {
   std::size_t operator() (std::uint64_t k) const
   {
     // splitmix64 finalizer: packed keys are very regular, robin hood hashing wants spread.
-    k ^= k >> 30; k *= 0xbf58476d1ce4e5b9ull; k ^= k >> 27; k *= 0x94d049bb133111ebull; k ^= k >> 31;
+    k ^= k >> 30;
+    k *= 0xbf58476d1ce4e5b9ull;
+    k ^= k >> 27;
+    k *= 0x94d049bb133111ebull;
+    k ^= k >> 31;
     return static_cast<std::size_t> (k);
   }
 };
@@ -92,16 +105,14 @@ using KeySet = tsl::robin_set<std::uint64_t, KeyHash>;
 struct SparseTSDFVolume::Impl
 {
   grasp_envelope::detail::BlockMap blocks;
-  grasp_envelope::detail::KeySet free_blocks;  // blocks certified empty by free-space tracking
+  grasp_envelope::detail::KeySet free_blocks; // blocks certified empty by free-space tracking
 
-  const TSDFBlock*
-  find (const Eigen::Vector3i& b) const
+  const TSDFBlock* find (const Eigen::Vector3i& b) const
   {
     auto it = blocks.find (grasp_envelope::detail::packBlockKey (b));
     return it == blocks.end () ? nullptr : it->second.get ();
   }
-  bool
-  isFree (const Eigen::Vector3i& b) const
+  bool isFree (const Eigen::Vector3i& b) const
   {
     return !free_blocks.empty () && free_blocks.count (grasp_envelope::detail::packBlockKey (b)) != 0;
   }

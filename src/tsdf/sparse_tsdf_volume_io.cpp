@@ -11,8 +11,6 @@
 //   uint32   CRC-32 of all bytes above
 #include <pcl_grasp_envelope/tsdf/sparse_tsdf_volume.h>
 
-#include "sparse_tsdf_volume_impl.h"
-
 #include <pcl/console/print.h>
 
 #include <boost/crc.hpp>
@@ -21,7 +19,10 @@
 #include <filesystem>
 #include <fstream>
 
-namespace {
+#include "sparse_tsdf_volume_impl.h"
+
+namespace
+{
 
 constexpr char kMagic[8] = {'P', 'C', 'L', 'G', 'T', 'S', 'D', 'F'};
 constexpr std::uint32_t kVersion = 1;
@@ -37,6 +38,7 @@ public:
   }
   template <typename T> void put (const T& v) { write (&v, sizeof (T)); }
   std::uint32_t checksum () const { return crc_.checksum (); }
+
 private:
   std::ofstream& out_;
   boost::crc_32_type crc_;
@@ -56,6 +58,7 @@ public:
   }
   template <typename T> bool get (T& v) { return read (&v, sizeof (T)); }
   std::uint32_t checksum () const { return crc_.checksum (); }
+
 private:
   std::ifstream& in_;
   boost::crc_32_type crc_;
@@ -79,8 +82,11 @@ pcl::SparseTSDFVolume::save (const std::string& path) const
     w.write (kMagic, sizeof (kMagic));
     w.put (kVersion);
     const Parameters& p = parameters_;
-    w.put (p.voxel_size); w.put (p.truncation_distance); w.put (p.max_weight);
-    w.put (p.min_depth); w.put (p.max_depth);
+    w.put (p.voxel_size);
+    w.put (p.truncation_distance);
+    w.put (p.max_weight);
+    w.put (p.min_depth);
+    w.put (p.max_depth);
     const std::uint8_t flags[4] = {p.use_color, p.depth_weighting, p.track_free_space, p.weight_dropoff};
     w.write (flags, 4);
     w.put (static_cast<std::uint64_t> (modification_count_));
@@ -112,8 +118,8 @@ pcl::SparseTSDFVolume::save (const std::string& path) const
     out.flush ();
     if (!out)
     {
-      PCL_ERROR ("[pcl::SparseTSDFVolume::save] write to %s failed (disk full?); %s is untouched\n", tmp.c_str (),
-                 path.c_str ());
+      PCL_ERROR ("[pcl::SparseTSDFVolume::save] write to %s failed (disk full?); %s is untouched\n",
+                 tmp.c_str (), path.c_str ());
       std::error_code ec;
       out.close ();
       fs::remove (tmp, ec);
@@ -135,7 +141,8 @@ pcl::SparseTSDFVolume::save (const std::string& path) const
 pcl::SparseTSDFVolume::Ptr
 pcl::SparseTSDFVolume::load (const std::string& path, std::string* why)
 {
-  auto fail = [&] (const std::string& reason) -> Ptr {
+  auto fail = [&] (const std::string& reason) -> Ptr
+  {
     if (why)
       *why = path + ": " + reason;
     return nullptr;
@@ -155,25 +162,28 @@ pcl::SparseTSDFVolume::load (const std::string& path, std::string* why)
   if (!r.get (version))
     return fail ("truncated header");
   if (version != kVersion)
-    return fail ("unsupported version " + std::to_string (version) + " (this library reads version " +
-                 std::to_string (kVersion) + ")");
+    return fail ("unsupported version " + std::to_string (version) + " (this library reads version "
+                 + std::to_string (kVersion) + ")");
   Parameters p;
   std::uint8_t flags[4];
   std::uint64_t mod_count = 0, num_blocks = 0, num_free = 0;
-  if (!r.get (p.voxel_size) || !r.get (p.truncation_distance) || !r.get (p.max_weight) || !r.get (p.min_depth) ||
-      !r.get (p.max_depth) || !r.read (flags, 4) || !r.get (mod_count) || !r.get (num_blocks) || !r.get (num_free))
+  if (!r.get (p.voxel_size) || !r.get (p.truncation_distance) || !r.get (p.max_weight) || !r.get (p.min_depth)
+      || !r.get (p.max_depth) || !r.read (flags, 4) || !r.get (mod_count) || !r.get (num_blocks)
+      || !r.get (num_free))
     return fail ("truncated header");
   p.use_color = flags[0] != 0;
   p.depth_weighting = flags[1] != 0;
   p.track_free_space = flags[2] != 0;
   p.weight_dropoff = flags[3] != 0;
-  const std::uint64_t block_bytes = 12 + 8 + sizeof (TSDFVoxel) * TSDFBlock::kVoxels + (p.use_color ? 3 * TSDFBlock::kVoxels : 0);
+  const std::uint64_t block_bytes
+    = 12 + 8 + sizeof (TSDFVoxel) * TSDFBlock::kVoxels + (p.use_color ? 3 * TSDFBlock::kVoxels : 0);
   const std::uint64_t header_bytes = 8 + 4 + 5 * 4 + 4 + 3 * 8;
   // Check the counts against the file size before allocating anything they imply.
-  if (num_blocks > file_size / block_bytes || num_free > file_size / 8 ||
-      header_bytes + num_blocks * block_bytes + num_free * 8 + 4 != file_size)
-    return fail ("the file size (" + std::to_string (file_size) + " bytes) does not match its header (" +
-                 std::to_string (num_blocks) + " blocks, " + std::to_string (num_free) + " free blocks): truncated or corrupt");
+  if (num_blocks > file_size / block_bytes || num_free > file_size / 8
+      || header_bytes + num_blocks * block_bytes + num_free * 8 + 4 != file_size)
+    return fail ("the file size (" + std::to_string (file_size) + " bytes) does not match its header ("
+                 + std::to_string (num_blocks) + " blocks, " + std::to_string (num_free)
+                 + " free blocks): truncated or corrupt");
   Ptr volume;
   try
   {
@@ -189,7 +199,8 @@ pcl::SparseTSDFVolume::load (const std::string& path, std::string* why)
     std::unique_ptr<TSDFBlock> b (new TSDFBlock);
     std::int32_t idx[3];
     std::uint64_t stamp;
-    if (!r.read (idx, sizeof (idx)) || !r.get (stamp) || !r.read (b->voxels.data (), sizeof (TSDFVoxel) * TSDFBlock::kVoxels))
+    if (!r.read (idx, sizeof (idx)) || !r.get (stamp)
+        || !r.read (b->voxels.data (), sizeof (TSDFVoxel) * TSDFBlock::kVoxels))
       return fail ("truncated block data");
     if (p.use_color)
     {

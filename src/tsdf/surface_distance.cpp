@@ -33,7 +33,8 @@ pcl::NearestVertexDistance::numVertices () const
 }
 
 bool
-pcl::NearestVertexDistance::compute (const pcl::PointCloud<pcl::PointXYZ>& points, std::vector<float>& distances) const
+pcl::NearestVertexDistance::compute (const pcl::PointCloud<pcl::PointXYZ>& points,
+                                     std::vector<float>& distances) const
 {
   if (impl_->vertices->empty ())
     return false;

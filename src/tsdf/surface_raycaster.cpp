@@ -1,11 +1,11 @@
 #include <pcl_grasp_envelope/tsdf/surface_raycaster.h>
 
-#include "sparse_tsdf_volume_impl.h"
-
 #include <pcl/exceptions.h>
 
 #include <cmath>
 #include <limits>
+
+#include "sparse_tsdf_volume_impl.h"
 
 struct pcl::SurfaceRaycaster::Entry
 {
@@ -17,8 +17,8 @@ struct pcl::SurfaceRaycaster::Entry
   tsl::robin_map<std::uint64_t, std::uint32_t, grasp_envelope::detail::KeyHash> geometries;
 };
 
-pcl::SurfaceRaycaster::SurfaceRaycaster (grasp_envelope::embree::DevicePtr device)
-  : device_ (device ? std::move (device) : grasp_envelope::embree::defaultDevice ())
+pcl::SurfaceRaycaster::SurfaceRaycaster (grasp_envelope::embree::DevicePtr device) :
+  device_ (device ? std::move (device) : grasp_envelope::embree::defaultDevice ())
 {
   clear ();
 }
@@ -46,7 +46,8 @@ std::size_t
 pcl::SurfaceRaycaster::addVolume (const SparseTSDFVolume::ConstPtr& volume, std::uint32_t user_id)
 {
   if (!volume)
-    throw pcl::BadArgumentException ("SurfaceRaycaster::addVolume: null volume", __FILE__, __func__, __LINE__);
+    throw pcl::BadArgumentException ("SurfaceRaycaster::addVolume: null volume", __FILE__, __func__,
+                                     __LINE__);
   std::unique_ptr<Entry> e (new Entry);
   e->volume = volume;
   e->mesher.setInputVolume (volume);
@@ -59,8 +60,8 @@ const pcl::TSDFMesher&
 pcl::SurfaceRaycaster::getMesher (std::size_t index) const
 {
   if (index >= entries_.size ())
-    throw pcl::BadArgumentException ("SurfaceRaycaster::getMesher: no volume " + std::to_string (index), __FILE__,
-                                     __func__, __LINE__);
+    throw pcl::BadArgumentException ("SurfaceRaycaster::getMesher: no volume " + std::to_string (index),
+                                     __FILE__, __func__, __LINE__);
   return entries_[index]->mesher;
 }
 
@@ -85,20 +86,22 @@ pcl::SurfaceRaycaster::update ()
     if (e.mesher.generation () == e.synced_generation)
       continue;
     const std::uint64_t synced = e.synced_generation;
-    e.mesher.forEachBlockMesh ([&] (const TSDFBlockMesh& m) {
-      if (m.generation <= synced)
-        return;
-      const std::uint64_t key = grasp_envelope::detail::packBlockKey (m.block_index);
-      auto it = e.geometries.find (key);
-      if (it != e.geometries.end ())
+    e.mesher.forEachBlockMesh (
+      [&] (const TSDFBlockMesh& m)
       {
-        scene_->removeMesh (it->second);
-        e.geometries.erase (it);
-      }
-      if (!m.triangles.empty ())
-        e.geometries.emplace (key, scene_->addMesh (m.vertices, m.triangles, e.user_id));
-      ++replaced;
-    });
+        if (m.generation <= synced)
+          return;
+        const std::uint64_t key = grasp_envelope::detail::packBlockKey (m.block_index);
+        auto it = e.geometries.find (key);
+        if (it != e.geometries.end ())
+        {
+          scene_->removeMesh (it->second);
+          e.geometries.erase (it);
+        }
+        if (!m.triangles.empty ())
+          e.geometries.emplace (key, scene_->addMesh (m.vertices, m.triangles, e.user_id));
+        ++replaced;
+      });
     e.synced_generation = e.mesher.generation ();
   }
   scene_->commit ();
@@ -139,15 +142,17 @@ pcl::SurfaceRaycaster::render (const CameraIntrinsics& k, const Eigen::Isometry3
         continue;
       }
       p.getVector3fMap () = Eigen::Vector3f ((u - k.cx) / k.fx * z, (v - k.cy) / k.fy * z, z);
-      p.getNormalVector3fMap () = r_cw * Eigen::Vector3f (normals[3 * i], normals[3 * i + 1], normals[3 * i + 2]);
+      p.getNormalVector3fMap ()
+        = r_cw * Eigen::Vector3f (normals[3 * i], normals[3 * i + 1], normals[3 * i + 2]);
       p.curvature = 0.f;
     }
 }
 
 void
 pcl::grasp_envelope::reference::raymarchTSDF (const SparseTSDFVolume& volume, const CameraIntrinsics& k,
-                              const Eigen::Isometry3f& camera_to_map, pcl::PointCloud<pcl::PointNormal>& image,
-                              float min_depth, float max_depth)
+                                              const Eigen::Isometry3f& camera_to_map,
+                                              pcl::PointCloud<pcl::PointNormal>& image, float min_depth,
+                                              float max_depth)
 {
   std::string why;
   if (!k.isValid (&why))
@@ -171,7 +176,7 @@ pcl::grasp_envelope::reference::raymarchTSDF (const SparseTSDFVolume& volume, co
     out.x = out.y = out.z = out.normal_x = out.normal_y = out.normal_z = nan;
     out.curvature = 0.f;
     const Eigen::Vector3f ray_cam ((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.f);
-    const Eigen::Vector3f d = r * ray_cam;  // t is the depth along the optical axis
+    const Eigen::Vector3f d = r * ray_cam; // t is the depth along the optical axis
     const float len = d.norm ();
     float t = min_depth, t_prev = 0.f, s_prev = 0.f;
     bool prev_valid = false;

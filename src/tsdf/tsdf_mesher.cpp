@@ -1,7 +1,5 @@
 #include <pcl_grasp_envelope/tsdf/tsdf_mesher.h>
 
-#include "sparse_tsdf_volume_impl.h"
-
 #include <pcl/console/print.h>
 #include <pcl/conversions.h>
 #include <pcl/io/pcd_io.h>
@@ -12,13 +10,18 @@
 #include <algorithm>
 #include <filesystem>
 
-namespace {
+#include "sparse_tsdf_volume_impl.h"
+
+namespace
+{
 
 constexpr int kSide = pcl::TSDFBlock::kSide;
 
 // Corner offsets in the order of PCL's tables (pcl/surface/impl/marching_cubes.hpp).
-const int kCorner[8][3] = {{0, 0, 0}, {1, 0, 0}, {1, 0, 1}, {0, 0, 1}, {0, 1, 0}, {1, 1, 0}, {1, 1, 1}, {0, 1, 1}};
-const int kEdge[12][2] = {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {4, 5}, {5, 6}, {6, 7}, {7, 4}, {0, 4}, {1, 5}, {2, 6}, {3, 7}};
+const int kCorner[8][3]
+  = {{0, 0, 0}, {1, 0, 0}, {1, 0, 1}, {0, 0, 1}, {0, 1, 0}, {1, 1, 0}, {1, 1, 1}, {0, 1, 1}};
+const int kEdge[12][2]
+  = {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {4, 5}, {5, 6}, {6, 7}, {7, 4}, {0, 4}, {1, 5}, {2, 6}, {3, 7}};
 
 // Global id of the voxel edge from voxel g along axis (0, 1, 2): 20 bits a coordinate.
 std::uint64_t
@@ -26,8 +29,8 @@ edgeId (const Eigen::Vector3i& g, int axis)
 {
   constexpr std::uint64_t mask = (std::uint64_t (1) << 20) - 1;
   constexpr int offset = 1 << 19;
-  return ((std::uint64_t (g.x () + offset) & mask) << 42) | ((std::uint64_t (g.y () + offset) & mask) << 22) |
-         ((std::uint64_t (g.z () + offset) & mask) << 2) | static_cast<std::uint64_t> (axis);
+  return ((std::uint64_t (g.x () + offset) & mask) << 42) | ((std::uint64_t (g.y () + offset) & mask) << 22)
+         | ((std::uint64_t (g.z () + offset) & mask) << 2) | static_cast<std::uint64_t> (axis);
 }
 
 struct CubeCorners
@@ -64,7 +67,9 @@ meshBlock (const pcl::TSDFBlock* blocks[8], float vs, float min_weight, bool col
             valid = false;
             break;
           }
-          x &= 7; y &= 7; z &= 7;
+          x &= 7;
+          y &= 7;
+          z &= 7;
           const int lin = pcl::TSDFBlock::linear (x, y, z);
           const pcl::TSDFVoxel& v = blk->voxels[lin];
           if (!(v.weight > 0.f) || v.weight < min_weight)
@@ -103,7 +108,7 @@ meshBlock (const pcl::TSDFBlock* blocks[8], float vs, float min_weight, bool col
             continue;
           }
           const float sa = cc.sdf[a], sb = cc.sdf[b];
-          const float t = sa / (sa - sb);  // sa, sb differ in sign
+          const float t = sa / (sa - sb); // sa, sb differ in sign
           Eigen::Vector3f p = (ga.cast<float> () + Eigen::Vector3f::Constant (0.5f)) * vs;
           p[axis] += t * vs;
           const int idx = static_cast<int> (out.vertices.size ());
@@ -111,13 +116,15 @@ meshBlock (const pcl::TSDFBlock* blocks[8], float vs, float min_weight, bool col
           out.edge_ids.push_back (id);
           if (color)
             for (int ch = 0; ch < 3; ++ch)
-              out.rgb.push_back (static_cast<std::uint8_t> (std::lround ((1.f - t) * cc.rgb[a][ch] + t * cc.rgb[b][ch])));
+              out.rgb.push_back (
+                static_cast<std::uint8_t> (std::lround ((1.f - t) * cc.rgb[a][ch] + t * cc.rgb[b][ch])));
           local.emplace (id, idx);
           vert[e] = idx;
         }
         for (int t = 0; pcl::triTable[cube_index][t] != -1; t += 3)
         {
-          const Eigen::Vector3i tri (vert[pcl::triTable[cube_index][t]], vert[pcl::triTable[cube_index][t + 1]],
+          const Eigen::Vector3i tri (vert[pcl::triTable[cube_index][t]],
+                                     vert[pcl::triTable[cube_index][t + 1]],
                                      vert[pcl::triTable[cube_index][t + 2]]);
           // Zero-area triangles (a vertex at a voxel centre, t = 0 or 1) are kept: their
           // vertices have distinct edge ids, and dropping them would open the welded surface.
@@ -238,7 +245,8 @@ pcl::TSDFMesher::numTriangles () const
 }
 
 void
-pcl::TSDFMesher::getWeldedMesh (std::vector<Eigen::Vector3f>& vertices, std::vector<Eigen::Vector3i>& triangles,
+pcl::TSDFMesher::getWeldedMesh (std::vector<Eigen::Vector3f>& vertices,
+                                std::vector<Eigen::Vector3i>& triangles,
                                 std::vector<Eigen::Vector3f>* normals, std::vector<std::uint8_t>* rgb) const
 {
   vertices.clear ();
@@ -250,8 +258,7 @@ pcl::TSDFMesher::getWeldedMesh (std::vector<Eigen::Vector3f>& vertices, std::vec
   order.reserve (impl_->meshes.size ());
   for (const auto& kv : impl_->meshes)
     order.emplace_back (kv.first, kv.second.get ());
-  std::sort (order.begin (), order.end (),
-             [] (const auto& a, const auto& b) { return a.first < b.first; });
+  std::sort (order.begin (), order.end (), [] (const auto& a, const auto& b) { return a.first < b.first; });
   tsl::robin_map<std::uint64_t, int, grasp_envelope::detail::KeyHash> welded;
   std::vector<int> remap;
   for (const auto& entry : order)
@@ -286,7 +293,7 @@ pcl::TSDFMesher::getWeldedMesh (std::vector<Eigen::Vector3f>& vertices, std::vec
     {
       const Eigen::Vector3f n = (vertices[t[1]] - vertices[t[0]]).cross (vertices[t[2]] - vertices[t[0]]);
       for (int k = 0; k < 3; ++k)
-        (*normals)[t[k]] += n;  // area-weighted
+        (*normals)[t[k]] += n; // area-weighted
     }
     for (auto& n : *normals)
       n.normalize ();
@@ -371,7 +378,8 @@ pcl::saveMesh (const std::string& path, const pcl::PolygonMesh& mesh)
   }
   else
   {
-    PCL_ERROR ("[pcl::saveMesh] unknown extension '%s' of %s (use .ply, .vtk or .pcd)\n", ext.c_str (), path.c_str ());
+    PCL_ERROR ("[pcl::saveMesh] unknown extension '%s' of %s (use .ply, .vtk or .pcd)\n", ext.c_str (),
+               path.c_str ());
     return false;
   }
   if (rc < 0)
@@ -383,7 +391,8 @@ pcl::saveMesh (const std::string& path, const pcl::PolygonMesh& mesh)
 }
 
 void
-pcl::grasp_envelope::reference::marchingCubesSoup (const SparseTSDFVolume& volume, std::vector<Eigen::Vector3f>& out, float min_weight)
+pcl::grasp_envelope::reference::marchingCubesSoup (const SparseTSDFVolume& volume,
+                                                   std::vector<Eigen::Vector3f>& out, float min_weight)
 {
   out.clear ();
   const Eigen::AlignedBox3f box = volume.bounds ();
@@ -393,7 +402,11 @@ pcl::grasp_envelope::reference::marchingCubesSoup (const SparseTSDFVolume& volum
   if (!volume.exportDenseRegion (box, grid))
     return;
   const float vs = grid.voxel_size;
-  auto at = [&] (int x, int y, int z) { return static_cast<std::size_t> (x) + grid.size.x () * (y + static_cast<std::size_t> (grid.size.y ()) * z); };
+  auto at = [&] (int x, int y, int z)
+  {
+    return static_cast<std::size_t> (x)
+           + grid.size.x () * (y + static_cast<std::size_t> (grid.size.y ()) * z);
+  };
   for (int z = 0; z + 1 < grid.size.z (); ++z)
     for (int y = 0; y + 1 < grid.size.y (); ++y)
       for (int x = 0; x + 1 < grid.size.x (); ++x)
@@ -417,8 +430,14 @@ pcl::grasp_envelope::reference::marchingCubesSoup (const SparseTSDFVolume& volum
           if (pcl::edgeTable[cube_index] & (1 << e))
           {
             const int a = kEdge[e][0], b = kEdge[e][1];
-            const Eigen::Vector3f pa = (grid.origin_voxel + Eigen::Vector3i (x + kCorner[a][0], y + kCorner[a][1], z + kCorner[a][2])).cast<float> ();
-            const Eigen::Vector3f pb = (grid.origin_voxel + Eigen::Vector3i (x + kCorner[b][0], y + kCorner[b][1], z + kCorner[b][2])).cast<float> ();
+            const Eigen::Vector3f pa
+              = (grid.origin_voxel
+                 + Eigen::Vector3i (x + kCorner[a][0], y + kCorner[a][1], z + kCorner[a][2]))
+                  .cast<float> ();
+            const Eigen::Vector3f pb
+              = (grid.origin_voxel
+                 + Eigen::Vector3i (x + kCorner[b][0], y + kCorner[b][1], z + kCorner[b][2]))
+                  .cast<float> ();
             const float t = s[a] / (s[a] - s[b]);
             vert[e] = (pa + t * (pb - pa) + Eigen::Vector3f::Constant (0.5f)) * vs;
           }

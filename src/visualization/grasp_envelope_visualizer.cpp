@@ -1,11 +1,21 @@
+#include <pcl_grasp_envelope/common/pose_utils.h>
 #include <pcl_grasp_envelope/visualization/grasp_envelope_visualizer.h>
 #include <pcl_grasp_envelope/visualization/viewer_geometry.h>
-
-#include <pcl_grasp_envelope/common/pose_utils.h>
 
 #include <pcl/console/print.h>
 #include <pcl/visualization/pcl_visualizer.h>
 
+#include <X11/Xlib.h>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <limits>
+#include <map>
+#include <sstream>
+#include <thread>
 #include <vtkActor.h>
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
@@ -21,20 +31,8 @@
 #include <vtkUnsignedCharArray.h>
 #include <vtkWindowToImageFilter.h>
 
-#include <X11/Xlib.h>
-
-#include <algorithm>
-#include <chrono>
-#include <cmath>
-#include <cstdio>
-#include <cstdlib>
-#include <filesystem>
-#include <limits>
-#include <map>
-#include <sstream>
-#include <thread>
-
-namespace {
+namespace
+{
 
 using pcl::grasp_envelope::viewer_geometry::Rgb;
 
@@ -59,8 +57,7 @@ struct LineBuilder
     colors->SetName ("Colors");
   }
 
-  void
-  polyline (const std::vector<Eigen::Vector3f>& pts, const Rgb& color)
+  void polyline (const std::vector<Eigen::Vector3f>& pts, const Rgb& color)
   {
     if (pts.size () < 2)
       return;
@@ -71,8 +68,7 @@ struct LineBuilder
     colors->InsertNextTypedTuple (color.data ());
   }
 
-  vtkSmartPointer<vtkPolyData>
-  polyData () const
+  vtkSmartPointer<vtkPolyData> polyData () const
   {
     auto poly = vtkSmartPointer<vtkPolyData>::New ();
     poly->SetPoints (points);
@@ -125,11 +121,12 @@ formatIndex (const pcl::GraspEnvelopePrimitive::Index& index)
 
 } // namespace
 
-namespace {
+namespace
+{
 
 /** \brief XOpenDisplay with retries. Xvfb on some virtual machines drops a few percent of new
-  * connections during the connection setup; VTK aborts the process when its own
-  * XOpenDisplay fails, so the visualizer opens the connection itself and hands it to VTK. */
+ * connections during the connection setup; VTK aborts the process when its own
+ * XOpenDisplay fails, so the visualizer opens the connection itself and hands it to VTK. */
 Display*
 openDisplayWithRetry ()
 {
@@ -157,19 +154,14 @@ struct pcl::GraspEnvelopeVisualizer::Impl
   ~Impl ()
   {
     actors.clear ();
-    viewer.reset ();  // the window lets go of the display before it is closed
+    viewer.reset (); // the window lets go of the display before it is closed
     if (display)
       XCloseDisplay (display);
   }
 
-  vtkRenderer*
-  renderer () const
-  {
-    return viewer->getRendererCollection ()->GetFirstRenderer ();
-  }
+  vtkRenderer* renderer () const { return viewer->getRendererCollection ()->GetFirstRenderer (); }
 
-  void
-  setActor (const std::string& name, const vtkSmartPointer<vtkActor>& actor)
+  void setActor (const std::string& name, const vtkSmartPointer<vtkActor>& actor)
   {
     removeActor (name);
     if (!actor)
@@ -178,8 +170,7 @@ struct pcl::GraspEnvelopeVisualizer::Impl
     actors[name] = actor;
   }
 
-  void
-  removeActor (const std::string& name)
+  void removeActor (const std::string& name)
   {
     auto it = actors.find (name);
     if (it == actors.end ())
@@ -439,8 +430,8 @@ pcl::GraspEnvelopeVisualizer::getSampleFootprint () const
   const GraspEnvelopeMember& m = envelopes_[current_envelope_].samples[current_sample_];
   // The collision map's grid lives in the primitive frame (Sec. III-B); without a primitive
   // the map frame stands in for it.
-  const Eigen::Isometry3f primitive_in_map =
-      has_primitive_ ? primitive_.getPose () : Eigen::Isometry3f::Identity ();
+  const Eigen::Isometry3f primitive_in_map
+    = has_primitive_ ? primitive_.getPose () : Eigen::Isometry3f::Identity ();
   return voxelizeGripperFootprint (gripper_, primitive_in_map.inverse () * m.pose, primitive_in_map,
                                    map_resolution_);
 }
@@ -465,8 +456,7 @@ pcl::GraspEnvelopeVisualizer::getFramingBounds () const
                                    Eigen::Vector3f (r, r, std::max (z_hi, 0.f)));
     }
     for (int c = 0; c < 8; ++c)
-      bounds.extend (primitive_.getPose () *
-                     local.corner (static_cast<Eigen::AlignedBox3f::CornerType> (c)));
+      bounds.extend (primitive_.getPose () * local.corner (static_cast<Eigen::AlignedBox3f::CornerType> (c)));
   }
   for (const auto& glyph : getMemberGlyphs ())
     for (const OrientedBox* box : glyph.boxes ())
@@ -488,8 +478,8 @@ pcl::GraspEnvelopeVisualizer::getCaption () const
   }
   const GraspEnvelope& e = envelopes_[current_envelope_];
   s << "envelope " << current_envelope_ + 1 << "/" << envelopes_.size () << " (rank " << e.rank
-    << ")   Q = " << e.quality << "   q in [" << e.q_min << ", " << e.q_max << "] rad   "
-    << e.samples.size () << " members";
+    << ")   Q = " << e.quality << "   q in [" << e.q_min << ", " << e.q_max << "] rad   " << e.samples.size ()
+    << " members";
   if (!e.samples.empty ())
   {
     const GraspEnvelopeMember& m = e.samples[current_sample_];
@@ -551,7 +541,7 @@ pcl::GraspEnvelopeVisualizer::ensureViewer (bool offscreen)
   auto window = vtkSmartPointer<vtkRenderWindow>::New ();
   window->SetDisplayId (impl_->display);
   impl_->viewer.reset (
-      new pcl::visualization::PCLVisualizer (renderer, window, "pcl_grasp_envelope", !offscreen));
+    new pcl::visualization::PCLVisualizer (renderer, window, "pcl_grasp_envelope", !offscreen));
   impl_->offscreen = offscreen;
   impl_->static_drawn = false;
   impl_->camera_placed = false;
@@ -560,8 +550,8 @@ pcl::GraspEnvelopeVisualizer::ensureViewer (bool offscreen)
   window->SetSize (width_, height_);
   impl_->viewer->setBackgroundColor (1.0, 1.0, 1.0);
   if (!offscreen)
-    impl_->viewer->registerKeyboardCallback (
-        [this] (const pcl::visualization::KeyboardEvent& event) { onKey (event); });
+    impl_->viewer->registerKeyboardCallback ([this] (const pcl::visualization::KeyboardEvent& event)
+                                             { onKey (event); });
   return true;
 }
 
@@ -618,8 +608,9 @@ pcl::GraspEnvelopeVisualizer::drawStatic ()
     if (primitive_.getType () == PrimitiveShape::CYLINDER)
     {
       const float margin = 0.25f * (a2.max - a2.min) + 0.02f;
-      lines.polyline ({T * Eigen::Vector3f (0, 0, a2.min - margin), T * Eigen::Vector3f (0, 0, a2.max + margin)},
-                      kAxisColor);
+      lines.polyline (
+        {T * Eigen::Vector3f (0, 0, a2.min - margin), T * Eigen::Vector3f (0, 0, a2.max + margin)},
+        kAxisColor);
       for (const float d : {a0.min, a0.max})
         for (const float h : {a2.min, a2.max})
         {
@@ -640,9 +631,11 @@ pcl::GraspEnvelopeVisualizer::drawStatic ()
     {
       lines.polyline ({T * Eigen::Vector3f (0, 0, -0.05f), T * Eigen::Vector3f (0, 0, a0.max + 0.05f)},
                       kAxisColor);
-      auto point = [&] (float r, float phi, float theta) {
-        return T * Eigen::Vector3f (r * std::sin (theta) * std::cos (phi),
-                                    r * std::sin (theta) * std::sin (phi), r * std::cos (theta));
+      auto point = [&] (float r, float phi, float theta)
+      {
+        return T
+               * Eigen::Vector3f (r * std::sin (theta) * std::cos (phi),
+                                  r * std::sin (theta) * std::sin (phi), r * std::cos (theta));
       };
       for (const float r : {a0.min, a0.max})
       {
@@ -705,7 +698,7 @@ pcl::GraspEnvelopeVisualizer::drawSelection ()
   if (getSampleGlyph (sample))
   {
     auto actor = makeActor (grasp_envelope::viewer_geometry::makeBoxesPolyData (
-        {sample.palm, sample.finger_plus, sample.finger_minus}, {kPalmColor, kFingerColor, kFingerColor}));
+      {sample.palm, sample.finger_plus, sample.finger_minus}, {kPalmColor, kFingerColor, kFingerColor}));
     impl.setActor ("sample", actor);
 
     const std::vector<FootprintCell> cells = getSampleFootprint ();
@@ -715,13 +708,14 @@ pcl::GraspEnvelopeVisualizer::drawSelection ()
     {
       centers.push_back (c.center);
       colors.push_back (c.part == FootprintCell::Part::PALM
-                            ? kFootprintPalmColor
-                            : fingerFootprintColor (c.openings.lo, gripper_.getOpeningMax ()));
+                          ? kFootprintPalmColor
+                          : fingerFootprintColor (c.openings.lo, gripper_.getOpeningMax ()));
     }
-    const Eigen::Matrix3f axes =
-        has_primitive_ ? Eigen::Matrix3f (primitive_.getPose ().linear ()) : Eigen::Matrix3f::Identity ();
+    const Eigen::Matrix3f axes
+      = has_primitive_ ? Eigen::Matrix3f (primitive_.getPose ().linear ()) : Eigen::Matrix3f::Identity ();
     // Slightly shrunken cubes so neighbouring cells read as a grid.
-    auto footprint = makeActor (grasp_envelope::viewer_geometry::makeCubesPolyData (centers, axes, 0.8f * map_resolution_, colors));
+    auto footprint = makeActor (
+      grasp_envelope::viewer_geometry::makeCubesPolyData (centers, axes, 0.8f * map_resolution_, colors));
     footprint->GetProperty ()->SetOpacity (0.35);
     impl.setActor ("footprint", footprint);
   }
@@ -750,8 +744,8 @@ pcl::GraspEnvelopeVisualizer::placeCamera ()
   }
   const Eigen::Vector3f center = bounds.center ();
   const float radius = std::max (0.5f * bounds.diagonal ().norm (), 0.05f);
-  const Eigen::Vector3f up =
-      has_primitive_ ? Eigen::Vector3f (primitive_.getPose ().linear ().col (2)) : Eigen::Vector3f::UnitZ ();
+  const Eigen::Vector3f up
+    = has_primitive_ ? Eigen::Vector3f (primitive_.getPose ().linear ().col (2)) : Eigen::Vector3f::UnitZ ();
 
   // Look from the side the envelope's postures come from (their mean approach axis points
   // towards the object), turned 70° about the up axis and raised, so object, glyphs and

@@ -24,10 +24,8 @@ pcl::glyphOpening (const GripperModel& gripper, float q_min, float q_max)
 }
 
 std::vector<pcl::FootprintCell>
-pcl::voxelizeGripperFootprint (const GripperModel& gripper,
-                               const Eigen::Isometry3f& gripper_in_primitive,
-                               const Eigen::Isometry3f& primitive_in_map, float resolution,
-                               float margin)
+pcl::voxelizeGripperFootprint (const GripperModel& gripper, const Eigen::Isometry3f& gripper_in_primitive,
+                               const Eigen::Isometry3f& primitive_in_map, float resolution, float margin)
 {
   std::vector<FootprintCell> cells;
   if (!(resolution > 0.f) || !std::isfinite (resolution) || !std::isfinite (margin))
@@ -43,8 +41,7 @@ pcl::voxelizeGripperFootprint (const GripperModel& gripper,
   const Eigen::Vector3i hi = (reach.max () / resolution).array ().floor ().cast<int> ();
   // A gripper is ~0.3 m across; a grid this coarse can only come from nonsense input.
   const Eigen::Vector3i extent = hi - lo + Eigen::Vector3i::Ones ();
-  if ((extent.array () <= 0).any () ||
-      static_cast<double> (extent.x ()) * extent.y () * extent.z () > 5e7)
+  if ((extent.array () <= 0).any () || static_cast<double> (extent.x ()) * extent.y () * extent.z () > 5e7)
     return cells;
 
   const Eigen::Isometry3f primitive_to_gripper = gripper_in_primitive.inverse ();
@@ -54,8 +51,8 @@ pcl::voxelizeGripperFootprint (const GripperModel& gripper,
     for (int j = lo.y (); j <= hi.y (); ++j)
       for (int k = lo.z (); k <= hi.z (); ++k)
       {
-        const Eigen::Vector3f center_primitive =
-            (Eigen::Vector3f (i, j, k) + Eigen::Vector3f::Constant (0.5f)) * resolution;
+        const Eigen::Vector3f center_primitive
+          = (Eigen::Vector3f (i, j, k) + Eigen::Vector3f::Constant (0.5f)) * resolution;
         const Eigen::Vector3f p = primitive_to_gripper * center_primitive;
         FootprintCell cell;
         if (palm.contains (p, margin))

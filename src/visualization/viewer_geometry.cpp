@@ -5,6 +5,8 @@
 #include <pcl/conversions.h>
 #include <pcl/point_types.h>
 
+#include <cmath>
+#include <cstring>
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
 #include <vtkPointData.h>
@@ -12,10 +14,8 @@
 #include <vtkPolyData.h>
 #include <vtkUnsignedCharArray.h>
 
-#include <cmath>
-#include <cstring>
-
-namespace {
+namespace
+{
 
 using pcl::grasp_envelope::viewer_geometry::Rgb;
 
@@ -33,18 +33,17 @@ newColorArray ()
 /// Quads of a box whose corners are numbered by sign bits (bit a set = + along axis a),
 /// wound counter-clockwise seen from outside.
 constexpr int kBoxFaces[6][4] = {
-    {0, 4, 6, 2}, // −axis0
-    {1, 3, 7, 5}, // +axis0
-    {0, 1, 5, 4}, // −axis1
-    {2, 6, 7, 3}, // +axis1
-    {0, 2, 3, 1}, // −axis2
-    {4, 5, 7, 6}, // +axis2
+  {0, 4, 6, 2}, // −axis0
+  {1, 3, 7, 5}, // +axis0
+  {0, 1, 5, 4}, // −axis1
+  {2, 6, 7, 3}, // +axis1
+  {0, 2, 3, 1}, // −axis2
+  {4, 5, 7, 6}, // +axis2
 };
 
 void
-appendBox (const Eigen::Vector3f& center, const Eigen::Matrix3f& axes,
-           const Eigen::Vector3f& half_extents, const Rgb& color, vtkPoints& points,
-           vtkCellArray& polys, vtkUnsignedCharArray& colors)
+appendBox (const Eigen::Vector3f& center, const Eigen::Matrix3f& axes, const Eigen::Vector3f& half_extents,
+           const Rgb& color, vtkPoints& points, vtkCellArray& polys, vtkUnsignedCharArray& colors)
 {
   const vtkIdType first = points.GetNumberOfPoints ();
   for (int i = 0; i < 8; ++i)
@@ -64,18 +63,45 @@ appendBox (const Eigen::Vector3f& center, const Eigen::Matrix3f& axes,
 /// Reads field \a f of point \a i of \a cloud as an unsigned integer (label fields come as
 /// uint32 from PCD and as int / uint / float from PLY).
 bool
-readLabel (const pcl::PCLPointCloud2& cloud, const pcl::PCLPointField& f, std::size_t i,
-           std::uint32_t& label)
+readLabel (const pcl::PCLPointCloud2& cloud, const pcl::PCLPointField& f, std::size_t i, std::uint32_t& label)
 {
   const std::uint8_t* p = cloud.data.data () + i * cloud.point_step + f.offset;
   switch (f.datatype)
   {
-  case pcl::PCLPointField::UINT8: label = *p; return true;
-  case pcl::PCLPointField::INT8: { std::int8_t v; std::memcpy (&v, p, 1); label = v < 0 ? 0 : v; return true; }
-  case pcl::PCLPointField::UINT16: { std::uint16_t v; std::memcpy (&v, p, 2); label = v; return true; }
-  case pcl::PCLPointField::INT16: { std::int16_t v; std::memcpy (&v, p, 2); label = v < 0 ? 0 : v; return true; }
-  case pcl::PCLPointField::UINT32: std::memcpy (&label, p, 4); return true;
-  case pcl::PCLPointField::INT32: { std::int32_t v; std::memcpy (&v, p, 4); label = v < 0 ? 0 : v; return true; }
+  case pcl::PCLPointField::UINT8:
+    label = *p;
+    return true;
+  case pcl::PCLPointField::INT8:
+  {
+    std::int8_t v;
+    std::memcpy (&v, p, 1);
+    label = v < 0 ? 0 : v;
+    return true;
+  }
+  case pcl::PCLPointField::UINT16:
+  {
+    std::uint16_t v;
+    std::memcpy (&v, p, 2);
+    label = v;
+    return true;
+  }
+  case pcl::PCLPointField::INT16:
+  {
+    std::int16_t v;
+    std::memcpy (&v, p, 2);
+    label = v < 0 ? 0 : v;
+    return true;
+  }
+  case pcl::PCLPointField::UINT32:
+    std::memcpy (&label, p, 4);
+    return true;
+  case pcl::PCLPointField::INT32:
+  {
+    std::int32_t v;
+    std::memcpy (&v, p, 4);
+    label = v < 0 ? 0 : v;
+    return true;
+  }
   case pcl::PCLPointField::FLOAT32:
   {
     float v;
@@ -90,7 +116,8 @@ readLabel (const pcl::PCLPointCloud2& cloud, const pcl::PCLPointField& f, std::s
     label = (std::isfinite (v) && v > 0.0) ? static_cast<std::uint32_t> (std::llround (v)) : 0;
     return true;
   }
-  default: return false;
+  default:
+    return false;
   }
 }
 
@@ -103,23 +130,22 @@ pcl::grasp_envelope::viewer_geometry::instanceColor (std::uint32_t id)
     return kGrey;
   // Muted, distinct hues: the scene is the backdrop, the glyphs and footprint drawn over it
   // must stand out.
-  static const Rgb palette[] = {
-      {196, 178, 150}, {120, 160, 200}, {150, 200, 140}, {220, 150, 150}, {180, 160, 210},
-      {200, 170, 120}, {230, 170, 210}, {200, 200, 120}, {130, 200, 210}, {240, 200, 150},
-      {170, 210, 170}, {210, 190, 230}};
+  static const Rgb palette[]
+    = {{196, 178, 150}, {120, 160, 200}, {150, 200, 140}, {220, 150, 150}, {180, 160, 210}, {200, 170, 120},
+       {230, 170, 210}, {200, 200, 120}, {130, 200, 210}, {240, 200, 150}, {170, 210, 170}, {210, 190, 230}};
   return palette[(id - 1) % (sizeof (palette) / sizeof (palette[0]))];
 }
 
 vtkSmartPointer<vtkPolyData>
 pcl::grasp_envelope::viewer_geometry::makeBoxesPolyData (const std::vector<OrientedBox>& boxes,
-                                         const std::vector<Rgb>& colors)
+                                                         const std::vector<Rgb>& colors)
 {
   auto points = vtkSmartPointer<vtkPoints>::New ();
   auto polys = vtkSmartPointer<vtkCellArray>::New ();
   auto cell_colors = newColorArray ();
   for (std::size_t b = 0; b < boxes.size (); ++b)
-    appendBox (boxes[b].center, boxes[b].axes, boxes[b].half_extents,
-               b < colors.size () ? colors[b] : kGrey, *points, *polys, *cell_colors);
+    appendBox (boxes[b].center, boxes[b].axes, boxes[b].half_extents, b < colors.size () ? colors[b] : kGrey,
+               *points, *polys, *cell_colors);
   auto poly = vtkSmartPointer<vtkPolyData>::New ();
   poly->SetPoints (points);
   poly->SetPolys (polys);
@@ -129,16 +155,15 @@ pcl::grasp_envelope::viewer_geometry::makeBoxesPolyData (const std::vector<Orien
 
 vtkSmartPointer<vtkPolyData>
 pcl::grasp_envelope::viewer_geometry::makeCubesPolyData (const std::vector<Eigen::Vector3f>& centers,
-                                         const Eigen::Matrix3f& axes, float edge,
-                                         const std::vector<Rgb>& colors)
+                                                         const Eigen::Matrix3f& axes, float edge,
+                                                         const std::vector<Rgb>& colors)
 {
   auto points = vtkSmartPointer<vtkPoints>::New ();
   auto polys = vtkSmartPointer<vtkCellArray>::New ();
   auto cell_colors = newColorArray ();
   const Eigen::Vector3f half = Eigen::Vector3f::Constant (0.5f * edge);
   for (std::size_t c = 0; c < centers.size (); ++c)
-    appendBox (centers[c], axes, half, c < colors.size () ? colors[c] : kGrey, *points, *polys,
-               *cell_colors);
+    appendBox (centers[c], axes, half, c < colors.size () ? colors[c] : kGrey, *points, *polys, *cell_colors);
   auto poly = vtkSmartPointer<vtkPolyData>::New ();
   poly->SetPoints (points);
   poly->SetPolys (polys);

@@ -1,7 +1,5 @@
 // pcl_ge_precompute and pcl_ge_extract as processes: a real mOSD scan end to end, and bad
 // inputs (non-zero exit and a message naming the problem; empty results with a reason).
-#include "support/test_data_path.h"
-
 #include <pcl_grasp_envelope/envelope/grasp_envelope_set.h>
 
 #include <pcl/io/pcd_io.h>
@@ -19,9 +17,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "support/test_data_path.h"
+
 namespace fs = std::filesystem;
 
-namespace {
+namespace
+{
 
 const std::string kBin = std::string (PCL_GE_BINARY_DIR) + "/bin/";
 const std::string kScan = "mosd_tabletop/learn33.pcd";
@@ -29,11 +30,12 @@ const std::string kScan = "mosd_tabletop/learn33.pcd";
 fs::path
 scratch ()
 {
-  static const fs::path dir = [] {
+  static const fs::path dir = []
+  {
     // One folder per test process: ctest runs the tests of this file in parallel processes,
     // each numbering its runs from 1, so a shared folder would mix their outputs.
-    const fs::path d =
-        fs::path (PCL_GE_BINARY_DIR) / "test_scratch" / ("ge_programs_" + std::to_string (::getpid ()));
+    const fs::path d
+      = fs::path (PCL_GE_BINARY_DIR) / "test_scratch" / ("ge_programs_" + std::to_string (::getpid ()));
     fs::create_directories (d);
     return d;
   }();
@@ -54,11 +56,13 @@ run (const std::string& program, const std::string& args)
   static int counter = 0;
   const fs::path out = scratch () / ("run" + std::to_string (++counter) + ".out");
   const fs::path err = scratch () / ("run" + std::to_string (counter) + ".err");
-  const std::string cmd = "timeout 120 " + kBin + program + " " + args + " > " + out.string () + " 2> " + err.string ();
+  const std::string cmd
+    = "timeout 120 " + kBin + program + " " + args + " > " + out.string () + " 2> " + err.string ();
   const int status = std::system (cmd.c_str ());
   ProgramRun r;
   r.code = WIFEXITED (status) ? WEXITSTATUS (status) : -1;
-  auto slurp = [] (const fs::path& p) {
+  auto slurp = [] (const fs::path& p)
+  {
     std::ifstream f (p);
     std::stringstream s;
     s << f.rdbuf ();
@@ -75,9 +79,11 @@ const std::string kSmallGrid = "--radial-samples 5 --angular-samples 40 --height
 const fs::path&
 cylinderMap ()
 {
-  static const fs::path p = [] {
+  static const fs::path p = []
+  {
     const fs::path m = scratch () / "cylinder_10mm.gecm";
-    const ProgramRun r = run ("pcl_ge_precompute", "--primitive cylinder --resolution 0.01 " + kSmallGrid + " -o " + m.string ());
+    const ProgramRun r = run ("pcl_ge_precompute",
+                              "--primitive cylinder --resolution 0.01 " + kSmallGrid + " -o " + m.string ());
     EXPECT_EQ (r.code, 0) << r.err;
     return m;
   }();
@@ -96,7 +102,8 @@ expectFailure (const ProgramRun& r, const std::string& needle)
 {
   EXPECT_NE (r.code, 0) << r.err;
   EXPECT_NE (r.code, -1) << "crashed or timed out: " << r.err;
-  EXPECT_NE (r.err.find (needle), std::string::npos) << "message should mention '" << needle << "': " << r.err;
+  EXPECT_NE (r.err.find (needle), std::string::npos)
+    << "message should mention '" << needle << "': " << r.err;
 }
 
 } // namespace
@@ -114,7 +121,8 @@ TEST (GraspEnvelopePrograms, Help)
 TEST (GraspEnvelopePrograms, PrecomputeWritesAMapWithProgress)
 {
   const fs::path m = scratch () / "sphere_10mm.gecm";
-  const ProgramRun r = run ("pcl_ge_precompute", "--primitive sphere --resolution 0.01 " + kSmallGrid + " -o " + m.string ());
+  const ProgramRun r
+    = run ("pcl_ge_precompute", "--primitive sphere --resolution 0.01 " + kSmallGrid + " -o " + m.string ());
   ASSERT_EQ (r.code, 0) << r.err;
   EXPECT_TRUE (fs::exists (m));
   EXPECT_GT (fs::file_size (m), 1000u);
@@ -129,7 +137,8 @@ TEST (GraspEnvelopePrograms, PrecomputeBadInput)
   expectFailure (run ("pcl_ge_precompute", "--radial-samples 0" + o), "grid sizes");
   expectFailure (run ("pcl_ge_precompute", "--angular-samples 0" + o), "grid sizes");
   expectFailure (run ("pcl_ge_precompute", "--primitive cone" + o), "cylinder or sphere");
-  expectFailure (run ("pcl_ge_precompute", "--gripper no_such_gripper_file.json" + o), "no_such_gripper_file");
+  expectFailure (run ("pcl_ge_precompute", "--gripper no_such_gripper_file.json" + o),
+                 "no_such_gripper_file");
   expectFailure (run ("pcl_ge_precompute", "--resolution 0.01"), "-o");
   expectFailure (run ("pcl_ge_precompute", "--resolution abc" + o), "resolution");
 }
@@ -140,8 +149,9 @@ TEST (GraspEnvelopePrograms, ExtractOnARealScanByLabelIndicesAndPose)
   const std::string scan = pcl_ge_test::dataPath (kScan);
   const std::string map = cylinderMap ().string ();
   const fs::path by_label = scratch () / "learn33_label.json";
-  const ProgramRun r = run ("pcl_ge_extract", scan + " --map " + map + " --target-label 2 --label-divisor 10 --top 3 -o " +
-                                           by_label.string ());
+  const ProgramRun r
+    = run ("pcl_ge_extract",
+           scan + " --map " + map + " --target-label 2 --label-divisor 10 --top 3 -o " + by_label.string ());
   ASSERT_EQ (r.code, 0) << r.err;
   const auto j = readJson (by_label);
   pcl::GraspEnvelopeSet set;
@@ -162,7 +172,8 @@ TEST (GraspEnvelopePrograms, ExtractOnARealScanByLabelIndicesAndPose)
   }
   // The axis is the table normal, towards the camera (at the origin, above the table).
   const auto pose = j["primitive"]["pose"];
-  const Eigen::Quaternionf q (pose[6].get<float> (), pose[3].get<float> (), pose[4].get<float> (), pose[5].get<float> ());
+  const Eigen::Quaternionf q (pose[6].get<float> (), pose[3].get<float> (), pose[4].get<float> (),
+                              pose[5].get<float> ());
   const Eigen::Vector3f axis = q.toRotationMatrix ().col (2);
   const Eigen::Vector3f centre (pose[0].get<float> (), pose[1].get<float> (), pose[2].get<float> ());
   EXPECT_GT (axis.dot (-centre.normalized ()), 0.3f) << "axis should point to the sensor side";
@@ -178,8 +189,8 @@ TEST (GraspEnvelopePrograms, ExtractOnARealScanByLabelIndicesAndPose)
         f << i << "\n";
   }
   const fs::path by_indices = scratch () / "learn33_indices.json";
-  const ProgramRun ri = run ("pcl_ge_extract", scan + " --map " + map + " --target-indices " + indices.string () +
-                                            " --top 3 -o " + by_indices.string ());
+  const ProgramRun ri = run ("pcl_ge_extract", scan + " --map " + map + " --target-indices "
+                                                 + indices.string () + " --top 3 -o " + by_indices.string ());
   ASSERT_EQ (ri.code, 0) << ri.err;
   const auto ji = readJson (by_indices);
   ASSERT_EQ (ji["envelopes"].size (), j["envelopes"].size ());
@@ -190,8 +201,9 @@ TEST (GraspEnvelopePrograms, ExtractOnARealScanByLabelIndicesAndPose)
   for (const auto& v : pose)
     pose_args += " " + std::to_string (v.get<double> ());
   const fs::path by_pose = scratch () / "learn33_pose.json";
-  const ProgramRun rp = run ("pcl_ge_extract", scan + " --map " + map + " --target-label 2 --label-divisor 10 --primitive-pose" +
-                                            pose_args + " --top 3 -o " + by_pose.string ());
+  const ProgramRun rp
+    = run ("pcl_ge_extract", scan + " --map " + map + " --target-label 2 --label-divisor 10 --primitive-pose"
+                               + pose_args + " --top 3 -o " + by_pose.string ());
   ASSERT_EQ (rp.code, 0) << rp.err;
   const auto jp = readJson (by_pose);
   ASSERT_FALSE (jp["envelopes"].empty ());
@@ -205,7 +217,8 @@ TEST (GraspEnvelopePrograms, ExtractEmptyResultsCarryAReason)
   const std::string map = cylinderMap ().string ();
   // A label no point has: exit 0, no envelope, a reason.
   const fs::path none = scratch () / "none.json";
-  ProgramRun r = run ("pcl_ge_extract", scan + " --map " + map + " --target-label 99 --label-divisor 10 -o " + none.string ());
+  ProgramRun r = run ("pcl_ge_extract",
+                      scan + " --map " + map + " --target-label 99 --label-divisor 10 -o " + none.string ());
   ASSERT_EQ (r.code, 0) << r.err;
   auto j = readJson (none);
   EXPECT_TRUE (j["envelopes"].empty ());
@@ -216,17 +229,19 @@ TEST (GraspEnvelopePrograms, ExtractEmptyResultsCarryAReason)
     pcl::PointCloud<pcl::PointXYZL> empty;
     pcl::PointXYZL p;
     p.x = p.y = p.z = std::numeric_limits<float>::quiet_NaN ();
-    empty.push_back (p);  // PCL writes no file for 0 points; one NaN point is an empty scene
+    empty.push_back (p); // PCL writes no file for 0 points; one NaN point is an empty scene
     pcl::io::savePCDFileASCII (empty_pcd.string (), empty);
   }
-  r = run ("pcl_ge_extract", empty_pcd.string () + " --map " + map + " --primitive-pose 0 0 0.5 0 0 0 1 -o " + none.string ());
+  r = run ("pcl_ge_extract",
+           empty_pcd.string () + " --map " + map + " --primitive-pose 0 0 0.5 0 0 0 1 -o " + none.string ());
   ASSERT_EQ (r.code, 0) << r.err;
   j = readJson (none);
   EXPECT_TRUE (j["envelopes"].empty ());
   EXPECT_FALSE (j["reason"].get<std::string> ().empty ());
   // The primitive far from the target: no sample touches it.
-  r = run ("pcl_ge_extract", scan + " --map " + map + " --target-label 2 --label-divisor 10 --primitive-pose 5 5 5 0 0 0 1 -o " +
-                                 none.string ());
+  r = run ("pcl_ge_extract", scan + " --map " + map
+                               + " --target-label 2 --label-divisor 10 --primitive-pose 5 5 5 0 0 0 1 -o "
+                               + none.string ());
   ASSERT_EQ (r.code, 0) << r.err;
   j = readJson (none);
   EXPECT_TRUE (j["envelopes"].empty ());
@@ -242,8 +257,11 @@ TEST (GraspEnvelopePrograms, ExtractBadInput)
   const std::string label = " --target-label 2 --label-divisor 10";
 
   // Maps: missing, truncated, corrupted, built for another primitive / gripper / resolution.
-  expectFailure (run ("pcl_ge_extract", scan + " --map " + (scratch () / "missing.gecm").string () + label + o), "missing.gecm");
-  const auto bytes = [&] {
+  expectFailure (
+    run ("pcl_ge_extract", scan + " --map " + (scratch () / "missing.gecm").string () + label + o),
+    "missing.gecm");
+  const auto bytes = [&]
+  {
     std::ifstream f (map, std::ios::binary);
     return std::string ((std::istreambuf_iterator<char> (f)), std::istreambuf_iterator<char> ());
   }();
@@ -256,28 +274,41 @@ TEST (GraspEnvelopePrograms, ExtractBadInput)
   }
   expectFailure (run ("pcl_ge_extract", scan + " --map " + truncated.string () + label + o), "truncated");
   expectFailure (run ("pcl_ge_extract", scan + " --map " + corrupted.string () + label + o), "corrupt");
-  expectFailure (run ("pcl_ge_extract", scan + " --map " + map + " --primitive sphere" + label + o), "sphere");
-  expectFailure (run ("pcl_ge_extract", scan + " --map " + map + " --gripper parallel_jaw" + label + o), "gripper");
-  expectFailure (run ("pcl_ge_extract", scan + " --map " + map + " --resolution 0.005" + label + o), "resolution");
-  expectFailure (run ("pcl_ge_extract", scan + " --map " + map + " --resolution 0" + label + o), "resolution");
+  expectFailure (run ("pcl_ge_extract", scan + " --map " + map + " --primitive sphere" + label + o),
+                 "sphere");
+  expectFailure (run ("pcl_ge_extract", scan + " --map " + map + " --gripper parallel_jaw" + label + o),
+                 "gripper");
+  expectFailure (run ("pcl_ge_extract", scan + " --map " + map + " --resolution 0.005" + label + o),
+                 "resolution");
+  expectFailure (run ("pcl_ge_extract", scan + " --map " + map + " --resolution 0" + label + o),
+                 "resolution");
   expectFailure (run ("pcl_ge_extract", scan + " --map " + scan + label + o), "not a collision map");
 
   // Targets and poses.
   const fs::path indices = scratch () / "out_of_range.txt";
   std::ofstream (indices) << "1 2 3\n307200\n";
-  expectFailure (run ("pcl_ge_extract", scan + " --map " + map + " --target-indices " + indices.string () + o), "out of range");
+  expectFailure (
+    run ("pcl_ge_extract", scan + " --map " + map + " --target-indices " + indices.string () + o),
+    "out of range");
   const fs::path not_indices = scratch () / "not_indices.txt";
   std::ofstream (not_indices) << "1 2 x3\n";
-  expectFailure (run ("pcl_ge_extract", scan + " --map " + map + " --target-indices " + not_indices.string () + o), "x3");
-  expectFailure (run ("pcl_ge_extract", scan + " --map " + map + label + " --primitive-pose 0 0 1 0 0 0 2" + o), "quaternion");
-  expectFailure (run ("pcl_ge_extract", scan + " --map " + map + label + " --primitive-pose 0 0 1 0 0 0" + o), "7 numbers");
-  expectFailure (run ("pcl_ge_extract", scan + " --map " + map + label + " --primitive-pose 0 0 nan 0 0 0 1" + o), "finite");
+  expectFailure (
+    run ("pcl_ge_extract", scan + " --map " + map + " --target-indices " + not_indices.string () + o), "x3");
+  expectFailure (
+    run ("pcl_ge_extract", scan + " --map " + map + label + " --primitive-pose 0 0 1 0 0 0 2" + o),
+    "quaternion");
+  expectFailure (run ("pcl_ge_extract", scan + " --map " + map + label + " --primitive-pose 0 0 1 0 0 0" + o),
+                 "7 numbers");
+  expectFailure (
+    run ("pcl_ge_extract", scan + " --map " + map + label + " --primitive-pose 0 0 nan 0 0 0 1" + o),
+    "finite");
   expectFailure (run ("pcl_ge_extract", scan + " --map " + map + label + " --top 0" + o), "--top");
   expectFailure (run ("pcl_ge_extract", scan + " --map " + map + o), "no target");
   expectFailure (run ("pcl_ge_extract", scan + label + o), "--map");
 
   // Scenes: missing, not a PCD, no label field for --target-label.
-  expectFailure (run ("pcl_ge_extract", (scratch () / "missing.pcd").string () + " --map " + map + label + o), "missing.pcd");
+  expectFailure (run ("pcl_ge_extract", (scratch () / "missing.pcd").string () + " --map " + map + label + o),
+                 "missing.pcd");
   const fs::path garbage = scratch () / "garbage.pcd";
   std::ofstream (garbage) << "this is not a point cloud\n";
   expectFailure (run ("pcl_ge_extract", garbage.string () + " --map " + map + label + o), "garbage.pcd");

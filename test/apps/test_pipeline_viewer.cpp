@@ -1,27 +1,25 @@
 // pcl_ge_pipeline as a program: the default run's outputs (envelope JSON, mesh, a screenshot
 // that is not blank — rendered under Xvfb in CI), the README's PCD example, and bad input.
-#include <support/test_data_path.h>
-
 #include <pcl_grasp_envelope/envelope/grasp_envelope_set.h>
 #include <pcl_grasp_envelope/visualization/grasp_envelope_visualizer.h>
 
 #include <pcl/io/ply_io.h>
 
-#include <vtkImageData.h>
-#include <vtkPNGReader.h>
-#include <vtkSmartPointer.h>
-
 #include <gtest/gtest.h>
-
-#include <sys/wait.h>
 
 #include <cstdio>
 #include <filesystem>
 #include <string>
+#include <support/test_data_path.h>
+#include <sys/wait.h>
+#include <vtkImageData.h>
+#include <vtkPNGReader.h>
+#include <vtkSmartPointer.h>
 
 namespace fs = std::filesystem;
 
-namespace {
+namespace
+{
 
 int
 run (const std::string& command, std::string& output)
@@ -78,10 +76,11 @@ pngVariance (const std::string& path, double& variance, int& width)
   return true;
 }
 
-#define PCL_GE_REQUIRE_PROGRAM()                                                             \
-  do {                                                                                       \
-    if (!fs::exists (pipelineProgram ()))                                                    \
-      GTEST_SKIP () << "not built: " << pipelineProgram ();                                  \
+#define PCL_GE_REQUIRE_PROGRAM()                                                                             \
+  do                                                                                                         \
+  {                                                                                                          \
+    if (!fs::exists (pipelineProgram ()))                                                                    \
+      GTEST_SKIP () << "not built: " << pipelineProgram ();                                                  \
   } while (0)
 
 } // namespace
@@ -123,9 +122,11 @@ TEST (PipelineProgram, RealPCDSequenceRunsEndToEnd)
   PCL_GE_REQUIRE_DATA ("pcl_test_clouds/grabber_sequence");
   const std::string dir = outputDir ("pcd");
   std::string out;
-  ASSERT_EQ (run (pipelineProgram () + " --quiet --no-screenshot --pcd-dir " +
-                      pcl_ge_test::dataPath ("pcl_test_clouds/grabber_sequence") + " --out " + dir, out), 0)
-      << out;
+  ASSERT_EQ (run (pipelineProgram () + " --quiet --no-screenshot --pcd-dir "
+                    + pcl_ge_test::dataPath ("pcl_test_clouds/grabber_sequence") + " --out " + dir,
+                  out),
+             0)
+    << out;
   EXPECT_TRUE (fs::exists (dir + "/envelope.json"));
   EXPECT_TRUE (fs::exists (dir + "/mesh.ply"));
   pcl::GraspEnvelopeSet set;
@@ -145,25 +146,26 @@ TEST (PipelineProgram, BadInputGivesAClearErrorAndNonZeroExit)
     std::string args, expected;
   };
   const Case cases[] = {
-      {"--pcd-dir " + missing, missing},
-      {"--depth-dir " + missing + " --intrinsics 585 585 320 240 640 480", missing},
-      {"--pcd-dir " + empty, "no frames"},
-      {"--depth-dir " + empty, "--intrinsics"},
-      {"--openni2 '#9'", "OpenNI2"},
-      {"--target-label 42", "target label 42 not found"},
-      {"--target-near 9 9 9", "no object near"},
-      {"--target-near 1 2", "three numbers"},
-      {"--pcd-dir a --depth-dir b", "one source"},
-      {"--envelopes 0", "at least 1"},
-      {"--no-such-option", "unrecognised"},
-      {"--gripper no_such_gripper", "gripper"},
+    {"--pcd-dir " + missing, missing},
+    {"--depth-dir " + missing + " --intrinsics 585 585 320 240 640 480", missing},
+    {"--pcd-dir " + empty, "no frames"},
+    {"--depth-dir " + empty, "--intrinsics"},
+    {"--openni2 '#9'", "OpenNI2"},
+    {"--target-label 42", "target label 42 not found"},
+    {"--target-near 9 9 9", "no object near"},
+    {"--target-near 1 2", "three numbers"},
+    {"--pcd-dir a --depth-dir b", "one source"},
+    {"--envelopes 0", "at least 1"},
+    {"--no-such-option", "unrecognised"},
+    {"--gripper no_such_gripper", "gripper"},
   };
   for (const auto& c : cases)
   {
     std::string out;
     const int code = run (pipelineProgram () + " --quiet --no-screenshot --out " + dir + " " + c.args, out);
     EXPECT_NE (code, 0) << c.args << "\n" << out;
-    EXPECT_NE (out.find (c.expected), std::string::npos) << c.args << ": expected '" << c.expected << "' in\n" << out;
+    EXPECT_NE (out.find (c.expected), std::string::npos) << c.args << ": expected '" << c.expected << "' in\n"
+                                                         << out;
     EXPECT_EQ (out.find ("terminate called"), std::string::npos) << out;
   }
   std::string out;

@@ -10,7 +10,8 @@
 #include <cmath>
 #include <random>
 
-namespace {
+namespace
+{
 
 // A wall at z = 1 m seen by the camera, as an organized cloud.
 pcl::PointCloud<pcl::PointXYZ>
@@ -110,7 +111,8 @@ TEST (PoseUtils, VectorRoundTripKeepsPose)
   for (int i = 0; i < 100; ++i)
   {
     Eigen::Isometry3f pose = Eigen::Isometry3f::Identity ();
-    pose.linear () = Eigen::Quaternionf (u (rng), u (rng), u (rng), u (rng)).normalized ().toRotationMatrix ();
+    pose.linear ()
+      = Eigen::Quaternionf (u (rng), u (rng), u (rng), u (rng)).normalized ().toRotationMatrix ();
     pose.translation () << u (rng), u (rng), u (rng);
     const auto v = pcl::poseToVector (pose);
     EXPECT_GE (v[6], 0.f);

@@ -10,7 +10,8 @@
 #include <map>
 #include <random>
 
-namespace {
+namespace
+{
 
 // A small grid keeps the suite fast; the symmetry machinery is the same as the paper's grid.
 pcl::GraspEnvelopePrimitive
@@ -45,8 +46,8 @@ cachedMap (bool sphere, float res)
 
 // Whether the map lists sample (posture, j) as a palm hit / its finger hull at point p.
 void
-mapHits (const pcl::CollisionMap& map, const Eigen::Vector3f& p, int posture, int j,
-         bool& palm, int& finger_lo, int& finger_hi)
+mapHits (const pcl::CollisionMap& map, const Eigen::Vector3f& p, int posture, int j, bool& palm,
+         int& finger_lo, int& finger_hi)
 {
   palm = false;
   finger_lo = 256;
@@ -93,7 +94,7 @@ checkConservative (bool sphere, float res, unsigned seed)
   int palm_checked = 0, finger_checked = 0;
   for (int n = 0; n < 4000; ++n)
   {
-    const pcl::GraspEnvelopePrimitive::Index idx {ui (rng), uj (rng), uk (rng)};
+    const pcl::GraspEnvelopePrimitive::Index idx{ui (rng), uj (rng), uk (rng)};
     const Eigen::Isometry3f pose = prim.samplePose (idx);
     const int posture = idx[0] * dims[2] + idx[2];
     // A point in a solid, then a point within half a cell diagonal of it: the map must list
@@ -111,14 +112,16 @@ checkConservative (bool sphere, float res, unsigned seed)
     mapHits (map, cell_centre, posture, idx[1], palm, lo, hi);
     if (palm_case)
     {
-      ASSERT_TRUE (palm) << "seed " << seed << " n " << n << " sample " << idx[0] << "," << idx[1] << "," << idx[2];
+      ASSERT_TRUE (palm) << "seed " << seed << " n " << n << " sample " << idx[0] << "," << idx[1] << ","
+                         << idx[2];
       ++palm_checked;
     }
     else
     {
       const int level = static_cast<int> (q / g.getOpeningMax () * 255.f);
       ASSERT_TRUE (lo <= level + 1 && hi >= level - 1 && hi >= 0)
-          << "seed " << seed << " n " << n << " q " << q << " level " << level << " map [" << lo << "," << hi << "]";
+        << "seed " << seed << " n " << n << " q " << q << " level " << level << " map [" << lo << "," << hi
+        << "]";
       ++finger_checked;
     }
   }
@@ -171,10 +174,10 @@ checkTight (bool sphere, float res, unsigned seed, bool parallel_jaw = false)
       for (int i = 0; i < r->length; ++i)
       {
         const int j = ((t - r->s_end + i) % n + n) % n;
-        const pcl::GraspEnvelopePrimitive::Index idx {r->posture / dims[2], j, r->posture % dims[2]};
+        const pcl::GraspEnvelopePrimitive::Index idx{r->posture / dims[2], j, r->posture % dims[2]};
         const Eigen::Vector3f local = prim.samplePose (idx).inverse () * p;
-        ASSERT_TRUE (g.palmContains (local, slack)) << "seed " << seed << " trial " << trial << " sample " << idx[0]
-                                                    << "," << idx[1] << "," << idx[2];
+        ASSERT_TRUE (g.palmContains (local, slack))
+          << "seed " << seed << " trial " << trial << " sample " << idx[0] << "," << idx[1] << "," << idx[2];
         ++palm_checked;
       }
     auto [fb, fe] = map.fingerRuns (key);
@@ -182,11 +185,11 @@ checkTight (bool sphere, float res, unsigned seed, bool parallel_jaw = false)
       for (int i = 0; i < r->length; ++i)
       {
         const int j = ((t - r->s_end + i) % n + n) % n;
-        const pcl::GraspEnvelopePrimitive::Index idx {r->posture / dims[2], j, r->posture % dims[2]};
+        const pcl::GraspEnvelopePrimitive::Index idx{r->posture / dims[2], j, r->posture % dims[2]};
         const Eigen::Vector3f local = prim.samplePose (idx).inverse () * p;
         pcl::OpeningInterval hull;
         ASSERT_TRUE (g.fingerCoverHull (local, slack, hull))
-            << "seed " << seed << " trial " << trial << ": finger entry where no finger comes near";
+          << "seed " << seed << " trial " << trial << ": finger entry where no finger comes near";
         const float lo = map.openingOfLevel (map.getOpeningLo ()[r->data + i]);
         const float hi = map.openingOfLevel (map.getOpeningHi ()[r->data + i]);
         EXPECT_LE (lo, hi);
@@ -207,16 +210,40 @@ tempPath (const std::string& name)
 
 } // namespace
 
-TEST (CollisionMap, CylinderFootprintsAreConservative10mm) { checkConservative (false, 0.01f, 11); }
-TEST (CollisionMap, CylinderFootprintsAreConservative5mm) { checkConservative (false, 0.005f, 12); }
-TEST (CollisionMap, SphereFootprintsAreConservative10mm) { checkConservative (true, 0.01f, 13); }
+TEST (CollisionMap, CylinderFootprintsAreConservative10mm)
+{
+  checkConservative (false, 0.01f, 11);
+}
+TEST (CollisionMap, CylinderFootprintsAreConservative5mm)
+{
+  checkConservative (false, 0.005f, 12);
+}
+TEST (CollisionMap, SphereFootprintsAreConservative10mm)
+{
+  checkConservative (true, 0.01f, 13);
+}
 
-TEST (CollisionMap, SphereFootprintsAreConservative5mm) { checkConservative (true, 0.005f, 14); }
+TEST (CollisionMap, SphereFootprintsAreConservative5mm)
+{
+  checkConservative (true, 0.005f, 14);
+}
 
-TEST (CollisionMap, CylinderEntriesHaveAReason10mm) { checkTight (false, 0.01f, 21); }
-TEST (CollisionMap, CylinderEntriesHaveAReason5mm) { checkTight (false, 0.005f, 22); }
-TEST (CollisionMap, SphereEntriesHaveAReason10mm) { checkTight (true, 0.01f, 23); }
-TEST (CollisionMap, ParallelJawEntriesHaveAReason10mm) { checkTight (false, 0.01f, 24, true); }
+TEST (CollisionMap, CylinderEntriesHaveAReason10mm)
+{
+  checkTight (false, 0.01f, 21);
+}
+TEST (CollisionMap, CylinderEntriesHaveAReason5mm)
+{
+  checkTight (false, 0.005f, 22);
+}
+TEST (CollisionMap, SphereEntriesHaveAReason10mm)
+{
+  checkTight (true, 0.01f, 23);
+}
+TEST (CollisionMap, ParallelJawEntriesHaveAReason10mm)
+{
+  checkTight (false, 0.01f, 24, true);
+}
 
 // The symmetry layout's point (issue 3: ≤ 64 MB at 5 mm for the 10 500-sample grid): the
 // tables list each slice posture once per polar bin its footprint covers, so their size does
@@ -267,7 +294,9 @@ TEST (CollisionMap, SaveLoadRoundTrip)
   ASSERT_TRUE (map.save (path));
   pcl::CollisionMap back;
   std::string why;
-  ASSERT_TRUE (pcl::CollisionMap::load (path, pcl::GripperModel::velvetFingers (), smallCylinder (), 0.01f, back, &why)) << why;
+  ASSERT_TRUE (
+    pcl::CollisionMap::load (path, pcl::GripperModel::velvetFingers (), smallCylinder (), 0.01f, back, &why))
+    << why;
   EXPECT_EQ (back.getEntryCount (), map.getEntryCount ());
   EXPECT_EQ (back.getMemoryBytes (), map.getMemoryBytes ());
   EXPECT_EQ (back.getKeyCount (), map.getKeyCount ());
@@ -287,11 +316,14 @@ TEST (CollisionMap, LoadNamesTheMismatch)
   ASSERT_TRUE (map.save (path));
   pcl::CollisionMap back;
   std::string why;
-  EXPECT_FALSE (pcl::CollisionMap::load (path, pcl::GripperModel::parallelJaw (), smallCylinder (), 0.01f, back, &why));
+  EXPECT_FALSE (
+    pcl::CollisionMap::load (path, pcl::GripperModel::parallelJaw (), smallCylinder (), 0.01f, back, &why));
   EXPECT_NE (why.find ("gripper"), std::string::npos) << why;
-  EXPECT_FALSE (pcl::CollisionMap::load (path, pcl::GripperModel::velvetFingers (), smallSphere (), 0.01f, back, &why));
+  EXPECT_FALSE (
+    pcl::CollisionMap::load (path, pcl::GripperModel::velvetFingers (), smallSphere (), 0.01f, back, &why));
   EXPECT_NE (why.find ("primitive"), std::string::npos) << why;
-  EXPECT_FALSE (pcl::CollisionMap::load (path, pcl::GripperModel::velvetFingers (), smallCylinder (), 0.005f, back, &why));
+  EXPECT_FALSE (pcl::CollisionMap::load (path, pcl::GripperModel::velvetFingers (), smallCylinder (), 0.005f,
+                                         back, &why));
   EXPECT_NE (why.find ("resolution"), std::string::npos) << why;
 
   // Truncated.

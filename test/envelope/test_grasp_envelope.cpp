@@ -14,13 +14,14 @@
 using pcl::GraspEnvelope;
 using pcl::GraspEnvelopeFitting;
 using pcl::GraspEnvelopePrimitive;
-using pcl::PrimitiveShape;
-using pcl::parsePrimitiveShape;
 using pcl::GraspSampleState;
 using pcl::IndexBox;
+using pcl::parsePrimitiveShape;
+using pcl::PrimitiveShape;
 using Index = GraspEnvelopePrimitive::Index;
 
-namespace {
+namespace
+{
 
 constexpr float kPi = static_cast<float> (M_PI);
 
@@ -38,7 +39,8 @@ randomPose (std::mt19937& rng)
 {
   std::uniform_real_distribution<float> u (-1.f, 1.f);
   Eigen::Isometry3f pose = Eigen::Isometry3f::Identity ();
-  pose.linear () = Eigen::Quaternionf (u (rng), u (rng), u (rng), u (rng) + 1.5f).normalized ().toRotationMatrix ();
+  pose.linear ()
+    = Eigen::Quaternionf (u (rng), u (rng), u (rng), u (rng) + 1.5f).normalized ().toRotationMatrix ();
   pose.translation () = Eigen::Vector3f (u (rng), u (rng), u (rng));
   return pose;
 }
@@ -171,12 +173,12 @@ TEST (GraspEnvelope, ContainsAgreesWithTheIndexBoxOnEverySample)
         const Index idx = p.gridIndex (l);
         const Eigen::Isometry3f pose = p.sampleMapPose (idx);
         ASSERT_EQ (e.contains (pose, 0.5f), b.contains (idx, p.getDimensions ()))
-          << p.getTypeName () << " seed " << seed << " box " << b.toString () << " sample " << idx[0] << " " << idx[1]
-          << " " << idx[2];
+          << p.getTypeName () << " seed " << seed << " box " << b.toString () << " sample " << idx[0] << " "
+          << idx[1] << " " << idx[2];
         if (b.contains (idx, p.getDimensions ()))
         {
           EXPECT_TRUE (e.satisfiesConstraints (pose, 1e-4f)) << p.getTypeName () << " seed " << seed;
-          EXPECT_FALSE (e.contains (pose, 0.2f));   // q must lie strictly inside (q_min, q_max)
+          EXPECT_FALSE (e.contains (pose, 0.2f)); // q must lie strictly inside (q_min, q_max)
           EXPECT_FALSE (e.contains (pose, 0.95f));
         }
       }
@@ -229,7 +231,8 @@ TEST (GraspEnvelope, ContainedPosesHaveAMemberAsNearestSample)
           if (type == pcl::PrimitiveShape::SPHERE && std::sin (back[2]) * back[0] < 1e-3f)
             continue;
           Eigen::Isometry3f twisted = pose;
-          twisted.linear () = pose.linear () * Eigen::AngleAxisf (0.1f, Eigen::Vector3f::UnitZ ()).toRotationMatrix ();
+          twisted.linear ()
+            = pose.linear () * Eigen::AngleAxisf (0.1f, Eigen::Vector3f::UnitZ ()).toRotationMatrix ();
           EXPECT_FALSE (e.contains (twisted, 0.5f));
           EXPECT_TRUE (e.contains (twisted, 0.5f, 0.2f));
         }
@@ -247,7 +250,7 @@ TEST (GraspEnvelope, ConstraintsAgreeWithTheParameterBounds)
       const GraspEnvelopePrimitive p = posedPrimitive (type, rng);
       IndexBox b = randomBox (p, rng);
       if (seed % 5 == 0)
-        b = box ({b.lo[0], 0, b.lo[2]}, {b.extent[0], 100, b.extent[2]});  // whole ring
+        b = box ({b.lo[0], 0, b.lo[2]}, {b.extent[0], 100, b.extent[2]}); // whole ring
       const GraspEnvelope e = GraspEnvelope::fromBox (p, b, allValid (p));
       std::uniform_real_distribution<float> u (0.f, 1.f);
       int compared = 0;
@@ -261,15 +264,16 @@ TEST (GraspEnvelope, ConstraintsAgreeWithTheParameterBounds)
           v[a] = axis.min - 0.05f * span + 1.1f * span * u (rng);
         }
         if (type == pcl::PrimitiveShape::SPHERE)
-          v[2] = std::clamp (v[2], 0.02f, kPi);  // off the pole, where the sector is not defined by position
+          v[2] = std::clamp (v[2], 0.02f, kPi); // off the pole, where the sector is not defined by position
         const Eigen::Isometry3f pose = p.getPose () * p.poseAtParameters (v);
         const bool clearly_in = e.containsParameters (v, -1e-3f);
         const bool loosely_in = e.containsParameters (v, 1e-3f);
         if (clearly_in != loosely_in)
-          continue;  // within 1e-3 of a bound
+          continue; // within 1e-3 of a bound
         ++compared;
         ASSERT_EQ (e.satisfiesConstraints (pose, 1e-5f), clearly_in)
-          << p.getTypeName () << " seed " << seed << " box " << b.toString () << " parameters " << v.transpose ();
+          << p.getTypeName () << " seed " << seed << " box " << b.toString () << " parameters "
+          << v.transpose ();
       }
       EXPECT_GT (compared, 500);
     }
@@ -278,14 +282,16 @@ TEST (GraspEnvelope, ConstraintsAgreeWithTheParameterBounds)
 TEST (GraspEnvelope, ConstraintTypesMatchTheSectorWidth)
 {
   const GraspEnvelopePrimitive p (pcl::PrimitiveShape::CYLINDER);
-  auto count = [] (const GraspEnvelope& e, pcl::CartesianConstraint::Type t) {
-    return std::count_if (e.constraints.begin (), e.constraints.end (), [t] (const auto& c) { return c.type == t; });
+  auto count = [] (const GraspEnvelope& e, pcl::CartesianConstraint::Type t)
+  {
+    return std::count_if (e.constraints.begin (), e.constraints.end (),
+                          [t] (const auto& c) { return c.type == t; });
   };
   using C = pcl::CartesianConstraint::Type;
   const auto states = allValid (p);
   const GraspEnvelope narrow = GraspEnvelope::fromBox (p, box ({0, 90, 0}, {3, 20, 2}), states);
   EXPECT_EQ (count (narrow, C::DISTANCE_TO_AXIS), 1);
-  EXPECT_EQ (count (narrow, C::PLANE), 4);  // two height planes, two sector planes
+  EXPECT_EQ (count (narrow, C::PLANE), 4); // two height planes, two sector planes
   EXPECT_EQ (count (narrow, C::ANGULAR_SECTOR), 0);
   EXPECT_EQ (count (narrow, C::APPROACH_CONE), 1);
   const GraspEnvelope wide = GraspEnvelope::fromBox (p, box ({0, 90, 0}, {3, 70, 2}), states);
@@ -301,7 +307,8 @@ TEST (GraspEnvelope, ConstraintTypesMatchTheSectorWidth)
   EXPECT_EQ (count (sphere, C::PLANE), 2);
   EXPECT_EQ (count (sphere, C::APPROACH_CONE), 1);
   pcl::CartesianConstraint::Type t;
-  for (C c : {C::PLANE, C::DISTANCE_TO_AXIS, C::DISTANCE_TO_POINT, C::POLAR_ANGLE, C::ANGULAR_SECTOR, C::APPROACH_CONE})
+  for (C c : {C::PLANE, C::DISTANCE_TO_AXIS, C::DISTANCE_TO_POINT, C::POLAR_ANGLE, C::ANGULAR_SECTOR,
+              C::APPROACH_CONE})
   {
     ASSERT_TRUE (pcl::CartesianConstraint::typeFromName (pcl::CartesianConstraint::typeName (c), t));
     EXPECT_EQ (t, c);
@@ -323,8 +330,10 @@ TEST (GraspEnvelopeFitting, NoValidSampleGivesNoEnvelopeAndAReason)
   std::vector<GraspEnvelope> envelopes (2);
   ASSERT_TRUE (fitting.compute (envelopes));
   EXPECT_TRUE (envelopes.empty ());
-  EXPECT_NE (fitting.getReason ().find ("1 with a palm collision"), std::string::npos) << fitting.getReason ();
-  EXPECT_NE (fitting.getReason ().find ("10499 without target contact"), std::string::npos) << fitting.getReason ();
+  EXPECT_NE (fitting.getReason ().find ("1 with a palm collision"), std::string::npos)
+    << fitting.getReason ();
+  EXPECT_NE (fitting.getReason ().find ("10499 without target contact"), std::string::npos)
+    << fitting.getReason ();
   EXPECT_EQ (fitting.getValidCount (), 0u);
 }
 
@@ -362,9 +371,9 @@ TEST (GraspEnvelopeFitting, FindsAPlantedBlockAcrossTheWrapBorder)
   ASSERT_EQ (envelopes.size (), 2u);
   EXPECT_EQ (envelopes[0].index_box, planted);
   EXPECT_EQ (envelopes[0].quality, 360u);
-  EXPECT_FLOAT_EQ (envelopes[0].q_min, 0.104f);  // l % 7 is k, 1 … 4 in the block
+  EXPECT_FLOAT_EQ (envelopes[0].q_min, 0.104f); // l % 7 is k, 1 … 4 in the block
   EXPECT_FLOAT_EQ (envelopes[0].q_max, 0.796f);
-  EXPECT_LT (envelopes[0].parameter_bounds[1][1], envelopes[0].parameter_bounds[1][0]);  // crosses 2π
+  EXPECT_LT (envelopes[0].parameter_bounds[1][1], envelopes[0].parameter_bounds[1][0]); // crosses 2π
   EXPECT_EQ (envelopes[1].rank, 1);
   EXPECT_EQ (envelopes[1].quality, 1u);
   EXPECT_EQ (fitting.getValidCount (), 363u);
@@ -423,13 +432,14 @@ TEST (GraspEnvelopeFitting, ShrinkEqualsExhaustiveSubBoxSearch)
     IndexBox b = randomBox (p, rng);
     const IndexBox fast = GraspEnvelopeFitting::shrinkToCommonOpening (p, states, b);
     const IndexBox exact = pcl::grasp_envelope::reference::shrinkToCommonOpeningExhaustive (p, states, b);
-    ASSERT_EQ (fast, exact) << "seed " << seed << " grid " << n0 << "x" << n1 << "x" << n2 << " box " << b.toString ()
-                            << ": fast " << fast.toString () << ", exhaustive " << exact.toString ();
+    ASSERT_EQ (fast, exact) << "seed " << seed << " grid " << n0 << "x" << n1 << "x" << n2 << " box "
+                            << b.toString () << ": fast " << fast.toString () << ", exhaustive "
+                            << exact.toString ();
     // The result is a sub-box with a common opening.
     EXPECT_NO_THROW (GraspEnvelope::fromBox (p, fast, states)) << "seed " << seed;
     shrunk += fast != b;
   }
-  EXPECT_GT (shrunk, 100);  // the comparison exercised the shrinking, not just the identity
+  EXPECT_GT (shrunk, 100); // the comparison exercised the shrinking, not just the identity
 }
 
 TEST (GraspEnvelopeFitting, TopEnvelopesAreDisjointAndEveryMemberIsValidOverTheEnvelopeOpening)

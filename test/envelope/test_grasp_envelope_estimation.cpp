@@ -4,8 +4,6 @@
 #include <pcl_grasp_envelope/envelope/grasp_envelope_reference.h>
 #include <pcl_grasp_envelope/envelope/point_cloud_occupancy_source.h>
 
-#include "support/cluttered_scene.h"
-
 #include <pcl/common/io.h>
 #include <pcl/exceptions.h>
 
@@ -17,7 +15,10 @@
 #include <map>
 #include <thread>
 
-namespace {
+#include "support/cluttered_scene.h"
+
+namespace
+{
 
 pcl::GraspEnvelopePrimitive
 smallGrid (bool sphere)
@@ -76,8 +77,9 @@ runAgainstReference (unsigned seed, bool sphere, float res, int clutter)
   pcl::GraspEnvelopePrimitive prim = smallGrid (sphere);
   // A little tilt and rotation: the map must not depend on the scene being grid-aligned.
   Eigen::Isometry3f pose = scene.primitive_pose;
-  pose.linear () = (Eigen::AngleAxisf (0.3f * (seed % 7), Eigen::Vector3f::UnitZ ()) *
-                    Eigen::AngleAxisf (0.05f * (seed % 3), Eigen::Vector3f::UnitX ())).toRotationMatrix ();
+  pose.linear () = (Eigen::AngleAxisf (0.3f * (seed % 7), Eigen::Vector3f::UnitZ ())
+                    * Eigen::AngleAxisf (0.05f * (seed % 3), Eigen::Vector3f::UnitX ()))
+                     .toRotationMatrix ();
   prim.setPose (pose);
   const auto map = mapFor (prim, res);
 
@@ -89,8 +91,9 @@ runAgainstReference (unsigned seed, bool sphere, float res, int clutter)
   est.setMaxEnvelopes (3);
   Comparison out;
   EXPECT_TRUE (est.compute (out.envelopes)) << est.getReason ();
-  pcl::grasp_envelope::reference::sampleStatesExhaustive (prim, map->getGripper (), positions (*scene.cloud), targetFlags (*scene.cloud),
-                                          2.f * map->getMargin (), out.exact);
+  pcl::grasp_envelope::reference::sampleStatesExhaustive (prim, map->getGripper (), positions (*scene.cloud),
+                                                          targetFlags (*scene.cloud), 2.f * map->getMargin (),
+                                                          out.exact);
   out.cmp = pcl::grasp_envelope::reference::compareSampleStates (prim, est.getSampleStates (), out.exact);
   return out;
 }
@@ -110,9 +113,10 @@ TEST (GraspEnvelopeEstimation, NoFalseValidSampleOnClutteredScenes)
       for (const float res : {0.01f, 0.005f})
       {
         if (res < 0.009f && seed > 2)
-          continue;  // 5 mm on two scenes keeps the suite fast
+          continue; // 5 mm on two scenes keeps the suite fast
         const Comparison c = runAgainstReference (seed, sphere, res, 4 + static_cast<int> (seed % 4));
-        SCOPED_TRACE (::testing::Message () << "seed " << seed << (sphere ? " sphere " : " cylinder ") << res << " m");
+        SCOPED_TRACE (::testing::Message ()
+                      << "seed " << seed << (sphere ? " sphere " : " cylinder ") << res << " m");
         EXPECT_TRUE (c.cmp.sound ()) << c.cmp.first_problem;
         EXPECT_EQ (c.cmp.false_valid, 0u);
         EXPECT_EQ (c.cmp.interval_escapes, 0u);
@@ -124,9 +128,9 @@ TEST (GraspEnvelopeEstimation, NoFalseValidSampleOnClutteredScenes)
         sum_kept[res] += c.cmp.keptShare ();
         ++runs[res];
         total_ref_valid += c.cmp.reference_valid;
-        std::cout << "[ kept ] seed " << seed << (sphere ? " sphere  " : " cylinder ") << res * 1000 << " mm: fast "
-                  << c.cmp.fast_valid << " / reference " << c.cmp.reference_valid << " valid, kept "
-                  << 100.0 * c.cmp.keptShare () << " %\n";
+        std::cout << "[ kept ] seed " << seed << (sphere ? " sphere  " : " cylinder ") << res * 1000
+                  << " mm: fast " << c.cmp.fast_valid << " / reference " << c.cmp.reference_valid
+                  << " valid, kept " << 100.0 * c.cmp.keptShare () << " %\n";
       }
   for (const auto& [res, n] : runs)
     std::cout << "[ kept ] " << res * 1000 << " mm: mean " << 100.0 * sum_kept[res] / n << " %, worst "
@@ -140,7 +144,8 @@ TEST (GraspEnvelopeEstimation, NoFalseValidSampleOnClutteredScenes)
   EXPECT_GE (worst_kept[0.005f], 0.3);
 }
 
-namespace {
+namespace
+{
 
 // The scene of runAgainstReference, without tilt, for the API tests.
 struct EstimationFixture
@@ -176,8 +181,8 @@ sameStates (const std::vector<pcl::GraspSampleState>& a, const std::vector<pcl::
   if (a.size () != b.size ())
     return false;
   for (std::size_t n = 0; n < a.size (); ++n)
-    if (a[n].valid () != b[n].valid () || a[n].palm_collision != b[n].palm_collision ||
-        a[n].target_contact != b[n].target_contact || a[n].q_min != b[n].q_min || a[n].q_max != b[n].q_max)
+    if (a[n].valid () != b[n].valid () || a[n].palm_collision != b[n].palm_collision
+        || a[n].target_contact != b[n].target_contact || a[n].q_min != b[n].q_min || a[n].q_max != b[n].q_max)
       return false;
   return true;
 }
@@ -328,7 +333,9 @@ TEST (GraspEnvelopeEstimation, ConcurrentEstimatorsOnOneSharedMap)
 {
   const EstimationFixture s = makeSetup (4);
   const pcl::CollisionMap::ConstPtr map = s.map;
-  auto run = [&] (const Eigen::Vector3f& shift, std::vector<pcl::GraspSampleState>& states, std::size_t& quality) {
+  auto run
+    = [&] (const Eigen::Vector3f& shift, std::vector<pcl::GraspSampleState>& states, std::size_t& quality)
+  {
     pcl::GraspEnvelopeEstimation<pcl::PointXYZL> est;
     est.setInputCloud (s.scene.cloud);
     est.setTargetLabel (pcl_ge_test::kTarget);
@@ -364,7 +371,8 @@ TEST (GraspEnvelopeEstimation, ConcurrentEstimatorsOnOneSharedMap)
 TEST (GraspEnvelopeEstimation, BadInputErrorsNameTheProblem)
 {
   const EstimationFixture s = makeSetup (1);
-  auto configured = [&] (pcl::GraspEnvelopeEstimation<pcl::PointXYZL>& est) {
+  auto configured = [&] (pcl::GraspEnvelopeEstimation<pcl::PointXYZL>& est)
+  {
     est.setInputCloud (s.scene.cloud);
     est.setTargetLabel (pcl_ge_test::kTarget);
     est.setPrimitive (s.primitive);
@@ -391,7 +399,7 @@ TEST (GraspEnvelopeEstimation, BadInputErrorsNameTheProblem)
     pcl::GraspEnvelopeEstimation<pcl::PointXYZL> est;
     configured (est);
     Eigen::Isometry3f bad = s.primitive.getPose ();
-    bad.linear () (0, 1) += 0.2f;  // not orthonormal
+    bad.linear () (0, 1) += 0.2f; // not orthonormal
     EXPECT_FALSE (est.setPrimitivePose (bad));
     EXPECT_NE (est.getReason ().find ("rigid"), std::string::npos) << est.getReason ();
     pcl::GraspEnvelopePrimitive p = s.primitive;
@@ -450,7 +458,8 @@ TEST (GraspEnvelopeEstimation, EmptyResultsCarryAReason)
 {
   const EstimationFixture s = makeSetup (1);
   std::vector<pcl::GraspEnvelope> envs;
-  auto expectEmpty = [&] (pcl::GraspEnvelopeEstimation<pcl::PointXYZL>& est, const char* what) {
+  auto expectEmpty = [&] (pcl::GraspEnvelopeEstimation<pcl::PointXYZL>& est, const char* what)
+  {
     SCOPED_TRACE (what);
     est.setPrimitive (s.primitive);
     est.setCollisionMap (s.map);
@@ -481,7 +490,7 @@ TEST (GraspEnvelopeEstimation, EmptyResultsCarryAReason)
   {
     pcl::GraspEnvelopeEstimation<pcl::PointXYZL> est;
     est.setInputCloud (s.scene.cloud);
-    est.setTargetLabel (99);  // no such object
+    est.setTargetLabel (99); // no such object
     expectEmpty (est, "target label absent");
   }
   {

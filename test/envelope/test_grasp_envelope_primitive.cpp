@@ -11,10 +11,11 @@
 
 using pcl::GraspEnvelopeAxis;
 using pcl::GraspEnvelopePrimitive;
-using pcl::PrimitiveShape;
 using pcl::parsePrimitiveShape;
+using pcl::PrimitiveShape;
 
-namespace {
+namespace
+{
 
 constexpr float kPi = static_cast<float> (M_PI);
 
@@ -37,7 +38,7 @@ TEST (GraspEnvelopeAxis, ValuesOnPlainAndWrapAxes)
   const GraspEnvelopeAxis a ("alpha", 0.f, 2.f * kPi, 100, true);
   EXPECT_FLOAT_EQ (a.value (0), 0.f);
   EXPECT_NEAR (a.value (99), 2.f * kPi * 99.f / 100.f, 1e-6f);
-  EXPECT_FLOAT_EQ (a.value (100), a.value (0));  // wraps
+  EXPECT_FLOAT_EQ (a.value (100), a.value (0)); // wraps
   EXPECT_FLOAT_EQ (a.value (-1), a.value (99));
   const GraspEnvelopeAxis one ("d", 0.2f, 0.2f, 1, false);
   EXPECT_FLOAT_EQ (one.value (0), 0.2f);
@@ -123,9 +124,10 @@ TEST (GraspEnvelopePrimitive, CylinderSamplePosesFollowTheConvention)
     const Eigen::Isometry3f g = p.samplePose (idx);
     const Eigen::Vector3f radial (std::cos (alpha), std::sin (alpha), 0.f);
     EXPECT_TRUE (g.translation ().isApprox (d * radial + Eigen::Vector3f (0, 0, h), 1e-5f));
-    EXPECT_TRUE (g.linear ().col (2).isApprox (-radial, 1e-5f));                                    // z = −r̂
-    EXPECT_TRUE (g.linear ().col (1).isApprox (Eigen::Vector3f (-std::sin (alpha), std::cos (alpha), 0), 1e-5f));
-    EXPECT_LT ((g.linear ().col (0) - Eigen::Vector3f::UnitZ ()).norm (), 1e-5f);                  // x = primitive z
+    EXPECT_TRUE (g.linear ().col (2).isApprox (-radial, 1e-5f)); // z = −r̂
+    EXPECT_TRUE (
+      g.linear ().col (1).isApprox (Eigen::Vector3f (-std::sin (alpha), std::cos (alpha), 0), 1e-5f));
+    EXPECT_LT ((g.linear ().col (0) - Eigen::Vector3f::UnitZ ()).norm (), 1e-5f); // x = primitive z
     expectRotation (g.linear ());
     // The approach axis passes through the primitive's axis.
     const Eigen::Vector3f foot = g.translation () + d * g.linear ().col (2);
@@ -144,15 +146,16 @@ TEST (GraspEnvelopePrimitive, SphereSamplePosesFollowTheConvention)
                                             static_cast<int> (rng () % 9)};
     const Eigen::Vector3f v = p.parameters (idx);
     const float r = v[0], phi = v[1], theta = v[2];
-    const Eigen::Vector3f n (std::sin (theta) * std::cos (phi), std::sin (theta) * std::sin (phi), std::cos (theta));
+    const Eigen::Vector3f n (std::sin (theta) * std::cos (phi), std::sin (theta) * std::sin (phi),
+                             std::cos (theta));
     const Eigen::Isometry3f g = p.samplePose (idx);
     EXPECT_TRUE (g.translation ().isApprox (r * n, 1e-5f));
     EXPECT_TRUE (g.linear ().col (2).isApprox (-n, 1e-5f));
     EXPECT_TRUE (g.linear ().col (1).isApprox (Eigen::Vector3f (-std::sin (phi), std::cos (phi), 0), 1e-5f));
-    EXPECT_NEAR (g.linear ().col (1).z (), 0.f, 1e-6f);  // y stays horizontal
+    EXPECT_NEAR (g.linear ().col (1).z (), 0.f, 1e-6f); // y stays horizontal
     EXPECT_TRUE (g.linear ().col (0).isApprox (g.linear ().col (1).cross (g.linear ().col (2)), 1e-5f));
     expectRotation (g.linear ());
-    EXPECT_NEAR ((g.translation () + r * g.linear ().col (2)).norm (), 0.f, 1e-5f);  // aims at the centre
+    EXPECT_NEAR ((g.translation () + r * g.linear ().col (2)).norm (), 0.f, 1e-5f); // aims at the centre
   }
 }
 
@@ -180,12 +183,13 @@ TEST (GraspEnvelopePrimitive, RejectsNonRigidPose)
   Eigen::Isometry3f nan_pose = Eigen::Isometry3f::Identity ();
   nan_pose.translation ().x () = NAN;
   EXPECT_THROW (p.setPose (nan_pose), pcl::BadArgumentException);
-  EXPECT_TRUE (p.getPose ().matrix ().isIdentity ());  // unchanged
+  EXPECT_TRUE (p.getPose ().matrix ().isIdentity ()); // unchanged
 }
 
 TEST (GraspEnvelopePrimitive, RejectsBadAxesWithClearErrors)
 {
-  auto message = [] (auto&& f) {
+  auto message = [] (auto&& f)
+  {
     try
     {
       f ();
@@ -196,22 +200,29 @@ TEST (GraspEnvelopePrimitive, RejectsBadAxesWithClearErrors)
     }
     return std::string ("no exception");
   };
-  EXPECT_NE (message ([] { GraspEnvelopePrimitive::cylinder (0.1f, 0.3f, 0); }).find ("0 samples"), std::string::npos);
-  EXPECT_NE (message ([] { GraspEnvelopePrimitive::cylinder (0.1f, 0.3f, 15, 0); }).find ("alpha"), std::string::npos);
-  EXPECT_NE (message ([] { GraspEnvelopePrimitive::cylinder (0.3f, 0.1f); }).find ("min 0.3 > max 0.1"), std::string::npos);
-  EXPECT_NE (message ([] { GraspEnvelopePrimitive::cylinder (-0.1f, 0.3f); }).find ("negative"), std::string::npos);
+  EXPECT_NE (message ([] { GraspEnvelopePrimitive::cylinder (0.1f, 0.3f, 0); }).find ("0 samples"),
+             std::string::npos);
+  EXPECT_NE (message ([] { GraspEnvelopePrimitive::cylinder (0.1f, 0.3f, 15, 0); }).find ("alpha"),
+             std::string::npos);
+  EXPECT_NE (message ([] { GraspEnvelopePrimitive::cylinder (0.3f, 0.1f); }).find ("min 0.3 > max 0.1"),
+             std::string::npos);
+  EXPECT_NE (message ([] { GraspEnvelopePrimitive::cylinder (-0.1f, 0.3f); }).find ("negative"),
+             std::string::npos);
   EXPECT_NE (message ([] { GraspEnvelopePrimitive::sphere (0.1f, 0.3f, 15, 100, 0.f, 4.f); }).find ("theta"),
              std::string::npos);
   GraspEnvelopePrimitive p;
-  EXPECT_NE (message ([&] { p.setAxis (2, GraspEnvelopeAxis ("h", -0.1f, 0.1f, 7, true)); }).find ("cannot wrap"),
-             std::string::npos);
-  EXPECT_NE (message ([&] { p.setAxis (1, GraspEnvelopeAxis ("alpha", 0.f, 3.f, 7, true)); }).find ("span 2π"),
-             std::string::npos);
-  EXPECT_NE (message ([&] { p.setAxis (0, GraspEnvelopeAxis ("r", 0.1f, 0.2f, 7, false)); }).find ("named 'd'"),
-             std::string::npos);
+  EXPECT_NE (
+    message ([&] { p.setAxis (2, GraspEnvelopeAxis ("h", -0.1f, 0.1f, 7, true)); }).find ("cannot wrap"),
+    std::string::npos);
+  EXPECT_NE (
+    message ([&] { p.setAxis (1, GraspEnvelopeAxis ("alpha", 0.f, 3.f, 7, true)); }).find ("span 2π"),
+    std::string::npos);
+  EXPECT_NE (
+    message ([&] { p.setAxis (0, GraspEnvelopeAxis ("r", 0.1f, 0.2f, 7, false)); }).find ("named 'd'"),
+    std::string::npos);
   EXPECT_THROW (p.setAxis (3, GraspEnvelopeAxis ("", 0.1f, 0.2f, 7, false)), pcl::BadArgumentException);
   EXPECT_THROW (p.getAxis (-1), pcl::BadArgumentException);
-  EXPECT_EQ (p.size (), 10500u);  // unchanged by the failed calls
+  EXPECT_EQ (p.size (), 10500u); // unchanged by the failed calls
   // A plain (non-wrapping) partial angular range is allowed.
   p.setAxis (1, GraspEnvelopeAxis ("", 0.f, kPi, 11, false));
   EXPECT_EQ (p.getAxis (1).name, "alpha");

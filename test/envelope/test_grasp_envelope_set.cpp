@@ -13,13 +13,14 @@
 using pcl::GraspEnvelope;
 using pcl::GraspEnvelopeFitting;
 using pcl::GraspEnvelopePrimitive;
-using pcl::PrimitiveShape;
-using pcl::parsePrimitiveShape;
 using pcl::GraspEnvelopeSet;
 using pcl::GraspSampleState;
+using pcl::parsePrimitiveShape;
+using pcl::PrimitiveShape;
 using json = nlohmann::json;
 
-namespace {
+namespace
+{
 
 // A set from the fitting: a block crossing the α border and a few smaller ones.
 GraspEnvelopeSet
@@ -27,7 +28,8 @@ exampleSet (PrimitiveShape type = PrimitiveShape::CYLINDER)
 {
   GraspEnvelopePrimitive p (type);
   Eigen::Isometry3f pose = Eigen::Isometry3f::Identity ();
-  pose.linear () = Eigen::AngleAxisf (0.4f, Eigen::Vector3f (0.2f, 1.f, 0.3f).normalized ()).toRotationMatrix ();
+  pose.linear ()
+    = Eigen::AngleAxisf (0.4f, Eigen::Vector3f (0.2f, 1.f, 0.3f).normalized ()).toRotationMatrix ();
   pose.translation () = Eigen::Vector3f (0.8f, -0.25f, 0.7f);
   p.setPose (pose);
   std::vector<GraspSampleState> states (p.size (), GraspSampleState (1.f));
@@ -94,8 +96,8 @@ expectSameSet (const GraspEnvelopeSet& a, const GraspEnvelopeSet& b)
       EXPECT_EQ (cx.type, cy.type);
       EXPECT_EQ (cx.upper, cy.upper) << name;
       if (cx.type != T::DISTANCE_TO_POINT)
-        EXPECT_TRUE (cx.direction.isApprox (cy.direction, 1e-6f)) << name << ": " << cx.direction.transpose ()
-                                                                   << " vs " << cy.direction.transpose ();
+        EXPECT_TRUE (cx.direction.isApprox (cy.direction, 1e-6f))
+          << name << ": " << cx.direction.transpose () << " vs " << cy.direction.transpose ();
       if (cx.type == T::ANGULAR_SECTOR)
         EXPECT_TRUE (cx.reference.isApprox (cy.reference, 1e-6f)) << name;
       if (cx.type != T::PLANE && cx.type != T::APPROACH_CONE)
@@ -182,7 +184,7 @@ TEST (GraspEnvelopeSet, DocumentHasTheDesignFields)
   EXPECT_EQ (j["primitive"]["type"], "cylinder");
   EXPECT_EQ (j["primitive"]["pose"].size (), 7u);
   EXPECT_EQ (j["primitive"]["axes"][0]["name"], "d");
-  EXPECT_EQ (j["primitive"]["axes"][0]["min"], 0.1);  // written in shortest form
+  EXPECT_EQ (j["primitive"]["axes"][0]["min"], 0.1); // written in shortest form
   EXPECT_EQ (j["primitive"]["axes"][1]["samples"], 100);
   EXPECT_EQ (j["primitive"]["axes"][1]["wrap"], true);
   EXPECT_EQ (j["gripper"]["name"], "velvet_fingers");
@@ -237,7 +239,7 @@ TEST (GraspEnvelopeSet, ReaderRejectsBadDocumentsNamingTheProblem)
   const std::string good = exampleSet ().toJson ();
   struct Case
   {
-    const char* expected;  // a part of the message
+    const char* expected; // a part of the message
     std::function<void (json&)> edit;
   };
   const std::vector<Case> cases = {
@@ -245,7 +247,12 @@ TEST (GraspEnvelopeSet, ReaderRejectsBadDocumentsNamingTheProblem)
     {"\"frame\"", [] (json& j) { j["frame"] = "camera"; }},
     {"\"primitive.type\" is \"cone\"", [] (json& j) { j["primitive"]["type"] = "cone"; }},
     {"0 samples", [] (json& j) { j["primitive"]["axes"][2]["samples"] = 0; }},
-    {"min 0.3 > max 0.1", [] (json& j) { j["primitive"]["axes"][0]["min"] = 0.3; j["primitive"]["axes"][0]["max"] = 0.1; }},
+    {"min 0.3 > max 0.1",
+     [] (json& j)
+     {
+       j["primitive"]["axes"][0]["min"] = 0.3;
+       j["primitive"]["axes"][0]["max"] = 0.1;
+     }},
     {"named 'alpha'", [] (json& j) { j["primitive"]["axes"][1]["name"] = "phi"; }},
     {"quaternion", [] (json& j) { j["primitive"]["pose"][6] = 3.0; }},
     {"\"primitive.pose\" must have 7", [] (json& j) { j["primitive"]["pose"].erase (0); }},
@@ -253,7 +260,9 @@ TEST (GraspEnvelopeSet, ReaderRejectsBadDocumentsNamingTheProblem)
     {"\"map_resolution\" is negative", [] (json& j) { j["map_resolution"] = -0.01; }},
     {"\"map_resolution\" is missing", [] (json& j) { j.erase ("map_resolution"); }},
     {"outside the grid along 'h'", [] (json& j) { j["envelopes"][0]["index_box"]["hi"][2] = 7; }},
-    {"hi < lo along 'd'", [] (json& j) {
+    {"hi < lo along 'd'",
+     [] (json& j)
+     {
        j["envelopes"][0]["index_box"]["lo"][0] = 5;
        j["envelopes"][0]["index_box"]["hi"][0] = 2;
      }},
@@ -261,14 +270,20 @@ TEST (GraspEnvelopeSet, ReaderRejectsBadDocumentsNamingTheProblem)
     {"q_min", [] (json& j) { j["envelopes"][1]["q_min"] = 2.0; }},
     {"exceeds the box volume", [] (json& j) { j["envelopes"][2]["quality"] = 100000; }},
     {"lists", [] (json& j) { j["envelopes"][0]["samples"].erase (3); }},
-    {"not inside the envelope's index box", [] (json& j) { j["envelopes"][0]["samples"][0]["index"] = {0, 50, 0}; }},
-    {"listed twice", [] (json& j) { j["envelopes"][0]["samples"][1]["index"] = j["envelopes"][0]["samples"][0]["index"]; }},
-    {"not the primitive's sample pose", [] (json& j) { j["envelopes"][0]["samples"][0]["pose"][0] = 5.0; }},
-    {"does not contain the envelope's", [] (json& j) {
-       j["envelopes"][0]["samples"][0]["q_max"] = j["envelopes"][0]["q_max"].get<double> () - 0.01;
+    {"not inside the envelope's index box",
+     [] (json& j) {
+       j["envelopes"][0]["samples"][0]["index"] = {0, 50, 0};
      }},
-    {"\"envelopes[0].constraints[0].type\" is unknown", [] (json& j) { j["envelopes"][0]["constraints"][0]["type"] = "torus"; }},
-    {"unit vector", [] (json& j) {
+    {"listed twice",
+     [] (json& j) { j["envelopes"][0]["samples"][1]["index"] = j["envelopes"][0]["samples"][0]["index"]; }},
+    {"not the primitive's sample pose", [] (json& j) { j["envelopes"][0]["samples"][0]["pose"][0] = 5.0; }},
+    {"does not contain the envelope's", [] (json& j)
+     { j["envelopes"][0]["samples"][0]["q_max"] = j["envelopes"][0]["q_max"].get<double> () - 0.01; }},
+    {"\"envelopes[0].constraints[0].type\" is unknown",
+     [] (json& j) { j["envelopes"][0]["constraints"][0]["type"] = "torus"; }},
+    {"unit vector",
+     [] (json& j)
+     {
        for (auto& c : j["envelopes"][0]["constraints"])
          if (c["type"] == "plane")
            c["normal"] = {0.0, 0.0, 2.0};
@@ -277,20 +292,27 @@ TEST (GraspEnvelopeSet, ReaderRejectsBadDocumentsNamingTheProblem)
     {"\"envelopes[1].rank\" is missing", [] (json& j) { j["envelopes"][1].erase ("rank"); }},
     {"\"envelopes[1].rank\" is 0, expected 1", [] (json& j) { j["envelopes"][1]["rank"] = 0; }},
     {"outside the gripper's openings", [] (json& j) { j["envelopes"][0]["q_max"] = 1.5; }},
-    {"\"envelopes[0].samples[2].\" has an opening interval outside", [] (json& j) {
-       j["envelopes"][0]["samples"][2]["q_min"] = -0.2;
-     }},
+    {"\"envelopes[0].samples[2].\" has an opening interval outside",
+     [] (json& j) { j["envelopes"][0]["samples"][2]["q_min"] = -0.2; }},
     // Mismatches between the parts of a document: envelopes of another primitive pose, grid
     // or gripper.
-    {"\"envelopes[0].samples[0].pose\" is not the primitive's sample pose", [] (json& j) {
-       j["primitive"]["pose"][2] = j["primitive"]["pose"][2].get<double> () + 0.05;
-     }},
+    {"\"envelopes[0].samples[0].pose\" is not the primitive's sample pose",
+     [] (json& j) { j["primitive"]["pose"][2] = j["primitive"]["pose"][2].get<double> () + 0.05; }},
     {"\"envelopes[0].bounds.d\"", [] (json& j) { j["primitive"]["axes"][0]["max"] = 0.35; }},
     {"outside the grid along 'd'", [] (json& j) { j["primitive"]["axes"][0]["samples"] = 10; }},
     {"outside the gripper's openings", [] (json& j) { j["gripper"]["q_open"] = 0.5; }},
-    {"hi < lo along 'alpha', which does not wrap", [] (json& j) { j["primitive"]["axes"][1]["wrap"] = false; j["primitive"]["axes"][1]["max"] = 6.0; }},
-    {"\"envelopes[0].samples[0].pose\": the quaternion", [] (json& j) { j["envelopes"][0]["samples"][0]["pose"][3] = 4.0; }},
-    {"\"envelopes[0].samples[0].index\" must have 3 integers", [] (json& j) { j["envelopes"][0]["samples"][0]["index"] = {1.5, 2, 3}; }},
+    {"hi < lo along 'alpha', which does not wrap",
+     [] (json& j)
+     {
+       j["primitive"]["axes"][1]["wrap"] = false;
+       j["primitive"]["axes"][1]["max"] = 6.0;
+     }},
+    {"\"envelopes[0].samples[0].pose\": the quaternion",
+     [] (json& j) { j["envelopes"][0]["samples"][0]["pose"][3] = 4.0; }},
+    {"\"envelopes[0].samples[0].index\" must have 3 integers",
+     [] (json& j) {
+       j["envelopes"][0]["samples"][0]["index"] = {1.5, 2, 3};
+     }},
     {"\"envelopes\" is missing", [] (json& j) { j.erase ("envelopes"); }},
     {"\"gripper\": gripper JSON: finger length", [] (json& j) { j["gripper"]["finger"]["length"] = -0.1; }},
   };
@@ -301,12 +323,14 @@ TEST (GraspEnvelopeSet, ReaderRejectsBadDocumentsNamingTheProblem)
     GraspEnvelopeSet out;
     out.map_resolution = 42.f;
     std::string why;
-    EXPECT_FALSE (GraspEnvelopeSet::fromJson (j.dump (), out, &why)) << "accepted an edit expecting: " << c.expected;
+    EXPECT_FALSE (GraspEnvelopeSet::fromJson (j.dump (), out, &why))
+      << "accepted an edit expecting: " << c.expected;
     EXPECT_NE (why.find (c.expected), std::string::npos) << "expected \"" << c.expected << "\" in: " << why;
-    EXPECT_EQ (out.map_resolution, 42.f);  // untouched
+    EXPECT_EQ (out.map_resolution, 42.f); // untouched
   }
   // Not JSON at all, truncated, or not an object.
-  for (const std::string& text : {std::string ("hello"), good.substr (0, good.size () / 2), std::string ("[1, 2]")})
+  for (const std::string& text :
+       {std::string ("hello"), good.substr (0, good.size () / 2), std::string ("[1, 2]")})
   {
     GraspEnvelopeSet out;
     std::string why;

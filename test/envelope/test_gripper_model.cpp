@@ -9,7 +9,8 @@
 #include <fstream>
 #include <random>
 
-namespace {
+namespace
+{
 
 bool
 coveredAt (const pcl::GripperModel& g, const Eigen::Vector3f& p, float q, float margin)
@@ -139,10 +140,10 @@ TEST (GripperModel, CoverIntervalsMatchDenseOpeningScan)
         // Tolerances absorb float rounding at interval ends only.
         if (dense)
           ASSERT_TRUE (inIntervals (iv, q, 1e-4f))
-              << g.getName () << " seed " << seed << " point " << p.transpose () << " q " << q;
+            << g.getName () << " seed " << seed << " point " << p.transpose () << " q " << q;
         else if (inIntervals (iv, q, -1e-3f))
-          ADD_FAILURE () << g.getName () << " seed " << seed << " point " << p.transpose ()
-                         << " q " << q << " is inside an interval but not covered";
+          ADD_FAILURE () << g.getName () << " seed " << seed << " point " << p.transpose () << " q " << q
+                         << " is inside an interval but not covered";
       }
     }
     EXPECT_GT (covered_points, 100) << g.getName ();

@@ -15,7 +15,8 @@ using Dims = std::array<int, 3>;
 using Wrap = std::array<bool, 3>;
 using Mask = std::vector<std::uint8_t>;
 
-namespace {
+namespace
+{
 
 std::size_t
 at (const Dims& d, int i, int j, int k)
@@ -83,7 +84,7 @@ TEST (MaxVolumeBox, EmptyGridHasNoBox)
   search.setInputMask (Mask (60, 0));
   IndexBox b = box ({1, 1, 1}, {1, 1, 1});
   EXPECT_FALSE (search.compute (b));
-  EXPECT_EQ (b, box ({1, 1, 1}, {1, 1, 1}));  // untouched
+  EXPECT_EQ (b, box ({1, 1, 1}, {1, 1, 1})); // untouched
   std::vector<IndexBox> top;
   EXPECT_EQ (search.computeTop (5, top), 0u);
   EXPECT_TRUE (top.empty ());
@@ -117,7 +118,7 @@ TEST (MaxVolumeBox, CrossesWrapBorder)
   const IndexBox wrapped = fastBest (d, {false, true, false}, mask);
   EXPECT_EQ (wrapped, box ({0, 17, 0}, {3, 7, 2}));
   EXPECT_TRUE (wrapped.crossesBorder (1, d));
-  EXPECT_EQ (wrapped.hi (d)[1], 3);  // hi < lo: the box crosses the border
+  EXPECT_EQ (wrapped.hi (d)[1], 3); // hi < lo: the box crosses the border
   EXPECT_TRUE (wrapped.contains ({1, 0, 1}, d));
   EXPECT_TRUE (wrapped.contains ({1, 19, 1}, d));
   EXPECT_FALSE (wrapped.contains ({1, 10, 1}, d));
@@ -215,7 +216,8 @@ TEST (MaxVolumeBox, TopBoxesAreDisjointAndNonIncreasing)
         for (int k = 0; k < d[2]; ++k)
           if (top[n].contains ({i, j, k}, d))
           {
-            EXPECT_EQ (owner[at (d, i, j, k)], -1) << "boxes " << owner[at (d, i, j, k)] << " and " << n << " overlap";
+            EXPECT_EQ (owner[at (d, i, j, k)], -1)
+              << "boxes " << owner[at (d, i, j, k)] << " and " << n << " overlap";
             owner[at (d, i, j, k)] = static_cast<int> (n);
           }
   }
@@ -237,7 +239,7 @@ TEST (MaxVolumeBox, EqualsExhaustiveSearchOnRandomGrids)
     for (int a = 0; a < 3; ++a)
       d[a] = 1 + static_cast<int> (rng () % 7);
     if (seed % 10 == 0)
-      d[rng () % 3] = 60 + static_cast<int> (rng () % 20);  // a long axis, multi-word on 65+
+      d[rng () % 3] = 60 + static_cast<int> (rng () % 20); // a long axis, multi-word on 65+
     const Wrap w{(rng () & 1) != 0, (rng () & 1) != 0, (rng () & 1) != 0};
     const double density = densities[rng () % 6];
     std::uniform_real_distribution<double> u (0.0, 1.0);
@@ -267,8 +269,8 @@ TEST (MaxVolumeBox, EqualsExhaustiveSearchOnRandomGrids)
     if (found_ref)
     {
       ASSERT_EQ (actual, expected) << "seed " << seed << ": fast " << actual.toString () << " volume "
-                                   << actual.volume () << ", exhaustive " << expected.toString () << " volume "
-                                   << expected.volume () << "\n"
+                                   << actual.volume () << ", exhaustive " << expected.toString ()
+                                   << " volume " << expected.volume () << "\n"
                                    << describe (d, w, mask);
       ASSERT_TRUE (allValid (d, mask, actual)) << "seed " << seed;
       ASSERT_TRUE (actual.isValid (d, w)) << "seed " << seed;
@@ -294,7 +296,7 @@ TEST (MaxVolumeBox, RejectsBadInput)
   EXPECT_THROW (MaxVolumeBox ({1 << 11, 1 << 11, 1 << 11}, {false, false, false}), pcl::BadArgumentException);
   MaxVolumeBox search ({3, 4, 5}, {false, true, false});
   IndexBox b;
-  EXPECT_THROW (search.compute (b), pcl::BadArgumentException);  // no mask yet
+  EXPECT_THROW (search.compute (b), pcl::BadArgumentException); // no mask yet
   try
   {
     search.setInputMask (Mask (59, 1));
@@ -306,8 +308,9 @@ TEST (MaxVolumeBox, RejectsBadInput)
   }
   MaxVolumeBox unset;
   EXPECT_THROW (unset.setInputMask (Mask (1, 1)), pcl::BadArgumentException);
-  EXPECT_THROW (pcl::grasp_envelope::reference::maxVolumeBoxExhaustive ({3, 4, 5}, {false, false, false}, Mask (3, 1), b),
-                pcl::BadArgumentException);
+  EXPECT_THROW (
+    pcl::grasp_envelope::reference::maxVolumeBoxExhaustive ({3, 4, 5}, {false, false, false}, Mask (3, 1), b),
+    pcl::BadArgumentException);
 }
 
 TEST (IndexBox, ValidityNamesTheProblem)

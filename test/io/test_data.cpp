@@ -1,7 +1,5 @@
 // Smoke test of the real data in ../shared/data: every PCD loads with PCL and its header
 // matches what the folder's SOURCE.md says.
-#include "support/test_data_path.h"
-
 #include <pcl_grasp_envelope/io/pcd_inspection.h>
 
 #include <pcl/io/pcd_io.h>
@@ -13,13 +11,16 @@
 #include <filesystem>
 #include <regex>
 
-namespace {
+#include "support/test_data_path.h"
+
+namespace
+{
 
 struct Expectation
 {
-  const char* pattern;   // regex on the path relative to the data root
+  const char* pattern; // regex on the path relative to the data root
   const char* fields;
-  unsigned width;        // 0: any (unorganized clouds of varying size)
+  unsigned width; // 0: any (unorganized clouds of varying size)
   unsigned height;
 };
 

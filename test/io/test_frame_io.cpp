@@ -1,10 +1,8 @@
 // SensorFrame and pose readers: depth PNGs, TUM and 4 x 4 pose files, PCD / depth-PNG frame sequences.
-#include <support/test_data_path.h>
-
+#include <pcl_grasp_envelope/common/pose_utils.h>
 #include <pcl_grasp_envelope/io/depth_image.h>
 #include <pcl_grasp_envelope/io/frame_sequence.h>
 #include <pcl_grasp_envelope/io/pose_io.h>
-#include <pcl_grasp_envelope/common/pose_utils.h>
 
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
@@ -15,10 +13,12 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <support/test_data_path.h>
 
 namespace fs = std::filesystem;
 
-namespace {
+namespace
+{
 
 // A fresh, empty directory under the build tree for one test.
 std::string
@@ -66,7 +66,7 @@ randomDepth (int w, int h, unsigned seed)
 TEST (DepthPNG, RoundTripIsLossless)
 {
   const std::string dir = scratchDir ("png_round_trip");
-  const pcl::RawDepthImage img = randomDepth (37, 21, 7);  // odd sizes, full 16-bit range
+  const pcl::RawDepthImage img = randomDepth (37, 21, 7); // odd sizes, full 16-bit range
   std::string why;
   ASSERT_TRUE (pcl::writeDepthPNG (dir + "/d.png", img, &why)) << why;
   pcl::RawDepthImage back;
@@ -125,10 +125,10 @@ TEST (DepthPNG, EmptyImageIsNotWritten)
 TEST (DepthImageToCloud, BackProjectsAndMarksInvalidPixels)
 {
   const pcl::CameraIntrinsics k (100.f, 110.f, 2.f, 1.5f, 4, 3);
-  pcl::RawDepthImage img (4, 3, 2000);  // 2 m at 1000 units per metre
+  pcl::RawDepthImage img (4, 3, 2000); // 2 m at 1000 units per metre
   img.at (1, 1) = 0;
   img.at (2, 1) = 65535;
-  img.at (3, 2) = 5000;  // 5 m: beyond the 4 m limit below
+  img.at (3, 2) = 5000; // 5 m: beyond the 4 m limit below
   pcl::PointCloud<pcl::PointXYZRGBL> cloud;
   std::string why;
   ASSERT_TRUE (pcl::depthImageToCloud (img, k, 1000.f, cloud, &why, 4.f)) << why;
@@ -148,11 +148,12 @@ TEST (DepthImageToCloud, SizeMismatchIsAnError)
 {
   pcl::PointCloud<pcl::PointXYZ> cloud;
   std::string why;
-  EXPECT_FALSE (pcl::depthImageToCloud (pcl::RawDepthImage (640, 480), pcl::CameraIntrinsics (500, 500, 160, 120, 320, 240),
-                                        1000.f, cloud, &why));
+  EXPECT_FALSE (pcl::depthImageToCloud (pcl::RawDepthImage (640, 480),
+                                        pcl::CameraIntrinsics (500, 500, 160, 120, 320, 240), 1000.f, cloud,
+                                        &why));
   EXPECT_NE (why.find ("640 x 480"), std::string::npos) << why;
-  EXPECT_FALSE (pcl::depthImageToCloud (pcl::RawDepthImage (320, 240), pcl::CameraIntrinsics (500, 500, 160, 120, 320, 240),
-                                        0.f, cloud, &why));
+  EXPECT_FALSE (pcl::depthImageToCloud (
+    pcl::RawDepthImage (320, 240), pcl::CameraIntrinsics (500, 500, 160, 120, 320, 240), 0.f, cloud, &why));
   EXPECT_NE (why.find ("depth scale"), std::string::npos) << why;
 }
 
@@ -190,7 +191,8 @@ TEST (TUMPoses, RoundTripKeepsPosesAndTimestamps)
   for (std::size_t i = 0; i < poses.size (); ++i)
   {
     EXPECT_NEAR (back[i].timestamp, poses[i].timestamp, 1e-6);
-    EXPECT_TRUE (back[i].camera_to_map.matrix ().isApprox (poses[i].camera_to_map.matrix (), 1e-5f)) << "pose " << i;
+    EXPECT_TRUE (back[i].camera_to_map.matrix ().isApprox (poses[i].camera_to_map.matrix (), 1e-5f))
+      << "pose " << i;
   }
 }
 
@@ -218,7 +220,7 @@ TEST (TUMPoses, MalformedLineNamesFileAndLine)
   writeText (path, "1 0 0 0 0 0 0 1\n2 0 0 zero 0 0 0 1\n");
   EXPECT_FALSE (pcl::readTUMPoses (path, poses, &why));
   EXPECT_NE (why.find (path + ":2"), std::string::npos) << why;
-  writeText (path, "1 0 0 0 0 0 0 3\n");  // quaternion norm 3: not a rotation
+  writeText (path, "1 0 0 0 0 0 0 3\n"); // quaternion norm 3: not a rotation
   EXPECT_FALSE (pcl::readTUMPoses (path, poses, &why));
   EXPECT_NE (why.find (path + ":1"), std::string::npos) << why;
   EXPECT_FALSE (pcl::readTUMPoses (path + ".missing", poses, &why));
@@ -257,8 +259,9 @@ TEST (PoseMatrixFile, ReadsSevenScenesPose)
   PCL_GE_REQUIRE_DATA ("7scenes_redkitchen/frames/frame-000000.pose.txt");
   Eigen::Isometry3f pose;
   std::string why;
-  ASSERT_TRUE (pcl::readPoseMatrixFile (pcl_ge_test::dataPath ("7scenes_redkitchen/frames/frame-000000.pose.txt"), pose,
-                                        &why)) << why;
+  ASSERT_TRUE (pcl::readPoseMatrixFile (
+    pcl_ge_test::dataPath ("7scenes_redkitchen/frames/frame-000000.pose.txt"), pose, &why))
+    << why;
   EXPECT_NEAR (pose (0, 0), 0.9093129f, 1e-6f);
   EXPECT_NEAR (pose (0, 3), -0.34045634f, 1e-6f);
   EXPECT_NEAR (pose (2, 3), 0.29656917f, 1e-6f);
@@ -274,8 +277,8 @@ TEST (FrameSequence, SevenScenesDepthDirectoryWithPerFramePoses)
   seq.setMaxFrames (5);
   const pcl::CameraIntrinsics k (585.f, 585.f, 320.f, 240.f, 640, 480);
   ASSERT_TRUE (seq.openDepthDirectory (pcl_ge_test::dataPath ("7scenes_redkitchen/frames"), k, 1000.f))
-      << seq.getLastError ();
-  EXPECT_EQ (seq.numFiles (), 334u);  // the color JPGs and pose files are not frames
+    << seq.getLastError ();
+  EXPECT_EQ (seq.numFiles (), 334u); // the color JPGs and pose files are not frames
   EXPECT_EQ (seq.size (), 5u);
   EXPECT_EQ (seq.getPoseSource (), pcl::PoseSource::PER_FRAME_MATRIX);
   pcl::SensorFrame f;
@@ -284,8 +287,8 @@ TEST (FrameSequence, SevenScenesDepthDirectoryWithPerFramePoses)
   EXPECT_NE (f.source_path.find ("frame-000009.depth.png"), std::string::npos) << f.source_path;
   ASSERT_TRUE (f.has_pose);
   Eigen::Isometry3f expected;
-  ASSERT_TRUE (pcl::readPoseMatrixFile (pcl_ge_test::dataPath ("7scenes_redkitchen/frames/frame-000009.pose.txt"),
-                                        expected));
+  ASSERT_TRUE (pcl::readPoseMatrixFile (
+    pcl_ge_test::dataPath ("7scenes_redkitchen/frames/frame-000009.pose.txt"), expected));
   EXPECT_TRUE (f.camera_to_map.isApprox (expected));
   ASSERT_TRUE (f.cloud);
   EXPECT_EQ (f.cloud->width, 640u);
@@ -311,7 +314,8 @@ TEST (FrameSequence, SevenScenesSaturatedPixelsAreInvalid)
   PCL_GE_REQUIRE_DATA ("7scenes_redkitchen/frames");
   // Find a frame holding 65535 (19 of the 334 do) and check none of it survives.
   std::vector<std::string> files;
-  ASSERT_TRUE (pcl::listFilesWithSuffix (pcl_ge_test::dataPath ("7scenes_redkitchen/frames"), ".depth.png", files));
+  ASSERT_TRUE (
+    pcl::listFilesWithSuffix (pcl_ge_test::dataPath ("7scenes_redkitchen/frames"), ".depth.png", files));
   for (const auto& path : files)
   {
     pcl::RawDepthImage img;
@@ -320,7 +324,8 @@ TEST (FrameSequence, SevenScenesSaturatedPixelsAreInvalid)
     if (saturated == 0)
       continue;
     pcl::PointCloud<pcl::PointXYZ> cloud;
-    ASSERT_TRUE (pcl::depthImageToCloud (img, pcl::CameraIntrinsics (585, 585, 320, 240, 640, 480), 1000.f, cloud));
+    ASSERT_TRUE (
+      pcl::depthImageToCloud (img, pcl::CameraIntrinsics (585, 585, 320, 240, 640, 480), 1000.f, cloud));
     std::size_t nan = 0;
     for (std::size_t i = 0; i < img.data.size (); ++i)
       if (img.data[i] == pcl::RawDepthImage::kSaturated)
@@ -339,7 +344,7 @@ TEST (FrameSequence, TUMSingleFrameAtFiveThousandUnitsPerMetre)
   fs::copy_file (pcl_ge_test::dataPath ("tum_single_frame/TUM_depth.png"), dir + "/TUM_depth.png");
   pcl::FrameSequence seq;
   ASSERT_TRUE (seq.openDepthDirectory (dir, pcl::CameraIntrinsics::primeSenseDefault (), 5000.f))
-      << seq.getLastError ();
+    << seq.getLastError ();
   ASSERT_EQ (seq.size (), 1u);
   EXPECT_FALSE (seq.hasPoses ());
   pcl::SensorFrame f;
@@ -360,7 +365,8 @@ TEST (FrameSequence, PCDGrabberSequenceIgnoresTIFFsAndEstimatesIntrinsics)
 {
   PCL_GE_REQUIRE_DATA ("pcl_test_clouds/grabber_sequence");
   pcl::FrameSequence seq;
-  ASSERT_TRUE (seq.openPCDDirectory (pcl_ge_test::dataPath ("pcl_test_clouds/grabber_sequence"))) << seq.getLastError ();
+  ASSERT_TRUE (seq.openPCDDirectory (pcl_ge_test::dataPath ("pcl_test_clouds/grabber_sequence")))
+    << seq.getLastError ();
   ASSERT_EQ (seq.size (), 3u);
   EXPECT_FALSE (seq.hasPoses ());
   pcl::SensorFrame f0, f1;
@@ -396,7 +402,9 @@ TEST (FrameSequence, PCDDirectoryWithTUMPoses)
       {
         const Eigen::Vector3f p = k.backProject (u, v, 1.f + 0.1f * i);
         auto& q = cloud (u, v);
-        q.x = p.x (); q.y = p.y (); q.z = p.z ();
+        q.x = p.x ();
+        q.y = p.y ();
+        q.z = p.z ();
         q.label = static_cast<std::uint32_t> (i + 1);
       }
     char name[32];
@@ -414,7 +422,7 @@ TEST (FrameSequence, PCDDirectoryWithTUMPoses)
   EXPECT_EQ (f.file_index, 2u);
   EXPECT_DOUBLE_EQ (f.timestamp, 12.0);
   EXPECT_TRUE (f.camera_to_map.isApprox (poses[2].camera_to_map, 1e-5f));
-  EXPECT_EQ ((*f.cloud) (3, 3).label, 3u);  // labels in the file are kept
+  EXPECT_EQ ((*f.cloud) (3, 3).label, 3u); // labels in the file are kept
   EXPECT_NEAR (f.intrinsics.fx, 50.f, 1e-2f);
 
   // Fewer pose lines than frames is an error naming both counts.
@@ -465,7 +473,7 @@ TEST (FrameSequence, BadInputsAreClearErrors)
   EXPECT_NE (seq.getLastError ().find ("no frames"), std::string::npos) << seq.getLastError ();
 
   pcl::SensorFrame f;
-  EXPECT_FALSE (seq.readFrame (0, f));  // nothing open
+  EXPECT_FALSE (seq.readFrame (0, f)); // nothing open
 
   // Depth images of another size than the intrinsics.
   const std::string mismatch = scratchDir ("mismatch");
@@ -483,7 +491,7 @@ TEST (FrameSequence, BadInputsAreClearErrors)
   ASSERT_TRUE (seq.readFrame (0, f));
   EXPECT_FALSE (seq.readFrame (1, f));
   EXPECT_NE (seq.getLastError ().find ("b.png"), std::string::npos) << seq.getLastError ();
-  EXPECT_FALSE (seq.readFrame (2, f));  // out of range
+  EXPECT_FALSE (seq.readFrame (2, f)); // out of range
 
   // Corrupt and unorganized PCD files.
   const std::string pcd = scratchDir ("bad_pcd");

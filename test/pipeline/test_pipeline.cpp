@@ -1,12 +1,10 @@
 // The end-to-end pipeline: frame sources (simulator, PCD / depth directories, OpenNI2) and
 // their bad inputs.
-#include <support/test_data_path.h>
-
 #include <pcl_grasp_envelope/io/frame_source.h>
 #include <pcl_grasp_envelope/io/openni2_frame_source.h>
-#include <pcl_grasp_envelope/simulation/simulator_frame_source.h>
-#include <pcl_grasp_envelope/pipeline/grasp_envelope_pipeline.h>
 #include <pcl_grasp_envelope/io/pose_io.h>
+#include <pcl_grasp_envelope/pipeline/grasp_envelope_pipeline.h>
+#include <pcl_grasp_envelope/simulation/simulator_frame_source.h>
 
 #include <pcl/kdtree/kdtree_flann.h>
 
@@ -16,10 +14,12 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <support/test_data_path.h>
 
 namespace fs = std::filesystem;
 
-namespace {
+namespace
+{
 
 std::string
 scratchDir (const std::string& name)
@@ -47,7 +47,7 @@ TEST (FrameSource, SimulatorDeliversLabelledPosedFrames)
   pcl::SimulatorFrameSource source;
   ASSERT_TRUE (source.open ()) << source.getLastError ();
   ASSERT_TRUE (source.getScene ());
-  EXPECT_EQ (source.size (), 3u);  // robot cameras: three observation poses
+  EXPECT_EQ (source.size (), 3u); // robot cameras: three observation poses
   EXPECT_TRUE (source.hasInstanceLabels ());
   EXPECT_TRUE (source.hasPoses ());
   pcl::SensorFrame f;
@@ -81,7 +81,8 @@ TEST (FrameSource, MissingDirectoryIsNamed)
   auto pcd = pcl::SequenceFrameSource::pcdDirectory (dir);
   EXPECT_FALSE (pcd->open ());
   EXPECT_NE (pcd->getLastError ().find (dir), std::string::npos) << pcd->getLastError ();
-  auto depth = pcl::SequenceFrameSource::depthDirectory (dir, pcl::CameraIntrinsics::primeSenseDefault (), 1000.f);
+  auto depth
+    = pcl::SequenceFrameSource::depthDirectory (dir, pcl::CameraIntrinsics::primeSenseDefault (), 1000.f);
   EXPECT_FALSE (depth->open ());
   EXPECT_NE (depth->getLastError ().find (dir), std::string::npos) << depth->getLastError ();
 }
@@ -93,7 +94,8 @@ TEST (FrameSource, DirectoryWithoutFramesIsAnError)
   auto pcd = pcl::SequenceFrameSource::pcdDirectory (dir);
   EXPECT_FALSE (pcd->open ());
   EXPECT_NE (pcd->getLastError ().find ("no frames"), std::string::npos) << pcd->getLastError ();
-  auto depth = pcl::SequenceFrameSource::depthDirectory (dir, pcl::CameraIntrinsics::primeSenseDefault (), 1000.f);
+  auto depth
+    = pcl::SequenceFrameSource::depthDirectory (dir, pcl::CameraIntrinsics::primeSenseDefault (), 1000.f);
   EXPECT_FALSE (depth->open ());
   EXPECT_NE (depth->getLastError ().find ("no frames"), std::string::npos) << depth->getLastError ();
 }
@@ -112,7 +114,7 @@ TEST (FrameSource, PosesFileShorterThanFramesIsAnError)
   PCL_GE_REQUIRE_DATA (kGrabberSequence);
   const std::string dir = pcl_ge_test::dataPath (kGrabberSequence);
   const std::string poses = scratchDir ("short_poses") + "/poses.txt";
-  writeText (poses, "0 0 0 0 0 0 0 1\n1 0 0 0 0 0 0 1\n");  // 2 lines for 3 frames
+  writeText (poses, "0 0 0 0 0 0 0 1\n1 0 0 0 0 0 0 1\n"); // 2 lines for 3 frames
   auto pcd = pcl::SequenceFrameSource::pcdDirectory (dir, poses);
   EXPECT_FALSE (pcd->open ());
   EXPECT_NE (pcd->getLastError ().find ("2 poses for 3 frames"), std::string::npos) << pcd->getLastError ();
@@ -181,10 +183,11 @@ TEST (FrameSource, IntrinsicsParsing)
 
 // ----------------------------------------------------------------------------- pipeline
 
-namespace {
+namespace
+{
 
 /** Points on every triangle of \a mesh, about \a spacing apart (deterministic barycentric grid),
-  * keeping those inside \a region. */
+ * keeping those inside \a region. */
 void
 sampleMesh (const pcl::IndexedTriangleMesh& mesh, float spacing, const Eigen::AlignedBox3f& region,
             std::vector<Eigen::Vector3f>& points)
@@ -211,11 +214,11 @@ sampleMesh (const pcl::IndexedTriangleMesh& mesh, float spacing, const Eigen::Al
 }
 
 /** Exact check of one posture (DESIGN.md "gripper solids") against points of the ground truth:
-  * no point in the palm, no point under a finger at an opening strictly inside (q_min, q_max).
-  * Returns an empty string when free, else the first problem. */
+ * no point in the palm, no point under a finger at an opening strictly inside (q_min, q_max).
+ * Returns an empty string when free, else the first problem. */
 std::string
-checkPosture (const pcl::GripperModel& gripper, const Eigen::Isometry3f& gripper_in_map, float q_min, float q_max,
-              const std::vector<Eigen::Vector3f>& points)
+checkPosture (const pcl::GripperModel& gripper, const Eigen::Isometry3f& gripper_in_map, float q_min,
+              float q_max, const std::vector<Eigen::Vector3f>& points)
 {
   const Eigen::Isometry3f map_to_gripper = gripper_in_map.inverse ();
   std::vector<pcl::OpeningInterval> intervals;
@@ -230,7 +233,8 @@ checkPosture (const pcl::GripperModel& gripper, const Eigen::Isometry3f& gripper
     // ... and stay within L and half the thickness of their bases in the y–z plane.
     const float reach = gripper.getFingerLength () + 0.5f * gripper.getFingerThickness () + 1e-3f;
     const float b = gripper.getFingerBaseOffset ();
-    if (Eigen::Vector2f (p.y () - b, p.z ()).norm () > reach && Eigen::Vector2f (p.y () + b, p.z ()).norm () > reach)
+    if (Eigen::Vector2f (p.y () - b, p.z ()).norm () > reach
+        && Eigen::Vector2f (p.y () + b, p.z ()).norm () > reach)
       continue;
     gripper.fingerCoverIntervals (p, 0.f, intervals);
     for (const auto& iv : intervals)
@@ -257,7 +261,8 @@ struct DefaultRun
 const DefaultRun&
 defaultRun ()
 {
-  static DefaultRun* run = [] {
+  static DefaultRun* run = []
+  {
     auto* r = new DefaultRun;
     pcl::GraspEnvelopePipeline pipeline;
     pcl::GraspEnvelopePipelineParameters p;
@@ -284,7 +289,7 @@ TEST (GraspEnvelopePipeline, SimulatorDefaultChoosesTheIntendedTarget)
   const auto* truth = scene.object (scene.target_id);
   ASSERT_NE (truth, nullptr);
   EXPECT_LT ((run.result.target.center ().head<2> () - truth->primitive.center.head<2> ()).norm (), 0.02f);
-  EXPECT_EQ (run.result.target.shape, pcl::PrimitiveShape::CYLINDER);  // the default target is a bottle
+  EXPECT_EQ (run.result.target.shape, pcl::PrimitiveShape::CYLINDER); // the default target is a bottle
   EXPECT_NEAR (run.result.target.radius, truth->primitive.radius, 0.01f);
   ASSERT_TRUE (run.result.mesh);
   EXPECT_GT (run.result.mesh->polygons.size (), 1000u);
@@ -324,8 +329,9 @@ TEST (GraspEnvelopePipeline, SimulatorDefaultEnvelopesAreCollisionFreeOnGroundTr
   float reach = 0.f;
   for (const auto& c : gripper.palmBox ().corners ())
     reach = std::max (reach, c.norm ());
-  reach = std::max (reach, gripper.getFingerBaseOffset () + gripper.getFingerLength () +
-                               0.5f * (gripper.getFingerWidth () + gripper.getFingerThickness ())) + 0.01f;
+  reach = std::max (reach, gripper.getFingerBaseOffset () + gripper.getFingerLength ()
+                             + 0.5f * (gripper.getFingerWidth () + gripper.getFingerThickness ()))
+          + 0.01f;
   std::vector<int> near;
   std::vector<float> d2;
   std::vector<Eigen::Vector3f> local;
@@ -337,7 +343,8 @@ TEST (GraspEnvelopePipeline, SimulatorDefaultEnvelopesAreCollisionFreeOnGroundTr
     EXPECT_LT (e.q_min, e.q_max);
     for (const auto& m : e.samples)
     {
-      const pcl::PointXYZ o (m.pose.translation ().x (), m.pose.translation ().y (), m.pose.translation ().z ());
+      const pcl::PointXYZ o (m.pose.translation ().x (), m.pose.translation ().y (),
+                             m.pose.translation ().z ());
       tree.radiusSearch (o, reach, near, d2);
       local.clear ();
       for (const int i : near)
@@ -361,7 +368,8 @@ TEST (GraspEnvelopePipeline, TargetLabelNotFoundIsAnError)
   pipeline.setParameters (p);
   pcl::GraspEnvelopePipelineResult r;
   EXPECT_FALSE (pipeline.compute (source, r));
-  EXPECT_NE (pipeline.getLastError ().find ("target label 42 not found"), std::string::npos) << pipeline.getLastError ();
+  EXPECT_NE (pipeline.getLastError ().find ("target label 42 not found"), std::string::npos)
+    << pipeline.getLastError ();
 }
 
 TEST (GraspEnvelopePipeline, TargetNearEmptySpaceIsAnError)
@@ -428,7 +436,8 @@ TEST (GraspEnvelopePipeline, TargetLabelOnUnlabelledSourceIsAnError)
   pipeline.setParameters (p);
   pcl::GraspEnvelopePipelineResult r;
   EXPECT_FALSE (pipeline.compute (*source, r));
-  EXPECT_NE (pipeline.getLastError ().find ("needs a source with instance labels"), std::string::npos) << pipeline.getLastError ();
+  EXPECT_NE (pipeline.getLastError ().find ("needs a source with instance labels"), std::string::npos)
+    << pipeline.getLastError ();
 }
 
 TEST (GraspEnvelopePipeline, ViewingAxesChooseTheObjectLookedAt)
@@ -436,7 +445,7 @@ TEST (GraspEnvelopePipeline, ViewingAxesChooseTheObjectLookedAt)
   std::vector<pcl::PipelineObject> objects (3);
   objects[0].centroid = Eigen::Vector3f (0.3f, 1.f, 0.f);
   objects[1].centroid = Eigen::Vector3f (0.02f, 1.f, 0.f);
-  objects[2].centroid = Eigen::Vector3f (0.f, -1.f, 0.f);  // behind the camera
+  objects[2].centroid = Eigen::Vector3f (0.f, -1.f, 0.f); // behind the camera
   Eigen::Isometry3f cam = pcl::lookAtCameraPose (Eigen::Vector3f::Zero (), Eigen::Vector3f (0.f, 1.f, 0.f));
   EXPECT_EQ (pcl::objectNearestViewingAxes (objects, {cam}), 1);
   EXPECT_EQ (pcl::objectNearestViewingAxes ({}, {cam}), -1);

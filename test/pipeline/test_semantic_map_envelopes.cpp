@@ -2,13 +2,10 @@
 #include <pcl_grasp_envelope/envelope/grasp_envelope_estimation.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope_reference.h>
 #include <pcl_grasp_envelope/pipeline/instance_primitive_fitting.h>
-#include <pcl_grasp_envelope/tsdf/multi_tsdf_map.h>
 #include <pcl_grasp_envelope/segmentation/target_primitive_fitting.h>
-#include <pcl_grasp_envelope/tsdf/sparse_tsdf_volume.h>
 #include <pcl_grasp_envelope/segmentation/unlabelled_instance_segmentation.h>
-
-#include "support/semantic_scenes.h"
-#include "support/test_data_path.h"
+#include <pcl_grasp_envelope/tsdf/multi_tsdf_map.h>
+#include <pcl_grasp_envelope/tsdf/sparse_tsdf_volume.h>
 
 #include <pcl/conversions.h>
 #include <pcl/io/pcd_io.h>
@@ -25,14 +22,18 @@
 #include <map>
 #include <set>
 
-namespace {
+#include "support/semantic_scenes.h"
+#include "support/test_data_path.h"
+
+namespace
+{
 
 constexpr float kFine = 0.005f;
 
 const pcl::CameraIntrinsics kCamera = pcl::CameraIntrinsics::primeSenseDefault ();
 
 /** The shelf scene fused from 4 front views, labels either as rendered (consistent) or
-  * replaced per frame by scrambled segment ids. */
+ * replaced per frame by scrambled segment ids. */
 pcl::MultiTSDFMap::Ptr
 fuseShelf (pcl::InstanceLabelMode mode, std::map<std::uint32_t, std::uint32_t>* first_frame_ids = nullptr)
 {
@@ -43,18 +44,21 @@ fuseShelf (pcl::InstanceLabelMode mode, std::map<std::uint32_t, std::uint32_t>* 
   const auto views = pcl_ge_test::frontViews (4);
   for (std::size_t f = 0; f < views.size (); ++f)
   {
-    auto cloud = pcl_ge_test::renderLabelled (scene, kCamera, views[f], 0.001f, static_cast<unsigned> (f + 1));
+    auto cloud
+      = pcl_ge_test::renderLabelled (scene, kCamera, views[f], 0.001f, static_cast<unsigned> (f + 1));
     if (mode == pcl::InstanceLabelMode::PER_FRAME_SEGMENTS)
       for (auto& pt : *cloud)
         if (pt.label != 0)
-          pt.label = 100 + ((pt.label * 7 + f * 3) % 11);  // ids that mean nothing across frames
+          pt.label = 100 + ((pt.label * 7 + f * 3) % 11); // ids that mean nothing across frames
     std::map<std::uint32_t, std::string> classes;
     for (const auto& o : scene.objects)
       if (o.label != 0)
       {
-        const std::uint32_t seg = mode == pcl::InstanceLabelMode::PER_FRAME_SEGMENTS ? 100 + ((o.label * 7 + f * 3) % 11) : o.label;
-        classes[seg] = o.kind == pcl_ge_test::SceneObject::Kind::Sphere ? "ball"
-                     : o.kind == pcl_ge_test::SceneObject::Kind::Cylinder ? "can" : "box";
+        const std::uint32_t seg
+          = mode == pcl::InstanceLabelMode::PER_FRAME_SEGMENTS ? 100 + ((o.label * 7 + f * 3) % 11) : o.label;
+        classes[seg] = o.kind == pcl_ge_test::SceneObject::Kind::Sphere     ? "ball"
+                       : o.kind == pcl_ge_test::SceneObject::Kind::Cylinder ? "can"
+                                                                            : "box";
         if (f == 0 && first_frame_ids)
           (*first_frame_ids)[o.label] = seg;
       }
@@ -76,7 +80,8 @@ fuseShelfWith (const pcl::MultiTSDFMap::Parameters& p)
   const auto views = pcl_ge_test::frontViews (4);
   for (std::size_t f = 0; f < views.size (); ++f)
   {
-    map->setInputCloud<pcl::PointXYZL> (pcl_ge_test::renderLabelled (scene, kCamera, views[f], 0.001f, static_cast<unsigned> (f + 1)));
+    map->setInputCloud<pcl::PointXYZL> (
+      pcl_ge_test::renderLabelled (scene, kCamera, views[f], 0.001f, static_cast<unsigned> (f + 1)));
     map->setIntrinsics (kCamera);
     map->setSensorPose (views[f]);
     EXPECT_TRUE (map->integrate ());
@@ -85,7 +90,7 @@ fuseShelfWith (const pcl::MultiTSDFMap::Parameters& p)
 }
 
 /** Instance id → true scene label, by majority of its surface points' nearest objects;
-  * \a purity gets the fraction of surface points (all instances) on their true object. */
+ * \a purity gets the fraction of surface points (all instances) on their true object. */
 std::map<std::uint32_t, std::uint32_t>
 trueLabels (const pcl::MultiTSDFMap& map, const pcl_ge_test::SemanticScene& scene, double& purity)
 {
@@ -128,7 +133,8 @@ expectOneInstancePerObject (const pcl::MultiTSDFMap& map)
 
 } // namespace
 
-namespace {
+namespace
+{
 
 /** Loads a mOSD cloud with labels mapped to object ids (label / 10 ≥ 2), 0 otherwise. */
 pcl::PointCloud<pcl::PointXYZL>::Ptr
@@ -139,7 +145,9 @@ loadMosd (const std::string& name)
   pcl::PointCloud<pcl::PointXYZL>::Ptr cloud (new pcl::PointCloud<pcl::PointXYZL> (raw.width, raw.height));
   for (std::size_t i = 0; i < raw.size (); ++i)
   {
-    (*cloud)[i].x = raw[i].x; (*cloud)[i].y = raw[i].y; (*cloud)[i].z = raw[i].z;
+    (*cloud)[i].x = raw[i].x;
+    (*cloud)[i].y = raw[i].y;
+    (*cloud)[i].z = raw[i].z;
     (*cloud)[i].label = raw[i].label / 10 >= 2 ? raw[i].label / 10 : 0;
   }
   return cloud;
@@ -187,8 +195,8 @@ TEST (MultiTSDFMap, FittedPrimitivesOfInstancesWithinOneVoxel)
     // A forced shape wins over the class.
     pcl::TargetPrimitiveFitting<pcl::PointXYZ> forced;
     forced.setShape (o.kind == pcl_ge_test::SceneObject::Kind::Sphere
-                         ? pcl::TargetPrimitiveFitting<pcl::PointXYZ>::ShapeChoice::CYLINDER
-                         : pcl::TargetPrimitiveFitting<pcl::PointXYZ>::ShapeChoice::SPHERE);
+                       ? pcl::TargetPrimitiveFitting<pcl::PointXYZ>::ShapeChoice::CYLINDER
+                       : pcl::TargetPrimitiveFitting<pcl::PointXYZ>::ShapeChoice::SPHERE);
     pcl::TargetPrimitive other;
     if (pcl::fitInstancePrimitive (*map, id, other, &why, &forced))
       EXPECT_NE (other.shape, primitive.shape);
@@ -237,7 +245,7 @@ TEST (MultiTSDFMap, TooFewPointsToFitAnInstanceIsAnError)
 TEST (MultiTSDFMap, MosdLabelledAndUnlabelledPathsFindTheSameObjects)
 {
   PCL_GE_REQUIRE_DATA ("mosd_tabletop/learn0.pcd");
-  const pcl::CameraIntrinsics k = pcl::CameraIntrinsics::primeSenseDefault ();  // SOURCE.md
+  const pcl::CameraIntrinsics k = pcl::CameraIntrinsics::primeSenseDefault (); // SOURCE.md
   for (const char* name : {"learn0", "learn8", "learn16", "learn44"})
   {
     SCOPED_TRACE (name);
@@ -283,20 +291,25 @@ TEST (MultiTSDFMap, MosdLabelledAndUnlabelledPathsFindTheSameObjects)
       for (const auto& q : s)
       {
         pcl::PointXYZL l;
-        l.x = q.x; l.y = q.y; l.z = q.z; l.label = id;
+        l.x = q.x;
+        l.y = q.y;
+        l.z = q.z;
+        l.label = id;
         instance_surface->push_back (l);
       }
     }
     pcl::KdTreeFLANN<pcl::PointXYZL> tree;
     tree.setInputCloud (instance_surface);
-    std::map<std::uint32_t, std::size_t> cluster_of;  // instance → clusters where it is the majority
+    std::map<std::uint32_t, std::size_t> cluster_of; // instance → clusters where it is the majority
     for (const auto& c : result.clusters)
     {
       std::map<std::uint32_t, std::size_t> votes;
       for (const int i : c.indices)
       {
         pcl::PointXYZL q;
-        q.x = (*surface)[i].x; q.y = (*surface)[i].y; q.z = (*surface)[i].z;
+        q.x = (*surface)[i].x;
+        q.y = (*surface)[i].y;
+        q.z = (*surface)[i].z;
         pcl::Indices nn (1);
         std::vector<float> d2 (1);
         if (tree.nearestKSearch (q, 1, nn, d2) == 1 && d2[0] < 0.0075f * 0.0075f)
@@ -335,7 +348,8 @@ TEST (MultiTSDFMap, GraspEnvelopeEstimationReadsTargetOthersAndBackground)
   ASSERT_EQ (fitted.shape, pcl::PrimitiveShape::CYLINDER);
 
   const float res = 0.01f;
-  pcl::GraspEnvelopePrimitive prim = pcl::GraspEnvelopePrimitive::cylinder (0.1f, 0.2f, 5, 40, -0.03f, 0.03f, 3);
+  pcl::GraspEnvelopePrimitive prim
+    = pcl::GraspEnvelopePrimitive::cylinder (0.1f, 0.2f, 5, 40, -0.03f, 0.03f, 3);
   prim.setPose (fitted.pose);
   pcl::CollisionMapPrecompute pre;
   pre.setGripper (pcl::GripperModel::velvetFingers ());
@@ -358,7 +372,8 @@ TEST (MultiTSDFMap, GraspEnvelopeEstimationReadsTargetOthersAndBackground)
   // unknown ones occupied for the palm only is not expressible there: compare the pass with
   // unknown space free against the reference on the known cells).
   std::vector<pcl::OccupancyCell> cells;
-  ASSERT_TRUE (map->getCells (pcl::grasp_envelope::detail::reachRegion (*collision_map, prim.getPose ()), res, false, cells));
+  ASSERT_TRUE (map->getCells (pcl::grasp_envelope::detail::reachRegion (*collision_map, prim.getPose ()), res,
+                              false, cells));
   std::vector<Eigen::Vector3f> points;
   std::vector<std::uint8_t> is_target;
   std::size_t others = 0;
@@ -380,9 +395,10 @@ TEST (MultiTSDFMap, GraspEnvelopeEstimationReadsTargetOthersAndBackground)
   std::printf ("unknown free: %zu envelopes, Q %zu, %zu valid samples of %zu\n", free_envelopes.size (),
                free_envelopes[0].quality, known_only.getValidCount (), known_only.getSampleStates ().size ());
   std::vector<pcl::GraspSampleState> exact;
-  pcl::grasp_envelope::reference::sampleStatesExhaustive (prim, collision_map->getGripper (), points, is_target,
-                                          2.f * collision_map->getMargin (), exact);
-  const auto cmp = pcl::grasp_envelope::reference::compareSampleStates (prim, known_only.getSampleStates (), exact);
+  pcl::grasp_envelope::reference::sampleStatesExhaustive (
+    prim, collision_map->getGripper (), points, is_target, 2.f * collision_map->getMargin (), exact);
+  const auto cmp
+    = pcl::grasp_envelope::reference::compareSampleStates (prim, known_only.getSampleStates (), exact);
   EXPECT_TRUE (cmp.sound ()) << cmp.first_problem;
   EXPECT_GT (cmp.fast_valid, 0u);
   EXPECT_EQ (pcl::grasp_envelope::reference::verifyEnvelopes (free_envelopes, exact, &why), 0u) << why;

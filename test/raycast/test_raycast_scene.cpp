@@ -8,7 +8,8 @@
 #include <cmath>
 #include <vector>
 
-namespace {
+namespace
+{
 
 // Unit cube [-0.5, 0.5]^3 as 12 triangles, outward winding.
 void
@@ -16,7 +17,8 @@ cube (std::vector<Eigen::Vector3f>& v, std::vector<Eigen::Vector3i>& t, const Ei
 {
   v.clear ();
   for (int i = 0; i < 8; ++i)
-    v.push_back (c + s * Eigen::Vector3f ((i & 1) ? 0.5f : -0.5f, (i & 2) ? 0.5f : -0.5f, (i & 4) ? 0.5f : -0.5f));
+    v.push_back (
+      c + s * Eigen::Vector3f ((i & 1) ? 0.5f : -0.5f, (i & 2) ? 0.5f : -0.5f, (i & 4) ? 0.5f : -0.5f));
   t = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
        {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
 }
@@ -77,7 +79,7 @@ TEST (RaycastScene, BadInputIsAnError)
   std::vector<Eigen::Vector3f> v (3, Eigen::Vector3f::Zero ());
   EXPECT_THROW (scene.addMesh (v, {{0, 1, 3}}), pcl::BadArgumentException);
   std::vector<pcl::RaycastScene::Hit> hits;
-  EXPECT_THROW (scene.castRays ({pcl::RaycastScene::Ray ()}, hits), pcl::PCLException);  // not committed
+  EXPECT_THROW (scene.castRays ({pcl::RaycastScene::Ray ()}, hits), pcl::PCLException); // not committed
   scene.commit ();
   EXPECT_THROW (scene.castCamera (pcl::CameraIntrinsics (), Eigen::Isometry3f::Identity (), hits),
                 pcl::BadArgumentException);

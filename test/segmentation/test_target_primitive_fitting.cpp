@@ -9,12 +9,13 @@
 #include <limits>
 #include <random>
 
-namespace {
+namespace
+{
 
-constexpr float kVoxel = 0.005f;  // the fine map resolution: the accuracy the issue asks for
+constexpr float kVoxel = 0.005f; // the fine map resolution: the accuracy the issue asks for
 
 /** Points of a cylinder (centre, axis, radius, height) seen from \a camera: mantle and caps
-  * facing the camera, sampled at ~\a spacing, with Gaussian noise \a sigma along the normal. */
+ * facing the camera, sampled at ~\a spacing, with Gaussian noise \a sigma along the normal. */
 pcl::PointCloud<pcl::PointXYZ>
 cylinderView (const Eigen::Vector3f& center, const Eigen::Vector3f& axis, float r, float h,
               const Eigen::Vector3f& camera, float sigma, unsigned seed, float spacing = 0.003f)
@@ -23,11 +24,12 @@ cylinderView (const Eigen::Vector3f& center, const Eigen::Vector3f& axis, float 
   std::normal_distribution<float> noise (0.f, sigma);
   const Eigen::Isometry3f frame = pcl::makePrimitivePose (center, axis);
   pcl::PointCloud<pcl::PointXYZ> cloud;
-  auto emit = [&] (const Eigen::Vector3f& p_local, const Eigen::Vector3f& n_local) {
+  auto emit = [&] (const Eigen::Vector3f& p_local, const Eigen::Vector3f& n_local)
+  {
     const Eigen::Vector3f p = frame * p_local;
     const Eigen::Vector3f n = frame.linear () * n_local;
     if (n.dot (camera - p) <= 0.f)
-      return;  // back-facing: a single-sided view
+      return; // back-facing: a single-sided view
     const Eigen::Vector3f q = p + noise (rng) * n;
     cloud.push_back (pcl::PointXYZ (q.x (), q.y (), q.z ()));
   };
@@ -49,8 +51,8 @@ cylinderView (const Eigen::Vector3f& center, const Eigen::Vector3f& axis, float 
 }
 
 pcl::PointCloud<pcl::PointXYZ>
-sphereView (const Eigen::Vector3f& center, float r, const Eigen::Vector3f& camera, float sigma,
-            unsigned seed, float spacing = 0.003f)
+sphereView (const Eigen::Vector3f& center, float r, const Eigen::Vector3f& camera, float sigma, unsigned seed,
+            float spacing = 0.003f)
 {
   std::mt19937 rng (seed);
   std::normal_distribution<float> noise (0.f, sigma);
@@ -76,10 +78,10 @@ sphereView (const Eigen::Vector3f& center, float r, const Eigen::Vector3f& camer
 
 pcl::TargetPrimitive
 fit (const pcl::PointCloud<pcl::PointXYZ>& cloud,
-     pcl::TargetPrimitiveFitting<pcl::PointXYZ>::AxisSource axis_source =
-         pcl::TargetPrimitiveFitting<pcl::PointXYZ>::AxisSource::UP_VECTOR,
-     pcl::TargetPrimitiveFitting<pcl::PointXYZ>::ShapeChoice shape =
-         pcl::TargetPrimitiveFitting<pcl::PointXYZ>::ShapeChoice::AUTOMATIC)
+     pcl::TargetPrimitiveFitting<pcl::PointXYZ>::AxisSource axis_source
+     = pcl::TargetPrimitiveFitting<pcl::PointXYZ>::AxisSource::UP_VECTOR,
+     pcl::TargetPrimitiveFitting<pcl::PointXYZ>::ShapeChoice shape
+     = pcl::TargetPrimitiveFitting<pcl::PointXYZ>::ShapeChoice::AUTOMATIC)
 {
   pcl::TargetPrimitiveFitting<pcl::PointXYZ> fitting;
   fitting.setInputCloud (cloud.makeShared ());
@@ -100,7 +102,8 @@ TEST (TargetPrimitiveFitting, UprightCylinderFromOneSideWithinOneVoxel)
   for (unsigned seed = 1; seed <= 10; ++seed)
   {
     std::mt19937 rng (seed);
-    std::uniform_real_distribution<float> radius (0.025f, 0.06f), height (0.08f, 0.2f), angle (0.f, 2.f * M_PI);
+    std::uniform_real_distribution<float> radius (0.025f, 0.06f), height (0.08f, 0.2f),
+      angle (0.f, 2.f * M_PI);
     const float r = radius (rng), h = height (rng), a = angle (rng);
     const Eigen::Vector3f center (0.3f, -0.1f, 0.5f * h + 0.7f);
     const Eigen::Vector3f camera = center + Eigen::Vector3f (std::cos (a), std::sin (a), 0.4f);
@@ -127,7 +130,8 @@ TEST (TargetPrimitiveFitting, TiltedCylinderAxisFromNormals)
     const Eigen::Vector3f axis = Eigen::Vector3f (tilt (rng), tilt (rng), 1.f).normalized ();
     const Eigen::Vector3f center (0.f, 0.f, 0.8f);
     const float r = 0.04f, h = 0.18f;
-    const auto cloud = cylinderView (center, axis, r, h, center + Eigen::Vector3f (0.6f, 0.1f, 0.2f), 0.001f, seed);
+    const auto cloud
+      = cylinderView (center, axis, r, h, center + Eigen::Vector3f (0.6f, 0.1f, 0.2f), 0.001f, seed);
     const pcl::TargetPrimitive p = fit (cloud, Fitting::AxisSource::NORMALS, Fitting::ShapeChoice::CYLINDER);
     SCOPED_TRACE ("seed " + std::to_string (seed));
     EXPECT_GT (std::abs (p.axis ().dot (axis)), std::cos (3.f * M_PI / 180.f));
@@ -139,16 +143,17 @@ TEST (TargetPrimitiveFitting, TiltedCylinderAxisFromNormals)
 
 TEST (TargetPrimitiveFitting, ElongatedCylinderAxisFromPCA)
 {
-  const Eigen::Vector3f axis = Eigen::Vector3f (1.f, 0.2f, 0.1f).normalized ();  // a bottle lying down
+  const Eigen::Vector3f axis = Eigen::Vector3f (1.f, 0.2f, 0.1f).normalized (); // a bottle lying down
   const Eigen::Vector3f center (0.1f, 0.2f, 0.03f);
   const float r = 0.03f, h = 0.3f;
-  const auto cloud = cylinderView (center, axis, r, h, center + Eigen::Vector3f (0.f, -0.3f, 0.6f), 0.001f, 3);
+  const auto cloud
+    = cylinderView (center, axis, r, h, center + Eigen::Vector3f (0.f, -0.3f, 0.6f), 0.001f, 3);
   const pcl::TargetPrimitive p = fit (cloud, Fitting::AxisSource::PCA, Fitting::ShapeChoice::CYLINDER);
   EXPECT_GT (std::abs (p.axis ().dot (axis)), std::cos (2.f * M_PI / 180.f));
   EXPECT_NEAR (p.radius, r, kVoxel);
   EXPECT_NEAR (p.height, h, kVoxel);
   EXPECT_LT ((p.center () - center).norm (), kVoxel);
-  EXPECT_GE (p.axis ().z (), 0.f);  // oriented towards the up vector
+  EXPECT_GE (p.axis ().z (), 0.f); // oriented towards the up vector
 }
 
 TEST (TargetPrimitiveFitting, SphereFromOneSideWithinOneVoxel)
@@ -159,14 +164,15 @@ TEST (TargetPrimitiveFitting, SphereFromOneSideWithinOneVoxel)
     std::uniform_real_distribution<float> radius (0.03f, 0.08f), angle (0.f, 2.f * M_PI);
     const float r = radius (rng), a = angle (rng);
     const Eigen::Vector3f center (-0.2f, 0.4f, r + 0.7f);
-    const auto cloud = sphereView (center, r, center + Eigen::Vector3f (std::cos (a), std::sin (a), 0.5f), 0.0015f, seed);
+    const auto cloud
+      = sphereView (center, r, center + Eigen::Vector3f (std::cos (a), std::sin (a), 0.5f), 0.0015f, seed);
     const pcl::TargetPrimitive p = fit (cloud);
     SCOPED_TRACE ("seed " + std::to_string (seed) + " r " + std::to_string (r));
     EXPECT_EQ (p.shape, pcl::PrimitiveShape::SPHERE);
     EXPECT_NEAR (p.radius, r, kVoxel);
     EXPECT_NEAR (p.height, 2.f * r, 2.f * kVoxel);
     EXPECT_LT ((p.center () - center).norm (), kVoxel);
-    EXPECT_GT (p.axis ().z (), 0.999f);  // z up for the sphere (DESIGN.md)
+    EXPECT_GT (p.axis ().z (), 0.999f); // z up for the sphere (DESIGN.md)
     EXPECT_LT (p.sphere_cost, p.cylinder_cost);
   }
 }
@@ -174,7 +180,8 @@ TEST (TargetPrimitiveFitting, SphereFromOneSideWithinOneVoxel)
 TEST (TargetPrimitiveFitting, AutomaticChoiceFollowsTheResidual)
 {
   const Eigen::Vector3f c (0.f, 0.f, 0.1f), cam (0.7f, 0.f, 0.4f);
-  const pcl::TargetPrimitive on_cylinder = fit (cylinderView (c, Eigen::Vector3f::UnitZ (), 0.04f, 0.12f, cam, 0.001f, 7));
+  const pcl::TargetPrimitive on_cylinder
+    = fit (cylinderView (c, Eigen::Vector3f::UnitZ (), 0.04f, 0.12f, cam, 0.001f, 7));
   EXPECT_EQ (on_cylinder.shape, pcl::PrimitiveShape::CYLINDER);
   EXPECT_LT (on_cylinder.cylinder_cost, on_cylinder.sphere_cost);
   const pcl::TargetPrimitive on_sphere = fit (sphereView (c, 0.05f, cam, 0.001f, 7));
@@ -186,7 +193,7 @@ TEST (TargetPrimitiveFitting, ForcedShapeOverridesTheResidual)
   const auto cloud = sphereView ({0.f, 0.f, 0.f}, 0.05f, {0.7f, 0.f, 0.3f}, 0.001f, 2);
   const pcl::TargetPrimitive p = fit (cloud, Fitting::AxisSource::UP_VECTOR, Fitting::ShapeChoice::CYLINDER);
   EXPECT_EQ (p.shape, pcl::PrimitiveShape::CYLINDER);
-  EXPECT_EQ (p.sphere_cost, 0.f);  // not fitted
+  EXPECT_EQ (p.sphere_cost, 0.f); // not fitted
 }
 
 TEST (TargetPrimitiveFitting, OutliersAndNaNsDoNotMoveTheFit)
@@ -196,7 +203,7 @@ TEST (TargetPrimitiveFitting, OutliersAndNaNsDoNotMoveTheFit)
   std::mt19937 rng (5);
   std::uniform_real_distribution<float> u (-0.15f, 0.15f);
   const std::size_t n = cloud.size ();
-  for (std::size_t i = 0; i < n / 20; ++i)  // 5 % clutter around the object
+  for (std::size_t i = 0; i < n / 20; ++i) // 5 % clutter around the object
     cloud.push_back (pcl::PointXYZ (u (rng), u (rng), 0.06f + u (rng)));
   const float nan = std::numeric_limits<float>::quiet_NaN ();
   for (int i = 0; i < 100; ++i)
@@ -215,13 +222,13 @@ TEST (TargetPrimitiveFitting, TooFewPointsIsAClearError)
     cloud->push_back (pcl::PointXYZ (0.01f * i, 0.f, 0.f));
   const float nan = std::numeric_limits<float>::quiet_NaN ();
   for (int i = 0; i < 50; ++i)
-    cloud->push_back (pcl::PointXYZ (nan, nan, nan));  // NaNs do not count
+    cloud->push_back (pcl::PointXYZ (nan, nan, nan)); // NaNs do not count
   Fitting fitting;
   fitting.setInputCloud (cloud);
   pcl::TargetPrimitive p;
   EXPECT_FALSE (fitting.compute (p));
   EXPECT_NE (fitting.getErrorMessage ().find ("too few finite points"), std::string::npos)
-      << fitting.getErrorMessage ();
+    << fitting.getErrorMessage ();
   EXPECT_NE (fitting.getErrorMessage ().find ("10"), std::string::npos);
 }
 
@@ -240,7 +247,7 @@ TEST (TargetPrimitiveFitting, ManualPrimitiveBypassesFitting)
   manual.pose = pcl::makePrimitivePose ({0.1f, 0.2f, 0.3f}, {0.f, 0.f, 1.f});
   manual.radius = 0.04f;
   manual.height = 0.1f;
-  Fitting fitting;  // no input needed
+  Fitting fitting; // no input needed
   fitting.setManualPrimitive (manual);
   pcl::TargetPrimitive p;
   ASSERT_TRUE (fitting.compute (p));
@@ -248,7 +255,7 @@ TEST (TargetPrimitiveFitting, ManualPrimitiveBypassesFitting)
   EXPECT_TRUE (p.pose.isApprox (manual.pose));
   EXPECT_EQ (p.radius, 0.04f);
 
-  manual.pose.linear () *= 2.f;  // a scaling is not a pose
+  manual.pose.linear () *= 2.f; // a scaling is not a pose
   fitting.setManualPrimitive (manual);
   EXPECT_FALSE (fitting.compute (p));
   EXPECT_NE (fitting.getErrorMessage ().find ("rigid"), std::string::npos);
@@ -270,16 +277,20 @@ TEST (TargetPrimitiveFitting, ClassNamesSuggestAShape)
 
 TEST (TargetPrimitiveFitting, WorksOnLabelledPointTypes)
 {
-  const auto xyz = cylinderView ({0.f, 0.f, 0.05f}, Eigen::Vector3f::UnitZ (), 0.03f, 0.1f, {0.6f, 0.f, 0.3f}, 0.001f, 9);
+  const auto xyz
+    = cylinderView ({0.f, 0.f, 0.05f}, Eigen::Vector3f::UnitZ (), 0.03f, 0.1f, {0.6f, 0.f, 0.3f}, 0.001f, 9);
   pcl::PointCloud<pcl::PointXYZRGBL>::Ptr cloud (new pcl::PointCloud<pcl::PointXYZRGBL>);
   pcl::Indices indices;
   for (const auto& p : xyz)
   {
     pcl::PointXYZRGBL q;
-    q.x = p.x; q.y = p.y; q.z = p.z; q.label = 3;
+    q.x = p.x;
+    q.y = p.y;
+    q.z = p.z;
+    q.label = 3;
     indices.push_back (static_cast<int> (cloud->size ()));
     cloud->push_back (q);
-    q.x += 1.f;  // a second object, excluded by the indices
+    q.x += 1.f; // a second object, excluded by the indices
     cloud->push_back (q);
   }
   pcl::TargetPrimitiveFitting<pcl::PointXYZRGBL> fitting;

@@ -1,8 +1,5 @@
 #include <pcl_grasp_envelope/segmentation/unlabelled_instance_segmentation.h>
 
-#include "support/instance_matching.h"
-#include "support/test_data_path.h"
-
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
 
@@ -11,19 +8,27 @@
 #include <limits>
 #include <random>
 
-namespace {
+#include "support/instance_matching.h"
+#include "support/test_data_path.h"
+
+namespace
+{
 
 /** A 1 m × 1 m table at z = 0 and three boxes on it, 3 mm grid, 1 mm noise. Labels: 1 the
-  * table, 2.. the boxes. */
+ * table, 2.. the boxes. */
 pcl::PointCloud<pcl::PointXYZL>::Ptr
 tableWithBoxes (unsigned seed)
 {
   std::mt19937 rng (seed);
   std::normal_distribution<float> noise (0.f, 0.001f);
   pcl::PointCloud<pcl::PointXYZL>::Ptr cloud (new pcl::PointCloud<pcl::PointXYZL>);
-  auto add = [&] (float x, float y, float z, std::uint32_t label) {
+  auto add = [&] (float x, float y, float z, std::uint32_t label)
+  {
     pcl::PointXYZL p;
-    p.x = x + noise (rng); p.y = y + noise (rng); p.z = z + noise (rng); p.label = label;
+    p.x = x + noise (rng);
+    p.y = y + noise (rng);
+    p.z = z + noise (rng);
+    p.label = label;
     cloud->push_back (p);
   };
   for (float x = -0.5f; x < 0.5f; x += 0.003f)
@@ -35,7 +40,7 @@ tableWithBoxes (unsigned seed)
     const float s = 0.03f + 0.01f * b, h = 0.08f + 0.03f * b;
     for (float u = -s; u <= s; u += 0.003f)
     {
-      for (float z = 0.012f; z <= h; z += 0.003f)  // the four sides
+      for (float z = 0.012f; z <= h; z += 0.003f) // the four sides
       {
         add (centres[b][0] + u, centres[b][1] - s, z, 2 + b);
         add (centres[b][0] + u, centres[b][1] + s, z, 2 + b);
@@ -60,7 +65,7 @@ TEST (UnlabelledInstanceSegmentation, RemovesTheTableAndSplitsTheObjects)
   pcl::InstanceSegmentation result;
   ASSERT_TRUE (seg.segment (result)) << seg.getErrorMessage ();
   ASSERT_EQ (result.planes.size (), 1u);
-  EXPECT_GT (result.planes[0].z (), 0.999f);  // oriented up
+  EXPECT_GT (result.planes[0].z (), 0.999f); // oriented up
   EXPECT_NEAR (result.planes[0][3], 0.f, 0.002f);
   ASSERT_EQ (result.clusters.size (), 3u);
   for (const auto& c : result.clusters)
@@ -97,7 +102,8 @@ TEST (UnlabelledInstanceSegmentation, BadInputIsAClearError)
   seg.setInputCloud (nans);
   EXPECT_FALSE (seg.segment (result));
   EXPECT_NE (seg.getErrorMessage ().find ("no finite point"), std::string::npos);
-  seg.setInputCloud (pcl::PointCloud<pcl::PointXYZ>::Ptr (new pcl::PointCloud<pcl::PointXYZ> (1, 1, pcl::PointXYZ (0, 0, 0))));
+  seg.setInputCloud (
+    pcl::PointCloud<pcl::PointXYZ>::Ptr (new pcl::PointCloud<pcl::PointXYZ> (1, 1, pcl::PointXYZ (0, 0, 0))));
   seg.setClusterTolerance (-1.f);
   EXPECT_FALSE (seg.segment (result));
 }
@@ -111,7 +117,9 @@ TEST (UnlabelledInstanceSegmentation, FindsTheLabelledObjectsOfMosdScenes)
   for (const char* name : {"learn0", "learn8", "learn16", "learn44"})
   {
     pcl::PointCloud<pcl::PointXYZRGBL>::Ptr cloud (new pcl::PointCloud<pcl::PointXYZRGBL>);
-    ASSERT_EQ (pcl::io::loadPCDFile (pcl_ge_test::dataPath (std::string ("mosd_tabletop/") + name + ".pcd"), *cloud), 0);
+    ASSERT_EQ (
+      pcl::io::loadPCDFile (pcl_ge_test::dataPath (std::string ("mosd_tabletop/") + name + ".pcd"), *cloud),
+      0);
     pcl::UnlabelledInstanceSegmentation<pcl::PointXYZRGBL> seg;
     seg.setInputCloud (cloud);
     seg.setClusterTolerance (0.01f);

@@ -1,16 +1,15 @@
 // SceneSimulator, DepthNoiseModel and the primitive meshes.
-#include <pcl_grasp_envelope/simulation/depth_noise_model.h>
-#include <pcl_grasp_envelope/io/frame_sequence.h>
 #include <pcl_grasp_envelope/common/pose_utils.h>
+#include <pcl_grasp_envelope/io/frame_sequence.h>
 #include <pcl_grasp_envelope/raycast/raycast_scene.h>
-#include <pcl_grasp_envelope/simulation/scene_simulator.h>
+#include <pcl_grasp_envelope/simulation/depth_noise_model.h>
 #include <pcl_grasp_envelope/simulation/indexed_triangle_mesh.h>
+#include <pcl_grasp_envelope/simulation/scene_simulator.h>
 
 #include <pcl/io/ply_io.h>
 
-#include <nlohmann/json.hpp>
-
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <filesystem>
@@ -19,7 +18,8 @@
 
 namespace fs = std::filesystem;
 
-namespace {
+namespace
+{
 
 // Signed volume by the divergence theorem: positive when triangles face outward.
 double
@@ -27,7 +27,8 @@ volume (const pcl::IndexedTriangleMesh& m)
 {
   double v = 0.0;
   for (const auto& t : m.triangles)
-    v += m.vertices[t[0]].cast<double> ().dot (m.vertices[t[1]].cast<double> ().cross (m.vertices[t[2]].cast<double> ()));
+    v += m.vertices[t[0]].cast<double> ().dot (
+      m.vertices[t[1]].cast<double> ().cross (m.vertices[t[2]].cast<double> ()));
   return v / 6.0;
 }
 
@@ -50,7 +51,8 @@ sameCloud (const pcl::PointCloud<pcl::PointXYZRGBL>& a, const pcl::PointCloud<pc
   {
     const auto &p = a[i], &q = b[i];
     const bool fp = std::isfinite (p.z), fq = std::isfinite (q.z);
-    if (fp != fq || (fp && (p.x != q.x || p.y != q.y || p.z != q.z || p.label != q.label || p.rgba != q.rgba)))
+    if (fp != fq
+        || (fp && (p.x != q.x || p.y != q.y || p.z != q.z || p.label != q.label || p.rgba != q.rgba)))
       return false;
   }
   return true;
@@ -63,7 +65,8 @@ castBruteForce (const pcl::SimulatedScene& scene, const Eigen::Vector3d& o, cons
 {
   double best = std::numeric_limits<double>::infinity ();
   std::uint32_t label = 0;
-  auto test = [&] (const pcl::IndexedTriangleMesh& m, std::uint32_t id) {
+  auto test = [&] (const pcl::IndexedTriangleMesh& m, std::uint32_t id)
+  {
     for (const auto& t : m.triangles)
     {
       const Eigen::Vector3d a = m.vertices[t[0]].cast<double> (), b = m.vertices[t[1]].cast<double> (),
@@ -121,8 +124,8 @@ TEST (MeshPrimitives, ClosedSolidsHaveTheirVolumeAndFaceOutward)
   EXPECT_NEAR (ell, 4.0 / 3.0 * pi * 1e-4, 0.01 * 4.0 / 3.0 * pi * 1e-4);
   // Thin-walled cup: outer cylinder minus the cavity.
   const float r = 0.04f, h = 0.1f, wall = 0.005f, bottom = 0.008f;
-  const double cup = volume (pcl::grasp_envelope::mesh_primitives::lathe ({{0.f, 0.f}, {r, 0.f}, {r, h}, {r - wall, h},
-                                                           {r - wall, bottom}, {0.f, bottom}}, 128));
+  const double cup = volume (pcl::grasp_envelope::mesh_primitives::lathe (
+    {{0.f, 0.f}, {r, 0.f}, {r, h}, {r - wall, h}, {r - wall, bottom}, {0.f, bottom}}, 128));
   const double expected = pi * (r * r * h - (r - wall) * (r - wall) * (h - bottom));
   EXPECT_NEAR (cup, expected, 0.005 * expected);
 }
@@ -183,10 +186,10 @@ TEST (DepthNoiseModel, DepthsLieOnTheDisparityGrid)
   pcl::DepthNoiseModel model;
   model.axial_noise = false;
   model.random_dropout = 0.f;
-  model.edge_dropout = 0.f;  // rows of the ramp differ by 10 cm: edges
+  model.edge_dropout = 0.f; // rows of the ramp differ by 10 cm: edges
   std::vector<float> depth (32 * 24), noisy;
   for (std::size_t i = 0; i < depth.size (); ++i)
-    depth[i] = 0.6f + 2.5f * i / depth.size ();  // a smooth ramp, no edges
+    depth[i] = 0.6f + 2.5f * i / depth.size (); // a smooth ramp, no edges
   std::mt19937_64 rng (1);
   model.apply (k, depth, {}, rng, noisy);
   const double bf = model.baseline * k.fx * model.subpixel_steps;
@@ -234,7 +237,7 @@ TEST (DepthNoiseModel, RangeGrazingAndEdgeDropouts)
   model.apply (k, depth, incidence, rng, noisy);
   EXPECT_TRUE (std::none_of (noisy.begin (), noisy.end (), [] (float z) { return std::isfinite (z); }));
   std::fill (depth.begin (), depth.end (), 1.f);
-  std::fill (incidence.begin (), incidence.end (), 1.45f);  // 83°
+  std::fill (incidence.begin (), incidence.end (), 1.45f); // 83°
   model.apply (k, depth, incidence, rng, noisy);
   EXPECT_TRUE (std::none_of (noisy.begin (), noisy.end (), [] (float z) { return std::isfinite (z); }));
 
@@ -261,8 +264,8 @@ TEST (SceneSimulator, ObjectsRestOnTheSupportAndDoNotInterpenetrate)
       sim.setNumObjects (kind == pcl::SimulatedSceneKind::SHELF ? 8 : 6);
       pcl::SimulatedScene scene;
       ASSERT_TRUE (sim.generateLayout (scene)) << "seed " << seed << ": " << sim.getLastError ();
-      const std::string where = std::string (kind == pcl::SimulatedSceneKind::SHELF ? "shelf" : "table") +
-                                " seed " + std::to_string (seed);
+      const std::string where = std::string (kind == pcl::SimulatedSceneKind::SHELF ? "shelf" : "table")
+                                + " seed " + std::to_string (seed);
       ASSERT_EQ (scene.objects.size (), static_cast<std::size_t> (sim.getNumObjects ())) << where;
       for (const auto& o : scene.objects)
       {
@@ -369,7 +372,8 @@ TEST (SceneSimulator, LabelsMatchTheInstanceWhoseMeshWasHit)
           continue;
         pcl::RaycastScene::Ray r;
         r.origin = frame.camera_to_map.translation ();
-        r.direction = frame.camera_to_map.linear () * Eigen::Vector3f ((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.f);
+        r.direction
+          = frame.camera_to_map.linear () * Eigen::Vector3f ((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.f);
         rays[p.label].push_back (r);
         depths[p.label].push_back (p.z);
       }
@@ -388,7 +392,8 @@ TEST (SceneSimulator, LabelsMatchTheInstanceWhoseMeshWasHit)
   }
   // Every object is seen in some frame (the layout keeps them visible from the front).
   for (const auto& o : scene.objects)
-    EXPECT_GT (seen[o.id], 0u) << "object " << o.id << " (" << pcl::simulatedObjectKindName (o.kind) << ") never seen";
+    EXPECT_GT (seen[o.id], 0u) << "object " << o.id << " (" << pcl::simulatedObjectKindName (o.kind)
+                               << ") never seen";
   EXPECT_GT (seen[scene.target_id], 500u);
 }
 
@@ -410,11 +415,13 @@ TEST (SceneSimulator, RenderingAgreesWithBruteForceRayCasting)
     int u = du (rng), v = dv (rng);
     const auto& p = (*frame.cloud) (u, v);
     const Eigen::Vector3d o = frame.camera_to_map.translation ().cast<double> ();
-    const Eigen::Vector3d d = (frame.camera_to_map.linear () *
-                               Eigen::Vector3f ((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.f)).cast<double> ();
+    const Eigen::Vector3d d
+      = (frame.camera_to_map.linear () * Eigen::Vector3f ((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.f))
+          .cast<double> ();
     const auto [t, label] = castBruteForce (scene, o, d);
     const bool in_range = t >= scene.noise_model.min_range && t <= scene.noise_model.max_range;
-    ASSERT_EQ (std::isfinite (p.z), in_range) << "seed " << seed << " frame " << fi << " pixel " << u << "," << v;
+    ASSERT_EQ (std::isfinite (p.z), in_range)
+      << "seed " << seed << " frame " << fi << " pixel " << u << "," << v;
     if (!in_range)
       continue;
     EXPECT_NEAR (p.z, t, 1e-4) << "seed " << seed << " frame " << fi << " pixel " << u << "," << v;
@@ -488,11 +495,12 @@ TEST (SceneSimulator, HandheldTrajectory)
   {
     const auto& f = scene.frames[i];
     EXPECT_TRUE (pcl::isRigidTransform (f.camera_to_map));
-    EXPECT_LT (f.camera_to_map.translation ().y (), 0.f);  // in front of the scene
+    EXPECT_LT (f.camera_to_map.translation ().y (), 0.f); // in front of the scene
     if (i > 0)
     {
       EXPECT_GT (f.timestamp, scene.frames[i - 1].timestamp);
-      const float step = (f.camera_to_map.translation () - scene.frames[i - 1].camera_to_map.translation ()).norm ();
+      const float step
+        = (f.camera_to_map.translation () - scene.frames[i - 1].camera_to_map.translation ()).norm ();
       EXPECT_GT (step, 0.01f);
       EXPECT_LT (step, 0.3f);
     }
@@ -516,8 +524,8 @@ TEST (SceneSimulator, TableObjectsAreSpacedApart)
       for (std::size_t j = i + 1; j < scene.objects.size (); ++j)
       {
         const auto &a = scene.objects[i], &b = scene.objects[j];
-        const float gap = (a.pose.translation () - b.pose.translation ()).head<2> ().norm () - a.footprint_radius -
-                          b.footprint_radius;
+        const float gap = (a.pose.translation () - b.pose.translation ()).head<2> ().norm ()
+                          - a.footprint_radius - b.footprint_radius;
         EXPECT_GE (gap, 0.06f) << "seed " << seed;
       }
   }
@@ -576,7 +584,8 @@ TEST (SceneSimulator, WrittenFilesReloadWithPCLAndTheFrameReaders)
   ASSERT_EQ (j["objects"].size (), scene.objects.size ());
   EXPECT_EQ (j["objects"][0]["kind"], "bottle");
   EXPECT_EQ (j["objects"][0]["primitive"]["type"], "cylinder");
-  EXPECT_NEAR (j["objects"][0]["primitive"]["radius"].get<double> (), scene.objects[0].primitive.radius, 1e-6);
+  EXPECT_NEAR (j["objects"][0]["primitive"]["radius"].get<double> (), scene.objects[0].primitive.radius,
+               1e-6);
   EXPECT_EQ (j["objects"][0]["pose"].size (), 7u);
   EXPECT_EQ (j["intrinsics"]["fx"], 525.0);
   EXPECT_EQ (j["frames"].size (), scene.frames.size ());

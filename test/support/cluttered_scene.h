@@ -11,23 +11,25 @@
 #include <random>
 #include <vector>
 
-namespace pcl_ge_test {
+namespace pcl_ge_test
+{
 
 /** Labels of the generated points. */
 enum SceneLabel : std::uint32_t
 {
-  kBackground = 0,  // shelf board, back wall, side wall, upper board
-  kTarget = 1,      // the object to grasp (labels ≥ 2: other objects)
+  kBackground = 0, // shelf board, back wall, side wall, upper board
+  kTarget = 1,     // the object to grasp (labels ≥ 2: other objects)
 };
 
 struct ClutteredScene
 {
   pcl::PointCloud<pcl::PointXYZL>::Ptr cloud{new pcl::PointCloud<pcl::PointXYZL>};
-  Eigen::Isometry3f primitive_pose = Eigen::Isometry3f::Identity ();  // centred on the target, z up
+  Eigen::Isometry3f primitive_pose = Eigen::Isometry3f::Identity (); // centred on the target, z up
   std::vector<int> target_indices;
 };
 
-namespace detail {
+namespace detail
+{
 
 inline void
 addPoint (ClutteredScene& s, const Eigen::Vector3f& p, std::uint32_t label)
@@ -52,7 +54,8 @@ addCylinder (ClutteredScene& s, std::mt19937& rng, const Eigen::Vector3f& base, 
   for (int i = 0; i < side; ++i)
   {
     const float a = 2.f * float (M_PI) * u (rng);
-    addPoint (s, base + Eigen::Vector3f (radius * std::cos (a), radius * std::sin (a), height * u (rng)), label);
+    addPoint (s, base + Eigen::Vector3f (radius * std::cos (a), radius * std::sin (a), height * u (rng)),
+              label);
   }
   const int top = static_cast<int> (float (M_PI) * radius * radius / (spacing * spacing));
   for (int i = 0; i < top; ++i)
@@ -71,7 +74,7 @@ addBox (ClutteredScene& s, std::mt19937& rng, const Eigen::Vector3f& base, const
   const Eigen::Vector3f lo = base - Eigen::Vector3f (0.5f * size.x (), 0.5f * size.y (), 0.f);
   for (int face = 0; face < 5; ++face)
   {
-    const int a = face < 2 ? 0 : (face < 4 ? 1 : 2);  // fixed axis
+    const int a = face < 2 ? 0 : (face < 4 ? 1 : 2); // fixed axis
     const int b = (a + 1) % 3, c = (a + 2) % 3;
     const int n = static_cast<int> (size[b] * size[c] / (spacing * spacing));
     for (int i = 0; i < n; ++i)
@@ -100,9 +103,9 @@ addRect (ClutteredScene& s, std::mt19937& rng, const Eigen::Vector3f& origin, co
 } // namespace detail
 
 /** A shelf compartment 0.9 m wide, 0.45 m deep, 0.4 m high (board at z = 0, back wall at
-  * y = 0.45, a side wall, an upper board), a target bottle (r 3.5 cm, h 20 cm) and
-  * `clutter` other objects (boxes and cans) placed around it at random; points about `spacing`
-  * apart, a few NaN points mixed in. */
+ * y = 0.45, a side wall, an upper board), a target bottle (r 3.5 cm, h 20 cm) and
+ * `clutter` other objects (boxes and cans) placed around it at random; points about `spacing`
+ * apart, a few NaN points mixed in. */
 inline ClutteredScene
 makeClutteredShelf (unsigned seed, int clutter = 6, float spacing = 0.004f, bool with_nans = true)
 {
@@ -110,10 +113,10 @@ makeClutteredShelf (unsigned seed, int clutter = 6, float spacing = 0.004f, bool
   std::uniform_real_distribution<float> u (0.f, 1.f);
   ClutteredScene s;
   const float w = 0.9f, d = 0.45f, h = 0.4f;
-  detail::addRect (s, rng, {-0.5f * w, 0.f, 0.f}, {w, 0.f, 0.f}, {0.f, d, 0.f}, spacing);        // board
-  detail::addRect (s, rng, {-0.5f * w, d, 0.f}, {w, 0.f, 0.f}, {0.f, 0.f, h}, spacing);          // back wall
-  detail::addRect (s, rng, {-0.5f * w, 0.f, 0.f}, {0.f, d, 0.f}, {0.f, 0.f, h}, spacing);        // side wall
-  detail::addRect (s, rng, {-0.5f * w, 0.f, h}, {w, 0.f, 0.f}, {0.f, d, 0.f}, spacing);          // upper board
+  detail::addRect (s, rng, {-0.5f * w, 0.f, 0.f}, {w, 0.f, 0.f}, {0.f, d, 0.f}, spacing); // board
+  detail::addRect (s, rng, {-0.5f * w, d, 0.f}, {w, 0.f, 0.f}, {0.f, 0.f, h}, spacing);   // back wall
+  detail::addRect (s, rng, {-0.5f * w, 0.f, 0.f}, {0.f, d, 0.f}, {0.f, 0.f, h}, spacing); // side wall
+  detail::addRect (s, rng, {-0.5f * w, 0.f, h}, {w, 0.f, 0.f}, {0.f, d, 0.f}, spacing);   // upper board
   const Eigen::Vector3f target_base (0.05f * (u (rng) - 0.5f), 0.2f + 0.05f * (u (rng) - 0.5f), 0.f);
   const float target_height = 0.2f;
   detail::addCylinder (s, rng, target_base, 0.035f, target_height, kTarget, spacing);
@@ -130,8 +133,10 @@ makeClutteredShelf (unsigned seed, int clutter = 6, float spacing = 0.004f, bool
     }
     const std::uint32_t label = 2 + static_cast<std::uint32_t> (i);
     if (i % 2 == 0)
-      detail::addBox (s, rng, base, Eigen::Vector3f (0.04f + 0.06f * u (rng), 0.04f + 0.06f * u (rng), 0.08f + 0.15f * u (rng)),
-                      label, spacing);
+      detail::addBox (
+        s, rng, base,
+        Eigen::Vector3f (0.04f + 0.06f * u (rng), 0.04f + 0.06f * u (rng), 0.08f + 0.15f * u (rng)), label,
+        spacing);
     else
       detail::addCylinder (s, rng, base, 0.025f + 0.02f * u (rng), 0.08f + 0.15f * u (rng), label, spacing);
   }

@@ -7,7 +7,8 @@
 #include <limits>
 #include <random>
 
-namespace {
+namespace
+{
 
 void
 addBox (const Eigen::Vector3f& c, const Eigen::Vector3f& s, std::vector<Eigen::Vector3f>& v,
@@ -15,8 +16,10 @@ addBox (const Eigen::Vector3f& c, const Eigen::Vector3f& s, std::vector<Eigen::V
 {
   const int o = static_cast<int> (v.size ());
   for (int i = 0; i < 8; ++i)
-    v.push_back (c + 0.5f * Eigen::Vector3f ((i & 1) ? s.x () : -s.x (), (i & 2) ? s.y () : -s.y (),
-                                             (i & 4) ? s.z () : -s.z ()));
+    v.push_back (c
+                 + 0.5f
+                     * Eigen::Vector3f ((i & 1) ? s.x () : -s.x (), (i & 2) ? s.y () : -s.y (),
+                                        (i & 4) ? s.z () : -s.z ()));
   const int f[12][3] = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
                         {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
   for (const auto& tri : f)
@@ -50,14 +53,17 @@ addCylinder (const Eigen::Vector3f& c, float r, float h, std::vector<Eigen::Vect
 }
 
 void
-addSphere (const Eigen::Vector3f& c, float r, std::vector<Eigen::Vector3f>& v, std::vector<Eigen::Vector3i>& t)
+addSphere (const Eigen::Vector3f& c, float r, std::vector<Eigen::Vector3f>& v,
+           std::vector<Eigen::Vector3i>& t)
 {
   const int nt = 96, np = 192, o = static_cast<int> (v.size ());
   for (int i = 0; i <= nt; ++i)
     for (int j = 0; j < np; ++j)
     {
       const float th = static_cast<float> (M_PI) * i / nt, ph = 2.f * static_cast<float> (M_PI) * j / np;
-      v.push_back (c + r * Eigen::Vector3f (std::sin (th) * std::cos (ph), std::sin (th) * std::sin (ph), std::cos (th)));
+      v.push_back (
+        c
+        + r * Eigen::Vector3f (std::sin (th) * std::cos (ph), std::sin (th) * std::sin (ph), std::cos (th)));
     }
   for (int i = 0; i < nt; ++i)
     for (int j = 0; j < np; ++j)
@@ -76,18 +82,18 @@ pcl_ge_test::SceneObject::distance (const Eigen::Vector3f& p) const
   const Eigen::Vector3f q = p - center;
   switch (kind)
   {
-    case Kind::Box:
-    {
-      const Eigen::Vector3f d = q.cwiseAbs () - 0.5f * size;
-      return d.cwiseMax (0.f).norm () + std::min (d.maxCoeff (), 0.f);
-    }
-    case Kind::Cylinder:
-    {
-      const Eigen::Vector2f d (q.head<2> ().norm () - size.x (), std::abs (q.z ()) - 0.5f * size.z ());
-      return d.cwiseMax (0.f).norm () + std::min (d.maxCoeff (), 0.f);
-    }
-    case Kind::Sphere:
-      return q.norm () - size.x ();
+  case Kind::Box:
+  {
+    const Eigen::Vector3f d = q.cwiseAbs () - 0.5f * size;
+    return d.cwiseMax (0.f).norm () + std::min (d.maxCoeff (), 0.f);
+  }
+  case Kind::Cylinder:
+  {
+    const Eigen::Vector2f d (q.head<2> ().norm () - size.x (), std::abs (q.z ()) - 0.5f * size.z ());
+    return d.cwiseMax (0.f).norm () + std::min (d.maxCoeff (), 0.f);
+  }
+  case Kind::Sphere:
+    return q.norm () - size.x ();
   }
   return std::numeric_limits<float>::infinity ();
 }
@@ -118,7 +124,7 @@ pcl_ge_test::shelfScene ()
   s.objects.push_back ({K::Cylinder, 2, {0.02f, 0.08f, 0.09f}, {0.03f, 0.03f, 0.18f}});
   s.objects.push_back ({K::Sphere, 3, {0.2f, -0.04f, 0.045f}, {0.045f, 0.045f, 0.045f}});
   s.objects.push_back ({K::Box, 4, {-0.06f, -0.1f, 0.05f}, {0.06f, 0.05f, 0.1f}});
-  s.objects.push_back ({K::Box, 0, {0.f, 0.21f, 0.2f}, {0.8f, 0.02f, 0.44f}});  // back panel
+  s.objects.push_back ({K::Box, 0, {0.f, 0.21f, 0.2f}, {0.8f, 0.02f, 0.44f}}); // back panel
   return s;
 }
 
@@ -130,7 +136,7 @@ pcl_ge_test::lookAt (const Eigen::Vector3f& eye, const Eigen::Vector3f& target)
   if (x.norm () < 1e-6f)
     x = Eigen::Vector3f::UnitX ();
   x.normalize ();
-  const Eigen::Vector3f y = z.cross (x);  // image y points down (−z side)
+  const Eigen::Vector3f y = z.cross (x); // image y points down (−z side)
   Eigen::Isometry3f pose = Eigen::Isometry3f::Identity ();
   pose.linear ().col (0) = x;
   pose.linear ().col (1) = y;
@@ -147,7 +153,8 @@ pcl_ge_test::frontViews (int n, float distance, float height, float half_angle)
   for (int i = 0; i < n; ++i)
   {
     const float a = n == 1 ? 0.f : -half_angle + 2.f * half_angle * i / (n - 1);
-    const Eigen::Vector3f eye = target + Eigen::Vector3f (distance * std::sin (a), -distance * std::cos (a), height);
+    const Eigen::Vector3f eye
+      = target + Eigen::Vector3f (distance * std::sin (a), -distance * std::cos (a), height);
     poses.push_back (lookAt (eye, target));
   }
   return poses;
@@ -190,7 +197,9 @@ pcl_ge_test::renderLabelled (const SemanticScene& scene, const pcl::CameraIntrin
       }
       const float z = h.t + (sigma > 0.f ? noise (rng) : 0.f);
       const Eigen::Vector3f c = k.backProject (static_cast<float> (u), static_cast<float> (v), z);
-      p.x = c.x (); p.y = c.y (); p.z = c.z ();
+      p.x = c.x ();
+      p.y = c.y ();
+      p.z = c.z ();
       p.label = h.user_id;
     }
   return cloud;

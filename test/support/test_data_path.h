@@ -5,7 +5,8 @@
 #include <filesystem>
 #include <string>
 
-namespace pcl_ge_test {
+namespace pcl_ge_test
+{
 
 /** \brief Root of ../shared/data as configured at build time (PCL_GE_TEST_DATA). */
 inline std::string
@@ -24,10 +25,11 @@ dataPath (const std::string& relative)
 } // namespace pcl_ge_test
 
 /** Skips the current test, naming the path, when the data at \a relative is absent. */
-#define PCL_GE_REQUIRE_DATA(relative)                                                        \
-  do {                                                                                       \
-    const std::string pcl_ge_path_ = pcl_ge_test::dataPath (relative);                       \
-    if (!std::filesystem::exists (pcl_ge_path_))                                             \
-      GTEST_SKIP () << "test data not found: " << pcl_ge_path_                               \
-                    << " (set PCL_GE_TEST_DATA to the shared data root)";                    \
+#define PCL_GE_REQUIRE_DATA(relative)                                                                        \
+  do                                                                                                         \
+  {                                                                                                          \
+    const std::string pcl_ge_path_ = pcl_ge_test::dataPath (relative);                                       \
+    if (!std::filesystem::exists (pcl_ge_path_))                                                             \
+      GTEST_SKIP () << "test data not found: " << pcl_ge_path_                                               \
+                    << " (set PCL_GE_TEST_DATA to the shared data root)";                                    \
   } while (0)

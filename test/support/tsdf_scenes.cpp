@@ -6,9 +6,11 @@
 #include <cmath>
 #include <limits>
 
-namespace pcl_ge_test {
+namespace pcl_ge_test
+{
 
-namespace {
+namespace
+{
 
 constexpr float kPi = 3.14159265358979f;
 
@@ -40,7 +42,8 @@ revolve (const std::vector<Eigen::Vector2f>& profile, const Eigen::Vector2f& axi
     const int s1 = (s + 1) % segments;
     for (int i = 0; i + 1 < np; ++i)
     {
-      const int a = base + s * np + i, b = base + s * np + i + 1, c = base + s1 * np + i, d = base + s1 * np + i + 1;
+      const int a = base + s * np + i, b = base + s * np + i + 1, c = base + s1 * np + i,
+                d = base + s1 * np + i + 1;
       t.emplace_back (a, c, b);
       t.emplace_back (b, c, d);
     }
@@ -71,7 +74,7 @@ sphereScene (const Eigen::Vector3f& c, float radius)
   const int rings = 200;
   for (int i = 0; i <= rings; ++i)
   {
-    const float th = kPi * i / rings;  // from the bottom pole to the top
+    const float th = kPi * i / rings; // from the bottom pole to the top
     profile.emplace_back (radius * std::sin (th), c.z () - radius * std::cos (th));
   }
   revolve (profile, c.head<2> (), 400, s.vertices, s.triangles);
@@ -87,10 +90,13 @@ boxScene (const Eigen::Vector3f& c, const Eigen::Vector3f& size)
   s.name = "box";
   const Eigen::Vector3f h = 0.5f * size;
   for (int i = 0; i < 8; ++i)
-    s.vertices.push_back (c + Eigen::Vector3f ((i & 1) ? h.x () : -h.x (), (i & 2) ? h.y () : -h.y (), (i & 4) ? h.z () : -h.z ()));
+    s.vertices.push_back (
+      c
+      + Eigen::Vector3f ((i & 1) ? h.x () : -h.x (), (i & 2) ? h.y () : -h.y (), (i & 4) ? h.z () : -h.z ()));
   s.triangles = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
                  {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
-  s.distance = [c, h] (const Eigen::Vector3f& p) {
+  s.distance = [c, h] (const Eigen::Vector3f& p)
+  {
     const Eigen::Vector3f q = (p - c).cwiseAbs () - h;
     const float outside = q.cwiseMax (0.f).norm ();
     const float inside = std::min (q.maxCoeff (), 0.f);
@@ -107,8 +113,8 @@ cupScene (const Eigen::Vector2f& axis, float outer, float height, float wall)
   s.name = "cup";
   const float inner = outer - wall;
   // Profile (r, z) of the cup's section, outward on the right when walking it.
-  std::vector<Eigen::Vector2f> profile = {{0.f, 0.f}, {outer, 0.f}, {outer, height}, {inner, height},
-                                          {inner, wall}, {0.f, wall}};
+  std::vector<Eigen::Vector2f> profile
+    = {{0.f, 0.f}, {outer, 0.f}, {outer, height}, {inner, height}, {inner, wall}, {0.f, wall}};
   // Subdivide long segments so the revolved mesh stays fine.
   std::vector<Eigen::Vector2f> fine;
   for (std::size_t i = 0; i + 1 < profile.size (); ++i)
@@ -121,7 +127,8 @@ cupScene (const Eigen::Vector2f& axis, float outer, float height, float wall)
   revolve (fine, axis, 360, s.vertices, s.triangles);
   // Exact distance: rotational symmetry reduces it to the 2-D distance to the profile
   // (the axis segment is interior and excluded).
-  s.distance = [profile, axis] (const Eigen::Vector3f& p) {
+  s.distance = [profile, axis] (const Eigen::Vector3f& p)
+  {
     const Eigen::Vector2f rz ((p.head<2> () - axis).norm (), p.z ());
     float d = std::numeric_limits<float>::infinity ();
     for (std::size_t i = 0; i + 1 < profile.size (); ++i)
@@ -156,7 +163,8 @@ posesAround (const Eigen::Vector3f& target, float radius, float height, int n, f
   for (int i = 0; i < n; ++i)
   {
     const float a = phase + 2.f * kPi * i / n;
-    poses.push_back (lookAt (target + Eigen::Vector3f (radius * std::cos (a), radius * std::sin (a), height), target));
+    poses.push_back (
+      lookAt (target + Eigen::Vector3f (radius * std::cos (a), radius * std::sin (a), height), target));
   }
   return poses;
 }

@@ -1,13 +1,10 @@
 #include <pcl_grasp_envelope/envelope/collision_map.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope_estimation.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope_reference.h>
-#include <pcl_grasp_envelope/tsdf/multi_tsdf_map.h>
 #include <pcl_grasp_envelope/segmentation/target_primitive_fitting.h>
-#include <pcl_grasp_envelope/tsdf/sparse_tsdf_volume.h>
 #include <pcl_grasp_envelope/segmentation/unlabelled_instance_segmentation.h>
-
-#include "support/semantic_scenes.h"
-#include "support/test_data_path.h"
+#include <pcl_grasp_envelope/tsdf/multi_tsdf_map.h>
+#include <pcl_grasp_envelope/tsdf/sparse_tsdf_volume.h>
 
 #include <pcl/conversions.h>
 #include <pcl/io/pcd_io.h>
@@ -24,14 +21,18 @@
 #include <map>
 #include <set>
 
-namespace {
+#include "support/semantic_scenes.h"
+#include "support/test_data_path.h"
+
+namespace
+{
 
 constexpr float kFine = 0.005f;
 
 const pcl::CameraIntrinsics kCamera = pcl::CameraIntrinsics::primeSenseDefault ();
 
 /** The shelf scene fused from 4 front views, labels either as rendered (consistent) or
-  * replaced per frame by scrambled segment ids. */
+ * replaced per frame by scrambled segment ids. */
 pcl::MultiTSDFMap::Ptr
 fuseShelf (pcl::InstanceLabelMode mode, std::map<std::uint32_t, std::uint32_t>* first_frame_ids = nullptr)
 {
@@ -42,18 +43,21 @@ fuseShelf (pcl::InstanceLabelMode mode, std::map<std::uint32_t, std::uint32_t>* 
   const auto views = pcl_ge_test::frontViews (4);
   for (std::size_t f = 0; f < views.size (); ++f)
   {
-    auto cloud = pcl_ge_test::renderLabelled (scene, kCamera, views[f], 0.001f, static_cast<unsigned> (f + 1));
+    auto cloud
+      = pcl_ge_test::renderLabelled (scene, kCamera, views[f], 0.001f, static_cast<unsigned> (f + 1));
     if (mode == pcl::InstanceLabelMode::PER_FRAME_SEGMENTS)
       for (auto& pt : *cloud)
         if (pt.label != 0)
-          pt.label = 100 + ((pt.label * 7 + f * 3) % 11);  // ids that mean nothing across frames
+          pt.label = 100 + ((pt.label * 7 + f * 3) % 11); // ids that mean nothing across frames
     std::map<std::uint32_t, std::string> classes;
     for (const auto& o : scene.objects)
       if (o.label != 0)
       {
-        const std::uint32_t seg = mode == pcl::InstanceLabelMode::PER_FRAME_SEGMENTS ? 100 + ((o.label * 7 + f * 3) % 11) : o.label;
-        classes[seg] = o.kind == pcl_ge_test::SceneObject::Kind::Sphere ? "ball"
-                     : o.kind == pcl_ge_test::SceneObject::Kind::Cylinder ? "can" : "box";
+        const std::uint32_t seg
+          = mode == pcl::InstanceLabelMode::PER_FRAME_SEGMENTS ? 100 + ((o.label * 7 + f * 3) % 11) : o.label;
+        classes[seg] = o.kind == pcl_ge_test::SceneObject::Kind::Sphere     ? "ball"
+                       : o.kind == pcl_ge_test::SceneObject::Kind::Cylinder ? "can"
+                                                                            : "box";
         if (f == 0 && first_frame_ids)
           (*first_frame_ids)[o.label] = seg;
       }
@@ -75,7 +79,8 @@ fuseShelfWith (const pcl::MultiTSDFMap::Parameters& p)
   const auto views = pcl_ge_test::frontViews (4);
   for (std::size_t f = 0; f < views.size (); ++f)
   {
-    map->setInputCloud<pcl::PointXYZL> (pcl_ge_test::renderLabelled (scene, kCamera, views[f], 0.001f, static_cast<unsigned> (f + 1)));
+    map->setInputCloud<pcl::PointXYZL> (
+      pcl_ge_test::renderLabelled (scene, kCamera, views[f], 0.001f, static_cast<unsigned> (f + 1)));
     map->setIntrinsics (kCamera);
     map->setSensorPose (views[f]);
     EXPECT_TRUE (map->integrate ());
@@ -84,7 +89,7 @@ fuseShelfWith (const pcl::MultiTSDFMap::Parameters& p)
 }
 
 /** Instance id → true scene label, by majority of its surface points' nearest objects;
-  * \a purity gets the fraction of surface points (all instances) on their true object. */
+ * \a purity gets the fraction of surface points (all instances) on their true object. */
 std::map<std::uint32_t, std::uint32_t>
 trueLabels (const pcl::MultiTSDFMap& map, const pcl_ge_test::SemanticScene& scene, double& purity)
 {
@@ -204,10 +209,10 @@ TEST (MultiTSDFMap, BackgroundGrowsNoSurfaceInsideObjects)
   {
     float d = 0.f;
     const int i = scene.nearest (p.getVector3fMap (), &d);
-    on_objects += scene.objects[i].label != 0 && p.z > 0.01f;  // above the board: an object surface
+    on_objects += scene.objects[i].label != 0 && p.z > 0.01f; // above the board: an object surface
   }
   EXPECT_LT (static_cast<double> (on_objects) / background.size (), 0.01)
-      << on_objects << " of " << background.size () << " background surface points lie on objects";
+    << on_objects << " of " << background.size () << " background surface points lie on objects";
 
   // The same frames without labels put the objects into the background: the test can fail.
   pcl::SparseTSDFVolume plain (map->getParameters ().background);
@@ -227,7 +232,6 @@ TEST (MultiTSDFMap, BackgroundGrowsNoSurfaceInsideObjects)
   EXPECT_GT (static_cast<double> (plain_on_objects) / background.size (), 0.1);
 }
 
-
 TEST (MultiTSDFMap, OccupancyReadsTargetOthersBackgroundAndUnknown)
 {
   const auto map = fuseShelf (pcl::InstanceLabelMode::CONSISTENT_IDS);
@@ -238,13 +242,14 @@ TEST (MultiTSDFMap, OccupancyReadsTargetOthersBackgroundAndUnknown)
   const Eigen::Vector3f target_front = target.center - Eigen::Vector3f (0.f, target.size.x (), 0.f);
   EXPECT_EQ (map->labelAt (target_front, kFine), pcl::CellLabel::TARGET);
   const pcl_ge_test::SceneObject& other = scene.objects[2];
-  EXPECT_EQ (map->labelAt (other.center - Eigen::Vector3f (0.f, other.size.x (), 0.f), kFine), pcl::CellLabel::OTHER_OBJECT);
-  EXPECT_EQ (map->labelAt ({0.3f, -0.15f, -0.001f}, 0.01f), pcl::CellLabel::BACKGROUND);  // board top
+  EXPECT_EQ (map->labelAt (other.center - Eigen::Vector3f (0.f, other.size.x (), 0.f), kFine),
+             pcl::CellLabel::OTHER_OBJECT);
+  EXPECT_EQ (map->labelAt ({0.3f, -0.15f, -0.001f}, 0.01f), pcl::CellLabel::BACKGROUND); // board top
   // Air just above the board in front of the objects (seen free within the truncation band;
   // farther out the scene's open sky keeps SparseTSDFVolume from certifying whole blocks free).
   const Eigen::Vector3f air (0.3f, -0.15f, 0.025f);
   EXPECT_EQ (map->labelAt (air, 0.01f), pcl::CellLabel::FREE);
-  EXPECT_EQ (map->labelAt ({0.f, 0.f, -0.1f}, 0.01f), pcl::CellLabel::UNKNOWN);             // under the board
+  EXPECT_EQ (map->labelAt ({0.f, 0.f, -0.1f}, 0.01f), pcl::CellLabel::UNKNOWN); // under the board
 
   const Eigen::AlignedBox3f region (target.center - Eigen::Vector3f::Constant (0.15f),
                                     target.center + Eigen::Vector3f::Constant (0.15f));
@@ -256,7 +261,8 @@ TEST (MultiTSDFMap, OccupancyReadsTargetOthersBackgroundAndUnknown)
   for (const auto& c : cells)
   {
     ++counts[c.label];
-    const std::uint64_t key = (std::uint64_t (c.index.x () + 1000) << 40) | (std::uint64_t (c.index.y () + 1000) << 20) | (c.index.z () + 1000);
+    const std::uint64_t key = (std::uint64_t (c.index.x () + 1000) << 40)
+                              | (std::uint64_t (c.index.y () + 1000) << 20) | (c.index.z () + 1000);
     EXPECT_TRUE (seen.insert (key).second) << "cell listed twice";
     const Eigen::Vector3f centre = (c.index.cast<float> () + Eigen::Vector3f::Constant (0.5f)) * kFine;
     EXPECT_TRUE (region.contains (centre));
@@ -304,7 +310,8 @@ TEST (MultiTSDFMap, SaveAndLoadKeepInstancesAndOccupancy)
   EXPECT_EQ (loaded->getInstance (2)->observations, 4u);
   ASSERT_TRUE (map->setTargetInstance (2));
   ASSERT_TRUE (loaded->setTargetInstance (2));
-  const Eigen::AlignedBox3f region (Eigen::Vector3f (-0.3f, -0.2f, -0.05f), Eigen::Vector3f (0.3f, 0.2f, 0.2f));
+  const Eigen::AlignedBox3f region (Eigen::Vector3f (-0.3f, -0.2f, -0.05f),
+                                    Eigen::Vector3f (0.3f, 0.2f, 0.2f));
   std::vector<pcl::OccupancyCell> a, b;
   ASSERT_TRUE (map->getCells (region, 0.01f, true, a));
   ASSERT_TRUE (loaded->getCells (region, 0.01f, true, b));
@@ -317,7 +324,7 @@ TEST (MultiTSDFMap, SaveAndLoadKeepInstancesAndOccupancy)
   std::set<std::uint32_t> colors;
   for (const auto& p : colored)
     colors.insert (p.rgba & 0xffffff);
-  EXPECT_EQ (colors.size (), 5u);  // four instances and the grey background
+  EXPECT_EQ (colors.size (), 5u); // four instances and the grey background
 
   // Meshes colored by instance: each instance's mesh lies on its object, in its color.
   const auto scene = pcl_ge_test::shelfScene ();
@@ -348,10 +355,10 @@ TEST (MultiTSDFMap, SaveAndLoadKeepInstancesAndOccupancy)
   ASSERT_TRUE (map->saveInstanceMeshes (dir + "/meshes"));
   for (const std::uint32_t id : map->getInstanceIds ())
     EXPECT_TRUE (std::filesystem::exists (dir + "/meshes/instance_" + std::to_string (id) + ".ply"));
-  EXPECT_FALSE (map->saveColoredMesh (dir + "/mesh.xyz"));  // unknown extension
+  EXPECT_FALSE (map->saveColoredMesh (dir + "/mesh.xyz")); // unknown extension
   pcl::PolygonMesh none;
   EXPECT_FALSE (map->getInstanceMesh (42, none));
-  EXPECT_FALSE (pcl::MultiTSDFMap ().saveColoredMesh (dir + "/empty.ply"));  // nothing to write
+  EXPECT_FALSE (pcl::MultiTSDFMap ().saveColoredMesh (dir + "/empty.ply")); // nothing to write
   EXPECT_GT (map->memoryUsage (), map->getBackground ().memoryUsage ());
 
   // Corrupt and missing files are reported, not loaded.
@@ -377,7 +384,7 @@ TEST (MultiTSDFMap, BadInputIsReported)
   const auto pose = pcl_ge_test::frontViews (1)[0];
   const auto labelled = pcl_ge_test::renderLabelled (scene, kCamera, pose);
   pcl::MultiTSDFMap map;
-  EXPECT_FALSE (map.integrate ());  // no input
+  EXPECT_FALSE (map.integrate ()); // no input
 
   // Labels absent: a PointXYZ cloud without a label image.
   pcl::PointCloud<pcl::PointXYZ>::Ptr xyz (new pcl::PointCloud<pcl::PointXYZ>);
@@ -443,13 +450,10 @@ TEST (MultiTSDFMap, BadInputIsReported)
   ASSERT_EQ (small.getLastAssociation ().ignored_segments.size (), 1u);
   EXPECT_EQ (small.getLastAssociation ().ignored_segments[0], 77u);
 
-  EXPECT_THROW (pcl::MultiTSDFMap (pcl::MultiTSDFMap::Parameters {pcl::MultiTSDFMapParameters::makeVolume (0.f, 0.04f)}),
-                pcl::PCLException);
+  EXPECT_THROW (
+    pcl::MultiTSDFMap (pcl::MultiTSDFMap::Parameters{pcl::MultiTSDFMapParameters::makeVolume (0.f, 0.04f)}),
+    pcl::PCLException);
 }
-
-
-
-
 
 TEST (MultiTSDFMap, ParallelInstanceIntegrationEqualsSerial)
 {

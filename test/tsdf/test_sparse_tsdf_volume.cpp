@@ -1,8 +1,6 @@
 // SparseTSDFVolume: parameters, bad input, integration, queries, occupancy, memory budget, files.
 #include <pcl_grasp_envelope/tsdf/sparse_tsdf_volume.h>
 
-#include "support/tsdf_scenes.h"
-
 #include <pcl/exceptions.h>
 #include <pcl/point_types.h>
 
@@ -14,12 +12,14 @@
 #include <map>
 #include <random>
 #include <tuple>
-
 #include <unistd.h>
+
+#include "support/tsdf_scenes.h"
 
 using pcl_ge_test::AnalyticScene;
 
-namespace {
+namespace
+{
 
 pcl::SparseTSDFVolume::Parameters
 params (float voxel, float trunc_voxels = 4.f, int threads = 0)
@@ -57,7 +57,9 @@ planePoses ()
 std::string
 tempPath (const std::string& name)
 {
-  return (std::filesystem::temp_directory_path () / ("pcl_ge_tsdf_" + std::to_string (::getpid ()) + "_" + name)).string ();
+  return (std::filesystem::temp_directory_path ()
+          / ("pcl_ge_tsdf_" + std::to_string (::getpid ()) + "_" + name))
+    .string ();
 }
 
 bool
@@ -90,7 +92,7 @@ TEST (SparseTSDFVolume, RejectsBadParameters)
   p.voxel_size = -0.01f;
   EXPECT_THROW (pcl::SparseTSDFVolume v (p), pcl::BadArgumentException);
   p = params (0.01f);
-  p.truncation_distance = 0.005f;  // below one voxel
+  p.truncation_distance = 0.005f; // below one voxel
   EXPECT_THROW (pcl::SparseTSDFVolume v (p), pcl::BadArgumentException);
   p = params (0.01f);
   p.max_depth = p.min_depth;
@@ -175,7 +177,8 @@ TEST (SparseTSDFVolume, DistanceAndGradientOfAPlane)
   }
   EXPECT_GT (checked, 300);
   float d;
-  EXPECT_FALSE (volume.getDistance (Eigen::Vector3f (5.f, 5.f, 5.f), d)) << "unobserved space has no distance";
+  EXPECT_FALSE (volume.getDistance (Eigen::Vector3f (5.f, 5.f, 5.f), d))
+    << "unobserved space has no distance";
 }
 
 TEST (SparseTSDFVolume, AllocatesOnlyTheTruncationBand)
@@ -260,7 +263,9 @@ TEST (SparseTSDFVolume, KeepsColor)
   for (std::size_t i = 0; i < xyz->size (); ++i)
   {
     (*cloud)[i].getVector3fMap () = (*xyz)[i].getVector3fMap ();
-    (*cloud)[i].r = 200; (*cloud)[i].g = 40; (*cloud)[i].b = 10;
+    (*cloud)[i].r = 200;
+    (*cloud)[i].g = 40;
+    (*cloud)[i].b = 10;
   }
   volume.setIntrinsics (k);
   volume.setInputCloud<pcl::PointXYZRGB> (cloud);
@@ -338,7 +343,8 @@ TEST (SparseTSDFVolume, LoadRejectsCorruptTruncatedAndForeignFiles)
     std::ifstream in (path, std::ios::binary);
     bytes.assign (std::istreambuf_iterator<char> (in), {});
   }
-  auto write = [&] (const std::string& data) {
+  auto write = [&] (const std::string& data)
+  {
     std::ofstream out (path, std::ios::binary | std::ios::trunc);
     out.write (data.data (), static_cast<std::streamsize> (data.size ()));
   };
@@ -430,8 +436,9 @@ TEST (TSDFOccupancy, GetCellsAgreesWithLabelAt)
     std::map<std::tuple<int, int, int>, pcl::CellLabel> by_index;
     for (const auto& c : cells)
     {
-      EXPECT_TRUE (by_index.emplace (std::make_tuple (c.index.x (), c.index.y (), c.index.z ()), c.label).second)
-          << "a cell appears twice (seed " << seed << ", trial " << trial << ")";
+      EXPECT_TRUE (
+        by_index.emplace (std::make_tuple (c.index.x (), c.index.y (), c.index.z ()), c.label).second)
+        << "a cell appears twice (seed " << seed << ", trial " << trial << ")";
       EXPECT_NE (c.label, pcl::CellLabel::FREE);
     }
     int occupied = 0;
@@ -448,7 +455,8 @@ TEST (TSDFOccupancy, GetCellsAgreesWithLabelAt)
           auto it = by_index.find (std::make_tuple (x, y, z));
           const pcl::CellLabel expected = it == by_index.end () ? pcl::CellLabel::FREE : it->second;
           ASSERT_EQ (volume.labelAt (centre, res), expected)
-              << "cell " << x << " " << y << " " << z << " res " << res << " seed " << seed << " trial " << trial;
+            << "cell " << x << " " << y << " " << z << " res " << res << " seed " << seed << " trial "
+            << trial;
           occupied += expected == pcl::CellLabel::BACKGROUND;
         }
     EXPECT_GT (occupied, 0) << "trial " << trial;
@@ -459,7 +467,8 @@ TEST (TSDFOccupancy, GetCellsAgreesWithLabelAt)
   }
   std::vector<pcl::OccupancyCell> cells;
   EXPECT_FALSE (volume.getCells (Eigen::AlignedBox3f (), 0.01f, true, cells));
-  EXPECT_FALSE (volume.getCells (Eigen::AlignedBox3f (Eigen::Vector3f::Zero (), Eigen::Vector3f::Ones ()), 0.f, true, cells));
+  EXPECT_FALSE (volume.getCells (Eigen::AlignedBox3f (Eigen::Vector3f::Zero (), Eigen::Vector3f::Ones ()),
+                                 0.f, true, cells));
 }
 
 TEST (TSDFOccupancy, SurfaceCellsAreOccupiedAtCoarserResolution)
@@ -479,7 +488,8 @@ TEST (SparseTSDFVolume, DenseExportMatchesVoxels)
   pcl::SparseTSDFVolume volume (params (0.01f));
   fuse (volume, pcl_ge_test::planeScene (3.f, 0.f), {planePoses ()[0]});
   pcl::TSDFDenseGrid grid;
-  const Eigen::AlignedBox3f region (Eigen::Vector3f (-0.1f, -0.1f, -0.05f), Eigen::Vector3f (0.1f, 0.1f, 0.05f));
+  const Eigen::AlignedBox3f region (Eigen::Vector3f (-0.1f, -0.1f, -0.05f),
+                                    Eigen::Vector3f (0.1f, 0.1f, 0.05f));
   ASSERT_TRUE (volume.exportDenseRegion (region, grid));
   EXPECT_EQ (grid.size, Eigen::Vector3i (20, 20, 10));
   for (int z = 0; z < grid.size.z (); ++z)

@@ -4,11 +4,9 @@
 #include <pcl_grasp_envelope/io/depth_image.h>
 #include <pcl_grasp_envelope/io/frame_sequence.h>
 #include <pcl_grasp_envelope/io/pose_io.h>
+#include <pcl_grasp_envelope/tsdf/sparse_tsdf_volume.h>
 #include <pcl_grasp_envelope/tsdf/surface_distance.h>
 #include <pcl_grasp_envelope/tsdf/tsdf_mesher.h>
-#include <pcl_grasp_envelope/tsdf/sparse_tsdf_volume.h>
-
-#include "support/test_data_path.h"
 
 #include <pcl/common/transforms.h>
 #include <pcl/io/ply_io.h>
@@ -22,9 +20,12 @@
 #include <random>
 #include <sstream>
 
+#include "support/test_data_path.h"
+
 namespace fs = std::filesystem;
 
-namespace {
+namespace
+{
 
 const pcl::CameraIntrinsics kKinect7Scenes (585.f, 585.f, 320.f, 240.f, 640, 480);
 
@@ -40,14 +41,15 @@ scratch (const std::string& name)
 struct RunResult
 {
   int status = -1;
-  std::string output;  // stdout and stderr
+  std::string output; // stdout and stderr
 };
 
 RunResult
 runFuse (const std::string& args, const fs::path& work)
 {
   const fs::path log = work / "log.txt";
-  const std::string command = std::string (PCL_GE_BINARY_DIR) + "/bin/pcl_ge_fuse " + args + " > " + log.string () + " 2>&1";
+  const std::string command
+    = std::string (PCL_GE_BINARY_DIR) + "/bin/pcl_ge_fuse " + args + " > " + log.string () + " 2>&1";
   RunResult r;
   const int raw = std::system (command.c_str ());
   r.status = WIFEXITED (raw) ? WEXITSTATUS (raw) : -1;
@@ -150,15 +152,17 @@ TEST (TSDFFusion, RedKitchenFusesIntoAPlausibleSurface)
   PCL_GE_REQUIRE_DATA ("7scenes_redkitchen/frames");
   pcl::FrameSequence seq;
   seq.setStride (5);
-  seq.setMaxFrames (6);  // 6 frames over 2.7 s of the sequence
-  ASSERT_TRUE (seq.openDepthDirectory (pcl_ge_test::dataPath ("7scenes_redkitchen/frames"), kKinect7Scenes, 1000.f))
-      << seq.getLastError ();
+  seq.setMaxFrames (6); // 6 frames over 2.7 s of the sequence
+  ASSERT_TRUE (
+    seq.openDepthDirectory (pcl_ge_test::dataPath ("7scenes_redkitchen/frames"), kKinect7Scenes, 1000.f))
+    << seq.getLastError ();
   ASSERT_EQ (seq.getPoseSource (), pcl::PoseSource::PER_FRAME_MATRIX);
   const FusionResult r = fuseAndMeasure (seq, 0.01f);
   RecordProperty ("vertices", std::to_string (r.vertices.size ()));
   RecordProperty ("median_mm", std::to_string (r.median_distance * 1000));
-  std::cout << "7scenes_redkitchen, 6 frames at 10 mm: " << r.vertices.size () << " vertices, median distance of "
-            << r.points << " depth points to the nearest vertex " << r.median_distance * 1000 << " mm\n";
+  std::cout << "7scenes_redkitchen, 6 frames at 10 mm: " << r.vertices.size ()
+            << " vertices, median distance of " << r.points << " depth points to the nearest vertex "
+            << r.median_distance * 1000 << " mm\n";
   EXPECT_GT (r.vertices.size (), 50000u);
   EXPECT_GT (r.points, 50000u);
   // Open3D's ScalableTSDFVolume gets 6.8 mm on 60 frames at 10 mm; a few frames fuse tighter.
@@ -175,7 +179,8 @@ TEST (TSDFFusion, GrabberSequenceFusesAtTheIdentity)
   // Three PCD frames of a near-static hand-held camera, no poses: fused at the identity.
   PCL_GE_REQUIRE_DATA ("pcl_test_clouds/grabber_sequence");
   pcl::FrameSequence seq;
-  ASSERT_TRUE (seq.openPCDDirectory (pcl_ge_test::dataPath ("pcl_test_clouds/grabber_sequence"))) << seq.getLastError ();
+  ASSERT_TRUE (seq.openPCDDirectory (pcl_ge_test::dataPath ("pcl_test_clouds/grabber_sequence")))
+    << seq.getLastError ();
   ASSERT_EQ (seq.size (), 3u);
   EXPECT_FALSE (seq.hasPoses ());
   const FusionResult r = fuseAndMeasure (seq, 0.01f, true);
@@ -191,10 +196,12 @@ TEST (PclGeFuse, FusesRedKitchenAndWritesVolumeAndMesh)
   PCL_GE_REQUIRE_DATA ("7scenes_redkitchen/frames");
   const fs::path dir = scratch ("redkitchen");
   const std::string prefix = (dir / "kitchen").string ();
-  const RunResult r = runFuse ("--depth-dir " + pcl_ge_test::dataPath ("7scenes_redkitchen/frames") +
-                                   " --intrinsics 585 585 320 240 --depth-scale 1000 --voxel 0.01 --trunc 0.04"
-                                   " --every 10 --max-frames 4 --evaluate -o " + prefix,
-                               dir);
+  const RunResult r
+    = runFuse ("--depth-dir " + pcl_ge_test::dataPath ("7scenes_redkitchen/frames")
+                 + " --intrinsics 585 585 320 240 --depth-scale 1000 --voxel 0.01 --trunc 0.04"
+                   " --every 10 --max-frames 4 --evaluate -o "
+                 + prefix,
+               dir);
   ASSERT_EQ (r.status, 0) << r.output;
   EXPECT_NE (r.output.find ("fused 4 of 4 frames"), std::string::npos) << r.output;
   EXPECT_NE (r.output.find ("evaluate: median distance"), std::string::npos) << r.output;
@@ -227,9 +234,10 @@ TEST (PclGeFuse, FusesPCDFramesWithTUMPoses)
       tum << i << " 0 0 0 0 0 0 1\n";
   }
   const std::string prefix = (dir / "laptop").string ();
-  const RunResult r = runFuse ("--pcd-dir " + pcl_ge_test::dataPath ("pcl_test_clouds/grabber_sequence") + " --poses " +
-                                   (dir / "poses.txt").string () + " --voxel 0.02 --color -q -o " + prefix,
-                               dir);
+  const RunResult r
+    = runFuse ("--pcd-dir " + pcl_ge_test::dataPath ("pcl_test_clouds/grabber_sequence") + " --poses "
+                 + (dir / "poses.txt").string () + " --voxel 0.02 --color -q -o " + prefix,
+               dir);
   ASSERT_EQ (r.status, 0) << r.output;
   EXPECT_NE (r.output.find ("fused 3 of 3 frames"), std::string::npos) << r.output;
   EXPECT_EQ (r.output.find ("frames, "), std::string::npos) << "-q prints no progress: " << r.output;
@@ -260,7 +268,8 @@ TEST (PclGeFuse, HelpAndBadInputGiveClearErrors)
     ASSERT_TRUE (pcl::writePoseMatrixFile ((frames / (std::string (name) + ".pose.txt")).string (),
                                            Eigen::Isometry3f (Eigen::Translation3f (0.01f * i, 0.f, 0.f))));
   }
-  const std::string good = "--depth-dir " + frames.string () + " --intrinsics 60 60 32 24 -o " + (dir / "out").string ();
+  const std::string good
+    = "--depth-dir " + frames.string () + " --intrinsics 60 60 32 24 -o " + (dir / "out").string ();
   const RunResult ok = runFuse (good, dir);
   ASSERT_EQ (ok.status, 0) << ok.output;
 
@@ -269,19 +278,20 @@ TEST (PclGeFuse, HelpAndBadInputGiveClearErrors)
     std::string args, expect;
   };
   const std::vector<Case> cases = {
-      {"-o x", "exactly one of --pcd-dir"},
-      {"--depth-dir " + frames.string () + " -o x", "needs --intrinsics"},
-      {"--depth-dir " + frames.string () + " --intrinsics 60 60 32 -o x", "4 numbers"},
-      {"--depth-dir " + frames.string () + " --intrinsics 60 60 32 24", "output prefix"},
-      {good + " --voxel 0", "voxel size must be positive"},
-      {good + " --voxel -0.01", "voxel size must be positive"},
-      {good + " --voxel 0.01 --trunc 0.005", "at least one voxel"},
-      {good + " --every 0", "--every"},
-      {"--depth-dir " + (dir / "missing").string () + " --intrinsics 60 60 32 24 -o x", "missing"},
-      // Intrinsics of a 640 × 480 camera for 64 × 48 images.
-      {"--depth-dir " + frames.string () + " --intrinsics 525 525 319.5 239.5 -o x", "another image size"},
-      {"--depth-dir " + frames.string () + " --intrinsics 60 60 32 24 --poses " + (dir / "none.txt").string () + " -o x",
-       "none.txt"},
+    {"-o x", "exactly one of --pcd-dir"},
+    {"--depth-dir " + frames.string () + " -o x", "needs --intrinsics"},
+    {"--depth-dir " + frames.string () + " --intrinsics 60 60 32 -o x", "4 numbers"},
+    {"--depth-dir " + frames.string () + " --intrinsics 60 60 32 24", "output prefix"},
+    {good + " --voxel 0", "voxel size must be positive"},
+    {good + " --voxel -0.01", "voxel size must be positive"},
+    {good + " --voxel 0.01 --trunc 0.005", "at least one voxel"},
+    {good + " --every 0", "--every"},
+    {"--depth-dir " + (dir / "missing").string () + " --intrinsics 60 60 32 24 -o x", "missing"},
+    // Intrinsics of a 640 × 480 camera for 64 × 48 images.
+    {"--depth-dir " + frames.string () + " --intrinsics 525 525 319.5 239.5 -o x", "another image size"},
+    {"--depth-dir " + frames.string () + " --intrinsics 60 60 32 24 --poses " + (dir / "none.txt").string ()
+       + " -o x",
+     "none.txt"},
   };
   for (const auto& c : cases)
   {
@@ -306,8 +316,10 @@ TEST (PclGeFuse, HelpAndBadInputGiveClearErrors)
   {
     char name[64];
     std::snprintf (name, sizeof name, "frame-%06d", i);
-    ASSERT_TRUE (pcl::writeDepthPNG ((frames / (std::string (name) + ".depth.png")).string (), pcl::RawDepthImage (64, 48, 0)));
-    ASSERT_TRUE (pcl::writePoseMatrixFile ((frames / (std::string (name) + ".pose.txt")).string (), Eigen::Isometry3f::Identity ()));
+    ASSERT_TRUE (pcl::writeDepthPNG ((frames / (std::string (name) + ".depth.png")).string (),
+                                     pcl::RawDepthImage (64, 48, 0)));
+    ASSERT_TRUE (pcl::writePoseMatrixFile ((frames / (std::string (name) + ".pose.txt")).string (),
+                                           Eigen::Isometry3f::Identity ()));
   }
   const std::string prefix3 = (dir / "empty").string ();
   r = runFuse ("--depth-dir " + frames.string () + " --intrinsics 60 60 32 24 -o " + prefix3, dir);
@@ -318,7 +330,9 @@ TEST (PclGeFuse, HelpAndBadInputGiveClearErrors)
   // PCD frames without poses need --static-camera.
   if (fs::exists (pcl_ge_test::dataPath ("pcl_test_clouds/grabber_sequence")))
   {
-    r = runFuse ("--pcd-dir " + pcl_ge_test::dataPath ("pcl_test_clouds/grabber_sequence") + " -o " + (dir / "p").string (), dir);
+    r = runFuse ("--pcd-dir " + pcl_ge_test::dataPath ("pcl_test_clouds/grabber_sequence") + " -o "
+                   + (dir / "p").string (),
+                 dir);
     EXPECT_NE (r.status, 0);
     EXPECT_NE (r.output.find ("--static-camera"), std::string::npos) << r.output;
   }
@@ -328,10 +342,13 @@ TEST (PclGeFuse, HelpAndBadInputGiveClearErrors)
   {
     char name[64];
     std::snprintf (name, sizeof name, "frame-%06d", i);
-    ASSERT_TRUE (pcl::writeDepthPNG ((frames / (std::string (name) + ".depth.png")).string (), pcl::RawDepthImage (64, 48, 1000)));
+    ASSERT_TRUE (pcl::writeDepthPNG ((frames / (std::string (name) + ".depth.png")).string (),
+                                     pcl::RawDepthImage (64, 48, 1000)));
   }
   const std::string prefix4 = (dir / "budget").string ();
-  r = runFuse ("--depth-dir " + frames.string () + " --intrinsics 60 60 32 24 --voxel 0.002 --memory-budget-mb 0.01 -o " + prefix4, dir);
+  r = runFuse ("--depth-dir " + frames.string ()
+                 + " --intrinsics 60 60 32 24 --voxel 0.002 --memory-budget-mb 0.01 -o " + prefix4,
+               dir);
   EXPECT_NE (r.status, 0);
   EXPECT_NE (r.output.find ("memory budget"), std::string::npos) << r.output;
   EXPECT_FALSE (fs::exists (prefix4 + ".tsdf"));

@@ -1,11 +1,9 @@
 // TSDFMesher, SurfaceRaycaster and the packet path of RaycastScene; accuracy on analytic
 // scenes (plane, sphere, box, thin-walled cup).
 #include <pcl_grasp_envelope/raycast/raycast_scene.h>
+#include <pcl_grasp_envelope/tsdf/sparse_tsdf_volume.h>
 #include <pcl_grasp_envelope/tsdf/surface_raycaster.h>
 #include <pcl_grasp_envelope/tsdf/tsdf_mesher.h>
-#include <pcl_grasp_envelope/tsdf/sparse_tsdf_volume.h>
-
-#include "support/tsdf_scenes.h"
 
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
@@ -20,16 +18,18 @@
 #include <random>
 #include <set>
 #include <tuple>
-
 #include <unistd.h>
+
+#include "support/tsdf_scenes.h"
 
 using pcl_ge_test::AnalyticScene;
 
-namespace {
+namespace
+{
 
 pcl::SparseTSDFVolume::Ptr
-fused (const AnalyticScene& scene, const std::vector<Eigen::Isometry3f>& poses, float voxel, float trunc_voxels = 4.f,
-       const pcl::CameraIntrinsics& k = pcl_ge_test::smallCamera ())
+fused (const AnalyticScene& scene, const std::vector<Eigen::Isometry3f>& poses, float voxel,
+       float trunc_voxels = 4.f, const pcl::CameraIntrinsics& k = pcl_ge_test::smallCamera ())
 {
   pcl::SparseTSDFVolume::Parameters p;
   p.voxel_size = voxel;
@@ -93,7 +93,8 @@ TEST (TSDFMesher, MatchesThePerCubeReference)
   // Each of our triangles has a reference triangle with the same vertices in the same cyclic
   // order (vertices are computed the same way up to float rounding of the interpolation):
   // candidates come from a hash of centroids on a 0.1 mm grid, neighbouring cells included.
-  auto cell = [] (const Eigen::Vector3f& c) {
+  auto cell = [] (const Eigen::Vector3f& c)
+  {
     const Eigen::Vector3i q = (c / 1e-4f).array ().floor ().cast<int> ();
     return std::make_tuple (q.x (), q.y (), q.z ());
   };
@@ -192,14 +193,16 @@ TEST (TSDFMesher, IncrementalUpdateEqualsMeshingFromScratch)
 
 TEST (TSDFMesher, ExportsPlyVtkPcdWithColorsAndNormals)
 {
-  auto volume = fused (pcl_ge_test::planeScene (1.f, 0.f), {pcl_ge_test::lookAt ({0.1f, 0.f, 0.8f}, {0.f, 0.f, 0.f})}, 0.01f);
+  auto volume = fused (pcl_ge_test::planeScene (1.f, 0.f),
+                       {pcl_ge_test::lookAt ({0.1f, 0.f, 0.8f}, {0.f, 0.f, 0.f})}, 0.01f);
   pcl::TSDFMesher mesher;
   mesher.setInputVolume (volume);
   mesher.update ();
   pcl::PolygonMesh mesh;
   mesher.getMesh (mesh);
   ASSERT_GT (mesh.polygons.size (), 100u);
-  const std::string base = (std::filesystem::temp_directory_path () / ("pcl_ge_mesh_" + std::to_string (::getpid ()))).string ();
+  const std::string base
+    = (std::filesystem::temp_directory_path () / ("pcl_ge_mesh_" + std::to_string (::getpid ()))).string ();
   for (const std::string ext : {".ply", ".vtk", ".pcd"})
     EXPECT_TRUE (pcl::saveMesh (base + ext, mesh)) << ext;
   pcl::PolygonMesh back;
@@ -223,20 +226,22 @@ struct AccuracyCase
   float camera_distance;
 };
 
-class TSDFAccuracy : public ::testing::TestWithParam<int> {};
+class TSDFAccuracy : public ::testing::TestWithParam<int>
+{
+};
 
 TEST_P (TSDFAccuracy, FusedSurfaceWithinHalfAVoxelRms)
 {
   const float vs = 0.01f;
-  std::vector<AccuracyCase> cases = {
-      {pcl_ge_test::planeScene (2.f, 0.f), 0.8f},
-      {pcl_ge_test::sphereScene ({0.f, 0.f, 0.2f}, 0.12f), 0.6f},
-      {pcl_ge_test::boxScene ({0.f, 0.f, 0.1f}, {0.2f, 0.3f, 0.2f}), 0.7f},
-      {pcl_ge_test::cupScene ({0.f, 0.f}, 0.06f, 0.12f, 2 * vs), 0.45f}};
+  std::vector<AccuracyCase> cases = {{pcl_ge_test::planeScene (2.f, 0.f), 0.8f},
+                                     {pcl_ge_test::sphereScene ({0.f, 0.f, 0.2f}, 0.12f), 0.6f},
+                                     {pcl_ge_test::boxScene ({0.f, 0.f, 0.1f}, {0.2f, 0.3f, 0.2f}), 0.7f},
+                                     {pcl_ge_test::cupScene ({0.f, 0.f}, 0.06f, 0.12f, 2 * vs), 0.45f}};
   const AccuracyCase& c = cases[GetParam ()];
   std::vector<Eigen::Isometry3f> poses;
   if (c.scene.name == "plane")
-    poses = {pcl_ge_test::lookAt ({0.3f, 0.f, 0.8f}, {0.f, 0.f, 0.f}), pcl_ge_test::lookAt ({-0.2f, 0.3f, 0.7f}, {0.f, 0.f, 0.f}),
+    poses = {pcl_ge_test::lookAt ({0.3f, 0.f, 0.8f}, {0.f, 0.f, 0.f}),
+             pcl_ge_test::lookAt ({-0.2f, 0.3f, 0.7f}, {0.f, 0.f, 0.f}),
              pcl_ge_test::lookAt ({0.f, -0.3f, 0.9f}, {0.05f, 0.f, 0.f})};
   else
     poses = aroundPoses (c.scene.center, c.camera_distance);
@@ -251,10 +256,11 @@ TEST_P (TSDFAccuracy, FusedSurfaceWithinHalfAVoxelRms)
   RecordProperty ("rms_mm", std::to_string (rms * 1000));
 }
 
-INSTANTIATE_TEST_SUITE_P (AnalyticScenes, TSDFAccuracy, ::testing::Values (0, 1, 2, 3),
-                          [] (const ::testing::TestParamInfo<int>& info) {
-                            return std::string (std::array<const char*, 4>{"Plane", "Sphere", "Box", "ThinWalledCup"}[info.param]);
-                          });
+INSTANTIATE_TEST_SUITE_P (
+  AnalyticScenes, TSDFAccuracy, ::testing::Values (0, 1, 2, 3),
+  [] (const ::testing::TestParamInfo<int>& info) {
+    return std::string (std::array<const char*, 4>{"Plane", "Sphere", "Box", "ThinWalledCup"}[info.param]);
+  });
 
 TEST (TSDFAccuracy, ThinCupWallSurvivesAsTwoSurfaces)
 {
@@ -286,7 +292,8 @@ TEST (TSDFAccuracy, ThinCupWallSurvivesAsTwoSurfaces)
   {
     const float a = 2.f * 3.14159265f * i / 36;
     const float r = outer - 0.5f * wall;
-    occupied += volume->labelAt ({r * std::cos (a), r * std::sin (a), 0.07f}, vs) == pcl::CellLabel::BACKGROUND;
+    occupied
+      += volume->labelAt ({r * std::cos (a), r * std::sin (a), 0.07f}, vs) == pcl::CellLabel::BACKGROUND;
   }
   EXPECT_EQ (occupied, 36);
   // And the cup's inside, at the axis, is free.
@@ -349,8 +356,9 @@ TEST (SurfaceRaycaster, AgreesWithRayMarchingWithinOneVoxel)
     caster.update ();
     EXPECT_GT (caster.numGeometries (), 10u);
     const pcl::CameraIntrinsics k = pcl_ge_test::smallCamera ();
-    for (const auto& pose : {pcl_ge_test::lookAt (scene.center + Eigen::Vector3f (0.4f, 0.1f, 0.3f), scene.center),
-                             pcl_ge_test::lookAt (scene.center + Eigen::Vector3f (-0.3f, -0.3f, 0.2f), scene.center)})
+    for (const auto& pose :
+         {pcl_ge_test::lookAt (scene.center + Eigen::Vector3f (0.4f, 0.1f, 0.3f), scene.center),
+          pcl_ge_test::lookAt (scene.center + Eigen::Vector3f (-0.3f, -0.3f, 0.2f), scene.center)})
     {
       pcl::PointCloud<pcl::PointNormal> embree, march;
       caster.render (k, pose, embree);
@@ -436,7 +444,8 @@ TEST (SurfaceRaycaster, UpdatesOnlyChangedBlocks)
   p.truncation_distance = 4 * vs;
   pcl::SparseTSDFVolume::Ptr volume (new pcl::SparseTSDFVolume (p));
   volume->setIntrinsics (k);
-  auto integrate = [&] (const Eigen::Isometry3f& pose) {
+  auto integrate = [&] (const Eigen::Isometry3f& pose)
+  {
     volume->setInputCloud<pcl::PointXYZ> (pcl_ge_test::renderScene (plane, k, pose));
     volume->setSensorPose (pose);
     ASSERT_TRUE (volume->integrate ());
@@ -449,7 +458,8 @@ TEST (SurfaceRaycaster, UpdatesOnlyChangedBlocks)
   EXPECT_EQ (caster.update (), 0u);
   const std::uint64_t first_generation = caster.getMesher ().generation ();
   std::size_t first_with_triangles = 0;
-  caster.getMesher ().forEachBlockMesh ([&] (const pcl::TSDFBlockMesh& m) { first_with_triangles += !m.triangles.empty (); });
+  caster.getMesher ().forEachBlockMesh ([&] (const pcl::TSDFBlockMesh& m)
+                                        { first_with_triangles += !m.triangles.empty (); });
   EXPECT_EQ (caster.numGeometries (), first_with_triangles);
   // A view of a far part of the floor: old geometries stay, new ones are added.
   integrate (pcl_ge_test::lookAt ({0.8f, 0.f, 0.6f}, {0.8f, 0.1f, 0.f}));
@@ -458,10 +468,12 @@ TEST (SurfaceRaycaster, UpdatesOnlyChangedBlocks)
   EXPECT_GT (second, 0u);
   EXPECT_GT (caster.numGeometries (), geometries_before);
   std::size_t with_triangles = 0, untouched = 0;
-  caster.getMesher ().forEachBlockMesh ([&] (const pcl::TSDFBlockMesh& m) {
-    with_triangles += !m.triangles.empty ();
-    untouched += !m.triangles.empty () && m.generation == first_generation;
-  });
+  caster.getMesher ().forEachBlockMesh (
+    [&] (const pcl::TSDFBlockMesh& m)
+    {
+      with_triangles += !m.triangles.empty ();
+      untouched += !m.triangles.empty () && m.generation == first_generation;
+    });
   EXPECT_EQ (caster.numGeometries (), with_triangles);
   EXPECT_EQ (untouched, first_with_triangles) << "the first view's geometries were not rebuilt";
 }

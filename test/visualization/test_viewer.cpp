@@ -8,6 +8,16 @@
 #include <pcl/io/ply_io.h>
 #include <pcl/point_types.h>
 
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <set>
+#include <sys/wait.h>
+#include <tuple>
 #include <vtkCellData.h>
 #include <vtkImageData.h>
 #include <vtkPNGReader.h>
@@ -15,19 +25,8 @@
 #include <vtkPolyData.h>
 #include <vtkUnsignedCharArray.h>
 
-#include <gtest/gtest.h>
-
-#include <sys/wait.h>
-
-#include <cmath>
-#include <cstdio>
-#include <fstream>
-#include <filesystem>
-#include <random>
-#include <set>
-#include <tuple>
-
-namespace {
+namespace
+{
 
 using pcl::GraspEnvelopePrimitive;
 using pcl::GraspEnvelopeVisualizer;
@@ -60,9 +59,11 @@ movedBoxCorners (const Eigen::Isometry3f& T, const Eigen::Vector3f& center, cons
 {
   std::vector<Eigen::Vector3f> c;
   for (int i = 0; i < 8; ++i)
-    c.push_back (T * (center + 0.5f * Eigen::Vector3f ((i & 1) ? size.x () : -size.x (),
-                                                       (i & 2) ? size.y () : -size.y (),
-                                                       (i & 4) ? size.z () : -size.z ())));
+    c.push_back (T
+                 * (center
+                    + 0.5f
+                        * Eigen::Vector3f ((i & 1) ? size.x () : -size.x (), (i & 2) ? size.y () : -size.y (),
+                                           (i & 4) ? size.z () : -size.z ())));
   return c;
 }
 
@@ -73,14 +74,19 @@ makeTableAndCylinder (float cx, float cy, float r, float hgt)
 {
   pcl::PointCloud<pcl::PointXYZL> v;
   pcl::PolygonMesh::Ptr mesh (new pcl::PolygonMesh);
-  auto tri = [&] (std::uint32_t a, std::uint32_t b, std::uint32_t c) {
+  auto tri = [&] (std::uint32_t a, std::uint32_t b, std::uint32_t c)
+  {
     pcl::Vertices t;
     t.vertices = {a, b, c};
     mesh->polygons.push_back (t);
   };
-  auto add = [&] (float x, float y, float z, std::uint32_t label) {
+  auto add = [&] (float x, float y, float z, std::uint32_t label)
+  {
     pcl::PointXYZL p;
-    p.x = x; p.y = y; p.z = z; p.label = label;
+    p.x = x;
+    p.y = y;
+    p.z = z;
+    p.label = label;
     v.push_back (p);
     return static_cast<std::uint32_t> (v.size () - 1);
   };
@@ -91,7 +97,8 @@ makeTableAndCylinder (float cx, float cy, float r, float hgt)
   const int n = 32;
   for (int s = 0; s < n; ++s)
   {
-    const float a0 = 2.f * static_cast<float> (M_PI) * s / n, a1 = 2.f * static_cast<float> (M_PI) * (s + 1) / n;
+    const float a0 = 2.f * static_cast<float> (M_PI) * s / n,
+                a1 = 2.f * static_cast<float> (M_PI) * (s + 1) / n;
     const std::uint32_t b0 = add (cx + r * std::cos (a0), cy + r * std::sin (a0), 0.f, 2);
     const std::uint32_t b1 = add (cx + r * std::cos (a1), cy + r * std::sin (a1), 0.f, 2);
     const std::uint32_t u0 = add (cx + r * std::cos (a0), cy + r * std::sin (a0), hgt, 2);
@@ -129,7 +136,8 @@ makeScene ()
   boxes[0].extent = {5, 10, 3};
   boxes[1].lo = {4, 40, 2};
   boxes[1].extent = {5, 10, 3};
-  std::vector<pcl::GraspSampleState> states (s.primitive.size (), pcl::GraspSampleState (s.gripper.getOpeningMax ()));
+  std::vector<pcl::GraspSampleState> states (s.primitive.size (),
+                                             pcl::GraspSampleState (s.gripper.getOpeningMax ()));
   const auto dims = s.primitive.getDimensions ();
   for (std::size_t l = 0; l < states.size (); ++l)
     for (const auto& box : boxes)
@@ -206,11 +214,12 @@ readPng (const std::string& path, ImageStats& stats)
   return true;
 }
 
-#define PCL_GE_REQUIRE_DISPLAY()                                                             \
-  do {                                                                                       \
-    std::string why_;                                                                        \
-    if (!GraspEnvelopeVisualizer::isDisplayAvailable (&why_))                                \
-      GTEST_SKIP () << "no X server: " << why_;                                              \
+#define PCL_GE_REQUIRE_DISPLAY()                                                                             \
+  do                                                                                                         \
+  {                                                                                                          \
+    std::string why_;                                                                                        \
+    if (!GraspEnvelopeVisualizer::isDisplayAvailable (&why_))                                                \
+      GTEST_SKIP () << "no X server: " << why_;                                                              \
   } while (0)
 
 } // namespace
@@ -226,13 +235,14 @@ TEST (GripperGlyph, DrawnPalmCornersAreThePalmBoxMovedByTheSamplePose)
   {
     const Eigen::Isometry3f T = randomPose (rng);
     const pcl::GripperGlyph glyph = pcl::makeGripperGlyph (gripper, T, 0.5f);
-    auto poly = pcl::grasp_envelope::viewer_geometry::makeBoxesPolyData ({glyph.palm, glyph.finger_plus, glyph.finger_minus}, {});
+    auto poly = pcl::grasp_envelope::viewer_geometry::makeBoxesPolyData (
+      {glyph.palm, glyph.finger_plus, glyph.finger_minus}, {});
     ASSERT_EQ (poly->GetNumberOfPoints (), 24);
     ASSERT_EQ (poly->GetNumberOfCells (), 18);
     const auto expected = movedBoxCorners (T, gripper.getPalmCenter (), gripper.getPalmSize ());
     for (int c = 0; c < 8; ++c)
       EXPECT_LT ((point (*poly, c) - expected[c]).norm (), 1e-5f)
-          << "corner " << c << ", trial " << trial << ", seed " << seed;
+        << "corner " << c << ", trial " << trial << ", seed " << seed;
   }
 }
 
@@ -278,8 +288,10 @@ TEST (GripperGlyph, ClosedFingertipsMeetOnTheApproachAxis)
 {
   const GripperModel gripper = GripperModel::velvetFingers ();
   const pcl::GripperGlyph glyph = pcl::makeGripperGlyph (gripper, Eigen::Isometry3f::Identity (), 0.f);
-  const Eigen::Vector3f tip_plus = glyph.finger_plus.center + glyph.finger_plus.axes.col (1) * glyph.finger_plus.half_extents (1);
-  const Eigen::Vector3f tip_minus = glyph.finger_minus.center + glyph.finger_minus.axes.col (1) * glyph.finger_minus.half_extents (1);
+  const Eigen::Vector3f tip_plus
+    = glyph.finger_plus.center + glyph.finger_plus.axes.col (1) * glyph.finger_plus.half_extents (1);
+  const Eigen::Vector3f tip_minus
+    = glyph.finger_minus.center + glyph.finger_minus.axes.col (1) * glyph.finger_minus.half_extents (1);
   EXPECT_NEAR (tip_plus.y (), 0.f, 1e-5f);
   EXPECT_NEAR (tip_minus.y (), 0.f, 1e-5f);
   EXPECT_NEAR (tip_plus.z (), tip_minus.z (), 1e-5f);
@@ -318,8 +330,8 @@ TEST (GripperFootprint, CellsAreExactlyThoseWhoseCentresTheSolidsCover)
   {
     EXPECT_TRUE (seen.insert ({c.cell.x (), c.cell.y (), c.cell.z ()}).second) << "duplicate cell";
     // The centre follows from the integer cell, in the primitive frame.
-    const Eigen::Vector3f expected_center =
-        primitive_in_map * ((c.cell.cast<float> () + Eigen::Vector3f::Constant (0.5f)) * res);
+    const Eigen::Vector3f expected_center
+      = primitive_in_map * ((c.cell.cast<float> () + Eigen::Vector3f::Constant (0.5f)) * res);
     EXPECT_LT ((c.center - expected_center).norm (), 1e-5f);
     const Eigen::Vector3f p = map_to_gripper * c.center;
     if (c.part == pcl::FootprintCell::Part::PALM)
@@ -331,8 +343,9 @@ TEST (GripperFootprint, CellsAreExactlyThoseWhoseCentresTheSolidsCover)
     {
       EXPECT_LE (c.openings.lo, c.openings.hi);
       const float q = c.openings.lo;
-      EXPECT_TRUE (gripper.fingerBox (+1, q).contains (p, 1e-4f) || gripper.fingerBox (-1, q).contains (p, 1e-4f))
-          << "finger cell not covered at its own opening " << q;
+      EXPECT_TRUE (gripper.fingerBox (+1, q).contains (p, 1e-4f)
+                   || gripper.fingerBox (-1, q).contains (p, 1e-4f))
+        << "finger cell not covered at its own opening " << q;
     }
   }
   // About the palm's volume in cells (its faces cut cells: allow the boundary layer).
@@ -377,7 +390,8 @@ TEST (ViewerMesh, VerticesAreColoredByInstanceLabel)
   EXPECT_EQ (poly->GetNumberOfPolys (), static_cast<vtkIdType> (mesh->polygons.size ()));
   auto* colors = vtkUnsignedCharArray::SafeDownCast (poly->GetPointData ()->GetScalars ());
   ASSERT_NE (colors, nullptr);
-  const auto table = pcl::grasp_envelope::viewer_geometry::instanceColor (1), object = pcl::grasp_envelope::viewer_geometry::instanceColor (2);
+  const auto table = pcl::grasp_envelope::viewer_geometry::instanceColor (1),
+             object = pcl::grasp_envelope::viewer_geometry::instanceColor (2);
   EXPECT_NE (table, object);
   unsigned char c[3];
   colors->GetTypedTuple (0, c);
@@ -424,7 +438,8 @@ TEST (GraspEnvelopeVisualizer, SelectionStaysInsideTheEnvelopes)
   EXPECT_FALSE (vis.setCurrentEnvelope (2));
   EXPECT_EQ (vis.getCurrentEnvelope (), 0u);
   EXPECT_TRUE (vis.setSample ({6, 97, 3}));
-  EXPECT_EQ (s.envelopes[0].samples[vis.getSamplePosition ()].index, (GraspEnvelopePrimitive::Index{6, 97, 3}));
+  EXPECT_EQ (s.envelopes[0].samples[vis.getSamplePosition ()].index,
+             (GraspEnvelopePrimitive::Index{6, 97, 3}));
   EXPECT_FALSE (vis.setSample ({6, 50, 3})) << "a sample of the other envelope";
   vis.stepEnvelope (1);
   EXPECT_EQ (vis.getCurrentEnvelope (), 1u);
@@ -448,7 +463,8 @@ TEST (GraspEnvelopeVisualizer, CentreMemberIsChosenFirst)
   const auto& chosen = s.envelopes[0].samples[vis.getSamplePosition ()].index;
   EXPECT_EQ (chosen[0], 6);
   EXPECT_EQ (chosen[2], 3);
-  EXPECT_TRUE (chosen[1] == 99 || chosen[1] == 0) << "middle of α 95..4 across the wrap border, got " << chosen[1];
+  EXPECT_TRUE (chosen[1] == 99 || chosen[1] == 0)
+    << "middle of α 95..4 across the wrap border, got " << chosen[1];
 }
 
 TEST (GraspEnvelopeVisualizer, GlyphsAreCappedAndIncludeTheChosenSample)
@@ -545,7 +561,8 @@ TEST (GraspEnvelopeVisualizer, ScreenshotIntoAMissingDirectoryFails)
 
 // -------------------------------------------------------- envelope file and program
 
-namespace {
+namespace
+{
 
 pcl::GraspEnvelopeSet
 makeSet (const Scene& s)
@@ -599,7 +616,9 @@ writeInputs (const Scene& s, const std::string& mesh_path, const std::string& en
     pcl::PointXYZRGB q;
     q.getVector3fMap () = p.getVector3fMap ();
     const auto c = pcl::grasp_envelope::viewer_geometry::instanceColor (p.label);
-    q.r = c[0]; q.g = c[1]; q.b = c[2];
+    q.r = c[0];
+    q.g = c[1];
+    q.b = c[2];
     colored.push_back (q);
   }
   pcl::PolygonMesh mesh;
@@ -609,10 +628,11 @@ writeInputs (const Scene& s, const std::string& mesh_path, const std::string& en
   ASSERT_TRUE (makeSet (s).save (envelope_path));
 }
 
-#define PCL_GE_REQUIRE_VIEWER_PROGRAM()                                                      \
-  do {                                                                                       \
-    if (!std::filesystem::exists (viewerProgram ()))                                         \
-      GTEST_SKIP () << "pcl_ge_viewer not built (PCL_GE_BUILD_APPS=OFF?): " << viewerProgram (); \
+#define PCL_GE_REQUIRE_VIEWER_PROGRAM()                                                                      \
+  do                                                                                                         \
+  {                                                                                                          \
+    if (!std::filesystem::exists (viewerProgram ()))                                                         \
+      GTEST_SKIP () << "pcl_ge_viewer not built (PCL_GE_BUILD_APPS=OFF?): " << viewerProgram ();             \
   } while (0)
 
 } // namespace
@@ -645,11 +665,11 @@ TEST (GraspEnvelopeVisualizer, CorruptEnvelopeFilesAreRejectedWithAReason)
   const std::string good = makeSet (s).toJson ();
   GraspEnvelopeVisualizer vis;
   ASSERT_TRUE (vis.setEnvelopes (s.envelopes));
-  const std::vector<std::pair<std::string, std::string>> cases = {
-      {"truncated", good.substr (0, good.size () / 2)},
-      {"not json", "\x89PNG garbage"},
-      {"wrong format", "{\"format\": \"something/2\"}"},
-      {"empty", ""}};
+  const std::vector<std::pair<std::string, std::string>> cases
+    = {{"truncated", good.substr (0, good.size () / 2)},
+       {"not json", "\x89PNG garbage"},
+       {"wrong format", "{\"format\": \"something/2\"}"},
+       {"empty", ""}};
   for (const auto& c : cases)
   {
     const std::string path = outputPath ("viewer_bad_" + std::to_string (&c - &cases[0]) + ".json");
@@ -669,7 +689,8 @@ TEST (PclGeViewer, HelpNamesTheOptions)
   PCL_GE_REQUIRE_VIEWER_PROGRAM ();
   std::string out;
   EXPECT_EQ (run (viewerProgram () + " --help", out), 0);
-  for (const char* option : {"--mesh", "--envelope", "--cloud", "--envelope-rank", "--sample", "--screenshot"})
+  for (const char* option :
+       {"--mesh", "--envelope", "--cloud", "--envelope-rank", "--sample", "--screenshot"})
     EXPECT_NE (out.find (option), std::string::npos) << option;
 }
 
@@ -677,9 +698,11 @@ TEST (PclGeViewer, BadInputsGiveAClearErrorAndNonZeroExit)
 {
   PCL_GE_REQUIRE_VIEWER_PROGRAM ();
   const Scene s = makeScene ();
-  const std::string mesh = outputPath ("viewer_cli_mesh.ply"), envelope = outputPath ("viewer_cli_envelope.json");
+  const std::string mesh = outputPath ("viewer_cli_mesh.ply"),
+                    envelope = outputPath ("viewer_cli_envelope.json");
   writeInputs (s, mesh, envelope);
-  const std::string junk_mesh = outputPath ("viewer_cli_junk.ply"), junk_json = outputPath ("viewer_cli_junk.json");
+  const std::string junk_mesh = outputPath ("viewer_cli_junk.ply"),
+                    junk_json = outputPath ("viewer_cli_junk.json");
   writeText (junk_mesh, "this is not a ply file\n");
   writeText (junk_json, "{\"format\": \"pcl_grasp_envelope/1\", \"envelopes\": [");
   const std::string shot = " --screenshot " + outputPath ("viewer_cli_never.png");
@@ -689,17 +712,17 @@ TEST (PclGeViewer, BadInputsGiveAClearErrorAndNonZeroExit)
     std::string args, expect;
   };
   const std::vector<Case> cases = {
-      {"", "give --mesh"},
-      {" --mesh /no/such/mesh.ply" + shot, "does not exist"},
-      {" --mesh " + junk_mesh + shot, "not a valid PLY"},
-      {" --envelope " + junk_json + shot, "cannot read the envelope file"},
-      {" --envelope /no/such.json" + shot, "does not exist"},
-      {" --mesh " + mesh + " --envelope " + envelope + " --envelope-rank 7" + shot, "no envelope of rank 7"},
-      {" --mesh " + mesh + " --envelope " + envelope + " --sample 1 2" + shot, "three grid indices"},
-      {" --mesh " + mesh + " --envelope " + envelope + " --sample 0 0 0" + shot, "is not a member"},
-      {" --mesh " + mesh + " --cloud " + junk_mesh + shot, "not a valid PCD"},
-      {" --mesh " + mesh + " --bogus-option", "unrecognised option"},
-      {" --mesh " + mesh + " --screenshot /no/such/dir/x.png", "screenshot"},
+    {"", "give --mesh"},
+    {" --mesh /no/such/mesh.ply" + shot, "does not exist"},
+    {" --mesh " + junk_mesh + shot, "not a valid PLY"},
+    {" --envelope " + junk_json + shot, "cannot read the envelope file"},
+    {" --envelope /no/such.json" + shot, "does not exist"},
+    {" --mesh " + mesh + " --envelope " + envelope + " --envelope-rank 7" + shot, "no envelope of rank 7"},
+    {" --mesh " + mesh + " --envelope " + envelope + " --sample 1 2" + shot, "three grid indices"},
+    {" --mesh " + mesh + " --envelope " + envelope + " --sample 0 0 0" + shot, "is not a member"},
+    {" --mesh " + mesh + " --cloud " + junk_mesh + shot, "not a valid PCD"},
+    {" --mesh " + mesh + " --bogus-option", "unrecognised option"},
+    {" --mesh " + mesh + " --screenshot /no/such/dir/x.png", "screenshot"},
   };
   for (const auto& c : cases)
   {
@@ -715,10 +738,12 @@ TEST (PclGeViewer, WithoutADisplayAndWithoutScreenshotItSaysSo)
 {
   PCL_GE_REQUIRE_VIEWER_PROGRAM ();
   const Scene s = makeScene ();
-  const std::string mesh = outputPath ("viewer_nodisplay_mesh.ply"), envelope = outputPath ("viewer_nodisplay.json");
+  const std::string mesh = outputPath ("viewer_nodisplay_mesh.ply"),
+                    envelope = outputPath ("viewer_nodisplay.json");
   writeInputs (s, mesh, envelope);
   std::string out;
-  EXPECT_NE (run ("env -u DISPLAY " + viewerProgram () + " --mesh " + mesh + " --envelope " + envelope, out), 0);
+  EXPECT_NE (run ("env -u DISPLAY " + viewerProgram () + " --mesh " + mesh + " --envelope " + envelope, out),
+             0);
   EXPECT_NE (out.find ("cannot open a window"), std::string::npos) << out;
   EXPECT_NE (out.find ("--screenshot"), std::string::npos) << out;
 }
@@ -733,9 +758,11 @@ TEST (PclGeViewer, ScreenshotEndToEnd)
   const std::string png = outputPath ("viewer_e2e.png");
   std::filesystem::remove (png);
   std::string out;
-  ASSERT_EQ (run (viewerProgram () + " --mesh " + mesh + " --envelope " + envelope +
-                      " --envelope-rank 1 --sample 6 44 3 --width 800 --height 600 --screenshot " + png, out), 0)
-      << out;
+  ASSERT_EQ (run (viewerProgram () + " --mesh " + mesh + " --envelope " + envelope
+                    + " --envelope-rank 1 --sample 6 44 3 --width 800 --height 600 --screenshot " + png,
+                  out),
+             0)
+    << out;
   EXPECT_NE (out.find ("rank 1"), std::string::npos) << out;
   EXPECT_NE (out.find ("(6, 44, 3)"), std::string::npos) << out;
   ImageStats stats;

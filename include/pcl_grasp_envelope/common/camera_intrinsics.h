@@ -6,48 +6,50 @@
 
 #include <string>
 
-namespace pcl {
+namespace pcl
+{
 
 /** \brief Pinhole intrinsics of a depth camera (no distortion), image size in pixels.
-  *
-  * Pixel (u, v) has its centre at integer coordinates; a camera-frame point (x, y, z)
-  * (z forward, metres) projects to u = fx·x/z + cx, v = fy·y/z + cy.
-  */
+ *
+ * Pixel (u, v) has its centre at integer coordinates; a camera-frame point (x, y, z)
+ * (z forward, metres) projects to u = fx·x/z + cx, v = fy·y/z + cy.
+ */
 struct CameraIntrinsics
 {
-  float fx = 0.f;  ///< focal length along u, pixels
-  float fy = 0.f;  ///< focal length along v, pixels
-  float cx = 0.f;  ///< principal point u, pixels
-  float cy = 0.f;  ///< principal point v, pixels
-  int width = 0;   ///< image width, pixels
-  int height = 0;  ///< image height, pixels
+  float fx = 0.f; ///< focal length along u, pixels
+  float fy = 0.f; ///< focal length along v, pixels
+  float cx = 0.f; ///< principal point u, pixels
+  float cy = 0.f; ///< principal point v, pixels
+  int width = 0;  ///< image width, pixels
+  int height = 0; ///< image height, pixels
 
   CameraIntrinsics () = default;
-  CameraIntrinsics (float fx_, float fy_, float cx_, float cy_, int width_, int height_)
-    : fx (fx_), fy (fy_), cx (cx_), cy (cy_), width (width_), height (height_) {}
+  CameraIntrinsics (float fx_, float fy_, float cx_, float cy_, int width_, int height_) :
+    fx (fx_), fy (fy_), cx (cx_), cy (cy_), width (width_), height (height_)
+  {
+  }
 
   /** \brief The PrimeSense / Kinect v1 / Asus Xtion default for 640 × 480 depth. */
-  static CameraIntrinsics
-  primeSenseDefault () { return {525.f, 525.f, 319.5f, 239.5f, 640, 480}; }
+  static CameraIntrinsics primeSenseDefault () { return {525.f, 525.f, 319.5f, 239.5f, 640, 480}; }
 
   /** \brief True when focal lengths are positive and finite and the size is positive;
-    * otherwise false with the reason in \a why (if given). */
-  bool
-  isValid (std::string* why = nullptr) const;
+   * otherwise false with the reason in \a why (if given). */
+  bool isValid (std::string* why = nullptr) const;
 
   /** \brief True when the image size equals width × height. */
-  bool
-  matchesSize (int image_width, int image_height) const
-  { return image_width == width && image_height == height; }
+  bool matchesSize (int image_width, int image_height) const
+  {
+    return image_width == width && image_height == height;
+  }
 
   /** \brief Camera-frame point of pixel (u, v) at depth z (metres). */
-  Eigen::Vector3f
-  backProject (float u, float v, float z) const
-  { return {(u - cx) * z / fx, (v - cy) * z / fy, z}; }
+  Eigen::Vector3f backProject (float u, float v, float z) const
+  {
+    return {(u - cx) * z / fx, (v - cy) * z / fy, z};
+  }
 
   /** \brief Projects a camera-frame point; false when it is behind the camera (z ≤ 0). */
-  bool
-  project (const Eigen::Vector3f& p, float& u, float& v) const
+  bool project (const Eigen::Vector3f& p, float& u, float& v) const
   {
     if (!(p.z () > 0.f))
       return false;
@@ -57,28 +59,24 @@ struct CameraIntrinsics
   }
 
   /** \brief The 3 × 3 camera matrix K. */
-  Eigen::Matrix3f
-  matrix () const;
+  Eigen::Matrix3f matrix () const;
 
   /** \brief Scaled copy for an image resized by \a factor (e.g. 0.5 for half size). */
-  CameraIntrinsics
-  scaled (float factor) const;
+  CameraIntrinsics scaled (float factor) const;
 };
 
 /** \brief Estimates pinhole intrinsics from an organized cloud in its camera frame by a
-  * least-squares fit of u against x/z and v against y/z over the finite points.
-  *
-  * \param[in] cloud organized cloud (height > 1), camera optical frame (z forward), metres
-  * \param[out] intrinsics the fit, with width and height of the cloud
-  * \param[out] why reason for failure (unorganized, too few finite points, degenerate fit)
-  * \param[out] rms_residual_px RMS reprojection residual of the fit in pixels (if given)
-  * \return true on success
-  */
-template <typename PointT> bool
-estimateIntrinsicsFromOrganizedCloud (const pcl::PointCloud<PointT>& cloud,
-                                      CameraIntrinsics& intrinsics,
-                                      std::string* why = nullptr,
-                                      float* rms_residual_px = nullptr);
+ * least-squares fit of u against x/z and v against y/z over the finite points.
+ *
+ * \param[in] cloud organized cloud (height > 1), camera optical frame (z forward), metres
+ * \param[out] intrinsics the fit, with width and height of the cloud
+ * \param[out] why reason for failure (unorganized, too few finite points, degenerate fit)
+ * \param[out] rms_residual_px RMS reprojection residual of the fit in pixels (if given)
+ * \return true on success
+ */
+template <typename PointT>
+bool estimateIntrinsicsFromOrganizedCloud (const pcl::PointCloud<PointT>& cloud, CameraIntrinsics& intrinsics,
+                                           std::string* why = nullptr, float* rms_residual_px = nullptr);
 
 } // namespace pcl
 

@@ -12,32 +12,33 @@
 #include <string>
 #include <vector>
 
-namespace pcl {
+namespace pcl
+{
 
 /** \brief Offline collision map of a grasp envelope primitive (paper Sec. III-B): for every
-  * cell near the primitive, which samples' palm or fingers occupy it, and at which openings.
-  *
-  * Layout (DESIGN.md performance notes). The primitive is symmetric about its z axis: the
-  * sample (i, j, k) is the sample (i, 0, k) rotated by j angular steps Δ. The map therefore
-  * stores the footprints of one angular slice only (n0 × n2 "postures"), rasterized into a
-  * polar grid in the primitive frame: ring ρ ∈ [r·R, (r+1)·R), height z ∈ [z0 + z·R,
-  * z0 + (z+1)·R), and in ring r, k_r angular bins per step Δ, so that bins are at most
-  * R × R × R. Rotating the scene by one step shifts bin indices by k_r: a scene cell whose
-  * centre falls in angular bin a = k_r·t + res of ring r meets sample j of a posture iff the
-  * slice footprint lists a bin with the same residue res at step s with j = t − s (mod n1).
-  *
-  * Entries are grouped per key (ring, height, residue) into runs of consecutive steps s of
-  * one posture: a palm run marks samples j ∈ [t − s_end, t − s_end + length) as hit; a finger
-  * run carries per-sample opening intervals [a, b] (quantized to 255 levels over
-  * [0, q_open], rounded outwards).
-  *
-  * Conservative: a posture is listed in a bin when its solid (palm box; finger box at some
-  * opening in [a, b]) comes within getMargin() = √3·R of the bin centre — the bin's
-  * circumradius plus the circumradius of any scene cell of size R whose centre lies in the bin,
-  * in whatever orientation the primitive is placed.
-  *
-  * A map is immutable once built or loaded; many estimators may share one const map.
-  */
+ * cell near the primitive, which samples' palm or fingers occupy it, and at which openings.
+ *
+ * Layout (DESIGN.md performance notes). The primitive is symmetric about its z axis: the
+ * sample (i, j, k) is the sample (i, 0, k) rotated by j angular steps Δ. The map therefore
+ * stores the footprints of one angular slice only (n0 × n2 "postures"), rasterized into a
+ * polar grid in the primitive frame: ring ρ ∈ [r·R, (r+1)·R), height z ∈ [z0 + z·R,
+ * z0 + (z+1)·R), and in ring r, k_r angular bins per step Δ, so that bins are at most
+ * R × R × R. Rotating the scene by one step shifts bin indices by k_r: a scene cell whose
+ * centre falls in angular bin a = k_r·t + res of ring r meets sample j of a posture iff the
+ * slice footprint lists a bin with the same residue res at step s with j = t − s (mod n1).
+ *
+ * Entries are grouped per key (ring, height, residue) into runs of consecutive steps s of
+ * one posture: a palm run marks samples j ∈ [t − s_end, t − s_end + length) as hit; a finger
+ * run carries per-sample opening intervals [a, b] (quantized to 255 levels over
+ * [0, q_open], rounded outwards).
+ *
+ * Conservative: a posture is listed in a bin when its solid (palm box; finger box at some
+ * opening in [a, b]) comes within getMargin() = √3·R of the bin centre — the bin's
+ * circumradius plus the circumradius of any scene cell of size R whose centre lies in the bin,
+ * in whatever orientation the primitive is placed.
+ *
+ * A map is immutable once built or loaded; many estimators may share one const map.
+ */
 class CollisionMap
 {
 public:
@@ -47,13 +48,13 @@ public:
   /** \brief Consecutive steps [s_end − length + 1, s_end] of one posture in one key. */
   struct PalmRun
   {
-    std::uint16_t posture;  ///< slice posture i·n2 + k
-    std::uint16_t s_end;    ///< last angular step of the run
-    std::uint16_t length;   ///< number of steps (≥ 1)
+    std::uint16_t posture; ///< slice posture i·n2 + k
+    std::uint16_t s_end;   ///< last angular step of the run
+    std::uint16_t length;  ///< number of steps (≥ 1)
   };
 
   /** \brief A palm run plus the finger's opening interval per step, stored at
-    * getOpeningLo/Hi()[data + i] for the sample j = t − s_end + i (ascending j). */
+   * getOpeningLo/Hi()[data + i] for the sample j = t − s_end + i (ascending j). */
   struct FingerRun
   {
     std::uint16_t posture;
@@ -69,43 +70,34 @@ public:
   CollisionMap () = default;
 
   /** \brief True once built by CollisionMapPrecompute or loaded. */
-  bool
-  empty () const { return key_count_ == 0; }
+  bool empty () const { return key_count_ == 0; }
 
   /** \brief Cell size R of the polar grid and of the scene cells it expects, metres. */
-  float
-  getResolution () const { return resolution_; }
+  float getResolution () const { return resolution_; }
 
   /** \brief The gripper the map was built for. */
-  const GripperModel&
-  getGripper () const { return gripper_; }
+  const GripperModel& getGripper () const { return gripper_; }
 
   /** \brief The primitive grid the map was built for (pose: identity). */
-  const GraspEnvelopePrimitive&
-  getPrimitive () const { return primitive_; }
+  const GraspEnvelopePrimitive& getPrimitive () const { return primitive_; }
 
   /** \brief Distance within which a solid is listed for a bin centre, metres (√3·R). */
-  float
-  getMargin () const { return margin_; }
+  float getMargin () const { return margin_; }
 
   /** \brief Radius of the reach cylinder about the primitive's z axis, metres. */
-  float
-  getReachRadius () const { return ring_count_ * resolution_; }
+  float getReachRadius () const { return ring_count_ * resolution_; }
 
   /** \brief Height range [z0, z1] of the reach cylinder (primitive frame), metres. */
-  Eigen::Vector2f
-  getReachHeights () const { return {z0_, z0_ + height_count_ * resolution_}; }
+  Eigen::Vector2f getReachHeights () const { return {z0_, z0_ + height_count_ * resolution_}; }
 
   /** \brief True when the map was built for this gripper geometry, primitive grid and
-    * resolution; otherwise false, with the mismatch named in \a why. */
-  bool
-  isCompatible (const GripperModel& gripper, const GraspEnvelopePrimitive& primitive,
-                float resolution, std::string* why = nullptr) const;
+   * resolution; otherwise false, with the mismatch named in \a why. */
+  bool isCompatible (const GripperModel& gripper, const GraspEnvelopePrimitive& primitive, float resolution,
+                     std::string* why = nullptr) const;
 
   /** \brief Key of the polar bin holding \a p (primitive frame) and its angular step \a t;
-    * false when p lies outside the reach cylinder. */
-  bool
-  lookup (const Eigen::Vector3f& p, std::uint32_t& key, int& t) const
+   * false when p lies outside the reach cylinder. */
+  bool lookup (const Eigen::Vector3f& p, std::uint32_t& key, int& t) const
   {
     const float rho = std::sqrt (p.x () * p.x () + p.y () * p.y ());
     const int ring = static_cast<int> (rho * inv_resolution_);
@@ -130,68 +122,59 @@ public:
   }
 
   /** \brief Palm runs of \a key: [first, last). */
-  std::pair<const PalmRun*, const PalmRun*>
-  palmRuns (std::uint32_t key) const
-  { return {palm_runs_.data () + palm_offsets_[key], palm_runs_.data () + palm_offsets_[key + 1]}; }
+  std::pair<const PalmRun*, const PalmRun*> palmRuns (std::uint32_t key) const
+  {
+    return {palm_runs_.data () + palm_offsets_[key], palm_runs_.data () + palm_offsets_[key + 1]};
+  }
 
   /** \brief Finger runs of \a key: [first, last). */
-  std::pair<const FingerRun*, const FingerRun*>
-  fingerRuns (std::uint32_t key) const
-  { return {finger_runs_.data () + finger_offsets_[key], finger_runs_.data () + finger_offsets_[key + 1]}; }
+  std::pair<const FingerRun*, const FingerRun*> fingerRuns (std::uint32_t key) const
+  {
+    return {finger_runs_.data () + finger_offsets_[key], finger_runs_.data () + finger_offsets_[key + 1]};
+  }
 
   /** \brief Quantized lower opening bounds a of the finger runs' steps. */
-  const std::uint8_t*
-  getOpeningLo () const { return opening_lo_.data (); }
+  const std::uint8_t* getOpeningLo () const { return opening_lo_.data (); }
 
   /** \brief Quantized upper opening bounds b of the finger runs' steps. */
-  const std::uint8_t*
-  getOpeningHi () const { return opening_hi_.data (); }
+  const std::uint8_t* getOpeningHi () const { return opening_hi_.data (); }
 
   /** \brief Opening (radians) of quantization level \a level. */
-  float
-  openingOfLevel (int level) const { return gripper_.getOpeningMax () * level / kOpeningLevels; }
+  float openingOfLevel (int level) const { return gripper_.getOpeningMax () * level / kOpeningLevels; }
 
   /** \brief Number of slice postures n0 · n2. */
-  int
-  getPostureCount () const { return posture_count_; }
+  int getPostureCount () const { return posture_count_; }
 
   /** \brief Number of angular steps n1. */
-  int
-  getStepCount () const { return steps_; }
+  int getStepCount () const { return steps_; }
 
   /** \brief Number of keys (ring, height, residue). */
-  std::uint32_t
-  getKeyCount () const { return key_count_; }
+  std::uint32_t getKeyCount () const { return key_count_; }
 
   /** \brief Total (posture, step) entries listed (palm + finger). */
-  std::size_t
-  getEntryCount () const;
+  std::size_t getEntryCount () const;
 
   /** \brief Bytes held in memory by the tables. */
-  std::size_t
-  getMemoryBytes () const;
+  std::size_t getMemoryBytes () const;
 
   /** \brief Writes the binary file (magic, version, parameters, tables, CRC-32); false with a
-    * PCL_ERROR when it cannot be written. */
-  bool
-  save (const std::string& path) const;
+   * PCL_ERROR when it cannot be written. */
+  bool save (const std::string& path) const;
 
   /** \brief Reads a file written by save(). Rejects, with the reason in \a why, a file that is
-    * missing, not a collision map (magic), of another version, truncated (shorter than its
-    * header declares) or corrupted (CRC mismatch or inconsistent tables). */
-  static bool
-  load (const std::string& path, CollisionMap& map, std::string* why = nullptr);
+   * missing, not a collision map (magic), of another version, truncated (shorter than its
+   * header declares) or corrupted (CRC mismatch or inconsistent tables). */
+  static bool load (const std::string& path, CollisionMap& map, std::string* why = nullptr);
 
   /** \brief load() followed by isCompatible(). */
-  static bool
-  load (const std::string& path, const GripperModel& gripper, const GraspEnvelopePrimitive& primitive,
-        float resolution, CollisionMap& map, std::string* why = nullptr);
+  static bool load (const std::string& path, const GripperModel& gripper,
+                    const GraspEnvelopePrimitive& primitive, float resolution, CollisionMap& map,
+                    std::string* why = nullptr);
 
 private:
   friend class CollisionMapPrecompute;
 
-  void
-  finalizeLookup ();
+  void finalizeLookup ();
 
   GripperModel gripper_;
   GraspEnvelopePrimitive primitive_;
@@ -220,17 +203,17 @@ private:
 };
 
 /** \brief Builds a CollisionMap (paper Sec. III-B): rasterizes the palm and finger footprints
-  * of one angular slice of the primitive's samples into the polar grid, conservatively.
-  *
-  * \code
-  * pcl::CollisionMapPrecompute pre;
-  * pre.setGripper (pcl::GripperModel::velvetFingers ());
-  * pre.setPrimitive (pcl::GraspEnvelopePrimitive::cylinder ());
-  * pre.setResolution (0.01f);
-  * pcl::CollisionMap map;
-  * if (pre.compute (map)) map.save ("cylinder_10mm.gecm");
-  * \endcode
-  */
+ * of one angular slice of the primitive's samples into the polar grid, conservatively.
+ *
+ * \code
+ * pcl::CollisionMapPrecompute pre;
+ * pre.setGripper (pcl::GripperModel::velvetFingers ());
+ * pre.setPrimitive (pcl::GraspEnvelopePrimitive::cylinder ());
+ * pre.setResolution (0.01f);
+ * pcl::CollisionMap map;
+ * if (pre.compute (map)) map.save ("cylinder_10mm.gecm");
+ * \endcode
+ */
 class CollisionMapPrecompute
 {
 public:
@@ -244,10 +227,9 @@ public:
   void setProgressCallback (const ProgressCallback& cb) { progress_ = cb; }
 
   /** \brief Builds the map; false with a PCL_ERROR naming the problem (invalid gripper,
-    * resolution ≤ 0 or not finite, a primitive whose angular axis does not wrap the full circle,
-    * a grid too large for the 16-bit tables, or a map that would exceed 2³² entries). */
-  bool
-  compute (CollisionMap& map) const;
+   * resolution ≤ 0 or not finite, a primitive whose angular axis does not wrap the full circle,
+   * a grid too large for the 16-bit tables, or a map that would exceed 2³² entries). */
+  bool compute (CollisionMap& map) const;
 
 private:
   GripperModel gripper_;

@@ -1,11 +1,11 @@
 #pragma once
 
+#include <pcl_grasp_envelope/common/occupancy_source.h>
 #include <pcl_grasp_envelope/envelope/collision_map.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope_primitive.h>
 #include <pcl_grasp_envelope/envelope/grasp_sample_state.h>
 #include <pcl_grasp_envelope/envelope/gripper_model.h>
-#include <pcl_grasp_envelope/common/occupancy_source.h>
 #include <pcl_grasp_envelope/envelope/point_cloud_occupancy_source.h>
 
 #include <pcl/point_cloud.h>
@@ -17,10 +17,13 @@
 #include <string>
 #include <vector>
 
-namespace pcl {
+namespace pcl
+{
 
-namespace grasp_envelope {
-namespace detail {
+namespace grasp_envelope
+{
+namespace detail
+{
 
 /** \brief Counters of one collision pass. */
 struct CollisionPassStats
@@ -32,49 +35,46 @@ struct CollisionPassStats
 };
 
 /** \brief The collision pass of paper Sec. III-C on flagged cells (map-aligned grid of the
-  * map's resolution): palm hits, finger opening bounds and contact per sample, into \a states
-  * (one per sample of the map's primitive, linear-index order). Unknown cells count as
-  * occupied for the palm / fingers when the respective flag is set. Target cells are applied
-  * first; runs of slice postures left without any sample that has contact and no palm hit are
-  * then skipped, so the q bounds of such (invalid) samples may be partial. Valid samples get
-  * the full state. */
-void
-collisionPass (const CollisionMap& map, const Eigen::Isometry3f& primitive_in_map,
-               const std::vector<FlaggedCell>& cells, bool palm_unknown_occupied,
-               bool fingers_unknown_occupied, std::vector<GraspSampleState>& states,
-               CollisionPassStats* stats = nullptr);
+ * map's resolution): palm hits, finger opening bounds and contact per sample, into \a states
+ * (one per sample of the map's primitive, linear-index order). Unknown cells count as
+ * occupied for the palm / fingers when the respective flag is set. Target cells are applied
+ * first; runs of slice postures left without any sample that has contact and no palm hit are
+ * then skipped, so the q bounds of such (invalid) samples may be partial. Valid samples get
+ * the full state. */
+void collisionPass (const CollisionMap& map, const Eigen::Isometry3f& primitive_in_map,
+                    const std::vector<FlaggedCell>& cells, bool palm_unknown_occupied,
+                    bool fingers_unknown_occupied, std::vector<GraspSampleState>& states,
+                    CollisionPassStats* stats = nullptr);
 
 /** \brief Axis-aligned box (map frame) around the map's reach cylinder placed at \a pose. */
-Eigen::AlignedBox3f
-reachRegion (const CollisionMap& map, const Eigen::Isometry3f& primitive_in_map);
+Eigen::AlignedBox3f reachRegion (const CollisionMap& map, const Eigen::Isometry3f& primitive_in_map);
 
 } // namespace detail
 } // namespace grasp_envelope
 
 /** \brief Grasp envelope extraction (paper Sec. III-C and III-D): the online collision pass of
-  * a primitive's samples against the scene, followed by the maximum-volume box search.
-  *
-  * Inputs, PCL style:
-  * - the scene: either setInputCloud() (map frame, metres) with the target given by
-  *   setIndices() or setTargetLabel(), or setOccupancySource() (TSDF maps and others; label
-  *   the target with TargetMarkingOccupancySource when the source does not);
-  * - setPrimitive() (sample grid and pose in the map frame) or setPrimitivePose();
-  * - setCollisionMap() (built for the same gripper, grid and resolution) and optionally
-  *   setGripper() (checked against the map; default: the map's gripper).
-  *
-  * Collision rules (DESIGN.md): a scene cell in a palm footprint invalidates the sample; a
-  * target cell under a finger swept at [a, b] raises q_min to b and records contact; any other
-  * occupied cell under a finger lowers q_max to a; a sample is valid when q_min < q_max and it
-  * has contact. A point-cloud cell holding both target and other points applies both rules.
-  * Unknown space is occupied for the palm and free for the fingers by default
-  * (setUnknownPolicy). Optionally, only samples whose approach axis lies in a cone around a
-  * direction are kept (Sec. IV-B, setApproachCone).
-  *
-  * compute() is single-threaded; estimators are independent objects that may share one const
-  * CollisionMap and run concurrently.
-  */
-template <typename PointT>
-class GraspEnvelopeEstimation
+ * a primitive's samples against the scene, followed by the maximum-volume box search.
+ *
+ * Inputs, PCL style:
+ * - the scene: either setInputCloud() (map frame, metres) with the target given by
+ *   setIndices() or setTargetLabel(), or setOccupancySource() (TSDF maps and others; label
+ *   the target with TargetMarkingOccupancySource when the source does not);
+ * - setPrimitive() (sample grid and pose in the map frame) or setPrimitivePose();
+ * - setCollisionMap() (built for the same gripper, grid and resolution) and optionally
+ *   setGripper() (checked against the map; default: the map's gripper).
+ *
+ * Collision rules (DESIGN.md): a scene cell in a palm footprint invalidates the sample; a
+ * target cell under a finger swept at [a, b] raises q_min to b and records contact; any other
+ * occupied cell under a finger lowers q_max to a; a sample is valid when q_min < q_max and it
+ * has contact. A point-cloud cell holding both target and other points applies both rules.
+ * Unknown space is occupied for the palm and free for the fingers by default
+ * (setUnknownPolicy). Optionally, only samples whose approach axis lies in a cone around a
+ * direction are kept (Sec. IV-B, setApproachCone).
+ *
+ * compute() is single-threaded; estimators are independent objects that may share one const
+ * CollisionMap and run concurrently.
+ */
+template <typename PointT> class GraspEnvelopeEstimation
 {
 public:
   using Ptr = std::shared_ptr<GraspEnvelopeEstimation<PointT>>;
@@ -85,10 +85,10 @@ public:
   /** \brief Timings of the last compute(), milliseconds, and counters. */
   struct Timing
   {
-    double voxelization_ms = 0.0;  ///< scene cloud → cells (0 when cached or using a source)
-    double cells_ms = 0.0;         ///< fetching the cells in reach from the source
-    double collision_ms = 0.0;     ///< the collision pass
-    double box_search_ms = 0.0;    ///< maximum-volume boxes and envelope building
+    double voxelization_ms = 0.0; ///< scene cloud → cells (0 when cached or using a source)
+    double cells_ms = 0.0;        ///< fetching the cells in reach from the source
+    double collision_ms = 0.0;    ///< the collision pass
+    double box_search_ms = 0.0;   ///< maximum-volume boxes and envelope building
     double total_ms = 0.0;
     grasp_envelope::detail::CollisionPassStats pass;
   };
@@ -96,95 +96,104 @@ public:
   GraspEnvelopeEstimation () = default;
 
   /** \brief The scene cloud, map frame (NaN / Inf points are skipped). */
-  void
-  setInputCloud (const PointCloudConstPtr& cloud) { cloud_ = cloud; cloud_dirty_ = true; }
+  void setInputCloud (const PointCloudConstPtr& cloud)
+  {
+    cloud_ = cloud;
+    cloud_dirty_ = true;
+  }
 
   /** \brief Indices of the target's points in the input cloud. */
-  void
-  setIndices (const std::vector<int>& indices)
-  { target_indices_ = indices; use_label_ = false; has_target_ = true; cloud_dirty_ = true; }
+  void setIndices (const std::vector<int>& indices)
+  {
+    target_indices_ = indices;
+    use_label_ = false;
+    has_target_ = true;
+    cloud_dirty_ = true;
+  }
 
   /** \brief Target points: label / \a divisor == \a label (point types with a label field). */
-  void
-  setTargetLabel (std::uint32_t label, std::uint32_t divisor = 1)
-  { target_label_ = label; label_divisor_ = divisor; use_label_ = true; has_target_ = true; cloud_dirty_ = true; }
+  void setTargetLabel (std::uint32_t label, std::uint32_t divisor = 1)
+  {
+    target_label_ = label;
+    label_divisor_ = divisor;
+    use_label_ = true;
+    has_target_ = true;
+    cloud_dirty_ = true;
+  }
 
   /** \brief Scene occupancy from another source (used instead of the input cloud when set). */
-  void
-  setOccupancySource (const OccupancySource::ConstPtr& source) { source_ = source; }
+  void setOccupancySource (const OccupancySource::ConstPtr& source) { source_ = source; }
 
   /** \brief The primitive: sample grid and pose in the map frame. */
-  void
-  setPrimitive (const GraspEnvelopePrimitive& primitive) { primitive_ = primitive; has_primitive_ = true; }
+  void setPrimitive (const GraspEnvelopePrimitive& primitive)
+  {
+    primitive_ = primitive;
+    has_primitive_ = true;
+  }
 
   /** \brief Pose of the primitive in the map frame (origin at the object centre, z along its
-    * axis). False with a PCL_ERROR when it is not a rigid transform. */
-  bool
-  setPrimitivePose (const Eigen::Isometry3f& pose);
+   * axis). False with a PCL_ERROR when it is not a rigid transform. */
+  bool setPrimitivePose (const Eigen::Isometry3f& pose);
 
-  const GraspEnvelopePrimitive&
-  getPrimitive () const { return primitive_; }
+  const GraspEnvelopePrimitive& getPrimitive () const { return primitive_; }
 
   /** \brief The precomputed collision map (shared, read only). */
-  void
-  setCollisionMap (const CollisionMap::ConstPtr& map) { map_ = map; }
+  void setCollisionMap (const CollisionMap::ConstPtr& map) { map_ = map; }
 
   /** \brief The gripper; must match the map's. */
-  void
-  setGripper (const GripperModel& gripper) { gripper_ = gripper; has_gripper_ = true; }
+  void setGripper (const GripperModel& gripper)
+  {
+    gripper_ = gripper;
+    has_gripper_ = true;
+  }
 
   /** \brief Whether never-observed space counts as occupied for the palm (default true, the
-    * safe choice) and for the fingers (default false). */
-  void
-  setUnknownPolicy (bool palm_unknown_occupied, bool fingers_unknown_occupied)
-  { palm_unknown_occupied_ = palm_unknown_occupied; fingers_unknown_occupied_ = fingers_unknown_occupied; }
+   * safe choice) and for the fingers (default false). */
+  void setUnknownPolicy (bool palm_unknown_occupied, bool fingers_unknown_occupied)
+  {
+    palm_unknown_occupied_ = palm_unknown_occupied;
+    fingers_unknown_occupied_ = fingers_unknown_occupied;
+  }
 
   /** \brief Keep only samples whose approach axis (gripper z, map frame) lies within a cone of
-    * full width \a width (rad, default π/2) around \a direction (Sec. IV-B). */
-  void
-  setApproachCone (const Eigen::Vector3f& direction, float width = static_cast<float> (M_PI / 2.0))
-  { cone_direction_ = direction; cone_width_ = width; use_cone_ = true; }
+   * full width \a width (rad, default π/2) around \a direction (Sec. IV-B). */
+  void setApproachCone (const Eigen::Vector3f& direction, float width = static_cast<float> (M_PI / 2.0))
+  {
+    cone_direction_ = direction;
+    cone_width_ = width;
+    use_cone_ = true;
+  }
 
-  void
-  clearApproachCone () { use_cone_ = false; }
+  void clearApproachCone () { use_cone_ = false; }
 
   /** \brief At most this many disjoint envelopes (default 1). */
-  void
-  setMaxEnvelopes (std::size_t n) { max_envelopes_ = n; }
+  void setMaxEnvelopes (std::size_t n) { max_envelopes_ = n; }
 
   /** \brief Runs the collision pass and the box search. Returns false (with a PCL_ERROR and
-    * the reason in getReason()) on bad input: no map, a map for another gripper / grid, no
-    * scene, target indices out of range, a target label on a type without labels, a
-    * non-rigid pose, a bad cone. An empty scene or a target that no sample touches is not an
-    * error: true with \a envelopes empty and the reason in getReason(). */
-  bool
-  compute (std::vector<GraspEnvelope>& envelopes);
+   * the reason in getReason()) on bad input: no map, a map for another gripper / grid, no
+   * scene, target indices out of range, a target label on a type without labels, a
+   * non-rigid pose, a bad cone. An empty scene or a target that no sample touches is not an
+   * error: true with \a envelopes empty and the reason in getReason(). */
+  bool compute (std::vector<GraspEnvelope>& envelopes);
 
   /** \brief Collision pass only: one state per sample (linear-index order). Same errors. */
-  bool
-  computeSampleStates (std::vector<GraspSampleState>& states);
+  bool computeSampleStates (std::vector<GraspSampleState>& states);
 
   /** \brief Sample states of the last compute (before the cone filter). */
-  const std::vector<GraspSampleState>&
-  getSampleStates () const { return states_; }
+  const std::vector<GraspSampleState>& getSampleStates () const { return states_; }
 
   /** \brief Why the last compute() gave no (or fewer) envelopes, or what went wrong. */
-  const std::string&
-  getReason () const { return reason_; }
+  const std::string& getReason () const { return reason_; }
 
-  const Timing&
-  getTiming () const { return timing_; }
+  const Timing& getTiming () const { return timing_; }
 
   /** \brief Number of valid samples (after the cone filter) in the last compute(). */
-  std::size_t
-  getValidCount () const { return valid_count_; }
+  std::size_t getValidCount () const { return valid_count_; }
 
 private:
-  bool
-  fail (const std::string& why);
+  bool fail (const std::string& why);
 
-  bool
-  gatherCells (std::vector<grasp_envelope::detail::FlaggedCell>& cells);
+  bool gatherCells (std::vector<grasp_envelope::detail::FlaggedCell>& cells);
 
   PointCloudConstPtr cloud_;
   std::vector<int> target_indices_;

@@ -8,36 +8,37 @@
 #include <string>
 #include <vector>
 
-namespace pcl {
+namespace pcl
+{
 
 /** \brief Fits the top-N grasp envelopes to the sample states of a collision pass (paper
-  * Sec. III-D): maximum-volume boxes of valid samples (MaxVolumeBox, wrap on the angular
-  * axis) turned into GraspEnvelope objects.
-  *
-  * Opening bounds. An envelope promises one interval [q_min, q_max] for all its members, so
-  * it is the intersection of the members' intervals. Boxes are searched on the valid samples
-  * (as the paper); when the members of the best box share no opening (the intersection is
-  * empty), the box is shrunk to its largest sub-box whose members share one: for each
-  * candidate opening q* (midpoints between consecutive distinct interval ends of the box's
-  * members, tried in order of decreasing member count and pruned once the count cannot beat
-  * the best sub-box), the maximum box of members valid at q* is found; the largest wins
-  * (ties by IndexBox::rankedBefore in the box's own coordinates). This is exact within the
-  * box (grasp_envelope::reference::shrinkToCommonOpeningExhaustive checks it). Cells cut away by the shrinking stay
-  * available to the next ranks; cells of accepted envelopes do not (the envelopes are
-  * disjoint). Ranks are in the order found; each next envelope is the best of the remaining
-  * valid samples, so qualities are non-increasing unless a box had to be shrunk.
-  *
-  * Usage:
-  * \code
-  * pcl::GraspEnvelopeFitting fitting;
-  * fitting.setPrimitive (primitive);       // grid and pose in the map frame
-  * fitting.setSampleStates (states);       // one GraspSampleState per sample
-  * fitting.setMaxEnvelopes (5);
-  * std::vector<pcl::GraspEnvelope> envelopes;
-  * if (!fitting.compute (envelopes)) ...;  // false only for bad input (PCL_ERROR)
-  * if (envelopes.empty ()) std::cout << fitting.getReason ();
-  * \endcode
-  */
+ * Sec. III-D): maximum-volume boxes of valid samples (MaxVolumeBox, wrap on the angular
+ * axis) turned into GraspEnvelope objects.
+ *
+ * Opening bounds. An envelope promises one interval [q_min, q_max] for all its members, so
+ * it is the intersection of the members' intervals. Boxes are searched on the valid samples
+ * (as the paper); when the members of the best box share no opening (the intersection is
+ * empty), the box is shrunk to its largest sub-box whose members share one: for each
+ * candidate opening q* (midpoints between consecutive distinct interval ends of the box's
+ * members, tried in order of decreasing member count and pruned once the count cannot beat
+ * the best sub-box), the maximum box of members valid at q* is found; the largest wins
+ * (ties by IndexBox::rankedBefore in the box's own coordinates). This is exact within the
+ * box (grasp_envelope::reference::shrinkToCommonOpeningExhaustive checks it). Cells cut away by the shrinking
+ * stay available to the next ranks; cells of accepted envelopes do not (the envelopes are disjoint). Ranks
+ * are in the order found; each next envelope is the best of the remaining valid samples, so qualities are
+ * non-increasing unless a box had to be shrunk.
+ *
+ * Usage:
+ * \code
+ * pcl::GraspEnvelopeFitting fitting;
+ * fitting.setPrimitive (primitive);       // grid and pose in the map frame
+ * fitting.setSampleStates (states);       // one GraspSampleState per sample
+ * fitting.setMaxEnvelopes (5);
+ * std::vector<pcl::GraspEnvelope> envelopes;
+ * if (!fitting.compute (envelopes)) ...;  // false only for bad input (PCL_ERROR)
+ * if (envelopes.empty ()) std::cout << fitting.getReason ();
+ * \endcode
+ */
 class GraspEnvelopeFitting
 {
 public:
@@ -47,55 +48,45 @@ public:
   GraspEnvelopeFitting () = default;
 
   /** \brief The primitive (grid and pose in the map frame) the states belong to. */
-  void
-  setPrimitive (const GraspEnvelopePrimitive& primitive) { primitive_ = primitive; }
+  void setPrimitive (const GraspEnvelopePrimitive& primitive) { primitive_ = primitive; }
 
-  const GraspEnvelopePrimitive&
-  getPrimitive () const { return primitive_; }
+  const GraspEnvelopePrimitive& getPrimitive () const { return primitive_; }
 
   /** \brief One state per sample of the primitive, in linear-index order (copied). */
-  void
-  setSampleStates (const std::vector<GraspSampleState>& states)
+  void setSampleStates (const std::vector<GraspSampleState>& states)
   {
     states_ = states;
     shared_states_.reset ();
   }
 
   /** \brief Sample states by shared pointer (not copied). */
-  void
-  setSampleStates (const std::shared_ptr<const std::vector<GraspSampleState>>& states)
+  void setSampleStates (const std::shared_ptr<const std::vector<GraspSampleState>>& states)
   {
     shared_states_ = states;
     states_.clear ();
   }
 
   /** \brief At most this many envelopes (default 1). */
-  void
-  setMaxEnvelopes (std::size_t n) { max_envelopes_ = n; }
+  void setMaxEnvelopes (std::size_t n) { max_envelopes_ = n; }
 
-  std::size_t
-  getMaxEnvelopes () const { return max_envelopes_; }
+  std::size_t getMaxEnvelopes () const { return max_envelopes_; }
 
   /** \brief Envelopes ranked 0, 1, …; empty with getReason() when no sample is valid. Returns
-    * false (PCL_ERROR, \a envelopes empty) when the states do not match the primitive. */
-  bool
-  compute (std::vector<GraspEnvelope>& envelopes);
+   * false (PCL_ERROR, \a envelopes empty) when the states do not match the primitive. */
+  bool compute (std::vector<GraspEnvelope>& envelopes);
 
   /** \brief The largest sub-box of \a box (whose cells must all be valid) whose members share
-    * an opening interval, exact, ties by IndexBox::rankedBefore in the box's own coordinates
-    * (see the class description). Returns \a box itself when its members already share one.
-    * Throws pcl::BadArgumentException when \a states does not match \a primitive. */
-  static IndexBox
-  shrinkToCommonOpening (const GraspEnvelopePrimitive& primitive, const std::vector<GraspSampleState>& states,
-                         const IndexBox& box);
+   * an opening interval, exact, ties by IndexBox::rankedBefore in the box's own coordinates
+   * (see the class description). Returns \a box itself when its members already share one.
+   * Throws pcl::BadArgumentException when \a states does not match \a primitive. */
+  static IndexBox shrinkToCommonOpening (const GraspEnvelopePrimitive& primitive,
+                                         const std::vector<GraspSampleState>& states, const IndexBox& box);
 
   /** \brief Why the last compute() returned fewer envelopes than asked (empty otherwise). */
-  const std::string&
-  getReason () const { return reason_; }
+  const std::string& getReason () const { return reason_; }
 
   /** \brief Number of valid samples in the last compute(). */
-  std::size_t
-  getValidCount () const { return valid_count_; }
+  std::size_t getValidCount () const { return valid_count_; }
 
 private:
   GraspEnvelopePrimitive primitive_;
@@ -106,14 +97,15 @@ private:
   std::size_t valid_count_ = 0;
 };
 
-namespace grasp_envelope {
-namespace reference {
+namespace grasp_envelope
+{
+namespace reference
+{
 
 /** \brief Exhaustive GraspEnvelopeFitting::shrinkToCommonOpening: every sub-box of \a box is
-  * enumerated and its members' opening intervals intersected. For tests and --verify. */
-IndexBox
-shrinkToCommonOpeningExhaustive (const GraspEnvelopePrimitive& primitive, const std::vector<GraspSampleState>& states,
-                                 const IndexBox& box);
+ * enumerated and its members' opening intervals intersected. For tests and --verify. */
+IndexBox shrinkToCommonOpeningExhaustive (const GraspEnvelopePrimitive& primitive,
+                                          const std::vector<GraspSampleState>& states, const IndexBox& box);
 
 } // namespace reference
 } // namespace grasp_envelope

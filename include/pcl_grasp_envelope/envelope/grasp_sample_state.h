@@ -2,23 +2,24 @@
 
 #include <limits>
 
-namespace pcl {
+namespace pcl
+{
 
 /** \brief What the collision pass (paper Sec. III-C) learned about one sample of the grid S.
-  *
-  * Filled by GraspEnvelopeEstimation, one per sample in GraspEnvelopePrimitive linear-index
-  * order, and consumed by GraspEnvelopeFitting (Sec. III-D). Openings in radians.
-  * - a scene cell in the palm footprint sets palm_collision;
-  * - a target cell under a finger swept at openings [a, b] raises q_min to b and sets
-  *   target_contact;
-  * - an obstacle cell under a finger swept at [a, b] lowers q_max to a.
-  */
+ *
+ * Filled by GraspEnvelopeEstimation, one per sample in GraspEnvelopePrimitive linear-index
+ * order, and consumed by GraspEnvelopeFitting (Sec. III-D). Openings in radians.
+ * - a scene cell in the palm footprint sets palm_collision;
+ * - a target cell under a finger swept at openings [a, b] raises q_min to b and sets
+ *   target_contact;
+ * - an obstacle cell under a finger swept at [a, b] lowers q_max to a.
+ */
 struct GraspSampleState
 {
-  float q_min = 0.f;            ///< smallest valid pre-grasp opening, rad (starts at 0)
-  float q_max = 0.f;            ///< largest valid pre-grasp opening, rad (starts at q_open)
-  bool palm_collision = false;  ///< a scene cell lies in the palm footprint
-  bool target_contact = false;  ///< closing the fingers meets the target
+  float q_min = 0.f;           ///< smallest valid pre-grasp opening, rad (starts at 0)
+  float q_max = 0.f;           ///< largest valid pre-grasp opening, rad (starts at q_open)
+  bool palm_collision = false; ///< a scene cell lies in the palm footprint
+  bool target_contact = false; ///< closing the fingers meets the target
 
   GraspSampleState () = default;
 
@@ -26,8 +27,7 @@ struct GraspSampleState
   explicit GraspSampleState (float q_open) : q_max (q_open) {}
 
   /** \brief Back to the state before any cell is seen. */
-  void
-  reset (float q_open)
+  void reset (float q_open)
   {
     q_min = 0.f;
     q_max = q_open;
@@ -36,9 +36,7 @@ struct GraspSampleState
   }
 
   /** \brief Valid per DESIGN.md: no palm collision, target contact, and q_min < q_max. */
-  bool
-  valid () const
-  { return !palm_collision && target_contact && q_min < q_max; }
+  bool valid () const { return !palm_collision && target_contact && q_min < q_max; }
 };
 
 } // namespace pcl

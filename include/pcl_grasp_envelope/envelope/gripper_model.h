@@ -8,10 +8,11 @@
 #include <string>
 #include <vector>
 
-namespace pcl {
+namespace pcl
+{
 
 /** \brief An oriented box: centre, orthonormal axes (columns of \a axes) and half extents
-  * along them, all in the frame the box was built in (metres). */
+ * along them, all in the frame the box was built in (metres). */
 struct OrientedBox
 {
   Eigen::Vector3f center = Eigen::Vector3f::Zero ();
@@ -19,16 +20,14 @@ struct OrientedBox
   Eigen::Vector3f half_extents = Eigen::Vector3f::Zero ();
 
   /** \brief True when \a p lies inside the box grown by \a margin (≥ 0) on every face. */
-  bool
-  contains (const Eigen::Vector3f& p, float margin = 0.f) const
+  bool contains (const Eigen::Vector3f& p, float margin = 0.f) const
   {
     const Eigen::Vector3f local = axes.transpose () * (p - center);
     return (local.cwiseAbs ().array () <= (half_extents.array () + margin)).all ();
   }
 
   /** \brief The same box seen from another frame: \a transform maps this box's frame into it. */
-  OrientedBox
-  transformed (const Eigen::Isometry3f& transform) const
+  OrientedBox transformed (const Eigen::Isometry3f& transform) const
   {
     OrientedBox b;
     b.center = transform * center;
@@ -38,8 +37,7 @@ struct OrientedBox
   }
 
   /** \brief The 8 corners. */
-  std::vector<Eigen::Vector3f>
-  corners () const;
+  std::vector<Eigen::Vector3f> corners () const;
 };
 
 /** \brief A closed interval of gripper openings [lo, hi] (radians). */
@@ -50,21 +48,21 @@ struct OpeningInterval
 };
 
 /** \brief Idealized two-finger gripper used for the collision map and the reference check
-  * (DESIGN.md, "gripper solids"; paper Sec. III-B, Fig. 4(a)).
-  *
-  * Gripper frame: origin at the centre of the palm's front face, where the fingers are
-  * mounted; z is the approach axis (palm towards fingertips), y the closing axis, x = y × z.
-  *
-  * - Palm: an axis-aligned box {center, size} in the gripper frame (usually behind z = 0).
-  * - Fingers: two boxes mirrored in y. The +y finger has its base at [0, b, 0] and at opening
-  *   q points along u = (0, sin(q − q0), cos(q − q0)) with q0 = asin(b / L); it spans
-  *   [0, L] along u, [−w/2, w/2] along x and [−t/2, t/2] along n = x × u (the thickness is
-  *   centred on the line base + s·u). q = 0 brings both fingertips together on the z axis;
-  *   q ∈ [0, q_open].
-  *
-  * Real grippers whose fingers differ (belts, phalanges, parallel jaws) are represented by an
-  * idealized model that contains their real geometry; the presets document how.
-  */
+ * (DESIGN.md, "gripper solids"; paper Sec. III-B, Fig. 4(a)).
+ *
+ * Gripper frame: origin at the centre of the palm's front face, where the fingers are
+ * mounted; z is the approach axis (palm towards fingertips), y the closing axis, x = y × z.
+ *
+ * - Palm: an axis-aligned box {center, size} in the gripper frame (usually behind z = 0).
+ * - Fingers: two boxes mirrored in y. The +y finger has its base at [0, b, 0] and at opening
+ *   q points along u = (0, sin(q − q0), cos(q − q0)) with q0 = asin(b / L); it spans
+ *   [0, L] along u, [−w/2, w/2] along x and [−t/2, t/2] along n = x × u (the thickness is
+ *   centred on the line base + s·u). q = 0 brings both fingertips together on the z axis;
+ *   q ∈ [0, q_open].
+ *
+ * Real grippers whose fingers differ (belts, phalanges, parallel jaws) are represented by an
+ * idealized model that contains their real geometry; the presets document how.
+ */
 class GripperModel
 {
 public:
@@ -75,51 +73,45 @@ public:
   GripperModel ();
 
   /** \brief A gripper from its parameters (metres, radians); check with isValid(). */
-  GripperModel (const std::string& name, const Eigen::Vector3f& palm_center,
-                const Eigen::Vector3f& palm_size, float finger_base_offset, float finger_length,
-                float finger_width, float finger_thickness, float opening_max);
+  GripperModel (const std::string& name, const Eigen::Vector3f& palm_center, const Eigen::Vector3f& palm_size,
+                float finger_base_offset, float finger_length, float finger_width, float finger_thickness,
+                float opening_max);
 
   /** \brief Underactuated two-finger gripper with active belts (Velvet Fingers, Tincani et
-    * al. 2012, used in the paper). Approximate dimensions read from the published figures,
-    * not a datasheet: palm 90 × 90 × 80 mm behind the mounting face, fingers 110 mm long,
-    * 40 mm wide, mounted 35 mm off the axis; each finger's two phalanges and belt, flexed or
-    * straight, stay inside a 25 mm thick bar from base to tip, which the idealized finger
-    * is; q_open = 1.0 rad (fingertips ~ 210 mm apart). */
-  static GripperModel
-  velvetFingers ();
+   * al. 2012, used in the paper). Approximate dimensions read from the published figures,
+   * not a datasheet: palm 90 × 90 × 80 mm behind the mounting face, fingers 110 mm long,
+   * 40 mm wide, mounted 35 mm off the axis; each finger's two phalanges and belt, flexed or
+   * straight, stay inside a 25 mm thick bar from base to tip, which the idealized finger
+   * is; q_open = 1.0 rad (fingertips ~ 210 mm apart). */
+  static GripperModel velvetFingers ();
 
   /** \brief Generic parallel-jaw gripper with 85 mm stroke (2F-85 class): palm 75 × 150 ×
-    * 110 mm, jaw pads 40 mm long (from z = 0), 25 mm wide, 8 mm thick, each jaw translating
-    * over y_j ∈ [0, 42.5 mm].
-    *
-    * How the parallel jaws fit the idealized model: with b = δ = 21.25 mm (half of one jaw's
-    * travel) and L = √(δ² + 40²) mm, the rotating finger's tip at opening q sits at lateral
-    * y = b + L sin(q − q0), which is taken as the jaw position y_j(q); q = 0 is closed
-    * (y_j = 0) and q_open = 2·asin(δ/L) gives y_j = 42.5 mm. Every point of the real pad at
-    * y_j lies within |y_j − b| + 4 mm ≤ 25.25 mm of the finger's centre line and within
-    * [0, L] along it, so a finger thickness t = 50.5 mm contains the pad at every opening:
-    * the check is conservative for the real jaws. */
-  static GripperModel
-  parallelJaw ();
+   * 110 mm, jaw pads 40 mm long (from z = 0), 25 mm wide, 8 mm thick, each jaw translating
+   * over y_j ∈ [0, 42.5 mm].
+   *
+   * How the parallel jaws fit the idealized model: with b = δ = 21.25 mm (half of one jaw's
+   * travel) and L = √(δ² + 40²) mm, the rotating finger's tip at opening q sits at lateral
+   * y = b + L sin(q − q0), which is taken as the jaw position y_j(q); q = 0 is closed
+   * (y_j = 0) and q_open = 2·asin(δ/L) gives y_j = 42.5 mm. Every point of the real pad at
+   * y_j lies within |y_j − b| + 4 mm ≤ 25.25 mm of the finger's centre line and within
+   * [0, L] along it, so a finger thickness t = 50.5 mm contains the pad at every opening:
+   * the check is conservative for the real jaws. */
+  static GripperModel parallelJaw ();
 
   /** \brief Names of the presets ("velvet_fingers", "parallel_jaw"). */
-  static std::vector<std::string>
-  presetNames ();
+  static std::vector<std::string> presetNames ();
 
   /** \brief The preset called \a name; false when there is none. */
-  static bool
-  fromPreset (const std::string& name, GripperModel& gripper);
+  static bool fromPreset (const std::string& name, GripperModel& gripper);
 
   /** \brief A preset name or else a JSON file path (see load()); false with the reason in
-    * \a why. */
-  static bool
-  fromPresetOrFile (const std::string& name_or_path, GripperModel& gripper,
-                    std::string* why = nullptr);
+   * \a why. */
+  static bool fromPresetOrFile (const std::string& name_or_path, GripperModel& gripper,
+                                std::string* why = nullptr);
 
   /** \brief True when all sizes are positive and finite, 0 ≤ b < L and q_open ∈ (0, π];
-    * otherwise false with the reason in \a why. */
-  bool
-  isValid (std::string* why = nullptr) const;
+   * otherwise false with the reason in \a why. */
+  bool isValid (std::string* why = nullptr) const;
 
   // ------------------------------------------------------------------ accessors
   const std::string& getName () const { return name_; }
@@ -142,74 +134,71 @@ public:
   float getFingerParallelOpening () const;
 
   void setPalm (const Eigen::Vector3f& center, const Eigen::Vector3f& size)
-  { palm_center_ = center; palm_size_ = size; }
+  {
+    palm_center_ = center;
+    palm_size_ = size;
+  }
   void setFinger (float base_offset, float length, float width, float thickness)
-  { finger_base_offset_ = base_offset; finger_length_ = length; finger_width_ = width;
-    finger_thickness_ = thickness; }
+  {
+    finger_base_offset_ = base_offset;
+    finger_length_ = length;
+    finger_width_ = width;
+    finger_thickness_ = thickness;
+  }
   void setOpeningMax (float q_open) { opening_max_ = q_open; }
 
   // ---------------------------------------------------------------------- IO
   /** \brief The gripper as the JSON object of DESIGN.md:
-    * {"name", "palm": {"center", "size"}, "finger": {"base", "length", "width",
-    * "thickness"}, "q_open"}. */
-  std::string
-  toJson (int indent = 2) const;
+   * {"name", "palm": {"center", "size"}, "finger": {"base", "length", "width",
+   * "thickness"}, "q_open"}. */
+  std::string toJson (int indent = 2) const;
 
   /** \brief Parses the object written by toJson(); false (reason in \a why) on a syntax
-    * error, a missing or non-numeric field or invalid dimensions. */
-  static bool
-  fromJson (const std::string& text, GripperModel& gripper, std::string* why = nullptr);
+   * error, a missing or non-numeric field or invalid dimensions. */
+  static bool fromJson (const std::string& text, GripperModel& gripper, std::string* why = nullptr);
 
   /** \brief Writes toJson() to \a path; false with a PCL_ERROR when the file cannot be written. */
-  bool
-  save (const std::string& path) const;
+  bool save (const std::string& path) const;
 
   /** \brief Reads a gripper JSON file; false (reason in \a why) when unreadable or invalid. */
-  static bool
-  load (const std::string& path, GripperModel& gripper, std::string* why = nullptr);
+  static bool load (const std::string& path, GripperModel& gripper, std::string* why = nullptr);
 
   /** \brief Canonical text of the geometric parameters (not the name), e.g. for messages. */
-  std::string
-  signature () const;
+  std::string signature () const;
 
   /** \brief Stable 64-bit FNV-1a hash of signature(): equal for equal geometry, used by
-    * collision-map files to detect a map built for another gripper. */
-  std::uint64_t
-  parameterHash () const;
+   * collision-map files to detect a map built for another gripper. */
+  std::uint64_t parameterHash () const;
 
   // ----------------------------------------------------------------- geometry
   /** \brief The palm box in the gripper frame. */
-  OrientedBox
-  palmBox () const;
+  OrientedBox palmBox () const;
 
   /** \brief The finger box at opening \a q (radians) in the gripper frame; \a side is +1 for
-    * the +y finger and −1 for the mirrored one. */
-  OrientedBox
-  fingerBox (int side, float q) const;
+   * the +y finger and −1 for the mirrored one. */
+  OrientedBox fingerBox (int side, float q) const;
 
   /** \brief True when \a p (gripper frame) lies inside the palm box grown by \a margin. */
-  bool
-  palmContains (const Eigen::Vector3f& p, float margin = 0.f) const
-  { return palmBox ().contains (p, margin); }
+  bool palmContains (const Eigen::Vector3f& p, float margin = 0.f) const
+  {
+    return palmBox ().contains (p, margin);
+  }
 
   /** \brief The openings q ∈ [0, q_open] at which either finger box, grown by \a margin
-    * (≥ 0) on every face, contains \a p (gripper frame). Exact for margin 0 (solves the
-    * circle–rectangle intersection in the finger's rotation plane). Appends sorted, disjoint
-    * intervals to \a intervals (cleared first) and returns how many. With margin = the
-    * circumradius of a voxel cell centred at p this covers every q at which a finger box
-    * intersects the cell (conservative). */
-  std::size_t
-  fingerCoverIntervals (const Eigen::Vector3f& p, float margin,
-                        std::vector<OpeningInterval>& intervals) const;
+   * (≥ 0) on every face, contains \a p (gripper frame). Exact for margin 0 (solves the
+   * circle–rectangle intersection in the finger's rotation plane). Appends sorted, disjoint
+   * intervals to \a intervals (cleared first) and returns how many. With margin = the
+   * circumradius of a voxel cell centred at p this covers every q at which a finger box
+   * intersects the cell (conservative). */
+  std::size_t fingerCoverIntervals (const Eigen::Vector3f& p, float margin,
+                                    std::vector<OpeningInterval>& intervals) const;
 
   /** \brief Hull [min lo, max hi] of fingerCoverIntervals(); false when p is never covered. */
-  bool
-  fingerCoverHull (const Eigen::Vector3f& p, float margin, OpeningInterval& hull) const;
+  bool fingerCoverHull (const Eigen::Vector3f& p, float margin, OpeningInterval& hull) const;
 
   /** \brief Axis-aligned bounds (gripper frame) of the palm and the whole finger sweep over
-    * [0, q_open], grown by \a margin. */
-  Eigen::AlignedBox3f
-  boundingBox (float margin = 0.f) const;
+   * [0, q_open], grown by \a margin. */
+  Eigen::AlignedBox3f boundingBox (float margin = 0.f) const;
 
 private:
   std::string name_;

@@ -2,25 +2,28 @@
 
 #include <pcl_grasp_envelope/common/occupancy_source.h>
 
-#include <pcl/point_cloud.h>
 #include <pcl/PointIndices.h>
+#include <pcl/point_cloud.h>
 
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
 
-namespace pcl {
+namespace pcl
+{
 
-namespace grasp_envelope {
-namespace detail {
+namespace grasp_envelope
+{
+namespace detail
+{
 
 /** \brief Bits of a voxelized point-cloud cell: which kinds of point fell into it. */
 enum CellFlags : std::uint8_t
 {
-  CELL_TARGET = 1,    ///< a target point lies in the cell
-  CELL_OBSTACLE = 2,  ///< a non-target point lies in the cell
-  CELL_UNKNOWN = 4    ///< never observed (not produced from points; used by the estimation)
+  CELL_TARGET = 1,   ///< a target point lies in the cell
+  CELL_OBSTACLE = 2, ///< a non-target point lies in the cell
+  CELL_UNKNOWN = 4   ///< never observed (not produced from points; used by the estimation)
 };
 
 /** \brief One occupied cell of a voxelized point set (map-aligned grid, see OccupancyCell). */
@@ -31,12 +34,11 @@ struct FlaggedCell
 };
 
 /** \brief Voxelizes \a points (map frame) into the map-aligned grid of size \a resolution:
-  * one cell per occupied voxel with the union of its points' flags (\a target[i] != 0 marks a
-  * target point; \a target may be empty = no target). Non-finite points and points farther
-  * than 10⁶ cells from the origin are skipped and counted in \a skipped (if given). */
-void
-voxelizePoints (const std::vector<Eigen::Vector3f>& points, const std::vector<std::uint8_t>& target,
-                float resolution, std::vector<FlaggedCell>& cells, std::size_t* skipped = nullptr);
+ * one cell per occupied voxel with the union of its points' flags (\a target[i] != 0 marks a
+ * target point; \a target may be empty = no target). Non-finite points and points farther
+ * than 10⁶ cells from the origin are skipped and counted in \a skipped (if given). */
+void voxelizePoints (const std::vector<Eigen::Vector3f>& points, const std::vector<std::uint8_t>& target,
+                     float resolution, std::vector<FlaggedCell>& cells, std::size_t* skipped = nullptr);
 
 /** \brief The label a cell reports through OccupancySource (Target > OtherObject). */
 inline CellLabel
@@ -53,15 +55,14 @@ labelOfFlags (std::uint8_t flags)
 } // namespace grasp_envelope
 
 /** \brief Occupancy of a plain scene cloud (map frame, metres): a cell is occupied when a
-  * finite point lies in it, Target when one of those points is a target point (by indices
-  * or by label), otherwise OtherObject. A cloud carries no free-space information, so no cell
-  * is Unknown: everything without points is treated as free.
-  *
-  * Voxelization at a resolution is cached by prepare() (so a query is a filter of the cached
-  * cells); queries at other resolutions voxelize on the fly. Const queries are thread-safe.
-  */
-template <typename PointT>
-class PointCloudOccupancySource : public OccupancySource
+ * finite point lies in it, Target when one of those points is a target point (by indices
+ * or by label), otherwise OtherObject. A cloud carries no free-space information, so no cell
+ * is Unknown: everything without points is treated as free.
+ *
+ * Voxelization at a resolution is cached by prepare() (so a query is a filter of the cached
+ * cells); queries at other resolutions voxelize on the fly. Const queries are thread-safe.
+ */
+template <typename PointT> class PointCloudOccupancySource : public OccupancySource
 {
 public:
   using Ptr = std::shared_ptr<PointCloudOccupancySource<PointT>>;
@@ -69,63 +70,69 @@ public:
   using PointCloudConstPtr = typename pcl::PointCloud<PointT>::ConstPtr;
 
   /** \brief The scene, map frame. NaN / Inf points are skipped. */
-  void
-  setInputCloud (const PointCloudConstPtr& cloud) { cloud_ = cloud; cache_.clear (); cache_resolution_ = 0.f; }
+  void setInputCloud (const PointCloudConstPtr& cloud)
+  {
+    cloud_ = cloud;
+    cache_.clear ();
+    cache_resolution_ = 0.f;
+  }
 
   /** \brief Indices (into the input cloud) of the target's points; replaces a target label. */
-  void
-  setTargetIndices (const std::vector<int>& indices)
-  { target_indices_ = indices; use_label_ = false; has_target_ = true; cache_.clear (); cache_resolution_ = 0.f; }
+  void setTargetIndices (const std::vector<int>& indices)
+  {
+    target_indices_ = indices;
+    use_label_ = false;
+    has_target_ = true;
+    cache_.clear ();
+    cache_resolution_ = 0.f;
+  }
 
   /** \brief Target points are those whose `label` field / \a divisor equals \a label (divisor 1:
-    * the label itself; 10 for the mOSD scheme where label / 10 is the object id). Only for
-    * point types with a label field (prepare() fails otherwise). */
-  void
-  setTargetLabel (std::uint32_t label, std::uint32_t divisor = 1)
-  { target_label_ = label; label_divisor_ = divisor; use_label_ = true; has_target_ = true; cache_.clear (); cache_resolution_ = 0.f; }
+   * the label itself; 10 for the mOSD scheme where label / 10 is the object id). Only for
+   * point types with a label field (prepare() fails otherwise). */
+  void setTargetLabel (std::uint32_t label, std::uint32_t divisor = 1)
+  {
+    target_label_ = label;
+    label_divisor_ = divisor;
+    use_label_ = true;
+    has_target_ = true;
+    cache_.clear ();
+    cache_resolution_ = 0.f;
+  }
 
   /** \brief Voxelizes the cloud at \a resolution and caches the cells; false with a PCL_ERROR
-    * naming the problem (no cloud, resolution ≤ 0, target index out of range, target label on
-    * a point type without label, label divisor 0). */
-  bool
-  prepare (float resolution);
+   * naming the problem (no cloud, resolution ≤ 0, target index out of range, target label on
+   * a point type without label, label divisor 0). */
+  bool prepare (float resolution);
 
   /** \brief Number of cached occupied cells (after prepare()). */
-  std::size_t
-  getCachedCellCount () const { return cache_.size (); }
+  std::size_t getCachedCellCount () const { return cache_.size (); }
 
   /** \brief Cells (with target / obstacle flags) of the cloud at \a resolution whose centres
-    * lie in \a region; false with a PCL_ERROR on bad input (as prepare()). */
-  bool
-  getFlaggedCells (const Eigen::AlignedBox3f& region, float resolution,
-                   std::vector<grasp_envelope::detail::FlaggedCell>& cells) const;
+   * lie in \a region; false with a PCL_ERROR on bad input (as prepare()). */
+  bool getFlaggedCells (const Eigen::AlignedBox3f& region, float resolution,
+                        std::vector<grasp_envelope::detail::FlaggedCell>& cells) const;
 
   /** \brief Number of target points (after prepare()). */
-  std::size_t
-  getTargetPointCount () const { return target_point_count_; }
+  std::size_t getTargetPointCount () const { return target_point_count_; }
 
   /** \brief Centroid of the target points (map frame); false when there are none or the
-    * target is invalid. */
-  bool
-  targetCentroid (Eigen::Vector3f& centroid) const;
+   * target is invalid. */
+  bool targetCentroid (Eigen::Vector3f& centroid) const;
 
   // OccupancySource
-  bool
-  getCells (const Eigen::AlignedBox3f& region, float resolution, bool include_unknown,
-            std::vector<OccupancyCell>& cells) const override;
+  bool getCells (const Eigen::AlignedBox3f& region, float resolution, bool include_unknown,
+                 std::vector<OccupancyCell>& cells) const override;
 
-  CellLabel
-  labelAt (const Eigen::Vector3f& point_map, float resolution) const override;
+  CellLabel labelAt (const Eigen::Vector3f& point_map, float resolution) const override;
 
-  Eigen::AlignedBox3f
-  bounds () const override;
+  Eigen::AlignedBox3f bounds () const override;
 
 private:
-  bool
-  collect (std::vector<Eigen::Vector3f>& points, std::vector<std::uint8_t>& target, std::string& why) const;
+  bool collect (std::vector<Eigen::Vector3f>& points, std::vector<std::uint8_t>& target,
+                std::string& why) const;
 
-  bool
-  voxelize (float resolution, std::vector<grasp_envelope::detail::FlaggedCell>& cells) const;
+  bool voxelize (float resolution, std::vector<grasp_envelope::detail::FlaggedCell>& cells) const;
 
   PointCloudConstPtr cloud_;
   std::vector<int> target_indices_;
@@ -139,10 +146,10 @@ private:
 };
 
 /** \brief Decorator that marks as Target the occupied cells of another source that hold a
-  * given target point set or whose centres lie in a target box (map frame). Use it with a
-  * plain TSDF, which reports every occupied cell as Background. Unknown and Free cells are
-  * left as they are.
-  */
+ * given target point set or whose centres lie in a target box (map frame). Use it with a
+ * plain TSDF, which reports every occupied cell as Background. Unknown and Free cells are
+ * left as they are.
+ */
 class TargetMarkingOccupancySource : public OccupancySource
 {
 public:
@@ -152,31 +159,25 @@ public:
   explicit TargetMarkingOccupancySource (const OccupancySource::ConstPtr& base) : base_ (base) {}
 
   /** \brief Cells holding any of these points (map frame; non-finite ones are ignored) become Target. */
-  void
-  setTargetPoints (const std::vector<Eigen::Vector3f>& points) { target_points_ = points; }
+  void setTargetPoints (const std::vector<Eigen::Vector3f>& points) { target_points_ = points; }
 
   /** \brief Cells whose centres lie in \a box (map frame) become Target. */
-  void
-  setTargetRegion (const Eigen::AlignedBox3f& box) { target_region_ = box; }
+  void setTargetRegion (const Eigen::AlignedBox3f& box) { target_region_ = box; }
 
-  bool
-  getCells (const Eigen::AlignedBox3f& region, float resolution, bool include_unknown,
-            std::vector<OccupancyCell>& cells) const override;
+  bool getCells (const Eigen::AlignedBox3f& region, float resolution, bool include_unknown,
+                 std::vector<OccupancyCell>& cells) const override;
 
-  CellLabel
-  labelAt (const Eigen::Vector3f& point_map, float resolution) const override;
+  CellLabel labelAt (const Eigen::Vector3f& point_map, float resolution) const override;
 
-  Eigen::AlignedBox3f
-  bounds () const override { return base_ ? base_->bounds () : Eigen::AlignedBox3f (); }
+  Eigen::AlignedBox3f bounds () const override { return base_ ? base_->bounds () : Eigen::AlignedBox3f (); }
 
 private:
-  bool
-  isTargetCell (const Eigen::Vector3i& index, float resolution,
-                const std::vector<Eigen::Vector3i>& target_cells) const;
+  bool isTargetCell (const Eigen::Vector3i& index, float resolution,
+                     const std::vector<Eigen::Vector3i>& target_cells) const;
 
   OccupancySource::ConstPtr base_;
   std::vector<Eigen::Vector3f> target_points_;
-  Eigen::AlignedBox3f target_region_;  // empty by default
+  Eigen::AlignedBox3f target_region_; // empty by default
 };
 
 } // namespace pcl

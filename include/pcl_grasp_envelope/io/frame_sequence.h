@@ -13,7 +13,8 @@
 #include <string>
 #include <vector>
 
-namespace pcl {
+namespace pcl
+{
 
 /** \brief One frame of a recorded RGB-D sequence. */
 struct SensorFrame
@@ -21,7 +22,7 @@ struct SensorFrame
   using Cloud = pcl::PointCloud<pcl::PointXYZRGBL>;
 
   /** \brief Organized cloud in the camera optical frame (z forward), metres; NaN where there is
-    * no measurement; label 0 when the source has no labels. */
+   * no measurement; label 0 when the source has no labels. */
   Cloud::Ptr cloud;
   /** \brief True when the sequence has a pose for this frame. */
   bool has_pose = false;
@@ -32,7 +33,7 @@ struct SensorFrame
   /** \brief True when the intrinsics were estimated from the cloud (PCD sources without given intrinsics). */
   bool intrinsics_estimated = false;
   /** \brief Seconds: from the TUM file, else from a PCL grabber file name
-    * (`frame_YYYYMMDDTHHMMSS.ffffff.pcd`, seconds since 1970), else the frame's file index. */
+   * (`frame_YYYYMMDDTHHMMSS.ffffff.pcd`, seconds since 1970), else the frame's file index. */
   double timestamp = 0.0;
   /** \brief The file the frame was read from. */
   std::string source_path;
@@ -45,33 +46,33 @@ struct SensorFrame
 /** \brief Where the poses of a sequence come from. */
 enum class PoseSource
 {
-  NONE,              ///< no poses ("no pose" on every frame)
-  TUM_FILE,          ///< one line per frame file of a TUM trajectory, in name order
-  PER_FRAME_MATRIX   ///< `X.pose.txt` (4 × 4 camera-to-map) beside each frame `X.depth.png` / `X.png` / `X.pcd`
+  NONE,            ///< no poses ("no pose" on every frame)
+  TUM_FILE,        ///< one line per frame file of a TUM trajectory, in name order
+  PER_FRAME_MATRIX ///< `X.pose.txt` (4 × 4 camera-to-map) beside each frame `X.depth.png` / `X.png` / `X.pcd`
 };
 
 /** \brief A recorded frame sequence: a directory of organized PCD files or of 16-bit depth PNGs,
-  * with optional camera poses, read frame by frame.
-  *
-  * Frames are the directory's `*.pcd` files (other files, e.g. TIFFs, are ignored), or its
-  * `*.depth.png` files (the 7-Scenes layout) or, when there are none, all its `*.png` files,
-  * sorted by name. Poses come from a TUM file given to open*(), with one line per frame file
-  * (fewer lines than frames is an error; extra lines are ignored with a warning), or else from
-  * per-frame 4 × 4 matrix files beside the frames when every frame has one.
-  *
-  * Files are loaded directly (not through pcl::PCDGrabber) so frames can be read in any order,
-  * errors name the file, and nothing runs in a background thread.
-  *
-  * \code
-  * pcl::FrameSequence seq;
-  * seq.setStride (2);
-  * if (!seq.openDepthDirectory ("frames", {585, 585, 320, 240, 640, 480}, 1000.f))
-  *   std::cerr << seq.getLastError () << "\n";
-  * pcl::SensorFrame f;
-  * for (std::size_t i = 0; i < seq.size (); ++i)
-  *   if (seq.readFrame (i, f)) integrate (*f.cloud, f.camera_to_map, f.intrinsics);
-  * \endcode
-  */
+ * with optional camera poses, read frame by frame.
+ *
+ * Frames are the directory's `*.pcd` files (other files, e.g. TIFFs, are ignored), or its
+ * `*.depth.png` files (the 7-Scenes layout) or, when there are none, all its `*.png` files,
+ * sorted by name. Poses come from a TUM file given to open*(), with one line per frame file
+ * (fewer lines than frames is an error; extra lines are ignored with a warning), or else from
+ * per-frame 4 × 4 matrix files beside the frames when every frame has one.
+ *
+ * Files are loaded directly (not through pcl::PCDGrabber) so frames can be read in any order,
+ * errors name the file, and nothing runs in a background thread.
+ *
+ * \code
+ * pcl::FrameSequence seq;
+ * seq.setStride (2);
+ * if (!seq.openDepthDirectory ("frames", {585, 585, 320, 240, 640, 480}, 1000.f))
+ *   std::cerr << seq.getLastError () << "\n";
+ * pcl::SensorFrame f;
+ * for (std::size_t i = 0; i < seq.size (); ++i)
+ *   if (seq.readFrame (i, f)) integrate (*f.cloud, f.camera_to_map, f.intrinsics);
+ * \endcode
+ */
 class FrameSequence
 {
 public:
@@ -81,79 +82,70 @@ public:
   FrameSequence () = default;
 
   /** \brief Uses every k-th frame file (k ≥ 1; default 1). Pose lines still count per file. */
-  void
-  setStride (std::size_t k) { stride_ = k == 0 ? 1 : k; }
-  std::size_t
-  getStride () const { return stride_; }
+  void setStride (std::size_t k) { stride_ = k == 0 ? 1 : k; }
+  std::size_t getStride () const { return stride_; }
 
   /** \brief At most \a n frames after the stride (0: all, the default). */
-  void
-  setMaxFrames (std::size_t n) { max_frames_ = n; }
-  std::size_t
-  getMaxFrames () const { return max_frames_; }
+  void setMaxFrames (std::size_t n) { max_frames_ = n; }
+  std::size_t getMaxFrames () const { return max_frames_; }
 
   /** \brief Depth-image pixels farther than \a metres become NaN (default: no limit; raw 0 and
-    * 65535 are always invalid). Not applied to PCD frames. */
-  void
-  setMaxDepth (float metres) { max_depth_ = metres; }
+   * 65535 are always invalid). Not applied to PCD frames. */
+  void setMaxDepth (float metres) { max_depth_ = metres; }
 
   /** \brief Intrinsics for PCD frames instead of estimating them from each cloud; must match
-    * the cloud size. */
-  void
-  setIntrinsics (const CameraIntrinsics& intrinsics) { pcd_intrinsics_ = intrinsics; has_pcd_intrinsics_ = true; }
+   * the cloud size. */
+  void setIntrinsics (const CameraIntrinsics& intrinsics)
+  {
+    pcd_intrinsics_ = intrinsics;
+    has_pcd_intrinsics_ = true;
+  }
 
   /** \brief Opens a directory of organized PCD files (x y z, optional rgb/rgba and label),
-    * with optional TUM poses (\a tum_poses empty: per-frame pose files if present, else none).
-    * \return false with getLastError() (also printed with PCL_ERROR) on a missing or unreadable
-    * directory, no frames, or bad poses. */
-  bool
-  openPCDDirectory (const std::string& directory, const std::string& tum_poses = "");
+   * with optional TUM poses (\a tum_poses empty: per-frame pose files if present, else none).
+   * \return false with getLastError() (also printed with PCL_ERROR) on a missing or unreadable
+   * directory, no frames, or bad poses. */
+  bool openPCDDirectory (const std::string& directory, const std::string& tum_poses = "");
 
   /** \brief Opens a directory of 16-bit depth PNGs with the given intrinsics and depth scale
-    * (raw units per metre: 1000 for millimetres, 5000 for TUM), poses as for openPCDDirectory().
-    * The first frame is read to check it decodes and matches the intrinsics' size. */
-  bool
-  openDepthDirectory (const std::string& directory, const CameraIntrinsics& intrinsics, float depth_scale,
-                      const std::string& tum_poses = "");
+   * (raw units per metre: 1000 for millimetres, 5000 for TUM), poses as for openPCDDirectory().
+   * The first frame is read to check it decodes and matches the intrinsics' size. */
+  bool openDepthDirectory (const std::string& directory, const CameraIntrinsics& intrinsics,
+                           float depth_scale, const std::string& tum_poses = "");
 
   /** \brief Number of frames after stride and max frames. */
-  std::size_t
-  size () const;
+  std::size_t size () const;
 
   /** \brief Number of frame files in the directory (before stride). */
-  std::size_t
-  numFiles () const { return files_.size (); }
+  std::size_t numFiles () const { return files_.size (); }
 
   /** \brief Where the poses come from. */
-  PoseSource
-  getPoseSource () const { return pose_source_; }
+  PoseSource getPoseSource () const { return pose_source_; }
 
   /** \brief True when frames have poses. */
-  bool
-  hasPoses () const { return pose_source_ != PoseSource::NONE; }
+  bool hasPoses () const { return pose_source_ != PoseSource::NONE; }
 
   /** \brief Path of frame \a i (after stride). */
-  std::string
-  framePath (std::size_t i) const { return files_.at (fileIndex (i)); }
+  std::string framePath (std::size_t i) const { return files_.at (fileIndex (i)); }
 
   /** \brief Reads frame \a i (0 ≤ i < size()). \return false with getLastError() on a corrupt or
-    * unreadable file, an unorganized PCD, or a size mismatch with the intrinsics. */
-  bool
-  readFrame (std::size_t i, SensorFrame& frame);
+   * unreadable file, an unorganized PCD, or a size mismatch with the intrinsics. */
+  bool readFrame (std::size_t i, SensorFrame& frame);
 
   /** \brief The reason of the last failure. */
-  const std::string&
-  getLastError () const { return last_error_; }
+  const std::string& getLastError () const { return last_error_; }
 
 private:
-  enum class Kind { NONE, PCD, DEPTH_PNG };
+  enum class Kind
+  {
+    NONE,
+    PCD,
+    DEPTH_PNG
+  };
 
-  bool
-  openCommon (const std::string& directory, Kind kind, const std::string& tum_poses);
-  bool
-  fail (const std::string& reason);
-  std::size_t
-  fileIndex (std::size_t i) const { return i * stride_; }
+  bool openCommon (const std::string& directory, Kind kind, const std::string& tum_poses);
+  bool fail (const std::string& reason);
+  std::size_t fileIndex (std::size_t i) const { return i * stride_; }
 
   Kind kind_ = Kind::NONE;
   std::size_t stride_ = 1;
@@ -164,15 +156,14 @@ private:
   CameraIntrinsics depth_intrinsics_;
   float depth_scale_ = 1000.f;
   std::vector<std::string> files_;
-  std::vector<StampedPose> poses_;  // by file index, when pose_source_ != NONE
+  std::vector<StampedPose> poses_; // by file index, when pose_source_ != NONE
   PoseSource pose_source_ = PoseSource::NONE;
   std::string last_error_;
 };
 
 /** \brief All files in \a directory (not recursive) whose names end with \a suffix, sorted by name.
-  * \return false with a reason in \a why when the directory is missing or unreadable. */
-bool
-listFilesWithSuffix (const std::string& directory, const std::string& suffix, std::vector<std::string>& files,
-                     std::string* why = nullptr);
+ * \return false with a reason in \a why when the directory is missing or unreadable. */
+bool listFilesWithSuffix (const std::string& directory, const std::string& suffix,
+                          std::vector<std::string>& files, std::string* why = nullptr);
 
 } // namespace pcl

@@ -8,16 +8,17 @@
 #include <string>
 #include <vector>
 
-namespace pcl {
+namespace pcl
+{
 
 /** \brief Where the frames of a pipeline run come from: the simulator, a recorded sequence or
-  * a live sensor, read one frame at a time.
-  *
-  * Usage: open(), then next() until it returns false; getLastError() is empty at a normal end
-  * of the stream and names the problem otherwise. Frames are pcl::SensorFrame: an organized cloud in
-  * the camera optical frame (label = instance id when the source has labels), the camera-to-map
-  * pose (identity when the source has none) and the intrinsics.
-  */
+ * a live sensor, read one frame at a time.
+ *
+ * Usage: open(), then next() until it returns false; getLastError() is empty at a normal end
+ * of the stream and names the problem otherwise. Frames are pcl::SensorFrame: an organized cloud in
+ * the camera optical frame (label = instance id when the source has labels), the camera-to-map
+ * pose (identity when the source has none) and the intrinsics.
+ */
 class FrameSource
 {
 public:
@@ -27,75 +28,60 @@ public:
   virtual ~FrameSource () = default;
 
   /** \brief Opens the source; false with getLastError() naming the problem (missing
-    * directory, no frames, bad poses, no device, ...). */
-  virtual bool
-  open () = 0;
+   * directory, no frames, bad poses, no device, ...). */
+  virtual bool open () = 0;
 
   /** \brief The next frame; false at the end of the stream (getLastError() empty) or on an
-    * error (getLastError() set). */
-  virtual bool
-  next (SensorFrame& frame) = 0;
+   * error (getLastError() set). */
+  virtual bool next (SensorFrame& frame) = 0;
 
   /** \brief Number of frames the source will deliver after open(), 0 when unknown. */
-  virtual std::size_t
-  size () const = 0;
+  virtual std::size_t size () const = 0;
 
   /** \brief True when frame labels are instance ids (0 = background) to fuse per object. */
-  virtual bool
-  hasInstanceLabels () const { return false; }
+  virtual bool hasInstanceLabels () const { return false; }
 
   /** \brief True when frames carry camera poses (otherwise the camera is taken as static and
-    * the map frame is the camera frame of the first frame). */
-  virtual bool
-  hasPoses () const = 0;
+   * the map frame is the camera frame of the first frame). */
+  virtual bool hasPoses () const = 0;
 
   /** \brief Short description for messages, e.g. "simulator (shelf, seed 1)". */
-  virtual std::string
-  describe () const = 0;
+  virtual std::string describe () const = 0;
 
-  const std::string&
-  getLastError () const { return last_error_; }
+  const std::string& getLastError () const { return last_error_; }
 
 protected:
-  bool
-  fail (const std::string& reason);
+  bool fail (const std::string& reason);
 
   std::string last_error_;
 };
 
 /** \brief A recorded sequence read with FrameSequence: a directory of organized PCD files
-  * (x y z, optional rgb/rgba and label = instance id; intrinsics estimated per cloud unless
-  * given) or of 16-bit depth PNGs (intrinsics and depth scale), with TUM poses (one line per
-  * frame file; fewer lines than frames is an error) or per-frame pose matrices — read as
-  * pcl_ge_fuse reads them. FrameSequence loads the files directly rather than through
-  * pcl::PCDGrabber, so errors name the file and no thread runs in the background.
-  *
-  * Without poses every frame gets the identity: a static camera whose frame is the map frame. */
+ * (x y z, optional rgb/rgba and label = instance id; intrinsics estimated per cloud unless
+ * given) or of 16-bit depth PNGs (intrinsics and depth scale), with TUM poses (one line per
+ * frame file; fewer lines than frames is an error) or per-frame pose matrices — read as
+ * pcl_ge_fuse reads them. FrameSequence loads the files directly rather than through
+ * pcl::PCDGrabber, so errors name the file and no thread runs in the background.
+ *
+ * Without poses every frame gets the identity: a static camera whose frame is the map frame. */
 class SequenceFrameSource : public FrameSource
 {
 public:
   /** \brief PCD directory (\a tum_poses empty: per-frame pose files if present, else none). */
-  static Ptr
-  pcdDirectory (const std::string& directory, const std::string& tum_poses = "",
-                std::size_t max_frames = 0, std::size_t stride = 1);
+  static Ptr pcdDirectory (const std::string& directory, const std::string& tum_poses = "",
+                           std::size_t max_frames = 0, std::size_t stride = 1);
 
   /** \brief Depth-PNG directory with \a intrinsics and \a depth_scale (raw units per metre). */
-  static Ptr
-  depthDirectory (const std::string& directory, const CameraIntrinsics& intrinsics, float depth_scale,
-                  const std::string& tum_poses = "", std::size_t max_frames = 0, std::size_t stride = 1);
+  static Ptr depthDirectory (const std::string& directory, const CameraIntrinsics& intrinsics,
+                             float depth_scale, const std::string& tum_poses = "", std::size_t max_frames = 0,
+                             std::size_t stride = 1);
 
-  bool
-  open () override;
-  bool
-  next (SensorFrame& frame) override;
-  std::size_t
-  size () const override { return sequence_.size (); }
-  bool
-  hasInstanceLabels () const override { return has_labels_; }
-  bool
-  hasPoses () const override { return sequence_.hasPoses (); }
-  std::string
-  describe () const override;
+  bool open () override;
+  bool next (SensorFrame& frame) override;
+  std::size_t size () const override { return sequence_.size (); }
+  bool hasInstanceLabels () const override { return has_labels_; }
+  bool hasPoses () const override { return sequence_.hasPoses (); }
+  std::string describe () const override;
 
 private:
   SequenceFrameSource () = default;
@@ -111,8 +97,7 @@ private:
 };
 
 /** \brief Parses intrinsics "fx fy cx cy width height" (spaces or commas) or the preset name
-  * "primesense" (CameraIntrinsics::primeSenseDefault()); false with the reason in \a why. */
-bool
-parseIntrinsics (const std::string& text, CameraIntrinsics& intrinsics, std::string* why = nullptr);
+ * "primesense" (CameraIntrinsics::primeSenseDefault()); false with the reason in \a why. */
+bool parseIntrinsics (const std::string& text, CameraIntrinsics& intrinsics, std::string* why = nullptr);
 
 } // namespace pcl

@@ -1,10 +1,10 @@
 #pragma once
 
 #include <pcl_grasp_envelope/envelope/collision_map.h>
-#include <pcl_grasp_envelope/io/frame_source.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope_primitive.h>
 #include <pcl_grasp_envelope/envelope/gripper_model.h>
+#include <pcl_grasp_envelope/io/frame_source.h>
 #include <pcl_grasp_envelope/segmentation/target_primitive_fitting.h>
 
 #include <pcl/PolygonMesh.h>
@@ -19,14 +19,15 @@
 #include <string>
 #include <vector>
 
-namespace pcl {
+namespace pcl
+{
 
 /** \brief How the pipeline picks the object to grasp. */
 enum class TargetSelection
 {
-  SCENE_CENTRE,  ///< the object nearest the cameras' viewing axes (what the cameras look at)
-  LABEL,         ///< the instance with a given id (labelled sources)
-  NEAR_POINT     ///< the object whose surface is nearest a given point (map frame)
+  SCENE_CENTRE, ///< the object nearest the cameras' viewing axes (what the cameras look at)
+  LABEL,        ///< the instance with a given id (labelled sources)
+  NEAR_POINT    ///< the object whose surface is nearest a given point (map frame)
 };
 
 /** \brief Settings of a GraspEnvelopePipeline run. */
@@ -48,17 +49,17 @@ struct GraspEnvelopePipelineParameters
   /** \brief NEAR_POINT fails when no object surface lies within this distance, metres. */
   float target_search_radius = 0.15f;
   /** \brief Up direction of the map frame for sources with poses; sources without poses get
-    * it from the largest plane (the support), oriented towards the camera. */
+   * it from the largest plane (the support), oriented towards the camera. */
   Eigen::Vector3f up = Eigen::Vector3f::UnitZ ();
   /** \brief Fuse labelled sources into a semantic MultiTSDFMap (default); false treats every
-    * source as unlabelled (one TSDF, objects by support-plane removal and clustering). */
+   * source as unlabelled (one TSDF, objects by support-plane removal and clustering). */
   bool use_instance_labels = true;
   /** \brief Whether never-observed space is occupied for the palm and for the fingers
-    * (GraspEnvelopeEstimation::setUnknownPolicy). Default false for both: the maps certify
-    * free space per 8³-voxel block only where every pixel of the block's footprint saw past
-    * it, so after a few views with sensor dropouts most of the space in front of the target
-    * still reads Unknown and a conservative palm rule leaves no sample valid. Set true for
-    * the conservative rule once the map has seen enough. */
+   * (GraspEnvelopeEstimation::setUnknownPolicy). Default false for both: the maps certify
+   * free space per 8³-voxel block only where every pixel of the block's footprint saw past
+   * it, so after a few views with sensor dropouts most of the space in front of the target
+   * still reads Unknown and a conservative palm rule leaves no sample valid. Set true for
+   * the conservative rule once the map has seen enough. */
   bool palm_unknown_occupied = false;
   bool fingers_unknown_occupied = false;
   /** \brief Where collision maps are cached (empty: precompute every run, keep nothing). */
@@ -66,11 +67,11 @@ struct GraspEnvelopePipelineParameters
 };
 
 /** \brief An object the pipeline found: an instance of the semantic map (labelled sources) or
-  * a Euclidean cluster above the support (unlabelled sources). */
+ * a Euclidean cluster above the support (unlabelled sources). */
 struct PipelineObject
 {
-  std::uint32_t id = 0;                                   ///< instance id / cluster number (≥ 1)
-  pcl::PointCloud<pcl::PointXYZ>::Ptr surface;            ///< surface points, map frame
+  std::uint32_t id = 0;                        ///< instance id / cluster number (≥ 1)
+  pcl::PointCloud<pcl::PointXYZ>::Ptr surface; ///< surface points, map frame
   Eigen::Vector3f centroid = Eigen::Vector3f::Zero ();
   Eigen::AlignedBox3f bounds;
 };
@@ -86,50 +87,48 @@ struct PipelineStageTime
 struct GraspEnvelopePipelineResult
 {
   std::size_t num_frames = 0;
-  bool labelled = false;           ///< fused into a MultiTSDFMap (per-object maps)
-  bool has_poses = true;           ///< false: static camera, map frame = first camera frame
+  bool labelled = false; ///< fused into a MultiTSDFMap (per-object maps)
+  bool has_poses = true; ///< false: static camera, map frame = first camera frame
   Eigen::Vector3f up = Eigen::Vector3f::UnitZ ();
   std::vector<PipelineObject> objects;
-  std::uint32_t target_id = 0;     ///< id of the chosen object
-  TargetPrimitive target;          ///< the primitive fitted to it
-  GraspEnvelopePrimitive primitive;///< the sample grid S posed on the target (map frame)
-  std::vector<GraspEnvelope> envelopes;  ///< best first
-  std::size_t valid_samples = 0;   ///< valid samples of the collision pass
-  std::string reason;              ///< why there are fewer envelopes than asked (empty otherwise)
-  std::string collision_map_origin;///< "cache <path>", "precomputed, cached in <path>" or "precomputed"
-  double occupancy_ms = 0.0;       ///< of the estimation: fetching the scene cells in reach
-  double collision_ms = 0.0;       ///< of the estimation: collision pass
-  std::size_t cells_in_reach = 0;  ///< occupied / unknown scene cells in the primitive's reach
-  std::size_t target_cells = 0;    ///< of those, target cells
-  double box_search_ms = 0.0;      ///< of the estimation: box search
+  std::uint32_t target_id = 0;          ///< id of the chosen object
+  TargetPrimitive target;               ///< the primitive fitted to it
+  GraspEnvelopePrimitive primitive;     ///< the sample grid S posed on the target (map frame)
+  std::vector<GraspEnvelope> envelopes; ///< best first
+  std::size_t valid_samples = 0;        ///< valid samples of the collision pass
+  std::string reason;                   ///< why there are fewer envelopes than asked (empty otherwise)
+  std::string collision_map_origin;     ///< "cache <path>", "precomputed, cached in <path>" or "precomputed"
+  double occupancy_ms = 0.0;            ///< of the estimation: fetching the scene cells in reach
+  double collision_ms = 0.0;            ///< of the estimation: collision pass
+  std::size_t cells_in_reach = 0;       ///< occupied / unknown scene cells in the primitive's reach
+  std::size_t target_cells = 0;         ///< of those, target cells
+  double box_search_ms = 0.0;           ///< of the estimation: box search
   /** \brief The fused scene surface, map frame, with a per-vertex "label" (object id, 0 for
-    * the background) and "rgb" (the object's color). */
+   * the background) and "rgb" (the object's color). */
   pcl::PolygonMesh::Ptr mesh;
   std::vector<PipelineStageTime> stages;
   /** \brief Camera-to-map poses of the frames (for framing views). */
   std::vector<Eigen::Isometry3f> camera_poses;
 
   /** \brief The object with id \a id, or null. */
-  const PipelineObject*
-  object (std::uint32_t id) const;
+  const PipelineObject* object (std::uint32_t id) const;
   /** \brief Sum of the stage times, milliseconds. */
-  double
-  totalMs () const;
+  double totalMs () const;
 };
 
 /** \brief The end-to-end job (paper Sec. III on fused maps): frames → TSDF fusion (a semantic
-  * MultiTSDFMap when the source has instance labels, one SparseTSDFVolume otherwise) → surface
-  * mesh → objects (map instances, or support-plane removal and Euclidean clusters) → target
-  * choice → TargetPrimitiveFitting → collision map (cached) → GraspEnvelopeEstimation →
-  * top-N envelopes.
-  *
-  * \code
-  * pcl::SimulatorFrameSource source;
-  * pcl::GraspEnvelopePipeline pipeline;
-  * pcl::GraspEnvelopePipelineResult result;
-  * if (!pipeline.compute (source, result)) std::cerr << pipeline.getLastError () << "\n";
-  * \endcode
-  */
+ * MultiTSDFMap when the source has instance labels, one SparseTSDFVolume otherwise) → surface
+ * mesh → objects (map instances, or support-plane removal and Euclidean clusters) → target
+ * choice → TargetPrimitiveFitting → collision map (cached) → GraspEnvelopeEstimation →
+ * top-N envelopes.
+ *
+ * \code
+ * pcl::SimulatorFrameSource source;
+ * pcl::GraspEnvelopePipeline pipeline;
+ * pcl::GraspEnvelopePipelineResult result;
+ * if (!pipeline.compute (source, result)) std::cerr << pipeline.getLastError () << "\n";
+ * \endcode
+ */
 class GraspEnvelopePipeline
 {
 public:
@@ -141,35 +140,31 @@ public:
 
   GraspEnvelopePipeline () = default;
 
-  void
-  setParameters (const Parameters& parameters) { parameters_ = parameters; }
-  const Parameters&
-  getParameters () const { return parameters_; }
+  void setParameters (const Parameters& parameters) { parameters_ = parameters; }
+  const Parameters& getParameters () const { return parameters_; }
 
-  void
-  setProgressCallback (const ProgressCallback& callback) { progress_ = callback; }
+  void setProgressCallback (const ProgressCallback& callback) { progress_ = callback; }
 
   /** \brief Runs everything on \a source (opened here). \return false with getLastError()
-    * naming the problem: the source cannot be opened or a frame cannot be read, no frame
-    * could be fused, there are no objects, the requested target is not found, the primitive
-    * cannot be fitted, or the collision map cannot be built. No envelope (no valid sample) is
-    * not an error: true with result.envelopes empty and result.reason. */
-  bool
-  compute (FrameSource& source, GraspEnvelopePipelineResult& result);
+   * naming the problem: the source cannot be opened or a frame cannot be read, no frame
+   * could be fused, there are no objects, the requested target is not found, the primitive
+   * cannot be fitted, or the collision map cannot be built. No envelope (no valid sample) is
+   * not an error: true with result.envelopes empty and result.reason. */
+  bool compute (FrameSource& source, GraspEnvelopePipelineResult& result);
 
   /** \brief The collision map for \a gripper, \a primitive's grid and \a resolution: loaded
-    * from \a cache_directory when a compatible file is there, else precomputed (and saved
-    * there when a directory is given). \a origin says which. Null with \a why on failure. */
-  static CollisionMap::ConstPtr
-  obtainCollisionMap (const GripperModel& gripper, const GraspEnvelopePrimitive& primitive, float resolution,
-                      const std::string& cache_directory, std::string* origin = nullptr, std::string* why = nullptr);
+   * from \a cache_directory when a compatible file is there, else precomputed (and saved
+   * there when a directory is given). \a origin says which. Null with \a why on failure. */
+  static CollisionMap::ConstPtr obtainCollisionMap (const GripperModel& gripper,
+                                                    const GraspEnvelopePrimitive& primitive, float resolution,
+                                                    const std::string& cache_directory,
+                                                    std::string* origin = nullptr,
+                                                    std::string* why = nullptr);
 
-  const std::string&
-  getLastError () const { return last_error_; }
+  const std::string& getLastError () const { return last_error_; }
 
 private:
-  bool
-  fail (const std::string& reason);
+  bool fail (const std::string& reason);
 
   Parameters parameters_;
   ProgressCallback progress_;
@@ -177,10 +172,9 @@ private:
 };
 
 /** \brief Index of the object of \a objects nearest the cameras' viewing axes: the smallest
-  * mean distance from its centroid to the optical axes of \a camera_poses (camera z, map
-  * frame), counting only cameras it is in front of. −1 when \a objects is empty. */
-int
-objectNearestViewingAxes (const std::vector<PipelineObject>& objects,
-                          const std::vector<Eigen::Isometry3f>& camera_poses);
+ * mean distance from its centroid to the optical axes of \a camera_poses (camera z, map
+ * frame), counting only cameras it is in front of. −1 when \a objects is empty. */
+int objectNearestViewingAxes (const std::vector<PipelineObject>& objects,
+                              const std::vector<Eigen::Isometry3f>& camera_poses);
 
 } // namespace pcl

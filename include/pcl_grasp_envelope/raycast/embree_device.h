@@ -5,14 +5,38 @@
 #include <memory>
 #include <string>
 
-namespace pcl {
-namespace grasp_envelope {
-namespace embree {
+namespace pcl
+{
+namespace grasp_envelope
+{
+namespace embree
+{
 
 /** \brief Deleters so Embree handles live in std smart pointers (STYLE.md: RAII owners). */
-struct DeviceDeleter { void operator() (RTCDevice d) const { if (d) rtcReleaseDevice (d); } };
-struct SceneDeleter { void operator() (RTCScene s) const { if (s) rtcReleaseScene (s); } };
-struct GeometryDeleter { void operator() (RTCGeometry g) const { if (g) rtcReleaseGeometry (g); } };
+struct DeviceDeleter
+{
+  void operator() (RTCDevice d) const
+  {
+    if (d)
+      rtcReleaseDevice (d);
+  }
+};
+struct SceneDeleter
+{
+  void operator() (RTCScene s) const
+  {
+    if (s)
+      rtcReleaseScene (s);
+  }
+};
+struct GeometryDeleter
+{
+  void operator() (RTCGeometry g) const
+  {
+    if (g)
+      rtcReleaseGeometry (g);
+  }
+};
 
 /** \brief Shared owner of an Embree device (scenes keep their device alive). */
 using DevicePtr = std::shared_ptr<RTCDeviceTy>;
@@ -22,20 +46,17 @@ using ScenePtr = std::unique_ptr<RTCSceneTy, SceneDeleter>;
 using GeometryPtr = std::unique_ptr<RTCGeometryTy, GeometryDeleter>;
 
 /** \brief Creates a device (config string as for rtcNewDevice); throws pcl::PCLException
-  * naming Embree's error when it fails. */
-DevicePtr
-createDevice (const char* config = nullptr);
+ * naming Embree's error when it fails. */
+DevicePtr createDevice (const char* config = nullptr);
 
 /** \brief The process-wide default device, created on first use (thread-safe). */
-DevicePtr
-defaultDevice ();
+DevicePtr defaultDevice ();
 
 /** \brief Embree's last error on \a device as text ("no error" when none). */
-std::string
-lastError (RTCDevice device);
+std::string lastError (RTCDevice device);
 
 /** \brief Sets flush-to-zero and denormals-are-zero for this thread while alive (Embree's
-  * advice for tracing threads) and restores the previous mode after. */
+ * advice for tracing threads) and restores the previous mode after. */
 class ScopedDenormalsOff
 {
 public:
@@ -43,15 +64,14 @@ public:
   ~ScopedDenormalsOff ();
   ScopedDenormalsOff (const ScopedDenormalsOff&) = delete;
   ScopedDenormalsOff& operator= (const ScopedDenormalsOff&) = delete;
+
 private:
   unsigned int saved_csr_;
 };
 
 /** \brief Fills a single ray-hit query: origin, unit direction, [tnear, tfar], mask all ones
-  * (Debian's Embree is built with ray masks: a zero mask hits nothing), no hit yet. */
-void
-initRayHit (RTCRayHit& rayhit, const float origin[3], const float direction[3],
-            float tnear, float tfar);
+ * (Debian's Embree is built with ray masks: a zero mask hits nothing), no hit yet. */
+void initRayHit (RTCRayHit& rayhit, const float origin[3], const float direction[3], float tnear, float tfar);
 
 } // namespace embree
 } // namespace grasp_envelope

@@ -1,5 +1,7 @@
 #pragma once
 
+#include <pcl_grasp_envelope/common/primitive_shape.h>
+
 #include <pcl/pcl_base.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
@@ -11,29 +13,29 @@
 #include <memory>
 #include <string>
 
-#include <pcl_grasp_envelope/common/primitive_shape.h>
-
-namespace pcl {
+namespace pcl
+{
 
 /** \brief A cylinder or sphere fitted to (or set by hand for) a target object: the primitive
-  * pose that GraspEnvelopeEstimation centres its sample grid on.
-  *
-  * The pose follows DESIGN.md: origin at the object centre, z along the cylinder axis (up for
-  * the sphere), in the frame of the input points (the map frame, metres).
-  */
+ * pose that GraspEnvelopeEstimation centres its sample grid on.
+ *
+ * The pose follows DESIGN.md: origin at the object centre, z along the cylinder axis (up for
+ * the sphere), in the frame of the input points (the map frame, metres).
+ */
 struct TargetPrimitive
 {
   PrimitiveShape shape = PrimitiveShape::CYLINDER;
-  Eigen::Isometry3f pose = Eigen::Isometry3f::Identity ();  ///< primitive to map
-  float radius = 0.f;   ///< metres
-  float height = 0.f;   ///< extent along the axis (cylinder) or 2·radius (sphere), metres
-  float rms_residual = 0.f;     ///< RMS point-to-surface distance over the inliers, metres
-  float inlier_fraction = 0.f;  ///< inliers / finite points used
-  float cylinder_cost = 0.f;    ///< truncated mean squared residual (MSAC cost) of the cylinder fit, m²; 0 if not fitted
-  float sphere_cost = 0.f;      ///< the same for the sphere fit, m²; 0 if not fitted
-  std::size_t num_points = 0;   ///< finite points used
-  std::size_t num_inliers = 0;  ///< points within the distance threshold of the chosen shape
-  bool manual = false;          ///< set by hand (setManualPrimitive), not fitted
+  Eigen::Isometry3f pose = Eigen::Isometry3f::Identity (); ///< primitive to map
+  float radius = 0.f;                                      ///< metres
+  float height = 0.f;          ///< extent along the axis (cylinder) or 2·radius (sphere), metres
+  float rms_residual = 0.f;    ///< RMS point-to-surface distance over the inliers, metres
+  float inlier_fraction = 0.f; ///< inliers / finite points used
+  float cylinder_cost
+    = 0.f; ///< truncated mean squared residual (MSAC cost) of the cylinder fit, m²; 0 if not fitted
+  float sphere_cost = 0.f;     ///< the same for the sphere fit, m²; 0 if not fitted
+  std::size_t num_points = 0;  ///< finite points used
+  std::size_t num_inliers = 0; ///< points within the distance threshold of the chosen shape
+  bool manual = false;         ///< set by hand (setManualPrimitive), not fitted
 
   /** \brief Centre of the primitive, map frame. */
   Eigen::Vector3f center () const { return pose.translation (); }
@@ -42,43 +44,40 @@ struct TargetPrimitive
 };
 
 /** \brief Builds a primitive pose with origin \a center and z along \a axis (normalized); x is
-  * the map x (or y, when x is nearly parallel to the axis) made orthogonal to the axis. */
-Eigen::Isometry3f
-makePrimitivePose (const Eigen::Vector3f& center, const Eigen::Vector3f& axis);
+ * the map x (or y, when x is nearly parallel to the axis) made orthogonal to the axis. */
+Eigen::Isometry3f makePrimitivePose (const Eigen::Vector3f& center, const Eigen::Vector3f& axis);
 
 /** \brief The shape usually right for an object class name ("can", "bottle", "mug", "cup",
-  * "jar", "cylinder" → cylinder; "ball", "sphere", "orange", "apple" → sphere), case
-  * insensitive. \return false when the class says nothing (fit both, choose by residual). */
-bool
-shapeForClass (const std::string& class_name, PrimitiveShape& shape);
+ * "jar", "cylinder" → cylinder; "ball", "sphere", "orange", "apple" → sphere), case
+ * insensitive. \return false when the class says nothing (fit both, choose by residual). */
+bool shapeForClass (const std::string& class_name, PrimitiveShape& shape);
 
 /** \brief Fits a cylinder or a sphere to the surface points of one object instance (item 4
-  * of the semantic-map issue): the target primitive of the grasp envelope (paper Sec. III-A,
-  * where the pose was set by hand).
-  *
-  * Cylinder: the axis is taken from a prior (default: the map's up vector, right for objects
-  * standing on a support), from the surface normals (the axis is the direction most
-  * orthogonal to all normals: smallest eigenvector of Σ n nᵀ) or from pcl::PCA (largest
-  * principal direction, for elongated objects). The points are projected onto the plane
-  * normal to the axis and a circle is fitted there with pcl::SampleConsensusModelCircle2D
-  * (RANSAC, then Levenberg–Marquardt refinement on the inliers). A circle fit in the
-  * projection plane is preferred to PCL's 3-D cylinder model because a single-sided view
-  * shows at most half the mantle: the 3-D model must find 5 parameters from noisy normals and
-  * drifts in axis direction and radius together, while with the axis fixed the 2-D circle is
-  * well conditioned even on a 90° arc. The height and the centre along the axis come from the
-  * extent of the inliers along the axis.
-  *
-  * Sphere: pcl::SampleConsensusModelSphere (RANSAC, then refinement on the inliers); the
-  * pose has z along the up vector.
-  *
-  * Automatic choice: both are fitted and the one with the lower truncated mean squared
-  * residual over all points (MSAC cost, residuals capped at the distance threshold, so a few
-  * outliers cannot decide) wins; setShape() forces one, e.g. from the instance's class.
-  *
-  * A manual pose and size (setManualPrimitive) bypasses fitting, as in the paper.
-  */
-template <typename PointT>
-class TargetPrimitiveFitting : public pcl::PCLBase<PointT>
+ * of the semantic-map issue): the target primitive of the grasp envelope (paper Sec. III-A,
+ * where the pose was set by hand).
+ *
+ * Cylinder: the axis is taken from a prior (default: the map's up vector, right for objects
+ * standing on a support), from the surface normals (the axis is the direction most
+ * orthogonal to all normals: smallest eigenvector of Σ n nᵀ) or from pcl::PCA (largest
+ * principal direction, for elongated objects). The points are projected onto the plane
+ * normal to the axis and a circle is fitted there with pcl::SampleConsensusModelCircle2D
+ * (RANSAC, then Levenberg–Marquardt refinement on the inliers). A circle fit in the
+ * projection plane is preferred to PCL's 3-D cylinder model because a single-sided view
+ * shows at most half the mantle: the 3-D model must find 5 parameters from noisy normals and
+ * drifts in axis direction and radius together, while with the axis fixed the 2-D circle is
+ * well conditioned even on a 90° arc. The height and the centre along the axis come from the
+ * extent of the inliers along the axis.
+ *
+ * Sphere: pcl::SampleConsensusModelSphere (RANSAC, then refinement on the inliers); the
+ * pose has z along the up vector.
+ *
+ * Automatic choice: both are fitted and the one with the lower truncated mean squared
+ * residual over all points (MSAC cost, residuals capped at the distance threshold, so a few
+ * outliers cannot decide) wins; setShape() forces one, e.g. from the instance's class.
+ *
+ * A manual pose and size (setManualPrimitive) bypasses fitting, as in the paper.
+ */
+template <typename PointT> class TargetPrimitiveFitting : public pcl::PCLBase<PointT>
 {
 public:
   using Ptr = std::shared_ptr<TargetPrimitiveFitting<PointT>>;
@@ -88,7 +87,7 @@ public:
   /** \brief Where the cylinder axis comes from. */
   enum class AxisSource : std::uint8_t
   {
-    UP_VECTOR = 0,  ///< the up vector (objects standing on a horizontal support)
+    UP_VECTOR = 0, ///< the up vector (objects standing on a horizontal support)
     NORMALS = 1,   ///< least-squares direction orthogonal to the surface normals
     PCA = 2        ///< largest principal direction of the points (elongated objects)
   };
@@ -96,7 +95,7 @@ public:
   /** \brief Which shapes to fit. */
   enum class ShapeChoice : std::uint8_t
   {
-    AUTOMATIC = 0,  ///< fit both, keep the lower residual
+    AUTOMATIC = 0, ///< fit both, keep the lower residual
     CYLINDER = 1,
     SPHERE = 2
   };
@@ -120,16 +119,19 @@ public:
   float getDistanceThreshold () const { return distance_threshold_; }
 
   /** \brief Accepted radius range, metres (default [0.005, 0.25]: graspable objects; a larger
-    * sphere would pass for the flat top of a wide can). */
+   * sphere would pass for the flat top of a wide can). */
   void setRadiusLimits (float min_radius, float max_radius)
-  { min_radius_ = min_radius; max_radius_ = max_radius; }
+  {
+    min_radius_ = min_radius;
+    max_radius_ = max_radius;
+  }
 
   /** \brief Fewest finite points a fit accepts (default 30). */
   void setMinPoints (std::size_t n) { min_points_ = n; }
   std::size_t getMinPoints () const { return min_points_; }
 
   /** \brief RANSAC iterations (default 500). PCL's sample consensus uses a fixed seed, so
-    * results are reproducible. */
+   * results are reproducible. */
   void setMaxIterations (int iterations) { max_iterations_ = iterations; }
 
   /** \brief Uses \a primitive (pose in the map frame, sizes in metres) instead of fitting. */
@@ -139,11 +141,10 @@ public:
   bool hasManualPrimitive () const { return has_manual_; }
 
   /** \brief Fits the primitive to the input points (setInputCloud / setIndices; non-finite
-    * points are skipped). \return false, with a PCL_ERROR and getErrorMessage() naming the
-    * problem, when there is no input, too few finite points, no fit within the radius limits,
-    * or a manual primitive with a non-rigid pose or non-positive size. */
-  bool
-  compute (TargetPrimitive& primitive);
+   * points are skipped). \return false, with a PCL_ERROR and getErrorMessage() naming the
+   * problem, when there is no input, too few finite points, no fit within the radius limits,
+   * or a manual primitive with a non-rigid pose or non-positive size. */
+  bool compute (TargetPrimitive& primitive);
 
   /** \brief Reason the last compute() failed (empty after success). */
   const std::string& getErrorMessage () const { return error_; }
@@ -167,8 +168,10 @@ protected:
   std::string error_;
 };
 
-namespace grasp_envelope {
-namespace detail {
+namespace grasp_envelope
+{
+namespace detail
+{
 
 /** \brief Result of one shape fit on bare points (no PCL_ERROR; \a why on failure). */
 struct ShapeFit
@@ -178,26 +181,23 @@ struct ShapeFit
   Eigen::Vector3f axis = Eigen::Vector3f::UnitZ ();
   float radius = 0.f;
   float height = 0.f;
-  float cost = 0.f;          ///< MSAC cost over all points, m²
-  float rms_inliers = 0.f;   ///< metres
+  float cost = 0.f;        ///< MSAC cost over all points, m²
+  float rms_inliers = 0.f; ///< metres
   std::size_t num_inliers = 0;
   std::string why;
 };
 
 /** \brief Circle fit in the plane normal to \a axis, then height from the inliers. */
-ShapeFit
-fitCylinderWithAxis (const pcl::PointCloud<pcl::PointXYZ>& points, const Eigen::Vector3f& axis,
-                     float threshold, float min_radius, float max_radius, int iterations);
+ShapeFit fitCylinderWithAxis (const pcl::PointCloud<pcl::PointXYZ>& points, const Eigen::Vector3f& axis,
+                              float threshold, float min_radius, float max_radius, int iterations);
 
 /** \brief Sphere fit (RANSAC + refinement). */
-ShapeFit
-fitSphere (const pcl::PointCloud<pcl::PointXYZ>& points, float threshold, float min_radius,
-           float max_radius, int iterations);
+ShapeFit fitSphere (const pcl::PointCloud<pcl::PointXYZ>& points, float threshold, float min_radius,
+                    float max_radius, int iterations);
 
 /** \brief Axis orthogonal to the normals: smallest eigenvector of Σ n nᵀ over the points'
-  * normals (estimated from \a k neighbours); false when too few normals are finite. */
-bool
-axisFromNormals (const pcl::PointCloud<pcl::PointXYZ>& points, int k, Eigen::Vector3f& axis);
+ * normals (estimated from \a k neighbours); false when too few normals are finite. */
+bool axisFromNormals (const pcl::PointCloud<pcl::PointXYZ>& points, int k, Eigen::Vector3f& axis);
 
 } // namespace detail
 } // namespace grasp_envelope

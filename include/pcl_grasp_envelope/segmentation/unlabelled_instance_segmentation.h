@@ -12,13 +12,14 @@
 #include <string>
 #include <vector>
 
-namespace pcl {
+namespace pcl
+{
 
 /** \brief Supporting planes and object clusters found in an unlabelled surface cloud. */
 struct InstanceSegmentation
 {
   /** \brief Plane coefficients [a, b, c, d] (a·x + b·y + c·z + d = 0, unit normal oriented
-    * to the up vector or, without one, towards the viewpoint), in the order removed. */
+   * to the up vector or, without one, towards the viewpoint), in the order removed. */
   std::vector<Eigen::Vector4f> planes;
   /** \brief Indices (into the input cloud) of each plane's inliers. */
   std::vector<pcl::PointIndices> plane_inliers;
@@ -27,16 +28,15 @@ struct InstanceSegmentation
 };
 
 /** \brief Object instances from a cloud without labels (item 3 of the semantic-map issue):
-  * removes the supporting planes with pcl::SACSegmentation (RANSAC plane, or a plane
-  * perpendicular to the up vector when one is given) and splits what remains with
-  * pcl::EuclideanClusterExtraction.
-  *
-  * Meant for the surface cloud of a fused map (or a single organized frame). Objects that
-  * touch each other end up in one cluster: Euclidean clustering cannot separate them, which
-  * is what labels are for.
-  */
-template <typename PointT>
-class UnlabelledInstanceSegmentation : public pcl::PCLBase<PointT>
+ * removes the supporting planes with pcl::SACSegmentation (RANSAC plane, or a plane
+ * perpendicular to the up vector when one is given) and splits what remains with
+ * pcl::EuclideanClusterExtraction.
+ *
+ * Meant for the surface cloud of a fused map (or a single organized frame). Objects that
+ * touch each other end up in one cluster: Euclidean clustering cannot separate them, which
+ * is what labels are for.
+ */
+template <typename PointT> class UnlabelledInstanceSegmentation : public pcl::PCLBase<PointT>
 {
 public:
   using Ptr = std::shared_ptr<UnlabelledInstanceSegmentation<PointT>>;
@@ -47,30 +47,35 @@ public:
   /** \brief Plane inlier distance, metres (default 0.01). */
   void setPlaneDistanceThreshold (float metres) { plane_threshold_ = metres; }
   /** \brief A plane is removed only when it holds at least this fraction of the points still
-    * unassigned (default 0.1), so object faces are not taken for supports. */
+   * unassigned (default 0.1), so object faces are not taken for supports. */
   void setMinPlaneFraction (float fraction) { min_plane_fraction_ = fraction; }
   /** \brief Only planes whose normal is within \a eps_angle (radians) of \a up are supports;
-    * a zero vector (the default) accepts any orientation. */
+   * a zero vector (the default) accepts any orientation. */
   void setUpVector (const Eigen::Vector3f& up, float eps_angle = 0.26f)
-  { up_ = up; eps_angle_ = eps_angle; }
+  {
+    up_ = up;
+    eps_angle_ = eps_angle;
+  }
   /** \brief Viewpoint the plane normals face when no up vector is set (default origin: the
-    * camera of a camera-frame cloud). */
+   * camera of a camera-frame cloud). */
   void setViewpoint (const Eigen::Vector3f& viewpoint) { viewpoint_ = viewpoint; }
   /** \brief Also drops points below (on the far side of) the first plane, e.g. the floor
-    * under a table; default false. */
+   * under a table; default false. */
   void setRemoveBelowFirstPlane (bool remove) { remove_below_ = remove; }
   /** \brief Euclidean cluster tolerance, metres (default 0.02). */
   void setClusterTolerance (float metres) { cluster_tolerance_ = metres; }
   /** \brief Cluster size limits in points (default 100 and unlimited). */
   void setClusterSizeLimits (std::size_t min_size, std::size_t max_size)
-  { min_cluster_size_ = min_size; max_cluster_size_ = max_size; }
+  {
+    min_cluster_size_ = min_size;
+    max_cluster_size_ = max_size;
+  }
 
   /** \brief Runs plane removal and clustering on the input cloud (and indices); non-finite
-    * points are ignored. \return false with a PCL_ERROR (and getErrorMessage()) when there is
-    * no input, no finite point or a setting is out of range. Finding no plane or no cluster
-    * is not an error. */
-  bool
-  segment (InstanceSegmentation& result);
+   * points are ignored. \return false with a PCL_ERROR (and getErrorMessage()) when there is
+   * no input, no finite point or a setting is out of range. Finding no plane or no cluster
+   * is not an error. */
+  bool segment (InstanceSegmentation& result);
 
   const std::string& getErrorMessage () const { return error_; }
 

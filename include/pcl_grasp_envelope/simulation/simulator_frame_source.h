@@ -8,37 +8,31 @@
 #include <string>
 #include <vector>
 
-namespace pcl {
+namespace pcl
+{
 
 /** \brief Frames rendered by the SceneSimulator (the default source of the pipeline): the
-  * scene is generated in open(); its ground truth stays available through getScene(). */
+ * scene is generated in open(); its ground truth stays available through getScene(). */
 class SimulatorFrameSource : public FrameSource
 {
 public:
   using Ptr = std::shared_ptr<SimulatorFrameSource>;
 
-  explicit SimulatorFrameSource (const SceneSimulator& simulator = SceneSimulator ())
-    : simulator_ (simulator) {}
+  explicit SimulatorFrameSource (const SceneSimulator& simulator = SceneSimulator ()) : simulator_ (simulator)
+  {
+  }
 
-  SceneSimulator&
-  getSimulator () { return simulator_; }
+  SceneSimulator& getSimulator () { return simulator_; }
 
-  bool
-  open () override;
-  bool
-  next (SensorFrame& frame) override;
-  std::size_t
-  size () const override { return frames_.size (); }
-  bool
-  hasInstanceLabels () const override { return true; }
-  bool
-  hasPoses () const override { return true; }
-  std::string
-  describe () const override;
+  bool open () override;
+  bool next (SensorFrame& frame) override;
+  std::size_t size () const override { return frames_.size (); }
+  bool hasInstanceLabels () const override { return true; }
+  bool hasPoses () const override { return true; }
+  std::string describe () const override;
 
   /** \brief The generated scene with its ground truth (null before open()). */
-  SimulatedScene::ConstPtr
-  getScene () const { return scene_; }
+  SimulatedScene::ConstPtr getScene () const { return scene_; }
 
 private:
   SceneSimulator simulator_;

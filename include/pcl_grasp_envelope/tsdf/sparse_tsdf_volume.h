@@ -13,10 +13,11 @@
 #include <string>
 #include <vector>
 
-namespace pcl {
+namespace pcl
+{
 
 /** \brief One TSDF voxel: truncated signed distance (metres, positive in front of the
-  * surface, clamped to ±truncation) and its accumulated weight (0: never observed). */
+ * surface, clamped to ±truncation) and its accumulated weight (0: never observed). */
 struct TSDFVoxel
 {
   float sdf = 0.f;
@@ -24,24 +25,23 @@ struct TSDFVoxel
 };
 
 /** \brief An 8 × 8 × 8 block of voxels, the unit of allocation of a SparseTSDFVolume.
-  *
-  * Voxel (i, j, k) of block b has the global voxel index g = 8·b + (i, j, k) and its centre
-  * at (g + ½)·voxel_size in the map frame; it is stored at i + 8·(j + 8·k).
-  */
+ *
+ * Voxel (i, j, k) of block b has the global voxel index g = 8·b + (i, j, k) and its centre
+ * at (g + ½)·voxel_size in the map frame; it is stored at i + 8·(j + 8·k).
+ */
 struct TSDFBlock
 {
   static constexpr int kSide = 8;
   static constexpr int kVoxels = kSide * kSide * kSide;
 
-  Eigen::Vector3i index = Eigen::Vector3i::Zero ();  ///< block index in the map grid
+  Eigen::Vector3i index = Eigen::Vector3i::Zero (); ///< block index in the map grid
   std::array<TSDFVoxel, kVoxels> voxels;
   /** \brief RGB per voxel (3 bytes each) when the volume keeps color, else empty. */
   std::vector<std::uint8_t> rgb;
   /** \brief Value of SparseTSDFVolume::modificationCount() when the block last changed. */
   std::uint64_t stamp = 0;
 
-  static int
-  linear (int i, int j, int k) { return i + kSide * (j + kSide * k); }
+  static int linear (int i, int j, int k) { return i + kSide * (j + kSide * k); }
 };
 
 /** \brief A dense copy of a region of a SparseTSDFVolume (SparseTSDFVolume::exportDenseRegion). */
@@ -50,60 +50,60 @@ struct TSDFDenseGrid
   Eigen::Vector3i origin_voxel = Eigen::Vector3i::Zero (); ///< global index of voxel (0, 0, 0)
   Eigen::Vector3i size = Eigen::Vector3i::Zero ();         ///< voxels along x, y, z
   float voxel_size = 0.f;                                  ///< metres
-  std::vector<float> sdf;     ///< metres; index x + size.x·(y + size.y·z)
-  std::vector<float> weight;  ///< 0 where never observed (or unallocated)
+  std::vector<float> sdf;                                  ///< metres; index x + size.x·(y + size.y·z)
+  std::vector<float> weight;                               ///< 0 where never observed (or unallocated)
 };
 
 /** \brief Settings fixed at construction. */
 struct SparseTSDFVolumeParameters
 {
-  float voxel_size = 0.01f;           ///< edge of a voxel, metres (> 0)
-  float truncation_distance = 0.04f;  ///< metres, at least one voxel
-  float max_weight = 128.f;           ///< weight cap (running average window)
-  bool use_color = false;             ///< keep an RGB per voxel
+  float voxel_size = 0.01f;          ///< edge of a voxel, metres (> 0)
+  float truncation_distance = 0.04f; ///< metres, at least one voxel
+  float max_weight = 128.f;          ///< weight cap (running average window)
+  bool use_color = false;            ///< keep an RGB per voxel
   /** \brief Weight a measurement at depth z by min(1, (1 m / z)²) instead of 1
-    * (far depths of structured-light sensors are noisier). */
+   * (far depths of structured-light sensors are noisier). */
   bool depth_weighting = false;
   /** \brief Behind the surface (distance below −1 voxel) the weight of a measurement falls
-    * linearly to 0 at −min(truncation, 2 voxels) (voxblox's weight drop-off, shortened), and
-    * beyond that down to −truncation stays at 1 % (the space stays observed), so views of the
-    * far side of a wall two voxels thin hardly move its near side. */
+   * linearly to 0 at −min(truncation, 2 voxels) (voxblox's weight drop-off, shortened), and
+   * beyond that down to −truncation stays at 1 % (the space stays observed), so views of the
+   * far side of a wall two voxels thin hardly move its near side. */
   bool weight_dropoff = true;
-  float min_depth = 0.1f;             ///< metres; nearer pixels are ignored
-  float max_depth = 4.0f;             ///< metres; farther pixels are ignored
+  float min_depth = 0.1f; ///< metres; nearer pixels are ignored
+  float max_depth = 4.0f; ///< metres; farther pixels are ignored
   /** \brief Also record, at block granularity, space seen to be empty in front of the
-    * measured surfaces, so that occupancy queries answer Free there instead of Unknown.
-    * Costs one bit-set entry per free block (not voxels). */
+   * measured surfaces, so that occupancy queries answer Free there instead of Unknown.
+   * Costs one bit-set entry per free block (not voxels). */
   bool track_free_space = true;
   /** \brief Maximum bytes the volume may hold (blocks and free-space entries); 0: no
-    * limit. An integration that would exceed it fails and leaves the map unchanged. */
+   * limit. An integration that would exceed it fails and leaves the map unchanged. */
   std::size_t memory_budget_bytes = 0;
   /** \brief Threads for integration (OpenMP); 0: OpenMP's default. The result is the same
-    * for any count. */
+   * for any count. */
   int num_threads = 0;
 };
 
 /** \brief Block-sparse truncated signed distance field of depth frames (KinectFusion-style
-  * projective integration), with occupancy queries for the grasp envelope estimation.
-  *
-  * Memory grows with the observed surface: 8³ voxel blocks live in a hash map and are
-  * allocated only inside the truncation band around measured depths. Usage (PCL idiom):
-  * setInputCloud() (organized, camera frame) or setInputDepthImage(), setSensorPose(),
-  * optionally setIntrinsics() (else estimated from the organized cloud), then integrate().
-  *
-  * Occupancy (OccupancySource): a voxel is *observed* when its weight is positive. An
-  * observed voxel is *occupied* when its signed distance is at most half a voxel diagonal
-  * (√3/2 · voxel_size): the surface may pass through its cube, so collision checks stay
-  * conservative; observed voxels behind the surface (inside the truncation band) are
-  * occupied too. A query cell is Background when any voxel centre in it is occupied, Free
-  * when every voxel centre in it is observed and unoccupied (or it lies in space certified
-  * free by free-space tracking, see Parameters::track_free_space), and Unknown otherwise.
-  * Cells smaller than a voxel take the label of the voxel containing their centre.
-  *
-  * Integration is parallel over blocks (OpenMP); each voxel is updated by exactly one
-  * thread in a fixed order, so the result does not depend on the thread count.
-  * Queries are const and thread-safe; integrate() must not run concurrently with them.
-  */
+ * projective integration), with occupancy queries for the grasp envelope estimation.
+ *
+ * Memory grows with the observed surface: 8³ voxel blocks live in a hash map and are
+ * allocated only inside the truncation band around measured depths. Usage (PCL idiom):
+ * setInputCloud() (organized, camera frame) or setInputDepthImage(), setSensorPose(),
+ * optionally setIntrinsics() (else estimated from the organized cloud), then integrate().
+ *
+ * Occupancy (OccupancySource): a voxel is *observed* when its weight is positive. An
+ * observed voxel is *occupied* when its signed distance is at most half a voxel diagonal
+ * (√3/2 · voxel_size): the surface may pass through its cube, so collision checks stay
+ * conservative; observed voxels behind the surface (inside the truncation band) are
+ * occupied too. A query cell is Background when any voxel centre in it is occupied, Free
+ * when every voxel centre in it is observed and unoccupied (or it lies in space certified
+ * free by free-space tracking, see Parameters::track_free_space), and Unknown otherwise.
+ * Cells smaller than a voxel take the label of the voxel containing their centre.
+ *
+ * Integration is parallel over blocks (OpenMP); each voxel is updated by exactly one
+ * thread in a fixed order, so the result does not depend on the thread count.
+ * Queries are const and thread-safe; integrate() must not run concurrently with them.
+ */
 class SparseTSDFVolume : public OccupancySource
 {
 public:
@@ -113,162 +113,133 @@ public:
   /** \brief Settings fixed at construction (see SparseTSDFVolumeParameters). */
   using Parameters = SparseTSDFVolumeParameters;
 
-
   /** \brief Throws pcl::BadArgumentException when voxel_size ≤ 0, the truncation is below
-    * one voxel, max_weight ≤ 0 or the depth range is empty. */
+   * one voxel, max_weight ≤ 0 or the depth range is empty. */
   explicit SparseTSDFVolume (const Parameters& parameters = Parameters ());
   ~SparseTSDFVolume () override;
   SparseTSDFVolume (const SparseTSDFVolume&) = delete;
   SparseTSDFVolume& operator= (const SparseTSDFVolume&) = delete;
 
-  const Parameters&
-  getParameters () const { return parameters_; }
-  float
-  getVoxelSize () const { return parameters_.voxel_size; }
-  float
-  getTruncationDistance () const { return parameters_.truncation_distance; }
+  const Parameters& getParameters () const { return parameters_; }
+  float getVoxelSize () const { return parameters_.voxel_size; }
+  float getTruncationDistance () const { return parameters_.truncation_distance; }
   /** \brief Changes the memory budget (bytes, 0: none); existing contents are kept. */
-  void
-  setMemoryBudget (std::size_t bytes) { parameters_.memory_budget_bytes = bytes; }
+  void setMemoryBudget (std::size_t bytes) { parameters_.memory_budget_bytes = bytes; }
 
   // ------------------------------------------------------------------ integration input
   /** \brief Organized cloud in the camera optical frame (z forward, metres); the depth of
-    * pixel (u, v) is the z of point (u, v); NaN points are ignored. Color is taken when
-    * PointT has rgb and the volume keeps color. The cloud is copied into a depth image. */
-  template <typename PointT> void
-  setInputCloud (const typename pcl::PointCloud<PointT>::ConstPtr& cloud);
+   * pixel (u, v) is the z of point (u, v); NaN points are ignored. Color is taken when
+   * PointT has rgb and the volume keeps color. The cloud is copied into a depth image. */
+  template <typename PointT> void setInputCloud (const typename pcl::PointCloud<PointT>::ConstPtr& cloud);
 
   /** \brief 16-bit depth image (row-major, \a width × \a height) with \a depth_scale depth
-    * units per metre (1000 for millimetres); 0 and 65535 mean no measurement. \a rgb, if
-    * not null, holds 3 bytes per pixel. */
-  void
-  setInputDepthImage (const std::uint16_t* depth, int width, int height, float depth_scale,
-                      const std::uint8_t* rgb = nullptr);
+   * units per metre (1000 for millimetres); 0 and 65535 mean no measurement. \a rgb, if
+   * not null, holds 3 bytes per pixel. */
+  void setInputDepthImage (const std::uint16_t* depth, int width, int height, float depth_scale,
+                           const std::uint8_t* rgb = nullptr);
 
   /** \brief Float depth image in metres (NaN, ≤ 0: no measurement). */
-  void
-  setInputDepthImage (const float* depth, int width, int height, const std::uint8_t* rgb = nullptr);
+  void setInputDepthImage (const float* depth, int width, int height, const std::uint8_t* rgb = nullptr);
 
   /** \brief Pixels of the input that only carve free space: one byte per pixel (row-major,
-    * non-zero: carve only), or empty for none. Such a pixel updates only voxels at least one
-    * truncation distance in front of its depth and allocates no blocks, so it clears space
-    * without adding its surface (MultiTSDFMap: object pixels in the background map). Kept
-    * until replaced; integrate() fails when its size does not match the input. */
-  void
-  setInputCarveOnlyMask (std::vector<std::uint8_t> mask) { input_carve_only_ = std::move (mask); }
+   * non-zero: carve only), or empty for none. Such a pixel updates only voxels at least one
+   * truncation distance in front of its depth and allocates no blocks, so it clears space
+   * without adding its surface (MultiTSDFMap: object pixels in the background map). Kept
+   * until replaced; integrate() fails when its size does not match the input. */
+  void setInputCarveOnlyMask (std::vector<std::uint8_t> mask) { input_carve_only_ = std::move (mask); }
 
   /** \brief Pinhole intrinsics of the input; without them, integrate() estimates them from
-    * the organized input cloud (a depth image needs them). */
-  void
-  setIntrinsics (const CameraIntrinsics& intrinsics) { intrinsics_ = intrinsics; has_intrinsics_ = true; }
+   * the organized input cloud (a depth image needs them). */
+  void setIntrinsics (const CameraIntrinsics& intrinsics)
+  {
+    intrinsics_ = intrinsics;
+    has_intrinsics_ = true;
+  }
   /** \brief Forgets intrinsics given before (estimate them from the next cloud). */
-  void
-  resetIntrinsics () { has_intrinsics_ = false; }
+  void resetIntrinsics () { has_intrinsics_ = false; }
 
   /** \brief Camera-to-map pose of the input (map frame, metres). */
-  void
-  setSensorPose (const Eigen::Isometry3f& camera_to_map) { pose_ = camera_to_map; }
+  void setSensorPose (const Eigen::Isometry3f& camera_to_map) { pose_ = camera_to_map; }
 
   /** \brief Fuses the input into the volume.
-    * \return false (PCL_ERROR says why; the volume is unchanged) for: no input, unorganized
-    * cloud, missing or invalid intrinsics or intrinsics not matching the image size,
-    * non-rigid pose, a frame with no valid depth in range, or a memory budget that the
-    * new blocks would exceed. */
-  bool
-  integrate ();
+   * \return false (PCL_ERROR says why; the volume is unchanged) for: no input, unorganized
+   * cloud, missing or invalid intrinsics or intrinsics not matching the image size,
+   * non-rigid pose, a frame with no valid depth in range, or a memory budget that the
+   * new blocks would exceed. */
+  bool integrate ();
 
   /** \brief Removes everything (parameters kept). */
-  void
-  clear ();
+  void clear ();
 
   // ------------------------------------------------------------------------- queries
   /** \brief Trilinear signed distance (metres) at \a point_map; false when any of the 8
-    * surrounding voxels is unobserved. */
-  bool
-  getDistance (const Eigen::Vector3f& point_map, float& distance) const;
+   * surrounding voxels is unobserved. */
+  bool getDistance (const Eigen::Vector3f& point_map, float& distance) const;
 
   /** \brief Trilinear signed distance and its gradient (analytic derivative of the
-    * trilinear interpolant, per metre); false when any of the 8 voxels is unobserved. */
-  bool
-  getDistanceAndGradient (const Eigen::Vector3f& point_map, float& distance,
-                          Eigen::Vector3f& gradient) const;
+   * trilinear interpolant, per metre); false when any of the 8 voxels is unobserved. */
+  bool getDistanceAndGradient (const Eigen::Vector3f& point_map, float& distance,
+                               Eigen::Vector3f& gradient) const;
 
   /** \brief Voxel of global index \a voxel_index; false when its block is not allocated. */
-  bool
-  getVoxel (const Eigen::Vector3i& voxel_index, TSDFVoxel& voxel) const;
+  bool getVoxel (const Eigen::Vector3i& voxel_index, TSDFVoxel& voxel) const;
 
   /** \brief Global index of the voxel containing \a point_map. */
-  Eigen::Vector3i
-  voxelIndexOf (const Eigen::Vector3f& point_map) const;
+  Eigen::Vector3i voxelIndexOf (const Eigen::Vector3f& point_map) const;
 
   /** \brief Dense copy of the voxels whose centres lie in \a region (map frame); false when
-    * the region is empty/not finite or larger than \a max_voxels voxels. */
-  bool
-  exportDenseRegion (const Eigen::AlignedBox3f& region, TSDFDenseGrid& grid,
-                     std::size_t max_voxels = std::size_t (1) << 28) const;
+   * the region is empty/not finite or larger than \a max_voxels voxels. */
+  bool exportDenseRegion (const Eigen::AlignedBox3f& region, TSDFDenseGrid& grid,
+                          std::size_t max_voxels = std::size_t (1) << 28) const;
 
   /** \brief The block with index \a block_index, or null. */
-  const TSDFBlock*
-  findBlock (const Eigen::Vector3i& block_index) const;
+  const TSDFBlock* findBlock (const Eigen::Vector3i& block_index) const;
 
   /** \brief Indices of all allocated blocks (order unspecified). */
-  std::vector<Eigen::Vector3i>
-  getBlockIndices () const;
+  std::vector<Eigen::Vector3i> getBlockIndices () const;
 
-  std::size_t
-  numBlocks () const;
+  std::size_t numBlocks () const;
   /** \brief Voxels with positive weight. */
-  std::size_t
-  numObservedVoxels () const;
+  std::size_t numObservedVoxels () const;
   /** \brief Blocks certified free by free-space tracking (not allocated). */
-  std::size_t
-  numFreeBlocks () const;
+  std::size_t numFreeBlocks () const;
   /** \brief Bytes held by blocks, the hash maps and the free-space set (an estimate of
-    * the heap, within a few percent). */
-  std::size_t
-  memoryUsage () const;
+   * the heap, within a few percent). */
+  std::size_t memoryUsage () const;
   /** \brief Bytes one block takes, with its hash-map entry. */
-  std::size_t
-  bytesPerBlock () const;
+  std::size_t bytesPerBlock () const;
   /** \brief Counts successful integrations (and load()); blocks changed by an integration
-    * get this value as their stamp. */
-  std::uint64_t
-  modificationCount () const { return modification_count_; }
+   * get this value as their stamp. */
+  std::uint64_t modificationCount () const { return modification_count_; }
 
   // -------------------------------------------------------------- OccupancySource
-  bool
-  getCells (const Eigen::AlignedBox3f& region, float resolution, bool include_unknown,
-            std::vector<OccupancyCell>& cells) const override;
-  CellLabel
-  labelAt (const Eigen::Vector3f& point_map, float resolution) const override;
+  bool getCells (const Eigen::AlignedBox3f& region, float resolution, bool include_unknown,
+                 std::vector<OccupancyCell>& cells) const override;
+  CellLabel labelAt (const Eigen::Vector3f& point_map, float resolution) const override;
   /** \brief Bounds of the allocated blocks (and free-space blocks). */
-  Eigen::AlignedBox3f
-  bounds () const override;
+  Eigen::AlignedBox3f bounds () const override;
 
   // ----------------------------------------------------------------- persistence
   /** \brief Writes a versioned binary file with a checksum; the data go to a temporary
-    * file beside \a path that is renamed over it, so an interrupted save leaves the old
-    * file intact. \return false with a PCL_ERROR on I/O failure. */
-  bool
-  save (const std::string& path) const;
+   * file beside \a path that is renamed over it, so an interrupted save leaves the old
+   * file intact. \return false with a PCL_ERROR on I/O failure. */
+  bool save (const std::string& path) const;
 
   /** \brief Reads a file written by save(); on failure (missing, truncated, corrupt,
-    * wrong version) returns null and puts the reason in \a why. */
-  static Ptr
-  load (const std::string& path, std::string* why = nullptr);
+   * wrong version) returns null and puts the reason in \a why. */
+  static Ptr load (const std::string& path, std::string* why = nullptr);
 
 private:
   struct Impl;
   struct PreparedFrame;
-  bool
-  prepareFrame (PreparedFrame& frame, std::string& why) const;
+  bool prepareFrame (PreparedFrame& frame, std::string& why) const;
 
   Parameters parameters_;
   std::unique_ptr<Impl> impl_;
   // Input of the next integrate(): depth (metres, NaN = none) and optional RGB, row-major.
   std::vector<float> input_depth_;
   std::vector<std::uint8_t> input_rgb_;
-  std::vector<std::uint8_t> input_carve_only_;  // see setInputCarveOnlyMask()
+  std::vector<std::uint8_t> input_carve_only_; // see setInputCarveOnlyMask()
   int input_width_ = 0;
   int input_height_ = 0;
   bool input_organized_ = false;

@@ -2,8 +2,8 @@
 
 #include <pcl_grasp_envelope/common/camera_intrinsics.h>
 #include <pcl_grasp_envelope/raycast/raycast_scene.h>
-#include <pcl_grasp_envelope/tsdf/tsdf_mesher.h>
 #include <pcl_grasp_envelope/tsdf/sparse_tsdf_volume.h>
+#include <pcl_grasp_envelope/tsdf/tsdf_mesher.h>
 
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
@@ -15,16 +15,17 @@
 #include <memory>
 #include <vector>
 
-namespace pcl {
+namespace pcl
+{
 
 /** \brief Renders TSDF surfaces for any camera by ray casting their marching-cubes meshes
-  * in an Embree scene (RaycastScene).
-  *
-  * Each volume's surface is kept as one Embree geometry per TSDF block; update() re-meshes
-  * the blocks changed since the last call and replaces only their geometries. Several
-  * volumes can be added, each with a user id that comes back per pixel in the label image
-  * (e.g. a background map and one map per object instance).
-  */
+ * in an Embree scene (RaycastScene).
+ *
+ * Each volume's surface is kept as one Embree geometry per TSDF block; update() re-meshes
+ * the blocks changed since the last call and replaces only their geometries. Several
+ * volumes can be added, each with a user id that comes back per pixel in the label image
+ * (e.g. a background map and one map per object instance).
+ */
 class SurfaceRaycaster
 {
 public:
@@ -36,51 +37,42 @@ public:
   ~SurfaceRaycaster ();
 
   /** \brief Renders only \a volume (user id 0); forgets volumes added before. */
-  void
-  setInputVolume (const SparseTSDFVolume::ConstPtr& volume);
+  void setInputVolume (const SparseTSDFVolume::ConstPtr& volume);
 
   /** \brief Adds \a volume whose pixels get \a user_id in label images (ids need not be
-    * distinct, but 0 is what empty pixels get too). \return its index. */
-  std::size_t
-  addVolume (const SparseTSDFVolume::ConstPtr& volume, std::uint32_t user_id);
+   * distinct, but 0 is what empty pixels get too). \return its index. */
+  std::size_t addVolume (const SparseTSDFVolume::ConstPtr& volume, std::uint32_t user_id);
 
   /** \brief Removes all volumes. */
-  void
-  clear ();
+  void clear ();
 
   /** \brief Re-meshes and re-uploads what changed in the volumes since the last call, and
-    * commits the scene. \return the number of block geometries replaced. */
-  std::size_t
-  update ();
+   * commits the scene. \return the number of block geometries replaced. */
+  std::size_t update ();
 
   /** \brief Renders the surface seen by a camera (intrinsics, camera-to-map pose):
-    * \a image is organized (width × height), the point of pixel (u, v) is the surface
-    * point in the camera optical frame (so z is the depth, metres) with its unit normal in
-    * the camera frame facing the camera; NaN where no surface is within \a max_depth.
-    * \a labels (if given) gets the user id per pixel (0 where nothing is hit).
-    * Throws pcl::BadArgumentException for invalid intrinsics. */
-  void
-  render (const CameraIntrinsics& intrinsics, const Eigen::Isometry3f& camera_to_map,
-          pcl::PointCloud<pcl::PointNormal>& image, std::vector<std::uint32_t>* labels = nullptr,
-          float max_depth = std::numeric_limits<float>::infinity ()) const;
-
-  /** \brief Depth image only (metres, NaN for no hit), and normals in the map frame (3 per
-    * pixel) when \a normals_map is given: the fast path of render(). */
-  void
-  renderDepth (const CameraIntrinsics& intrinsics, const Eigen::Isometry3f& camera_to_map,
-               std::vector<float>& depth, std::vector<float>* normals_map = nullptr,
-               std::vector<std::uint32_t>* labels = nullptr,
+   * \a image is organized (width × height), the point of pixel (u, v) is the surface
+   * point in the camera optical frame (so z is the depth, metres) with its unit normal in
+   * the camera frame facing the camera; NaN where no surface is within \a max_depth.
+   * \a labels (if given) gets the user id per pixel (0 where nothing is hit).
+   * Throws pcl::BadArgumentException for invalid intrinsics. */
+  void render (const CameraIntrinsics& intrinsics, const Eigen::Isometry3f& camera_to_map,
+               pcl::PointCloud<pcl::PointNormal>& image, std::vector<std::uint32_t>* labels = nullptr,
                float max_depth = std::numeric_limits<float>::infinity ()) const;
 
+  /** \brief Depth image only (metres, NaN for no hit), and normals in the map frame (3 per
+   * pixel) when \a normals_map is given: the fast path of render(). */
+  void renderDepth (const CameraIntrinsics& intrinsics, const Eigen::Isometry3f& camera_to_map,
+                    std::vector<float>& depth, std::vector<float>* normals_map = nullptr,
+                    std::vector<std::uint32_t>* labels = nullptr,
+                    float max_depth = std::numeric_limits<float>::infinity ()) const;
+
   /** \brief The mesher of volume \a index (its meshes are current after update()). */
-  const TSDFMesher&
-  getMesher (std::size_t index = 0) const;
+  const TSDFMesher& getMesher (std::size_t index = 0) const;
 
-  const RaycastScene&
-  getScene () const { return *scene_; }
+  const RaycastScene& getScene () const { return *scene_; }
 
-  std::size_t
-  numGeometries () const { return scene_->numMeshes (); }
+  std::size_t numGeometries () const { return scene_->numMeshes (); }
 
 private:
   struct Entry;
@@ -89,18 +81,19 @@ private:
   std::vector<std::unique_ptr<Entry>> entries_;
 };
 
-namespace grasp_envelope {
-namespace reference {
+namespace grasp_envelope
+{
+namespace reference
+{
 
 /** \brief RaycastScene::Ray-marching reference renderer of a SparseTSDFVolume: along each pixel's ray, skips
-  * unallocated blocks, steps by max(½ voxel, 0.8 · |distance|), at most 2 voxels, through observed voxels and
-  * stops at the first + → − sign change of the trilinear distance, refined to the
-  * zero crossing by bisection; the normal is the normalized trilinear gradient. Output as
-  * SurfaceRaycaster::render() (camera frame, NaN where nothing is hit). */
-void
-raymarchTSDF (const SparseTSDFVolume& volume, const CameraIntrinsics& intrinsics, const Eigen::Isometry3f& camera_to_map,
-              pcl::PointCloud<pcl::PointNormal>& image, float min_depth = 0.1f,
-              float max_depth = 5.f);
+ * unallocated blocks, steps by max(½ voxel, 0.8 · |distance|), at most 2 voxels, through observed voxels and
+ * stops at the first + → − sign change of the trilinear distance, refined to the
+ * zero crossing by bisection; the normal is the normalized trilinear gradient. Output as
+ * SurfaceRaycaster::render() (camera frame, NaN where nothing is hit). */
+void raymarchTSDF (const SparseTSDFVolume& volume, const CameraIntrinsics& intrinsics,
+                   const Eigen::Isometry3f& camera_to_map, pcl::PointCloud<pcl::PointNormal>& image,
+                   float min_depth = 0.1f, float max_depth = 5.f);
 
 } // namespace reference
 } // namespace grasp_envelope

@@ -14,33 +14,34 @@
 #include <string>
 #include <vector>
 
-namespace pcl {
+namespace pcl
+{
 
 /** \brief The marching-cubes surface of one TSDF block (the cubes whose lowest corner is
-  * a voxel of the block), in the map frame. */
+ * a voxel of the block), in the map frame. */
 struct TSDFBlockMesh
 {
   Eigen::Vector3i block_index = Eigen::Vector3i::Zero ();
-  std::vector<Eigen::Vector3f> vertices;    ///< metres, map frame
+  std::vector<Eigen::Vector3f> vertices; ///< metres, map frame
   /** \brief Per vertex: the global id of the voxel edge it lies on (lower voxel index and
-    * axis), equal for the same vertex in neighbouring blocks; used for welding. */
+   * axis), equal for the same vertex in neighbouring blocks; used for welding. */
   std::vector<std::uint64_t> edge_ids;
-  std::vector<std::uint8_t> rgb;            ///< 3 per vertex when the volume has color
-  std::vector<Eigen::Vector3i> triangles;   ///< counter-clockwise seen from the free side
+  std::vector<std::uint8_t> rgb;          ///< 3 per vertex when the volume has color
+  std::vector<Eigen::Vector3i> triangles; ///< counter-clockwise seen from the free side
   /** \brief TSDFMesher::generation() when the mesh was last rebuilt. */
   std::uint64_t generation = 0;
 };
 
 /** \brief Incremental marching cubes over a SparseTSDFVolume (PCL's edge and triangle tables from
-  * pcl/surface/marching_cubes.h) at the zero level of the signed distance.
-  *
-  * A cube between 8 voxel centres is meshed only when all 8 voxels are observed (weight ≥
-  * the minimum weight), so no surface is invented at the border of unobserved space.
-  * update() re-meshes only the blocks changed since the last call (and the neighbours
-  * whose cubes reach into them); meshes are welded across block borders by voxel-edge id,
-  * so getMesh() returns a connected, watertight-where-observed surface whose normals point
-  * to the free side.
-  */
+ * pcl/surface/marching_cubes.h) at the zero level of the signed distance.
+ *
+ * A cube between 8 voxel centres is meshed only when all 8 voxels are observed (weight ≥
+ * the minimum weight), so no surface is invented at the border of unobserved space.
+ * update() re-meshes only the blocks changed since the last call (and the neighbours
+ * whose cubes reach into them); meshes are welded across block borders by voxel-edge id,
+ * so getMesh() returns a connected, watertight-where-observed surface whose normals point
+ * to the free side.
+ */
 class TSDFMesher
 {
 public:
@@ -53,49 +54,40 @@ public:
   TSDFMesher& operator= (const TSDFMesher&) = delete;
 
   /** \brief The volume to mesh; a different volume resets the meshes. */
-  void
-  setInputVolume (const SparseTSDFVolume::ConstPtr& volume);
+  void setInputVolume (const SparseTSDFVolume::ConstPtr& volume);
 
   /** \brief Voxels with a weight below this count as unobserved (default: any weight > 0). */
-  void
-  setMinWeight (float min_weight) { min_weight_ = min_weight; }
+  void setMinWeight (float min_weight) { min_weight_ = min_weight; }
 
   /** \brief Re-meshes the blocks changed since the last call (all on the first call).
-    * OpenMP-parallel over blocks. \return the number of blocks re-meshed. */
-  std::size_t
-  update ();
+   * OpenMP-parallel over blocks. \return the number of blocks re-meshed. */
+  std::size_t update ();
 
   /** \brief Counts update() calls that changed something; block meshes carry the value of
-    * their last rebuild. */
-  std::uint64_t
-  generation () const { return generation_; }
+   * their last rebuild. */
+  std::uint64_t generation () const { return generation_; }
 
   /** \brief Calls \a visit for every block mesh (including empty ones of blocks with no
-    * surface), in an unspecified order. */
-  void
-  forEachBlockMesh (const std::function<void (const TSDFBlockMesh&)>& visit) const;
+   * surface), in an unspecified order. */
+  void forEachBlockMesh (const std::function<void (const TSDFBlockMesh&)>& visit) const;
 
   /** \brief Block indices whose mesh was removed (their block disappeared, e.g. after
-    * SparseTSDFVolume::clear()) in the last update(). */
-  const std::vector<Eigen::Vector3i>&
-  removedBlocks () const { return removed_; }
+   * SparseTSDFVolume::clear()) in the last update(). */
+  const std::vector<Eigen::Vector3i>& removedBlocks () const { return removed_; }
 
   /** \brief The welded surface: vertices with normals (area-weighted, towards free space)
-    * and colors (when the volume has them) in the map frame, as a pcl::PolygonMesh. */
-  void
-  getMesh (pcl::PolygonMesh& mesh) const;
+   * and colors (when the volume has them) in the map frame, as a pcl::PolygonMesh. */
+  void getMesh (pcl::PolygonMesh& mesh) const;
 
   /** \brief The welded vertices with normals and colors (grey without color). */
-  void
-  getSurfaceCloud (pcl::PointCloud<pcl::PointXYZRGBNormal>& cloud) const;
+  void getSurfaceCloud (pcl::PointCloud<pcl::PointXYZRGBNormal>& cloud) const;
 
   /** \brief The welded surface as plain arrays. */
-  void
-  getWeldedMesh (std::vector<Eigen::Vector3f>& vertices, std::vector<Eigen::Vector3i>& triangles,
-                 std::vector<Eigen::Vector3f>* normals = nullptr, std::vector<std::uint8_t>* rgb = nullptr) const;
+  void getWeldedMesh (std::vector<Eigen::Vector3f>& vertices, std::vector<Eigen::Vector3i>& triangles,
+                      std::vector<Eigen::Vector3f>* normals = nullptr,
+                      std::vector<std::uint8_t>* rgb = nullptr) const;
 
-  std::size_t
-  numTriangles () const;
+  std::size_t numTriangles () const;
 
 private:
   struct Impl;
@@ -108,19 +100,19 @@ private:
 };
 
 /** \brief Writes \a mesh by extension: .ply (binary), .vtk, or .pcd (the vertices with
-  * normals and colors; a point cloud has no faces). \return false with a PCL_ERROR. */
-bool
-saveMesh (const std::string& path, const pcl::PolygonMesh& mesh);
+ * normals and colors; a point cloud has no faces). \return false with a PCL_ERROR. */
+bool saveMesh (const std::string& path, const pcl::PolygonMesh& mesh);
 
-namespace grasp_envelope {
-namespace reference {
+namespace grasp_envelope
+{
+namespace reference
+{
 
 /** \brief Marching cubes of a SparseTSDFVolume through a dense copy and pcl::MarchingCubes-style
-  * per-cube evaluation without blocks or welding (a triangle soup), for tests of
-  * TSDFMesher: same tables, same validity rule. */
-void
-marchingCubesSoup (const SparseTSDFVolume& volume, std::vector<Eigen::Vector3f>& triangle_vertices,
-                   float min_weight = 0.f);
+ * per-cube evaluation without blocks or welding (a triangle soup), for tests of
+ * TSDFMesher: same tables, same validity rule. */
+void marchingCubesSoup (const SparseTSDFVolume& volume, std::vector<Eigen::Vector3f>& triangle_vertices,
+                        float min_weight = 0.f);
 
 } // namespace reference
 } // namespace grasp_envelope

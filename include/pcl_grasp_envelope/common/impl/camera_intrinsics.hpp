@@ -4,13 +4,13 @@
 
 #include <cmath>
 
-template <typename PointT> bool
-pcl::estimateIntrinsicsFromOrganizedCloud (const pcl::PointCloud<PointT>& cloud,
-                                           CameraIntrinsics& intrinsics,
-                                           std::string* why,
-                                           float* rms_residual_px)
+template <typename PointT>
+bool
+pcl::estimateIntrinsicsFromOrganizedCloud (const pcl::PointCloud<PointT>& cloud, CameraIntrinsics& intrinsics,
+                                           std::string* why, float* rms_residual_px)
 {
-  auto fail = [why] (const std::string& reason) {
+  auto fail = [why] (const std::string& reason)
+  {
     if (why)
       *why = reason;
     return false;
@@ -30,8 +30,14 @@ pcl::estimateIntrinsicsFromOrganizedCloud (const pcl::PointCloud<PointT>& cloud,
       if (!std::isfinite (p.x) || !std::isfinite (p.y) || !std::isfinite (p.z) || !(p.z > 0.f))
         continue;
       const double a = p.x / p.z, b = p.y / p.z;
-      su += u; sa += a; saa += a * a; sau += a * u;
-      sv += v; sb += b; sbb += b * b; sbv += b * v;
+      su += u;
+      sa += a;
+      saa += a * a;
+      sau += a * u;
+      sv += v;
+      sb += b;
+      sbb += b * b;
+      sbv += b * v;
       ++n;
     }
   if (n < 16)
@@ -61,8 +67,8 @@ pcl::estimateIntrinsicsFromOrganizedCloud (const pcl::PointCloud<PointT>& cloud,
       }
     *rms_residual_px = static_cast<float> (std::sqrt (sq / dn));
   }
-  intrinsics = CameraIntrinsics (static_cast<float> (fx), static_cast<float> (fy),
-                                 static_cast<float> (cx), static_cast<float> (cy),
-                                 static_cast<int> (cloud.width), static_cast<int> (cloud.height));
+  intrinsics = CameraIntrinsics (static_cast<float> (fx), static_cast<float> (fy), static_cast<float> (cx),
+                                 static_cast<float> (cy), static_cast<int> (cloud.width),
+                                 static_cast<int> (cloud.height));
   return true;
 }

@@ -1,8 +1,8 @@
 #pragma once
 
+#include <pcl_grasp_envelope/common/pose_utils.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope_estimation.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope_fitting.h>
-#include <pcl_grasp_envelope/common/pose_utils.h>
 
 #include <pcl/console/print.h>
 #include <pcl/exceptions.h>
@@ -12,7 +12,8 @@
 #include <chrono>
 #include <cmath>
 
-template <typename PointT> bool
+template <typename PointT>
+bool
 pcl::GraspEnvelopeEstimation<PointT>::fail (const std::string& why)
 {
   reason_ = why;
@@ -20,7 +21,8 @@ pcl::GraspEnvelopeEstimation<PointT>::fail (const std::string& why)
   return false;
 }
 
-template <typename PointT> bool
+template <typename PointT>
+bool
 pcl::GraspEnvelopeEstimation<PointT>::setPrimitivePose (const Eigen::Isometry3f& pose)
 {
   std::string why;
@@ -34,7 +36,8 @@ pcl::GraspEnvelopeEstimation<PointT>::setPrimitivePose (const Eigen::Isometry3f&
   return true;
 }
 
-template <typename PointT> bool
+template <typename PointT>
+bool
 pcl::GraspEnvelopeEstimation<PointT>::gatherCells (std::vector<grasp_envelope::detail::FlaggedCell>& cells)
 {
   using Clock = std::chrono::steady_clock;
@@ -53,11 +56,18 @@ pcl::GraspEnvelopeEstimation<PointT>::gatherCells (std::vector<grasp_envelope::d
       std::uint8_t flags = 0;
       switch (c.label)
       {
-        case CellLabel::TARGET: flags = grasp_envelope::detail::CELL_TARGET; break;
-        case CellLabel::OTHER_OBJECT:
-        case CellLabel::BACKGROUND: flags = grasp_envelope::detail::CELL_OBSTACLE; break;
-        case CellLabel::UNKNOWN: flags = grasp_envelope::detail::CELL_UNKNOWN; break;
-        case CellLabel::FREE: break;
+      case CellLabel::TARGET:
+        flags = grasp_envelope::detail::CELL_TARGET;
+        break;
+      case CellLabel::OTHER_OBJECT:
+      case CellLabel::BACKGROUND:
+        flags = grasp_envelope::detail::CELL_OBSTACLE;
+        break;
+      case CellLabel::UNKNOWN:
+        flags = grasp_envelope::detail::CELL_UNKNOWN;
+        break;
+      case CellLabel::FREE:
+        break;
       }
       if (flags)
         cells.push_back ({c.index, flags});
@@ -68,7 +78,8 @@ pcl::GraspEnvelopeEstimation<PointT>::gatherCells (std::vector<grasp_envelope::d
   if (!cloud_)
     return fail ("no scene: call setInputCloud() or setOccupancySource()");
   if (!has_target_)
-    return fail ("no target: call setIndices() or setTargetLabel() (or use an occupancy source that labels the target)");
+    return fail (
+      "no target: call setIndices() or setTargetLabel() (or use an occupancy source that labels the target)");
   if (use_label_ && label_divisor_ == 0)
     return fail ("the target label divisor must be positive");
   if (use_label_ && !pcl::traits::has_label<PointT>::value)
@@ -76,8 +87,8 @@ pcl::GraspEnvelopeEstimation<PointT>::gatherCells (std::vector<grasp_envelope::d
   if (!use_label_)
     for (const int idx : target_indices_)
       if (idx < 0 || static_cast<std::size_t> (idx) >= cloud_->size ())
-        return fail ("target index " + std::to_string (idx) + " is out of range (the cloud has " +
-                     std::to_string (cloud_->size ()) + " points)");
+        return fail ("target index " + std::to_string (idx) + " is out of range (the cloud has "
+                     + std::to_string (cloud_->size ()) + " points)");
   if (cloud_dirty_ || cloud_source_.getCachedCellCount () == 0 || cached_resolution_ != res)
   {
     const auto t0 = Clock::now ();
@@ -99,7 +110,8 @@ pcl::GraspEnvelopeEstimation<PointT>::gatherCells (std::vector<grasp_envelope::d
   return true;
 }
 
-template <typename PointT> bool
+template <typename PointT>
+bool
 pcl::GraspEnvelopeEstimation<PointT>::computeSampleStates (std::vector<GraspSampleState>& states)
 {
   using Clock = std::chrono::steady_clock;
@@ -114,22 +126,25 @@ pcl::GraspEnvelopeEstimation<PointT>::computeSampleStates (std::vector<GraspSamp
   std::string why;
   if (!isRigidTransform (primitive_.getPose (), 1e-3f, &why))
     return fail ("the primitive pose is not a rigid transform: " + why);
-  if (!map_->isCompatible (has_gripper_ ? gripper_ : map_->getGripper (), primitive_, map_->getResolution (), &why))
+  if (!map_->isCompatible (has_gripper_ ? gripper_ : map_->getGripper (), primitive_, map_->getResolution (),
+                           &why))
     return fail (why);
-  if (use_cone_ && (!cone_direction_.allFinite () || cone_direction_.norm () < 1e-6f || !(cone_width_ > 0.f) ||
-                    !(cone_width_ <= static_cast<float> (2.0 * M_PI))))
+  if (use_cone_
+      && (!cone_direction_.allFinite () || cone_direction_.norm () < 1e-6f || !(cone_width_ > 0.f)
+          || !(cone_width_ <= static_cast<float> (2.0 * M_PI))))
     return fail ("the approach cone needs a non-zero finite direction and a width in (0, 2 pi]");
 
   if (!gatherCells (cells_))
     return false;
   const auto t0 = Clock::now ();
-  grasp_envelope::detail::collisionPass (*map_, primitive_.getPose (), cells_, palm_unknown_occupied_, fingers_unknown_occupied_,
-                         states, &timing_.pass);
+  grasp_envelope::detail::collisionPass (*map_, primitive_.getPose (), cells_, palm_unknown_occupied_,
+                                         fingers_unknown_occupied_, states, &timing_.pass);
   timing_.collision_ms = std::chrono::duration<double, std::milli> (Clock::now () - t0).count ();
   return true;
 }
 
-template <typename PointT> bool
+template <typename PointT>
+bool
 pcl::GraspEnvelopeEstimation<PointT>::compute (std::vector<GraspEnvelope>& envelopes)
 {
   using Clock = std::chrono::steady_clock;
@@ -138,7 +153,8 @@ pcl::GraspEnvelopeEstimation<PointT>::compute (std::vector<GraspEnvelope>& envel
   if (!computeSampleStates (states_))
     return false;
   const grasp_envelope::detail::CollisionPassStats& st = timing_.pass;
-  auto finish = [&] (const std::string& reason) {
+  auto finish = [&] (const std::string& reason)
+  {
     reason_ = reason;
     timing_.total_ms = std::chrono::duration<double, std::milli> (Clock::now () - t_start).count ();
     return true;
@@ -166,7 +182,7 @@ pcl::GraspEnvelopeEstimation<PointT>::compute (std::vector<GraspEnvelope>& envel
       {
         const Eigen::Vector3f z = rot * primitive_.samplePose (n).linear ().col (2);
         if (z.dot (dir) < cos_half)
-          filtered[n].target_contact = false;  // excluded: passed to the box search as invalid
+          filtered[n].target_contact = false; // excluded: passed to the box search as invalid
       }
   }
   std::size_t valid_before_cone = 0;
@@ -176,7 +192,8 @@ pcl::GraspEnvelopeEstimation<PointT>::compute (std::vector<GraspEnvelope>& envel
     valid_count_ += filtered[n].valid () ? 1 : 0;
   }
   if (valid_before_cone == 0)
-    return finish ("every sample that touches the target collides (palm hit, or the fingers meet an obstacle before the target)");
+    return finish ("every sample that touches the target collides (palm hit, or the fingers meet an obstacle "
+                   "before the target)");
   if (valid_count_ == 0)
     return finish ("no valid sample lies within the approach cone");
 

@@ -8,10 +8,10 @@
 
 #include <cmath>
 
-template <typename PointT> bool
+template <typename PointT>
+bool
 pcl::PointCloudOccupancySource<PointT>::collect (std::vector<Eigen::Vector3f>& points,
-                                                 std::vector<std::uint8_t>& target,
-                                                 std::string& why) const
+                                                 std::vector<std::uint8_t>& target, std::string& why) const
 {
   if (!cloud_)
   {
@@ -49,8 +49,8 @@ pcl::PointCloudOccupancySource<PointT>::collect (std::vector<Eigen::Vector3f>& p
     {
       if (idx < 0 || static_cast<std::size_t> (idx) >= cloud_->size ())
       {
-        why = "target index " + std::to_string (idx) + " is out of range (cloud has " +
-              std::to_string (cloud_->size ()) + " points)";
+        why = "target index " + std::to_string (idx) + " is out of range (cloud has "
+              + std::to_string (cloud_->size ()) + " points)";
         return false;
       }
       target[idx] = 1;
@@ -59,13 +59,15 @@ pcl::PointCloudOccupancySource<PointT>::collect (std::vector<Eigen::Vector3f>& p
   return true;
 }
 
-template <typename PointT> bool
-pcl::PointCloudOccupancySource<PointT>::voxelize (float resolution,
-                                                  std::vector<grasp_envelope::detail::FlaggedCell>& cells) const
+template <typename PointT>
+bool
+pcl::PointCloudOccupancySource<PointT>::voxelize (
+  float resolution, std::vector<grasp_envelope::detail::FlaggedCell>& cells) const
 {
   if (!(std::isfinite (resolution) && resolution > 0.f))
   {
-    PCL_ERROR ("[pcl::PointCloudOccupancySource] The resolution must be positive and finite (got %g)\n", resolution);
+    PCL_ERROR ("[pcl::PointCloudOccupancySource] The resolution must be positive and finite (got %g)\n",
+               resolution);
     return false;
   }
   std::vector<Eigen::Vector3f> points;
@@ -80,7 +82,8 @@ pcl::PointCloudOccupancySource<PointT>::voxelize (float resolution,
   return true;
 }
 
-template <typename PointT> bool
+template <typename PointT>
+bool
 pcl::PointCloudOccupancySource<PointT>::prepare (float resolution)
 {
   cache_.clear ();
@@ -98,7 +101,8 @@ pcl::PointCloudOccupancySource<PointT>::prepare (float resolution)
   return true;
 }
 
-template <typename PointT> bool
+template <typename PointT>
+bool
 pcl::PointCloudOccupancySource<PointT>::targetCentroid (Eigen::Vector3f& centroid) const
 {
   std::vector<Eigen::Vector3f> points;
@@ -120,9 +124,11 @@ pcl::PointCloudOccupancySource<PointT>::targetCentroid (Eigen::Vector3f& centroi
   return true;
 }
 
-template <typename PointT> bool
-pcl::PointCloudOccupancySource<PointT>::getFlaggedCells (const Eigen::AlignedBox3f& region, float resolution,
-                                                         std::vector<grasp_envelope::detail::FlaggedCell>& cells) const
+template <typename PointT>
+bool
+pcl::PointCloudOccupancySource<PointT>::getFlaggedCells (
+  const Eigen::AlignedBox3f& region, float resolution,
+  std::vector<grasp_envelope::detail::FlaggedCell>& cells) const
 {
   cells.clear ();
   if (region.isEmpty () || !region.min ().allFinite () || !region.max ().allFinite ())
@@ -147,7 +153,8 @@ pcl::PointCloudOccupancySource<PointT>::getFlaggedCells (const Eigen::AlignedBox
   return true;
 }
 
-template <typename PointT> bool
+template <typename PointT>
+bool
 pcl::PointCloudOccupancySource<PointT>::getCells (const Eigen::AlignedBox3f& region, float resolution,
                                                   bool /*include_unknown*/,
                                                   std::vector<OccupancyCell>& cells) const
@@ -160,7 +167,8 @@ pcl::PointCloudOccupancySource<PointT>::getCells (const Eigen::AlignedBox3f& reg
   return true;
 }
 
-template <typename PointT> pcl::CellLabel
+template <typename PointT>
+pcl::CellLabel
 pcl::PointCloudOccupancySource<PointT>::labelAt (const Eigen::Vector3f& point_map, float resolution) const
 {
   if (!point_map.allFinite () || !(resolution > 0.f))
@@ -177,7 +185,8 @@ pcl::PointCloudOccupancySource<PointT>::labelAt (const Eigen::Vector3f& point_ma
   return CellLabel::FREE;
 }
 
-template <typename PointT> Eigen::AlignedBox3f
+template <typename PointT>
+Eigen::AlignedBox3f
 pcl::PointCloudOccupancySource<PointT>::bounds () const
 {
   Eigen::AlignedBox3f b;

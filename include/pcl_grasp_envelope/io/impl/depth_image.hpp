@@ -5,11 +5,13 @@
 #include <cmath>
 #include <limits>
 
-template <typename PointT> bool
+template <typename PointT>
+bool
 pcl::depthImageToCloud (const RawDepthImage& image, const CameraIntrinsics& intrinsics, float depth_scale,
                         pcl::PointCloud<PointT>& cloud, std::string* why, float max_depth)
 {
-  auto fail = [why] (const std::string& reason) {
+  auto fail = [why] (const std::string& reason)
+  {
     if (why)
       *why = reason;
     return false;
@@ -18,14 +20,15 @@ pcl::depthImageToCloud (const RawDepthImage& image, const CameraIntrinsics& intr
   if (!intrinsics.isValid (&reason))
     return fail ("invalid intrinsics: " + reason);
   if (!(depth_scale > 0.f) || !std::isfinite (depth_scale))
-    return fail ("the depth scale must be positive (depth units per metre), got " + std::to_string (depth_scale));
-  if (image.width <= 0 || image.height <= 0 ||
-      image.data.size () != static_cast<std::size_t> (image.width) * image.height)
+    return fail ("the depth scale must be positive (depth units per metre), got "
+                 + std::to_string (depth_scale));
+  if (image.width <= 0 || image.height <= 0
+      || image.data.size () != static_cast<std::size_t> (image.width) * image.height)
     return fail ("the depth image is empty or its data does not match its size");
   if (!intrinsics.matchesSize (image.width, image.height))
-    return fail ("the depth image is " + std::to_string (image.width) + " x " + std::to_string (image.height) +
-                 " but the intrinsics are for " + std::to_string (intrinsics.width) + " x " +
-                 std::to_string (intrinsics.height));
+    return fail ("the depth image is " + std::to_string (image.width) + " x " + std::to_string (image.height)
+                 + " but the intrinsics are for " + std::to_string (intrinsics.width) + " x "
+                 + std::to_string (intrinsics.height));
 
   const float nan = std::numeric_limits<float>::quiet_NaN ();
   const float inv_scale = 1.f / depth_scale;
@@ -52,7 +55,8 @@ pcl::depthImageToCloud (const RawDepthImage& image, const CameraIntrinsics& intr
   return true;
 }
 
-template <typename PointT> bool
+template <typename PointT>
+bool
 pcl::cloudToDepthImage (const pcl::PointCloud<PointT>& cloud, float depth_scale, RawDepthImage& image,
                         std::string* why)
 {

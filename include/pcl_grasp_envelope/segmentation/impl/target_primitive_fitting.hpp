@@ -9,7 +9,8 @@
 #include <cmath>
 #include <sstream>
 
-template <typename PointT> void
+template <typename PointT>
+void
 pcl::TargetPrimitiveFitting<PointT>::setManualPrimitive (const TargetPrimitive& primitive)
 {
   manual_ = primitive;
@@ -17,7 +18,8 @@ pcl::TargetPrimitiveFitting<PointT>::setManualPrimitive (const TargetPrimitive& 
   has_manual_ = true;
 }
 
-template <typename PointT> bool
+template <typename PointT>
+bool
 pcl::TargetPrimitiveFitting<PointT>::fail (const std::string& message)
 {
   error_ = message;
@@ -25,7 +27,8 @@ pcl::TargetPrimitiveFitting<PointT>::fail (const std::string& message)
   return false;
 }
 
-template <typename PointT> bool
+template <typename PointT>
+bool
 pcl::TargetPrimitiveFitting<PointT>::compute (TargetPrimitive& primitive)
 {
   error_.clear ();
@@ -35,7 +38,8 @@ pcl::TargetPrimitiveFitting<PointT>::compute (TargetPrimitive& primitive)
       return fail ("manual primitive pose is not a rigid transform");
     if (!(std::isfinite (manual_.radius) && manual_.radius > 0.f))
       return fail ("manual primitive radius must be positive and finite");
-    if (manual_.shape == PrimitiveShape::CYLINDER && !(std::isfinite (manual_.height) && manual_.height > 0.f))
+    if (manual_.shape == PrimitiveShape::CYLINDER
+        && !(std::isfinite (manual_.height) && manual_.height > 0.f))
       return fail ("manual cylinder height must be positive and finite");
     primitive = manual_;
     if (primitive.shape == PrimitiveShape::SPHERE)
@@ -63,8 +67,8 @@ pcl::TargetPrimitiveFitting<PointT>::compute (TargetPrimitive& primitive)
   if (points.size () < std::max<std::size_t> (min_points_, 4))
   {
     std::ostringstream why;
-    why << "too few finite points to fit a target primitive: " << points.size ()
-        << " (need at least " << std::max<std::size_t> (min_points_, 4) << ")";
+    why << "too few finite points to fit a target primitive: " << points.size () << " (need at least "
+        << std::max<std::size_t> (min_points_, 4) << ")";
     return fail (why.str ());
   }
 
@@ -88,13 +92,14 @@ pcl::TargetPrimitiveFitting<PointT>::compute (TargetPrimitive& primitive)
     if (axis.dot (up) < 0.f)
       axis = -axis;
     cylinder = grasp_envelope::detail::fitCylinderWithAxis (points, axis, distance_threshold_, min_radius_,
-                                            max_radius_, max_iterations_);
+                                                            max_radius_, max_iterations_);
     if (!cylinder.ok)
       reasons += "cylinder: " + cylinder.why + "; ";
   }
   if (shape_choice_ != ShapeChoice::CYLINDER)
   {
-    sphere = grasp_envelope::detail::fitSphere (points, distance_threshold_, min_radius_, max_radius_, max_iterations_);
+    sphere = grasp_envelope::detail::fitSphere (points, distance_threshold_, min_radius_, max_radius_,
+                                                max_iterations_);
     if (!sphere.ok)
       reasons += "sphere: " + sphere.why + "; ";
   }

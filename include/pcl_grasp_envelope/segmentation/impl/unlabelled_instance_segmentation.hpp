@@ -14,7 +14,8 @@
 #include <cmath>
 #include <sstream>
 
-template <typename PointT> bool
+template <typename PointT>
+bool
 pcl::UnlabelledInstanceSegmentation<PointT>::fail (const std::string& message)
 {
   error_ = message;
@@ -22,15 +23,16 @@ pcl::UnlabelledInstanceSegmentation<PointT>::fail (const std::string& message)
   return false;
 }
 
-template <typename PointT> bool
+template <typename PointT>
+bool
 pcl::UnlabelledInstanceSegmentation<PointT>::segment (InstanceSegmentation& result)
 {
   result = InstanceSegmentation ();
   error_.clear ();
   if (!input_)
     return fail ("no input cloud (call setInputCloud first)");
-  if (!(plane_threshold_ > 0.f) || !(cluster_tolerance_ > 0.f) || max_planes_ < 0 ||
-      !(min_plane_fraction_ >= 0.f && min_plane_fraction_ <= 1.f) || !up_.allFinite ())
+  if (!(plane_threshold_ > 0.f) || !(cluster_tolerance_ > 0.f) || max_planes_ < 0
+      || !(min_plane_fraction_ >= 0.f && min_plane_fraction_ <= 1.f) || !up_.allFinite ())
     return fail ("plane threshold and cluster tolerance must be positive, the plane count and "
                  "fraction in range, the up vector finite");
   if (!pcl::PCLBase<PointT>::initCompute ())
@@ -70,15 +72,14 @@ pcl::UnlabelledInstanceSegmentation<PointT>::segment (InstanceSegmentation& resu
     pcl::PointIndices inliers;
     pcl::ModelCoefficients coefficients;
     sac.segment (inliers, coefficients);
-    if (coefficients.values.size () != 4 ||
-        inliers.indices.size () < min_plane_fraction_ * remaining->size () || inliers.indices.empty ())
+    if (coefficients.values.size () != 4 || inliers.indices.size () < min_plane_fraction_ * remaining->size ()
+        || inliers.indices.empty ())
       break;
     Eigen::Vector4f c (coefficients.values[0], coefficients.values[1], coefficients.values[2],
                        coefficients.values[3]);
     c /= c.head<3> ().norm ();
     // Orient the normal to the free side: up, or towards the viewpoint.
-    const bool flip = use_up ? c.head<3> ().dot (up_) < 0.f
-                             : c.head<3> ().dot (viewpoint_) + c[3] < 0.f;
+    const bool flip = use_up ? c.head<3> ().dot (up_) < 0.f : c.head<3> ().dot (viewpoint_) + c[3] < 0.f;
     if (flip)
       c = -c;
 
@@ -105,11 +106,13 @@ pcl::UnlabelledInstanceSegmentation<PointT>::segment (InstanceSegmentation& resu
   tree->setInputCloud (input_, remaining);
   pcl::EuclideanClusterExtraction<PointT> clustering;
   clustering.setClusterTolerance (cluster_tolerance_);
-  clustering.setMinClusterSize (static_cast<pcl::uindex_t> (std::min<std::size_t> (min_cluster_size_, 0x7fffffff)));
-  clustering.setMaxClusterSize (static_cast<pcl::uindex_t> (std::min<std::size_t> (max_cluster_size_, 0x7fffffff)));
+  clustering.setMinClusterSize (
+    static_cast<pcl::uindex_t> (std::min<std::size_t> (min_cluster_size_, 0x7fffffff)));
+  clustering.setMaxClusterSize (
+    static_cast<pcl::uindex_t> (std::min<std::size_t> (max_cluster_size_, 0x7fffffff)));
   clustering.setSearchMethod (tree);
   clustering.setInputCloud (input_);
   clustering.setIndices (remaining);
-  clustering.extract (result.clusters);  // sorted largest first by PCL
+  clustering.extract (result.clusters); // sorted largest first by PCL
   return true;
 }

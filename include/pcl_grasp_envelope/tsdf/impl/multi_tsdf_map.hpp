@@ -9,20 +9,27 @@
 #include <string>
 #include <type_traits>
 
-namespace pcl {
-namespace grasp_envelope {
-namespace detail {
+namespace pcl
+{
+namespace grasp_envelope
+{
+namespace detail
+{
 
-template <typename PointT, typename = void>
-struct HasLabelField : std::false_type {};
+template <typename PointT, typename = void> struct HasLabelField : std::false_type
+{
+};
 template <typename PointT>
-struct HasLabelField<PointT, std::void_t<decltype (std::declval<PointT> ().label)>> : std::true_type {};
+struct HasLabelField<PointT, std::void_t<decltype (std::declval<PointT> ().label)>> : std::true_type
+{
+};
 
 } // namespace detail
 } // namespace grasp_envelope
 } // namespace pcl
 
-template <typename PointT> void
+template <typename PointT>
+void
 pcl::MultiTSDFMap::setInputCloud (const typename pcl::PointCloud<PointT>::ConstPtr& cloud)
 {
   has_input_ = false;
@@ -35,7 +42,7 @@ pcl::MultiTSDFMap::setInputCloud (const typename pcl::PointCloud<PointT>::ConstP
   input_organized_ = cloud->isOrganized () && cloud->height > 1;
   has_input_ = true;
   if (!input_organized_)
-    return;  // integrate() reports it
+    return; // integrate() reports it
   const std::size_t n = cloud->size ();
   input_depth_.resize (n);
   for (std::size_t i = 0; i < n; ++i)

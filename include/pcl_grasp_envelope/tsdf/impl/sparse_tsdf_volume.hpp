@@ -8,7 +8,8 @@
 #include <cmath>
 #include <limits>
 
-template <typename PointT> void
+template <typename PointT>
+void
 pcl::SparseTSDFVolume::setInputCloud (const typename pcl::PointCloud<PointT>::ConstPtr& cloud)
 {
   has_input_ = false;
@@ -21,7 +22,7 @@ pcl::SparseTSDFVolume::setInputCloud (const typename pcl::PointCloud<PointT>::Co
   input_height_ = static_cast<int> (cloud->height);
   has_input_ = true;
   if (!input_organized_)
-    return;  // integrate() reports it
+    return; // integrate() reports it
   const std::size_t n = cloud->size ();
   input_depth_.resize (n);
   for (std::size_t i = 0; i < n; ++i)
