@@ -1,5 +1,5 @@
 // pcl_ge_extract: grasp envelopes of a target in a scene cloud (paper Sec. III-C/D) from a
-// collision map written by pcl_ge_precompute; envelope JSON (DESIGN.md) on -o.
+// collision map written by pcl_ge_precompute; envelope JSON (docs/architecture.md) on -o.
 #include <pcl_grasp_envelope/common/pose_utils.h>
 #include <pcl_grasp_envelope/envelope/collision_map.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope_estimation.h>

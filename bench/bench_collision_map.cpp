@@ -1,6 +1,6 @@
 // CollisionMapPrecompute / CollisionMap (Sec. III-B) on the paper's 15 × 100 × 7 grids:
 // precompute time, map size (memory, file) and load time, for the cylinder and the sphere
-// primitive, both gripper presets, at 5 mm and 10 mm. Goal (issue 3): ≤ 64 MB in memory and on
+// primitive, both gripper presets, at 5 mm and 10 mm. Goal: ≤ 64 MB in memory and on
 // disk at 5 mm, loading in well under a second. The MaxVolumeBox search on 15 × 100 × 7 grids
 // is in bench_max_volume_box.cpp.
 //

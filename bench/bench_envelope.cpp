@@ -5,13 +5,13 @@
 // Peers in the same run:
 // - extract_*: GraspEnvelopeEstimation with the precomputed collision map (the scene cloud is
 //   voxelized once, as a map would be; extract_with_voxelization_* redoes it every time).
-// - extract_fcl_*: the brute-force baseline a user would otherwise write (issue 3): FCL
+// - extract_fcl_*: the brute-force baseline a user would otherwise write: FCL
 //   collision queries of each sample's gripper boxes against fcl::OcTree's of the scene at the
 //   same resolution (one of the target, one of everything else): the palm box, then, for a
 //   posture whose palm is free, both finger boxes at kFclOpenings openings over [0, q_open]
 //   against both trees; q_min = the widest opening at which a finger touches the target,
 //   q_max = the narrowest at which one touches anything else, valid when q_min < q_max and the
-//   target was touched (DESIGN.md collision rules, openings discretized). Then the same box
+//   target was touched (docs/architecture.md collision rules, openings discretized). Then the same box
 //   search (GraspEnvelopeFitting) as the fast path. The octrees are built once, outside the
 //   timed loop, like the fast path's voxelization.
 //

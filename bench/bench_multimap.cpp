@@ -1,4 +1,4 @@
-// MultiTSDFMap (issue 5, "Speed and memory"): integration time per 640 × 480 frame with 1,
+// MultiTSDFMap: integration time per 640 × 480 frame with 1,
 // 5 and 20 object instances on a shelf board, against a single SparseTSDFVolume at the fine
 // resolution (5 mm) over the whole scene; the memory of both is reported as counters
 // (bytes after fusing the views). Scenes: a 0.9 m × 0.45 m board with a back wall and N

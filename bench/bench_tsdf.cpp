@@ -39,7 +39,7 @@
 namespace
 {
 
-// Threads of ours and of the peers: 2 (the figure), or PCL_GE_BENCH_THREADS (1 gives
+// Threads of ours and of the peers: 2 (the machine's cores), or PCL_GE_BENCH_THREADS (1 gives
 // figures that suffer less from a machine shared with other jobs).
 const int kThreads = []
 {

@@ -61,3 +61,11 @@ add_test(NAME install_consumers
     -DHAVE_VISUALIZATION=${PCL_GE_HAVE_VISUALIZATION}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run_consumers.cmake)
 set_tests_properties(install_consumers PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
+
+# The API reference builds without a single doxygen warning (docs/Doxyfile: WARN_AS_ERROR).
+find_program(PCL_GE_DOXYGEN doxygen)
+if(PCL_GE_DOXYGEN)
+  add_test(NAME doxygen
+    COMMAND ${CMAKE_COMMAND} -E env PCL_GE_DOXYGEN_OUTPUT=${CMAKE_BINARY_DIR}/doxygen ${PCL_GE_DOXYGEN} docs/Doxyfile
+    WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+endif()

@@ -245,7 +245,7 @@ TEST (CollisionMap, ParallelJawEntriesHaveAReason10mm)
   checkTight (false, 0.01f, 24, true);
 }
 
-// The symmetry layout's point (issue 3: ≤ 64 MB at 5 mm for the 10 500-sample grid): the
+// The symmetry layout's point (≤ 64 MB at 5 mm for the 10 500-sample grid): the
 // tables list each slice posture once per polar bin its footprint covers, so their size does
 // not grow with the number of angular samples, where a per-sample cell list grows with it.
 TEST (CollisionMap, SizeDoesNotGrowWithAngularSamples)

@@ -1,4 +1,4 @@
-// GraspEnvelopeSet: the envelope JSON of DESIGN.md, written, read back and validated.
+// GraspEnvelopeSet: the envelope JSON of docs/envelope_json.md, written, read back and validated.
 #include <pcl_grasp_envelope/envelope/grasp_envelope_fitting.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope_set.h>
 

@@ -213,7 +213,7 @@ sampleMesh (const pcl::IndexedTriangleMesh& mesh, float spacing, const Eigen::Al
   }
 }
 
-/** Exact check of one posture (DESIGN.md "gripper solids") against points of the ground truth:
+/** Exact check of one posture (docs/architecture.md "gripper solids") against points of the ground truth:
  * no point in the palm, no point under a finger at an opening strictly inside (q_min, q_max).
  * Returns an empty string when free, else the first problem. */
 std::string

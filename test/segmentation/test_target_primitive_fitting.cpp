@@ -12,7 +12,7 @@
 namespace
 {
 
-constexpr float kVoxel = 0.005f; // the fine map resolution: the accuracy the issue asks for
+constexpr float kVoxel = 0.005f; // the fine map resolution: one voxel of the fine object maps
 
 /** Points of a cylinder (centre, axis, radius, height) seen from \a camera: mantle and caps
  * facing the camera, sampled at ~\a spacing, with Gaussian noise \a sigma along the normal. */
@@ -172,7 +172,7 @@ TEST (TargetPrimitiveFitting, SphereFromOneSideWithinOneVoxel)
     EXPECT_NEAR (p.radius, r, kVoxel);
     EXPECT_NEAR (p.height, 2.f * r, 2.f * kVoxel);
     EXPECT_LT ((p.center () - center).norm (), kVoxel);
-    EXPECT_GT (p.axis ().z (), 0.999f); // z up for the sphere (DESIGN.md)
+    EXPECT_GT (p.axis ().z (), 0.999f); // z up for the sphere (docs/architecture.md)
     EXPECT_LT (p.sphere_cost, p.cylinder_cost);
   }
 }

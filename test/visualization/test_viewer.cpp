@@ -1,4 +1,4 @@
-// Viewer library: glyph and footprint geometry against the gripper solids of DESIGN.md, the
+// Viewer library: glyph and footprint geometry against the gripper solids of docs/architecture.md, the
 // mesh conversion, selection, and the off-screen screenshot (needs an X server: the README's
 // test command runs ctest under xvfb-run when there is no DISPLAY).
 #include <pcl_grasp_envelope/visualization/grasp_envelope_visualizer.h>
@@ -53,7 +53,7 @@ point (vtkPolyData& poly, vtkIdType i)
   return Eigen::Vector3f (static_cast<float> (p[0]), static_cast<float> (p[1]), static_cast<float> (p[2]));
 }
 
-/// The corners of an axis-aligned box {center, size} moved by T, from the DESIGN.md numbers alone.
+/// The corners of an axis-aligned box {center, size} moved by T, from the documented numbers alone (docs/architecture.md).
 std::vector<Eigen::Vector3f>
 movedBoxCorners (const Eigen::Isometry3f& T, const Eigen::Vector3f& center, const Eigen::Vector3f& size)
 {
@@ -261,7 +261,7 @@ TEST (GripperGlyph, FingerBoxesFollowTheDesignFormula)
     const pcl::GripperGlyph glyph = pcl::makeGripperGlyph (gripper, T, q);
     for (const int side : {+1, -1})
     {
-      // DESIGN.md: the finger spans [0, L] along u from its base, w along x, t across u.
+      // docs/architecture.md: the finger spans [0, L] along u from its base, w along x, t across u.
       const Eigen::Vector3f base (0.f, side * b, 0.f);
       const Eigen::Vector3f u (0.f, side * std::sin (q - q0), std::cos (q - q0));
       const Eigen::Vector3f x = Eigen::Vector3f::UnitX (), n = x.cross (u);

@@ -12,7 +12,7 @@ namespace pcl
 {
 
 /** \brief What a cell of the scene holds, as the grasp envelope estimation sees it
- * (DESIGN.md, collision rules). */
+ * (docs/architecture.md, collision rules). */
 enum class CellLabel : std::uint8_t
 {
   FREE = 0,         ///< observed empty space
@@ -40,7 +40,7 @@ struct OccupancyCell
 /** \brief Source of scene occupancy for the grasp envelope estimation.
  *
  * The open interface that TSDF volumes, multi-TSDF maps and plain point clouds implement
- * (STYLE.md: one interface, several volumes); GraspEnvelopeEstimation knows nothing else.
+ *; GraspEnvelopeEstimation knows nothing else.
  * Implementations must be safe to query concurrently from several threads through a const
  * reference.
  */

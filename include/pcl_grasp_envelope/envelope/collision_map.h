@@ -18,7 +18,7 @@ namespace pcl
 /** \brief Offline collision map of a grasp envelope primitive (paper Sec. III-B): for every
  * cell near the primitive, which samples' palm or fingers occupy it, and at which openings.
  *
- * Layout (DESIGN.md performance notes). The primitive is symmetric about its z axis: the
+ * Layout (docs/architecture.md, "Collision map"). The primitive is symmetric about its z axis: the
  * sample (i, j, k) is the sample (i, 0, k) rotated by j angular steps Δ. The map therefore
  * stores the footprints of one angular slice only (n0 × n2 "postures"), rasterized into a
  * polar grid in the primitive frame: ring ρ ∈ [r·R, (r+1)·R), height z ∈ [z0 + z·R,

@@ -63,7 +63,7 @@ Eigen::AlignedBox3f reachRegion (const CollisionMap& map, const Eigen::Isometry3
  * - setCollisionMap() (built for the same gripper, grid and resolution) and optionally
  *   setGripper() (checked against the map; default: the map's gripper).
  *
- * Collision rules (DESIGN.md): a scene cell in a palm footprint invalidates the sample; a
+ * Collision rules (docs/architecture.md): a scene cell in a palm footprint invalidates the sample; a
  * target cell under a finger swept at [a, b] raises q_min to b and records contact; any other
  * occupied cell under a finger lowers q_max to a; a sample is valid when q_min < q_max and it
  * has contact. A point-cloud cell holding both target and other points applies both rules.

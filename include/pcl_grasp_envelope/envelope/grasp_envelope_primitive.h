@@ -78,7 +78,7 @@ struct GraspEnvelopeAxis
  * primitives axis 1 is the angular axis of rotational symmetry and the default grid is
  * 15 × 100 × 7 = 10 500 samples. Parameter vectors (Eigen::Vector3f) are in grid-axis order.
  *
- * Sample poses (DESIGN.md "Conventions"), gripper frame in the primitive frame: gripper z is
+ * Sample poses (docs/architecture.md "Conventions"), gripper frame in the primitive frame: gripper z is
  * the approach axis, y the closing axis, x = y × z.
  * - cylinder (d, α, h): r̂ = (cos α, sin α, 0), position d·r̂ + (0, 0, h), z = −r̂,
  *   y = (−sin α, cos α, 0), hence x = (0, 0, 1);

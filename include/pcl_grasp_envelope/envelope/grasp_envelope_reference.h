@@ -19,7 +19,7 @@ namespace reference
 {
 
 /** \brief Exact per-sample check of the gripper solids against scene points, independent of
- * the collision map (the reference of GraspEnvelopeEstimation's collision pass, DESIGN.md
+ * the collision map (the reference of GraspEnvelopeEstimation's collision pass, docs/architecture.md
  * collision rules).
  *
  * For every sample of \a primitive (posed in the map frame) and every finite point (map

@@ -20,7 +20,7 @@ struct GraspEnvelopeTiming
 };
 
 /** \brief The result of one envelope extraction and its JSON form, `format:
- * "pcl_grasp_envelope/1"` (DESIGN.md "Envelope JSON").
+ * "pcl_grasp_envelope/1"` (docs/envelope_json.md).
  *
  * Everything is in the map frame except the gripper solids (gripper frame). The document:
  * \code{.json}

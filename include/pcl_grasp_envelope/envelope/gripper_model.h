@@ -48,7 +48,7 @@ struct OpeningInterval
 };
 
 /** \brief Idealized two-finger gripper used for the collision map and the reference check
- * (DESIGN.md, "gripper solids"; paper Sec. III-B, Fig. 4(a)).
+ * (docs/architecture.md, "gripper solids"; paper Sec. III-B, Fig. 4(a)).
  *
  * Gripper frame: origin at the centre of the palm's front face, where the fingers are
  * mounted; z is the approach axis (palm towards fingertips), y the closing axis, x = y × z.
@@ -148,7 +148,7 @@ public:
   void setOpeningMax (float q_open) { opening_max_ = q_open; }
 
   // ---------------------------------------------------------------------- IO
-  /** \brief The gripper as the JSON object of DESIGN.md:
+  /** \brief The gripper as the JSON object of docs/envelope_json.md:
    * {"name", "palm": {"center", "size"}, "finger": {"base", "length", "width",
    * "thickness"}, "q_open"}. */
   std::string toJson (int indent = 2) const;

@@ -12,7 +12,7 @@ namespace grasp_envelope
 namespace embree
 {
 
-/** \brief Deleters so Embree handles live in std smart pointers (STYLE.md: RAII owners). */
+/** \brief Deleters so Embree handles live in std smart pointers. */
 struct DeviceDeleter
 {
   void operator() (RTCDevice d) const

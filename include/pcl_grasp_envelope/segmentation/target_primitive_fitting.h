@@ -19,7 +19,7 @@ namespace pcl
 /** \brief A cylinder or sphere fitted to (or set by hand for) a target object: the primitive
  * pose that GraspEnvelopeEstimation centres its sample grid on.
  *
- * The pose follows DESIGN.md: origin at the object centre, z along the cylinder axis (up for
+ * The pose follows docs/architecture.md: origin at the object centre, z along the cylinder axis (up for
  * the sphere), in the frame of the input points (the map frame, metres).
  */
 struct TargetPrimitive
@@ -52,8 +52,7 @@ Eigen::Isometry3f makePrimitivePose (const Eigen::Vector3f& center, const Eigen:
  * insensitive. \return false when the class says nothing (fit both, choose by residual). */
 bool shapeForClass (const std::string& class_name, PrimitiveShape& shape);
 
-/** \brief Fits a cylinder or a sphere to the surface points of one object instance (item 4
- * of the semantic-map issue): the target primitive of the grasp envelope (paper Sec. III-A,
+/** \brief Fits a cylinder or a sphere to the surface points of one object instance: the target primitive of the grasp envelope (paper Sec. III-A,
  * where the pose was set by hand).
  *
  * Cylinder: the axis is taken from a prior (default: the map's up vector, right for objects

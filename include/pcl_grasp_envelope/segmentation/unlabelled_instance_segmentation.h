@@ -27,7 +27,7 @@ struct InstanceSegmentation
   std::vector<pcl::PointIndices> clusters;
 };
 
-/** \brief Object instances from a cloud without labels (item 3 of the semantic-map issue):
+/** \brief Object instances from a cloud without labels :
  * removes the supporting planes with pcl::SACSegmentation (RANSAC plane, or a plane
  * perpendicular to the up vector when one is given) and splits what remains with
  * pcl::EuclideanClusterExtraction.

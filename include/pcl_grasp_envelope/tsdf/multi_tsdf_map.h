@@ -93,7 +93,7 @@ struct FrameAssociation
 };
 
 /** \brief A semantic map: a coarse background SparseTSDFVolume plus one fine SparseTSDFVolume per object
- * instance (DESIGN.md: MultiTSDFMap; STYLE.md: submaps as objects, a thin container).
+ * instance (submaps as objects in a thin container).
  *
  * Integration (setInputCloud / setInputLabels, setIntrinsics, setSensorPose, integrate):
  * each labelled pixel goes to its instance's map (through a crop of the image around the

@@ -13,7 +13,7 @@ namespace pcl
 /** \brief The three solids of one gripper posture as drawn by the viewer: the palm box and the
  * two finger boxes at one opening, in the map frame (metres).
  *
- * Built from the idealized gripper of DESIGN.md ("gripper solids"): the boxes are exactly
+ * Built from the idealized gripper of docs/architecture.md ("gripper solids"): the boxes are exactly
  * GripperModel::palmBox() / fingerBox(±1, q) moved by the posture's map pose, so what the
  * viewer shows is what the collision check used. */
 struct GripperGlyph
