@@ -73,12 +73,18 @@ checkPosture (const OracleGripper& g, const Eigen::Isometry3f& gripper_to_map, f
     const Eigen::Vector3f p = map_to_gripper * points[i];
     if (!p.allFinite () || p.norm () > reach)
       continue;
-    near.push_back (p);
-    near_target.push_back (i < is_target.size () ? is_target[i] : 0);
     if (palmHolds (g, p))
       ++v.palm_points;
     if (fingersHold (g, q_mid, p))
       ++v.finger_points;
+    // A finger at any opening stays within L + t/2 of its base and within w/2 of x = 0.
+    const float swing = g.finger_length + 0.5f * g.finger_thickness + contact_tolerance;
+    const Eigen::Vector2f yz_plus (p.y () - g.finger_base, p.z ()), yz_minus (p.y () + g.finger_base, p.z ());
+    if (std::abs (p.x ()) > 0.5f * g.finger_width + contact_tolerance
+        || (yz_plus.norm () > swing && yz_minus.norm () > swing))
+      continue;
+    near.push_back (p);
+    near_target.push_back (i < is_target.size () ? is_target[i] : 0);
   }
   const int steps = std::max (1, static_cast<int> (std::ceil (q_mid / opening_step)));
   for (int s = 0; s <= steps; ++s)

@@ -31,7 +31,8 @@ namespace
 {
 
 void
-sampleMesh (const std::string& path, float spacing, std::vector<Eigen::Vector3f>& out)
+sampleMesh (const std::string& path, float spacing, const Eigen::AlignedBox3f& region,
+            std::vector<Eigen::Vector3f>& out)
 {
   pcl::PolygonMesh mesh;
   if (pcl::io::loadPLYFile (path, mesh) < 0)
@@ -41,14 +42,32 @@ sampleMesh (const std::string& path, float spacing, std::vector<Eigen::Vector3f>
   for (const auto& poly : mesh.polygons)
     for (std::size_t k = 1; k + 1 < poly.vertices.size (); ++k)
     {
-      const Eigen::Vector3f a = v[poly.vertices[0]].getVector3fMap (),
-                            b = v[poly.vertices[k]].getVector3fMap (),
-                            c = v[poly.vertices[k + 1]].getVector3fMap ();
-      const int n
-        = std::max (1, static_cast<int> (std::ceil (std::max ((b - a).norm (), (c - a).norm ()) / spacing)));
-      for (int i = 0; i <= n; ++i)
-        for (int j = 0; i + j <= n; ++j)
-          out.push_back (a + (b - a) * (static_cast<float> (i) / n) + (c - a) * (static_cast<float> (j) / n));
+      Eigen::Vector3f p0 = v[poly.vertices[0]].getVector3fMap (), p1 = v[poly.vertices[k]].getVector3fMap (),
+                      apex = v[poly.vertices[k + 1]].getVector3fMap ();
+      Eigen::AlignedBox3f box;
+      box.extend (p0).extend (p1).extend (apex);
+      if (!box.intersects (region))
+        continue;
+      // rows parallel to the longest edge, about one spacing apart in both directions
+      if ((apex - p1).norm () > (p1 - p0).norm ())
+        std::swap (p0, apex);
+      if ((p0 - apex).norm () > (p1 - p0).norm ())
+        std::swap (p1, apex);
+      const Eigen::Vector3f base = p1 - p0;
+      const float height = base.norm () > 0.f ? base.cross (apex - p0).norm () / base.norm () : 0.f;
+      const int rows = std::max (1, static_cast<int> (std::ceil (height / spacing)));
+      for (int r = 0; r <= rows; ++r)
+      {
+        const float t = static_cast<float> (r) / rows;
+        const Eigen::Vector3f from = p0 + t * (apex - p0), to = p1 + t * (apex - p1);
+        const int n = std::max (1, static_cast<int> (std::ceil ((to - from).norm () / spacing)));
+        for (int i = 0; i <= n; ++i)
+        {
+          const Eigen::Vector3f p = from + (to - from) * (static_cast<float> (i) / n);
+          if (region.contains (p))
+            out.push_back (p);
+        }
+      }
     }
 }
 
@@ -94,6 +113,20 @@ main (int argc, char** argv)
   const nlohmann::json doc = nlohmann::json::parse (in);
   const auto g = pcl_ge_test::OracleGripper::fromJsonText (doc.at ("gripper").dump ());
 
+  // Only points a posture can reach matter: keep those near the postures' positions.
+  Eigen::AlignedBox3f region;
+  {
+    Eigen::AlignedBox3f reach;
+    for (const auto& env : doc.at ("envelopes"))
+      for (const auto& s : env.at ("samples"))
+        reach.extend (Eigen::Vector3f (s.at ("pose")[0].get<float> (), s.at ("pose")[1].get<float> (),
+                                       s.at ("pose")[2].get<float> ()));
+    const float r = g.palm_size.norm () + g.palm_center.norm () + g.finger_base + g.finger_length
+                    + g.finger_width + g.finger_thickness + tolerance;
+    reach.min ().array () -= r;
+    reach.max ().array () += r;
+    region = reach;
+  }
   std::vector<Eigen::Vector3f> points;
   std::vector<std::uint8_t> is_target;
   if (!pcd.empty ())
@@ -102,7 +135,8 @@ main (int argc, char** argv)
     if (pcl::io::loadPCDFile (pcd, cloud) < 0)
       return 1;
     for (const auto& p : cloud)
-      if (std::isfinite (p.x) && std::isfinite (p.y) && std::isfinite (p.z))
+      if (std::isfinite (p.x) && std::isfinite (p.y) && std::isfinite (p.z)
+          && region.contains (p.getVector3fMap ()))
       {
         points.push_back (p.getVector3fMap ());
         is_target.push_back (p.label / divisor == target_label ? 1 : 0);
@@ -115,10 +149,10 @@ main (int argc, char** argv)
     {
       const std::string n = e.path ().filename ().string ();
       if (n.rfind ("object-", 0) == 0 && e.path ().extension () == ".ply")
-        sampleMesh (e.path ().string (), spacing,
+        sampleMesh (e.path ().string (), spacing, region,
                     n == "object-" + std::to_string (target_id) + ".ply" ? target : objects);
     }
-    sampleMesh ((fs::path (gt_dir) / "scene_mesh.ply").string (), spacing, scene);
+    sampleMesh ((fs::path (gt_dir) / "scene_mesh.ply").string (), spacing, region, scene);
     // scene_mesh.ply holds objects and background: keep as background what no object mesh covers
     pcl::PointCloud<pcl::PointXYZ>::Ptr objs (new pcl::PointCloud<pcl::PointXYZ>);
     for (const auto* set : {&target, &objects})
@@ -137,6 +171,15 @@ main (int argc, char** argv)
           || d2[0] > spacing * spacing)
         points.push_back (p), is_target.push_back (0);
   }
+  pcl::PointCloud<pcl::PointXYZ>::Ptr all (new pcl::PointCloud<pcl::PointXYZ>);
+  for (const auto& p : points)
+    all->push_back ({p.x (), p.y (), p.z ()});
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree_all;
+  tree_all.setInputCloud (all);
+  const float reach_radius = g.palm_size.norm () + g.palm_center.norm () + g.finger_base + g.finger_length
+                             + g.finger_width + g.finger_thickness + tolerance;
+  std::vector<int> found;
+  std::vector<float> found_d2;
   std::size_t total = 0, palm = 0, finger = 0, no_contact = 0, obstacle_first = 0;
   for (const auto& env : doc.at ("envelopes"))
   {
@@ -150,8 +193,15 @@ main (int argc, char** argv)
         = Eigen::Quaternionf (v[6].get<float> (), v[3].get<float> (), v[4].get<float> (), v[5].get<float> ())
             .normalized ()
             .toRotationMatrix ();
+      // the points within the gripper's reach of this posture
+      std::vector<Eigen::Vector3f> near;
+      std::vector<std::uint8_t> near_target;
+      tree_all.radiusSearch (pcl::PointXYZ (v[0].get<float> (), v[1].get<float> (), v[2].get<float> ()),
+                             reach_radius, found, found_d2);
+      for (const int k : found)
+        near.push_back (points[k]), near_target.push_back (is_target[k]);
       const auto verdict = pcl_ge_test::checkPosture (
-        g, pose, s.at ("q_min").get<float> (), s.at ("q_max").get<float> (), points, is_target, tolerance);
+        g, pose, s.at ("q_min").get<float> (), s.at ("q_max").get<float> (), near, near_target, tolerance);
       ++n;
       np += verdict.palm_points > 0;
       nf += verdict.finger_points > 0;
