@@ -86,7 +86,7 @@ main (int argc, char** argv)
     "pcl_ge_fuse (--pcd-dir DIR | --depth-dir DIR --intrinsics FX FY CX CY [--depth-scale S]) -o PREFIX "
     "[options]\n"
     "Fuses a recorded depth sequence into a block-sparse TSDF volume and writes PREFIX.tsdf (the volume,\n"
-    "loadable with pcl::SparseTSDFVolume::load) and PREFIX.ply (its marching-cubes mesh with normals).\n"
+    "loadable with pcl::SparseTSDFVolume::load()) and PREFIX.ply (its marching-cubes mesh with normals).\n"
     "Frames: the organized *.pcd files of a directory, or its 16-bit depth PNGs (*.depth.png, else *.png),\n"
     "in name order. Poses (camera-to-map): a TUM file (--poses: `timestamp tx ty tz qx qy qz qw`, one line\n"
     "per frame file), else per-frame 4 x 4 matrices beside the frames (frame-N.depth.png + "
@@ -249,18 +249,18 @@ main (int argc, char** argv)
     const double ms = msSince (t0);
     if (!ok)
     {
-      // integrate() has printed the reason (PCL_ERROR). A frame without depth in range is
-      // skipped; anything else (the memory budget, out of memory) ends the run unwritten.
+      // A frame without depth in range is skipped; anything else (the memory budget, out of
+      // memory) ends the run unwritten. Either way the volume says why.
       std::size_t in_range = 0;
       for (const auto& p : frame.cloud->points)
         in_range += std::isfinite (p.z) && p.z >= min_depth && p.z <= max_depth;
       if (in_range > 0)
         return fail ("frame " + frame.source_path + " could not be fused"
                      + (parameters.memory_budget_bytes > 0
-                          ? " within the memory budget of " + std::to_string (budget_mb) + " MiB"
+                          ? " within the memory budget of " + std::to_string (budget_mb) + " MiB (--memory-budget-mb)"
                           : std::string ())
-                     + " (see the error above); nothing written");
-      std::cerr << "pcl_ge_fuse: skipped frame " << frame.source_path << " (no depth in range)\n";
+                     + ": " + volume->getLastError () + "; nothing written");
+      std::cerr << "pcl_ge_fuse: skipped frame " << frame.source_path << ": " << volume->getLastError () << "\n";
       ++skipped;
     }
     else
@@ -285,9 +285,10 @@ main (int argc, char** argv)
 
   const std::string volume_path = prefix + ".tsdf", mesh_path = prefix + ".ply";
   if (!volume->save (volume_path))
-    return fail ("cannot write " + volume_path);
-  if (!pcl::saveMesh (mesh_path, mesh))
-    return fail ("cannot write " + mesh_path);
+    return fail (volume->getLastError ());
+  std::string mesh_error;
+  if (!pcl::saveMesh (mesh_path, mesh, &mesh_error))
+    return fail (mesh_error);
 
   std::vector<float> median_frame (per_frame_ms.begin (), per_frame_ms.end ());
   std::cout << std::fixed << std::setprecision (2) << "fused " << fused << " of " << n << " frames ("

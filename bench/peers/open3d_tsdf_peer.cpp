@@ -4,7 +4,7 @@
 
 #include <open3d/camera/PinholeCameraIntrinsic.h>
 #include <open3d/geometry/Image.h>
-#include <open3d/geometry/IndexedTriangleMesh.h>
+#include <open3d/geometry/TriangleMesh.h>
 #include <open3d/geometry/RGBDImage.h>
 #include <open3d/pipelines/integration/ScalableTSDFVolume.h>
 #include <open3d/pipelines/integration/UniformTSDFVolume.h>
@@ -17,7 +17,7 @@ namespace o3i = open3d::pipelines::integration;
 class Peer : public pcl_ge_bench::Open3DTSDFPeer
 {
 public:
-  explicit Peer (std::unique_ptr<o3i::SparseTSDFVolume> volume) : volume_ (std::move (volume)) {}
+  explicit Peer (std::unique_ptr<o3i::TSDFVolume> volume) : volume_ (std::move (volume)) {}
 
   void setFrame (const std::uint16_t* depth, int width, int height, double depth_scale,
                  double max_depth) override
@@ -47,7 +47,7 @@ public:
   std::size_t meshVertices () override { return volume_->ExtractTriangleMesh ()->vertices_.size (); }
 
 private:
-  std::unique_ptr<o3i::SparseTSDFVolume> volume_;
+  std::unique_ptr<o3i::TSDFVolume> volume_;
   std::shared_ptr<open3d::geometry::RGBDImage> image_;
   int width_ = 0, height_ = 0;
 };
@@ -58,7 +58,7 @@ std::unique_ptr<pcl_ge_bench::Open3DTSDFPeer>
 pcl_ge_bench::Open3DTSDFPeer::scalable (double voxel, double truncation)
 {
   return std::make_unique<Peer> (
-    std::make_unique<o3i::ScalableTSDFVolume> (voxel, truncation, o3i::SparseTSDFVolumeColorType::NoColor));
+    std::make_unique<o3i::ScalableTSDFVolume> (voxel, truncation, o3i::TSDFVolumeColorType::NoColor));
 }
 
 std::unique_ptr<pcl_ge_bench::Open3DTSDFPeer>
@@ -66,6 +66,6 @@ pcl_ge_bench::Open3DTSDFPeer::uniform (double voxel, double truncation, int reso
                                        const double origin[3])
 {
   return std::make_unique<Peer> (std::make_unique<o3i::UniformTSDFVolume> (
-    voxel * resolution, resolution, truncation, o3i::SparseTSDFVolumeColorType::NoColor,
+    voxel * resolution, resolution, truncation, o3i::TSDFVolumeColorType::NoColor,
     Eigen::Vector3d (origin[0], origin[1], origin[2])));
 }

@@ -1,3 +1,4 @@
+#include <pcl_grasp_envelope/common/instance_palette.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope_estimation.h>
 #include <pcl_grasp_envelope/envelope/point_cloud_occupancy_source.h>
 #include <pcl_grasp_envelope/pipeline/grasp_envelope_pipeline.h>
@@ -13,6 +14,7 @@
 #include <pcl/filters/voxel_grid.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -33,18 +35,11 @@ millisecondsSince (Clock::time_point start)
   return std::chrono::duration<double, std::milli> (Clock::now () - start).count ();
 }
 
-/** A shared_ptr that does not own: for handing a volume owned by a MultiTSDFMap to TSDFMesher
- * while the map outlives the mesher. */
-pcl::SparseTSDFVolume::ConstPtr
-borrow (const pcl::SparseTSDFVolume& volume)
-{
-  return pcl::SparseTSDFVolume::ConstPtr (&volume, [] (const pcl::SparseTSDFVolume*) {});
-}
-
 /** Appends the welded mesh of \a volume to the vertex cloud / polygons with \a label and \a rgb. */
 void
-appendMesh (const pcl::SparseTSDFVolume::ConstPtr& volume, std::uint32_t label, const Eigen::Vector3i& rgb,
-            pcl::PointCloud<pcl::PointXYZRGBL>& vertices, std::vector<pcl::Vertices>& polygons)
+appendMesh (const pcl::SparseTSDFVolume::ConstPtr& volume, std::uint32_t label,
+            const std::array<std::uint8_t, 3>& rgb, pcl::PointCloud<pcl::PointXYZRGBL>& vertices,
+            std::vector<pcl::Vertices>& polygons)
 {
   pcl::TSDFMesher mesher;
   mesher.setInputVolume (volume);
@@ -59,9 +54,9 @@ appendMesh (const pcl::SparseTSDFVolume::ConstPtr& volume, std::uint32_t label, 
     q.x = p.x ();
     q.y = p.y ();
     q.z = p.z ();
-    q.r = static_cast<std::uint8_t> (rgb.x ());
-    q.g = static_cast<std::uint8_t> (rgb.y ());
-    q.b = static_cast<std::uint8_t> (rgb.z ());
+    q.r = rgb[0];
+    q.g = rgb[1];
+    q.b = rgb[2];
     q.a = 255;
     q.label = label;
     vertices.push_back (q);
@@ -347,7 +342,7 @@ pcl::GraspEnvelopePipeline::compute (FrameSource& source, GraspEnvelopePipelineR
     {
       ++skipped;
       if (first_skip.empty ())
-        first_skip = frame.source_path;
+        first_skip = frame.source_path + ": " + (multi ? multi->getLastError () : volume->getLastError ());
     }
     if (progress_)
       progress_ (result.num_frames, source.size ());
@@ -358,7 +353,7 @@ pcl::GraspEnvelopePipeline::compute (FrameSource& source, GraspEnvelopePipelineR
     return fail ("no frames: " + source.describe () + " delivered none");
   if (fused == 0)
     return fail ("none of the " + std::to_string (result.num_frames) + " frames of " + source.describe ()
-                 + " could be fused (e.g. " + first_skip + ": no valid depth in range or bad intrinsics)");
+                 + " could be fused (e.g. " + first_skip + ")");
   if (skipped > 0)
     PCL_WARN ("[pcl::GraspEnvelopePipeline] %zu of %zu frames could not be fused (first: %s)\n", skipped,
               result.num_frames, first_skip.c_str ());
@@ -370,13 +365,12 @@ pcl::GraspEnvelopePipeline::compute (FrameSource& source, GraspEnvelopePipelineR
     std::vector<pcl::Vertices> polygons;
     if (multi)
     {
-      appendMesh (borrow (multi->getBackground ()), 0, MultiTSDFMap::instanceColor (0), vertices, polygons);
+      appendMesh (multi->getBackgroundVolume (), 0, pcl::instanceColor (0), vertices, polygons);
       for (const std::uint32_t id : multi->getInstanceIds ())
-        appendMesh (multi->getInstance (id)->volume, id, MultiTSDFMap::instanceColor (id), vertices,
-                    polygons);
+        appendMesh (multi->getInstance (id)->volume, id, pcl::instanceColor (id), vertices, polygons);
     }
     else
-      appendMesh (volume, 0, Eigen::Vector3i (170, 170, 170), vertices, polygons);
+      appendMesh (volume, 0, {170, 170, 170}, vertices, polygons);
     result.mesh.reset (new pcl::PolygonMesh);
     pcl::toPCLPointCloud2 (vertices, result.mesh->cloud);
     result.mesh->polygons = std::move (polygons);

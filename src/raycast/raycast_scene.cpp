@@ -195,9 +195,9 @@ void
 pcl::RaycastScene::castCamera (const CameraIntrinsics& k, const Eigen::Isometry3f& camera_to_map,
                                std::vector<RaycastScene::Hit>& hits, float max_depth) const
 {
-  std::string why;
-  if (!k.isValid (&why))
-    throw pcl::BadArgumentException ("RaycastScene::castCamera: " + why, __FILE__, __func__, __LINE__);
+  std::string error;
+  if (!k.isValid (&error))
+    throw pcl::BadArgumentException ("RaycastScene::castCamera: " + error, __FILE__, __func__, __LINE__);
   if (!committed_)
     throw pcl::PCLException ("RaycastScene: commit() the scene before casting rays", __FILE__, __func__,
                              __LINE__);
@@ -219,9 +219,9 @@ pcl::RaycastScene::castCameraImages (const CameraIntrinsics& k, const Eigen::Iso
                                      std::vector<float>& depth, std::vector<float>* normals,
                                      std::vector<std::uint32_t>* user_ids, float max_depth) const
 {
-  std::string why;
-  if (!k.isValid (&why))
-    throw pcl::BadArgumentException ("RaycastScene::castCameraImages: " + why, __FILE__, __func__, __LINE__);
+  std::string error;
+  if (!k.isValid (&error))
+    throw pcl::BadArgumentException ("RaycastScene::castCameraImages: " + error, __FILE__, __func__, __LINE__);
   if (!committed_)
     throw pcl::PCLException ("RaycastScene: commit() the scene before casting rays", __FILE__, __func__,
                              __LINE__);

@@ -1,70 +1,34 @@
-#include <pcl_grasp_envelope/common/pose_utils.h>
+#include <pcl_grasp_envelope/common/cell_key.h>
+#include <pcl_grasp_envelope/common/error.h>
 #include <pcl_grasp_envelope/tsdf/impl/multi_tsdf_map.hpp>
+#include <pcl_grasp_envelope/tsdf/instance_label_renderer.h>
 #include <pcl_grasp_envelope/tsdf/multi_tsdf_map.h>
-#include <pcl_grasp_envelope/tsdf/surface_raycaster.h>
-#include <pcl_grasp_envelope/tsdf/tsdf_mesher.h>
+#include <pcl_grasp_envelope/tsdf/multi_tsdf_map_io.h>
+#include <pcl_grasp_envelope/tsdf/segment_association.h>
 
 #include <pcl/console/print.h>
-#include <pcl/conversions.h>
 #include <pcl/exceptions.h>
-#include <pcl/io/pcd_io.h>
-#include <pcl/io/ply_io.h>
 
-#include <nlohmann/json.hpp>
 #include <tsl/robin_map.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <limits>
 #include <omp.h>
-#include <sstream>
-#include <tuple>
-
-#include "sparse_tsdf_volume_impl.h" // grasp_envelope::detail::KeyHash
 
 namespace
 {
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN ();
-constexpr const char* kFormat = "pcl_grasp_envelope/multi_tsdf_map/1";
 
+// Structure versions are unique over all maps, so that a cache keyed on one never mistakes
+// another map (or a map after swap()) for the one it was built from.
 std::uint64_t
-packCell (const Eigen::Vector3i& c)
+newStructureVersion ()
 {
-  constexpr std::int64_t off = 1 << 20;
-  return (static_cast<std::uint64_t> (c.x () + off) & 0x1fffff)
-         | ((static_cast<std::uint64_t> (c.y () + off) & 0x1fffff) << 21)
-         | ((static_cast<std::uint64_t> (c.z () + off) & 0x1fffff) << 42);
-}
-
-nlohmann::json
-volumeParametersToJson (const pcl::SparseTSDFVolumeParameters& p)
-{
-  return {{"voxel_size", p.voxel_size},
-          {"truncation_distance", p.truncation_distance},
-          {"max_weight", p.max_weight},
-          {"use_color", p.use_color},
-          {"depth_weighting", p.depth_weighting},
-          {"min_depth", p.min_depth},
-          {"max_depth", p.max_depth},
-          {"track_free_space", p.track_free_space}};
-}
-
-pcl::SparseTSDFVolumeParameters
-volumeParametersFromJson (const nlohmann::json& j)
-{
-  pcl::SparseTSDFVolumeParameters p;
-  p.voxel_size = j.at ("voxel_size").get<float> ();
-  p.truncation_distance = j.at ("truncation_distance").get<float> ();
-  p.max_weight = j.at ("max_weight").get<float> ();
-  p.use_color = j.at ("use_color").get<bool> ();
-  p.depth_weighting = j.at ("depth_weighting").get<bool> ();
-  p.min_depth = j.at ("min_depth").get<float> ();
-  p.max_depth = j.at ("max_depth").get<float> ();
-  p.track_free_space = j.at ("track_free_space").get<bool> ();
-  return p;
+  static std::atomic<std::uint64_t> counter{0};
+  return ++counter;
 }
 
 } // namespace
@@ -82,17 +46,8 @@ pcl::ObjectInstance::classLabel () const
 }
 
 // ------------------------------------------------------------------------- construction
-struct pcl::MultiTSDFMap::PreparedFrame
-{
-  CameraIntrinsics k;
-  Eigen::Isometry3f camera_to_map;
-  int width = 0, height = 0;
-  const float* depth = nullptr; // metres, NaN = none
-  const std::uint32_t* labels = nullptr;
-  std::map<std::uint32_t, std::vector<int>> segments; // label → pixels with depth
-};
-
-pcl::MultiTSDFMap::MultiTSDFMap (const Parameters& parameters) : parameters_ (parameters)
+pcl::MultiTSDFMap::MultiTSDFMap (const Parameters& parameters) :
+  parameters_ (parameters), structure_version_ (newStructureVersion ())
 {
   auto bad = [] (const std::string& what)
   { throw pcl::BadArgumentException ("MultiTSDFMap: " + what, __FILE__, "MultiTSDFMap", __LINE__); };
@@ -106,15 +61,19 @@ pcl::MultiTSDFMap::MultiTSDFMap (const Parameters& parameters) : parameters_ (pa
 
 pcl::MultiTSDFMap::~MultiTSDFMap () = default;
 
-void
-pcl::MultiTSDFMap::setInputLabels (const std::vector<std::uint32_t>& labels, int width, int height)
+bool
+pcl::MultiTSDFMap::fail (const char* where, const std::string& message) const
 {
-  input_labels_ = labels;
-  labels_width_ = width;
-  labels_height_ = height;
-  has_labels_ = true;
+  return grasp_envelope::reportError (where, message, &last_error_);
 }
 
+void
+pcl::MultiTSDFMap::mapsChanged ()
+{
+  structure_version_ = newStructureVersion ();
+}
+
+// ---------------------------------------------------------------------------- instances
 std::vector<std::uint32_t>
 pcl::MultiTSDFMap::getInstanceIds () const
 {
@@ -142,7 +101,7 @@ pcl::MultiTSDFMap::removeInstance (std::uint32_t id)
     std::lock_guard<std::mutex> lock (bounds_mutex_);
     bounds_cache_.erase (id);
   }
-  ++structure_version_;
+  mapsChanged ();
   return true;
 }
 
@@ -159,193 +118,171 @@ pcl::MultiTSDFMap::createInstance (std::uint32_t id)
   instance->volume = std::make_shared<SparseTSDFVolume> (p);
   instances_[id] = instance;
   next_id_ = std::max (next_id_, id + 1);
-  ++structure_version_;
+  mapsChanged ();
   return instance;
 }
 
-// ---------------------------------------------------------------------------- integration
 bool
-pcl::MultiTSDFMap::prepareFrame (PreparedFrame& f, std::string& why) const
+pcl::MultiTSDFMap::addInstance (const ObjectInstance::Ptr& instance)
 {
-  if (!has_input_)
-  {
-    why = "no input: call setInputCloud() first";
-    return false;
-  }
-  if (!input_organized_)
-  {
-    why = "the input cloud is not organized (" + std::to_string (input_width_) + " x "
-          + std::to_string (input_height_) + "); projective integration needs an organized cloud";
-    return false;
-  }
-  if (!has_labels_)
-  {
-    why = std::string (
-            "labels absent: the cloud type has no label field and no setInputLabels() was given (mode ")
-          + (parameters_.label_mode == InstanceLabelMode::CONSISTENT_IDS ? "consistent ids"
-                                                                         : "per-frame segments")
-          + " needs labels)";
-    return false;
-  }
-  if (labels_width_ != input_width_ || labels_height_ != input_height_
-      || input_labels_.size () != static_cast<std::size_t> (input_width_) * input_height_)
-  {
-    why = "label image is " + std::to_string (labels_width_) + " x " + std::to_string (labels_height_) + " ("
-          + std::to_string (input_labels_.size ()) + " labels) but the cloud is "
-          + std::to_string (input_width_) + " x " + std::to_string (input_height_);
-    return false;
-  }
-  if (has_intrinsics_)
-    f.k = intrinsics_;
-  else if (has_estimated_intrinsics_)
-    f.k = estimated_intrinsics_;
-  else
-  {
-    why = "no intrinsics given and they could not be estimated from the cloud";
-    return false;
-  }
-  if (!grasp_envelope::detail::checkProjection (f.k, input_width_, input_height_, pose_, why))
-    return false;
-  f.camera_to_map = pose_;
-  f.width = input_width_;
-  f.height = input_height_;
-  f.depth = input_depth_.data ();
-  f.labels = input_labels_.data ();
-  const std::size_t n = input_depth_.size ();
-  std::size_t valid = 0;
-  for (std::size_t i = 0; i < n; ++i)
-  {
-    const float d = input_depth_[i];
-    if (!(d > 0.f))
-      continue;
-    ++valid;
-    if (input_labels_[i] != parameters_.background_label)
-      f.segments[input_labels_[i]].push_back (static_cast<int> (i));
-  }
-  if (valid == 0)
-  {
-    why = "the frame has no valid depth (empty or all-NaN)";
-    return false;
-  }
+  constexpr const char* kWhere = "pcl::MultiTSDFMap::addInstance";
+  if (!instance || !instance->volume)
+    return fail (kWhere, "the instance has no volume");
+  if (instance->id == 0 || instances_.count (instance->id))
+    return fail (kWhere, "instance id " + std::to_string (instance->id) + " is zero or taken");
+  if (std::abs (instance->volume->getVoxelSize () - parameters_.instance.voxel_size) > 1e-7f)
+    return fail (kWhere, "instance " + std::to_string (instance->id) + " has voxel size "
+                           + std::to_string (instance->volume->getVoxelSize ())
+                           + " m but the map's instances have " + std::to_string (parameters_.instance.voxel_size)
+                           + " m");
+  instances_[instance->id] = instance;
+  next_id_ = std::max (next_id_, instance->id + 1);
+  mapsChanged ();
+  last_error_.clear ();
+  return true;
+}
+
+bool
+pcl::MultiTSDFMap::setBackground (const SparseTSDFVolume::Ptr& background)
+{
+  constexpr const char* kWhere = "pcl::MultiTSDFMap::setBackground";
+  if (!background)
+    return fail (kWhere, "the background volume is null");
+  if (std::abs (background->getVoxelSize () - parameters_.background.voxel_size) > 1e-7f)
+    return fail (kWhere, "the background volume has voxel size " + std::to_string (background->getVoxelSize ())
+                           + " m but the map's background has " + std::to_string (parameters_.background.voxel_size)
+                           + " m");
+  background_ = background;
+  mapsChanged ();
+  last_error_.clear ();
   return true;
 }
 
 void
-pcl::MultiTSDFMap::associateSegments (const PreparedFrame& f, FrameAssociation& a)
+pcl::MultiTSDFMap::setNextInstanceId (std::uint32_t id)
 {
-  const bool consistent = parameters_.label_mode == InstanceLabelMode::CONSISTENT_IDS;
-  std::vector<std::uint32_t> unmatched;
-  if (consistent)
+  next_id_ = std::max (id, instances_.empty () ? 1u : instances_.rbegin ()->first + 1);
+}
+
+void
+pcl::MultiTSDFMap::swap (MultiTSDFMap& other)
+{
+  if (&other == this)
+    return;
+  std::swap (parameters_, other.parameters_);
+  std::swap (background_, other.background_);
+  std::swap (instances_, other.instances_);
+  std::swap (next_id_, other.next_id_);
+  std::swap (target_id_, other.target_id_);
+  std::swap (association_, other.association_);
+  mapsChanged ();
+  other.mapsChanged ();
   {
-    for (const auto& [label, pixels] : f.segments)
-    {
-      if (label != 0 && instances_.count (label))
-        a.segment_to_instance[label] = label;
-      else
-        unmatched.push_back (label);
-    }
+    std::lock_guard<std::mutex> lock (bounds_mutex_);
+    bounds_cache_.clear ();
   }
-  else
-  {
-    // Sec. "labels in": overlap with the label image the current maps raycast into the view.
-    std::vector<std::uint32_t> rendered;
-    std::vector<float> rendered_depth;
-    if (!instances_.empty ())
-      renderLabels (f.k, f.camera_to_map, rendered, &rendered_depth);
-    std::map<std::uint32_t, std::size_t> rendered_area;
-    for (const std::uint32_t r : rendered)
-      if (r != 0)
-        ++rendered_area[r];
-    std::vector<std::tuple<float, std::uint32_t, std::uint32_t>> candidates; // IoU, segment, instance
-    for (const auto& [label, pixels] : f.segments)
-    {
-      std::map<std::uint32_t, std::size_t> overlap;
-      if (!rendered.empty ())
-        for (const int i : pixels)
-        {
-          const std::uint32_t r = rendered[i];
-          if (r != 0 && std::abs (rendered_depth[i] - f.depth[i]) <= parameters_.association_depth_tolerance)
-            ++overlap[r];
-        }
-      for (const auto& [instance, common] : overlap)
-      {
-        const float iou = static_cast<float> (common)
-                          / static_cast<float> (pixels.size () + rendered_area[instance] - common);
-        if (iou >= parameters_.min_association_iou)
-          candidates.emplace_back (iou, label, instance);
-      }
-    }
-    // Greedy one-to-one matching, best overlaps first.
-    std::sort (candidates.begin (), candidates.end (),
-               [] (const auto& x, const auto& y) { return std::get<0> (x) > std::get<0> (y); });
-    std::map<std::uint32_t, bool> instance_taken;
-    for (const auto& [iou, label, instance] : candidates)
-      if (!a.segment_to_instance.count (label) && !instance_taken[instance])
-      {
-        a.segment_to_instance[label] = instance;
-        a.segment_iou[label] = iou;
-        instance_taken[instance] = true;
-      }
-    for (const auto& entry : f.segments)
-      if (!a.segment_to_instance.count (entry.first))
-        unmatched.push_back (entry.first);
-  }
-  for (const std::uint32_t label : unmatched)
-  {
-    if (f.segments.at (label).size () < parameters_.min_segment_pixels || (consistent && label == 0))
-    {
-      a.ignored_segments.push_back (label);
-      continue;
-    }
-    const std::uint32_t id = consistent ? label : next_id_;
-    a.segment_to_instance[label] = id;
-    a.new_instances.push_back (id);
-    if (!consistent)
-      ++next_id_; // reserved now; the instance is created when its first integration succeeds
-  }
+  std::lock_guard<std::mutex> lock (other.bounds_mutex_);
+  other.bounds_cache_.clear ();
+}
+
+std::size_t
+pcl::MultiTSDFMap::memoryUsage () const
+{
+  std::size_t bytes = background_->memoryUsage ();
+  for (const auto& entry : instances_)
+    bytes += entry.second->volume->memoryUsage ();
+  return bytes;
+}
+
+// ---------------------------------------------------------------------------- integration
+void
+pcl::MultiTSDFMap::setInputLabels (const std::vector<std::uint32_t>& labels, int width, int height)
+{
+  input_.labels = labels;
+  labels_width_ = width;
+  labels_height_ = height;
+  has_labels_ = true;
 }
 
 bool
 pcl::MultiTSDFMap::integrate ()
 {
-  PreparedFrame f;
-  std::string why;
-  if (!prepareFrame (f, why))
-  {
-    PCL_ERROR ("[pcl::MultiTSDFMap::integrate] %s\n", why.c_str ());
-    return false;
-  }
-  FrameAssociation a;
-  associateSegments (f, a);
+  constexpr const char* kWhere = "pcl::MultiTSDFMap::integrate";
+  if (!has_input_)
+    return fail (kWhere, "no input: call setInputCloud() first");
+  if (!input_error_.empty ())
+    return fail (kWhere, input_error_);
+  if (!has_labels_)
+    return fail (kWhere,
+                 std::string ("labels absent: the cloud type has no label field and no setInputLabels() was "
+                              "given (mode ")
+                   + (parameters_.label_mode == InstanceLabelMode::CONSISTENT_IDS ? "consistent ids"
+                                                                                  : "per-frame segments")
+                   + " needs labels)");
+  if (labels_width_ != input_.width || labels_height_ != input_.height
+      || input_.labels.size () != input_.numPixels ())
+    return fail (kWhere, "label image is " + std::to_string (labels_width_) + " × " + std::to_string (labels_height_)
+                           + " (" + std::to_string (input_.labels.size ()) + " labels) but the cloud is "
+                           + std::to_string (input_.width) + " × " + std::to_string (input_.height));
+  if (has_intrinsics_)
+    input_.intrinsics = intrinsics_;
+  else if (has_estimated_intrinsics_)
+    input_.intrinsics = estimated_intrinsics_;
+  else
+    return fail (kWhere, "no intrinsics given and they could not be estimated from the cloud");
+  input_.camera_to_map = pose_;
+  return integrate (input_);
+}
+
+bool
+pcl::MultiTSDFMap::integrate (const ProjectiveFrame& frame)
+{
+  constexpr const char* kWhere = "pcl::MultiTSDFMap::integrate";
+  std::string error;
+  if (!frame.isValid (&error))
+    return fail (kWhere, error);
+  if (frame.labels.empty ())
+    return fail (kWhere, "the frame has no labels (ProjectiveFrame::labels): a MultiTSDFMap needs them");
+  FrameSegments segments;
+  if (collectFrameSegments (frame, parameters_.background_label, segments) == 0)
+    return fail (kWhere, "the frame has no valid depth (empty or all-NaN)");
+  if (!label_renderer_)
+    label_renderer_ = std::make_unique<InstanceLabelRenderer> ();
+  FrameAssociation a = associateSegments (*this, frame, segments, *label_renderer_);
+  // Ids of new instances are taken now, even if their first integration fails below.
+  for (const std::uint32_t id : a.new_instances)
+    next_id_ = std::max (next_id_, id + 1);
 
   // Background: every pixel; object pixels (matched, new or ignored) only carve free space.
-  const std::size_t n = static_cast<std::size_t> (f.width) * f.height;
-  std::vector<std::uint8_t> carve_only (n, 0);
-  for (const auto& entry : f.segments)
+  const std::size_t n = frame.numPixels ();
+  ProjectiveFrame background;
+  background.width = frame.width;
+  background.height = frame.height;
+  background.depth = frame.depth;
+  if (parameters_.background.use_color)
+    background.rgb = frame.rgb;
+  if (frame.carve_only.empty ())
+    background.carve_only.assign (n, 0);
+  else
+    background.carve_only = frame.carve_only;
+  for (const auto& entry : segments)
     for (const int i : entry.second)
-      carve_only[i] = 1;
-  background_->setInputDepthImage (f.depth, f.width, f.height);
-  background_->setInputCarveOnlyMask (std::move (carve_only));
-  background_->setIntrinsics (f.k);
-  background_->setSensorPose (f.camera_to_map);
-  if (!background_->integrate ())
-  {
-    PCL_ERROR ("[pcl::MultiTSDFMap::integrate] the background map rejected the frame (see above)\n");
-    background_->setInputCarveOnlyMask ({});
-    return false;
-  }
-  background_->setInputCarveOnlyMask ({});
+      background.carve_only[i] = 1;
+  background.intrinsics = frame.intrinsics;
+  background.camera_to_map = frame.camera_to_map;
+  if (!background_->integrate (background))
+    return fail (kWhere, "the background map rejected the frame: " + background_->getLastError ());
 
   // Instances: each through a crop of the image around its pixels (exact: pixels outside
   // the crop have no depth for this instance anyway), so small objects cost little. The
   // instance maps are integrated in parallel, one thread each (see createInstance).
-  const Eigen::Matrix3f r = f.camera_to_map.linear ();
-  const Eigen::Vector3f t = f.camera_to_map.translation ();
+  const Eigen::Matrix3f r = frame.camera_to_map.linear ();
+  const Eigen::Vector3f t = frame.camera_to_map.translation ();
+  const bool instance_color = parameters_.instance.use_color && !frame.rgb.empty ();
   struct Job
   {
     std::uint32_t label = 0, id = 0;
-    std::vector<float> crop;
-    CameraIntrinsics k;
+    ProjectiveFrame crop;
     Eigen::AlignedBox3f box;
     ObjectInstance::Ptr instance;
     bool is_new = false, ok = false;
@@ -354,11 +291,11 @@ pcl::MultiTSDFMap::integrate ()
   jobs.reserve (a.segment_to_instance.size ());
   for (const auto& [label, id] : a.segment_to_instance)
   {
-    const std::vector<int>& pixels = f.segments.at (label);
-    int u0 = f.width, v0 = f.height, u1 = -1, v1 = -1;
+    const std::vector<int>& pixels = segments.at (label);
+    int u0 = frame.width, v0 = frame.height, u1 = -1, v1 = -1;
     for (const int i : pixels)
     {
-      const int u = i % f.width, v = i / f.width;
+      const int u = i % frame.width, v = i / frame.width;
       u0 = std::min (u0, u);
       u1 = std::max (u1, u);
       v0 = std::min (v0, v);
@@ -367,19 +304,29 @@ pcl::MultiTSDFMap::integrate ()
     Job job;
     job.label = label;
     job.id = id;
-    const int cw = u1 - u0 + 1, ch = v1 - v0 + 1;
-    job.crop.assign (static_cast<std::size_t> (cw) * ch, kNaN);
+    ProjectiveFrame& crop = job.crop;
+    crop.width = u1 - u0 + 1;
+    crop.height = v1 - v0 + 1;
+    crop.depth.assign (crop.numPixels (), kNaN);
+    if (instance_color)
+      crop.rgb.assign (3 * crop.numPixels (), 0);
     for (const int i : pixels)
     {
-      const int u = i % f.width, v = i / f.width;
-      job.crop[static_cast<std::size_t> (v - v0) * cw + (u - u0)] = f.depth[i];
-      job.box.extend (r * f.k.backProject (static_cast<float> (u), static_cast<float> (v), f.depth[i]) + t);
+      const int u = i % frame.width, v = i / frame.width;
+      const std::size_t c = static_cast<std::size_t> (v - v0) * crop.width + (u - u0);
+      crop.depth[c] = frame.depth[i];
+      if (instance_color)
+        std::copy_n (&frame.rgb[3 * static_cast<std::size_t> (i)], 3, &crop.rgb[3 * c]);
+      job.box.extend (r * frame.intrinsics.backProject (static_cast<float> (u), static_cast<float> (v),
+                                                        frame.depth[i])
+                      + t);
     }
-    job.k = f.k;
-    job.k.cx -= static_cast<float> (u0);
-    job.k.cy -= static_cast<float> (v0);
-    job.k.width = cw;
-    job.k.height = ch;
+    crop.intrinsics = frame.intrinsics;
+    crop.intrinsics.cx -= static_cast<float> (u0);
+    crop.intrinsics.cy -= static_cast<float> (v0);
+    crop.intrinsics.width = crop.width;
+    crop.intrinsics.height = crop.height;
+    crop.camera_to_map = frame.camera_to_map;
     job.is_new = !instances_.count (id);
     job.instance = job.is_new ? createInstance (id) : instances_.at (id);
     jobs.push_back (std::move (job));
@@ -389,24 +336,17 @@ pcl::MultiTSDFMap::integrate ()
     = parameters_.instance.num_threads > 0 ? 1 : std::max (1, std::min (omp_get_max_threads (), num_jobs));
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
   for (int j = 0; j < num_jobs; ++j)
-  {
-    Job& job = jobs[j];
-    SparseTSDFVolume& volume = *job.instance->volume;
-    volume.setInputDepthImage (job.crop.data (), job.k.width, job.k.height);
-    volume.setIntrinsics (job.k);
-    volume.setSensorPose (f.camera_to_map);
-    job.ok = volume.integrate ();
-  }
+    jobs[j].ok = jobs[j].instance->volume->integrate (jobs[j].crop);
   for (const Job& job : jobs)
   {
     if (!job.ok)
     {
-      PCL_WARN ("[pcl::MultiTSDFMap::integrate] instance %u rejected segment %u (see above); skipped\n",
-                job.id, job.label);
+      PCL_WARN ("[pcl::MultiTSDFMap::integrate] instance %u rejected segment %u (%s); skipped\n", job.id,
+                job.label, job.instance->volume->getLastError ().c_str ());
       if (job.is_new)
       {
         instances_.erase (job.id);
-        ++structure_version_;
+        mapsChanged ();
         a.new_instances.erase (std::remove (a.new_instances.begin (), a.new_instances.end (), job.id),
                                a.new_instances.end ());
       }
@@ -414,7 +354,7 @@ pcl::MultiTSDFMap::integrate ()
     }
     ObjectInstance& instance = *job.instance;
     ++instance.observations;
-    instance.observed_pixels += f.segments.at (job.label).size ();
+    instance.observed_pixels += segments.at (job.label).size ();
     instance.point_bounds.extend (job.box);
     const auto cls = segment_classes_.find (job.label);
     if (cls != segment_classes_.end () && !cls->second.empty ())
@@ -424,6 +364,7 @@ pcl::MultiTSDFMap::integrate ()
     it = instances_.count (it->second) ? std::next (it) : a.segment_to_instance.erase (it);
   segment_classes_.clear ();
   association_ = std::move (a);
+  last_error_.clear ();
   return true;
 }
 
@@ -483,10 +424,10 @@ pcl::MultiTSDFMap::getInstanceSurface (std::uint32_t id, pcl::PointCloud<pcl::Po
   const auto it = instances_.find (id);
   if (it == instances_.end ())
   {
-    PCL_ERROR ("[pcl::MultiTSDFMap::getInstanceSurface] no instance with id %u (the map has %zu)\n", id,
-               instances_.size ());
     surface.clear ();
-    return false;
+    return grasp_envelope::reportError ("pcl::MultiTSDFMap::getInstanceSurface",
+                                        "no instance with id " + std::to_string (id) + " (the map has "
+                                          + std::to_string (instances_.size ()) + ")");
   }
   grasp_envelope::detail::extractSurfacePoints (*it->second->volume, surface);
   return true;
@@ -520,27 +461,6 @@ pcl::MultiTSDFMap::getSurfaceCloud (pcl::PointCloud<pcl::PointXYZL>& surface) co
   surface.height = 1;
 }
 
-void
-pcl::MultiTSDFMap::renderLabels (const CameraIntrinsics& k, const Eigen::Isometry3f& camera_to_map,
-                                 std::vector<std::uint32_t>& labels, std::vector<float>* depth_out) const
-{
-  std::lock_guard<std::mutex> lock (raycaster_mutex_);
-  if (!raycaster_ || raycaster_structure_ != structure_version_)
-  {
-    // The background is rendered too (label 0) so that it occludes instances behind it.
-    raycaster_ = std::make_unique<SurfaceRaycaster> ();
-    raycaster_->addVolume (background_, 0);
-    for (const auto& [id, instance] : instances_)
-      raycaster_->addVolume (instance->volume, id);
-    raycaster_structure_ = structure_version_;
-  }
-  raycaster_->update (); // re-meshes only the blocks changed since the last render
-  std::vector<float> depth;
-  raycaster_->renderDepth (k, camera_to_map, depth, nullptr, &labels);
-  if (depth_out)
-    *depth_out = std::move (depth);
-}
-
 std::uint32_t
 pcl::MultiTSDFMap::instanceAt (const Eigen::Vector3f& p) const
 {
@@ -565,12 +485,11 @@ bool
 pcl::MultiTSDFMap::setTargetInstance (std::uint32_t id)
 {
   if (!instances_.count (id))
-  {
-    PCL_ERROR ("[pcl::MultiTSDFMap::setTargetInstance] no instance with id %u (the map has %zu)\n", id,
-               instances_.size ());
-    return false;
-  }
+    return fail ("pcl::MultiTSDFMap::setTargetInstance", "no instance with id " + std::to_string (id)
+                                                           + " (the map has " + std::to_string (instances_.size ())
+                                                           + ")");
   target_id_ = id;
+  last_error_.clear ();
   return true;
 }
 
@@ -580,18 +499,14 @@ pcl::MultiTSDFMap::getCells (const Eigen::AlignedBox3f& region, float resolution
 {
   if (!(resolution > 0.f) || !std::isfinite (resolution) || region.isEmpty () || !region.min ().allFinite ()
       || !region.max ().allFinite ())
-  {
-    PCL_ERROR (
-      "[pcl::MultiTSDFMap::getCells] resolution must be positive and the region finite and non-empty\n");
-    return false;
-  }
-  tsl::robin_map<std::uint64_t, OccupancyCell, grasp_envelope::detail::KeyHash>
-    merged; // mixing hash: packed keys are regular
+    return grasp_envelope::reportError ("pcl::MultiTSDFMap::getCells",
+                                        "resolution must be positive and the region finite and non-empty");
+  tsl::robin_map<std::uint64_t, OccupancyCell, grasp_envelope::CellKeyHash> merged;
   std::vector<OccupancyCell> part;
   if (!background_->getCells (region, resolution, include_unknown, part))
     return false;
   for (const OccupancyCell& c : part)
-    merged[packCell (c.index)] = c;
+    merged[grasp_envelope::packCellKey (c.index)] = c;
   // Instances override: CellLabel is ordered Unknown < Background < OtherObject < Target.
   for (const auto& [id, instance] : instances_)
   {
@@ -605,9 +520,9 @@ pcl::MultiTSDFMap::getCells (const Eigen::AlignedBox3f& region, float resolution
     for (OccupancyCell c : part)
     {
       c.label = label;
-      auto it = merged.find (packCell (c.index));
+      auto it = merged.find (grasp_envelope::packCellKey (c.index));
       if (it == merged.end ())
-        merged.emplace (packCell (c.index), c);
+        merged.emplace (grasp_envelope::packCellKey (c.index), c);
       else if (static_cast<int> (label) > static_cast<int> (it->second.label))
         it.value ().label = label;
     }
@@ -704,348 +619,18 @@ pcl::MultiTSDFMap::bounds () const
 bool
 pcl::MultiTSDFMap::save (const std::string& directory) const
 {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  fs::create_directories (directory, ec);
-  if (ec)
-  {
-    PCL_ERROR ("[pcl::MultiTSDFMap::save] cannot create directory %s: %s\n", directory.c_str (),
-               ec.message ().c_str ());
+  if (!saveMultiTSDFMap (*this, directory, &last_error_))
     return false;
-  }
-  nlohmann::json j;
-  j["format"] = kFormat;
-  j["background_parameters"] = volumeParametersToJson (parameters_.background);
-  j["instance_parameters"] = volumeParametersToJson (parameters_.instance);
-  j["label_mode"]
-    = parameters_.label_mode == InstanceLabelMode::CONSISTENT_IDS ? "consistent_ids" : "per_frame_segments";
-  j["background_label"] = parameters_.background_label;
-  j["min_association_iou"] = parameters_.min_association_iou;
-  j["association_depth_tolerance"] = parameters_.association_depth_tolerance;
-  j["min_segment_pixels"] = parameters_.min_segment_pixels;
-  j["next_id"] = next_id_;
-  j["background"] = "background.tsdf";
-  j["instances"] = nlohmann::json::array ();
-  if (!background_->save ((fs::path (directory) / "background.tsdf").string ()))
-    return false;
-  for (const auto& [id, instance] : instances_)
-  {
-    const std::string file = "instance_" + std::to_string (id) + ".tsdf";
-    if (!instance->volume->save ((fs::path (directory) / file).string ()))
-      return false;
-    nlohmann::json e;
-    e["id"] = id;
-    e["file"] = file;
-    e["class_votes"] = instance->class_votes;
-    e["observations"] = instance->observations;
-    e["observed_pixels"] = instance->observed_pixels;
-    if (!instance->point_bounds.isEmpty ())
-      e["point_bounds"] = {instance->point_bounds.min ().x (), instance->point_bounds.min ().y (),
-                           instance->point_bounds.min ().z (), instance->point_bounds.max ().x (),
-                           instance->point_bounds.max ().y (), instance->point_bounds.max ().z ()};
-    j["instances"].push_back (e);
-  }
-  const fs::path json_path = fs::path (directory) / "map.json";
-  const fs::path tmp = json_path.string () + ".tmp";
-  {
-    std::ofstream out (tmp);
-    out << j.dump (2) << "\n";
-    if (!out)
-    {
-      PCL_ERROR ("[pcl::MultiTSDFMap::save] cannot write %s\n", tmp.string ().c_str ());
-      return false;
-    }
-  }
-  fs::rename (tmp, json_path, ec);
-  if (ec)
-  {
-    PCL_ERROR ("[pcl::MultiTSDFMap::save] cannot rename %s: %s\n", tmp.string ().c_str (),
-               ec.message ().c_str ());
-    return false;
-  }
+  last_error_.clear ();
   return true;
 }
 
-pcl::MultiTSDFMap::Ptr
-pcl::MultiTSDFMap::load (const std::string& directory, std::string* why)
-{
-  namespace fs = std::filesystem;
-  auto fail = [&] (const std::string& reason) -> Ptr
-  {
-    if (why)
-      *why = reason;
-    return nullptr;
-  };
-  const fs::path json_path = fs::path (directory) / "map.json";
-  std::ifstream in (json_path);
-  if (!in)
-    return fail ("cannot open " + json_path.string ());
-  try
-  {
-    nlohmann::json j;
-    in >> j;
-    if (j.value ("format", std::string ()) != kFormat)
-      return fail (json_path.string () + " is not a " + std::string (kFormat) + " file");
-    Parameters p;
-    p.background = volumeParametersFromJson (j.at ("background_parameters"));
-    p.instance = volumeParametersFromJson (j.at ("instance_parameters"));
-    const std::string mode = j.at ("label_mode").get<std::string> ();
-    if (mode != "consistent_ids" && mode != "per_frame_segments")
-      return fail ("unknown label_mode '" + mode + "'");
-    p.label_mode
-      = mode == "consistent_ids" ? InstanceLabelMode::CONSISTENT_IDS : InstanceLabelMode::PER_FRAME_SEGMENTS;
-    p.background_label = j.at ("background_label").get<std::uint32_t> ();
-    p.min_association_iou = j.at ("min_association_iou").get<float> ();
-    p.association_depth_tolerance = j.at ("association_depth_tolerance").get<float> ();
-    p.min_segment_pixels = j.at ("min_segment_pixels").get<std::size_t> ();
-    Ptr map;
-    try
-    {
-      map = std::make_shared<MultiTSDFMap> (p);
-    }
-    catch (const pcl::PCLException& e)
-    {
-      return fail (std::string ("invalid parameters in map.json: ") + e.what ());
-    }
-    auto read_volume = [&] (const std::string& file, const SparseTSDFVolumeParameters& expected,
-                            std::string& reason) -> SparseTSDFVolume::Ptr
-    {
-      std::string inner;
-      SparseTSDFVolume::Ptr v = SparseTSDFVolume::load ((fs::path (directory) / file).string (), &inner);
-      if (!v)
-      {
-        reason = file + ": " + inner;
-        return nullptr;
-      }
-      if (std::abs (v->getVoxelSize () - expected.voxel_size) > 1e-7f)
-      {
-        reason = file + " has voxel size " + std::to_string (v->getVoxelSize ()) + " m but map.json says "
-                 + std::to_string (expected.voxel_size) + " m";
-        return nullptr;
-      }
-      return v;
-    };
-    std::string reason;
-    map->background_ = read_volume (j.at ("background").get<std::string> (), p.background, reason);
-    if (!map->background_)
-      return fail (reason);
-    for (const auto& e : j.at ("instances"))
-    {
-      const std::uint32_t id = e.at ("id").get<std::uint32_t> ();
-      if (id == 0 || map->instances_.count (id))
-        return fail ("instance id " + std::to_string (id) + " is zero or repeated in map.json");
-      auto instance = std::make_shared<ObjectInstance> ();
-      instance->id = id;
-      instance->volume = read_volume (e.at ("file").get<std::string> (), p.instance, reason);
-      if (!instance->volume)
-        return fail (reason);
-      instance->class_votes = e.at ("class_votes").get<std::map<std::string, std::size_t>> ();
-      instance->observations = e.at ("observations").get<std::size_t> ();
-      instance->observed_pixels = e.at ("observed_pixels").get<std::size_t> ();
-      if (e.contains ("point_bounds"))
-      {
-        const auto b = e.at ("point_bounds").get<std::vector<float>> ();
-        if (b.size () != 6)
-          return fail ("point_bounds of instance " + std::to_string (id) + " needs 6 numbers");
-        instance->point_bounds
-          = Eigen::AlignedBox3f (Eigen::Vector3f (b[0], b[1], b[2]), Eigen::Vector3f (b[3], b[4], b[5]));
-      }
-      map->instances_[id] = instance;
-    }
-    ++map->structure_version_;
-    map->next_id_
-      = std::max<std::uint32_t> (j.at ("next_id").get<std::uint32_t> (),
-                                 map->instances_.empty () ? 1 : map->instances_.rbegin ()->first + 1);
-    return map;
-  }
-  catch (const nlohmann::json::exception& e)
-  {
-    return fail (json_path.string () + " is corrupt: " + e.what ());
-  }
-}
-
-namespace
-{
-
-/** Appends the welded marching-cubes mesh of \a volume, vertices colored \a color. */
-void
-appendColoredMesh (const pcl::SparseTSDFVolume::ConstPtr& volume, const Eigen::Vector3i& color,
-                   pcl::PointCloud<pcl::PointXYZRGBNormal>& vertices, std::vector<pcl::Vertices>& polygons)
-{
-  pcl::TSDFMesher mesher;
-  mesher.setInputVolume (volume);
-  mesher.update ();
-  std::vector<Eigen::Vector3f> v, n;
-  std::vector<Eigen::Vector3i> t;
-  mesher.getWeldedMesh (v, t, &n);
-  const auto offset = static_cast<std::uint32_t> (vertices.size ());
-  for (std::size_t i = 0; i < v.size (); ++i)
-  {
-    pcl::PointXYZRGBNormal p;
-    p.getVector3fMap () = v[i];
-    p.getNormalVector3fMap () = n[i];
-    p.r = static_cast<std::uint8_t> (color[0]);
-    p.g = static_cast<std::uint8_t> (color[1]);
-    p.b = static_cast<std::uint8_t> (color[2]);
-    p.a = 255;
-    p.curvature = 0.f;
-    vertices.push_back (p);
-  }
-  for (const Eigen::Vector3i& tri : t)
-  {
-    pcl::Vertices poly;
-    poly.vertices
-      = {offset + static_cast<std::uint32_t> (tri[0]), offset + static_cast<std::uint32_t> (tri[1]),
-         offset + static_cast<std::uint32_t> (tri[2])};
-    polygons.push_back (std::move (poly));
-  }
-}
-
-void
-finishMesh (pcl::PointCloud<pcl::PointXYZRGBNormal>& vertices, std::vector<pcl::Vertices>& polygons,
-            pcl::PolygonMesh& mesh)
-{
-  vertices.width = static_cast<std::uint32_t> (vertices.size ());
-  vertices.height = 1;
-  pcl::toPCLPointCloud2 (vertices, mesh.cloud);
-  mesh.polygons = std::move (polygons);
-}
-
-} // namespace
-
 bool
-pcl::MultiTSDFMap::getInstanceMesh (std::uint32_t id, pcl::PolygonMesh& mesh) const
+pcl::MultiTSDFMap::load (const std::string& directory)
 {
-  mesh = pcl::PolygonMesh ();
-  const auto it = instances_.find (id);
-  if (it == instances_.end ())
-  {
-    PCL_ERROR ("[pcl::MultiTSDFMap::getInstanceMesh] no instance with id %u (the map has %zu)\n", id,
-               instances_.size ());
+  if (!loadMultiTSDFMap (directory, *this, &last_error_))
     return false;
-  }
-  pcl::PointCloud<pcl::PointXYZRGBNormal> vertices;
-  std::vector<pcl::Vertices> polygons;
-  appendColoredMesh (it->second->volume, instanceColor (id), vertices, polygons);
-  finishMesh (vertices, polygons, mesh);
-  return true;
-}
-
-void
-pcl::MultiTSDFMap::getColoredMesh (pcl::PolygonMesh& mesh, bool with_background) const
-{
-  pcl::PointCloud<pcl::PointXYZRGBNormal> vertices;
-  std::vector<pcl::Vertices> polygons;
-  if (with_background)
-    appendColoredMesh (background_, instanceColor (0), vertices, polygons);
-  for (const auto& [id, instance] : instances_)
-    appendColoredMesh (instance->volume, instanceColor (id), vertices, polygons);
-  finishMesh (vertices, polygons, mesh);
-}
-
-bool
-pcl::MultiTSDFMap::saveColoredMesh (const std::string& path, bool with_background) const
-{
-  pcl::PolygonMesh mesh;
-  getColoredMesh (mesh, with_background);
-  if (mesh.polygons.empty ())
-  {
-    PCL_ERROR ("[pcl::MultiTSDFMap::saveColoredMesh] the map has no surface to write to %s\n", path.c_str ());
-    return false;
-  }
-  return saveMesh (path, mesh);
-}
-
-bool
-pcl::MultiTSDFMap::saveInstanceMeshes (const std::string& directory) const
-{
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  fs::create_directories (directory, ec);
-  if (ec)
-  {
-    PCL_ERROR ("[pcl::MultiTSDFMap::saveInstanceMeshes] cannot create directory %s: %s\n", directory.c_str (),
-               ec.message ().c_str ());
-    return false;
-  }
-  for (const auto& entry : instances_)
-  {
-    pcl::PolygonMesh mesh;
-    getInstanceMesh (entry.first, mesh);
-    const std::string path
-      = (fs::path (directory) / ("instance_" + std::to_string (entry.first) + ".ply")).string ();
-    if (!saveMesh (path, mesh))
-      return false;
-  }
-  return true;
-}
-
-std::size_t
-pcl::MultiTSDFMap::memoryUsage () const
-{
-  std::size_t bytes = background_->memoryUsage ();
-  for (const auto& entry : instances_)
-    bytes += entry.second->volume->memoryUsage ();
-  return bytes;
-}
-
-Eigen::Vector3i
-pcl::MultiTSDFMap::instanceColor (std::uint32_t id)
-{
-  if (id == 0)
-    return {160, 160, 160};
-  // Hues spaced by the golden angle: neighbouring ids get distinct colors.
-  const float h = std::fmod (id * 0.61803398875f, 1.f) * 6.f;
-  const float s = 0.75f, v = 0.95f;
-  const int sector = static_cast<int> (h) % 6;
-  const float frac = h - std::floor (h);
-  const float pv = v * (1 - s), q = v * (1 - s * frac), t = v * (1 - s * (1 - frac));
-  float rgb[6][3] = {{v, t, pv}, {q, v, pv}, {pv, v, t}, {pv, q, v}, {t, pv, v}, {v, pv, q}};
-  return {static_cast<int> (255 * rgb[sector][0]), static_cast<int> (255 * rgb[sector][1]),
-          static_cast<int> (255 * rgb[sector][2])};
-}
-
-bool
-pcl::MultiTSDFMap::saveColoredSurface (const std::string& path) const
-{
-  pcl::PointCloud<pcl::PointXYZL> surface;
-  getSurfaceCloud (surface);
-  pcl::PointCloud<pcl::PointXYZRGB> colored;
-  colored.reserve (surface.size ());
-  for (const auto& p : surface)
-  {
-    const Eigen::Vector3i c = instanceColor (p.label == parameters_.background_label ? 0 : p.label);
-    pcl::PointXYZRGB q (static_cast<std::uint8_t> (c[0]), static_cast<std::uint8_t> (c[1]),
-                        static_cast<std::uint8_t> (c[2]));
-    q.x = p.x;
-    q.y = p.y;
-    q.z = p.z;
-    colored.push_back (q);
-  }
-  colored.width = static_cast<std::uint32_t> (colored.size ());
-  colored.height = 1;
-  const std::string ext = std::filesystem::path (path).extension ().string ();
-  int rc = -1;
-  if (colored.empty ())
-  {
-    PCL_ERROR ("[pcl::MultiTSDFMap::saveColoredSurface] the map has no surface to write\n");
-    return false;
-  }
-  if (ext == ".pcd")
-    rc = pcl::io::savePCDFileBinary (path, colored);
-  else if (ext == ".ply")
-    rc = pcl::io::savePLYFileBinary (path, colored);
-  else
-  {
-    PCL_ERROR ("[pcl::MultiTSDFMap::saveColoredSurface] unknown extension '%s' (use .pcd or .ply)\n",
-               ext.c_str ());
-    return false;
-  }
-  if (rc != 0)
-  {
-    PCL_ERROR ("[pcl::MultiTSDFMap::saveColoredSurface] cannot write %s\n", path.c_str ());
-    return false;
-  }
+  last_error_.clear ();
   return true;
 }
 
@@ -1056,3 +641,4 @@ PCL_GE_INSTANTIATE_MULTI_TSDF_INPUT (pcl::PointXYZRGB)
 PCL_GE_INSTANTIATE_MULTI_TSDF_INPUT (pcl::PointXYZRGBA)
 PCL_GE_INSTANTIATE_MULTI_TSDF_INPUT (pcl::PointXYZRGBL)
 PCL_GE_INSTANTIATE_MULTI_TSDF_INPUT (pcl::PointXYZL)
+#undef PCL_GE_INSTANTIATE_MULTI_TSDF_INPUT

@@ -1,17 +1,19 @@
-// Private to the library: the storage behind SparseTSDFVolume (kept out of the public headers so
-// users do not need tsl::robin_map).
+// Private to the library: the storage behind SparseTSDFVolume and the helpers its source files
+// share (kept out of the public headers so users do not need tsl::robin_map).
 #pragma once
 
 #include <pcl_grasp_envelope/common/camera_intrinsics.h>
-#include <pcl_grasp_envelope/common/pose_utils.h>
+#include <pcl_grasp_envelope/common/cell_key.h>
 #include <pcl_grasp_envelope/tsdf/sparse_tsdf_volume.h>
 
 #include <tsl/robin_map.h>
 #include <tsl/robin_set.h>
 
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <memory>
-#include <string>
+#include <vector>
 
 namespace pcl
 {
@@ -20,61 +22,6 @@ namespace grasp_envelope
 namespace detail
 {
 
-/** \brief The checks every projective integration makes before touching a map: valid
- * intrinsics for a \a width × \a height image and a rigid sensor pose. False with the
- * reason in \a why. */
-inline bool
-checkProjection (const CameraIntrinsics& k, int width, int height, const Eigen::Isometry3f& camera_to_map,
-                 std::string& why)
-{
-  std::string reason;
-  if (!k.isValid (&reason))
-  {
-    why = "invalid intrinsics: " + reason;
-    return false;
-  }
-  if (!k.matchesSize (width, height))
-  {
-    why = "intrinsics are for " + std::to_string (k.width) + " × " + std::to_string (k.height)
-          + " but the input is " + std::to_string (width) + " × " + std::to_string (height);
-    return false;
-  }
-  if (!isRigidTransform (camera_to_map, 1e-3f, &reason))
-  {
-    why = "the sensor pose is not rigid: " + reason;
-    return false;
-  }
-  return true;
-}
-
-/** \brief 21 bits per coordinate (±2^20 blocks: ±42 km at 5 mm voxels). */
-inline std::uint64_t
-packBlockKey (int x, int y, int z)
-{
-  constexpr std::uint64_t mask = (std::uint64_t (1) << 21) - 1;
-  constexpr int offset = 1 << 20;
-  return ((std::uint64_t (x + offset) & mask) << 42) | ((std::uint64_t (y + offset) & mask) << 21)
-         | (std::uint64_t (z + offset) & mask);
-}
-
-inline std::uint64_t
-packBlockKey (const Eigen::Vector3i& b)
-{
-  return packBlockKey (b.x (), b.y (), b.z ());
-}
-
-inline Eigen::Vector3i
-unpackBlockKey (std::uint64_t key)
-{
-  constexpr std::uint64_t mask = (std::uint64_t (1) << 21) - 1;
-  constexpr int offset = 1 << 20;
-  return {static_cast<int> ((key >> 42) & mask) - offset, static_cast<int> ((key >> 21) & mask) - offset,
-          static_cast<int> (key & mask) - offset};
-}
-
-/** \brief Largest block coordinate magnitude that packs without wrapping. */
-constexpr int kMaxBlockCoordinate = (1 << 20) - 1;
-
 /** \brief Block of a global voxel index (floor division by 8; arithmetic shift floors). */
 inline Eigen::Vector3i
 blockOfVoxel (const Eigen::Vector3i& g)
@@ -82,22 +29,76 @@ blockOfVoxel (const Eigen::Vector3i& g)
   return {g.x () >> 3, g.y () >> 3, g.z () >> 3};
 }
 
-struct KeyHash
+/** \brief True when block \a b has a hash-map key (packCellKey() does not wrap). */
+inline bool
+blockInRange (const Eigen::Vector3i& b)
 {
-  std::size_t operator() (std::uint64_t k) const
-  {
-    // splitmix64 finalizer: packed keys are very regular, robin hood hashing wants spread.
-    k ^= k >> 30;
-    k *= 0xbf58476d1ce4e5b9ull;
-    k ^= k >> 27;
-    k *= 0x94d049bb133111ebull;
-    k ^= k >> 31;
-    return static_cast<std::size_t> (k);
-  }
-};
+  return cellKeyInRange (b);
+}
 
-using BlockMap = tsl::robin_map<std::uint64_t, std::unique_ptr<TSDFBlock>, KeyHash>;
-using KeySet = tsl::robin_set<std::uint64_t, KeyHash>;
+using BlockMap = tsl::robin_map<std::uint64_t, std::unique_ptr<TSDFBlock>, CellKeyHash>;
+using KeySet = tsl::robin_set<std::uint64_t, CellKeyHash>;
+
+/** \brief Visits the cells of the unit grid (block units) crossed by the segment a → b, in
+ * order (Amanatides & Woo). */
+template <typename Visit>
+void
+traverseBlocks (const Eigen::Vector3f& a, const Eigen::Vector3f& b, Visit&& visit)
+{
+  Eigen::Vector3i cell (static_cast<int> (std::floor (a.x ())), static_cast<int> (std::floor (a.y ())),
+                        static_cast<int> (std::floor (a.z ())));
+  const Eigen::Vector3i last (static_cast<int> (std::floor (b.x ())), static_cast<int> (std::floor (b.y ())),
+                              static_cast<int> (std::floor (b.z ())));
+  const Eigen::Vector3f d = b - a;
+  int step[3];
+  float t_max[3], t_delta[3];
+  for (int k = 0; k < 3; ++k)
+  {
+    if (d[k] > 0.f)
+    {
+      step[k] = 1;
+      t_delta[k] = 1.f / d[k];
+      t_max[k] = (static_cast<float> (cell[k]) + 1.f - a[k]) * t_delta[k];
+    }
+    else if (d[k] < 0.f)
+    {
+      step[k] = -1;
+      t_delta[k] = -1.f / d[k];
+      t_max[k] = (a[k] - static_cast<float> (cell[k])) * t_delta[k];
+    }
+    else
+    {
+      step[k] = 0;
+      t_delta[k] = std::numeric_limits<float>::infinity ();
+      t_max[k] = std::numeric_limits<float>::infinity ();
+    }
+  }
+  // The number of steps is bounded by the Manhattan distance of the end cells (guards
+  // against rounding loops).
+  const int max_steps = (last - cell).cwiseAbs ().sum ();
+  visit (cell);
+  for (int s = 0; s < max_steps; ++s)
+  {
+    const int k = (t_max[0] < t_max[1]) ? (t_max[0] < t_max[2] ? 0 : 2) : (t_max[1] < t_max[2] ? 1 : 2);
+    if (t_max[k] > 1.f)
+      break;
+    cell[k] += step[k];
+    t_max[k] += t_delta[k];
+    visit (cell);
+  }
+}
+
+/** \brief Free-space tracking (sparse_tsdf_volume_free_space.cpp): the keys, sorted, of the
+ * blocks not yet allocated, known free or in \a band that the frame certifies free (every
+ * ray through the block's image footprint measured beyond it).
+ * \param[in] depth width × height depths (metres, NaN: none), already range-filtered
+ * \param[in] trunc truncation distance, metres
+ * \param[in] block_size block edge, metres
+ * \param[in] min_depth nearest depth of the volume, metres */
+std::vector<std::uint64_t> collectFreeBlocks (const float* depth, int width, int height, const CameraIntrinsics& k,
+                                              const Eigen::Isometry3f& camera_to_map, float trunc, float block_size,
+                                              float min_depth, const BlockMap& blocks, const KeySet& known_free,
+                                              const std::vector<std::uint64_t>& band, int num_threads);
 
 } // namespace detail
 } // namespace grasp_envelope
@@ -109,12 +110,12 @@ struct SparseTSDFVolume::Impl
 
   const TSDFBlock* find (const Eigen::Vector3i& b) const
   {
-    auto it = blocks.find (grasp_envelope::detail::packBlockKey (b));
+    auto it = blocks.find (grasp_envelope::packCellKey (b));
     return it == blocks.end () ? nullptr : it->second.get ();
   }
   bool isFree (const Eigen::Vector3i& b) const
   {
-    return !free_blocks.empty () && free_blocks.count (grasp_envelope::detail::packBlockKey (b)) != 0;
+    return !free_blocks.empty () && free_blocks.count (grasp_envelope::packCellKey (b)) != 0;
   }
 };
 

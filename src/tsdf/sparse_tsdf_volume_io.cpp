@@ -11,8 +11,6 @@
 //   uint32   CRC-32 of all bytes above
 #include <pcl_grasp_envelope/tsdf/sparse_tsdf_volume.h>
 
-#include <pcl/console/print.h>
-
 #include <boost/crc.hpp>
 
 #include <cstring>
@@ -69,14 +67,14 @@ private:
 bool
 pcl::SparseTSDFVolume::save (const std::string& path) const
 {
+  constexpr const char* kWhere = "pcl::SparseTSDFVolume::save";
   namespace fs = std::filesystem;
   const std::string tmp = path + ".tmp";
   {
     std::ofstream out (tmp, std::ios::binary | std::ios::trunc);
     if (!out)
     {
-      PCL_ERROR ("[pcl::SparseTSDFVolume::save] cannot open %s for writing\n", tmp.c_str ());
-      return false;
+      return fail (kWhere, "cannot open " + tmp + " for writing");
     }
     CrcWriter w (out);
     w.write (kMagic, sizeof (kMagic));
@@ -118,51 +116,44 @@ pcl::SparseTSDFVolume::save (const std::string& path) const
     out.flush ();
     if (!out)
     {
-      PCL_ERROR ("[pcl::SparseTSDFVolume::save] write to %s failed (disk full?); %s is untouched\n",
-                 tmp.c_str (), path.c_str ());
       std::error_code ec;
       out.close ();
       fs::remove (tmp, ec);
-      return false;
+      return fail (kWhere, "write to " + tmp + " failed (disk full?); " + path + " is untouched");
     }
   }
   std::error_code ec;
   fs::rename (tmp, path, ec);
   if (ec)
   {
-    PCL_ERROR ("[pcl::SparseTSDFVolume::save] cannot rename %s to %s: %s\n", tmp.c_str (), path.c_str (),
-               ec.message ().c_str ());
+    const std::string reason = ec.message ();
     fs::remove (tmp, ec);
-    return false;
+    return fail (kWhere, "cannot rename " + tmp + " to " + path + ": " + reason);
   }
+  last_error_.clear ();
   return true;
 }
 
-pcl::SparseTSDFVolume::Ptr
-pcl::SparseTSDFVolume::load (const std::string& path, std::string* why)
+bool
+pcl::SparseTSDFVolume::load (const std::string& path)
 {
-  auto fail = [&] (const std::string& reason) -> Ptr
-  {
-    if (why)
-      *why = path + ": " + reason;
-    return nullptr;
-  };
+  auto reject = [&] (const std::string& reason) { return fail ("pcl::SparseTSDFVolume::load", path + ": " + reason); };
   std::error_code ec;
   const auto file_size = std::filesystem::file_size (path, ec);
   if (ec)
-    return fail ("cannot read the file (" + ec.message () + ")");
+    return reject ("cannot read the file (" + ec.message () + ")");
   std::ifstream in (path, std::ios::binary);
   if (!in)
-    return fail ("cannot open the file");
+    return reject ("cannot open the file");
   CrcReader r (in);
   char magic[8];
   if (!r.read (magic, 8) || std::memcmp (magic, kMagic, 8) != 0)
-    return fail ("not a TSDF volume file (bad magic)");
+    return reject ("not a TSDF volume file (bad magic)");
   std::uint32_t version = 0;
   if (!r.get (version))
-    return fail ("truncated header");
+    return reject ("truncated header");
   if (version != kVersion)
-    return fail ("unsupported version " + std::to_string (version) + " (this library reads version "
+    return reject ("unsupported version " + std::to_string (version) + " (this library reads version "
                  + std::to_string (kVersion) + ")");
   Parameters p;
   std::uint8_t flags[4];
@@ -170,7 +161,7 @@ pcl::SparseTSDFVolume::load (const std::string& path, std::string* why)
   if (!r.get (p.voxel_size) || !r.get (p.truncation_distance) || !r.get (p.max_weight) || !r.get (p.min_depth)
       || !r.get (p.max_depth) || !r.read (flags, 4) || !r.get (mod_count) || !r.get (num_blocks)
       || !r.get (num_free))
-    return fail ("truncated header");
+    return reject ("truncated header");
   p.use_color = flags[0] != 0;
   p.depth_weighting = flags[1] != 0;
   p.track_free_space = flags[2] != 0;
@@ -181,19 +172,23 @@ pcl::SparseTSDFVolume::load (const std::string& path, std::string* why)
   // Check the counts against the file size before allocating anything they imply.
   if (num_blocks > file_size / block_bytes || num_free > file_size / 8
       || header_bytes + num_blocks * block_bytes + num_free * 8 + 4 != file_size)
-    return fail ("the file size (" + std::to_string (file_size) + " bytes) does not match its header ("
+    return reject ("the file size (" + std::to_string (file_size) + " bytes) does not match its header ("
                  + std::to_string (num_blocks) + " blocks, " + std::to_string (num_free)
                  + " free blocks): truncated or corrupt");
-  Ptr volume;
+  // The run-time settings are this volume's, not the file's.
+  p.memory_budget_bytes = parameters_.memory_budget_bytes;
+  p.num_threads = parameters_.num_threads;
   try
   {
-    volume.reset (new SparseTSDFVolume (p));
+    SparseTSDFVolume check (p); // the constructor's validation
   }
   catch (const std::exception& e)
   {
-    return fail (std::string ("invalid parameters in the header: ") + e.what ());
+    return reject (std::string ("invalid parameters in the header: ") + e.what ());
   }
-  volume->impl_->blocks.reserve (num_blocks);
+  // Read into new storage; this volume changes only once the whole file checked out.
+  std::unique_ptr<Impl> staged (new Impl);
+  staged->blocks.reserve (num_blocks);
   for (std::uint64_t i = 0; i < num_blocks; ++i)
   {
     std::unique_ptr<TSDFBlock> b (new TSDFBlock);
@@ -201,36 +196,45 @@ pcl::SparseTSDFVolume::load (const std::string& path, std::string* why)
     std::uint64_t stamp;
     if (!r.read (idx, sizeof (idx)) || !r.get (stamp)
         || !r.read (b->voxels.data (), sizeof (TSDFVoxel) * TSDFBlock::kVoxels))
-      return fail ("truncated block data");
+      return reject ("truncated block data");
     if (p.use_color)
     {
       b->rgb.resize (3 * TSDFBlock::kVoxels);
       if (!r.read (b->rgb.data (), b->rgb.size ()))
-        return fail ("truncated color data");
+        return reject ("truncated color data");
     }
     b->index = Eigen::Vector3i (idx[0], idx[1], idx[2]);
-    if (b->index.cwiseAbs ().maxCoeff () > grasp_envelope::detail::kMaxBlockCoordinate)
-      return fail ("block index out of range (corrupt)");
+    if (!grasp_envelope::cellKeyInRange (b->index))
+      return reject ("block index out of range (corrupt)");
     b->stamp = stamp;
-    const std::uint64_t key = grasp_envelope::detail::packBlockKey (b->index);
-    if (!volume->impl_->blocks.emplace (key, std::move (b)).second)
-      return fail ("duplicate block (corrupt)");
+    const std::uint64_t key = grasp_envelope::packCellKey (b->index);
+    if (!staged->blocks.emplace (key, std::move (b)).second)
+      return reject ("duplicate block (corrupt)");
   }
-  volume->impl_->free_blocks.reserve (num_free);
+  staged->free_blocks.reserve (num_free);
   for (std::uint64_t i = 0; i < num_free; ++i)
   {
     std::uint64_t key;
     if (!r.get (key))
-      return fail ("truncated free-space data");
-    volume->impl_->free_blocks.insert (key);
+      return reject ("truncated free-space data");
+    staged->free_blocks.insert (key);
   }
   const std::uint32_t computed = r.checksum ();
   std::uint32_t stored = 0;
   in.read (reinterpret_cast<char*> (&stored), sizeof (stored));
   if (in.gcount () != sizeof (stored))
-    return fail ("missing checksum (truncated)");
+    return reject ("missing checksum (truncated)");
   if (stored != computed)
-    return fail ("checksum mismatch (the file is corrupt)");
-  volume->modification_count_ = mod_count + 1;
-  return volume;
+    return reject ("checksum mismatch (the file is corrupt)");
+  // A fresh volume keeps the file's block stamps; one with a history (observers may hold
+  // meshes of its old blocks) stamps every loaded block as changed.
+  const std::uint64_t count = std::max<std::uint64_t> (mod_count, modification_count_) + 1;
+  if (modification_count_ > 0)
+    for (auto& kv : staged->blocks)
+      kv.second->stamp = count;
+  parameters_ = p;
+  impl_ = std::move (staged);
+  modification_count_ = count;
+  last_error_.clear ();
+  return true;
 }

@@ -1,11 +1,12 @@
+#include <pcl_grasp_envelope/common/cell_key.h>
 #include <pcl_grasp_envelope/tsdf/surface_raycaster.h>
 
 #include <pcl/exceptions.h>
 
+#include <tsl/robin_map.h>
+
 #include <cmath>
 #include <limits>
-
-#include "sparse_tsdf_volume_impl.h"
 
 struct pcl::SurfaceRaycaster::Entry
 {
@@ -14,7 +15,7 @@ struct pcl::SurfaceRaycaster::Entry
   std::uint32_t user_id = 0;
   std::uint64_t synced_generation = 0;
   // Block key → Embree geometry id of its mesh.
-  tsl::robin_map<std::uint64_t, std::uint32_t, grasp_envelope::detail::KeyHash> geometries;
+  tsl::robin_map<std::uint64_t, std::uint32_t, grasp_envelope::CellKeyHash> geometries;
 };
 
 pcl::SurfaceRaycaster::SurfaceRaycaster (grasp_envelope::embree::DevicePtr device) :
@@ -75,7 +76,7 @@ pcl::SurfaceRaycaster::update ()
     e.mesher.update ();
     for (const Eigen::Vector3i& b : e.mesher.removedBlocks ())
     {
-      auto it = e.geometries.find (grasp_envelope::detail::packBlockKey (b));
+      auto it = e.geometries.find (grasp_envelope::packCellKey (b));
       if (it != e.geometries.end ())
       {
         scene_->removeMesh (it->second);
@@ -91,7 +92,7 @@ pcl::SurfaceRaycaster::update ()
       {
         if (m.generation <= synced)
           return;
-        const std::uint64_t key = grasp_envelope::detail::packBlockKey (m.block_index);
+        const std::uint64_t key = grasp_envelope::packCellKey (m.block_index);
         auto it = e.geometries.find (key);
         if (it != e.geometries.end ())
         {
@@ -154,9 +155,9 @@ pcl::grasp_envelope::reference::raymarchTSDF (const SparseTSDFVolume& volume, co
                                               pcl::PointCloud<pcl::PointNormal>& image, float min_depth,
                                               float max_depth)
 {
-  std::string why;
-  if (!k.isValid (&why))
-    throw pcl::BadArgumentException ("raymarchTSDF: " + why, __FILE__, __func__, __LINE__);
+  std::string error;
+  if (!k.isValid (&error))
+    throw pcl::BadArgumentException ("raymarchTSDF: " + error, __FILE__, __func__, __LINE__);
   image.resize (static_cast<std::size_t> (k.width) * k.height);
   image.width = static_cast<std::uint32_t> (k.width);
   image.height = static_cast<std::uint32_t> (k.height);

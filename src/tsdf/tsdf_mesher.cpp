@@ -1,3 +1,4 @@
+#include <pcl_grasp_envelope/common/error.h>
 #include <pcl_grasp_envelope/tsdf/tsdf_mesher.h>
 
 #include <pcl/console/print.h>
@@ -23,9 +24,10 @@ const int kCorner[8][3]
 const int kEdge[12][2]
   = {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {4, 5}, {5, 6}, {6, 7}, {7, 4}, {0, 4}, {1, 5}, {2, 6}, {3, 7}};
 
-// Global id of the voxel edge from voxel g along axis (0, 1, 2): 20 bits a coordinate.
+// Key of the voxel edge from voxel g along axis (0, 1, 2), the welding id of the vertex on it:
+// 20 bits a coordinate (offset 2^19) and 2 bits for the axis, so not a common/cell_key.h key.
 std::uint64_t
-edgeId (const Eigen::Vector3i& g, int axis)
+packVoxelEdgeKey (const Eigen::Vector3i& g, int axis)
 {
   constexpr std::uint64_t mask = (std::uint64_t (1) << 20) - 1;
   constexpr int offset = 1 << 19;
@@ -100,7 +102,7 @@ meshBlock (const pcl::TSDFBlock* blocks[8], float vs, float min_weight, bool col
           if (kCorner[a][axis] > kCorner[b][axis])
             std::swap (a, b);
           const Eigen::Vector3i ga = g0 + Eigen::Vector3i (kCorner[a][0], kCorner[a][1], kCorner[a][2]);
-          const std::uint64_t id = edgeId (ga, axis);
+          const std::uint64_t id = packVoxelEdgeKey (ga, axis);
           auto it = local.find (id);
           if (it != local.end ())
           {
@@ -137,7 +139,7 @@ meshBlock (const pcl::TSDFBlock* blocks[8], float vs, float min_weight, bool col
 
 struct pcl::TSDFMesher::Impl
 {
-  tsl::robin_map<std::uint64_t, std::unique_ptr<TSDFBlockMesh>, grasp_envelope::detail::KeyHash> meshes;
+  tsl::robin_map<std::uint64_t, std::unique_ptr<TSDFBlockMesh>, grasp_envelope::CellKeyHash> meshes;
 };
 
 pcl::TSDFMesher::TSDFMesher () : impl_ (new Impl) {}
@@ -160,7 +162,7 @@ pcl::TSDFMesher::update ()
   removed_.clear ();
   if (!volume_)
   {
-    PCL_ERROR ("[pcl::TSDFMesher::update] no input volume: call setInputVolume() first\n");
+    grasp_envelope::reportError ("pcl::TSDFMesher::update", "no input volume: call setInputVolume() first");
     return 0;
   }
   const SparseTSDFVolume& vol = *volume_;
@@ -183,13 +185,13 @@ pcl::TSDFMesher::update ()
   for (const Eigen::Vector3i& b : vol.getBlockIndices ())
   {
     const TSDFBlock* block = vol.findBlock (b);
-    if (block->stamp <= seen_modification_ && impl_->meshes.count (grasp_envelope::detail::packBlockKey (b)))
+    if (block->stamp <= seen_modification_ && impl_->meshes.count (grasp_envelope::packCellKey (b)))
       continue;
     for (int c = 0; c < 8; ++c)
     {
       const Eigen::Vector3i n = b - Eigen::Vector3i (c & 1, (c >> 1) & 1, (c >> 2) & 1);
       if (vol.findBlock (n))
-        dirty.insert (grasp_envelope::detail::packBlockKey (n));
+        dirty.insert (grasp_envelope::packCellKey (n));
     }
   }
   seen_modification_ = vol.modificationCount ();
@@ -206,7 +208,7 @@ pcl::TSDFMesher::update ()
     if (!slot)
     {
       slot.reset (new TSDFBlockMesh);
-      slot->block_index = grasp_envelope::detail::unpackBlockKey (key);
+      slot->block_index = grasp_envelope::unpackCellKey (key);
     }
     targets.push_back (slot.get ());
   }
@@ -259,7 +261,7 @@ pcl::TSDFMesher::getWeldedMesh (std::vector<Eigen::Vector3f>& vertices,
   for (const auto& kv : impl_->meshes)
     order.emplace_back (kv.first, kv.second.get ());
   std::sort (order.begin (), order.end (), [] (const auto& a, const auto& b) { return a.first < b.first; });
-  tsl::robin_map<std::uint64_t, int, grasp_envelope::detail::KeyHash> welded;
+  tsl::robin_map<std::uint64_t, int, grasp_envelope::CellKeyHash> welded;
   std::vector<int> remap;
   for (const auto& entry : order)
   {
@@ -359,7 +361,7 @@ pcl::TSDFMesher::getMesh (pcl::PolygonMesh& mesh) const
 }
 
 bool
-pcl::saveMesh (const std::string& path, const pcl::PolygonMesh& mesh)
+pcl::saveMesh (const std::string& path, const pcl::PolygonMesh& mesh, std::string* error)
 {
   const std::string ext = std::filesystem::path (path).extension ().string ();
   int rc = -1;
@@ -378,15 +380,11 @@ pcl::saveMesh (const std::string& path, const pcl::PolygonMesh& mesh)
   }
   else
   {
-    PCL_ERROR ("[pcl::saveMesh] unknown extension '%s' of %s (use .ply, .vtk or .pcd)\n", ext.c_str (),
-               path.c_str ());
-    return false;
+    return grasp_envelope::reportError (
+      "pcl::saveMesh", "unknown extension '" + ext + "' of " + path + " (use .ply, .vtk or .pcd)", error);
   }
   if (rc < 0)
-  {
-    PCL_ERROR ("[pcl::saveMesh] writing %s failed\n", path.c_str ());
-    return false;
-  }
+    return grasp_envelope::reportError ("pcl::saveMesh", "writing " + path + " failed", error);
   return true;
 }
 

@@ -3,7 +3,11 @@
 #include <pcl_grasp_envelope/envelope/grasp_envelope_reference.h>
 #include <pcl_grasp_envelope/segmentation/target_primitive_fitting.h>
 #include <pcl_grasp_envelope/segmentation/unlabelled_instance_segmentation.h>
+#include <pcl_grasp_envelope/common/instance_palette.h>
+#include <pcl_grasp_envelope/tsdf/instance_label_renderer.h>
 #include <pcl_grasp_envelope/tsdf/multi_tsdf_map.h>
+#include <pcl_grasp_envelope/tsdf/multi_tsdf_map_export.h>
+#include <pcl_grasp_envelope/tsdf/segment_association.h>
 #include <pcl_grasp_envelope/tsdf/sparse_tsdf_volume.h>
 
 #include <pcl/conversions.h>
@@ -14,10 +18,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <set>
 
@@ -169,7 +175,8 @@ TEST (MultiTSDFMap, RenderedLabelImageMatchesTheScene)
   const auto truth = pcl_ge_test::renderLabelled (scene, kCamera, pose);
   std::vector<std::uint32_t> labels;
   std::vector<float> depth;
-  map->renderLabels (kCamera, pose, labels, &depth);
+  pcl::InstanceLabelRenderer renderer;
+  renderer.render (*map, kCamera, pose, labels, &depth);
   ASSERT_EQ (labels.size (), truth->size ());
   ASSERT_EQ (depth.size (), truth->size ());
   std::size_t object_pixels = 0, agree = 0, depth_ok = 0, both = 0;
@@ -192,7 +199,7 @@ TEST (MultiTSDFMap, RenderedLabelImageMatchesTheScene)
   EXPECT_GE (static_cast<double> (depth_ok) / both, 0.9);
   // Removing an instance removes it from the rendering (the raycaster is rebuilt).
   ASSERT_TRUE (map->removeInstance (2));
-  map->renderLabels (kCamera, pose, labels);
+  renderer.render (*map, kCamera, pose, labels);
   EXPECT_EQ (std::count (labels.begin (), labels.end (), 2u), 0);
   EXPECT_GT (std::count (labels.begin (), labels.end (), 1u), 500);
 }
@@ -301,10 +308,10 @@ TEST (MultiTSDFMap, SaveAndLoadKeepInstancesAndOccupancy)
   const auto map = fuseShelf (pcl::InstanceLabelMode::CONSISTENT_IDS);
   const std::string dir = (std::filesystem::temp_directory_path () / "pcl_ge_multimap_roundtrip").string ();
   std::filesystem::remove_all (dir);
-  ASSERT_TRUE (map->save (dir));
-  std::string why;
-  const auto loaded = pcl::MultiTSDFMap::load (dir, &why);
-  ASSERT_TRUE (loaded) << why;
+  ASSERT_TRUE (map->save (dir)) << map->getLastError ();
+  const auto loaded = std::make_shared<pcl::MultiTSDFMap> ();
+  ASSERT_TRUE (loaded->load (dir)) << loaded->getLastError ();
+  EXPECT_TRUE (loaded->getLastError ().empty ());
   EXPECT_EQ (loaded->getInstanceIds (), map->getInstanceIds ());
   EXPECT_EQ (loaded->getInstance (3)->classLabel (), "ball");
   EXPECT_EQ (loaded->getInstance (2)->observations, 4u);
@@ -316,9 +323,11 @@ TEST (MultiTSDFMap, SaveAndLoadKeepInstancesAndOccupancy)
   ASSERT_TRUE (map->getCells (region, 0.01f, true, a));
   ASSERT_TRUE (loaded->getCells (region, 0.01f, true, b));
   EXPECT_EQ (a.size (), b.size ());
+  EXPECT_EQ (loaded->getNextInstanceId (), map->getNextInstanceId ());
+  EXPECT_EQ (loaded->getParameters ().instance.voxel_size, map->getParameters ().instance.voxel_size);
 
   const std::string mesh = dir + "/surface.ply";
-  ASSERT_TRUE (map->saveColoredSurface (mesh));
+  ASSERT_TRUE (pcl::saveColoredSurface (*map, mesh));
   pcl::PointCloud<pcl::PointXYZRGB> colored;
   ASSERT_EQ (pcl::io::loadPLYFile (mesh, colored), 0);
   std::set<std::uint32_t> colors;
@@ -331,50 +340,62 @@ TEST (MultiTSDFMap, SaveAndLoadKeepInstancesAndOccupancy)
   for (const std::uint32_t id : map->getInstanceIds ())
   {
     pcl::PolygonMesh instance_mesh;
-    ASSERT_TRUE (map->getInstanceMesh (id, instance_mesh));
+    ASSERT_TRUE (pcl::getInstanceMesh (*map, id, instance_mesh));
     ASSERT_GT (instance_mesh.polygons.size (), 100u) << "instance " << id;
     pcl::PointCloud<pcl::PointXYZRGBNormal> vertices;
     pcl::fromPCLPointCloud2 (instance_mesh.cloud, vertices);
-    const Eigen::Vector3i c = pcl::MultiTSDFMap::instanceColor (id);
+    const std::array<std::uint8_t, 3> c = pcl::instanceColor (id);
     std::size_t on_object = 0;
     for (const auto& v : vertices)
     {
-      EXPECT_EQ (Eigen::Vector3i (v.r, v.g, v.b), c);
+      EXPECT_EQ ((std::array<std::uint8_t, 3>{v.r, v.g, v.b}), c);
       on_object += std::abs (scene.objects[id].distance (v.getVector3fMap ())) < 2 * kFine;
     }
     EXPECT_GE (static_cast<double> (on_object) / vertices.size (), 0.95) << "instance " << id;
   }
   pcl::PolygonMesh all, objects_only;
-  map->getColoredMesh (all);
-  map->getColoredMesh (objects_only, false);
+  pcl::getColoredMesh (*map, all);
+  pcl::getColoredMesh (*map, objects_only, false);
   EXPECT_GT (all.polygons.size (), objects_only.polygons.size ());
-  ASSERT_TRUE (map->saveColoredMesh (dir + "/mesh.ply"));
+  ASSERT_TRUE (pcl::saveColoredMesh (*map, dir + "/mesh.ply"));
   pcl::PolygonMesh reread;
   ASSERT_EQ (pcl::io::loadPLYFile (dir + "/mesh.ply", reread), 0);
   EXPECT_EQ (reread.polygons.size (), all.polygons.size ());
-  ASSERT_TRUE (map->saveInstanceMeshes (dir + "/meshes"));
+  ASSERT_TRUE (pcl::saveInstanceMeshes (*map, dir + "/meshes"));
   for (const std::uint32_t id : map->getInstanceIds ())
     EXPECT_TRUE (std::filesystem::exists (dir + "/meshes/instance_" + std::to_string (id) + ".ply"));
-  EXPECT_FALSE (map->saveColoredMesh (dir + "/mesh.xyz")); // unknown extension
+  std::string error;
+  EXPECT_FALSE (pcl::saveColoredMesh (*map, dir + "/mesh.xyz", true, &error)); // unknown extension
+  EXPECT_NE (error.find ("unknown extension"), std::string::npos) << error;
   pcl::PolygonMesh none;
-  EXPECT_FALSE (map->getInstanceMesh (42, none));
-  EXPECT_FALSE (pcl::MultiTSDFMap ().saveColoredMesh (dir + "/empty.ply")); // nothing to write
+  EXPECT_FALSE (pcl::getInstanceMesh (*map, 42, none, &error));
+  EXPECT_NE (error.find ("no instance with id 42"), std::string::npos) << error;
+  EXPECT_FALSE (pcl::saveColoredMesh (pcl::MultiTSDFMap (), dir + "/empty.ply", true, &error)); // nothing to write
+  EXPECT_NE (error.find ("no surface"), std::string::npos) << error;
+  EXPECT_FALSE (pcl::saveColoredSurface (*map, dir + "/surface.obj", &error));
+  EXPECT_NE (error.find ("unknown extension"), std::string::npos) << error;
   EXPECT_GT (map->memoryUsage (), map->getBackground ().memoryUsage ());
 
-  // Corrupt and missing files are reported, not loaded.
+  // Corrupt and missing files are reported, not loaded; the map loaded into stays as it was.
+  const std::vector<std::uint32_t> ids = loaded->getInstanceIds ();
+  auto expectRejected = [&] (const std::string& directory, const std::string& reason)
+  {
+    EXPECT_FALSE (loaded->load (directory));
+    EXPECT_NE (loaded->getLastError ().find (reason), std::string::npos) << loaded->getLastError ();
+    EXPECT_EQ (loaded->getInstanceIds (), ids);
+    EXPECT_EQ (loaded->getInstance (3)->classLabel (), "ball");
+  };
   {
     std::ofstream (dir + "/instance_3.tsdf", std::ios::binary | std::ios::trunc) << "garbage";
   }
-  EXPECT_FALSE (pcl::MultiTSDFMap::load (dir, &why));
-  EXPECT_NE (why.find ("instance_3.tsdf"), std::string::npos) << why;
+  expectRejected (dir, "instance_3.tsdf");
   std::filesystem::remove (dir + "/instance_3.tsdf");
-  EXPECT_FALSE (pcl::MultiTSDFMap::load (dir, &why));
+  expectRejected (dir, "instance_3.tsdf");
   {
     std::ofstream (dir + "/map.json", std::ios::trunc) << "{ not json";
   }
-  EXPECT_FALSE (pcl::MultiTSDFMap::load (dir, &why));
-  EXPECT_NE (why.find ("corrupt"), std::string::npos) << why;
-  EXPECT_FALSE (pcl::MultiTSDFMap::load (dir + "/nowhere", &why));
+  expectRejected (dir, "corrupt");
+  expectRejected (dir + "/nowhere", "cannot open");
   std::filesystem::remove_all (dir);
 }
 
@@ -384,7 +405,13 @@ TEST (MultiTSDFMap, BadInputIsReported)
   const auto pose = pcl_ge_test::frontViews (1)[0];
   const auto labelled = pcl_ge_test::renderLabelled (scene, kCamera, pose);
   pcl::MultiTSDFMap map;
-  EXPECT_FALSE (map.integrate ()); // no input
+  // Every rejection says why (getLastError(), the same words as the log).
+  auto rejected = [&] (const std::string& reason)
+  {
+    EXPECT_FALSE (map.integrate ());
+    EXPECT_NE (map.getLastError ().find (reason), std::string::npos) << map.getLastError ();
+  };
+  rejected ("no input");
 
   // Labels absent: a PointXYZ cloud without a label image.
   pcl::PointCloud<pcl::PointXYZ>::Ptr xyz (new pcl::PointCloud<pcl::PointXYZ>);
@@ -392,35 +419,53 @@ TEST (MultiTSDFMap, BadInputIsReported)
   map.setInputCloud<pcl::PointXYZ> (xyz);
   map.setIntrinsics (kCamera);
   map.setSensorPose (pose);
-  EXPECT_FALSE (map.integrate ());
+  rejected ("labels absent");
   // A label image of the wrong size.
   map.setInputLabels (std::vector<std::uint32_t> (320 * 240, 1), 320, 240);
-  EXPECT_FALSE (map.integrate ());
+  rejected ("label image is 320 × 240");
   // The right size works, and gives the labels.
   std::vector<std::uint32_t> labels;
   for (const auto& p : *labelled)
     labels.push_back (p.label);
   map.setInputLabels (labels, kCamera.width, kCamera.height);
   EXPECT_TRUE (map.integrate ());
+  EXPECT_TRUE (map.getLastError ().empty ()) << map.getLastError ();
   EXPECT_EQ (map.numInstances (), 4u);
   EXPECT_EQ (map.getBackground ().modificationCount (), 1u);
 
-  // Non-rigid pose, unorganized cloud: rejected, nothing changes.
+  // Non-rigid pose, unorganized cloud, a frame without labels or depth: rejected, nothing
+  // changes.
   Eigen::Isometry3f scaled = pose;
   scaled.linear () *= 1.5f;
   map.setInputCloud<pcl::PointXYZL> (labelled);
   map.setSensorPose (scaled);
-  EXPECT_FALSE (map.integrate ());
+  rejected ("not rigid");
   pcl::PointCloud<pcl::PointXYZL>::Ptr flat (new pcl::PointCloud<pcl::PointXYZL> (*labelled));
   flat->width = static_cast<std::uint32_t> (flat->size ());
   flat->height = 1;
   map.setInputCloud<pcl::PointXYZL> (flat);
   map.setSensorPose (pose);
-  EXPECT_FALSE (map.integrate ());
+  rejected ("not organized");
+  pcl::ProjectiveFrame frame;
+  ASSERT_TRUE (pcl::ProjectiveFrame::fromOrganizedCloud (*labelled, frame, pcl::ProjectiveFrame::DEPTH_ONLY));
+  frame.intrinsics = kCamera;
+  frame.camera_to_map = pose;
+  EXPECT_FALSE (map.integrate (frame));
+  EXPECT_NE (map.getLastError ().find ("no labels"), std::string::npos) << map.getLastError ();
+  frame.labels = labels;
+  frame.labels.pop_back ();
+  EXPECT_FALSE (map.integrate (frame));
+  EXPECT_NE (map.getLastError ().find ("label image has"), std::string::npos) << map.getLastError ();
+  frame.labels = labels;
+  std::fill (frame.depth.begin (), frame.depth.end (), std::numeric_limits<float>::quiet_NaN ());
+  EXPECT_FALSE (map.integrate (frame));
+  EXPECT_NE (map.getLastError ().find ("no valid depth"), std::string::npos) << map.getLastError ();
   EXPECT_EQ (map.getBackground ().modificationCount (), 1u);
+  EXPECT_EQ (map.numInstances (), 4u);
 
   // An instance id that does not exist.
   EXPECT_FALSE (map.setTargetInstance (42));
+  EXPECT_NE (map.getLastError ().find ("no instance with id 42"), std::string::npos) << map.getLastError ();
   pcl::PointCloud<pcl::PointXYZ> surface;
   EXPECT_FALSE (map.getInstanceSurface (42, surface));
   EXPECT_FALSE (map.getInstance (42));
@@ -483,4 +528,180 @@ TEST (MultiTSDFMap, ParallelInstanceIntegrationEqualsSerial)
     }
     EXPECT_EQ (a->getInstance (id)->observations, b->getInstance (id)->observations);
   }
+}
+
+TEST (MultiTSDFMap, FramesAndSettersFuseTheSame)
+{
+  // integrate(ProjectiveFrame) is the one input path; the setters fill a frame for it.
+  const auto scene = pcl_ge_test::shelfScene ();
+  const auto by_setters = fuseShelf (pcl::InstanceLabelMode::CONSISTENT_IDS);
+  pcl::MultiTSDFMap by_frames;
+  const auto views = pcl_ge_test::frontViews (4);
+  for (std::size_t f = 0; f < views.size (); ++f)
+  {
+    const auto cloud
+      = pcl_ge_test::renderLabelled (scene, kCamera, views[f], 0.001f, static_cast<unsigned> (f + 1));
+    pcl::ProjectiveFrame frame;
+    ASSERT_TRUE (pcl::ProjectiveFrame::fromOrganizedCloud (*cloud, frame));
+    frame.intrinsics = kCamera;
+    frame.camera_to_map = views[f];
+    ASSERT_TRUE (by_frames.integrate (frame)) << by_frames.getLastError ();
+  }
+  ASSERT_EQ (by_frames.getInstanceIds (), by_setters->getInstanceIds ());
+  auto same = [] (const pcl::SparseTSDFVolume& a, const pcl::SparseTSDFVolume& b)
+  {
+    ASSERT_EQ (a.numBlocks (), b.numBlocks ());
+    ASSERT_EQ (a.numFreeBlocks (), b.numFreeBlocks ());
+    for (const Eigen::Vector3i& block : a.getBlockIndices ())
+    {
+      const pcl::TSDFBlock* x = a.findBlock (block);
+      const pcl::TSDFBlock* y = b.findBlock (block);
+      ASSERT_TRUE (x && y);
+      for (int i = 0; i < pcl::TSDFBlock::kVoxels; ++i)
+      {
+        ASSERT_EQ (x->voxels[i].weight, y->voxels[i].weight);
+        ASSERT_EQ (x->voxels[i].sdf, y->voxels[i].sdf);
+      }
+    }
+  };
+  same (by_frames.getBackground (), by_setters->getBackground ());
+  for (const std::uint32_t id : by_frames.getInstanceIds ())
+  {
+    same (*by_frames.getInstance (id)->volume, *by_setters->getInstance (id)->volume);
+    EXPECT_EQ (by_frames.getInstance (id)->observed_pixels, by_setters->getInstance (id)->observed_pixels);
+  }
+}
+
+TEST (MultiTSDFMap, CarveOnlyPixelsJoinNoInstance)
+{
+  const auto scene = pcl_ge_test::shelfScene ();
+  const auto pose = pcl_ge_test::frontViews (1)[0];
+  const auto cloud = pcl_ge_test::renderLabelled (scene, kCamera, pose);
+  pcl::ProjectiveFrame frame;
+  ASSERT_TRUE (pcl::ProjectiveFrame::fromOrganizedCloud (*cloud, frame));
+  frame.intrinsics = kCamera;
+  frame.camera_to_map = pose;
+  // Object 2's pixels only carve: no instance 2, and the segments leave them out.
+  frame.carve_only.assign (frame.numPixels (), 0);
+  for (std::size_t i = 0; i < frame.numPixels (); ++i)
+    frame.carve_only[i] = frame.labels[i] == 2;
+  pcl::FrameSegments segments;
+  const std::size_t with_depth = pcl::collectFrameSegments (frame, 0, segments);
+  EXPECT_GT (with_depth, 10000u);
+  EXPECT_EQ (segments.count (2), 0u);
+  EXPECT_EQ (segments.count (0), 0u) << "background pixels are no segment";
+  ASSERT_EQ (segments.count (1), 1u);
+  for (const int i : segments.at (1))
+  {
+    EXPECT_EQ (frame.labels[i], 1u);
+    EXPECT_GT (frame.depth[i], 0.f);
+  }
+  pcl::MultiTSDFMap map;
+  ASSERT_TRUE (map.integrate (frame)) << map.getLastError ();
+  EXPECT_FALSE (map.hasInstance (2));
+  EXPECT_TRUE (map.hasInstance (1));
+  EXPECT_EQ (map.numInstances (), 3u);
+}
+
+TEST (MultiTSDFMap, AssociationOfSegmentsToInstances)
+{
+  const auto map = fuseShelf (pcl::InstanceLabelMode::CONSISTENT_IDS);
+  const auto scene = pcl_ge_test::shelfScene ();
+  const auto pose = pcl_ge_test::frontViews (5, 0.75f, 0.5f, 0.45f)[2];
+  const auto cloud = pcl_ge_test::renderLabelled (scene, kCamera, pose);
+  pcl::ProjectiveFrame frame;
+  ASSERT_TRUE (pcl::ProjectiveFrame::fromOrganizedCloud (*cloud, frame));
+  frame.intrinsics = kCamera;
+  frame.camera_to_map = pose;
+  // Consistent ids: labels name the instances; an unknown label starts one with its id.
+  for (std::size_t i = 0; i < frame.numPixels (); ++i)
+    if (frame.labels[i] == 4)
+      frame.labels[i] = 9;
+  pcl::FrameSegments segments;
+  pcl::collectFrameSegments (frame, 0, segments);
+  pcl::InstanceLabelRenderer renderer;
+  const pcl::FrameAssociation a = pcl::associateSegments (*map, frame, segments, renderer);
+  EXPECT_EQ (a.segment_to_instance.at (1), 1u);
+  EXPECT_EQ (a.segment_to_instance.at (3), 3u);
+  EXPECT_EQ (a.segment_to_instance.at (9), 9u);
+  EXPECT_EQ (a.new_instances, std::vector<std::uint32_t>{9});
+  EXPECT_EQ (map->numInstances (), 4u) << "association changes no map";
+
+  // Per-frame segments against the same maps (moved into a per-frame map through the
+  // container API): matched by rendered overlap, whatever the labels are; a segment too small
+  // for an instance is ignored.
+  pcl::MultiTSDFMap::Parameters p = map->getParameters ();
+  p.label_mode = pcl::InstanceLabelMode::PER_FRAME_SEGMENTS;
+  pcl::MultiTSDFMap relabelled (p);
+  ASSERT_TRUE (relabelled.setBackground (std::const_pointer_cast<pcl::SparseTSDFVolume> (
+    map->getBackgroundVolume ())));
+  for (const std::uint32_t id : map->getInstanceIds ())
+  {
+    auto copy = std::make_shared<pcl::ObjectInstance> (*map->getInstance (id));
+    ASSERT_TRUE (relabelled.addInstance (copy)) << relabelled.getLastError ();
+  }
+  EXPECT_EQ (relabelled.getNextInstanceId (), 5u);
+  for (std::size_t i = 0; i < frame.numPixels (); ++i)
+    if (frame.labels[i] != 0)
+      frame.labels[i] = 50 + frame.labels[i];
+  const auto speck = std::find_if (frame.depth.begin (), frame.depth.end (), [] (float d) { return d > 0.f; });
+  ASSERT_NE (speck, frame.depth.end ());
+  frame.labels[speck - frame.depth.begin ()] = 7; // one pixel: too small for an instance
+  pcl::collectFrameSegments (frame, 0, segments);
+  const pcl::FrameAssociation b = pcl::associateSegments (relabelled, frame, segments, renderer);
+  EXPECT_EQ (b.segment_to_instance.at (51), 1u);
+  EXPECT_EQ (b.segment_to_instance.at (52), 2u);
+  EXPECT_EQ (b.segment_to_instance.at (53), 3u);
+  EXPECT_EQ (b.segment_to_instance.at (59), 4u) << "label 9 was object 4";
+  for (const auto& entry : b.segment_iou)
+    EXPECT_GT (entry.second, 0.5f) << "segment " << entry.first;
+  EXPECT_TRUE (b.new_instances.empty ());
+  EXPECT_EQ (b.ignored_segments, std::vector<std::uint32_t>{7});
+}
+
+TEST (MultiTSDFMap, ContainerRefusesInconsistentMaps)
+{
+  pcl::MultiTSDFMap map;
+  const std::uint64_t version = map.structureVersion ();
+  auto instance = std::make_shared<pcl::ObjectInstance> ();
+  instance->id = 0;
+  instance->volume = std::make_shared<pcl::SparseTSDFVolume> (map.getParameters ().instance);
+  EXPECT_FALSE (map.addInstance (instance));
+  EXPECT_NE (map.getLastError ().find ("zero or taken"), std::string::npos) << map.getLastError ();
+  instance->id = 3;
+  instance->volume = std::make_shared<pcl::SparseTSDFVolume> (map.getParameters ().background);
+  EXPECT_FALSE (map.addInstance (instance));
+  EXPECT_NE (map.getLastError ().find ("voxel size"), std::string::npos) << map.getLastError ();
+  instance->volume.reset ();
+  EXPECT_FALSE (map.addInstance (instance));
+  EXPECT_EQ (map.numInstances (), 0u);
+  EXPECT_EQ (map.structureVersion (), version);
+
+  instance->volume = std::make_shared<pcl::SparseTSDFVolume> (map.getParameters ().instance);
+  ASSERT_TRUE (map.addInstance (instance));
+  EXPECT_TRUE (map.getLastError ().empty ());
+  EXPECT_NE (map.structureVersion (), version);
+  EXPECT_FALSE (map.addInstance (instance)) << "id taken";
+  EXPECT_EQ (map.getNextInstanceId (), 4u);
+  map.setNextInstanceId (2);
+  EXPECT_EQ (map.getNextInstanceId (), 4u) << "never below the largest id + 1";
+  map.setNextInstanceId (10);
+  EXPECT_EQ (map.getNextInstanceId (), 10u);
+
+  EXPECT_FALSE (map.setBackground (nullptr));
+  EXPECT_FALSE (map.setBackground (std::make_shared<pcl::SparseTSDFVolume> (map.getParameters ().instance)));
+  EXPECT_NE (map.getLastError ().find ("voxel size"), std::string::npos) << map.getLastError ();
+
+  // Versions differ between maps, and change on both sides of a swap.
+  pcl::MultiTSDFMap other;
+  EXPECT_NE (other.structureVersion (), map.structureVersion ());
+  const std::uint64_t a = map.structureVersion (), b = other.structureVersion ();
+  map.swap (other);
+  EXPECT_EQ (other.numInstances (), 1u);
+  EXPECT_EQ (map.numInstances (), 0u);
+  EXPECT_EQ (other.getNextInstanceId (), 10u);
+  EXPECT_NE (map.structureVersion (), a);
+  EXPECT_NE (map.structureVersion (), b);
+  EXPECT_NE (other.structureVersion (), a);
+  EXPECT_NE (other.structureVersion (), b);
 }

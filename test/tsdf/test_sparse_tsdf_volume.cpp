@@ -108,7 +108,13 @@ TEST (SparseTSDFVolume, RejectsBadInputAndStaysUnchanged)
   const Eigen::Isometry3f pose = planePoses ()[0];
   auto cloud = pcl_ge_test::renderScene (plane, k, pose);
 
-  EXPECT_FALSE (volume.integrate ()) << "no input";
+  // Every rejection says why (getLastError(), the same words as the log).
+  auto rejected = [] (pcl::SparseTSDFVolume& v, const std::string& reason)
+  {
+    EXPECT_FALSE (v.integrate ());
+    EXPECT_NE (v.getLastError ().find (reason), std::string::npos) << v.getLastError ();
+  };
+  rejected (volume, "no input");
 
   // Unorganized cloud.
   pcl::PointCloud<pcl::PointXYZ>::Ptr flat (new pcl::PointCloud<pcl::PointXYZ> (*cloud));
@@ -116,19 +122,19 @@ TEST (SparseTSDFVolume, RejectsBadInputAndStaysUnchanged)
   flat->height = 1;
   volume.setInputCloud<pcl::PointXYZ> (flat);
   volume.setSensorPose (pose);
-  EXPECT_FALSE (volume.integrate ());
+  rejected (volume, "not organized");
 
   // Intrinsics that do not match the image size.
   volume.setIntrinsics (pcl::CameraIntrinsics (140.f, 140.f, 79.5f, 59.5f, 320, 240));
   volume.setInputCloud<pcl::PointXYZ> (cloud);
-  EXPECT_FALSE (volume.integrate ());
+  rejected (volume, "intrinsics are for 320 × 240");
 
   // Non-rigid pose.
   volume.setIntrinsics (k);
   Eigen::Isometry3f scaled = pose;
   scaled.linear () *= 1.1f;
   volume.setSensorPose (scaled);
-  EXPECT_FALSE (volume.integrate ());
+  rejected (volume, "not rigid");
 
   // All-NaN frame.
   pcl::PointCloud<pcl::PointXYZ>::Ptr nan_cloud (new pcl::PointCloud<pcl::PointXYZ> (k.width, k.height));
@@ -136,21 +142,33 @@ TEST (SparseTSDFVolume, RejectsBadInputAndStaysUnchanged)
     p.x = p.y = p.z = std::numeric_limits<float>::quiet_NaN ();
   volume.setSensorPose (pose);
   volume.setInputCloud<pcl::PointXYZ> (nan_cloud);
-  EXPECT_FALSE (volume.integrate ());
+  rejected (volume, "no valid depth");
 
-  // A depth image without intrinsics.
+  // A carve-only mask of the wrong size.
+  volume.setInputCloud<pcl::PointXYZ> (cloud);
+  volume.setInputCarveOnlyMask (std::vector<std::uint8_t> (10, 1));
+  rejected (volume, "carve-only mask has 10 entries");
+  volume.setInputCarveOnlyMask ({});
+
+  // A depth image without intrinsics; a null image.
   pcl::SparseTSDFVolume fresh (params (0.02f));
   std::vector<std::uint16_t> depth (static_cast<std::size_t> (k.width) * k.height, 1000);
   fresh.setInputDepthImage (depth.data (), k.width, k.height, 1000.f);
-  EXPECT_FALSE (fresh.integrate ());
+  rejected (fresh, "needs intrinsics");
+  fresh.setIntrinsics (k);
+  fresh.setInputDepthImage (static_cast<const std::uint16_t*> (nullptr), k.width, k.height, 1000.f);
+  rejected (fresh, "null");
+  fresh.setInputDepthImage (depth.data (), k.width, k.height, 0.f);
+  rejected (fresh, "depth scale");
 
   EXPECT_EQ (volume.numBlocks (), 0u);
   EXPECT_EQ (volume.modificationCount (), 0u);
   EXPECT_EQ (fresh.numBlocks (), 0u);
 
-  // And a good frame afterwards works.
+  // And a good frame afterwards works, and clears the error.
   volume.setInputCloud<pcl::PointXYZ> (cloud);
   EXPECT_TRUE (volume.integrate ());
+  EXPECT_TRUE (volume.getLastError ().empty ()) << volume.getLastError ();
   EXPECT_GT (volume.numBlocks (), 0u);
 }
 
@@ -304,6 +322,7 @@ TEST (SparseTSDFVolume, MemoryBudgetRejectsTheFrameAndLeavesTheMapUnchanged)
   volume.setInputCloud<pcl::PointXYZ> (pcl_ge_test::renderScene (plane, k, far_pose));
   volume.setSensorPose (far_pose);
   EXPECT_FALSE (volume.integrate ());
+  EXPECT_NE (volume.getLastError ().find ("memory budget"), std::string::npos) << volume.getLastError ();
   EXPECT_EQ (volume.numBlocks (), blocks);
   EXPECT_EQ (volume.modificationCount (), count);
   EXPECT_TRUE (sameVoxels (volume, copy));
@@ -322,13 +341,26 @@ TEST (SparseTSDFVolume, SaveLoadRoundTrip)
   const std::string path = tempPath ("roundtrip.tsdf");
   ASSERT_TRUE (volume.save (path));
   EXPECT_FALSE (std::filesystem::exists (path + ".tmp"));
-  std::string why;
-  pcl::SparseTSDFVolume::Ptr loaded = pcl::SparseTSDFVolume::load (path, &why);
-  ASSERT_TRUE (loaded) << why;
-  EXPECT_TRUE (sameVoxels (volume, *loaded));
-  EXPECT_EQ (loaded->numFreeBlocks (), volume.numFreeBlocks ());
-  EXPECT_EQ (loaded->getParameters ().use_color, true);
-  EXPECT_FLOAT_EQ (loaded->getVoxelSize (), 0.01f);
+  // Loading replaces the parameters too (a default volume: 1 cm voxels, no color).
+  pcl::SparseTSDFVolume loaded (params (0.02f));
+  ASSERT_TRUE (loaded.load (path)) << loaded.getLastError ();
+  EXPECT_TRUE (loaded.getLastError ().empty ());
+  EXPECT_TRUE (sameVoxels (volume, loaded));
+  EXPECT_EQ (loaded.numFreeBlocks (), volume.numFreeBlocks ());
+  EXPECT_EQ (loaded.getParameters ().use_color, true);
+  EXPECT_FLOAT_EQ (loaded.getVoxelSize (), 0.01f);
+  EXPECT_GT (loaded.modificationCount (), volume.modificationCount ()) << "a load counts as a modification";
+
+  // Loading into a volume with contents replaces them, and restamps every block so that
+  // meshers of the old contents see the change.
+  pcl::SparseTSDFVolume used (params (0.01f));
+  fuse (used, pcl_ge_test::planeScene (3.f, 0.f), {planePoses ()[0]});
+  const std::uint64_t before = used.modificationCount ();
+  ASSERT_TRUE (used.load (path)) << used.getLastError ();
+  EXPECT_TRUE (sameVoxels (volume, used));
+  EXPECT_GT (used.modificationCount (), before);
+  for (const auto& idx : used.getBlockIndices ())
+    EXPECT_EQ (used.findBlock (idx)->stamp, used.modificationCount ());
   std::filesystem::remove (path);
 }
 
@@ -348,30 +380,48 @@ TEST (SparseTSDFVolume, LoadRejectsCorruptTruncatedAndForeignFiles)
     std::ofstream out (path, std::ios::binary | std::ios::trunc);
     out.write (data.data (), static_cast<std::streamsize> (data.size ()));
   };
-  std::string why;
+  // A failed load says why and leaves the volume as it was.
+  pcl::SparseTSDFVolume target (params (0.01f));
+  fuse (target, pcl_ge_test::planeScene (3.f, 0.f), {planePoses ()[1]});
+  pcl::SparseTSDFVolume copy (params (0.01f));
+  fuse (copy, pcl_ge_test::planeScene (3.f, 0.f), {planePoses ()[1]});
+  const std::uint64_t count = target.modificationCount ();
+  auto expectRejected = [&] (const std::string& expected_reason)
+  {
+    EXPECT_FALSE (target.load (path));
+    const std::string& error = target.getLastError ();
+    EXPECT_NE (error.find (path), std::string::npos) << error;
+    EXPECT_NE (error.find (expected_reason), std::string::npos) << error;
+    EXPECT_TRUE (sameVoxels (target, copy));
+    EXPECT_FLOAT_EQ (target.getVoxelSize (), 0.01f);
+    EXPECT_EQ (target.modificationCount (), count);
+  };
   // Truncated.
   write (bytes.substr (0, bytes.size () / 2));
-  EXPECT_FALSE (pcl::SparseTSDFVolume::load (path, &why));
-  EXPECT_NE (why.find ("truncated"), std::string::npos) << why;
+  expectRejected ("truncated");
   // One flipped bit in the voxel data.
   std::string flipped = bytes;
   flipped[bytes.size () / 2] ^= 0x10;
   write (flipped);
-  EXPECT_FALSE (pcl::SparseTSDFVolume::load (path, &why));
-  EXPECT_NE (why.find ("checksum"), std::string::npos) << why;
+  expectRejected ("checksum");
   // Wrong version.
   std::string version = bytes;
   version[8] = 99;
   write (version);
-  EXPECT_FALSE (pcl::SparseTSDFVolume::load (path, &why));
-  EXPECT_NE (why.find ("version"), std::string::npos) << why;
+  expectRejected ("version");
   // Not a volume at all, empty, missing.
   write ("ply\nformat ascii 1.0\n");
-  EXPECT_FALSE (pcl::SparseTSDFVolume::load (path, &why));
+  expectRejected ("bad magic");
   write ("");
-  EXPECT_FALSE (pcl::SparseTSDFVolume::load (path, &why));
+  expectRejected ("");
   std::filesystem::remove (path);
-  EXPECT_FALSE (pcl::SparseTSDFVolume::load (path, &why));
+  expectRejected ("cannot read");
+  // And the original file still loads.
+  write (bytes);
+  EXPECT_TRUE (target.load (path)) << target.getLastError ();
+  EXPECT_TRUE (target.getLastError ().empty ());
+  EXPECT_TRUE (sameVoxels (target, volume));
+  std::filesystem::remove (path);
 }
 
 TEST (SparseTSDFVolume, FailedSaveLeavesTheOldFileIntact)
@@ -388,8 +438,11 @@ TEST (SparseTSDFVolume, FailedSaveLeavesTheOldFileIntact)
   pcl::SparseTSDFVolume bigger (params (0.02f));
   fuse (bigger, pcl_ge_test::planeScene (3.f, 0.f), planePoses ());
   EXPECT_FALSE (bigger.save (path));
+  EXPECT_NE (bigger.getLastError ().find (path + ".tmp"), std::string::npos) << bigger.getLastError ();
   EXPECT_EQ (std::filesystem::file_size (path), size);
-  EXPECT_TRUE (pcl::SparseTSDFVolume::load (path));
+  pcl::SparseTSDFVolume reread;
+  EXPECT_TRUE (reread.load (path)) << reread.getLastError ();
+  EXPECT_TRUE (sameVoxels (reread, volume));
   std::filesystem::remove_all (dir);
 }
 

@@ -206,9 +206,8 @@ TEST (PclGeFuse, FusesRedKitchenAndWritesVolumeAndMesh)
   EXPECT_NE (r.output.find ("fused 4 of 4 frames"), std::string::npos) << r.output;
   EXPECT_NE (r.output.find ("evaluate: median distance"), std::string::npos) << r.output;
   EXPECT_NE (r.output.find ("4/4 frames"), std::string::npos) << "progress bar: " << r.output;
-  std::string why;
-  const pcl::SparseTSDFVolume::Ptr volume = pcl::SparseTSDFVolume::load (prefix + ".tsdf", &why);
-  ASSERT_TRUE (volume) << why;
+  const pcl::SparseTSDFVolume::Ptr volume (new pcl::SparseTSDFVolume);
+  ASSERT_TRUE (volume->load (prefix + ".tsdf")) << volume->getLastError ();
   EXPECT_FLOAT_EQ (volume->getVoxelSize (), 0.01f);
   EXPECT_FLOAT_EQ (volume->getTruncationDistance (), 0.04f);
   EXPECT_GT (volume->numBlocks (), 100u);
@@ -243,9 +242,9 @@ TEST (PclGeFuse, FusesPCDFramesWithTUMPoses)
   EXPECT_EQ (r.output.find ("frames, "), std::string::npos) << "-q prints no progress: " << r.output;
   EXPECT_TRUE (fs::exists (prefix + ".tsdf"));
   EXPECT_TRUE (fs::exists (prefix + ".ply"));
-  const auto volume = pcl::SparseTSDFVolume::load (prefix + ".tsdf");
-  ASSERT_TRUE (volume);
-  EXPECT_TRUE (volume->getParameters ().use_color);
+  pcl::SparseTSDFVolume volume;
+  ASSERT_TRUE (volume.load (prefix + ".tsdf")) << volume.getLastError ();
+  EXPECT_TRUE (volume.getParameters ().use_color);
 }
 
 TEST (PclGeFuse, HelpAndBadInputGiveClearErrors)

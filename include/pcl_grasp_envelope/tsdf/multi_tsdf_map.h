@@ -2,9 +2,9 @@
 
 #include <pcl_grasp_envelope/common/camera_intrinsics.h>
 #include <pcl_grasp_envelope/common/occupancy_source.h>
+#include <pcl_grasp_envelope/tsdf/projective_frame.h>
 #include <pcl_grasp_envelope/tsdf/sparse_tsdf_volume.h>
 
-#include <pcl/PolygonMesh.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
@@ -20,7 +20,7 @@
 namespace pcl
 {
 
-class SurfaceRaycaster;
+class InstanceLabelRenderer;
 
 /** \brief How the labels of the input frames name object instances. */
 enum class InstanceLabelMode : std::uint8_t
@@ -95,16 +95,21 @@ struct FrameAssociation
 /** \brief A semantic map: a coarse background SparseTSDFVolume plus one fine SparseTSDFVolume per object
  * instance (submaps as objects in a thin container).
  *
- * Integration (setInputCloud / setInputLabels, setIntrinsics, setSensorPose, integrate):
- * each labelled pixel goes to its instance's map (through a crop of the image around the
- * instance's pixels, so an instance costs in proportion to its image area); background
- * pixels go to the background map; object pixels also carve free space in the background
- * (SparseTSDFVolume carve-only pixels), so the background never grows surfaces inside objects.
+ * Integration (integrate() a ProjectiveFrame with labels, or setInputCloud / setInputLabels,
+ * setIntrinsics, setSensorPose, integrate()): the frame's segments are first associated with
+ * instances (associateSegments(), segment_association.h); each labelled pixel then goes to its
+ * instance's map (through a crop of the image around the instance's pixels, so an instance
+ * costs in proportion to its image area); background pixels go to the background map; object
+ * pixels also carve free space in the background (ProjectiveFrame::carve_only), so the
+ * background never grows surfaces inside objects.
  *
  * Occupancy (OccupancySource, for GraspEnvelopeEstimation): with setTargetInstance(id), a
  * cell occupied in that instance's map is Target, in any other instance's map OtherObject,
  * in the background map Background (priority in that order); a cell is Unknown when the
  * background has not observed it and no instance map has observed it free.
+ *
+ * Label rendering: InstanceLabelRenderer; meshes and colored exports:
+ * multi_tsdf_map_export.h; the files behind save() and load(): multi_tsdf_map_io.h.
  *
  * Queries are const and thread-safe; integrate() must not run concurrently with them.
  */
@@ -124,17 +129,34 @@ public:
   const Parameters& getParameters () const { return parameters_; }
 
   // ------------------------------------------------------------------ integration input
+  /** \brief Fuses \a frame, which must carry labels (ProjectiveFrame::labels, named as
+   * Parameters::label_mode says): the one input path (the setters below fill a
+   * ProjectiveFrame and call it). Pixels of the frame's carve-only mask carve the background
+   * and join no instance; RGB reaches the maps that keep color. The class names given by
+   * setSegmentClasses() are voted into the instances and cleared.
+   * \param[in] frame depth and labels with intrinsics and camera-to-map pose
+   * \return false, with the reason logged and in getLastError() (no map changed), for a frame
+   * that fails ProjectiveFrame::isValid(), has no labels or no valid depth, or that the
+   * background map rejects. */
+  bool integrate (const ProjectiveFrame& frame);
+
   /** \brief Organized cloud in the camera optical frame (metres; NaN points have no depth).
    * When PointT has a label field (PointXYZL, PointXYZRGBL) it gives the labels, unless
-   * setInputLabels() is called after. */
+   * setInputLabels() is called after.
+   *
+   * Precompiled for pcl::PointXYZ, pcl::PointXYZRGB, pcl::PointXYZRGBA, pcl::PointXYZRGBL
+   * and pcl::PointXYZL. */
   template <typename PointT> void setInputCloud (const typename pcl::PointCloud<PointT>::ConstPtr& cloud);
 
-  /** \brief A label image (row-major, \a width × \a height) for the current input; must
-   * match its size (integrate() says so otherwise). */
+  /** \brief A label image for the current input; must match its size (integrate() says so
+   * otherwise).
+   * \param[in] labels width × height labels, row-major
+   * \param[in] width label image width, pixels
+   * \param[in] height label image height, pixels */
   void setInputLabels (const std::vector<std::uint32_t>& labels, int width, int height);
 
-  /** \brief Class names of this frame's segments (label → class), voted into the instances
-   * they are associated with. Cleared by integrate(). */
+  /** \brief Class names of the next frame's segments (label → class), voted into the
+   * instances they are associated with. Cleared by a successful integrate(). */
   void setSegmentClasses (const std::map<std::uint32_t, std::string>& classes) { segment_classes_ = classes; }
 
   /** \brief Intrinsics of the input; without them they are estimated from the cloud. */
@@ -147,11 +169,15 @@ public:
   /** \brief Camera-to-map pose of the input (map frame, metres). */
   void setSensorPose (const Eigen::Isometry3f& camera_to_map) { pose_ = camera_to_map; }
 
-  /** \brief Fuses the input. \return false (PCL_ERROR says why; no map changed) for: no
+  /** \brief Fuses the input given by the setters (integrate(const ProjectiveFrame&)).
+   * \return false, with the reason logged and in getLastError() (no map changed), for: no
    * input, no labels (neither in the cloud nor given), labels of the wrong size, an
-   * unorganized cloud, missing or mismatched intrinsics, a non-rigid pose, or a frame
-   * without valid depth. */
+   * unorganized cloud, missing intrinsics, and every failure of
+   * integrate(const ProjectiveFrame&). */
   bool integrate ();
+
+  /** \brief Why the last integrate(), load() or save() failed; empty after a success. */
+  const std::string& getLastError () const { return last_error_; }
 
   /** \brief Segment → instance decisions of the last successful integrate(). */
   const FrameAssociation& getLastAssociation () const { return association_; }
@@ -167,11 +193,46 @@ public:
 
   bool hasInstance (std::uint32_t id) const { return instances_.count (id) > 0; }
 
+  /** \brief Adds an instance built elsewhere (e.g. read from a file).
+   * \param[in] instance its id (not 0, not taken), volume (voxel size as
+   * Parameters::instance) and bookkeeping
+   * \return false, with the reason logged and in getLastError(), when the id is 0 or taken,
+   * or the volume is missing or of another voxel size. */
+  bool addInstance (const ObjectInstance::Ptr& instance);
+
   /** \brief Deletes an instance and its map. \return false when there is none. */
   bool removeInstance (std::uint32_t id);
 
   const SparseTSDFVolume& getBackground () const { return *background_; }
 
+  /** \brief The background map as a shared pointer (for TSDFMesher, SurfaceRaycaster). */
+  SparseTSDFVolume::ConstPtr getBackgroundVolume () const { return background_; }
+
+  /** \brief Replaces the background map (e.g. by one read from a file).
+   * \param[in] background a volume of the voxel size of Parameters::background
+   * \return false, with the reason logged and in getLastError(), when it is null or of
+   * another voxel size. */
+  bool setBackground (const SparseTSDFVolume::Ptr& background);
+
+  /** \brief The id the next new instance gets in PER_FRAME_SEGMENTS mode (ids are not reused
+   * after removeInstance()). */
+  std::uint32_t getNextInstanceId () const { return next_id_; }
+
+  /** \brief Sets the next new instance id; it never goes below the largest id + 1. */
+  void setNextInstanceId (std::uint32_t id);
+
+  /** \brief Changes (to a value no map has had) whenever a map is created, removed or
+   * replaced; caches of the set of maps (InstanceLabelRenderer) compare it. */
+  std::uint64_t structureVersion () const { return structure_version_; }
+
+  /** \brief Exchanges the contents of two maps: parameters, maps, instance bookkeeping, the
+   * target and the last association (the pending input and the last error stay). */
+  void swap (MultiTSDFMap& other);
+
+  /** \brief Bytes held by all maps (SparseTSDFVolume::memoryUsage() summed). */
+  std::size_t memoryUsage () const;
+
+  // ---------------------------------------------------------------------- surfaces
   /** \brief Which instance's map has \a point_map (map frame) in an occupied voxel; 0 when
    * none. With several, the one whose voxel is nearest the surface (smallest |sdf|). */
   std::uint32_t instanceAt (const Eigen::Vector3f& point_map) const;
@@ -184,14 +245,6 @@ public:
   /** \brief Surface points of every map: label = instance id, background_label for the
    * background map. */
   void getSurfaceCloud (pcl::PointCloud<pcl::PointXYZL>& surface) const;
-
-  /** \brief Instance labels seen by a camera (row-major, 0 = nothing or background): the
-   * label image the maps raycast into the view (Embree, SurfaceRaycaster over the
-   * marching-cubes surfaces of all maps; the background occludes), as used for per-frame
-   * association. \a depth (if given) gets the rendered depth along the optical axis
-   * (metres, NaN for no hit). The meshes are updated incrementally. */
-  void renderLabels (const CameraIntrinsics& intrinsics, const Eigen::Isometry3f& camera_to_map,
-                     std::vector<std::uint32_t>& labels, std::vector<float>* depth = nullptr) const;
 
   // ---------------------------------------------------------------- OccupancySource
   /** \brief The instance read as Target by the occupancy queries. \return false (and
@@ -208,70 +261,44 @@ public:
 
   // ------------------------------------------------------------------- persistence
   /** \brief Writes \a directory/map.json (ids, classes, counts, parameters), background.tsdf
-   * and instance_<id>.tsdf (created if needed). \return false with a PCL_ERROR. */
+   * and instance_<id>.tsdf (saveMultiTSDFMap()).
+   * \param[in] directory created if needed
+   * \return false, with the reason logged and in getLastError(). */
   bool save (const std::string& directory) const;
 
-  /** \brief Reads a directory written by save(); null with the reason in \a why when a file
-   * is missing, corrupt or inconsistent with map.json. */
-  static Ptr load (const std::string& directory, std::string* why = nullptr);
-
-  /** \brief Writes the surface points of all maps as one cloud (.pcd or .ply) colored by
-   * instance (a fixed color per id; the background grey). \return false with a PCL_ERROR. */
-  bool saveColoredSurface (const std::string& path) const;
-
-  /** \brief The marching-cubes mesh of instance \a id (map frame), vertices colored
-   * instanceColor(id). \return false (PCL_ERROR) when there is no such instance. */
-  bool getInstanceMesh (std::uint32_t id, pcl::PolygonMesh& mesh) const;
-
-  /** \brief The meshes of all maps in one pcl::PolygonMesh, vertices colored by instance
-   * (the background grey; \a with_background false leaves it out). */
-  void getColoredMesh (pcl::PolygonMesh& mesh, bool with_background = true) const;
-
-  /** \brief Writes getColoredMesh() by extension (.ply, .vtk, .pcd: see saveMesh()).
-   * \return false with a PCL_ERROR (also for an empty map). */
-  bool saveColoredMesh (const std::string& path, bool with_background = true) const;
-
-  /** \brief Writes one mesh file per instance, \a directory/instance_<id>.ply (created if
-   * needed). \return false with a PCL_ERROR. */
-  bool saveInstanceMeshes (const std::string& directory) const;
-
-  /** \brief Bytes held by all maps (SparseTSDFVolume::memoryUsage() summed). */
-  std::size_t memoryUsage () const;
-
-  /** \brief Color of instance \a id in exports (0: background grey). */
-  static Eigen::Vector3i instanceColor (std::uint32_t id);
+  /** \brief Replaces the map by one written by save() (loadMultiTSDFMap()).
+   * \param[in] directory the folder holding map.json
+   * \return false, with the reason logged and in getLastError() (the map is unchanged),
+   * when a file is missing, corrupt or inconsistent with map.json. */
+  bool load (const std::string& directory);
 
 private:
-  struct PreparedFrame;
-  bool prepareFrame (PreparedFrame& frame, std::string& why) const;
+  bool fail (const char* where, const std::string& message) const;
   ObjectInstance::Ptr createInstance (std::uint32_t id);
-  void associateSegments (const PreparedFrame& frame, FrameAssociation& association);
   const Eigen::AlignedBox3f& instanceBounds (std::uint32_t id) const;
+  void mapsChanged ();
 
   Parameters parameters_;
   SparseTSDFVolume::Ptr background_;
   std::map<std::uint32_t, ObjectInstance::Ptr> instances_;
   std::uint32_t next_id_ = 1;
   std::uint32_t target_id_ = 0;
+  FrameAssociation association_;
+  std::uint64_t structure_version_ = 0; // see structureVersion()
 
-  // Input of the next integrate().
-  std::vector<float> input_depth_;
-  std::vector<std::uint32_t> input_labels_;
-  int input_width_ = 0, input_height_ = 0;
+  // Input of the next integrate() (intrinsics and pose are filled there).
+  ProjectiveFrame input_;
+  std::string input_error_; // why the input cannot be integrated (unorganized), said by integrate()
   int labels_width_ = 0, labels_height_ = 0;
-  bool has_input_ = false, input_organized_ = false, has_labels_ = false;
+  bool has_input_ = false, has_labels_ = false;
   std::map<std::uint32_t, std::string> segment_classes_;
   CameraIntrinsics intrinsics_, estimated_intrinsics_;
   bool has_intrinsics_ = false, has_estimated_intrinsics_ = false;
   Eigen::Isometry3f pose_ = Eigen::Isometry3f::Identity ();
-  FrameAssociation association_;
+  mutable std::string last_error_; // const save() reports through it too
 
-  // Embree label rendering (renderLabels): rebuilt when the set of maps changes, else
-  // updated incrementally; guarded so that const renders may run from several threads.
-  mutable std::mutex raycaster_mutex_;
-  mutable std::unique_ptr<SurfaceRaycaster> raycaster_;
-  mutable std::uint64_t raycaster_structure_ = ~std::uint64_t (0);
-  std::uint64_t structure_version_ = 0; // bumped when a map is created, removed or replaced
+  // Renders the maps for per-frame association (created on first use).
+  std::unique_ptr<InstanceLabelRenderer> label_renderer_;
 
   // Bounds of the instance maps (SparseTSDFVolume::bounds() visits all blocks), see instanceBounds().
   struct CachedBounds

@@ -2,6 +2,7 @@
 
 #include <pcl_grasp_envelope/common/camera_intrinsics.h>
 #include <pcl_grasp_envelope/common/occupancy_source.h>
+#include <pcl_grasp_envelope/tsdf/projective_frame.h>
 
 #include <pcl/point_cloud.h>
 
@@ -87,9 +88,10 @@ struct SparseTSDFVolumeParameters
  * projective integration), with occupancy queries for the grasp envelope estimation.
  *
  * Memory grows with the observed surface: 8³ voxel blocks live in a hash map and are
- * allocated only inside the truncation band around measured depths. Usage (PCL idiom):
- * setInputCloud() (organized, camera frame) or setInputDepthImage(), setSensorPose(),
- * optionally setIntrinsics() (else estimated from the organized cloud), then integrate().
+ * allocated only inside the truncation band around measured depths. Usage: integrate() a
+ * ProjectiveFrame, or (PCL idiom) setInputCloud() (organized, camera frame) or
+ * setInputDepthImage(), setSensorPose(), optionally setIntrinsics() (else estimated from the
+ * organized cloud), then integrate().
  *
  * Occupancy (OccupancySource): a voxel is *observed* when its weight is positive. An
  * observed voxel is *occupied* when its signed distance is at most half a voxel diagonal
@@ -127,25 +129,43 @@ public:
   void setMemoryBudget (std::size_t bytes) { parameters_.memory_budget_bytes = bytes; }
 
   // ------------------------------------------------------------------ integration input
+  /** \brief Fuses \a frame into the volume: the one input path (the setters below fill a
+   * ProjectiveFrame and call it). RGB is fused when the volume keeps color; labels are
+   * ignored. Pixels outside [min_depth, max_depth] are ignored.
+   * \param[in] frame depth image with intrinsics and camera-to-map pose
+   * \return false, with the reason logged and in getLastError() (the volume is unchanged),
+   * for a frame that fails ProjectiveFrame::isValid(), a frame with no valid depth in range,
+   * or a memory budget that the new blocks would exceed. */
+  bool integrate (const ProjectiveFrame& frame);
+
   /** \brief Organized cloud in the camera optical frame (z forward, metres); the depth of
    * pixel (u, v) is the z of point (u, v); NaN points are ignored. Color is taken when
-   * PointT has rgb and the volume keeps color. The cloud is copied into a depth image. */
+   * PointT has rgb and the volume keeps color. The cloud is copied into a depth image.
+   *
+   * Precompiled for pcl::PointXYZ, pcl::PointXYZRGB, pcl::PointXYZRGBA, pcl::PointXYZRGBL
+   * and pcl::PointXYZL. */
   template <typename PointT> void setInputCloud (const typename pcl::PointCloud<PointT>::ConstPtr& cloud);
 
-  /** \brief 16-bit depth image (row-major, \a width × \a height) with \a depth_scale depth
-   * units per metre (1000 for millimetres); 0 and 65535 mean no measurement. \a rgb, if
-   * not null, holds 3 bytes per pixel. */
+  /** \brief 16-bit depth image with \a depth_scale depth units per metre (1000 for
+   * millimetres); 0 and 65535 mean no measurement.
+   * \param[in] depth width × height depth values, row-major
+   * \param[in] width image width, pixels
+   * \param[in] height image height, pixels
+   * \param[in] depth_scale depth units per metre (> 0)
+   * \param[in] rgb 3 bytes per pixel, or null */
   void setInputDepthImage (const std::uint16_t* depth, int width, int height, float depth_scale,
                            const std::uint8_t* rgb = nullptr);
 
-  /** \brief Float depth image in metres (NaN, ≤ 0: no measurement). */
+  /** \brief Float depth image in metres (NaN, ≤ 0: no measurement).
+   * \param[in] depth width × height depths, row-major, metres
+   * \param[in] width image width, pixels
+   * \param[in] height image height, pixels
+   * \param[in] rgb 3 bytes per pixel, or null */
   void setInputDepthImage (const float* depth, int width, int height, const std::uint8_t* rgb = nullptr);
 
-  /** \brief Pixels of the input that only carve free space: one byte per pixel (row-major,
-   * non-zero: carve only), or empty for none. Such a pixel updates only voxels at least one
-   * truncation distance in front of its depth and allocates no blocks, so it clears space
-   * without adding its surface (MultiTSDFMap: object pixels in the background map). Kept
-   * until replaced; integrate() fails when its size does not match the input. */
+  /** \brief Pixels of the input that only carve free space (ProjectiveFrame::carve_only):
+   * one byte per pixel (row-major, non-zero: carve only), or empty for none. Kept until
+   * replaced; integrate() fails when its size does not match the input. */
   void setInputCarveOnlyMask (std::vector<std::uint8_t> mask) { input_carve_only_ = std::move (mask); }
 
   /** \brief Pinhole intrinsics of the input; without them, integrate() estimates them from
@@ -161,12 +181,15 @@ public:
   /** \brief Camera-to-map pose of the input (map frame, metres). */
   void setSensorPose (const Eigen::Isometry3f& camera_to_map) { pose_ = camera_to_map; }
 
-  /** \brief Fuses the input into the volume.
-   * \return false (PCL_ERROR says why; the volume is unchanged) for: no input, unorganized
-   * cloud, missing or invalid intrinsics or intrinsics not matching the image size,
-   * non-rigid pose, a frame with no valid depth in range, or a memory budget that the
-   * new blocks would exceed. */
+  /** \brief Fuses the input given by the setters (integrate(const ProjectiveFrame&)).
+   * \return false, with the reason logged and in getLastError() (the volume is unchanged),
+   * for: no input, an unorganized cloud, missing intrinsics, and every failure of
+   * integrate(const ProjectiveFrame&). */
   bool integrate ();
+
+  /** \brief Why the last integrate(), load() or save() failed; empty after a success.
+   * (Const queries such as getCells() only log their errors: they run concurrently.) */
+  const std::string& getLastError () const { return last_error_; }
 
   /** \brief Removes everything (parameters kept). */
   void clear ();
@@ -222,35 +245,41 @@ public:
   // ----------------------------------------------------------------- persistence
   /** \brief Writes a versioned binary file with a checksum; the data go to a temporary
    * file beside \a path that is renamed over it, so an interrupted save leaves the old
-   * file intact. \return false with a PCL_ERROR on I/O failure. */
+   * file intact.
+   * \param[in] path the file (.tsdf by convention)
+   * \return false, with the reason logged and in getLastError(), on I/O failure. */
   bool save (const std::string& path) const;
 
-  /** \brief Reads a file written by save(); on failure (missing, truncated, corrupt,
-   * wrong version) returns null and puts the reason in \a why. */
-  static Ptr load (const std::string& path, std::string* why = nullptr);
+  /** \brief Replaces the volume by the contents and parameters of a file written by save()
+   * (the memory budget and thread count stay this volume's). When the volume had been
+   * modified before, every loaded block gets a new stamp, so observers keyed on
+   * modificationCount() (TSDFMesher) re-mesh them.
+   * \param[in] path the file
+   * \return false, with the reason logged and in getLastError() (the volume is unchanged),
+   * when the file is missing, truncated, corrupt or of another version. */
+  bool load (const std::string& path);
 
 private:
   struct Impl;
-  struct PreparedFrame;
-  bool prepareFrame (PreparedFrame& frame, std::string& why) const;
+  /** \brief reportError() from \a where, kept for getLastError(). */
+  bool fail (const char* where, const std::string& message) const;
 
   Parameters parameters_;
   std::unique_ptr<Impl> impl_;
-  // Input of the next integrate(): depth (metres, NaN = none) and optional RGB, row-major.
-  std::vector<float> input_depth_;
-  std::vector<std::uint8_t> input_rgb_;
+  // Image channels of the next integrate() (its intrinsics and pose are filled there).
+  ProjectiveFrame input_;
   std::vector<std::uint8_t> input_carve_only_; // see setInputCarveOnlyMask()
-  int input_width_ = 0;
-  int input_height_ = 0;
-  bool input_organized_ = false;
-  bool input_is_cloud_ = false;
+  // Why the input cannot be integrated (null or unorganized), reported by integrate().
+  std::string input_error_;
   bool has_input_ = false;
+  bool input_is_cloud_ = false;
   CameraIntrinsics intrinsics_;
   CameraIntrinsics estimated_intrinsics_;
   bool has_intrinsics_ = false;
   bool has_estimated_intrinsics_ = false;
   Eigen::Isometry3f pose_ = Eigen::Isometry3f::Identity ();
   std::uint64_t modification_count_ = 0;
+  mutable std::string last_error_; // const save() reports through it too
 };
 
 } // namespace pcl

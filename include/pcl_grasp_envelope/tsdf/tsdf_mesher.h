@@ -100,8 +100,12 @@ private:
 };
 
 /** \brief Writes \a mesh by extension: .ply (binary), .vtk, or .pcd (the vertices with
- * normals and colors; a point cloud has no faces). \return false with a PCL_ERROR. */
-bool saveMesh (const std::string& path, const pcl::PolygonMesh& mesh);
+ * normals and colors; a point cloud has no faces).
+ * \param[in] path the file; its extension picks the format
+ * \param[in] mesh the mesh
+ * \param[out] error why writing failed, when not null
+ * \return false, with the reason logged, for an unknown extension or a failed write. */
+bool saveMesh (const std::string& path, const pcl::PolygonMesh& mesh, std::string* error = nullptr);
 
 namespace grasp_envelope
 {

@@ -1,32 +1,7 @@
 #pragma once
 
+#include <pcl_grasp_envelope/tsdf/impl/projective_frame.hpp>
 #include <pcl_grasp_envelope/tsdf/multi_tsdf_map.h>
-
-#include <pcl/common/point_tests.h>
-#include <pcl/point_traits.h>
-
-#include <limits>
-#include <string>
-#include <type_traits>
-
-namespace pcl
-{
-namespace grasp_envelope
-{
-namespace detail
-{
-
-template <typename PointT, typename = void> struct HasLabelField : std::false_type
-{
-};
-template <typename PointT>
-struct HasLabelField<PointT, std::void_t<decltype (std::declval<PointT> ().label)>> : std::true_type
-{
-};
-
-} // namespace detail
-} // namespace grasp_envelope
-} // namespace pcl
 
 template <typename PointT>
 void
@@ -35,33 +10,25 @@ pcl::MultiTSDFMap::setInputCloud (const typename pcl::PointCloud<PointT>::ConstP
   has_input_ = false;
   has_labels_ = false;
   has_estimated_intrinsics_ = false;
+  input_error_.clear ();
   if (!cloud)
     return;
-  input_width_ = static_cast<int> (cloud->width);
-  input_height_ = static_cast<int> (cloud->height);
-  input_organized_ = cloud->isOrganized () && cloud->height > 1;
   has_input_ = true;
-  if (!input_organized_)
-    return; // integrate() reports it
-  const std::size_t n = cloud->size ();
-  input_depth_.resize (n);
-  for (std::size_t i = 0; i < n; ++i)
+  if (!grasp_envelope::detail::isOrganizedImage (*cloud))
   {
-    const PointT& p = (*cloud)[i];
-    input_depth_[i] = pcl::isXYZFinite (p) ? p.z : std::numeric_limits<float>::quiet_NaN ();
+    input_error_ = grasp_envelope::detail::notOrganizedError (cloud->width, cloud->height); // integrate() says it
+    return;
   }
-  if constexpr (grasp_envelope::detail::HasLabelField<PointT>::value)
+  const bool color = parameters_.background.use_color || parameters_.instance.use_color;
+  ProjectiveFrame::fromOrganizedCloud (*cloud, input_,
+                                       ProjectiveFrame::LABELS | (color ? ProjectiveFrame::COLOR : 0u));
+  if (!input_.labels.empty ())
   {
-    input_labels_.resize (n);
-    for (std::size_t i = 0; i < n; ++i)
-      input_labels_[i] = (*cloud)[i].label;
-    labels_width_ = input_width_;
-    labels_height_ = input_height_;
+    labels_width_ = input_.width;
+    labels_height_ = input_.height;
     has_labels_ = true;
   }
+  // Estimated here, while the cloud is at hand, and only when no intrinsics were given.
   if (!has_intrinsics_)
-  {
-    std::string why;
-    has_estimated_intrinsics_ = estimateIntrinsicsFromOrganizedCloud (*cloud, estimated_intrinsics_, &why);
-  }
+    has_estimated_intrinsics_ = estimateIntrinsicsFromOrganizedCloud (*cloud, estimated_intrinsics_);
 }
