@@ -255,12 +255,14 @@ main (int argc, char** argv)
       for (const auto& p : frame.cloud->points)
         in_range += std::isfinite (p.z) && p.z >= min_depth && p.z <= max_depth;
       if (in_range > 0)
-        return fail ("frame " + frame.source_path + " could not be fused"
-                     + (parameters.memory_budget_bytes > 0
-                          ? " within the memory budget of " + std::to_string (budget_mb) + " MiB (--memory-budget-mb)"
-                          : std::string ())
-                     + ": " + volume->getLastError () + "; nothing written");
-      std::cerr << "pcl_ge_fuse: skipped frame " << frame.source_path << ": " << volume->getLastError () << "\n";
+        return fail (
+          "frame " + frame.source_path + " could not be fused"
+          + (parameters.memory_budget_bytes > 0
+               ? " within the memory budget of " + std::to_string (budget_mb) + " MiB (--memory-budget-mb)"
+               : std::string ())
+          + ": " + volume->getLastError () + "; nothing written");
+      std::cerr << "pcl_ge_fuse: skipped frame " << frame.source_path << ": " << volume->getLastError ()
+                << "\n";
       ++skipped;
     }
     else

@@ -4,8 +4,8 @@
 
 #include <open3d/camera/PinholeCameraIntrinsic.h>
 #include <open3d/geometry/Image.h>
-#include <open3d/geometry/TriangleMesh.h>
 #include <open3d/geometry/RGBDImage.h>
+#include <open3d/geometry/TriangleMesh.h>
 #include <open3d/pipelines/integration/ScalableTSDFVolume.h>
 #include <open3d/pipelines/integration/UniformTSDFVolume.h>
 

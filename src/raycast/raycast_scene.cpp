@@ -221,7 +221,8 @@ pcl::RaycastScene::castCameraImages (const CameraIntrinsics& k, const Eigen::Iso
 {
   std::string error;
   if (!k.isValid (&error))
-    throw pcl::BadArgumentException ("RaycastScene::castCameraImages: " + error, __FILE__, __func__, __LINE__);
+    throw pcl::BadArgumentException ("RaycastScene::castCameraImages: " + error, __FILE__, __func__,
+                                     __LINE__);
   if (!committed_)
     throw pcl::PCLException ("RaycastScene: commit() the scene before casting rays", __FILE__, __func__,
                              __LINE__);

@@ -11,8 +11,8 @@ pcl::InstanceLabelRenderer::~InstanceLabelRenderer () = default;
 
 void
 pcl::InstanceLabelRenderer::render (const MultiTSDFMap& map, const CameraIntrinsics& intrinsics,
-                                    const Eigen::Isometry3f& camera_to_map, std::vector<std::uint32_t>& labels,
-                                    std::vector<float>* depth_out)
+                                    const Eigen::Isometry3f& camera_to_map,
+                                    std::vector<std::uint32_t>& labels, std::vector<float>* depth_out)
 {
   if (!raycaster_ || structure_ != map.structureVersion ())
   {

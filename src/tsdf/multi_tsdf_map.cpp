@@ -133,8 +133,8 @@ pcl::MultiTSDFMap::addInstance (const ObjectInstance::Ptr& instance)
   if (std::abs (instance->volume->getVoxelSize () - parameters_.instance.voxel_size) > 1e-7f)
     return fail (kWhere, "instance " + std::to_string (instance->id) + " has voxel size "
                            + std::to_string (instance->volume->getVoxelSize ())
-                           + " m but the map's instances have " + std::to_string (parameters_.instance.voxel_size)
-                           + " m");
+                           + " m but the map's instances have "
+                           + std::to_string (parameters_.instance.voxel_size) + " m");
   instances_[instance->id] = instance;
   next_id_ = std::max (next_id_, instance->id + 1);
   mapsChanged ();
@@ -149,9 +149,9 @@ pcl::MultiTSDFMap::setBackground (const SparseTSDFVolume::Ptr& background)
   if (!background)
     return fail (kWhere, "the background volume is null");
   if (std::abs (background->getVoxelSize () - parameters_.background.voxel_size) > 1e-7f)
-    return fail (kWhere, "the background volume has voxel size " + std::to_string (background->getVoxelSize ())
-                           + " m but the map's background has " + std::to_string (parameters_.background.voxel_size)
-                           + " m");
+    return fail (kWhere, "the background volume has voxel size "
+                           + std::to_string (background->getVoxelSize ()) + " m but the map's background has "
+                           + std::to_string (parameters_.background.voxel_size) + " m");
   background_ = background;
   mapsChanged ();
   last_error_.clear ();
@@ -221,9 +221,10 @@ pcl::MultiTSDFMap::integrate ()
                    + " needs labels)");
   if (labels_width_ != input_.width || labels_height_ != input_.height
       || input_.labels.size () != input_.numPixels ())
-    return fail (kWhere, "label image is " + std::to_string (labels_width_) + " × " + std::to_string (labels_height_)
-                           + " (" + std::to_string (input_.labels.size ()) + " labels) but the cloud is "
-                           + std::to_string (input_.width) + " × " + std::to_string (input_.height));
+    return fail (kWhere, "label image is " + std::to_string (labels_width_) + " × "
+                           + std::to_string (labels_height_) + " (" + std::to_string (input_.labels.size ())
+                           + " labels) but the cloud is " + std::to_string (input_.width) + " × "
+                           + std::to_string (input_.height));
   if (has_intrinsics_)
     input_.intrinsics = intrinsics_;
   else if (has_estimated_intrinsics_)
@@ -317,9 +318,9 @@ pcl::MultiTSDFMap::integrate (const ProjectiveFrame& frame)
       crop.depth[c] = frame.depth[i];
       if (instance_color)
         std::copy_n (&frame.rgb[3 * static_cast<std::size_t> (i)], 3, &crop.rgb[3 * c]);
-      job.box.extend (r * frame.intrinsics.backProject (static_cast<float> (u), static_cast<float> (v),
-                                                        frame.depth[i])
-                      + t);
+      job.box.extend (
+        r * frame.intrinsics.backProject (static_cast<float> (u), static_cast<float> (v), frame.depth[i])
+        + t);
     }
     crop.intrinsics = frame.intrinsics;
     crop.intrinsics.cx -= static_cast<float> (u0);
@@ -486,8 +487,8 @@ pcl::MultiTSDFMap::setTargetInstance (std::uint32_t id)
 {
   if (!instances_.count (id))
     return fail ("pcl::MultiTSDFMap::setTargetInstance", "no instance with id " + std::to_string (id)
-                                                           + " (the map has " + std::to_string (instances_.size ())
-                                                           + ")");
+                                                           + " (the map has "
+                                                           + std::to_string (instances_.size ()) + ")");
   target_id_ = id;
   last_error_.clear ();
   return true;

@@ -90,7 +90,8 @@ pcl::getColoredMesh (const MultiTSDFMap& map, pcl::PolygonMesh& mesh, bool with_
 }
 
 bool
-pcl::saveColoredMesh (const MultiTSDFMap& map, const std::string& path, bool with_background, std::string* error)
+pcl::saveColoredMesh (const MultiTSDFMap& map, const std::string& path, bool with_background,
+                      std::string* error)
 {
   pcl::PolygonMesh mesh;
   getColoredMesh (map, mesh, with_background);
@@ -106,8 +107,8 @@ pcl::saveInstanceMeshes (const MultiTSDFMap& map, const std::string& directory, 
   std::error_code ec;
   fs::create_directories (directory, ec);
   if (ec)
-    return reportError ("pcl::saveInstanceMeshes", "cannot create directory " + directory + ": " + ec.message (),
-                        error);
+    return reportError ("pcl::saveInstanceMeshes",
+                        "cannot create directory " + directory + ": " + ec.message (), error);
   for (const std::uint32_t id : map.getInstanceIds ())
   {
     pcl::PolygonMesh mesh;

@@ -61,7 +61,8 @@ pcl::saveMultiTSDFMap (const MultiTSDFMap& map, const std::string& directory, st
   j["format"] = kFormat;
   j["background_parameters"] = volumeParametersToJson (p.background);
   j["instance_parameters"] = volumeParametersToJson (p.instance);
-  j["label_mode"] = p.label_mode == InstanceLabelMode::CONSISTENT_IDS ? "consistent_ids" : "per_frame_segments";
+  j["label_mode"]
+    = p.label_mode == InstanceLabelMode::CONSISTENT_IDS ? "consistent_ids" : "per_frame_segments";
   j["background_label"] = p.background_label;
   j["min_association_iou"] = p.min_association_iou;
   j["association_depth_tolerance"] = p.association_depth_tolerance;
@@ -114,7 +115,8 @@ pcl::saveMultiTSDFMap (const MultiTSDFMap& map, const std::string& directory, st
 bool
 pcl::loadMultiTSDFMap (const std::string& directory, MultiTSDFMap& map, std::string* error)
 {
-  auto fail = [&] (const std::string& reason) { return reportError ("pcl::loadMultiTSDFMap", reason, error); };
+  auto fail
+    = [&] (const std::string& reason) { return reportError ("pcl::loadMultiTSDFMap", reason, error); };
   // For failures the failing part has logged already.
   auto pass_on = [&] (const std::string& reason)
   {

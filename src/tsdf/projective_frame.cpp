@@ -31,8 +31,8 @@ pcl::ProjectiveFrame::isValid (std::string* error) const
     return fail ("the depth image has " + std::to_string (depth.size ()) + " pixels for a "
                  + sizeText (width, height) + " frame");
   if (!rgb.empty () && rgb.size () != 3 * n)
-    return fail ("the RGB image has " + std::to_string (rgb.size ()) + " bytes for a " + sizeText (width, height)
-                 + " frame (3 per pixel)");
+    return fail ("the RGB image has " + std::to_string (rgb.size ()) + " bytes for a "
+                 + sizeText (width, height) + " frame (3 per pixel)");
   if (!carve_only.empty () && carve_only.size () != n)
     return fail ("the carve-only mask has " + std::to_string (carve_only.size ()) + " entries for a "
                  + sizeText (width, height) + " frame");

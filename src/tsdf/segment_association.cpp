@@ -6,7 +6,8 @@
 #include <tuple>
 
 std::size_t
-pcl::collectFrameSegments (const ProjectiveFrame& frame, std::uint32_t background_label, FrameSegments& segments)
+pcl::collectFrameSegments (const ProjectiveFrame& frame, std::uint32_t background_label,
+                           FrameSegments& segments)
 {
   segments.clear ();
   const std::size_t n = frame.numPixels ();

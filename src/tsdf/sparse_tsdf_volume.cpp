@@ -94,4 +94,3 @@ pcl::SparseTSDFVolume::numObservedVoxels () const
       n += v.weight > 0.f;
   return n;
 }
-

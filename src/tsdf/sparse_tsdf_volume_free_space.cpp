@@ -84,11 +84,12 @@ blockCertifiedFree (const Eigen::Vector3f corners_cam[8], const pcl::CameraIntri
 // DDA from the near plane to the tile's nearest depth minus the truncation band), then
 // each is certified by blockCertifiedFree().
 std::vector<std::uint64_t>
-pcl::grasp_envelope::detail::collectFreeBlocks (const float* depth, int width, int height, const CameraIntrinsics& k,
+pcl::grasp_envelope::detail::collectFreeBlocks (const float* depth, int width, int height,
+                                                const CameraIntrinsics& k,
                                                 const Eigen::Isometry3f& camera_to_map, float trunc,
                                                 float block_size, float min_depth, const BlockMap& blocks,
-                                                const KeySet& known_free, const std::vector<std::uint64_t>& band,
-                                                int num_threads)
+                                                const KeySet& known_free,
+                                                const std::vector<std::uint64_t>& band, int num_threads)
 {
   const TileImage tiles = makeTiles (depth, width, height);
   const Eigen::Matrix3f r = camera_to_map.linear () / block_size;

@@ -95,9 +95,11 @@ traverseBlocks (const Eigen::Vector3f& a, const Eigen::Vector3f& b, Visit&& visi
  * \param[in] trunc truncation distance, metres
  * \param[in] block_size block edge, metres
  * \param[in] min_depth nearest depth of the volume, metres */
-std::vector<std::uint64_t> collectFreeBlocks (const float* depth, int width, int height, const CameraIntrinsics& k,
-                                              const Eigen::Isometry3f& camera_to_map, float trunc, float block_size,
-                                              float min_depth, const BlockMap& blocks, const KeySet& known_free,
+std::vector<std::uint64_t> collectFreeBlocks (const float* depth, int width, int height,
+                                              const CameraIntrinsics& k,
+                                              const Eigen::Isometry3f& camera_to_map, float trunc,
+                                              float block_size, float min_depth, const BlockMap& blocks,
+                                              const KeySet& known_free,
                                               const std::vector<std::uint64_t>& band, int num_threads);
 
 } // namespace detail

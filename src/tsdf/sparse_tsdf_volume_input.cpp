@@ -45,7 +45,8 @@ pcl::SparseTSDFVolume::setInputDepthImage (const std::uint16_t* depth, int width
   constexpr float kNaN = std::numeric_limits<float>::quiet_NaN ();
   for (std::size_t i = 0; i < n; ++i)
     input_.depth[i] = (depth[i] == 0 || depth[i] == 65535) ? kNaN : depth[i] * inv_scale;
-  input_.rgb.assign (rgb && parameters_.use_color ? rgb : nullptr, rgb && parameters_.use_color ? rgb + 3 * n : nullptr);
+  input_.rgb.assign (rgb && parameters_.use_color ? rgb : nullptr,
+                     rgb && parameters_.use_color ? rgb + 3 * n : nullptr);
   input_.labels.clear ();
 }
 
@@ -62,7 +63,8 @@ pcl::SparseTSDFVolume::setInputDepthImage (const float* depth, int width, int he
   input_.width = width;
   input_.height = height;
   input_.depth.assign (depth, depth + n);
-  input_.rgb.assign (rgb && parameters_.use_color ? rgb : nullptr, rgb && parameters_.use_color ? rgb + 3 * n : nullptr);
+  input_.rgb.assign (rgb && parameters_.use_color ? rgb : nullptr,
+                     rgb && parameters_.use_color ? rgb + 3 * n : nullptr);
   input_.labels.clear ();
 }
 
@@ -79,8 +81,9 @@ pcl::SparseTSDFVolume::integrate ()
   else if (input_is_cloud_ && has_estimated_intrinsics_)
     input_.intrinsics = estimated_intrinsics_;
   else
-    return fail (kWhere, input_is_cloud_ ? "no intrinsics given and they could not be estimated from the cloud"
-                                         : "a depth image needs intrinsics: call setIntrinsics()");
+    return fail (kWhere, input_is_cloud_
+                           ? "no intrinsics given and they could not be estimated from the cloud"
+                           : "a depth image needs intrinsics: call setIntrinsics()");
   input_.camera_to_map = pose_;
   // The mask stays this volume's setting (kept until replaced): lend it to the frame.
   std::swap (input_.carve_only, input_carve_only_);

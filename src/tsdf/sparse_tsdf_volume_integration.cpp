@@ -43,18 +43,19 @@ collectBandBlocks (const float* depth, int width, int height, const pcl::CameraI
         const Eigen::Vector3f ray ((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.f);
         const Eigen::Vector3f a = r * (ray * (d - trunc)) + t;
         const Eigen::Vector3f b = r * (ray * (d + trunc)) + t;
-        pcl::grasp_envelope::detail::traverseBlocks (a, b,
-                        [&] (const Eigen::Vector3i& cell)
-                        {
-                          if (!blockInRange (cell))
-                            return;
-                          const std::uint64_t key = pcl::grasp_envelope::packCellKey (cell);
-                          if (key != last_key) // neighbouring pixels mostly repeat the same blocks
-                          {
-                            set.insert (key);
-                            last_key = key;
-                          }
-                        });
+        pcl::grasp_envelope::detail::traverseBlocks (
+          a, b,
+          [&] (const Eigen::Vector3i& cell)
+          {
+            if (!blockInRange (cell))
+              return;
+            const std::uint64_t key = pcl::grasp_envelope::packCellKey (cell);
+            if (key != last_key) // neighbouring pixels mostly repeat the same blocks
+            {
+              set.insert (key);
+              last_key = key;
+            }
+          });
       }
   }
   KeySet all = std::move (sets[0]);
@@ -88,8 +89,8 @@ pcl::SparseTSDFVolume::integrate (const ProjectiveFrame& frame)
     valid += ok;
   }
   if (valid == 0)
-    return fail (kWhere, "the frame has no valid depth in [" + std::to_string (lo) + ", " + std::to_string (hi)
-                           + "] m (empty or all-NaN)");
+    return fail (kWhere, "the frame has no valid depth in [" + std::to_string (lo) + ", "
+                           + std::to_string (hi) + "] m (empty or all-NaN)");
   const float* depth = in_range.data ();
   const std::uint8_t* rgb = parameters_.use_color && !frame.rgb.empty () ? frame.rgb.data () : nullptr;
   const CameraIntrinsics k = frame.intrinsics;
@@ -120,8 +121,8 @@ pcl::SparseTSDFVolume::integrate (const ProjectiveFrame& frame)
   }
 
   // 1. The blocks of the truncation band; nothing is written before the budget check.
-  const std::vector<std::uint64_t> band = collectBandBlocks (carve_only ? band_depth.data () : depth, width,
-                                                             height, k, camera_to_map, trunc, block_size, num_threads);
+  const std::vector<std::uint64_t> band = collectBandBlocks (
+    carve_only ? band_depth.data () : depth, width, height, k, camera_to_map, trunc, block_size, num_threads);
   std::size_t new_blocks = 0;
   for (std::uint64_t key : band)
     new_blocks += impl_->blocks.count (key) == 0;
@@ -151,10 +152,10 @@ pcl::SparseTSDFVolume::integrate (const ProjectiveFrame& frame)
                                    * 16;
     if (needed > parameters_.memory_budget_bytes)
     {
-      return fail (kWhere, "the frame needs " + std::to_string (new_blocks) + " new blocks; the volume would take "
-                             + std::to_string (needed) + " bytes, over its memory budget of "
-                             + std::to_string (parameters_.memory_budget_bytes)
-                             + " bytes (the volume is unchanged)");
+      return fail (kWhere,
+                   "the frame needs " + std::to_string (new_blocks) + " new blocks; the volume would take "
+                     + std::to_string (needed) + " bytes, over its memory budget of "
+                     + std::to_string (parameters_.memory_budget_bytes) + " bytes (the volume is unchanged)");
     }
   }
 

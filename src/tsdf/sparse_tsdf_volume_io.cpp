@@ -137,7 +137,8 @@ pcl::SparseTSDFVolume::save (const std::string& path) const
 bool
 pcl::SparseTSDFVolume::load (const std::string& path)
 {
-  auto reject = [&] (const std::string& reason) { return fail ("pcl::SparseTSDFVolume::load", path + ": " + reason); };
+  auto reject
+    = [&] (const std::string& reason) { return fail ("pcl::SparseTSDFVolume::load", path + ": " + reason); };
   std::error_code ec;
   const auto file_size = std::filesystem::file_size (path, ec);
   if (ec)
@@ -154,7 +155,7 @@ pcl::SparseTSDFVolume::load (const std::string& path)
     return reject ("truncated header");
   if (version != kVersion)
     return reject ("unsupported version " + std::to_string (version) + " (this library reads version "
-                 + std::to_string (kVersion) + ")");
+                   + std::to_string (kVersion) + ")");
   Parameters p;
   std::uint8_t flags[4];
   std::uint64_t mod_count = 0, num_blocks = 0, num_free = 0;
@@ -173,8 +174,8 @@ pcl::SparseTSDFVolume::load (const std::string& path)
   if (num_blocks > file_size / block_bytes || num_free > file_size / 8
       || header_bytes + num_blocks * block_bytes + num_free * 8 + 4 != file_size)
     return reject ("the file size (" + std::to_string (file_size) + " bytes) does not match its header ("
-                 + std::to_string (num_blocks) + " blocks, " + std::to_string (num_free)
-                 + " free blocks): truncated or corrupt");
+                   + std::to_string (num_blocks) + " blocks, " + std::to_string (num_free)
+                   + " free blocks): truncated or corrupt");
   // The run-time settings are this volume's, not the file's.
   p.memory_budget_bytes = parameters_.memory_budget_bytes;
   p.num_threads = parameters_.num_threads;

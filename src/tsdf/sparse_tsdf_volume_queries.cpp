@@ -132,7 +132,8 @@ pcl::SparseTSDFVolume::exportDenseRegion (const Eigen::AlignedBox3f& region, TSD
   const double total = static_cast<double> (size.x ()) * size.y () * size.z ();
   if (total > static_cast<double> (max_voxels))
     return grasp_envelope::reportError ("pcl::SparseTSDFVolume::exportDenseRegion",
-                                        "the region holds " + std::to_string (static_cast<std::uint64_t> (total))
+                                        "the region holds "
+                                          + std::to_string (static_cast<std::uint64_t> (total))
                                           + " voxels, more than the limit " + std::to_string (max_voxels));
   grid.origin_voxel = g0;
   grid.size = size;
@@ -206,7 +207,8 @@ pcl::SparseTSDFVolume::getCells (const Eigen::AlignedBox3f& region, float res, b
     return grasp_envelope::reportError ("pcl::SparseTSDFVolume::getCells",
                                         "resolution must be positive (got " + std::to_string (res) + ")");
   if (region.isEmpty () || !region.min ().allFinite () || !region.max ().allFinite ())
-    return grasp_envelope::reportError ("pcl::SparseTSDFVolume::getCells", "the region is empty or not finite");
+    return grasp_envelope::reportError ("pcl::SparseTSDFVolume::getCells",
+                                        "the region is empty or not finite");
   const float vs = parameters_.voxel_size;
   const float occupied_below = 0.5f * std::sqrt (3.f) * vs;
   // Cells whose centres (i + ½)·res lie in the region.
@@ -375,4 +377,3 @@ pcl::SparseTSDFVolume::labelAt (const Eigen::Vector3f& point_map, float res) con
     return CellLabel::BACKGROUND;
   return (fl & kCellUnknown) ? CellLabel::UNKNOWN : CellLabel::FREE;
 }
-

@@ -1,9 +1,9 @@
+#include <pcl_grasp_envelope/common/instance_palette.h>
 #include <pcl_grasp_envelope/envelope/collision_map.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope_estimation.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope_reference.h>
 #include <pcl_grasp_envelope/segmentation/target_primitive_fitting.h>
 #include <pcl_grasp_envelope/segmentation/unlabelled_instance_segmentation.h>
-#include <pcl_grasp_envelope/common/instance_palette.h>
 #include <pcl_grasp_envelope/tsdf/instance_label_renderer.h>
 #include <pcl_grasp_envelope/tsdf/multi_tsdf_map.h>
 #include <pcl_grasp_envelope/tsdf/multi_tsdf_map_export.h>
@@ -370,7 +370,8 @@ TEST (MultiTSDFMap, SaveAndLoadKeepInstancesAndOccupancy)
   pcl::PolygonMesh none;
   EXPECT_FALSE (pcl::getInstanceMesh (*map, 42, none, &error));
   EXPECT_NE (error.find ("no instance with id 42"), std::string::npos) << error;
-  EXPECT_FALSE (pcl::saveColoredMesh (pcl::MultiTSDFMap (), dir + "/empty.ply", true, &error)); // nothing to write
+  EXPECT_FALSE (
+    pcl::saveColoredMesh (pcl::MultiTSDFMap (), dir + "/empty.ply", true, &error)); // nothing to write
   EXPECT_NE (error.find ("no surface"), std::string::npos) << error;
   EXPECT_FALSE (pcl::saveColoredSurface (*map, dir + "/surface.obj", &error));
   EXPECT_NE (error.find ("unknown extension"), std::string::npos) << error;
@@ -633,8 +634,8 @@ TEST (MultiTSDFMap, AssociationOfSegmentsToInstances)
   pcl::MultiTSDFMap::Parameters p = map->getParameters ();
   p.label_mode = pcl::InstanceLabelMode::PER_FRAME_SEGMENTS;
   pcl::MultiTSDFMap relabelled (p);
-  ASSERT_TRUE (relabelled.setBackground (std::const_pointer_cast<pcl::SparseTSDFVolume> (
-    map->getBackgroundVolume ())));
+  ASSERT_TRUE (
+    relabelled.setBackground (std::const_pointer_cast<pcl::SparseTSDFVolume> (map->getBackgroundVolume ())));
   for (const std::uint32_t id : map->getInstanceIds ())
   {
     auto copy = std::make_shared<pcl::ObjectInstance> (*map->getInstance (id));
@@ -644,7 +645,8 @@ TEST (MultiTSDFMap, AssociationOfSegmentsToInstances)
   for (std::size_t i = 0; i < frame.numPixels (); ++i)
     if (frame.labels[i] != 0)
       frame.labels[i] = 50 + frame.labels[i];
-  const auto speck = std::find_if (frame.depth.begin (), frame.depth.end (), [] (float d) { return d > 0.f; });
+  const auto speck
+    = std::find_if (frame.depth.begin (), frame.depth.end (), [] (float d) { return d > 0.f; });
   ASSERT_NE (speck, frame.depth.end ());
   frame.labels[speck - frame.depth.begin ()] = 7; // one pixel: too small for an instance
   pcl::collectFrameSegments (frame, 0, segments);

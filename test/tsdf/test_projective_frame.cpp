@@ -199,7 +199,8 @@ TEST (ProjectiveFrame, BuildsFromOrganizedCloudsOfAnyPointType)
   flat.height = 1;
   frame.width = 99;
   std::string error;
-  EXPECT_FALSE (pcl::ProjectiveFrame::fromOrganizedCloud (flat, frame, pcl::ProjectiveFrame::ALL_CHANNELS, &error));
+  EXPECT_FALSE (
+    pcl::ProjectiveFrame::fromOrganizedCloud (flat, frame, pcl::ProjectiveFrame::ALL_CHANNELS, &error));
   EXPECT_NE (error.find ("not organized (12 × 1)"), std::string::npos) << error;
   EXPECT_EQ (frame.width, 99);
 }
@@ -240,7 +241,8 @@ TEST (ProjectiveFrame, SettersAndFrameFuseTheSame)
   p.use_color = true;
   const Eigen::Isometry3f pose = pcl_ge_test::lookAt ({-0.2f, 0.3f, 0.9f}, {0.f, 0.f, 0.f});
   const auto xyz = pcl_ge_test::renderScene (pcl_ge_test::planeScene (3.f, 0.f), kCamera, pose);
-  pcl::PointCloud<pcl::PointXYZRGB>::Ptr cloud (new pcl::PointCloud<pcl::PointXYZRGB> (kCamera.width, kCamera.height));
+  pcl::PointCloud<pcl::PointXYZRGB>::Ptr cloud (
+    new pcl::PointCloud<pcl::PointXYZRGB> (kCamera.width, kCamera.height));
   std::vector<std::uint8_t> carve (cloud->size (), 0);
   for (std::size_t i = 0; i < xyz->size (); ++i)
   {

@@ -12,25 +12,30 @@ namespace grasp_envelope
 namespace embree
 {
 
-/** \brief Deleters so Embree handles live in std smart pointers. */
+/** \brief Releases an Embree device (for std smart pointers). */
 struct DeviceDeleter
 {
+  /** \brief Releases \a d (null: nothing). */
   void operator() (RTCDevice d) const
   {
     if (d)
       rtcReleaseDevice (d);
   }
 };
+/** \brief Releases an Embree scene (for std smart pointers). */
 struct SceneDeleter
 {
+  /** \brief Releases \a s (null: nothing). */
   void operator() (RTCScene s) const
   {
     if (s)
       rtcReleaseScene (s);
   }
 };
+/** \brief Releases an Embree geometry (for std smart pointers). */
 struct GeometryDeleter
 {
+  /** \brief Releases \a g (null: nothing). */
   void operator() (RTCGeometry g) const
   {
     if (g)
@@ -70,7 +75,12 @@ private:
 };
 
 /** \brief Fills a single ray-hit query: origin, unit direction, [tnear, tfar], mask all ones
- * (Debian's Embree is built with ray masks: a zero mask hits nothing), no hit yet. */
+ * (Debian's Embree is built with ray masks: a zero mask hits nothing), no hit yet.
+ * \param[out] rayhit the query
+ * \param[in] origin ray origin (x, y, z)
+ * \param[in] direction unit ray direction (x, y, z)
+ * \param[in] tnear start of the searched interval
+ * \param[in] tfar end of the searched interval */
 void initRayHit (RTCRayHit& rayhit, const float origin[3], const float direction[3], float tnear, float tfar);
 
 } // namespace embree

@@ -21,17 +21,17 @@ namespace pcl
 class RaycastScene
 {
 public:
-  using Ptr = std::shared_ptr<RaycastScene>;
-  using ConstPtr = std::shared_ptr<const RaycastScene>;
+  using Ptr = std::shared_ptr<RaycastScene>;            ///< shared pointer
+  using ConstPtr = std::shared_ptr<const RaycastScene>; ///< shared pointer to const
 
   /** \brief A ray: origin and direction (need not be unit; t is in units of its length),
    * searched over [t_near, t_far]. */
   struct Ray
   {
-    Eigen::Vector3f origin = Eigen::Vector3f::Zero ();
-    Eigen::Vector3f direction = Eigen::Vector3f::UnitZ ();
-    float t_near = 0.f;
-    float t_far = std::numeric_limits<float>::infinity ();
+    Eigen::Vector3f origin = Eigen::Vector3f::Zero ();     ///< map frame, metres
+    Eigen::Vector3f direction = Eigen::Vector3f::UnitZ (); ///< map frame; its length is the unit of t
+    float t_near = 0.f;                                    ///< start of the searched interval
+    float t_far = std::numeric_limits<float>::infinity (); ///< end of the searched interval
   };
 
   /** \brief Where a ray first met a surface. */
@@ -42,6 +42,7 @@ public:
     std::uint32_t primitive_id = RTC_INVALID_GEOMETRY_ID; ///< triangle index within the mesh
     std::uint32_t user_id = 0;                            ///< the user id given to addMesh()
     Eigen::Vector3f normal = Eigen::Vector3f::Zero ();    ///< unit geometric normal, facing the ray
+    /** \brief True when the ray met a surface. */
     bool hit () const { return t < std::numeric_limits<float>::infinity (); }
   };
 
@@ -51,9 +52,12 @@ public:
   RaycastScene (const RaycastScene&) = delete;
   RaycastScene& operator= (const RaycastScene&) = delete;
 
-  /** \brief Adds a triangle mesh (map frame, metres); \a user_id comes back in hits (e.g. an
-   * instance label). Triangles index into \a vertices; invalid indices throw
-   * pcl::BadArgumentException. \return the geometry id. Call commit() before queries. */
+  /** \brief Adds a triangle mesh; invalid indices throw pcl::BadArgumentException. Call
+   * commit() before queries.
+   * \param[in] vertices map frame, metres
+   * \param[in] triangles three indices into \a vertices each
+   * \param[in] user_id comes back in hits (e.g. an instance label)
+   * \return the geometry id */
   std::uint32_t addMesh (const std::vector<Eigen::Vector3f>& vertices,
                          const std::vector<Eigen::Vector3i>& triangles, std::uint32_t user_id = 0);
 
@@ -72,14 +76,24 @@ public:
   /** \brief One ray per pixel of a camera (intrinsics, camera-to-map pose): hits in row-major
    * order (index v·width + u), t being the depth along the optical axis (z) in metres.
    * Traced as 16-ray packets over 4 × 4 pixel tiles (rtcIntersect16), OpenMP over tiles;
-   * the hits equal castRays() on the same rays. */
+   * the hits equal castRays() on the same rays.
+   * \param[in] intrinsics the camera (valid, else pcl::BadArgumentException)
+   * \param[in] camera_to_map the camera pose, map frame
+   * \param[out] hits width × height hits
+   * \param[in] max_depth farthest depth searched, metres */
   void castCamera (const CameraIntrinsics& intrinsics, const Eigen::Isometry3f& camera_to_map,
                    std::vector<Hit>& hits, float max_depth = std::numeric_limits<float>::infinity ()) const;
 
   /** \brief Like castCamera() but only into flat images (row-major, NaN / 0 where nothing
    * is hit), skipping the Hit array: \a depth (metres along the optical axis), and when
    * not null \a normals_map (unit geometric normal in the map frame facing the camera, 3
-   * floats per pixel) and \a user_ids (the user id of the mesh hit, 0 for none). */
+   * floats per pixel) and \a user_ids (the user id of the mesh hit, 0 for none).
+   * \param[in] intrinsics the camera (valid, else pcl::BadArgumentException)
+   * \param[in] camera_to_map the camera pose, map frame
+   * \param[out] depth width × height depths, metres
+   * \param[out] normals_map 3 × width × height normal components, or null
+   * \param[out] user_ids width × height user ids, or null
+   * \param[in] max_depth farthest depth searched, metres */
   void castCameraImages (const CameraIntrinsics& intrinsics, const Eigen::Isometry3f& camera_to_map,
                          std::vector<float>& depth, std::vector<float>* normals_map = nullptr,
                          std::vector<std::uint32_t>* user_ids = nullptr,

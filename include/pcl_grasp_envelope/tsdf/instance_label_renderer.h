@@ -27,8 +27,8 @@ class SurfaceRaycaster;
 class InstanceLabelRenderer
 {
 public:
-  using Ptr = std::shared_ptr<InstanceLabelRenderer>;
-  using ConstPtr = std::shared_ptr<const InstanceLabelRenderer>;
+  using Ptr = std::shared_ptr<InstanceLabelRenderer>;            ///< shared pointer
+  using ConstPtr = std::shared_ptr<const InstanceLabelRenderer>; ///< shared pointer to const
 
   /** \brief A renderer on the Embree \a device (the process default when null). */
   explicit InstanceLabelRenderer (grasp_envelope::embree::DevicePtr device = nullptr);
@@ -45,8 +45,9 @@ public:
    * nothing
    * \param[out] depth if not null: the rendered depth along the optical axis per pixel
    * (metres, NaN where nothing is hit) */
-  void render (const MultiTSDFMap& map, const CameraIntrinsics& intrinsics, const Eigen::Isometry3f& camera_to_map,
-               std::vector<std::uint32_t>& labels, std::vector<float>* depth = nullptr);
+  void render (const MultiTSDFMap& map, const CameraIntrinsics& intrinsics,
+               const Eigen::Isometry3f& camera_to_map, std::vector<std::uint32_t>& labels,
+               std::vector<float>* depth = nullptr);
 
 private:
   grasp_envelope::embree::DevicePtr device_;

@@ -40,6 +40,7 @@ struct MultiTSDFMapParameters
   SparseTSDFVolumeParameters background = makeVolume (0.01f, 0.04f);
   /** \brief Each object instance's map: fine. */
   SparseTSDFVolumeParameters instance = makeVolume (0.005f, 0.02f);
+  /** \brief How the labels of the input frames name instances. */
   InstanceLabelMode label_mode = InstanceLabelMode::CONSISTENT_IDS;
   /** \brief Label value meaning "no object" (background pixels). */
   std::uint32_t background_label = 0;
@@ -54,6 +55,8 @@ struct MultiTSDFMapParameters
    * the background); an existing instance still takes them. */
   std::size_t min_segment_pixels = 50;
 
+  /** \brief Default volume settings with the given voxel size and truncation distance
+   * (metres). */
   static SparseTSDFVolumeParameters makeVolume (float voxel_size, float truncation)
   {
     SparseTSDFVolumeParameters p;
@@ -67,8 +70,8 @@ struct MultiTSDFMapParameters
  * style submap). */
 struct ObjectInstance
 {
-  using Ptr = std::shared_ptr<ObjectInstance>;
-  using ConstPtr = std::shared_ptr<const ObjectInstance>;
+  using Ptr = std::shared_ptr<ObjectInstance>;            ///< shared pointer
+  using ConstPtr = std::shared_ptr<const ObjectInstance>; ///< shared pointer to const
 
   std::uint32_t id = 0;         ///< instance id (never 0)
   SparseTSDFVolume::Ptr volume; ///< the object's map (map frame)
@@ -116,9 +119,9 @@ struct FrameAssociation
 class MultiTSDFMap : public OccupancySource
 {
 public:
-  using Ptr = std::shared_ptr<MultiTSDFMap>;
-  using ConstPtr = std::shared_ptr<const MultiTSDFMap>;
-  using Parameters = MultiTSDFMapParameters;
+  using Ptr = std::shared_ptr<MultiTSDFMap>;            ///< shared pointer
+  using ConstPtr = std::shared_ptr<const MultiTSDFMap>; ///< shared pointer to const
+  using Parameters = MultiTSDFMapParameters;            ///< settings fixed at construction
 
   /** \brief Throws pcl::BadArgumentException for invalid volume parameters or thresholds. */
   explicit MultiTSDFMap (const Parameters& parameters = Parameters ());
@@ -126,6 +129,7 @@ public:
   MultiTSDFMap (const MultiTSDFMap&) = delete;
   MultiTSDFMap& operator= (const MultiTSDFMap&) = delete;
 
+  /** \brief The settings (replaced only by load() and swap()). */
   const Parameters& getParameters () const { return parameters_; }
 
   // ------------------------------------------------------------------ integration input
@@ -183,6 +187,7 @@ public:
   const FrameAssociation& getLastAssociation () const { return association_; }
 
   // --------------------------------------------------------------------- instances
+  /** \brief Number of object instances (the background not counted). */
   std::size_t numInstances () const { return instances_.size (); }
 
   /** \brief Ids of all instances, ascending. */
@@ -191,6 +196,7 @@ public:
   /** \brief The instance \a id, or null (with no error: test with hasInstance()). */
   ObjectInstance::ConstPtr getInstance (std::uint32_t id) const;
 
+  /** \brief True when the map has instance \a id. */
   bool hasInstance (std::uint32_t id) const { return instances_.count (id) > 0; }
 
   /** \brief Adds an instance built elsewhere (e.g. read from a file).
@@ -203,6 +209,7 @@ public:
   /** \brief Deletes an instance and its map. \return false when there is none. */
   bool removeInstance (std::uint32_t id);
 
+  /** \brief The background (environment) map. */
   const SparseTSDFVolume& getBackground () const { return *background_; }
 
   /** \brief The background map as a shared pointer (for TSDFMesher, SurfaceRaycaster). */
@@ -252,6 +259,7 @@ public:
   bool setTargetInstance (std::uint32_t id);
   /** \brief No target: every instance reads as OtherObject. */
   void clearTargetInstance () { target_id_ = 0; }
+  /** \brief The instance read as Target; 0 for none. */
   std::uint32_t getTargetInstance () const { return target_id_; }
 
   bool getCells (const Eigen::AlignedBox3f& region, float resolution, bool include_unknown,

@@ -21,8 +21,8 @@ namespace pcl
  * surface, clamped to ±truncation) and its accumulated weight (0: never observed). */
 struct TSDFVoxel
 {
-  float sdf = 0.f;
-  float weight = 0.f;
+  float sdf = 0.f;    ///< truncated signed distance, metres
+  float weight = 0.f; ///< accumulated weight; 0: never observed
 };
 
 /** \brief An 8 × 8 × 8 block of voxels, the unit of allocation of a SparseTSDFVolume.
@@ -32,16 +32,17 @@ struct TSDFVoxel
  */
 struct TSDFBlock
 {
-  static constexpr int kSide = 8;
-  static constexpr int kVoxels = kSide * kSide * kSide;
+  static constexpr int kSide = 8;                       ///< voxels along each edge
+  static constexpr int kVoxels = kSide * kSide * kSide; ///< voxels in a block
 
   Eigen::Vector3i index = Eigen::Vector3i::Zero (); ///< block index in the map grid
-  std::array<TSDFVoxel, kVoxels> voxels;
+  std::array<TSDFVoxel, kVoxels> voxels;            ///< voxel (i, j, k) at linear(i, j, k)
   /** \brief RGB per voxel (3 bytes each) when the volume keeps color, else empty. */
   std::vector<std::uint8_t> rgb;
   /** \brief Value of SparseTSDFVolume::modificationCount() when the block last changed. */
   std::uint64_t stamp = 0;
 
+  /** \brief Index in #voxels of voxel (i, j, k) of the block (each in [0, kSide)). */
   static int linear (int i, int j, int k) { return i + kSide * (j + kSide * k); }
 };
 
@@ -109,8 +110,8 @@ struct SparseTSDFVolumeParameters
 class SparseTSDFVolume : public OccupancySource
 {
 public:
-  using Ptr = std::shared_ptr<SparseTSDFVolume>;
-  using ConstPtr = std::shared_ptr<const SparseTSDFVolume>;
+  using Ptr = std::shared_ptr<SparseTSDFVolume>;            ///< shared pointer
+  using ConstPtr = std::shared_ptr<const SparseTSDFVolume>; ///< shared pointer to const
 
   /** \brief Settings fixed at construction (see SparseTSDFVolumeParameters). */
   using Parameters = SparseTSDFVolumeParameters;
@@ -122,8 +123,11 @@ public:
   SparseTSDFVolume (const SparseTSDFVolume&) = delete;
   SparseTSDFVolume& operator= (const SparseTSDFVolume&) = delete;
 
+  /** \brief The settings (replaced only by load()). */
   const Parameters& getParameters () const { return parameters_; }
+  /** \brief Edge of a voxel, metres. */
   float getVoxelSize () const { return parameters_.voxel_size; }
+  /** \brief Truncation distance of the signed distance, metres. */
   float getTruncationDistance () const { return parameters_.truncation_distance; }
   /** \brief Changes the memory budget (bytes, 0: none); existing contents are kept. */
   void setMemoryBudget (std::size_t bytes) { parameters_.memory_budget_bytes = bytes; }
@@ -200,7 +204,10 @@ public:
   bool getDistance (const Eigen::Vector3f& point_map, float& distance) const;
 
   /** \brief Trilinear signed distance and its gradient (analytic derivative of the
-   * trilinear interpolant, per metre); false when any of the 8 voxels is unobserved. */
+   * trilinear interpolant); false when any of the 8 voxels is unobserved.
+   * \param[in] point_map the point, map frame
+   * \param[out] distance signed distance, metres
+   * \param[out] gradient its gradient, per metre (map frame) */
   bool getDistanceAndGradient (const Eigen::Vector3f& point_map, float& distance,
                                Eigen::Vector3f& gradient) const;
 
@@ -210,8 +217,11 @@ public:
   /** \brief Global index of the voxel containing \a point_map. */
   Eigen::Vector3i voxelIndexOf (const Eigen::Vector3f& point_map) const;
 
-  /** \brief Dense copy of the voxels whose centres lie in \a region (map frame); false when
-   * the region is empty/not finite or larger than \a max_voxels voxels. */
+  /** \brief Dense copy of the voxels whose centres lie in \a region; false (logged) when
+   * the region is empty/not finite or larger than \a max_voxels voxels.
+   * \param[in] region map frame, metres
+   * \param[out] grid the copy (unallocated voxels: weight 0, distance = truncation)
+   * \param[in] max_voxels largest grid accepted */
   bool exportDenseRegion (const Eigen::AlignedBox3f& region, TSDFDenseGrid& grid,
                           std::size_t max_voxels = std::size_t (1) << 28) const;
 
@@ -221,6 +231,7 @@ public:
   /** \brief Indices of all allocated blocks (order unspecified). */
   std::vector<Eigen::Vector3i> getBlockIndices () const;
 
+  /** \brief Allocated blocks. */
   std::size_t numBlocks () const;
   /** \brief Voxels with positive weight. */
   std::size_t numObservedVoxels () const;

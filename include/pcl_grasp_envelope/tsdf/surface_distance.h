@@ -26,8 +26,8 @@ namespace pcl
 class NearestVertexDistance
 {
 public:
-  using Ptr = std::shared_ptr<NearestVertexDistance>;
-  using ConstPtr = std::shared_ptr<const NearestVertexDistance>;
+  using Ptr = std::shared_ptr<NearestVertexDistance>;            ///< shared pointer
+  using ConstPtr = std::shared_ptr<const NearestVertexDistance>; ///< shared pointer to const
 
   NearestVertexDistance ();
   ~NearestVertexDistance ();
@@ -35,6 +35,7 @@ public:
   /** \brief The surface vertices (metres); builds the search tree. */
   void setVertices (const std::vector<Eigen::Vector3f>& vertices);
 
+  /** \brief Number of vertices given to setVertices(). */
   std::size_t numVertices () const;
 
   /** \brief Appends to \a distances the distance (metres) of each finite point of \a points

@@ -21,8 +21,8 @@ namespace pcl
  * a voxel of the block), in the map frame. */
 struct TSDFBlockMesh
 {
-  Eigen::Vector3i block_index = Eigen::Vector3i::Zero ();
-  std::vector<Eigen::Vector3f> vertices; ///< metres, map frame
+  Eigen::Vector3i block_index = Eigen::Vector3i::Zero (); ///< the block whose cubes these are
+  std::vector<Eigen::Vector3f> vertices;                  ///< metres, map frame
   /** \brief Per vertex: the global id of the voxel edge it lies on (lower voxel index and
    * axis), equal for the same vertex in neighbouring blocks; used for welding. */
   std::vector<std::uint64_t> edge_ids;
@@ -45,8 +45,8 @@ struct TSDFBlockMesh
 class TSDFMesher
 {
 public:
-  using Ptr = std::shared_ptr<TSDFMesher>;
-  using ConstPtr = std::shared_ptr<const TSDFMesher>;
+  using Ptr = std::shared_ptr<TSDFMesher>;            ///< shared pointer
+  using ConstPtr = std::shared_ptr<const TSDFMesher>; ///< shared pointer to const
 
   TSDFMesher ();
   ~TSDFMesher ();
@@ -82,11 +82,17 @@ public:
   /** \brief The welded vertices with normals and colors (grey without color). */
   void getSurfaceCloud (pcl::PointCloud<pcl::PointXYZRGBNormal>& cloud) const;
 
-  /** \brief The welded surface as plain arrays. */
+  /** \brief The welded surface as plain arrays (blocks in key order: the same volume always
+   * gives the same arrays).
+   * \param[out] vertices map frame, metres
+   * \param[out] triangles three indices into \a vertices each, counter-clockwise from the free side
+   * \param[out] normals per vertex, area-weighted unit normals towards free space, or null
+   * \param[out] rgb 3 bytes per vertex (grey without color), or null */
   void getWeldedMesh (std::vector<Eigen::Vector3f>& vertices, std::vector<Eigen::Vector3i>& triangles,
                       std::vector<Eigen::Vector3f>* normals = nullptr,
                       std::vector<std::uint8_t>* rgb = nullptr) const;
 
+  /** \brief Triangles over all block meshes (before welding). */
   std::size_t numTriangles () const;
 
 private:

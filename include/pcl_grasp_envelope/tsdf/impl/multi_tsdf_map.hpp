@@ -16,7 +16,8 @@ pcl::MultiTSDFMap::setInputCloud (const typename pcl::PointCloud<PointT>::ConstP
   has_input_ = true;
   if (!grasp_envelope::detail::isOrganizedImage (*cloud))
   {
-    input_error_ = grasp_envelope::detail::notOrganizedError (cloud->width, cloud->height); // integrate() says it
+    input_error_
+      = grasp_envelope::detail::notOrganizedError (cloud->width, cloud->height); // integrate() says it
     return;
   }
   const bool color = parameters_.background.use_color || parameters_.instance.use_color;

@@ -16,11 +16,12 @@ pcl::SparseTSDFVolume::setInputCloud (const typename pcl::PointCloud<PointT>::Co
   input_is_cloud_ = true;
   if (!grasp_envelope::detail::isOrganizedImage (*cloud))
   {
-    input_error_ = grasp_envelope::detail::notOrganizedError (cloud->width, cloud->height); // integrate() says it
+    input_error_
+      = grasp_envelope::detail::notOrganizedError (cloud->width, cloud->height); // integrate() says it
     return;
   }
-  ProjectiveFrame::fromOrganizedCloud (*cloud, input_,
-                                       parameters_.use_color ? ProjectiveFrame::COLOR : ProjectiveFrame::DEPTH_ONLY);
+  ProjectiveFrame::fromOrganizedCloud (
+    *cloud, input_, parameters_.use_color ? ProjectiveFrame::COLOR : ProjectiveFrame::DEPTH_ONLY);
   // Estimated here, while the cloud is at hand, and only when no intrinsics were given.
   if (!has_intrinsics_)
     has_estimated_intrinsics_ = estimateIntrinsicsFromOrganizedCloud (*cloud, estimated_intrinsics_);
