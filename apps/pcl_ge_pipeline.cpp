@@ -87,6 +87,34 @@ private:
   bool finished_ = false;
 };
 
+/** The options to look at after the pipeline failed in \a step: the library's messages name
+ * settings, never this program's flags. */
+std::string
+flagHint (pcl::GraspEnvelopePipeline::Step step, const pcl::GraspEnvelopePipelineParameters& parameters,
+          const pcl::GraspEnvelopePipelineResult& result)
+{
+  using Step = pcl::GraspEnvelopePipeline::Step;
+  switch (step)
+  {
+  case Step::CHECK_PARAMETERS:
+    return "; check --resolution, --envelopes and --gripper";
+  case Step::FUSE:
+    return result.num_frames > 0 ? "; check --max-depth (and --intrinsics, --depth-scale for --depth-dir)"
+                                 : "";
+  case Step::CHOOSE_TARGET:
+    if (parameters.target_selection == pcl::TargetSelection::LABEL)
+      return result.labelled ? "; pass one of them to --target-label"
+                             : "; use --target-near x y z instead of --target-label";
+    if (parameters.target_selection == pcl::TargetSelection::NEAR_POINT)
+      return "; --target-near takes map-frame coordinates in metres";
+    return "";
+  case Step::OBTAIN_COLLISION_MAP:
+    return "; check --gripper and --resolution";
+  default:
+    return "";
+  }
+}
+
 std::string
 formatBounds (const std::array<float, 2>& b, int precision = 3)
 {
@@ -338,7 +366,7 @@ main (int argc, char** argv)
   const bool ok = pipeline.compute (*source, result);
   bar.close ();
   if (!ok)
-    return error (pipeline.getLastError ());
+    return error (pipeline.getLastError () + flagHint (pipeline.getFailedStep (), parameters, result));
 
   // ------------------------------------------------------------------------ output
   auto t = std::chrono::steady_clock::now ();

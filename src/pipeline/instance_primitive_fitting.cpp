@@ -1,17 +1,17 @@
+#include <pcl_grasp_envelope/common/error.h>
 #include <pcl_grasp_envelope/pipeline/instance_primitive_fitting.h>
 
 bool
 pcl::fitInstancePrimitive (const MultiTSDFMap& map, std::uint32_t id, TargetPrimitive& primitive,
-                           std::string* why, TargetPrimitiveFitting<pcl::PointXYZ>* fitting)
+                           std::string* error, TargetPrimitiveFitting<pcl::PointXYZ>* fitting)
 {
+  constexpr const char* where = "pcl::fitInstancePrimitive";
   const ObjectInstance::ConstPtr instance = map.getInstance (id);
   if (!instance)
-  {
-    if (why)
-      *why = "no instance with id " + std::to_string (id) + " (the map has "
-             + std::to_string (map.numInstances ()) + ")";
-    return false;
-  }
+    return grasp_envelope::reportError (where,
+                                        "no instance with id " + std::to_string (id) + " (the map has "
+                                          + std::to_string (map.numInstances ()) + ")",
+                                        error);
   TargetPrimitiveFitting<pcl::PointXYZ> own;
   TargetPrimitiveFitting<pcl::PointXYZ>& fit = fitting ? *fitting : own;
   pcl::PointCloud<pcl::PointXYZ>::Ptr surface (new pcl::PointCloud<pcl::PointXYZ>);
@@ -25,8 +25,11 @@ pcl::fitInstancePrimitive (const MultiTSDFMap& map, std::uint32_t id, TargetPrim
     fit.setShape (shape == PrimitiveShape::SPHERE ? Choice::SPHERE : Choice::CYLINDER);
   const bool ok = fit.compute (primitive);
   fit.setShape (before);
-  if (!ok && why)
-    *why = "instance " + std::to_string (id) + " (" + std::to_string (surface->size ())
-           + " surface points): " + fit.getErrorMessage ();
-  return ok;
+  if (!ok)
+    return grasp_envelope::reportError (where,
+                                        "instance " + std::to_string (id) + " ("
+                                          + std::to_string (surface->size ())
+                                          + " surface points): " + fit.getLastError (),
+                                        error);
+  return true;
 }

@@ -95,7 +95,7 @@ pcl::grasp_envelope::detail::fitCylinderWithAxis (const pcl::PointCloud<pcl::Poi
   ransac.setMaxIterations (iterations);
   if (!ransac.computeModel ())
   {
-    fit.why = "no circle within the radius limits in the plane normal to the axis";
+    fit.error = "no circle within the radius limits in the plane normal to the axis";
     return fit;
   }
   pcl::Indices inliers;
@@ -106,7 +106,7 @@ pcl::grasp_envelope::detail::fitCylinderWithAxis (const pcl::PointCloud<pcl::Poi
   if (refined.size () != 3 || !refined.allFinite ()
       || !(refined[2] >= min_radius && refined[2] <= max_radius))
   {
-    fit.why = "refined circle radius is outside the radius limits";
+    fit.error = "refined circle radius is outside the radius limits";
     return fit;
   }
   const Eigen::Vector2f c (refined[0], refined[1]);
@@ -126,7 +126,7 @@ pcl::grasp_envelope::detail::fitCylinderWithAxis (const pcl::PointCloud<pcl::Poi
   }
   if (mantle.size () < 3)
   {
-    fit.why = "too few points on the fitted mantle";
+    fit.error = "too few points on the fitted mantle";
     return fit;
   }
   std::sort (mantle.begin (), mantle.end ());
@@ -161,7 +161,7 @@ pcl::grasp_envelope::detail::fitCylinderWithAxis (const pcl::PointCloud<pcl::Poi
     s1 = median (top_cap);
   if (!(s1 > s0))
   {
-    fit.why = "the points have no extent along the axis";
+    fit.error = "the points have no extent along the axis";
     return fit;
   }
 
@@ -198,7 +198,7 @@ pcl::grasp_envelope::detail::fitSphere (const pcl::PointCloud<pcl::PointXYZ>& po
   ransac.setMaxIterations (iterations);
   if (!ransac.computeModel ())
   {
-    fit.why = "no sphere within the radius limits";
+    fit.error = "no sphere within the radius limits";
     return fit;
   }
   pcl::Indices inliers;
@@ -209,7 +209,7 @@ pcl::grasp_envelope::detail::fitSphere (const pcl::PointCloud<pcl::PointXYZ>& po
   if (refined.size () != 4 || !refined.allFinite ()
       || !(refined[3] >= min_radius && refined[3] <= max_radius))
   {
-    fit.why = "refined sphere radius is outside the radius limits";
+    fit.error = "refined sphere radius is outside the radius limits";
     return fit;
   }
   const Eigen::Vector3f c = refined.head<3> ();

@@ -14,7 +14,9 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
 #include <support/test_data_path.h>
+#include <vector>
 
 namespace fs = std::filesystem;
 
@@ -295,6 +297,18 @@ TEST (GraspEnvelopePipeline, SimulatorDefaultChoosesTheIntendedTarget)
   EXPECT_GT (run.result.mesh->polygons.size (), 1000u);
 }
 
+TEST (GraspEnvelopePipeline, EveryStepIsTimed)
+{
+  const DefaultRun& run = defaultRun ();
+  ASSERT_TRUE (run.ok) << run.error;
+  std::vector<std::string> names;
+  for (const auto& s : run.result.stages)
+    names.push_back (s.name);
+  EXPECT_EQ (names, (std::vector<std::string>{"open source", "read frames", "fuse", "mesh", "objects",
+                                              "target", "fit primitive", "collision map", "envelopes"}));
+  EXPECT_FALSE (run.result.collision_map_origin.empty ());
+}
+
 TEST (GraspEnvelopePipeline, SimulatorDefaultEnvelopesAreCollisionFreeOnGroundTruth)
 {
   const DefaultRun& run = defaultRun ();
@@ -370,6 +384,14 @@ TEST (GraspEnvelopePipeline, TargetLabelNotFoundIsAnError)
   EXPECT_FALSE (pipeline.compute (source, r));
   EXPECT_NE (pipeline.getLastError ().find ("target label 42 not found"), std::string::npos)
     << pipeline.getLastError ();
+  EXPECT_EQ (pipeline.getFailedStep (), pcl::GraspEnvelopePipeline::Step::CHOOSE_TARGET);
+  // The library names settings, never a program's flags.
+  EXPECT_EQ (pipeline.getLastError ().find ("--"), std::string::npos) << pipeline.getLastError ();
+  // The steps before the failed one left their results.
+  EXPECT_TRUE (r.labelled);
+  EXPECT_EQ (r.objects.size (), 5u);
+  ASSERT_TRUE (r.mesh);
+  EXPECT_TRUE (r.envelopes.empty ());
 }
 
 TEST (GraspEnvelopePipeline, TargetNearEmptySpaceIsAnError)
@@ -383,6 +405,8 @@ TEST (GraspEnvelopePipeline, TargetNearEmptySpaceIsAnError)
   pcl::GraspEnvelopePipelineResult r;
   EXPECT_FALSE (pipeline.compute (source, r));
   EXPECT_NE (pipeline.getLastError ().find ("no object near"), std::string::npos) << pipeline.getLastError ();
+  EXPECT_EQ (pipeline.getFailedStep (), pcl::GraspEnvelopePipeline::Step::CHOOSE_TARGET);
+  EXPECT_EQ (pipeline.getLastError ().find ("--"), std::string::npos) << pipeline.getLastError ();
 }
 
 TEST (GraspEnvelopePipeline, TargetNearPointPicksThatObject)
@@ -438,6 +462,49 @@ TEST (GraspEnvelopePipeline, TargetLabelOnUnlabelledSourceIsAnError)
   EXPECT_FALSE (pipeline.compute (*source, r));
   EXPECT_NE (pipeline.getLastError ().find ("needs a source with instance labels"), std::string::npos)
     << pipeline.getLastError ();
+  EXPECT_EQ (pipeline.getFailedStep (), pcl::GraspEnvelopePipeline::Step::CHOOSE_TARGET);
+  EXPECT_EQ (pipeline.getLastError ().find ("--"), std::string::npos) << pipeline.getLastError ();
+}
+
+TEST (GraspEnvelopePipeline, TargetLabelWithLabelsIgnoredIsAnError)
+{
+  // The simulator's frames are labelled, but the run is told to ignore labels: one TSDF and
+  // clusters, whose numbers are no labels.
+  pcl::SimulatorFrameSource source;
+  pcl::GraspEnvelopePipeline pipeline;
+  pcl::GraspEnvelopePipelineParameters p;
+  p.use_instance_labels = false;
+  p.target_selection = pcl::TargetSelection::LABEL;
+  p.target_label = 1;
+  pipeline.setParameters (p);
+  pcl::GraspEnvelopePipelineResult r;
+  EXPECT_FALSE (pipeline.compute (source, r));
+  EXPECT_FALSE (r.labelled);
+  EXPECT_FALSE (r.objects.empty ());
+  EXPECT_NE (pipeline.getLastError ().find ("needs a source with instance labels"), std::string::npos)
+    << pipeline.getLastError ();
+  EXPECT_NE (pipeline.getLastError ().find ("ignored"), std::string::npos) << pipeline.getLastError ();
+  EXPECT_EQ (pipeline.getFailedStep (), pcl::GraspEnvelopePipeline::Step::CHOOSE_TARGET);
+}
+
+TEST (GraspEnvelopePipeline, InvalidParametersFailBeforeTheSourceIsOpened)
+{
+  pcl::SimulatorFrameSource source;
+  pcl::GraspEnvelopePipeline pipeline;
+  pcl::GraspEnvelopePipelineParameters p;
+  p.resolution = 0.f;
+  pipeline.setParameters (p);
+  pcl::GraspEnvelopePipelineResult r;
+  EXPECT_FALSE (pipeline.compute (source, r));
+  EXPECT_EQ (pipeline.getFailedStep (), pcl::GraspEnvelopePipeline::Step::CHECK_PARAMETERS);
+  EXPECT_NE (pipeline.getLastError ().find ("resolution"), std::string::npos) << pipeline.getLastError ();
+  EXPECT_TRUE (r.stages.empty ());
+  p.resolution = 0.01f;
+  p.max_envelopes = 0;
+  pipeline.setParameters (p);
+  EXPECT_FALSE (pipeline.compute (source, r));
+  EXPECT_EQ (pipeline.getFailedStep (), pcl::GraspEnvelopePipeline::Step::CHECK_PARAMETERS);
+  EXPECT_NE (pipeline.getLastError ().find ("at least 1"), std::string::npos) << pipeline.getLastError ();
 }
 
 TEST (GraspEnvelopePipeline, ViewingAxesChooseTheObjectLookedAt)

@@ -190,7 +190,7 @@ TEST (MultiTSDFMap, FittedPrimitivesOfInstancesWithinOneVoxel)
     pcl::TargetPrimitiveFitting<pcl::PointXYZ> fitting;
     fitting.setInputCloud (surface);
     pcl::TargetPrimitive automatic;
-    ASSERT_TRUE (fitting.compute (automatic)) << fitting.getErrorMessage ();
+    ASSERT_TRUE (fitting.compute (automatic)) << fitting.getLastError ();
     EXPECT_EQ (automatic.shape, primitive.shape);
     // A forced shape wins over the class.
     pcl::TargetPrimitiveFitting<pcl::PointXYZ> forced;

@@ -88,7 +88,7 @@ fit (const pcl::PointCloud<pcl::PointXYZ>& cloud,
   fitting.setAxisSource (axis_source);
   fitting.setShape (shape);
   pcl::TargetPrimitive primitive;
-  EXPECT_TRUE (fitting.compute (primitive)) << fitting.getErrorMessage ();
+  EXPECT_TRUE (fitting.compute (primitive)) << fitting.getLastError ();
   return primitive;
 }
 
@@ -227,9 +227,9 @@ TEST (TargetPrimitiveFitting, TooFewPointsIsAClearError)
   fitting.setInputCloud (cloud);
   pcl::TargetPrimitive p;
   EXPECT_FALSE (fitting.compute (p));
-  EXPECT_NE (fitting.getErrorMessage ().find ("too few finite points"), std::string::npos)
-    << fitting.getErrorMessage ();
-  EXPECT_NE (fitting.getErrorMessage ().find ("10"), std::string::npos);
+  EXPECT_NE (fitting.getLastError ().find ("too few finite points"), std::string::npos)
+    << fitting.getLastError ();
+  EXPECT_NE (fitting.getLastError ().find ("10"), std::string::npos);
 }
 
 TEST (TargetPrimitiveFitting, NoInputIsAClearError)
@@ -237,7 +237,7 @@ TEST (TargetPrimitiveFitting, NoInputIsAClearError)
   Fitting fitting;
   pcl::TargetPrimitive p;
   EXPECT_FALSE (fitting.compute (p));
-  EXPECT_NE (fitting.getErrorMessage ().find ("no input"), std::string::npos);
+  EXPECT_NE (fitting.getLastError ().find ("no input"), std::string::npos);
 }
 
 TEST (TargetPrimitiveFitting, ManualPrimitiveBypassesFitting)
@@ -258,7 +258,7 @@ TEST (TargetPrimitiveFitting, ManualPrimitiveBypassesFitting)
   manual.pose.linear () *= 2.f; // a scaling is not a pose
   fitting.setManualPrimitive (manual);
   EXPECT_FALSE (fitting.compute (p));
-  EXPECT_NE (fitting.getErrorMessage ().find ("rigid"), std::string::npos);
+  EXPECT_NE (fitting.getLastError ().find ("rigid"), std::string::npos);
   manual.pose = Eigen::Isometry3f::Identity ();
   manual.radius = -1.f;
   fitting.setManualPrimitive (manual);
@@ -297,7 +297,7 @@ TEST (TargetPrimitiveFitting, WorksOnLabelledPointTypes)
   fitting.setInputCloud (cloud);
   fitting.setIndices (std::make_shared<pcl::Indices> (indices));
   pcl::TargetPrimitive p;
-  ASSERT_TRUE (fitting.compute (p)) << fitting.getErrorMessage ();
+  ASSERT_TRUE (fitting.compute (p)) << fitting.getLastError ();
   EXPECT_NEAR (p.radius, 0.03f, kVoxel);
   EXPECT_LT (std::abs (p.center ().x ()), kVoxel);
 }

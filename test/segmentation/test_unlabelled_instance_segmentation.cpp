@@ -63,7 +63,7 @@ TEST (UnlabelledInstanceSegmentation, RemovesTheTableAndSplitsTheObjects)
   seg.setInputCloud (cloud);
   seg.setUpVector (Eigen::Vector3f::UnitZ ());
   pcl::InstanceSegmentation result;
-  ASSERT_TRUE (seg.segment (result)) << seg.getErrorMessage ();
+  ASSERT_TRUE (seg.segment (result)) << seg.getLastError ();
   ASSERT_EQ (result.planes.size (), 1u);
   EXPECT_GT (result.planes[0].z (), 0.999f); // oriented up
   EXPECT_NEAR (result.planes[0][3], 0.f, 0.002f);
@@ -95,13 +95,13 @@ TEST (UnlabelledInstanceSegmentation, BadInputIsAClearError)
   pcl::UnlabelledInstanceSegmentation<pcl::PointXYZ> seg;
   pcl::InstanceSegmentation result;
   EXPECT_FALSE (seg.segment (result));
-  EXPECT_NE (seg.getErrorMessage ().find ("no input"), std::string::npos);
+  EXPECT_NE (seg.getLastError ().find ("no input"), std::string::npos);
   pcl::PointCloud<pcl::PointXYZ>::Ptr nans (new pcl::PointCloud<pcl::PointXYZ>);
   const float nan = std::numeric_limits<float>::quiet_NaN ();
   nans->resize (100, pcl::PointXYZ (nan, nan, nan));
   seg.setInputCloud (nans);
   EXPECT_FALSE (seg.segment (result));
-  EXPECT_NE (seg.getErrorMessage ().find ("no finite point"), std::string::npos);
+  EXPECT_NE (seg.getLastError ().find ("no finite point"), std::string::npos);
   seg.setInputCloud (
     pcl::PointCloud<pcl::PointXYZ>::Ptr (new pcl::PointCloud<pcl::PointXYZ> (1, 1, pcl::PointXYZ (0, 0, 0))));
   seg.setClusterTolerance (-1.f);
@@ -125,7 +125,7 @@ TEST (UnlabelledInstanceSegmentation, FindsTheLabelledObjectsOfMosdScenes)
     seg.setClusterTolerance (0.01f);
     seg.setClusterSizeLimits (500, 1000000);
     pcl::InstanceSegmentation result;
-    ASSERT_TRUE (seg.segment (result)) << seg.getErrorMessage ();
+    ASSERT_TRUE (seg.segment (result)) << seg.getLastError ();
     std::vector<std::vector<int>> segments;
     for (const auto& c : result.clusters)
       segments.push_back (c.indices);

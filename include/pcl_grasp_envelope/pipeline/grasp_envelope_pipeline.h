@@ -5,6 +5,7 @@
 #include <pcl_grasp_envelope/envelope/grasp_envelope_primitive.h>
 #include <pcl_grasp_envelope/envelope/gripper_model.h>
 #include <pcl_grasp_envelope/io/frame_source.h>
+#include <pcl_grasp_envelope/pipeline/scene_model.h>
 #include <pcl_grasp_envelope/segmentation/target_primitive_fitting.h>
 
 #include <pcl/PolygonMesh.h>
@@ -43,6 +44,7 @@ struct GraspEnvelopePipelineParameters
   GripperModel gripper = GripperModel::velvetFingers ();
   /** \brief Envelopes to extract (top-N, disjoint). */
   std::size_t max_envelopes = 5;
+  /** \brief How the target is chosen among the objects found. */
   TargetSelection target_selection = TargetSelection::SCENE_CENTRE;
   std::uint32_t target_label = 0;                          ///< for TargetSelection::LABEL
   Eigen::Vector3f target_point = Eigen::Vector3f::Zero (); ///< for TargetSelection::NEAR_POINT, map frame
@@ -61,36 +63,28 @@ struct GraspEnvelopePipelineParameters
    * still reads Unknown and a conservative palm rule leaves no sample valid. Set true for
    * the conservative rule once the map has seen enough. */
   bool palm_unknown_occupied = false;
-  bool fingers_unknown_occupied = false;
+  bool fingers_unknown_occupied = false; ///< as palm_unknown_occupied, for the fingers
   /** \brief Where collision maps are cached (empty: precompute every run, keep nothing). */
   std::string cache_directory;
-};
-
-/** \brief An object the pipeline found: an instance of the semantic map (labelled sources) or
- * a Euclidean cluster above the support (unlabelled sources). */
-struct PipelineObject
-{
-  std::uint32_t id = 0;                        ///< instance id / cluster number (≥ 1)
-  pcl::PointCloud<pcl::PointXYZ>::Ptr surface; ///< surface points, map frame
-  Eigen::Vector3f centroid = Eigen::Vector3f::Zero ();
-  Eigen::AlignedBox3f bounds;
 };
 
 /** \brief Wall time of one stage, milliseconds. */
 struct PipelineStageTime
 {
-  std::string name;
-  double ms = 0.0;
+  std::string name; ///< the stage, e.g. "fuse" (GraspEnvelopePipeline::compute lists them)
+  double ms = 0.0;  ///< wall time, milliseconds
 };
 
 /** \brief What a pipeline run produced. */
 struct GraspEnvelopePipelineResult
 {
-  std::size_t num_frames = 0;
-  bool labelled = false; ///< fused into a MultiTSDFMap (per-object maps)
-  bool has_poses = true; ///< false: static camera, map frame = first camera frame
+  std::size_t num_frames = 0; ///< frames read from the source (fused or not)
+  bool labelled = false;      ///< fused into a MultiTSDFMap (per-object maps)
+  bool has_poses = true;      ///< false: static camera, map frame = first camera frame
+  /** \brief Up direction of the map frame (unit): the parameters' one for sources with poses,
+   * else the support plane's normal. */
   Eigen::Vector3f up = Eigen::Vector3f::UnitZ ();
-  std::vector<PipelineObject> objects;
+  std::vector<PipelineObject> objects;  ///< the objects found (SceneModel::findObjects)
   std::uint32_t target_id = 0;          ///< id of the chosen object
   TargetPrimitive target;               ///< the primitive fitted to it
   GraspEnvelopePrimitive primitive;     ///< the sample grid S posed on the target (map frame)
@@ -106,21 +100,29 @@ struct GraspEnvelopePipelineResult
   /** \brief The fused scene surface, map frame, with a per-vertex "label" (object id, 0 for
    * the background) and "rgb" (the object's color). */
   pcl::PolygonMesh::Ptr mesh;
-  std::vector<PipelineStageTime> stages;
-  /** \brief Camera-to-map poses of the frames (for framing views). */
+  std::vector<PipelineStageTime> stages; ///< wall time of each stage, in order
+  /** \brief Camera-to-map poses of the fused frames (for framing views). */
   std::vector<Eigen::Isometry3f> camera_poses;
 
-  /** \brief The object with id \a id, or null. */
+  /** \brief The object with id \a id, or null.
+   * \param[in] id an object id (PipelineObject::id) */
   const PipelineObject* object (std::uint32_t id) const;
   /** \brief Sum of the stage times, milliseconds. */
   double totalMs () const;
 };
 
-/** \brief The end-to-end job (paper Sec. III on fused maps): frames → TSDF fusion (a semantic
- * MultiTSDFMap when the source has instance labels, one SparseTSDFVolume otherwise) → surface
- * mesh → objects (map instances, or support-plane removal and Euclidean clusters) → target
- * choice → TargetPrimitiveFitting → collision map (cached) → GraspEnvelopeEstimation →
- * top-N envelopes.
+/** \brief The end-to-end job (paper Sec. III on fused maps), in named steps:
+ *
+ * 1. open the source (stage "open source");
+ * 2. fuse its frames into a SceneModel: a LabelledSceneModel (semantic MultiTSDFMap) when the
+ *    source has instance labels, an UnlabelledSceneModel (one SparseTSDFVolume) otherwise
+ *    (stages "read frames", "fuse");
+ * 3. mesh the fused surface (stage "mesh");
+ * 4. find the objects: map instances, or clusters above the support plane (stage "objects");
+ * 5. choose the target (TargetSelection; stage "target");
+ * 6. fit its primitive with TargetPrimitiveFitting (stage "fit primitive");
+ * 7. obtain the collision map through a CollisionMapCache (stage "collision map");
+ * 8. extract the top-N envelopes with GraspEnvelopeEstimation (stage "envelopes").
  *
  * \code
  * pcl::SimulatorFrameSource source;
@@ -132,48 +134,81 @@ struct GraspEnvelopePipelineResult
 class GraspEnvelopePipeline
 {
 public:
-  using Ptr = std::shared_ptr<GraspEnvelopePipeline>;
-  using ConstPtr = std::shared_ptr<const GraspEnvelopePipeline>;
-  using Parameters = GraspEnvelopePipelineParameters;
+  using Ptr = std::shared_ptr<GraspEnvelopePipeline>;            ///< shared pointer
+  using ConstPtr = std::shared_ptr<const GraspEnvelopePipeline>; ///< shared pointer to const
+  using Parameters = GraspEnvelopePipelineParameters;            ///< the settings of a run
   /** \brief Called after each fused frame with (frames done, frames expected; 0 when unknown). */
   using ProgressCallback = std::function<void (std::size_t done, std::size_t total)>;
 
+  /** \brief The steps of compute(), in order; getFailedStep() names the one that failed. */
+  enum class Step : std::uint8_t
+  {
+    NONE,                 ///< nothing failed
+    CHECK_PARAMETERS,     ///< the parameters are invalid
+    OPEN_SOURCE,          ///< the source cannot be opened
+    FUSE,                 ///< a frame cannot be read, or no frame could be fused
+    MESH,                 ///< meshing the fused surface
+    FIND_OBJECTS,         ///< the map cannot be segmented or has no objects
+    CHOOSE_TARGET,        ///< the requested target is not among the objects
+    FIT_PRIMITIVE,        ///< no primitive fits the target
+    OBTAIN_COLLISION_MAP, ///< the collision map cannot be built
+    EXTRACT_ENVELOPES     ///< the estimation rejected its input
+  };
+
+  /** \brief A pipeline with the default parameters. */
   GraspEnvelopePipeline () = default;
 
+  /** \brief The settings of the next compute(). */
   void setParameters (const Parameters& parameters) { parameters_ = parameters; }
+  /** \brief The settings of the next compute(). */
   const Parameters& getParameters () const { return parameters_; }
 
+  /** \brief Called while frames are fused (e.g. for a progress bar); empty for none. */
   void setProgressCallback (const ProgressCallback& callback) { progress_ = callback; }
 
-  /** \brief Runs everything on \a source (opened here). \return false with getLastError()
-   * naming the problem: the source cannot be opened or a frame cannot be read, no frame
+  /** \brief Runs every step on \a source (opened here).
+   * \param[in,out] source the frames (opened and read to the end)
+   * \param[out] result everything the run produced; on failure, what the steps before the
+   * failed one produced
+   * \return false with getLastError() naming the problem and getFailedStep() the step: the
+   * parameters are invalid, the source cannot be opened or a frame cannot be read, no frame
    * could be fused, there are no objects, the requested target is not found, the primitive
    * cannot be fitted, or the collision map cannot be built. No envelope (no valid sample) is
    * not an error: true with result.envelopes empty and result.reason. */
   bool compute (FrameSource& source, GraspEnvelopePipelineResult& result);
 
-  /** \brief The collision map for \a gripper, \a primitive's grid and \a resolution: loaded
-   * from \a cache_directory when a compatible file is there, else precomputed (and saved
-   * there when a directory is given). \a origin says which. Null with \a why on failure. */
-  static CollisionMap::ConstPtr obtainCollisionMap (const GripperModel& gripper,
-                                                    const GraspEnvelopePrimitive& primitive, float resolution,
-                                                    const std::string& cache_directory,
-                                                    std::string* origin = nullptr,
-                                                    std::string* why = nullptr);
-
+  /** \brief Why the last compute() failed (empty after a success). */
   const std::string& getLastError () const { return last_error_; }
 
+  /** \brief The step the last compute() failed in (Step::NONE after a success). */
+  Step getFailedStep () const { return failed_step_; }
+
 private:
-  bool fail (const std::string& reason);
+  struct Run;
+
+  bool checkParameters ();
+  bool openSource (Run& run);
+  bool fuse (Run& run);
+  bool mesh (Run& run);
+  bool findObjects (Run& run);
+  bool chooseTarget (Run& run);
+  bool fitPrimitive (Run& run);
+  bool obtainCollisionMap (Run& run);
+  bool extractEnvelopes (Run& run);
+  bool fail (Step step, const std::string& message);
 
   Parameters parameters_;
   ProgressCallback progress_;
   std::string last_error_;
+  Step failed_step_ = Step::NONE;
 };
 
 /** \brief Index of the object of \a objects nearest the cameras' viewing axes: the smallest
  * mean distance from its centroid to the optical axes of \a camera_poses (camera z, map
- * frame), counting only cameras it is in front of. −1 when \a objects is empty. */
+ * frame), counting only cameras it is in front of; objects behind every camera rank last.
+ * \param[in] objects the candidates (their centroids are used)
+ * \param[in] camera_poses camera-to-map poses
+ * \return the index, or −1 when \a objects is empty. */
 int objectNearestViewingAxes (const std::vector<PipelineObject>& objects,
                               const std::vector<Eigen::Isometry3f>& camera_poses);
 

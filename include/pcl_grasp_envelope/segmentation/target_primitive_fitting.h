@@ -24,7 +24,7 @@ namespace pcl
  */
 struct TargetPrimitive
 {
-  PrimitiveShape shape = PrimitiveShape::CYLINDER;
+  PrimitiveShape shape = PrimitiveShape::CYLINDER;         ///< cylinder or sphere
   Eigen::Isometry3f pose = Eigen::Isometry3f::Identity (); ///< primitive to map
   float radius = 0.f;                                      ///< metres
   float height = 0.f;          ///< extent along the axis (cylinder) or 2·radius (sphere), metres
@@ -44,16 +44,21 @@ struct TargetPrimitive
 };
 
 /** \brief Builds a primitive pose with origin \a center and z along \a axis (normalized); x is
- * the map x (or y, when x is nearly parallel to the axis) made orthogonal to the axis. */
+ * the map x (or y, when x is nearly parallel to the axis) made orthogonal to the axis.
+ * \param[in] center origin of the primitive, map frame, metres
+ * \param[in] axis z direction of the primitive (any length but zero), map frame */
 Eigen::Isometry3f makePrimitivePose (const Eigen::Vector3f& center, const Eigen::Vector3f& axis);
 
 /** \brief The shape usually right for an object class name ("can", "bottle", "mug", "cup",
  * "jar", "cylinder" → cylinder; "ball", "sphere", "orange", "apple" → sphere), case
- * insensitive. \return false when the class says nothing (fit both, choose by residual). */
+ * insensitive.
+ * \param[in] class_name the class of an object instance, e.g. "Can"
+ * \param[out] shape the shape for that class; untouched when false is returned
+ * \return false when the class says nothing (fit both, choose by residual); not an error. */
 bool shapeForClass (const std::string& class_name, PrimitiveShape& shape);
 
-/** \brief Fits a cylinder or a sphere to the surface points of one object instance: the target primitive of the grasp envelope (paper Sec. III-A,
- * where the pose was set by hand).
+/** \brief Fits a cylinder or a sphere to the surface points of one object instance: the target primitive of
+ * the grasp envelope (paper Sec. III-A, where the pose was set by hand).
  *
  * Cylinder: the axis is taken from a prior (default: the map's up vector, right for objects
  * standing on a support), from the surface normals (the axis is the direction most
@@ -75,13 +80,25 @@ bool shapeForClass (const std::string& class_name, PrimitiveShape& shape);
  * outliers cannot decide) wins; setShape() forces one, e.g. from the instance's class.
  *
  * A manual pose and size (setManualPrimitive) bypasses fitting, as in the paper.
+ *
+ * \code
+ * pcl::TargetPrimitiveFitting<pcl::PointXYZ> fitting;
+ * fitting.setInputCloud (object_surface); // map frame
+ * fitting.setUpVector (Eigen::Vector3f::UnitZ ());
+ * pcl::TargetPrimitive primitive;
+ * if (!fitting.compute (primitive))
+ *   std::cerr << fitting.getLastError () << "\n";
+ * \endcode
+ *
+ * Precompiled for pcl::PointXYZ, pcl::PointXYZRGB, pcl::PointXYZRGBA, pcl::PointXYZRGBL and
+ * pcl::PointXYZL (define PCL_NO_PRECOMPILE to instantiate it for other point types).
  */
 template <typename PointT> class TargetPrimitiveFitting : public pcl::PCLBase<PointT>
 {
 public:
-  using Ptr = std::shared_ptr<TargetPrimitiveFitting<PointT>>;
-  using ConstPtr = std::shared_ptr<const TargetPrimitiveFitting<PointT>>;
-  using PointCloud = pcl::PointCloud<PointT>;
+  using Ptr = std::shared_ptr<TargetPrimitiveFitting<PointT>>;            ///< shared pointer
+  using ConstPtr = std::shared_ptr<const TargetPrimitiveFitting<PointT>>; ///< shared pointer to const
+  using PointCloud = pcl::PointCloud<PointT>;                             ///< the input cloud type
 
   /** \brief Where the cylinder axis comes from. */
   enum class AxisSource : std::uint8_t
@@ -95,30 +112,37 @@ public:
   enum class ShapeChoice : std::uint8_t
   {
     AUTOMATIC = 0, ///< fit both, keep the lower residual
-    CYLINDER = 1,
-    SPHERE = 2
+    CYLINDER = 1,  ///< fit the cylinder only
+    SPHERE = 2     ///< fit the sphere only
   };
 
+  /** \brief A fitting with the defaults below (up +z, axis from the up vector, automatic shape). */
   TargetPrimitiveFitting () = default;
 
   /** \brief Up direction of the map frame (unit after normalization); default +z. */
   void setUpVector (const Eigen::Vector3f& up) { up_ = up; }
+  /** \brief Up direction of the map frame, as set. */
   const Eigen::Vector3f& getUpVector () const { return up_; }
 
   /** \brief Source of the cylinder axis; default AxisSource::UP_VECTOR. */
   void setAxisSource (AxisSource source) { axis_source_ = source; }
+  /** \brief Source of the cylinder axis. */
   AxisSource getAxisSource () const { return axis_source_; }
 
   /** \brief Forces a shape (e.g. from the class label) or lets the residual decide. */
   void setShape (ShapeChoice choice) { shape_choice_ = choice; }
+  /** \brief The shapes fitted. */
   ShapeChoice getShape () const { return shape_choice_; }
 
   /** \brief Inlier distance of the RANSAC fits, metres (default 0.005: one fine voxel). */
   void setDistanceThreshold (float metres) { distance_threshold_ = metres; }
+  /** \brief Inlier distance of the RANSAC fits, metres. */
   float getDistanceThreshold () const { return distance_threshold_; }
 
   /** \brief Accepted radius range, metres (default [0.005, 0.25]: graspable objects; a larger
-   * sphere would pass for the flat top of a wide can). */
+   * sphere would pass for the flat top of a wide can).
+   * \param[in] min_radius smallest radius accepted, metres (≥ 0)
+   * \param[in] max_radius largest radius accepted, metres (> min_radius) */
   void setRadiusLimits (float min_radius, float max_radius)
   {
     min_radius_ = min_radius;
@@ -127,6 +151,7 @@ public:
 
   /** \brief Fewest finite points a fit accepts (default 30). */
   void setMinPoints (std::size_t n) { min_points_ = n; }
+  /** \brief Fewest finite points a fit accepts. */
   std::size_t getMinPoints () const { return min_points_; }
 
   /** \brief RANSAC iterations (default 500). PCL's sample consensus uses a fixed seed, so
@@ -137,34 +162,38 @@ public:
   void setManualPrimitive (const TargetPrimitive& primitive);
   /** \brief Back to fitting. */
   void clearManualPrimitive () { has_manual_ = false; }
+  /** \brief True while a manual primitive replaces fitting. */
   bool hasManualPrimitive () const { return has_manual_; }
 
   /** \brief Fits the primitive to the input points (setInputCloud / setIndices; non-finite
-   * points are skipped). \return false, with a PCL_ERROR and getErrorMessage() naming the
-   * problem, when there is no input, too few finite points, no fit within the radius limits,
-   * or a manual primitive with a non-rigid pose or non-positive size. */
+   * points are skipped).
+   * \param[out] primitive the fitted (or manual) primitive, in the frame of the input points
+   * \return false, with a PCL_ERROR and getLastError() naming the problem, when there is no
+   * input, too few finite points, no fit within the radius limits, or a manual primitive with
+   * a non-rigid pose or non-positive size. */
   bool compute (TargetPrimitive& primitive);
 
-  /** \brief Reason the last compute() failed (empty after success). */
-  const std::string& getErrorMessage () const { return error_; }
+  /** \brief Why the last compute() failed (empty after a success). */
+  const std::string& getLastError () const { return last_error_; }
 
 protected:
   using pcl::PCLBase<PointT>::input_;
   using pcl::PCLBase<PointT>::indices_;
 
+  /** \brief Reports \a message (reportError) and keeps it for getLastError(); returns false. */
   bool fail (const std::string& message);
 
-  Eigen::Vector3f up_ = Eigen::Vector3f::UnitZ ();
-  AxisSource axis_source_ = AxisSource::UP_VECTOR;
-  ShapeChoice shape_choice_ = ShapeChoice::AUTOMATIC;
-  float distance_threshold_ = 0.005f;
-  float min_radius_ = 0.005f;
-  float max_radius_ = 0.25f;
-  std::size_t min_points_ = 30;
-  int max_iterations_ = 500;
-  bool has_manual_ = false;
-  TargetPrimitive manual_;
-  std::string error_;
+  Eigen::Vector3f up_ = Eigen::Vector3f::UnitZ ();    ///< up direction of the map frame
+  AxisSource axis_source_ = AxisSource::UP_VECTOR;    ///< where the cylinder axis comes from
+  ShapeChoice shape_choice_ = ShapeChoice::AUTOMATIC; ///< which shapes are fitted
+  float distance_threshold_ = 0.005f;                 ///< RANSAC inlier distance, metres
+  float min_radius_ = 0.005f;                         ///< smallest accepted radius, metres
+  float max_radius_ = 0.25f;                          ///< largest accepted radius, metres
+  std::size_t min_points_ = 30;                       ///< fewest finite points a fit accepts
+  int max_iterations_ = 500;                          ///< RANSAC iterations
+  bool has_manual_ = false;                           ///< manual_ replaces fitting
+  TargetPrimitive manual_;                            ///< the manual primitive
+  std::string last_error_;                            ///< why the last compute() failed
 };
 
 namespace grasp_envelope
@@ -172,25 +201,36 @@ namespace grasp_envelope
 namespace detail
 {
 
-/** \brief Result of one shape fit on bare points (no PCL_ERROR; \a why on failure). */
+/** \brief Result of one shape fit on bare points (no PCL_ERROR; \a error on failure). */
 struct ShapeFit
 {
-  bool ok = false;
-  Eigen::Vector3f center = Eigen::Vector3f::Zero ();
-  Eigen::Vector3f axis = Eigen::Vector3f::UnitZ ();
-  float radius = 0.f;
-  float height = 0.f;
-  float cost = 0.f;        ///< MSAC cost over all points, m²
-  float rms_inliers = 0.f; ///< metres
-  std::size_t num_inliers = 0;
-  std::string why;
+  bool ok = false;                                   ///< the fit succeeded
+  Eigen::Vector3f center = Eigen::Vector3f::Zero (); ///< centre of the shape, frame of the points
+  Eigen::Vector3f axis = Eigen::Vector3f::UnitZ ();  ///< cylinder axis (unit)
+  float radius = 0.f;                                ///< metres
+  float height = 0.f;          ///< cylinder: extent along the axis; sphere: 2·radius, metres
+  float cost = 0.f;            ///< MSAC cost over all points, m²
+  float rms_inliers = 0.f;     ///< RMS residual of the inliers, metres
+  std::size_t num_inliers = 0; ///< points within the threshold
+  std::string error;           ///< why the fit failed (empty when ok)
 };
 
-/** \brief Circle fit in the plane normal to \a axis, then height from the inliers. */
+/** \brief Circle fit in the plane normal to \a axis, then height from the inliers.
+ * \param[in] points the surface points
+ * \param[in] axis the cylinder axis (normalized here)
+ * \param[in] threshold inlier distance, metres
+ * \param[in] min_radius smallest accepted radius, metres
+ * \param[in] max_radius largest accepted radius, metres
+ * \param[in] iterations RANSAC iterations */
 ShapeFit fitCylinderWithAxis (const pcl::PointCloud<pcl::PointXYZ>& points, const Eigen::Vector3f& axis,
                               float threshold, float min_radius, float max_radius, int iterations);
 
-/** \brief Sphere fit (RANSAC + refinement). */
+/** \brief Sphere fit (RANSAC + refinement).
+ * \param[in] points the surface points
+ * \param[in] threshold inlier distance, metres
+ * \param[in] min_radius smallest accepted radius, metres
+ * \param[in] max_radius largest accepted radius, metres
+ * \param[in] iterations RANSAC iterations */
 ShapeFit fitSphere (const pcl::PointCloud<pcl::PointXYZ>& points, float threshold, float min_radius,
                     float max_radius, int iterations);
 

@@ -1,10 +1,10 @@
 #pragma once
 
+#include <pcl_grasp_envelope/common/error.h>
 #include <pcl_grasp_envelope/common/pose_utils.h>
 #include <pcl_grasp_envelope/segmentation/target_primitive_fitting.h>
 
 #include <pcl/common/pca.h>
-#include <pcl/console/print.h>
 
 #include <cmath>
 #include <sstream>
@@ -22,16 +22,14 @@ template <typename PointT>
 bool
 pcl::TargetPrimitiveFitting<PointT>::fail (const std::string& message)
 {
-  error_ = message;
-  PCL_ERROR ("[pcl::TargetPrimitiveFitting::compute] %s\n", message.c_str ());
-  return false;
+  return grasp_envelope::reportError ("pcl::TargetPrimitiveFitting::compute", message, &last_error_);
 }
 
 template <typename PointT>
 bool
 pcl::TargetPrimitiveFitting<PointT>::compute (TargetPrimitive& primitive)
 {
-  error_.clear ();
+  last_error_.clear ();
   if (has_manual_)
   {
     if (!isRigidTransform (manual_.pose))
@@ -66,10 +64,10 @@ pcl::TargetPrimitiveFitting<PointT>::compute (TargetPrimitive& primitive)
   pcl::PCLBase<PointT>::deinitCompute ();
   if (points.size () < std::max<std::size_t> (min_points_, 4))
   {
-    std::ostringstream why;
-    why << "too few finite points to fit a target primitive: " << points.size () << " (need at least "
-        << std::max<std::size_t> (min_points_, 4) << ")";
-    return fail (why.str ());
+    std::ostringstream message;
+    message << "too few finite points to fit a target primitive: " << points.size () << " (need at least "
+            << std::max<std::size_t> (min_points_, 4) << ")";
+    return fail (message.str ());
   }
 
   const Eigen::Vector3f up = up_.normalized ();
@@ -94,14 +92,14 @@ pcl::TargetPrimitiveFitting<PointT>::compute (TargetPrimitive& primitive)
     cylinder = grasp_envelope::detail::fitCylinderWithAxis (points, axis, distance_threshold_, min_radius_,
                                                             max_radius_, max_iterations_);
     if (!cylinder.ok)
-      reasons += "cylinder: " + cylinder.why + "; ";
+      reasons += "cylinder: " + cylinder.error + "; ";
   }
   if (shape_choice_ != ShapeChoice::CYLINDER)
   {
     sphere = grasp_envelope::detail::fitSphere (points, distance_threshold_, min_radius_, max_radius_,
                                                 max_iterations_);
     if (!sphere.ok)
-      reasons += "sphere: " + sphere.why + "; ";
+      reasons += "sphere: " + sphere.error + "; ";
   }
   if (!cylinder.ok && !sphere.ok)
     return fail ("no primitive fits the points (" + reasons.substr (0, reasons.size () - 2) + ")");

@@ -1,8 +1,8 @@
 #pragma once
 
+#include <pcl_grasp_envelope/common/error.h>
 #include <pcl_grasp_envelope/segmentation/unlabelled_instance_segmentation.h>
 
-#include <pcl/console/print.h>
 #include <pcl/filters/extract_indices.h>
 #include <pcl/sample_consensus/method_types.h>
 #include <pcl/sample_consensus/model_types.h>
@@ -18,9 +18,7 @@ template <typename PointT>
 bool
 pcl::UnlabelledInstanceSegmentation<PointT>::fail (const std::string& message)
 {
-  error_ = message;
-  PCL_ERROR ("[pcl::UnlabelledInstanceSegmentation::segment] %s\n", message.c_str ());
-  return false;
+  return grasp_envelope::reportError ("pcl::UnlabelledInstanceSegmentation::segment", message, &last_error_);
 }
 
 template <typename PointT>
@@ -28,7 +26,7 @@ bool
 pcl::UnlabelledInstanceSegmentation<PointT>::segment (InstanceSegmentation& result)
 {
   result = InstanceSegmentation ();
-  error_.clear ();
+  last_error_.clear ();
   if (!input_)
     return fail ("no input cloud (call setInputCloud first)");
   if (!(plane_threshold_ > 0.f) || !(cluster_tolerance_ > 0.f) || max_planes_ < 0

@@ -1,0 +1,385 @@
+// The pipeline's scene models on their own: LabelledSceneModel (semantic map: objects are its
+// instances) and UnlabelledSceneModel (one TSDF: support removed, clusters), each fusing the
+// synthetic shelf, finding its objects and support, meshing, and marking the target.
+#include <pcl_grasp_envelope/pipeline/labelled_scene_model.h>
+#include <pcl_grasp_envelope/pipeline/unlabelled_scene_model.h>
+
+#include <pcl/common/io.h>
+#include <pcl/conversions.h>
+#include <pcl/exceptions.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <map>
+#include <set>
+
+#include "support/semantic_scenes.h"
+
+namespace
+{
+
+const pcl::CameraIntrinsics kCamera = pcl::CameraIntrinsics::primeSenseDefault ();
+
+/** The shelf without its back panel: the board is then the one large plane, the support. */
+pcl_ge_test::SemanticScene
+boardScene ()
+{
+  pcl_ge_test::SemanticScene scene = pcl_ge_test::shelfScene ();
+  scene.objects.pop_back (); // objects[5], the back panel
+  return scene;
+}
+
+pcl::SceneModel::Cloud::Ptr
+frameCloud (const pcl_ge_test::SemanticScene& scene, const Eigen::Isometry3f& camera_to_map, unsigned seed)
+{
+  const auto labelled = pcl_ge_test::renderLabelled (scene, kCamera, camera_to_map, 0.001f, seed);
+  pcl::SceneModel::Cloud::Ptr cloud (new pcl::SceneModel::Cloud);
+  pcl::copyPointCloud (*labelled, *cloud);
+  return cloud;
+}
+
+/** Fuses the four front views of boardScene() (map frame poses). */
+void
+fuseFrontViews (pcl::SceneModel& model)
+{
+  const auto scene = boardScene ();
+  const auto views = pcl_ge_test::frontViews (4);
+  for (std::size_t f = 0; f < views.size (); ++f)
+    EXPECT_TRUE (
+      model.integrate (frameCloud (scene, views[f], static_cast<unsigned> (f + 1)), kCamera, views[f]))
+      << "frame " << f;
+}
+
+/** The scene label most of \a object's surface points are nearest to, and that fraction. */
+std::uint32_t
+trueLabel (const pcl::PipelineObject& object, const pcl_ge_test::SemanticScene& scene, double& fraction)
+{
+  std::map<std::uint32_t, std::size_t> votes;
+  for (const auto& p : *object.surface)
+    ++votes[scene.objects[scene.nearest (p.getVector3fMap ())].label];
+  std::uint32_t best = 0;
+  std::size_t most = 0;
+  for (const auto& [label, n] : votes)
+    if (n > most)
+      best = label, most = n;
+  fraction = object.surface->empty () ? 0.0 : static_cast<double> (most) / object.surface->size ();
+  return best;
+}
+
+/** Every object is one true object (≥ 95 % of its points nearest to it), each true object once;
+ * centroid and bounds agree with the surface. */
+void
+expectOneObjectPerTrueObject (const std::vector<pcl::PipelineObject>& objects)
+{
+  const auto scene = boardScene ();
+  ASSERT_EQ (objects.size (), 4u);
+  std::set<std::uint32_t> labels, ids;
+  for (const auto& o : objects)
+  {
+    ASSERT_TRUE (o.surface);
+    ASSERT_FALSE (o.surface->empty ());
+    double fraction = 0.0;
+    const std::uint32_t label = trueLabel (o, scene, fraction);
+    EXPECT_NE (label, 0u) << "object " << o.id << " is the board";
+    EXPECT_GE (fraction, 0.95) << "object " << o.id;
+    labels.insert (label);
+    ids.insert (o.id);
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero ();
+    for (const auto& p : *o.surface)
+    {
+      EXPECT_TRUE (o.bounds.contains (p.getVector3fMap ()));
+      sum += p.getVector3fMap ().cast<double> ();
+    }
+    EXPECT_LT ((o.centroid.cast<double> () - sum / o.surface->size ()).norm (), 1e-5);
+  }
+  EXPECT_EQ (labels, (std::set<std::uint32_t>{1, 2, 3, 4}));
+  EXPECT_EQ (ids.size (), objects.size ()) << "ids are unique";
+  for (std::size_t i = 1; i < objects.size (); ++i)
+    EXPECT_LT (objects[i - 1].id, objects[i].id) << "objects are in the order of their ids";
+}
+
+/** Fraction of \a object's surface points whose cell \a occupancy labels \a label. */
+double
+fractionLabelled (const pcl::OccupancySource& occupancy, const pcl::PipelineObject& object,
+                  pcl::CellLabel label)
+{
+  std::size_t n = 0;
+  for (const auto& p : *object.surface)
+    n += occupancy.labelAt (p.getVector3fMap (), 0.01f) == label;
+  return static_cast<double> (n) / object.surface->size ();
+}
+
+/** Labels of the mesh's vertices, and whether every vertex has \a color_of its label. */
+std::set<std::uint32_t>
+meshLabels (const pcl::PolygonMesh& mesh, const std::function<Eigen::Vector3i (std::uint32_t)>& color_of,
+            bool& colors_match)
+{
+  bool has_label = false, has_rgb = false;
+  for (const auto& f : mesh.cloud.fields)
+  {
+    has_label |= f.name == "label";
+    has_rgb |= f.name == "rgb" || f.name == "rgba";
+  }
+  EXPECT_TRUE (has_label && has_rgb) << "the mesh vertices carry label and rgb";
+  pcl::PointCloud<pcl::PointXYZRGBL> vertices;
+  pcl::fromPCLPointCloud2 (mesh.cloud, vertices);
+  std::set<std::uint32_t> labels;
+  colors_match = true;
+  for (const auto& v : vertices)
+  {
+    labels.insert (v.label);
+    const Eigen::Vector3i c = color_of (v.label);
+    colors_match &= v.r == c.x () && v.g == c.y () && v.b == c.z ();
+  }
+  for (const auto& poly : mesh.polygons)
+    for (const auto i : poly.vertices)
+      EXPECT_LT (static_cast<std::size_t> (i), vertices.size ());
+  return labels;
+}
+
+pcl::MultiTSDFMapParameters
+labelledParameters ()
+{
+  pcl::MultiTSDFMapParameters p;
+  p.label_mode = pcl::InstanceLabelMode::CONSISTENT_IDS;
+  return p;
+}
+
+pcl::SparseTSDFVolumeParameters
+unlabelledParameters ()
+{
+  return pcl::MultiTSDFMapParameters::makeVolume (0.005f, 0.02f);
+}
+
+} // namespace
+
+// ----------------------------------------------------------------------------- labelled
+
+TEST (LabelledSceneModel, ObjectsAreTheMapInstances)
+{
+  pcl::LabelledSceneModel model (labelledParameters ());
+  EXPECT_TRUE (model.isLabelled ());
+  fuseFrontViews (model);
+  model.setUpVector (Eigen::Vector3f::UnitZ ());
+  pcl::SceneObjects found;
+  ASSERT_TRUE (model.findObjects (found)) << model.getLastError ();
+  EXPECT_TRUE (found.reason.empty ()) << found.reason;
+  expectOneObjectPerTrueObject (found.objects);
+  // With consistent ids the objects carry the frames' labels.
+  const auto ids = model.getMap ().getInstanceIds ();
+  ASSERT_EQ (ids.size (), found.objects.size ());
+  for (std::size_t i = 0; i < ids.size (); ++i)
+    EXPECT_EQ (found.objects[i].id, ids[i]);
+  double fraction = 0.0;
+  for (const auto& o : found.objects)
+    EXPECT_EQ (trueLabel (o, boardScene (), fraction), o.id);
+  // The up vector is known: the labelled model does not look for the support.
+  EXPECT_FALSE (found.has_support);
+}
+
+TEST (LabelledSceneModel, StaticCameraFindsTheSupportFacingTheCamera)
+{
+  // A static camera: its frame is the map frame, the up vector unknown.
+  pcl::LabelledSceneModel model (labelledParameters ());
+  const Eigen::Isometry3f view = pcl_ge_test::frontViews (1)[0];
+  ASSERT_TRUE (
+    model.integrate (frameCloud (boardScene (), view, 1), kCamera, Eigen::Isometry3f::Identity ()));
+  pcl::SceneObjects found;
+  ASSERT_TRUE (model.findObjects (found)) << model.getLastError ();
+  EXPECT_EQ (found.objects.size (), 4u);
+  ASSERT_TRUE (found.has_support);
+  EXPECT_NEAR (found.support_normal.norm (), 1.f, 1e-5f);
+  // The board's normal +z in the camera frame; oriented towards the camera (the map origin).
+  const Eigen::Vector3f expected = view.linear ().transpose () * Eigen::Vector3f::UnitZ ();
+  EXPECT_GT (found.support_normal.dot (expected), std::cos (0.05f)) << found.support_normal.transpose ();
+}
+
+TEST (LabelledSceneModel, OccupancyMarksTheChosenTargetAndRetargets)
+{
+  pcl::LabelledSceneModel model (labelledParameters ());
+  fuseFrontViews (model);
+  model.setUpVector (Eigen::Vector3f::UnitZ ());
+  pcl::SceneObjects found;
+  ASSERT_TRUE (model.findObjects (found));
+  ASSERT_EQ (found.objects.size (), 4u);
+  const pcl::PipelineObject& first = found.objects[0];
+  const pcl::PipelineObject& second = found.objects[1];
+  pcl::OccupancySource::ConstPtr occupancy;
+  ASSERT_TRUE (model.getOccupancySource (first, occupancy)) << model.getLastError ();
+  ASSERT_TRUE (occupancy);
+  EXPECT_GE (fractionLabelled (*occupancy, first, pcl::CellLabel::TARGET), 0.95);
+  EXPECT_GE (fractionLabelled (*occupancy, second, pcl::CellLabel::OTHER_OBJECT), 0.95);
+  // The source is the map: choosing another target retargets it.
+  pcl::OccupancySource::ConstPtr again;
+  ASSERT_TRUE (model.getOccupancySource (second, again));
+  EXPECT_EQ (again.get (), occupancy.get ());
+  EXPECT_GE (fractionLabelled (*occupancy, second, pcl::CellLabel::TARGET), 0.95);
+  EXPECT_GE (fractionLabelled (*occupancy, first, pcl::CellLabel::OTHER_OBJECT), 0.95);
+
+  pcl::PipelineObject stranger = first;
+  stranger.id = 99;
+  EXPECT_FALSE (model.getOccupancySource (stranger, again));
+  EXPECT_NE (model.getLastError ().find ("no instance 99"), std::string::npos) << model.getLastError ();
+}
+
+TEST (LabelledSceneModel, MeshColorsEachInstance)
+{
+  pcl::LabelledSceneModel model (labelledParameters ());
+  fuseFrontViews (model);
+  pcl::PolygonMesh mesh;
+  model.getColoredMesh (mesh);
+  EXPECT_GT (mesh.polygons.size (), 1000u);
+  bool colors_match = false;
+  const auto labels = meshLabels (
+    mesh, [] (std::uint32_t id) { return pcl::MultiTSDFMap::instanceColor (id); }, colors_match);
+  EXPECT_EQ (labels, (std::set<std::uint32_t>{0, 1, 2, 3, 4}));
+  EXPECT_TRUE (colors_match);
+}
+
+TEST (LabelledSceneModel, UnfusableFrameLeavesTheModelUnchanged)
+{
+  pcl::LabelledSceneModel model (labelledParameters ());
+  const Eigen::Isometry3f view = pcl_ge_test::frontViews (1)[0];
+  pcl::SceneModel::Cloud::Ptr empty (new pcl::SceneModel::Cloud (kCamera.width, kCamera.height));
+  for (auto& p : *empty)
+    p.x = p.y = p.z = std::numeric_limits<float>::quiet_NaN ();
+  EXPECT_FALSE (model.integrate (empty, kCamera, view));
+  pcl::SceneObjects found;
+  ASSERT_TRUE (model.findObjects (found)) << "no objects is not a failure";
+  EXPECT_TRUE (found.objects.empty ());
+  EXPECT_FALSE (found.reason.empty ());
+  // Later frames still fuse.
+  EXPECT_TRUE (model.integrate (frameCloud (boardScene (), view, 1), kCamera, view));
+  model.setUpVector (Eigen::Vector3f::UnitZ ());
+  ASSERT_TRUE (model.findObjects (found));
+  EXPECT_EQ (found.objects.size (), 4u);
+}
+
+TEST (LabelledSceneModel, TooSmallInstancesAreNoObjects)
+{
+  pcl::LabelledSceneModel model (labelledParameters ());
+  fuseFrontViews (model);
+  model.setUpVector (Eigen::Vector3f::UnitZ ());
+  model.setMinObjectPoints (std::numeric_limits<std::size_t>::max ());
+  pcl::SceneObjects found;
+  ASSERT_TRUE (model.findObjects (found));
+  EXPECT_TRUE (found.objects.empty ());
+  EXPECT_NE (found.reason.find ("4 labelled instances"), std::string::npos) << found.reason;
+}
+
+// --------------------------------------------------------------------------- unlabelled
+
+TEST (UnlabelledSceneModel, ObjectsAreClustersAboveTheSupport)
+{
+  pcl::UnlabelledSceneModel model (unlabelledParameters ());
+  EXPECT_FALSE (model.isLabelled ());
+  fuseFrontViews (model);
+  model.setUpVector (Eigen::Vector3f::UnitZ ());
+  pcl::SceneObjects found;
+  ASSERT_TRUE (model.findObjects (found)) << model.getLastError ();
+  EXPECT_TRUE (found.reason.empty ()) << found.reason;
+  expectOneObjectPerTrueObject (found.objects);
+  // Numbered 1, 2, … by decreasing size.
+  for (std::size_t i = 0; i < found.objects.size (); ++i)
+  {
+    EXPECT_EQ (found.objects[i].id, static_cast<std::uint32_t> (i + 1));
+    if (i > 0)
+      EXPECT_LE (found.objects[i].surface->size (), found.objects[i - 1].surface->size ());
+  }
+  ASSERT_TRUE (found.has_support);
+  EXPECT_GT (found.support_normal.dot (Eigen::Vector3f::UnitZ ()), std::cos (0.05f))
+    << found.support_normal.transpose ();
+  // Nothing of the board is left in an object: all points above its top (z = 0).
+  for (const auto& o : found.objects)
+    EXPECT_GT (o.bounds.min ().z (), -0.005f) << "object " << o.id;
+}
+
+TEST (UnlabelledSceneModel, StaticCameraFindsTheSupportFacingTheCamera)
+{
+  pcl::UnlabelledSceneModel model (unlabelledParameters ());
+  const Eigen::Isometry3f view = pcl_ge_test::frontViews (1)[0];
+  ASSERT_TRUE (
+    model.integrate (frameCloud (boardScene (), view, 1), kCamera, Eigen::Isometry3f::Identity ()));
+  pcl::SceneObjects found;
+  ASSERT_TRUE (model.findObjects (found)) << model.getLastError ();
+  EXPECT_EQ (found.objects.size (), 4u);
+  ASSERT_TRUE (found.has_support);
+  const Eigen::Vector3f expected = view.linear ().transpose () * Eigen::Vector3f::UnitZ ();
+  EXPECT_GT (found.support_normal.dot (expected), std::cos (0.05f)) << found.support_normal.transpose ();
+}
+
+TEST (UnlabelledSceneModel, OccupancyMarksOnlyTheTargetCluster)
+{
+  pcl::UnlabelledSceneModel model (unlabelledParameters ());
+  fuseFrontViews (model);
+  model.setUpVector (Eigen::Vector3f::UnitZ ());
+  pcl::SceneObjects found;
+  ASSERT_TRUE (model.findObjects (found));
+  ASSERT_EQ (found.objects.size (), 4u);
+  const pcl::PipelineObject& target = found.objects[1];
+  pcl::OccupancySource::ConstPtr occupancy;
+  ASSERT_TRUE (model.getOccupancySource (target, occupancy)) << model.getLastError ();
+  ASSERT_TRUE (occupancy);
+  EXPECT_GE (fractionLabelled (*occupancy, target, pcl::CellLabel::TARGET), 0.9);
+  for (const auto& o : found.objects)
+    if (o.id != target.id)
+      EXPECT_EQ (fractionLabelled (*occupancy, o, pcl::CellLabel::TARGET), 0.0) << "object " << o.id;
+
+  pcl::PipelineObject hollow;
+  hollow.id = 7;
+  EXPECT_FALSE (model.getOccupancySource (hollow, occupancy));
+  EXPECT_NE (model.getLastError ().find ("object 7"), std::string::npos) << model.getLastError ();
+}
+
+TEST (UnlabelledSceneModel, MeshIsOneGreySurface)
+{
+  pcl::UnlabelledSceneModel model (unlabelledParameters ());
+  fuseFrontViews (model);
+  pcl::PolygonMesh mesh;
+  model.getColoredMesh (mesh);
+  EXPECT_GT (mesh.polygons.size (), 1000u);
+  bool colors_match = false;
+  const auto labels = meshLabels (
+    mesh, [] (std::uint32_t) { return Eigen::Vector3i (170, 170, 170); }, colors_match);
+  EXPECT_EQ (labels, (std::set<std::uint32_t>{0}));
+  EXPECT_TRUE (colors_match);
+}
+
+TEST (UnlabelledSceneModel, NothingFusedIsAnError)
+{
+  pcl::UnlabelledSceneModel model (unlabelledParameters ());
+  pcl::SceneObjects found;
+  EXPECT_FALSE (model.findObjects (found));
+  EXPECT_NE (model.getLastError ().find ("no surface"), std::string::npos) << model.getLastError ();
+}
+
+TEST (UnlabelledSceneModel, SegmentationSettingsApply)
+{
+  pcl::UnlabelledSceneModel model (unlabelledParameters ());
+  fuseFrontViews (model);
+  model.setUpVector (Eigen::Vector3f::UnitZ ());
+  // Clusters must be larger than the whole map: none is left, which is not an error.
+  model.getSegmentation ().setClusterSizeLimits (100000000, 200000000);
+  pcl::SceneObjects found;
+  ASSERT_TRUE (model.findObjects (found)) << model.getLastError ();
+  EXPECT_TRUE (found.objects.empty ());
+  EXPECT_TRUE (found.has_support);
+  EXPECT_NE (found.reason.find ("above the support plane"), std::string::npos) << found.reason;
+  // An impossible setting is a failure, with the segmentation's reason.
+  model.getSegmentation ().setClusterTolerance (-1.f);
+  EXPECT_FALSE (model.findObjects (found));
+  EXPECT_NE (model.getLastError ().find ("cluster tolerance"), std::string::npos) << model.getLastError ();
+}
+
+TEST (SceneModels, InvalidMapSettingsThrow)
+{
+  pcl::SparseTSDFVolumeParameters bad = unlabelledParameters ();
+  bad.voxel_size = -1.f;
+  EXPECT_THROW (pcl::UnlabelledSceneModel model (bad), pcl::PCLException);
+  pcl::MultiTSDFMapParameters bad_map = labelledParameters ();
+  bad_map.instance.voxel_size = 0.f;
+  EXPECT_THROW (pcl::LabelledSceneModel model (bad_map), pcl::PCLException);
+}
