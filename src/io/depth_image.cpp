@@ -1,3 +1,4 @@
+#include <pcl_grasp_envelope/common/error.h>
 #include <pcl_grasp_envelope/io/depth_image.h>
 #include <pcl_grasp_envelope/io/impl/depth_image.hpp>
 
@@ -46,14 +47,6 @@ struct FileCloser
       std::fclose (f);
   }
 };
-
-bool
-fail (std::string* why, const std::string& reason)
-{
-  if (why)
-    *why = reason;
-  return false;
-}
 
 // The libpng parts live in functions without C++ objects that need destruction between
 // setjmp and longjmp (jumping over destructors is undefined behaviour).
@@ -144,14 +137,16 @@ writePNGRows (std::FILE* file, PNGErrorState& state, const std::uint16_t* pixels
 } // namespace
 
 bool
-pcl::readDepthPNG (const std::string& path, RawDepthImage& image, std::string* why)
+pcl::readDepthPNG (const std::string& path, RawDepthImage& image, std::string* error)
 {
+  const char* where = "pcl::readDepthPNG";
   std::unique_ptr<std::FILE, FileCloser> file (std::fopen (path.c_str (), "rb"));
   if (!file)
-    return fail (why, "cannot open the depth PNG " + path + ": " + std::strerror (errno));
+    return grasp_envelope::reportError (
+      where, "cannot open the depth PNG " + path + ": " + std::strerror (errno), error);
   unsigned char signature[8];
   if (std::fread (signature, 1, 8, file.get ()) != 8 || png_sig_cmp (signature, 0, 8) != 0)
-    return fail (why, path + " is not a PNG file (bad signature)");
+    return grasp_envelope::reportError (where, path + " is not a PNG file (bad signature)", error);
   std::rewind (file.get ());
 
   PNGErrorState state;
@@ -171,34 +166,43 @@ pcl::readDepthPNG (const std::string& path, RawDepthImage& image, std::string* w
     return img->data.data ();
   };
   if (!readPNGRows (file.get (), state, width, height, bit_depth, color_type, allocate, &result))
-    return fail (why, "corrupt or truncated PNG " + path + ": " + state.message);
+    return grasp_envelope::reportError (where, "corrupt or truncated PNG " + path + ": " + state.message,
+                                        error);
   if (bit_depth != 16 || color_type != PNG_COLOR_TYPE_GRAY)
-    return fail (why, path + " is not a 16-bit grayscale PNG (bit depth " + std::to_string (bit_depth)
-                        + ", color type " + std::to_string (color_type) + "); depth images must be 16-bit");
+    return grasp_envelope::reportError (where,
+                                        path + " is not a 16-bit grayscale PNG (bit depth "
+                                          + std::to_string (bit_depth) + ", color type "
+                                          + std::to_string (color_type) + "); depth images must be 16-bit",
+                                        error);
   image = std::move (result);
   return true;
 }
 
 bool
-pcl::writeDepthPNG (const std::string& path, const RawDepthImage& image, std::string* why)
+pcl::writeDepthPNG (const std::string& path, const RawDepthImage& image, std::string* error)
 {
+  const char* where = "pcl::writeDepthPNG";
   if (image.width <= 0 || image.height <= 0
       || image.data.size () != static_cast<std::size_t> (image.width) * image.height)
-    return fail (why, "cannot write an empty depth image or one whose data does not match its size");
+    return grasp_envelope::reportError (
+      where, "cannot write an empty depth image or one whose data does not match its size", error);
   std::unique_ptr<std::FILE, FileCloser> file (std::fopen (path.c_str (), "wb"));
   if (!file)
-    return fail (why, "cannot create " + path + ": " + std::strerror (errno));
+    return grasp_envelope::reportError (where, "cannot create " + path + ": " + std::strerror (errno), error);
   PNGErrorState state;
   if (!writePNGRows (file.get (), state, image.data.data (), image.width, image.height))
-    return fail (why, "writing the PNG " + path + " failed: " + state.message);
+    return grasp_envelope::reportError (where, "writing the PNG " + path + " failed: " + state.message,
+                                        error);
   if (std::fclose (file.release ()) != 0)
-    return fail (why, "write error on " + path);
+    return grasp_envelope::reportError (where, "write error on " + path, error);
   return true;
 }
 
 #define PCL_GE_INSTANTIATE_DEPTH_IMAGE(T)                                                                    \
   template bool pcl::depthImageToCloud<T> (const RawDepthImage&, const CameraIntrinsics&, float,             \
-                                           pcl::PointCloud<T>&, std::string*, float);                        \
+                                           pcl::PointCloud<T>&, std::string*);                               \
+  template bool pcl::depthImageToCloud<T> (const RawDepthImage&, const CameraIntrinsics&, float,             \
+                                           pcl::PointCloud<T>&, float, std::string*);                        \
   template bool pcl::cloudToDepthImage<T> (const pcl::PointCloud<T>&, float, RawDepthImage&, std::string*);
 PCL_GE_INSTANTIATE_DEPTH_IMAGE (pcl::PointXYZ)
 PCL_GE_INSTANTIATE_DEPTH_IMAGE (pcl::PointXYZRGB)

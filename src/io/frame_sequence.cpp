@@ -1,6 +1,8 @@
+#include <pcl_grasp_envelope/common/error.h>
 #include <pcl_grasp_envelope/common/pose_utils.h>
 #include <pcl_grasp_envelope/io/depth_image.h>
 #include <pcl_grasp_envelope/io/frame_sequence.h>
+#include <pcl_grasp_envelope/io/impl/depth_image.hpp>
 
 #include <pcl/common/io.h>
 #include <pcl/console/print.h>
@@ -81,37 +83,24 @@ hasField (const pcl::PCLPointCloud2& blob, const std::string& name)
 
 bool
 pcl::listFilesWithSuffix (const std::string& directory, const std::string& suffix,
-                          std::vector<std::string>& files, std::string* why)
+                          std::vector<std::string>& files, std::string* error)
 {
+  const char* where = "pcl::listFilesWithSuffix";
   files.clear ();
   std::error_code ec;
   if (!fs::exists (directory, ec))
-  {
-    if (why)
-      *why = "the directory " + directory + " does not exist";
-    return false;
-  }
+    return grasp_envelope::reportError (where, "the directory " + directory + " does not exist", error);
   if (!fs::is_directory (directory, ec))
-  {
-    if (why)
-      *why = directory + " is not a directory";
-    return false;
-  }
+    return grasp_envelope::reportError (where, directory + " is not a directory", error);
   fs::directory_iterator it (directory, ec), end;
   if (ec)
-  {
-    if (why)
-      *why = "cannot read the directory " + directory + ": " + ec.message ();
-    return false;
-  }
+    return grasp_envelope::reportError (
+      where, "cannot read the directory " + directory + ": " + ec.message (), error);
   for (; it != end; it.increment (ec))
   {
     if (ec)
-    {
-      if (why)
-        *why = "cannot read the directory " + directory + ": " + ec.message ();
-      return false;
-    }
+      return grasp_envelope::reportError (
+        where, "cannot read the directory " + directory + ": " + ec.message (), error);
     const std::string name = it->path ().filename ().string ();
     if (endsWith (name, suffix) && !it->is_directory (ec))
       files.push_back (it->path ().string ());
@@ -121,10 +110,16 @@ pcl::listFilesWithSuffix (const std::string& directory, const std::string& suffi
 }
 
 bool
-pcl::FrameSequence::fail (const std::string& reason)
+pcl::FrameSequence::fail (const char* where, const std::string& message)
 {
-  last_error_ = reason;
-  PCL_ERROR ("[pcl::FrameSequence] %s\n", reason.c_str ());
+  return grasp_envelope::reportError (where, message, &last_error_);
+}
+
+bool
+pcl::FrameSequence::keepError (const std::string& message)
+{
+  // The callee (a file reader) has logged it already: logged once, kept for getLastError().
+  last_error_ = message;
   return false;
 }
 
@@ -136,7 +131,8 @@ pcl::FrameSequence::size () const
 }
 
 bool
-pcl::FrameSequence::openCommon (const std::string& directory, Kind kind, const std::string& tum_poses)
+pcl::FrameSequence::openCommon (const char* where, const std::string& directory, Kind kind,
+                                const std::string& tum_poses)
 {
   kind_ = Kind::NONE;
   files_.clear ();
@@ -146,32 +142,31 @@ pcl::FrameSequence::openCommon (const std::string& directory, Kind kind, const s
   if (kind == Kind::PCD)
   {
     if (!listFilesWithSuffix (directory, ".pcd", files_, &why))
-      return fail (why);
+      return keepError (why);
     if (files_.empty ())
-      return fail ("no frames: no *.pcd files in " + directory);
+      return fail (where, "no frames: no *.pcd files in " + directory);
   }
   else
   {
     if (!listFilesWithSuffix (directory, ".depth.png", files_, &why))
-      return fail (why);
+      return keepError (why);
     if (files_.empty () && !listFilesWithSuffix (directory, ".png", files_, &why))
-      return fail (why);
+      return keepError (why);
     if (files_.empty ())
-      return fail ("no frames: no *.depth.png or *.png files in " + directory);
+      return fail (where, "no frames: no *.depth.png or *.png files in " + directory);
   }
 
   if (!tum_poses.empty ())
   {
     if (!readTUMPoses (tum_poses, poses_, &why))
-      return fail (why);
+      return keepError (why);
     if (poses_.size () < files_.size ())
-      return fail ("the pose file " + tum_poses + " has " + std::to_string (poses_.size ()) + " poses for "
-                   + std::to_string (files_.size ()) + " frames in " + directory
-                   + " (one line per frame needed)");
+      return fail (where, "the pose file " + tum_poses + " has " + std::to_string (poses_.size ())
+                            + " poses for " + std::to_string (files_.size ()) + " frames in " + directory
+                            + " (one line per frame needed)");
     if (poses_.size () > files_.size ())
-      PCL_WARN (
-        "[pcl::FrameSequence] the pose file %s has %zu poses for %zu frames; the extra ones are ignored\n",
-        tum_poses.c_str (), poses_.size (), files_.size ());
+      PCL_WARN ("[%s] the pose file %s has %zu poses for %zu frames; the extra ones are ignored\n", where,
+                tum_poses.c_str (), poses_.size (), files_.size ());
     poses_.resize (files_.size ());
     pose_source_ = PoseSource::TUM_FILE;
   }
@@ -187,15 +182,15 @@ pcl::FrameSequence::openCommon (const std::string& directory, Kind kind, const s
         first_missing = poseFileFor (f);
     }
     if (with_pose > 0 && with_pose < files_.size ())
-      return fail ("only " + std::to_string (with_pose) + " of " + std::to_string (files_.size ())
-                   + " frames in " + directory + " have a pose file; missing e.g. " + first_missing);
+      return fail (where, "only " + std::to_string (with_pose) + " of " + std::to_string (files_.size ())
+                            + " frames in " + directory + " have a pose file; missing e.g. " + first_missing);
     if (with_pose == files_.size ())
     {
       poses_.resize (files_.size ());
       for (std::size_t i = 0; i < files_.size (); ++i)
       {
         if (!readPoseMatrixFile (poseFileFor (files_[i]), poses_[i].camera_to_map, &why))
-          return fail (why);
+          return keepError (why);
         poses_[i].timestamp = static_cast<double> (i);
       }
       pose_source_ = PoseSource::PER_FRAME_MATRIX;
@@ -208,39 +203,43 @@ pcl::FrameSequence::openCommon (const std::string& directory, Kind kind, const s
 bool
 pcl::FrameSequence::openPCDDirectory (const std::string& directory, const std::string& tum_poses)
 {
+  const char* where = "pcl::FrameSequence::openPCDDirectory";
+  last_error_.clear ();
   std::string why;
   if (has_pcd_intrinsics_ && !pcd_intrinsics_.isValid (&why))
-    return fail ("invalid intrinsics: " + why);
-  return openCommon (directory, Kind::PCD, tum_poses);
+    return fail (where, "invalid intrinsics: " + why);
+  return openCommon (where, directory, Kind::PCD, tum_poses);
 }
 
 bool
 pcl::FrameSequence::openDepthDirectory (const std::string& directory, const CameraIntrinsics& intrinsics,
                                         float depth_scale, const std::string& tum_poses)
 {
+  const char* where = "pcl::FrameSequence::openDepthDirectory";
+  last_error_.clear ();
   std::string why;
   if (!intrinsics.isValid (&why))
-    return fail ("invalid intrinsics: " + why);
+    return fail (where, "invalid intrinsics: " + why);
   if (!(depth_scale > 0.f) || !std::isfinite (depth_scale))
-    return fail ("the depth scale must be positive (depth units per metre), got "
-                 + std::to_string (depth_scale));
+    return fail (where, "the depth scale must be positive (depth units per metre), got "
+                          + std::to_string (depth_scale));
   depth_intrinsics_ = intrinsics;
   depth_scale_ = depth_scale;
-  if (!openCommon (directory, Kind::DEPTH_PNG, tum_poses))
+  if (!openCommon (where, directory, Kind::DEPTH_PNG, tum_poses))
     return false;
   // Fail early, before a long run, when the images do not fit the intrinsics.
   RawDepthImage first;
   if (!readDepthPNG (files_.front (), first, &why))
   {
     kind_ = Kind::NONE;
-    return fail (why);
+    return keepError (why);
   }
   if (!intrinsics.matchesSize (first.width, first.height))
   {
     kind_ = Kind::NONE;
-    return fail ("the depth image " + files_.front () + " is " + std::to_string (first.width) + " x "
-                 + std::to_string (first.height) + " but the intrinsics are for "
-                 + std::to_string (intrinsics.width) + " x " + std::to_string (intrinsics.height));
+    return fail (where, "the depth image " + files_.front () + " is " + std::to_string (first.width) + " x "
+                          + std::to_string (first.height) + " but the intrinsics are for "
+                          + std::to_string (intrinsics.width) + " x " + std::to_string (intrinsics.height));
   }
   return true;
 }
@@ -248,11 +247,13 @@ pcl::FrameSequence::openDepthDirectory (const std::string& directory, const Came
 bool
 pcl::FrameSequence::readFrame (std::size_t i, SensorFrame& frame)
 {
+  const char* where = "pcl::FrameSequence::readFrame";
+  last_error_.clear ();
   if (kind_ == Kind::NONE)
-    return fail ("readFrame: no sequence is open");
+    return fail (where, "no sequence is open");
   if (i >= size ())
-    return fail ("readFrame: frame " + std::to_string (i) + " is out of range (" + std::to_string (size ())
-                 + " frames)");
+    return fail (where, "frame " + std::to_string (i) + " is out of range (" + std::to_string (size ())
+                          + " frames)");
   const std::size_t file_index = fileIndex (i);
   const std::string& path = files_[file_index];
   SensorFrame result;
@@ -267,12 +268,12 @@ pcl::FrameSequence::readFrame (std::size_t i, SensorFrame& frame)
     pcl::PCLPointCloud2 blob;
     pcl::PCDReader reader;
     if (reader.read (path, blob) < 0)
-      return fail ("cannot read the PCD file " + path + " (missing, truncated or corrupt)");
+      return fail (where, "cannot read the PCD file " + path + " (missing, truncated or corrupt)");
     if (!hasField (blob, "x") || !hasField (blob, "y") || !hasField (blob, "z"))
-      return fail ("the PCD file " + path + " has no x y z fields");
+      return fail (where, "the PCD file " + path + " has no x y z fields");
     if (blob.height < 2)
-      return fail ("the PCD file " + path + " is not an organized cloud (height "
-                   + std::to_string (blob.height) + "); frames must be organized");
+      return fail (where, "the PCD file " + path + " is not an organized cloud (height "
+                            + std::to_string (blob.height) + "); frames must be organized");
     const bool has_rgb = hasField (blob, "rgb") || hasField (blob, "rgba");
     const bool has_label = hasField (blob, "label");
     SensorFrame::Cloud& cloud = *result.cloud;
@@ -304,16 +305,16 @@ pcl::FrameSequence::readFrame (std::size_t i, SensorFrame& frame)
     if (has_pcd_intrinsics_)
     {
       if (!pcd_intrinsics_.matchesSize (static_cast<int> (cloud.width), static_cast<int> (cloud.height)))
-        return fail ("the cloud " + path + " is " + std::to_string (cloud.width) + " x "
-                     + std::to_string (cloud.height) + " but the intrinsics are for "
-                     + std::to_string (pcd_intrinsics_.width) + " x "
-                     + std::to_string (pcd_intrinsics_.height));
+        return fail (where, "the cloud " + path + " is " + std::to_string (cloud.width) + " x "
+                              + std::to_string (cloud.height) + " but the intrinsics are for "
+                              + std::to_string (pcd_intrinsics_.width) + " x "
+                              + std::to_string (pcd_intrinsics_.height));
       result.intrinsics = pcd_intrinsics_;
     }
     else
     {
       if (!estimateIntrinsicsFromOrganizedCloud (cloud, result.intrinsics, &why))
-        return fail ("cannot estimate intrinsics from " + path + ": " + why);
+        return fail (where, "cannot estimate intrinsics from " + path + ": " + why);
       result.intrinsics_estimated = true;
     }
   }
@@ -321,9 +322,10 @@ pcl::FrameSequence::readFrame (std::size_t i, SensorFrame& frame)
   {
     RawDepthImage image;
     if (!readDepthPNG (path, image, &why))
-      return fail (why);
-    if (!depthImageToCloud (image, depth_intrinsics_, depth_scale_, *result.cloud, &why, max_depth_))
-      return fail (path + ": " + why);
+      return keepError (why);
+    if (!grasp_envelope::detail::depthImageToCloud (image, depth_intrinsics_, depth_scale_, *result.cloud,
+                                                    max_depth_, why))
+      return fail (where, path + ": " + why);
     // No registered color: mid grey, so viewers show the geometry.
     for (auto& p : *result.cloud)
     {

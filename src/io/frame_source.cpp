@@ -1,3 +1,4 @@
+#include <pcl_grasp_envelope/common/error.h>
 #include <pcl_grasp_envelope/io/frame_source.h>
 
 #include <pcl/console/print.h>
@@ -14,9 +15,15 @@
 // ----------------------------------------------------------------------------- FrameSource
 
 bool
-pcl::FrameSource::fail (const std::string& reason)
+pcl::FrameSource::fail (const char* where, const std::string& message)
 {
-  last_error_ = reason;
+  return grasp_envelope::reportError (where, message, &last_error_);
+}
+
+bool
+pcl::FrameSource::keepError (const std::string& message)
+{
+  last_error_ = message;
   return false;
 }
 
@@ -59,16 +66,16 @@ pcl::SequenceFrameSource::open ()
   const bool ok = depth_ ? sequence_.openDepthDirectory (directory_, intrinsics_, depth_scale_, tum_poses_)
                          : sequence_.openPCDDirectory (directory_, tum_poses_);
   if (!ok)
-    return fail (sequence_.getLastError ());
+    return keepError (sequence_.getLastError ());
   if (sequence_.size () == 0)
-    return fail ("no frames in " + directory_);
+    return fail ("pcl::SequenceFrameSource::open", "no frames in " + directory_);
   if (!depth_)
   {
     // Labels are instance ids when the first frame has any; checking it also fails early on an
     // unreadable first file.
     SensorFrame first;
     if (!sequence_.readFrame (0, first))
-      return fail (sequence_.getLastError ());
+      return keepError (sequence_.getLastError ());
     for (const auto& p : *first.cloud)
       if (p.label != 0)
       {
@@ -82,10 +89,11 @@ pcl::SequenceFrameSource::open ()
 bool
 pcl::SequenceFrameSource::next (SensorFrame& frame)
 {
+  last_error_.clear ();
   if (position_ >= sequence_.size ())
     return false;
   if (!sequence_.readFrame (position_, frame))
-    return fail (sequence_.getLastError ());
+    return keepError (sequence_.getLastError ());
   ++position_;
   return true;
 }
@@ -99,8 +107,9 @@ pcl::SequenceFrameSource::describe () const
 // ------------------------------------------------------------------------- parseIntrinsics
 
 bool
-pcl::parseIntrinsics (const std::string& text, CameraIntrinsics& intrinsics, std::string* why)
+pcl::parseIntrinsics (const std::string& text, CameraIntrinsics& intrinsics, std::string* error)
 {
+  const char* where = "pcl::parseIntrinsics";
   const std::string t = boost::algorithm::trim_copy (text);
   if (boost::algorithm::iequals (t, "primesense") || boost::algorithm::iequals (t, "xtion")
       || boost::algorithm::iequals (t, "kinect"))
@@ -111,13 +120,12 @@ pcl::parseIntrinsics (const std::string& text, CameraIntrinsics& intrinsics, std
   std::vector<std::string> parts;
   boost::algorithm::split (parts, t, boost::algorithm::is_any_of (" ,"), boost::algorithm::token_compress_on);
   if (parts.size () != 6)
-  {
-    if (why)
-      *why = "intrinsics '" + text
-             + "': expected 6 numbers \"fx fy cx cy width height\" or 'primesense', got "
-             + std::to_string (parts.size ()) + " fields";
-    return false;
-  }
+    return grasp_envelope::reportError (where,
+                                        "intrinsics '" + text
+                                          + "': expected 6 numbers \"fx fy cx cy width height\" or "
+                                            "'primesense', got "
+                                          + std::to_string (parts.size ()) + " fields",
+                                        error);
   double v[6];
   for (int i = 0; i < 6; ++i)
   {
@@ -131,27 +139,17 @@ pcl::parseIntrinsics (const std::string& text, CameraIntrinsics& intrinsics, std
       used = 0;
     }
     if (used != parts[i].size () || !std::isfinite (v[i]))
-    {
-      if (why)
-        *why = "intrinsics '" + text + "': '" + parts[i] + "' is not a number";
-      return false;
-    }
+      return grasp_envelope::reportError (
+        where, "intrinsics '" + text + "': '" + parts[i] + "' is not a number", error);
   }
   if (v[4] != std::floor (v[4]) || v[5] != std::floor (v[5]))
-  {
-    if (why)
-      *why = "intrinsics '" + text + "': width and height must be whole pixels";
-    return false;
-  }
+    return grasp_envelope::reportError (
+      where, "intrinsics '" + text + "': width and height must be whole pixels", error);
   CameraIntrinsics k (static_cast<float> (v[0]), static_cast<float> (v[1]), static_cast<float> (v[2]),
                       static_cast<float> (v[3]), static_cast<int> (v[4]), static_cast<int> (v[5]));
   std::string reason;
   if (!k.isValid (&reason))
-  {
-    if (why)
-      *why = "intrinsics '" + text + "': " + reason;
-    return false;
-  }
+    return grasp_envelope::reportError (where, "intrinsics '" + text + "': " + reason, error);
   intrinsics = k;
   return true;
 }

@@ -45,7 +45,7 @@ pcl::OpenNI2Source::open ()
   last_error_.clear ();
   position_ = 0;
   if (num_frames_ == 0)
-    return fail ("OpenNI2: the number of frames must be at least 1");
+    return fail ("pcl::OpenNI2Source::open", "OpenNI2: the number of frames must be at least 1");
   impl_.reset (new Impl);
   const std::string device
     = device_uri_.empty () ? "the first OpenNI2 device" : "OpenNI2 device '" + device_uri_ + "'";
@@ -67,13 +67,14 @@ pcl::OpenNI2Source::open ()
   catch (const pcl::PCLException& e)
   {
     impl_.reset ();
-    return fail ("cannot open " + device + ": " + e.detailedMessage ()
-                 + " (is the sensor connected and its OpenNI2 driver installed?)");
+    return fail ("pcl::OpenNI2Source::open",
+                 "cannot open " + device + ": " + e.detailedMessage ()
+                   + " (is the sensor connected and its OpenNI2 driver installed?)");
   }
   catch (const std::exception& e)
   {
     impl_.reset ();
-    return fail ("cannot open " + device + ": " + e.what ());
+    return fail ("pcl::OpenNI2Source::open", "cannot open " + device + ": " + e.what ());
   }
   return true;
 }
@@ -81,8 +82,9 @@ pcl::OpenNI2Source::open ()
 bool
 pcl::OpenNI2Source::next (SensorFrame& frame)
 {
+  last_error_.clear ();
   if (!impl_)
-    return fail ("OpenNI2: the source is not open");
+    return fail ("pcl::OpenNI2Source::next", "OpenNI2: the source is not open");
   if (position_ >= num_frames_)
     return false;
   pcl::PointCloud<pcl::PointXYZRGBA>::ConstPtr cloud;
@@ -91,7 +93,8 @@ pcl::OpenNI2Source::next (SensorFrame& frame)
     const bool got = impl_->arrived.wait_for (lock, std::chrono::duration<double> (timeout_s_),
                                               [this] { return impl_->received > impl_->consumed; });
     if (!got)
-      return fail ("OpenNI2: no frame arrived within " + std::to_string (timeout_s_) + " s");
+      return fail ("pcl::OpenNI2Source::next",
+                   "OpenNI2: no frame arrived within " + std::to_string (timeout_s_) + " s");
     cloud = impl_->latest;
     impl_->consumed = impl_->received;
   }
@@ -113,8 +116,8 @@ pcl::OpenNI2Source::next (SensorFrame& frame)
   }
   std::string why;
   if (!estimateIntrinsicsFromOrganizedCloud (*f.cloud, f.intrinsics, &why))
-    return fail ("OpenNI2: cannot estimate the intrinsics of frame " + std::to_string (position_) + ": "
-                 + why);
+    return fail ("pcl::OpenNI2Source::next", "OpenNI2: cannot estimate the intrinsics of frame "
+                                               + std::to_string (position_) + ": " + why);
   f.intrinsics_estimated = true;
   f.has_pose = false;
   f.index = f.file_index = position_;

@@ -1,3 +1,4 @@
+#include <pcl_grasp_envelope/common/error.h>
 #include <pcl_grasp_envelope/io/pcd_inspection.h>
 
 #include <pcl/io/pcd_io.h>
@@ -15,16 +16,12 @@ pcl::PCDFileInfo::fieldString () const
 }
 
 bool
-pcl::readPCDFileInfo (const std::string& path, PCDFileInfo& info, std::string* why)
+pcl::readPCDFileInfo (const std::string& path, PCDFileInfo& info, std::string* error)
 {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (!fs::is_regular_file (path, ec))
-  {
-    if (why)
-      *why = "no such file: " + path;
-    return false;
-  }
+    return grasp_envelope::reportError ("pcl::readPCDFileInfo", "no such file: " + path, error);
   pcl::PCDReader reader;
   pcl::PCLPointCloud2 header;
   Eigen::Vector4f origin;
@@ -32,11 +29,7 @@ pcl::readPCDFileInfo (const std::string& path, PCDFileInfo& info, std::string* w
   int version = 0, data_type = 0;
   unsigned int data_idx = 0;
   if (reader.readHeader (path, header, origin, orientation, version, data_type, data_idx) != 0)
-  {
-    if (why)
-      *why = "invalid PCD header in " + path;
-    return false;
-  }
+    return grasp_envelope::reportError ("pcl::readPCDFileInfo", "invalid PCD header in " + path, error);
   info = PCDFileInfo ();
   info.path = path;
   for (const auto& f : header.fields)

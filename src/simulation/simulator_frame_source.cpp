@@ -10,18 +10,19 @@ pcl::SimulatorFrameSource::open ()
   if (!simulator_.compute (*scene_))
   {
     scene_.reset ();
-    return fail ("simulator: " + simulator_.getLastError ());
+    return keepError ("simulator: " + simulator_.getLastError ());
   }
   frames_ = toFrames (*scene_);
   position_ = 0;
   if (frames_.empty ())
-    return fail ("simulator: the scene has no frames");
+    return fail ("pcl::SimulatorFrameSource::open", "simulator: the scene has no frames");
   return true;
 }
 
 bool
 pcl::SimulatorFrameSource::next (SensorFrame& frame)
 {
+  last_error_.clear ();
   if (position_ >= frames_.size ())
     return false;
   frame = frames_[position_++];

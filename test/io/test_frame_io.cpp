@@ -131,7 +131,7 @@ TEST (DepthImageToCloud, BackProjectsAndMarksInvalidPixels)
   img.at (3, 2) = 5000; // 5 m: beyond the 4 m limit below
   pcl::PointCloud<pcl::PointXYZRGBL> cloud;
   std::string why;
-  ASSERT_TRUE (pcl::depthImageToCloud (img, k, 1000.f, cloud, &why, 4.f)) << why;
+  ASSERT_TRUE (pcl::depthImageToCloud (img, k, 1000.f, cloud, 4.f, &why)) << why;
   ASSERT_EQ (cloud.width, 4u);
   ASSERT_EQ (cloud.height, 3u);
   EXPECT_TRUE (std::isnan (cloud (1, 1).z));

@@ -19,7 +19,7 @@ namespace pcl
 /** \brief One frame of a recorded RGB-D sequence. */
 struct SensorFrame
 {
-  using Cloud = pcl::PointCloud<pcl::PointXYZRGBL>;
+  using Cloud = pcl::PointCloud<pcl::PointXYZRGBL>; ///< the cloud type of every frame
 
   /** \brief Organized cloud in the camera optical frame (z forward), metres; NaN where there is
    * no measurement; label 0 when the source has no labels. */
@@ -76,17 +76,20 @@ enum class PoseSource
 class FrameSequence
 {
 public:
-  using Ptr = std::shared_ptr<FrameSequence>;
-  using ConstPtr = std::shared_ptr<const FrameSequence>;
+  using Ptr = std::shared_ptr<FrameSequence>;            ///< shared pointer to a sequence
+  using ConstPtr = std::shared_ptr<const FrameSequence>; ///< shared pointer to a const sequence
 
+  /** \brief A sequence with nothing open. */
   FrameSequence () = default;
 
   /** \brief Uses every k-th frame file (k ≥ 1; default 1). Pose lines still count per file. */
   void setStride (std::size_t k) { stride_ = k == 0 ? 1 : k; }
+  /** \brief The stride (see setStride()). */
   std::size_t getStride () const { return stride_; }
 
   /** \brief At most \a n frames after the stride (0: all, the default). */
   void setMaxFrames (std::size_t n) { max_frames_ = n; }
+  /** \brief The frame limit (see setMaxFrames()). */
   std::size_t getMaxFrames () const { return max_frames_; }
 
   /** \brief Depth-image pixels farther than \a metres become NaN (default: no limit; raw 0 and
@@ -103,13 +106,16 @@ public:
 
   /** \brief Opens a directory of organized PCD files (x y z, optional rgb/rgba and label),
    * with optional TUM poses (\a tum_poses empty: per-frame pose files if present, else none).
-   * \return false with getLastError() (also printed with PCL_ERROR) on a missing or unreadable
-   * directory, no frames, or bad poses. */
+   * \return false, logged and in getLastError(), on a missing or unreadable directory, no
+   * frames, or bad poses. */
   bool openPCDDirectory (const std::string& directory, const std::string& tum_poses = "");
 
   /** \brief Opens a directory of 16-bit depth PNGs with the given intrinsics and depth scale
    * (raw units per metre: 1000 for millimetres, 5000 for TUM), poses as for openPCDDirectory().
-   * The first frame is read to check it decodes and matches the intrinsics' size. */
+   * The first frame is read to check it decodes and matches the intrinsics' size.
+   * \return false, logged and in getLastError(), on the failures of openPCDDirectory(),
+   * invalid intrinsics, a depth scale that is not positive, or a first frame that does not
+   * decode or does not match the intrinsics. */
   bool openDepthDirectory (const std::string& directory, const CameraIntrinsics& intrinsics,
                            float depth_scale, const std::string& tum_poses = "");
 
@@ -128,11 +134,11 @@ public:
   /** \brief Path of frame \a i (after stride). */
   std::string framePath (std::size_t i) const { return files_.at (fileIndex (i)); }
 
-  /** \brief Reads frame \a i (0 ≤ i < size()). \return false with getLastError() on a corrupt or
-   * unreadable file, an unorganized PCD, or a size mismatch with the intrinsics. */
+  /** \brief Reads frame \a i (0 ≤ i < size()). \return false, logged and in getLastError(), on
+   * a corrupt or unreadable file, an unorganized PCD, or a size mismatch with the intrinsics. */
   bool readFrame (std::size_t i, SensorFrame& frame);
 
-  /** \brief The reason of the last failure. */
+  /** \brief The reason of the last failure; empty after a success. */
   const std::string& getLastError () const { return last_error_; }
 
 private:
@@ -143,8 +149,9 @@ private:
     DEPTH_PNG
   };
 
-  bool openCommon (const std::string& directory, Kind kind, const std::string& tum_poses);
-  bool fail (const std::string& reason);
+  bool openCommon (const char* where, const std::string& directory, Kind kind, const std::string& tum_poses);
+  bool fail (const char* where, const std::string& message);
+  bool keepError (const std::string& message);
   std::size_t fileIndex (std::size_t i) const { return i * stride_; }
 
   Kind kind_ = Kind::NONE;
@@ -162,8 +169,15 @@ private:
 };
 
 /** \brief All files in \a directory (not recursive) whose names end with \a suffix, sorted by name.
- * \return false with a reason in \a why when the directory is missing or unreadable. */
+ *
+ * \param[in] directory the directory to list
+ * \param[in] suffix the end of the names to keep, e.g. ".depth.png"
+ * \param[out] files full paths of the matching files (cleared first)
+ * \param[out] error receives the reason when not null: the directory is missing, not a
+ * directory, or unreadable
+ * \return false on failure, logged with reportError()
+ */
 bool listFilesWithSuffix (const std::string& directory, const std::string& suffix,
-                          std::vector<std::string>& files, std::string* why = nullptr);
+                          std::vector<std::string>& files, std::string* error = nullptr);
 
 } // namespace pcl

@@ -22,8 +22,8 @@ namespace pcl
 class FrameSource
 {
 public:
-  using Ptr = std::shared_ptr<FrameSource>;
-  using ConstPtr = std::shared_ptr<const FrameSource>;
+  using Ptr = std::shared_ptr<FrameSource>;            ///< shared pointer to a source
+  using ConstPtr = std::shared_ptr<const FrameSource>; ///< shared pointer to a const source
 
   virtual ~FrameSource () = default;
 
@@ -48,11 +48,20 @@ public:
   /** \brief Short description for messages, e.g. "simulator (shelf, seed 1)". */
   virtual std::string describe () const = 0;
 
+  /** \brief Why the last open() or next() failed; empty after a success and at a normal end
+   * of the stream. */
   const std::string& getLastError () const { return last_error_; }
 
 protected:
-  bool fail (const std::string& reason);
+  /** \brief Reports a failure this source found: logs \a message with reportError() under
+   * \a where ("pcl::Class::method") and keeps it for getLastError(). \return false */
+  bool fail (const char* where, const std::string& message);
 
+  /** \brief Keeps for getLastError() a failure that the callee which found it has logged
+   * already (a FrameSequence, the simulator), so it is logged once. \return false */
+  bool keepError (const std::string& message);
+
+  /** \brief The message getLastError() returns. */
   std::string last_error_;
 };
 
@@ -97,7 +106,14 @@ private:
 };
 
 /** \brief Parses intrinsics "fx fy cx cy width height" (spaces or commas) or the preset name
- * "primesense" (CameraIntrinsics::primeSenseDefault()); false with the reason in \a why. */
-bool parseIntrinsics (const std::string& text, CameraIntrinsics& intrinsics, std::string* why = nullptr);
+ * "primesense" (also "xtion", "kinect": CameraIntrinsics::primeSenseDefault()).
+ *
+ * \param[in] text the intrinsics as written on a command line
+ * \param[out] intrinsics the parsed intrinsics; unchanged on failure
+ * \param[out] error receives the reason when not null: not six fields, a field that is not a
+ * number, a width or height that is not whole, or intrinsics that are not valid
+ * \return false on failure, logged with reportError()
+ */
+bool parseIntrinsics (const std::string& text, CameraIntrinsics& intrinsics, std::string* error = nullptr);
 
 } // namespace pcl
