@@ -100,10 +100,11 @@ main (int argc, char** argv)
     return 1;
   }
   const auto t1 = std::chrono::steady_clock::now ();
-  std::string why;
-  if (!pcl::writeSimulatedScene (scene, out_dir, &why, vm.count ("depth-png") > 0))
+  pcl::SimulatedSceneWriter writer;
+  writer.setWriteDepthImages (vm.count ("depth-png") > 0);
+  if (!writer.write (scene, out_dir))
   {
-    std::cerr << "pcl_ge_simulate: " << why << "\n";
+    std::cerr << "pcl_ge_simulate: " << writer.getLastError () << "\n";
     return 1;
   }
   const auto t2 = std::chrono::steady_clock::now ();

@@ -1,3 +1,4 @@
+#include <pcl_grasp_envelope/common/error.h>
 #include <pcl_grasp_envelope/simulation/indexed_triangle_mesh.h>
 
 #include <pcl/conversions.h>
@@ -193,7 +194,7 @@ pcl::toPolygonMesh (const std::vector<const IndexedTriangleMesh*>& meshes,
 }
 
 bool
-pcl::fromPolygonMesh (const pcl::PolygonMesh& polygon_mesh, IndexedTriangleMesh& mesh, std::string* why)
+pcl::fromPolygonMesh (const pcl::PolygonMesh& polygon_mesh, IndexedTriangleMesh& mesh, std::string* error)
 {
   mesh = IndexedTriangleMesh ();
   bool has_xyz[3] = {false, false, false};
@@ -202,11 +203,8 @@ pcl::fromPolygonMesh (const pcl::PolygonMesh& polygon_mesh, IndexedTriangleMesh&
       if (f.name == std::string (1, static_cast<char> ('x' + k)))
         has_xyz[k] = true;
   if (!has_xyz[0] || !has_xyz[1] || !has_xyz[2])
-  {
-    if (why)
-      *why = "the mesh's vertex cloud has no x y z fields";
-    return false;
-  }
+    return grasp_envelope::reportError ("pcl::fromPolygonMesh", "the mesh's vertex cloud has no x y z fields",
+                                        error);
   pcl::PointCloud<pcl::PointXYZ> cloud;
   pcl::fromPCLPointCloud2 (polygon_mesh.cloud, cloud);
   for (const auto& p : cloud)
@@ -216,11 +214,11 @@ pcl::fromPolygonMesh (const pcl::PolygonMesh& polygon_mesh, IndexedTriangleMesh&
     for (auto i : poly.vertices)
       if (i < 0 || static_cast<std::size_t> (i) >= cloud.size ())
       {
-        if (why)
-          *why = "polygon vertex index " + std::to_string (i) + " out of range ("
-                 + std::to_string (cloud.size ()) + " vertices)";
         mesh = IndexedTriangleMesh ();
-        return false;
+        return grasp_envelope::reportError ("pcl::fromPolygonMesh",
+                                            "polygon vertex index " + std::to_string (i) + " out of range ("
+                                              + std::to_string (cloud.size ()) + " vertices)",
+                                            error);
       }
     for (std::size_t k = 1; k + 1 < poly.vertices.size (); ++k)
       mesh.triangles.emplace_back (poly.vertices[0], poly.vertices[k], poly.vertices[k + 1]);

@@ -537,8 +537,9 @@ TEST (SceneSimulator, WrittenFilesReloadWithPCLAndTheFrameReaders)
   pcl::SimulatedScene scene;
   ASSERT_TRUE (sim.compute (scene)) << sim.getLastError ();
   const std::string dir = scratchDir ("written");
-  std::string why;
-  ASSERT_TRUE (pcl::writeSimulatedScene (scene, dir, &why, true)) << why;
+  pcl::SimulatedSceneWriter writer;
+  writer.setWriteDepthImages (true);
+  ASSERT_TRUE (writer.write (scene, dir)) << writer.getLastError ();
 
   pcl::FrameSequence seq;
   ASSERT_TRUE (seq.openPCDDirectory (dir, dir + "/poses.txt")) << seq.getLastError ();

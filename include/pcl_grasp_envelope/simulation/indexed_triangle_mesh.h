@@ -20,12 +20,14 @@ namespace pcl
  */
 struct IndexedTriangleMesh
 {
-  using Ptr = std::shared_ptr<IndexedTriangleMesh>;
-  using ConstPtr = std::shared_ptr<const IndexedTriangleMesh>;
+  using Ptr = std::shared_ptr<IndexedTriangleMesh>;            ///< shared pointer to a mesh
+  using ConstPtr = std::shared_ptr<const IndexedTriangleMesh>; ///< shared pointer to a const mesh
 
-  std::vector<Eigen::Vector3f> vertices;
-  std::vector<Eigen::Vector3i> triangles;
+  std::vector<Eigen::Vector3f> vertices; ///< vertex positions, metres
+  std::vector<Eigen::Vector3i>
+    triangles; ///< vertex indices of each triangle, counter-clockwise seen from outside
 
+  /** \brief True when the mesh has no triangles. */
   bool empty () const { return triangles.empty (); }
 
   /** \brief Appends \a other transformed by \a transform. */
@@ -82,9 +84,15 @@ pcl::PolygonMesh toPolygonMesh (const std::vector<const IndexedTriangleMesh*>& m
                                 const std::vector<std::array<std::uint8_t, 3>>& colors);
 
 /** \brief A mesh from a pcl::PolygonMesh (x y z of its cloud; polygons with more than three
- * vertices are fanned into triangles). \return false with a reason in \a why when the cloud
- * has no x y z fields or a polygon index is out of range. */
+ * vertices are fanned into triangles).
+ *
+ * \param[in] polygon_mesh the mesh to convert
+ * \param[out] mesh the triangle mesh (empty on failure)
+ * \param[out] error receives the reason when not null: the cloud has no x y z fields or a
+ * polygon index is out of range
+ * \return false on failure, logged with reportError()
+ */
 bool fromPolygonMesh (const pcl::PolygonMesh& polygon_mesh, IndexedTriangleMesh& mesh,
-                      std::string* why = nullptr);
+                      std::string* error = nullptr);
 
 } // namespace pcl

@@ -16,12 +16,15 @@ namespace pcl
 class SimulatorFrameSource : public FrameSource
 {
 public:
-  using Ptr = std::shared_ptr<SimulatorFrameSource>;
+  using Ptr = std::shared_ptr<SimulatorFrameSource>; ///< shared pointer to a source
 
+  /** \brief A source rendering the scene of \a simulator (a copy of it; change it later
+   * through getSimulator()). */
   explicit SimulatorFrameSource (const SceneSimulator& simulator = SceneSimulator ()) : simulator_ (simulator)
   {
   }
 
+  /** \brief The simulator whose settings open() uses. */
   SceneSimulator& getSimulator () { return simulator_; }
 
   bool open () override;
