@@ -175,9 +175,10 @@ main (int argc, char** argv)
   {
     if (!readableFile (envelope_path, "envelope file"))
       return 1;
-    if (!visualizer.loadEnvelopeFile (envelope_path, &why))
+    if (!visualizer.loadEnvelopeFile (envelope_path))
     {
-      std::cerr << "pcl_ge_viewer: cannot read the envelope file " << envelope_path << ": " << why << "\n";
+      std::cerr << "pcl_ge_viewer: cannot read the envelope file " << envelope_path << ": "
+                << visualizer.getLastError () << "\n";
       return 1;
     }
     if (rank >= 0 && !visualizer.setCurrentEnvelopeByRank (rank))

@@ -5,6 +5,10 @@
 #include <pcl_grasp_envelope/simulation/depth_noise_model.h>
 #include <pcl_grasp_envelope/simulation/indexed_triangle_mesh.h>
 #include <pcl_grasp_envelope/simulation/scene_simulator.h>
+#include <pcl_grasp_envelope/simulation/simulated_object_model.h>
+#include <pcl_grasp_envelope/simulation/simulated_object_placement.h>
+#include <pcl_grasp_envelope/simulation/simulated_scene_layout.h>
+#include <pcl_grasp_envelope/simulation/simulated_scene_renderer.h>
 
 #include <pcl/io/ply_io.h>
 
@@ -96,6 +100,13 @@ castBruteForce (const pcl::SimulatedScene& scene, const Eigen::Vector3d& o, cons
   for (const auto& o : scene.objects)
     test (o.mesh, o.id);
   return {best, label};
+}
+
+// A camera 1 m in front of the shelf board, looking at it.
+Eigen::Isometry3f
+lookAtCameraPoseForTest ()
+{
+  return pcl::lookAtCameraPose (Eigen::Vector3f (0.f, -1.f, 1.1f), Eigen::Vector3f (0.f, 0.2f, 0.85f));
 }
 
 std::string
@@ -641,4 +652,185 @@ TEST (SceneSimulator, BadOptionsAreClearErrors)
     EXPECT_NE (sim.getLastError ().find ("not rigid"), std::string::npos) << sim.getLastError ();
   }
   EXPECT_FALSE (pcl::writeSimulatedScene (scene, "/proc/not_writable/x"));
+}
+
+// ------------------------------------------------------------------ the parts
+
+TEST (SimulatedObjectModel, EveryKindBuildsAClosedSolidInsideItsFootprint)
+{
+  for (auto kind : {pcl::SimulatedObjectKind::BOTTLE, pcl::SimulatedObjectKind::MUG,
+                    pcl::SimulatedObjectKind::BOX, pcl::SimulatedObjectKind::BALL,
+                    pcl::SimulatedObjectKind::PLUSH_TOY, pcl::SimulatedObjectKind::BRICK_STACK})
+  {
+    const std::string name = pcl::simulatedObjectKindName (kind);
+    const pcl::SimulatedObjectModel::ConstPtr model = pcl::SimulatedObjectModel::create (kind);
+    ASSERT_TRUE (model) << name;
+    EXPECT_EQ (model->getKind (), kind) << name;
+    std::mt19937_64 rng (17);
+    for (int trial = 0; trial < 5; ++trial)
+    {
+      const pcl::SimulatedObjectShape shape = model->generate (rng);
+      ASSERT_FALSE (shape.mesh.empty ()) << name;
+      EXPECT_GT (volume (shape.mesh), 0.0) << name << ": faces point outward";
+      // A ~10 cm gripper closes around every kind.
+      EXPECT_GT (shape.primitive.radius, 0.02f) << name;
+      EXPECT_LT (shape.primitive.radius, 0.1f) << name;
+      const auto b = shape.mesh.bounds ();
+      if (shape.primitive.type == pcl::PrimitiveShape::CYLINDER)
+      {
+        // Origin at the primitive centre: the solid spans ± height / 2 about it, and (but for the
+        // mug's handle) lies inside the cylinder.
+        EXPECT_NEAR (b.first.z (), -0.5f * shape.primitive.height, 1e-5f) << name;
+        EXPECT_NEAR (b.second.z (), 0.5f * shape.primitive.height, 1e-5f) << name;
+        const float reach = footprintAbout (shape.mesh, Eigen::Vector2f::Zero ());
+        if (kind == pcl::SimulatedObjectKind::MUG)
+          EXPECT_GT (reach, shape.primitive.radius + 0.01f) << "the handle sticks out";
+        else
+          EXPECT_LE (reach, shape.primitive.radius + 1e-5f) << name;
+      }
+      else
+        for (const auto& v : shape.mesh.vertices)
+          ASSERT_LE (v.norm (), shape.primitive.radius + 1e-5f) << name;
+      const auto color = model->drawColor (rng);
+      const auto& colors = model->getColors ();
+      EXPECT_NE (std::find (colors.begin (), colors.end (), color), colors.end ()) << name;
+    }
+  }
+}
+
+TEST (SimulatedObjectModel, SameGeneratorStateSameShape)
+{
+  const auto model = pcl::SimulatedObjectModel::create (pcl::SimulatedObjectKind::BRICK_STACK);
+  std::mt19937_64 a (5), b (5);
+  const pcl::SimulatedObjectShape x = model->generate (a), y = model->generate (b);
+  ASSERT_EQ (x.mesh.vertices.size (), y.mesh.vertices.size ());
+  for (std::size_t i = 0; i < x.mesh.vertices.size (); ++i)
+    EXPECT_EQ (x.mesh.vertices[i], y.mesh.vertices[i]);
+  EXPECT_EQ (x.primitive.radius, y.primitive.radius);
+}
+
+TEST (SimulatedSceneLayout, SupportAreaLiesOnTheFurniture)
+{
+  for (auto kind : {pcl::SimulatedSceneKind::SHELF, pcl::SimulatedSceneKind::TABLE})
+  {
+    const auto layout = pcl::SimulatedSceneLayout::create (kind);
+    EXPECT_EQ (layout->getKind (), kind);
+    pcl::SimulatedScene scene;
+    layout->build (scene);
+    ASSERT_EQ (scene.background.size (), 2u);
+    EXPECT_EQ (scene.background[0].name, "floor");
+    EXPECT_LT ((scene.support_max - scene.support_min).minCoeff (), 1.f);
+    EXPECT_GT ((scene.support_max - scene.support_min).minCoeff (), 0.3f);
+    // A ray straight down onto the middle of the support, from below the next shelf board,
+    // hits the furniture's top there.
+    pcl::RaycastScene raycast;
+    raycast.addMesh (scene.background[1].mesh.vertices, scene.background[1].mesh.triangles, 0);
+    raycast.commit ();
+    pcl::RaycastScene::Ray ray;
+    const Eigen::Vector2f mid = 0.5f * (scene.support_min + scene.support_max);
+    ray.origin = Eigen::Vector3f (mid.x (), mid.y (), scene.support_height + 0.3f);
+    ray.direction = -Eigen::Vector3f::UnitZ ();
+    std::vector<pcl::RaycastScene::Hit> hits;
+    raycast.castRays ({ray}, hits);
+    ASSERT_TRUE (hits[0].hit ());
+    EXPECT_NEAR (hits[0].t, 0.3f, 1e-5f) << layout->getSupportName ();
+    // The target is drawn near the middle of the support's width.
+    std::mt19937_64 rng (3);
+    for (int i = 0; i < 50; ++i)
+    {
+      const Eigen::Vector2f xy = layout->drawTargetPosition (rng, 0.03f, scene);
+      EXPECT_LE (std::abs (xy.x () - mid.x ()), 0.03f + 1e-6f);
+      EXPECT_GT (xy.y (), scene.support_min.y ());
+      EXPECT_LT (xy.y (), scene.support_max.y ());
+    }
+  }
+}
+
+TEST (SimulatedCameraPath, HandheldPathIsReproducibleAndInFront)
+{
+  pcl::SceneSimulator sim;
+  pcl::SimulatedScene scene;
+  ASSERT_TRUE (sim.generateLayout (scene)) << sim.getLastError ();
+  pcl::SimulatedHandheldCameraPath path;
+  path.setSeed (9);
+  path.setNumFrames (12);
+  const auto a = path.generate (scene), b = path.generate (scene);
+  ASSERT_EQ (a.size (), 12u);
+  for (std::size_t i = 0; i < a.size (); ++i)
+  {
+    EXPECT_TRUE (a[i].isApprox (b[i], 0.f)) << "frame " << i;
+    EXPECT_TRUE (pcl::isRigidTransform (a[i]));
+    EXPECT_LT (a[i].translation ().y (), 0.f);
+  }
+  path.setSeed (10);
+  const auto c = path.generate (scene);
+  EXPECT_GT ((a[5].translation () - c[5].translation ()).norm (), 1e-4f);
+  // The robot path looks at the target's centre from three poses.
+  const auto robot = pcl::SimulatedRobotCameraPath ().generate (scene);
+  ASSERT_EQ (robot.size (), 3u);
+  const Eigen::Vector3f target = scene.object (scene.target_id)->primitive.center;
+  for (const auto& pose : robot)
+  {
+    const Eigen::Vector3f forward = pose.linear ().col (2);
+    const Eigen::Vector3f to_target = (target - pose.translation ()).normalized ();
+    EXPECT_NEAR (forward.dot (to_target), 1.f, 1e-5f);
+  }
+}
+
+TEST (SceneSimulator, FacadeIsTheCompositionOfItsParts)
+{
+  pcl::SceneSimulator sim;
+  sim.setSeed (4);
+  sim.setSceneKind (pcl::SimulatedSceneKind::TABLE);
+  sim.setCameraMode (pcl::SimulatedCameraMode::HANDHELD);
+  sim.setNumFrames (3);
+  pcl::SimulatedScene whole;
+  ASSERT_TRUE (sim.compute (whole)) << sim.getLastError ();
+
+  pcl::SimulatedScene parts;
+  parts.kind = pcl::SimulatedSceneKind::TABLE;
+  parts.seed = 4;
+  parts.intrinsics = sim.getIntrinsics ();
+  parts.noise_model = sim.getNoiseModel ();
+  const auto layout = pcl::SimulatedSceneLayout::create (pcl::SimulatedSceneKind::TABLE);
+  layout->build (parts);
+  pcl::SimulatedObjectPlacement placement;
+  placement.setSeed (4);
+  ASSERT_TRUE (placement.place (*layout, parts)) << placement.getLastError ();
+  ASSERT_EQ (parts.objects.size (), whole.objects.size ());
+  for (std::size_t i = 0; i < parts.objects.size (); ++i)
+    EXPECT_TRUE (parts.objects[i].pose.isApprox (whole.objects[i].pose, 0.f)) << "object " << i;
+  pcl::SimulatedHandheldCameraPath path;
+  path.setSeed (4);
+  path.setNumFrames (3);
+  const auto poses = path.generate (parts);
+  pcl::SimulatedSceneRenderer renderer;
+  renderer.setInputScene (parts);
+  for (std::size_t i = 0; i < poses.size (); ++i)
+  {
+    EXPECT_TRUE (poses[i].isApprox (whole.frames[i].camera_to_map, 0.f)) << "frame " << i;
+    pcl::PointCloud<pcl::PointXYZRGBL> cloud;
+    ASSERT_TRUE (renderer.render (poses[i], i, cloud)) << renderer.getLastError ();
+    EXPECT_TRUE (sameCloud (cloud, *whole.frames[i].cloud)) << "frame " << i;
+  }
+  EXPECT_EQ (pcl::SimulatedSceneWriter::groundTruthJSON (whole), whole.groundTruthJSON ());
+}
+
+TEST (SimulatedSceneRenderer, NoSceneOrBadPoseIsAnError)
+{
+  pcl::SimulatedSceneRenderer renderer;
+  pcl::PointCloud<pcl::PointXYZRGBL> cloud;
+  EXPECT_FALSE (renderer.render (Eigen::Isometry3f::Identity (), 0, cloud));
+  EXPECT_NE (renderer.getLastError ().find ("no scene"), std::string::npos) << renderer.getLastError ();
+  pcl::SceneSimulator sim;
+  pcl::SimulatedScene scene;
+  ASSERT_TRUE (sim.generateLayout (scene));
+  renderer.setInputScene (scene);
+  Eigen::Isometry3f sheared = lookAtCameraPoseForTest ();
+  sheared.linear () (0, 1) += 0.3f;
+  EXPECT_FALSE (renderer.render (sheared, 0, cloud));
+  EXPECT_NE (renderer.getLastError ().find ("not rigid"), std::string::npos) << renderer.getLastError ();
+  ASSERT_TRUE (renderer.render (lookAtCameraPoseForTest (), 0, cloud));
+  EXPECT_TRUE (renderer.getLastError ().empty ());
+  EXPECT_EQ (cloud.width, 640u);
 }

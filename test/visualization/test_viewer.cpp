@@ -1,8 +1,9 @@
 // Viewer library: glyph and footprint geometry against the gripper solids of docs/architecture.md, the
 // mesh conversion, selection, and the off-screen screenshot (needs an X server: the README's
 // test command runs ctest under xvfb-run when there is no DISPLAY).
+#include <pcl_grasp_envelope/common/instance_palette.h>
 #include <pcl_grasp_envelope/visualization/grasp_envelope_visualizer.h>
-#include <pcl_grasp_envelope/visualization/viewer_geometry.h>
+#include <pcl_grasp_envelope/visualization/viewer_poly_data.h>
 
 #include <pcl/conversions.h>
 #include <pcl/io/ply_io.h>
@@ -53,7 +54,8 @@ point (vtkPolyData& poly, vtkIdType i)
   return Eigen::Vector3f (static_cast<float> (p[0]), static_cast<float> (p[1]), static_cast<float> (p[2]));
 }
 
-/// The corners of an axis-aligned box {center, size} moved by T, from the documented numbers alone (docs/architecture.md).
+/// The corners of an axis-aligned box {center, size} moved by T, from the documented numbers alone
+/// (docs/architecture.md).
 std::vector<Eigen::Vector3f>
 movedBoxCorners (const Eigen::Isometry3f& T, const Eigen::Vector3f& center, const Eigen::Vector3f& size)
 {
@@ -390,8 +392,7 @@ TEST (ViewerMesh, VerticesAreColoredByInstanceLabel)
   EXPECT_EQ (poly->GetNumberOfPolys (), static_cast<vtkIdType> (mesh->polygons.size ()));
   auto* colors = vtkUnsignedCharArray::SafeDownCast (poly->GetPointData ()->GetScalars ());
   ASSERT_NE (colors, nullptr);
-  const auto table = pcl::grasp_envelope::viewer_geometry::instanceColor (1),
-             object = pcl::grasp_envelope::viewer_geometry::instanceColor (2);
+  const auto table = pcl::instanceColor (1), object = pcl::instanceColor (2);
   EXPECT_NE (table, object);
   unsigned char c[3];
   colors->GetTypedTuple (0, c);
@@ -615,7 +616,7 @@ writeInputs (const Scene& s, const std::string& mesh_path, const std::string& en
   {
     pcl::PointXYZRGB q;
     q.getVector3fMap () = p.getVector3fMap ();
-    const auto c = pcl::grasp_envelope::viewer_geometry::instanceColor (p.label);
+    const auto c = pcl::instanceColor (p.label);
     q.r = c[0];
     q.g = c[1];
     q.b = c[2];
@@ -643,8 +644,7 @@ TEST (GraspEnvelopeVisualizer, LoadsTheEnvelopeFileWrittenByGraspEnvelopeSet)
   const std::string path = outputPath ("viewer_envelope.json");
   ASSERT_TRUE (makeSet (s).save (path));
   GraspEnvelopeVisualizer vis;
-  std::string why;
-  ASSERT_TRUE (vis.loadEnvelopeFile (path, &why)) << why;
+  ASSERT_TRUE (vis.loadEnvelopeFile (path)) << vis.getLastError ();
   ASSERT_TRUE (vis.setCurrentEnvelopeByRank (1));
   EXPECT_EQ (vis.getCurrentEnvelope (), 1u);
   EXPECT_FALSE (vis.setCurrentEnvelopeByRank (5));
@@ -674,12 +674,11 @@ TEST (GraspEnvelopeVisualizer, CorruptEnvelopeFilesAreRejectedWithAReason)
   {
     const std::string path = outputPath ("viewer_bad_" + std::to_string (&c - &cases[0]) + ".json");
     writeText (path, c.second);
-    std::string why;
-    EXPECT_FALSE (vis.loadEnvelopeFile (path, &why)) << c.first;
-    EXPECT_FALSE (why.empty ()) << c.first;
+    EXPECT_FALSE (vis.loadEnvelopeFile (path)) << c.first;
+    EXPECT_FALSE (vis.getLastError ().empty ()) << c.first;
   }
-  std::string why;
-  EXPECT_FALSE (vis.loadEnvelopeFile (outputPath ("does_not_exist.json"), &why));
+  EXPECT_FALSE (vis.loadEnvelopeFile (outputPath ("does_not_exist.json")));
+  EXPECT_FALSE (vis.getLastError ().empty ());
   // Nothing changed: the envelopes set before are still there.
   EXPECT_NE (vis.getCaption (), "no envelopes");
 }

@@ -106,6 +106,8 @@ public:
 
   /** \brief Opens a directory of organized PCD files (x y z, optional rgb/rgba and label),
    * with optional TUM poses (\a tum_poses empty: per-frame pose files if present, else none).
+   * \param[in] directory the directory of the frames
+   * \param[in] tum_poses a TUM trajectory file with one line per frame file, or empty
    * \return false, logged and in getLastError(), on a missing or unreadable directory, no
    * frames, or bad poses. */
   bool openPCDDirectory (const std::string& directory, const std::string& tum_poses = "");
@@ -113,6 +115,10 @@ public:
   /** \brief Opens a directory of 16-bit depth PNGs with the given intrinsics and depth scale
    * (raw units per metre: 1000 for millimetres, 5000 for TUM), poses as for openPCDDirectory().
    * The first frame is read to check it decodes and matches the intrinsics' size.
+   * \param[in] directory the directory of the frames
+   * \param[in] intrinsics the depth camera's intrinsics, of the images' size
+   * \param[in] depth_scale raw depth units per metre (> 0)
+   * \param[in] tum_poses a TUM trajectory file with one line per frame file, or empty
    * \return false, logged and in getLastError(), on the failures of openPCDDirectory(),
    * invalid intrinsics, a depth scale that is not positive, or a first frame that does not
    * decode or does not match the intrinsics. */
@@ -134,7 +140,10 @@ public:
   /** \brief Path of frame \a i (after stride). */
   std::string framePath (std::size_t i) const { return files_.at (fileIndex (i)); }
 
-  /** \brief Reads frame \a i (0 ≤ i < size()). \return false, logged and in getLastError(), on
+  /** \brief Reads frame \a i (0 ≤ i < size()).
+   * \param[in] i position of the frame after stride
+   * \param[out] frame the frame; unchanged on failure
+   * \return false, logged and in getLastError(), on
    * a corrupt or unreadable file, an unorganized PCD, or a size mismatch with the intrinsics. */
   bool readFrame (std::size_t i, SensorFrame& frame);
 

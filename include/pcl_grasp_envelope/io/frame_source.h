@@ -54,11 +54,16 @@ public:
 
 protected:
   /** \brief Reports a failure this source found: logs \a message with reportError() under
-   * \a where ("pcl::Class::method") and keeps it for getLastError(). \return false */
+   * \a where and keeps it for getLastError().
+   * \param[in] where the reporting method, "pcl::Class::method"
+   * \param[in] message what is wrong, in words a user can act on
+   * \return false */
   bool fail (const char* where, const std::string& message);
 
   /** \brief Keeps for getLastError() a failure that the callee which found it has logged
-   * already (a FrameSequence, the simulator), so it is logged once. \return false */
+   * already (a FrameSequence, the simulator), so it is logged once.
+   * \param[in] message the callee's message
+   * \return false */
   bool keepError (const std::string& message);
 
   /** \brief The message getLastError() returns. */

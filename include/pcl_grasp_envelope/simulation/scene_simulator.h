@@ -96,11 +96,13 @@ public:
   const DepthNoiseModel& getNoiseModel () const { return noise_model_; }
 
   /** \brief Generates the layout and the camera poses and renders every frame.
+   * \param[out] scene the scene with its ground truth and frames (replaced)
    * \return false, logged and in getLastError(), on bad settings or when the objects do not
    * fit on the support. */
   bool compute (SimulatedScene& scene);
 
   /** \brief Only the layout (objects, background, target, intrinsics), no frames.
+   * \param[out] scene the scene without frames (replaced)
    * \return false, logged and in getLastError(), as compute(). */
   bool generateLayout (SimulatedScene& scene);
 
@@ -109,6 +111,10 @@ public:
 
   /** \brief Renders one frame of \a scene from \a camera_to_map; \a frame_index picks the
    * noise stream (seed, frame index), so frames are reproducible one by one.
+   * \param[in] scene the layout to render (its intrinsics, noise and seed)
+   * \param[in] camera_to_map the camera pose, camera optical frame → map frame (rigid)
+   * \param[in] frame_index picks the noise stream
+   * \param[out] cloud organized cloud, camera optical frame (see SimulatedFrame::cloud)
    * \return false, logged and in getLastError(), on invalid intrinsics or a pose that is not
    * rigid. */
   bool renderFrame (const SimulatedScene& scene, const Eigen::Isometry3f& camera_to_map,

@@ -42,6 +42,8 @@ public:
 
   /** \brief Replaces the objects of \a scene, whose background \a layout has built, by newly
    * placed ones and makes object 1 the target.
+   * \param[in] layout the layout that built the scene's background (gaps, target position)
+   * \param[in,out] scene a scene whose support is set; its objects and target id are replaced
    * \return false, logged and in getLastError(), when the objects do not fit on the support
    * (the scene's objects are then incomplete) */
   bool place (const SimulatedSceneLayout& layout, SimulatedScene& scene);

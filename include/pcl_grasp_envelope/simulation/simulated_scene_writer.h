@@ -33,6 +33,8 @@ public:
   bool getWriteDepthImages () const { return depth_images_; }
 
   /** \brief Writes \a scene into \a directory.
+   * \param[in] scene the scene with its frames
+   * \param[in] directory the output directory (created if needed; files in it are overwritten)
    * \return false, logged and in getLastError(), when the directory cannot be created or a file
    * cannot be written (files written before stay) */
   bool write (const SimulatedScene& scene, const std::string& directory);

@@ -28,27 +28,34 @@ struct GripperGlyph
 };
 
 /** \brief Glyph of \a gripper at map pose \a gripper_in_map (gripper frame → map frame) with the
- * fingers at opening \a q (radians, clamped to [0, q_open]). */
+ * fingers at opening \a q (radians, clamped to [0, q_open]).
+ * \param[in] gripper the gripper model
+ * \param[in] gripper_in_map the posture, gripper frame → map frame
+ * \param[in] q the opening, radians */
 GripperGlyph makeGripperGlyph (const GripperModel& gripper, const Eigen::Isometry3f& gripper_in_map, float q);
 
 /** \brief The opening a member posture is drawn at: the middle of its valid range
  * [q_min, q_max] (radians), clamped to [0, q_open]; q_open / 2 when the range is empty or not
- * finite. */
+ * finite.
+ * \param[in] gripper the gripper model (its q_open)
+ * \param[in] q_min lower end of the posture's valid openings, radians
+ * \param[in] q_max upper end of the posture's valid openings, radians */
 float glyphOpening (const GripperModel& gripper, float q_min, float q_max);
 
 /** \brief One cell of a posture's footprint (paper Sec. III-B: the cells the gripper's palm
  * and finger sweep occupy, as the collision map stores them). */
 struct FootprintCell
 {
+  /** \brief Which solid covers the cell. */
   enum class Part
   {
-    PALM,
-    FINGER
+    PALM,  ///< the palm box
+    FINGER ///< a finger box at some opening
   };
 
   Eigen::Vector3i cell = Eigen::Vector3i::Zero ();   ///< integer cell of the primitive-frame grid
   Eigen::Vector3f center = Eigen::Vector3f::Zero (); ///< cell centre in the map frame, metres
-  Part part = Part::PALM;
+  Part part = Part::PALM;                            ///< palm or finger sweep
   OpeningInterval openings; ///< FINGER: hull of the openings q at which a finger covers the cell
 };
 
