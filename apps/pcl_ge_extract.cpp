@@ -1,5 +1,5 @@
 // pcl_ge_extract: grasp envelopes of a target in a scene cloud (paper Sec. III-C/D) from a
-// collision map written by pcl_ge_precompute; envelope JSON (docs/architecture.md) on -o.
+// collision map written by pcl_ge_precompute; envelope JSON (docs/envelope_json.md) on -o.
 #include <pcl_grasp_envelope/common/pose_utils.h>
 #include <pcl_grasp_envelope/envelope/collision_map.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope_estimation.h>
@@ -218,12 +218,12 @@ main (int argc, char** argv)
   const auto t_start = std::chrono::steady_clock::now ();
   // The map: its gripper, grid and resolution define the extraction; options only check it.
   auto map = std::make_shared<pcl::CollisionMap> ();
-  std::string why;
-  if (!pcl::CollisionMap::load (map_path, *map, &why))
-    return failWith ("cannot use the collision map " + map_path + ": " + why);
+  if (!map->load (map_path))
+    return failWith ("cannot use the collision map " + map_path + ": " + map->getLastError ());
   pcl::GripperModel gripper = map->getGripper ();
-  if (!gripper_name.empty () && !pcl::GripperModel::fromPresetOrFile (gripper_name, gripper, &why))
-    return failWith (why);
+  if (!gripper_name.empty () && !gripper.loadPresetOrFile (gripper_name))
+    return failWith (gripper.getLastError ());
+  std::string why;
   pcl::GraspEnvelopePrimitive primitive = map->getPrimitive ();
   if (!primitive_name.empty ())
   {
@@ -365,8 +365,8 @@ main (int argc, char** argv)
       estimation.setApproachCone (Eigen::Vector3f (cone_values[0], cone_values[1], cone_values[2]),
                                   cone_width);
     if (!estimation.compute (envelopes))
-      return failWith (estimation.getReason ());
-    reason = estimation.getReason ();
+      return failWith (estimation.getLastError ());
+    reason = estimation.getNoEnvelopeReason ();
   }
 
   const auto& t = estimation.getTiming ();
@@ -378,7 +378,7 @@ main (int argc, char** argv)
   result.timing_ms.collision = t.collision_ms;
   result.timing_ms.box_search = t.box_search_ms;
   result.timing_ms.total = t.total_ms;
-  result.reason = reason;
+  result.no_envelope_reason = reason;
   // The GraspEnvelopeSet document, plus what this program knows beyond it.
   json out = json::parse (result.toJson ());
   out["scene"] = scene_path;

@@ -244,8 +244,8 @@ main (int argc, char** argv)
 
   pcl::GraspEnvelopePipelineParameters parameters;
   std::string why;
-  if (!pcl::GripperModel::fromPresetOrFile (gripper_name, parameters.gripper, &why))
-    return error ("gripper: " + why, 2);
+  if (!parameters.gripper.loadPresetOrFile (gripper_name))
+    return error ("gripper: " + parameters.gripper.getLastError (), 2);
   parameters.resolution = resolution;
   parameters.max_depth = max_depth;
   parameters.max_envelopes = envelopes;
@@ -358,7 +358,7 @@ main (int argc, char** argv)
   set.timing_ms.collision = result.collision_ms;
   set.timing_ms.box_search = result.box_search_ms;
   set.timing_ms.total = result.totalMs ();
-  set.reason = result.reason;
+  set.no_envelope_reason = result.reason;
   if (!set.save (envelope_path))
     return error ("cannot write " + envelope_path);
   {

@@ -61,10 +61,9 @@ main (int argc, char** argv)
     return 2;
   }
   pcl::GripperModel gripper;
-  std::string why;
-  if (!pcl::GripperModel::fromPresetOrFile (gripper_name, gripper, &why))
+  if (!gripper.loadPresetOrFile (gripper_name))
   {
-    std::cerr << "pcl_ge_precompute: " << why << "\n";
+    std::cerr << "pcl_ge_precompute: " << gripper.getLastError () << "\n";
     return 1;
   }
   if (!(resolution > 0.f) || !std::isfinite (resolution))
@@ -113,13 +112,17 @@ main (int argc, char** argv)
   pcl::CollisionMap map;
   if (!pre.compute (map))
   {
-    std::cerr << "\npcl_ge_precompute: precomputation failed\n";
+    std::cerr << "\npcl_ge_precompute: precomputation failed: " << pre.getLastError () << "\n";
     return 1;
   }
   const double seconds = std::chrono::duration<double> (std::chrono::steady_clock::now () - t0).count ();
   std::cerr << "\n";
-  if (!map.save (output))
+  std::string error;
+  if (!map.save (output, &error))
+  {
+    std::cerr << "pcl_ge_precompute: " << error << "\n";
     return 1;
+  }
   std::cout << "gripper " << gripper.getName () << ", primitive " << primitive.getParameterSignature ()
             << "\nresolution " << resolution << " m, reach radius " << map.getReachRadius () << " m, "
             << map.getKeyCount () << " keys, " << map.getEntryCount () << " (posture, step) entries\n"

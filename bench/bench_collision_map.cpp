@@ -108,12 +108,11 @@ BM_CollisionMap_Load (benchmark::State& state)
     return;
   }
   pcl::CollisionMap map;
-  std::string why;
   for (auto _ : state)
   {
-    if (!pcl::CollisionMap::load (path, gripper, primitive, resolutionOf (mm), map, &why))
+    if (!map.load (path, gripper, primitive, resolutionOf (mm)))
     {
-      state.SkipWithError (why.c_str ());
+      state.SkipWithError (map.getLastError ().c_str ());
       return;
     }
     benchmark::DoNotOptimize (map.getKeyCount ());

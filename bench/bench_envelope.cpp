@@ -110,7 +110,7 @@ extract (benchmark::State& state, int mm, bool revoxelize)
       est.setInputCloud (f.scene.cloud);
     if (!est.compute (envelopes))
     {
-      state.SkipWithError (est.getReason ().c_str ());
+      state.SkipWithError (est.getLastError ().c_str ());
       return;
     }
     benchmark::DoNotOptimize (envelopes.data ());
@@ -444,7 +444,7 @@ extract (benchmark::State& state, const Scene& scene, float resolution)
   {
     if (!est.compute (envelopes))
     {
-      state.SkipWithError (est.getReason ().c_str ());
+      state.SkipWithError (est.getLastError ().c_str ());
       return;
     }
     benchmark::DoNotOptimize (envelopes.data ());

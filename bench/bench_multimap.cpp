@@ -285,7 +285,7 @@ runEnvelope (benchmark::State& state, const pcl::OccupancySource::ConstPtr& sour
   for (auto _ : state)
   {
     if (!est.compute (envelopes))
-      throw std::runtime_error ("estimation failed: " + est.getReason ());
+      throw std::runtime_error ("estimation failed: " + est.getLastError ());
   }
   state.counters["Q"] = envelopes.empty () ? 0.0 : static_cast<double> (envelopes[0].quality);
   state.counters["valid"] = static_cast<double> (est.getValidCount ());

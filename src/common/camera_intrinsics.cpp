@@ -7,7 +7,7 @@
 #include <sstream>
 
 bool
-pcl::CameraIntrinsics::isValid (std::string* why) const
+pcl::CameraIntrinsics::isValid (std::string* error) const
 {
   std::ostringstream reason;
   if (!(std::isfinite (fx) && fx > 0.f) || !(std::isfinite (fy) && fy > 0.f))
@@ -18,8 +18,8 @@ pcl::CameraIntrinsics::isValid (std::string* why) const
     reason << "image size must be positive (" << width << " x " << height << ")";
   if (reason.tellp () == 0)
     return true;
-  if (why)
-    *why = reason.str ();
+  if (error)
+    *error = reason.str ();
   return false;
 }
 

@@ -4,7 +4,7 @@
 #include <sstream>
 
 bool
-pcl::isRigidTransform (const Eigen::Matrix4f& t, float tolerance, std::string* why)
+pcl::isRigidTransform (const Eigen::Matrix4f& t, float tolerance, std::string* error)
 {
   std::ostringstream reason;
   if (!t.allFinite ())
@@ -24,15 +24,15 @@ pcl::isRigidTransform (const Eigen::Matrix4f& t, float tolerance, std::string* w
   }
   if (reason.tellp () == 0)
     return true;
-  if (why)
-    *why = reason.str ();
+  if (error)
+    *error = reason.str ();
   return false;
 }
 
 bool
-pcl::isRigidTransform (const Eigen::Isometry3f& t, float tolerance, std::string* why)
+pcl::isRigidTransform (const Eigen::Isometry3f& t, float tolerance, std::string* error)
 {
-  return isRigidTransform (t.matrix (), tolerance, why);
+  return isRigidTransform (t.matrix (), tolerance, error);
 }
 
 std::array<float, 7>
@@ -47,21 +47,21 @@ pcl::poseToVector (const Eigen::Isometry3f& pose)
 }
 
 bool
-pcl::poseFromVector (const std::array<float, 7>& v, Eigen::Isometry3f& pose, std::string* why)
+pcl::poseFromVector (const std::array<float, 7>& v, Eigen::Isometry3f& pose, std::string* error)
 {
   for (float x : v)
     if (!std::isfinite (x))
     {
-      if (why)
-        *why = "the pose has a non-finite entry";
+      if (error)
+        *error = "the pose has a non-finite entry";
       return false;
     }
   Eigen::Quaternionf q (v[6], v[3], v[4], v[5]);
   const float n = q.norm ();
   if (!(n >= 0.9f && n <= 1.1f))
   {
-    if (why)
-      *why = "the quaternion [qx qy qz qw] has norm " + std::to_string (n) + ", not 1";
+    if (error)
+      *error = "the quaternion [qx qy qz qw] has norm " + std::to_string (n) + ", not 1";
     return false;
   }
   q.normalize ();

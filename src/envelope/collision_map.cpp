@@ -1,6 +1,6 @@
+#include <pcl_grasp_envelope/common/error.h>
 #include <pcl_grasp_envelope/envelope/collision_map.h>
 
-#include <pcl/console/print.h>
 #include <pcl/exceptions.h>
 
 #include <boost/crc.hpp>
@@ -14,6 +14,8 @@
 #include <limits>
 #include <sstream>
 
+#include "gripper_json.h"
+
 namespace
 {
 
@@ -21,11 +23,20 @@ constexpr char kMagic[8] = {'P', 'C', 'L', 'G', 'E', 'C', 'M', 'P'};
 constexpr std::uint32_t kVersion = 1;
 constexpr double kTwoPi = 6.28318530717958647692;
 
+// Stores the reason when asked for and returns false: isCompatible() is a check and logs nothing.
 bool
-setWhy (std::string* why, const std::string& reason)
+setError (std::string* error, const std::string& reason)
 {
-  if (why)
-    *why = reason;
+  if (error)
+    *error = reason;
+  return false;
+}
+
+// Sets the message and returns false: readMap() reports nothing itself, load() logs once.
+bool
+setMessage (std::string& message, const std::string& text)
+{
+  message = text;
   return false;
 }
 
@@ -159,36 +170,34 @@ pcl::CollisionMap::getMemoryBytes () const
 
 bool
 pcl::CollisionMap::isCompatible (const GripperModel& gripper, const GraspEnvelopePrimitive& primitive,
-                                 float resolution, std::string* why) const
+                                 float resolution, std::string* error) const
 {
   if (empty ())
-    return setWhy (why, "the collision map is empty (not built or loaded)");
+    return setError (error, "the collision map is empty (not built or loaded)");
   if (gripper.parameterHash () != gripper_.parameterHash ())
-    return setWhy (why, "the collision map was built for another gripper: map '" + gripper_.getName () + "' ("
-                          + gripper_.signature () + "), requested '" + gripper.getName () + "' ("
-                          + gripper.signature () + ")");
+    return setError (error, "the collision map was built for another gripper: map '" + gripper_.getName ()
+                              + "' (" + gripper_.signature () + "), requested '" + gripper.getName () + "' ("
+                              + gripper.signature () + ")");
   if (!primitive.sameGrid (primitive_))
-    return setWhy (why, "the collision map was built for another primitive: map "
-                          + primitive_.getParameterSignature () + ", requested "
-                          + primitive.getParameterSignature ());
+    return setError (error, "the collision map was built for another primitive: map "
+                              + primitive_.getParameterSignature () + ", requested "
+                              + primitive.getParameterSignature ());
   if (!(std::abs (resolution - resolution_) <= 1e-6f * std::max (1.f, resolution_)))
   {
     std::ostringstream s;
     s << "the collision map was built for another resolution: map " << resolution_ << " m, requested "
       << resolution << " m";
-    return setWhy (why, s.str ());
+    return setError (error, s.str ());
   }
   return true;
 }
 
 bool
-pcl::CollisionMap::save (const std::string& path) const
+pcl::CollisionMap::save (const std::string& path, std::string* error) const
 {
   if (empty ())
-  {
-    PCL_ERROR ("[pcl::CollisionMap::save] The map is empty; nothing written to %s\n", path.c_str ());
-    return false;
-  }
+    return grasp_envelope::reportError (
+      "pcl::CollisionMap::save", "the map is empty (not built or loaded); nothing written to " + path, error);
   nlohmann::ordered_json h;
   h["gripper"] = nlohmann::json::parse (gripper_.toJson (-1));
   h["gripper_hash"] = hex64 (gripper_.parameterHash ());
@@ -232,53 +241,50 @@ pcl::CollisionMap::save (const std::string& path) const
   std::ofstream f (path, std::ios::binary);
   f.write (out.data (), static_cast<std::streamsize> (out.size ()));
   if (!f)
-  {
-    PCL_ERROR ("[pcl::CollisionMap::save] Cannot write %s\n", path.c_str ());
-    return false;
-  }
+    return grasp_envelope::reportError ("pcl::CollisionMap::save", "cannot write " + path, error);
   return true;
 }
 
 bool
-pcl::CollisionMap::load (const std::string& path, CollisionMap& map, std::string* why)
+pcl::CollisionMap::readMap (const std::string& path, CollisionMap& m, std::string& message)
 {
   std::ifstream f (path, std::ios::binary | std::ios::ate);
   if (!f)
-    return setWhy (why, "cannot open collision map " + path);
+    return setMessage (message, "cannot open collision map " + path);
   const std::streamoff size = f.tellg ();
   if (size < 16)
-    return setWhy (why, path + " is truncated: " + std::to_string (size) + " bytes, not a collision map");
+    return setMessage (message,
+                       path + " is truncated: " + std::to_string (size) + " bytes, not a collision map");
   std::string data (static_cast<std::size_t> (size), '\0');
   f.seekg (0);
   f.read (data.data (), size);
   if (!f)
-    return setWhy (why, "cannot read collision map " + path);
+    return setMessage (message, "cannot read collision map " + path);
   if (std::memcmp (data.data (), kMagic, sizeof (kMagic)) != 0)
-    return setWhy (why, path + " is not a collision map (bad magic)");
+    return setMessage (message, path + " is not a collision map (bad magic)");
   std::uint32_t version, header_len;
   std::memcpy (&version, data.data () + 8, 4);
   std::memcpy (&header_len, data.data () + 12, 4);
   if (version != kVersion)
-    return setWhy (why, path + " has collision map format version " + std::to_string (version)
-                          + ", this library reads version " + std::to_string (kVersion));
+    return setMessage (message, path + " has collision map format version " + std::to_string (version)
+                                  + ", this library reads version " + std::to_string (kVersion));
   if (16ull + header_len + 4ull > static_cast<unsigned long long> (size))
-    return setWhy (why, path + " is truncated (header of " + std::to_string (header_len)
-                          + " bytes does not fit in " + std::to_string (size) + " bytes)");
-  CollisionMap m;
+    return setMessage (message, path + " is truncated (header of " + std::to_string (header_len)
+                                  + " bytes does not fit in " + std::to_string (size) + " bytes)");
   std::uint64_t palm_runs = 0, finger_runs = 0, opening_entries = 0;
   try
   {
     const nlohmann::json h = nlohmann::json::parse (data.begin () + 16, data.begin () + 16 + header_len);
     std::string reason;
-    if (!GripperModel::fromJson (h.at ("gripper").dump (), m.gripper_, &reason))
-      return setWhy (why, path + " is corrupted: " + reason);
+    if (!grasp_envelope::detail::parseGripperJson (h.at ("gripper").dump (), m.gripper_, reason))
+      return setMessage (message, path + " is corrupted: " + reason);
     PrimitiveShape type;
     if (!parsePrimitiveShape (h.at ("primitive").at ("type").get<std::string> (), type))
-      return setWhy (why, path + " is corrupted: unknown primitive type");
+      return setMessage (message, path + " is corrupted: unknown primitive type");
     m.primitive_ = GraspEnvelopePrimitive (type);
     const auto& axes = h.at ("primitive").at ("axes");
     if (!axes.is_array () || axes.size () != 3)
-      return setWhy (why, path + " is corrupted: primitive needs 3 axes");
+      return setMessage (message, path + " is corrupted: primitive needs 3 axes");
     for (int d = 0; d < 3; ++d)
       m.primitive_.setAxis (
         d, GraspEnvelopeAxis (axes[d].at ("name").get<std::string> (), axes[d].at ("min").get<float> (),
@@ -299,29 +305,29 @@ pcl::CollisionMap::load (const std::string& path, CollisionMap& map, std::string
   }
   catch (const std::exception& e)
   {
-    return setWhy (why, path + " has a corrupted header: " + e.what ());
+    return setMessage (message, path + " has a corrupted header: " + e.what ());
   }
   const auto dims = m.primitive_.getDimensions ();
   if (!(m.resolution_ > 0.f) || !std::isfinite (m.z0_) || m.ring_count_ <= 0 || m.ring_count_ > 1000000
       || m.height_count_ <= 0 || m.height_count_ > 1000000 || m.steps_ != dims[1]
       || m.posture_count_ != dims[0] * dims[2] || m.key_count_ == 0 || palm_runs > (1ull << 32)
       || finger_runs > (1ull << 32) || opening_entries > (1ull << 32))
-    return setWhy (why, path + " has a corrupted header (inconsistent sizes)");
+    return setMessage (message, path + " has a corrupted header (inconsistent sizes)");
   const unsigned long long expected = 16ull + header_len + 2ull * m.ring_count_
                                       + 2ull * 4ull * (m.key_count_ + 1ull) + palm_runs * sizeof (PalmRun)
                                       + finger_runs * sizeof (FingerRun) + 2ull * opening_entries + 4ull;
   if (static_cast<unsigned long long> (size) < expected)
-    return setWhy (why, path + " is truncated: " + std::to_string (size) + " bytes, the header declares "
-                          + std::to_string (expected));
+    return setMessage (message, path + " is truncated: " + std::to_string (size)
+                                  + " bytes, the header declares " + std::to_string (expected));
   if (static_cast<unsigned long long> (size) > expected)
-    return setWhy (why, path + " is corrupted: " + std::to_string (size - expected)
-                          + " bytes beyond the declared end");
+    return setMessage (message, path + " is corrupted: " + std::to_string (size - expected)
+                                  + " bytes beyond the declared end");
   boost::crc_32_type crc;
   crc.process_bytes (data.data (), data.size () - 4);
   std::uint32_t stored;
   std::memcpy (&stored, data.data () + data.size () - 4, 4);
   if (crc.checksum () != stored)
-    return setWhy (why, path + " is corrupted (CRC-32 mismatch)");
+    return setMessage (message, path + " is corrupted (CRC-32 mismatch)");
 
   const char* p = data.data () + 16 + header_len;
   readPod (p, m.ring_bins_per_step_, m.ring_count_);
@@ -339,75 +345,78 @@ pcl::CollisionMap::load (const std::string& path, CollisionMap& map, std::string
   for (int r = 0; r < m.ring_count_; ++r)
   {
     if (m.ring_bins_per_step_[r] == 0)
-      return setWhy (why, path + " is corrupted: ring with 0 bins");
+      return setMessage (message, path + " is corrupted: ring with 0 bins");
     m.ring_key_base_[r] = static_cast<std::uint32_t> (keys);
     keys += static_cast<std::uint64_t> (m.height_count_) * m.ring_bins_per_step_[r];
   }
   if (keys != m.key_count_ || m.palm_offsets_.front () != 0 || m.finger_offsets_.front () != 0
       || m.palm_offsets_.back () != palm_runs || m.finger_offsets_.back () != finger_runs)
-    return setWhy (why, path + " is corrupted: key tables inconsistent");
+    return setMessage (message, path + " is corrupted: key tables inconsistent");
   for (std::uint32_t k = 0; k < m.key_count_; ++k)
     if (m.palm_offsets_[k] > m.palm_offsets_[k + 1] || m.finger_offsets_[k] > m.finger_offsets_[k + 1])
-      return setWhy (why, path + " is corrupted: key offsets not monotone");
+      return setMessage (message, path + " is corrupted: key offsets not monotone");
   for (const auto& r : m.palm_runs_)
     if (r.posture >= m.posture_count_ || r.s_end >= m.steps_ || r.length == 0 || r.length > m.steps_)
-      return setWhy (why, path + " is corrupted: palm run out of range");
+      return setMessage (message, path + " is corrupted: palm run out of range");
   for (const auto& r : m.finger_runs_)
     if (r.posture >= m.posture_count_ || r.s_end >= m.steps_ || r.length == 0 || r.length > m.steps_
         || static_cast<std::uint64_t> (r.data) + r.length > opening_entries)
-      return setWhy (why, path + " is corrupted: finger run out of range");
+      return setMessage (message, path + " is corrupted: finger run out of range");
   m.finalizeLookup ();
-  map = std::move (m);
+  return true;
+}
+
+bool
+pcl::CollisionMap::load (const std::string& path)
+{
+  CollisionMap m;
+  std::string message;
+  if (!readMap (path, m, message))
+    return grasp_envelope::reportError ("pcl::CollisionMap::load", message, &last_error_);
+  *this = std::move (m);
   return true;
 }
 
 bool
 pcl::CollisionMap::load (const std::string& path, const GripperModel& gripper,
-                         const GraspEnvelopePrimitive& primitive, float resolution, CollisionMap& map,
-                         std::string* why)
+                         const GraspEnvelopePrimitive& primitive, float resolution)
 {
   CollisionMap m;
-  if (!load (path, m, why))
-    return false;
+  std::string message;
+  if (!readMap (path, m, message))
+    return grasp_envelope::reportError ("pcl::CollisionMap::load", message, &last_error_);
   std::string reason;
   if (!m.isCompatible (gripper, primitive, resolution, &reason))
-    return setWhy (why, path + ": " + reason);
-  map = std::move (m);
+    return grasp_envelope::reportError ("pcl::CollisionMap::load", path + ": " + reason, &last_error_);
+  *this = std::move (m);
   return true;
 }
 
 // --------------------------------------------------------- CollisionMapPrecompute
 
 bool
-pcl::CollisionMapPrecompute::compute (CollisionMap& map) const
+pcl::CollisionMapPrecompute::compute (CollisionMap& map)
 {
-  std::string why;
-  if (!gripper_.isValid (&why))
-  {
-    PCL_ERROR ("[pcl::CollisionMapPrecompute::compute] Invalid gripper: %s\n", why.c_str ());
-    return false;
-  }
+  last_error_.clear ();
+  auto fail = [this] (const std::string& message)
+  { return grasp_envelope::reportError ("pcl::CollisionMapPrecompute::compute", message, &last_error_); };
+  std::string reason;
+  if (!gripper_.isValid (&reason))
+    return fail ("invalid gripper: " + reason);
   if (!(std::isfinite (resolution_) && resolution_ > 0.f))
   {
-    PCL_ERROR (
-      "[pcl::CollisionMapPrecompute::compute] The resolution must be positive and finite (got %g m)\n",
-      resolution_);
-    return false;
+    std::ostringstream s;
+    s << "the resolution must be positive and finite (got " << resolution_ << " m)";
+    return fail (s.str ());
   }
   if (!primitive_.hasFullRotationalSymmetry ())
-  {
-    PCL_ERROR ("[pcl::CollisionMapPrecompute::compute] The primitive's angular axis must wrap the full "
-               "circle: the map stores one angular slice and rotates it\n");
-    return false;
-  }
+    return fail ("the primitive's angular axis must wrap the full circle: the map stores one angular slice "
+                 "and rotates it");
   const auto dims = primitive_.getDimensions ();
   if (dims[1] > 65535 || dims[0] * dims[2] > 65535)
-  {
-    PCL_ERROR ("[pcl::CollisionMapPrecompute::compute] Grid %d x %d x %d too large (at most 65535 "
-               "angular steps and 65535 postures per slice)\n",
-               dims[0], dims[1], dims[2]);
-    return false;
-  }
+    return fail ("grid " + std::to_string (dims[0]) + " x " + std::to_string (dims[1]) + " x "
+                 + std::to_string (dims[2])
+                 + " too large (at most 65535 angular steps and 65535 postures per slice)");
   const float res = resolution_;
   const float margin = std::sqrt (3.f) * res + 1e-5f;
   const double step = primitive_.getSymmetryStep ();
@@ -467,10 +476,9 @@ pcl::CollisionMapPrecompute::compute (CollisionMap& map) const
   }
   if (keys >= std::numeric_limits<std::uint32_t>::max () / 2)
   {
-    PCL_ERROR ("[pcl::CollisionMapPrecompute::compute] Resolution %g m is too fine for this primitive "
-               "(%llu keys)\n",
-               res, static_cast<unsigned long long> (keys));
-    return false;
+    std::ostringstream s;
+    s << "resolution " << res << " m is too fine for this primitive (" << keys << " keys)";
+    return fail (s.str ());
   }
   m.key_count_ = static_cast<std::uint32_t> (keys);
 
@@ -547,10 +555,7 @@ pcl::CollisionMapPrecompute::compute (CollisionMap& map) const
       progress_ (p + 1, postures);
   }
   if (finger_raw.size () >= std::numeric_limits<std::uint32_t>::max ())
-  {
-    PCL_ERROR ("[pcl::CollisionMapPrecompute::compute] Too many finger entries (%zu)\n", finger_raw.size ());
-    return false;
-  }
+    return fail ("too many finger entries (" + std::to_string (finger_raw.size ()) + ")");
 
   // Runs of consecutive steps per (key, posture).
   std::sort (palm_raw.begin (), palm_raw.end ());

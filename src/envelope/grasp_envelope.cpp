@@ -276,10 +276,10 @@ pcl::GraspEnvelope::fromBox (const GraspEnvelopePrimitive& primitive, const Inde
                              const std::vector<GraspSampleState>& states, int rank)
 {
   const auto dims = primitive.getDimensions ();
-  std::string why;
-  if (!box.isValid (dims, primitive.getWrap (), &why))
+  std::string reason;
+  if (!box.isValid (dims, primitive.getWrap (), &reason))
     throw pcl::BadArgumentException ("GraspEnvelope: the index box " + box.toString ()
-                                       + " does not fit the grid: " + why,
+                                       + " does not fit the grid: " + reason,
                                      __FILE__, "fromBox", __LINE__);
   if (states.size () != primitive.size ())
     throw pcl::BadArgumentException ("GraspEnvelope: " + std::to_string (states.size ())

@@ -1,7 +1,7 @@
+#include <pcl_grasp_envelope/common/error.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope_fitting.h>
 #include <pcl_grasp_envelope/envelope/max_volume_box.h>
 
-#include <pcl/console/print.h>
 #include <pcl/exceptions.h>
 
 #include <algorithm>
@@ -34,10 +34,10 @@ subGrid (const pcl::GraspEnvelopePrimitive& primitive, const std::vector<pcl::Gr
                                      __FILE__, caller, __LINE__);
   const auto dims = primitive.getDimensions ();
   const auto wrap = primitive.getWrap ();
-  std::string why;
-  if (!box.isValid (dims, wrap, &why))
+  std::string reason;
+  if (!box.isValid (dims, wrap, &reason))
     throw pcl::BadArgumentException ("GraspEnvelopeFitting: the box " + box.toString ()
-                                       + " does not fit the grid: " + why,
+                                       + " does not fit the grid: " + reason,
                                      __FILE__, caller, __LINE__);
   SubGrid g;
   g.dims = box.extent;
@@ -187,17 +187,16 @@ bool
 pcl::GraspEnvelopeFitting::compute (std::vector<GraspEnvelope>& envelopes)
 {
   envelopes.clear ();
-  reason_.clear ();
+  last_error_.clear ();
+  shortfall_reason_.clear ();
   valid_count_ = 0;
   const std::vector<GraspSampleState>& states = shared_states_ ? *shared_states_ : states_;
   if (states.size () != primitive_.size ())
-  {
-    PCL_ERROR (
-      "[pcl::GraspEnvelopeFitting::compute] %zu sample states were given for a %s grid of %zu samples.\n",
-      states.size (), primitive_.getTypeName ().c_str (), primitive_.size ());
-    reason_ = "the sample states do not match the primitive";
-    return false;
-  }
+    return grasp_envelope::reportError (
+      "pcl::GraspEnvelopeFitting::compute",
+      "the sample states do not match the primitive: " + std::to_string (states.size ()) + " states for a "
+        + primitive_.getTypeName () + " grid of " + std::to_string (primitive_.size ()) + " samples",
+      &last_error_);
   std::vector<std::uint8_t> mask (states.size ());
   std::size_t palm = 0, no_contact = 0, no_opening = 0;
   for (std::size_t l = 0; l < states.size (); ++l)
@@ -214,7 +213,7 @@ pcl::GraspEnvelopeFitting::compute (std::vector<GraspEnvelope>& envelopes)
   }
   if (max_envelopes_ == 0)
   {
-    reason_ = "no envelopes were requested (setMaxEnvelopes (0))";
+    shortfall_reason_ = "no envelopes were requested (setMaxEnvelopes (0))";
     return true;
   }
   if (valid_count_ == 0)
@@ -222,7 +221,7 @@ pcl::GraspEnvelopeFitting::compute (std::vector<GraspEnvelope>& envelopes)
     std::ostringstream s;
     s << "no valid sample among " << states.size () << ": " << palm << " with a palm collision, "
       << no_contact << " without target contact, " << no_opening << " with q_min >= q_max";
-    reason_ = s.str ();
+    shortfall_reason_ = s.str ();
     return true;
   }
   MaxVolumeBox search (primitive_.getDimensions (), primitive_.getWrap ());
@@ -233,7 +232,8 @@ pcl::GraspEnvelopeFitting::compute (std::vector<GraspEnvelope>& envelopes)
     IndexBox box;
     if (!search.compute (box))
     {
-      reason_ = "the valid samples ran out after " + std::to_string (envelopes.size ()) + " envelopes";
+      shortfall_reason_
+        = "the valid samples ran out after " + std::to_string (envelopes.size ()) + " envelopes";
       break;
     }
     box = shrinkToCommonOpening (primitive_, states, box);

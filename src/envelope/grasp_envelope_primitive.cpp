@@ -64,7 +64,7 @@ pcl::GraspEnvelopeAxis::nearestIndex (float v) const
 }
 
 bool
-pcl::GraspEnvelopeAxis::isValid (std::string* why) const
+pcl::GraspEnvelopeAxis::isValid (std::string* error) const
 {
   std::ostringstream reason;
   if (samples < 1)
@@ -77,8 +77,8 @@ pcl::GraspEnvelopeAxis::isValid (std::string* why) const
     reason << "wrap axis '" << name << "' needs min < max (got [" << min << ", " << max << "])";
   if (reason.tellp () == 0)
     return true;
-  if (why)
-    *why = reason.str ();
+  if (error)
+    *error = reason.str ();
   return false;
 }
 
@@ -129,7 +129,7 @@ pcl::GraspEnvelopePrimitive::axisName (PrimitiveShape type, int dim)
 }
 
 bool
-pcl::GraspEnvelopePrimitive::isValidAxis (int dim, const GraspEnvelopeAxis& axis, std::string* why) const
+pcl::GraspEnvelopePrimitive::isValidAxis (int dim, const GraspEnvelopeAxis& axis, std::string* error) const
 {
   std::ostringstream s;
   if (dim < 0 || dim > 2)
@@ -155,8 +155,8 @@ pcl::GraspEnvelopePrimitive::isValidAxis (int dim, const GraspEnvelopeAxis& axis
   }
   if (s.tellp () == 0)
     return true;
-  if (why)
-    *why = "GraspEnvelopePrimitive (" + getTypeName () + "): " + s.str ();
+  if (error)
+    *error = "GraspEnvelopePrimitive (" + getTypeName () + "): " + s.str ();
   return false;
 }
 
@@ -166,9 +166,9 @@ pcl::GraspEnvelopePrimitive::setAxis (int dim, const GraspEnvelopeAxis& axis)
   GraspEnvelopeAxis a = axis;
   if (dim >= 0 && dim <= 2 && a.name.empty ())
     a.name = axisName (type_, dim);
-  std::string why;
-  if (!isValidAxis (dim, a, &why))
-    throw pcl::BadArgumentException (why, __FILE__, "setAxis", __LINE__);
+  std::string reason;
+  if (!isValidAxis (dim, a, &reason))
+    throw pcl::BadArgumentException (reason, __FILE__, "setAxis", __LINE__);
   axes_[dim] = a;
 }
 
@@ -252,9 +252,9 @@ pcl::GraspEnvelopePrimitive::poseAtParameters (const Eigen::Vector3f& p) const
 void
 pcl::GraspEnvelopePrimitive::setPose (const Eigen::Isometry3f& primitive_in_map)
 {
-  std::string why;
-  if (!isRigidTransform (primitive_in_map, 1e-3f, &why))
-    throw pcl::BadArgumentException ("GraspEnvelopePrimitive: the primitive pose is not rigid: " + why,
+  std::string reason;
+  if (!isRigidTransform (primitive_in_map, 1e-3f, &reason))
+    throw pcl::BadArgumentException ("GraspEnvelopePrimitive: the primitive pose is not rigid: " + reason,
                                      __FILE__, "setPose", __LINE__);
   pose_ = primitive_in_map;
 }

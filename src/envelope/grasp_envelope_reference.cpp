@@ -119,8 +119,8 @@ pcl::grasp_envelope::reference::compareSampleStates (const GraspEnvelopePrimitiv
 
 std::size_t
 pcl::grasp_envelope::reference::verifyEnvelopes (const std::vector<GraspEnvelope>& envelopes,
-                                                 const std::vector<GraspSampleState>& exact, std::string* why,
-                                                 float tolerance)
+                                                 const std::vector<GraspSampleState>& exact,
+                                                 std::string* first_violation, float tolerance)
 {
   std::size_t bad = 0;
   for (const auto& env : envelopes)
@@ -129,7 +129,7 @@ pcl::grasp_envelope::reference::verifyEnvelopes (const std::vector<GraspEnvelope
       const std::size_t n = env.primitive.linearIndex (m.index);
       const bool ok = n < exact.size () && exact[n].valid () && env.q_min >= exact[n].q_min - tolerance
                       && env.q_max <= exact[n].q_max + tolerance;
-      if (!ok && bad++ == 0 && why)
+      if (!ok && bad++ == 0 && first_violation)
       {
         std::ostringstream s;
         s << "envelope " << env.rank << " member (" << m.index[0] << ", " << m.index[1] << ", " << m.index[2]
@@ -137,7 +137,7 @@ pcl::grasp_envelope::reference::verifyEnvelopes (const std::vector<GraspEnvelope
         if (n < exact.size ())
           s << " (palm " << exact[n].palm_collision << ", contact " << exact[n].target_contact << ", q ["
             << exact[n].q_min << ", " << exact[n].q_max << "])";
-        *why = s.str ();
+        *first_violation = s.str ();
       }
     }
   return bad;

@@ -1,7 +1,7 @@
+#include <pcl_grasp_envelope/common/error.h>
 #include <pcl_grasp_envelope/common/pose_utils.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope_set.h>
 
-#include <pcl/console/print.h>
 #include <pcl/exceptions.h>
 
 #include <nlohmann/json.hpp>
@@ -12,6 +12,8 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+
+#include "gripper_json.h"
 
 namespace
 {
@@ -323,9 +325,9 @@ readEnvelope (Reader& r, const json& j, const std::string& where,
     e.index_box.lo[a] = lo[a];
     e.index_box.extent[a] = ((hi[a] - lo[a]) % dims[a] + dims[a]) % dims[a] + 1;
   }
-  std::string why;
-  if (!e.index_box.isValid (dims, wrap, &why))
-    return r.fail ("\"" + where + "index_box\" is not a box of the grid: " + why);
+  std::string reason;
+  if (!e.index_box.isValid (dims, wrap, &reason))
+    return r.fail ("\"" + where + "index_box\" is not a box of the grid: " + reason);
   if (e.quality > e.index_box.volume ())
     return r.fail ("\"" + where + "quality\" " + std::to_string (quality) + " exceeds the box volume "
                    + std::to_string (e.index_box.volume ()));
@@ -463,19 +465,23 @@ pcl::GraspEnvelopeSet::toJson (int indent, bool include_samples) const
   j["envelopes"] = list;
   j["timing_ms"]
     = {{"collision", timing_ms.collision}, {"box_search", timing_ms.box_search}, {"total", timing_ms.total}};
-  if (!reason.empty ())
-    j["reason"] = reason;
+  if (!no_envelope_reason.empty ())
+    j["reason"] = no_envelope_reason;
   return j.dump (indent);
 }
 
+namespace
+{
+
+// Parses and validates a document into the fresh set \a set without logging; false with the
+// reason (naming the field) in \a message.
 bool
-pcl::GraspEnvelopeSet::fromJson (const std::string& text, GraspEnvelopeSet& out, std::string* why)
+parseEnvelopeSet (const std::string& text, pcl::GraspEnvelopeSet& set, std::string& message)
 {
   Reader r;
   auto failed = [&]
   {
-    if (why)
-      *why = "envelope JSON: " + r.message;
+    message = "envelope JSON: " + r.message;
     return false;
   };
   json j;
@@ -493,24 +499,24 @@ pcl::GraspEnvelopeSet::fromJson (const std::string& text, GraspEnvelopeSet& out,
   std::string format, frame;
   if (!r.string (j, "format", "", format))
     return failed ();
-  if (format != kFormat)
-    return r.fail ("\"format\" is \"" + format + "\", expected \"" + kFormat + "\""), failed ();
+  if (format != pcl::GraspEnvelopeSet::kFormat)
+    return r.fail ("\"format\" is \"" + format + "\", expected \"" + pcl::GraspEnvelopeSet::kFormat + "\""),
+           failed ();
   if (!r.string (j, "frame", "", frame))
     return failed ();
   if (frame != "map")
     return r.fail ("\"frame\" is \"" + frame + "\", expected \"map\""), failed ();
 
-  GraspEnvelopeSet set;
   // Primitive.
   const json* prim;
   std::string type_name;
   if (!r.object (j, "primitive", "", prim) || !r.string (*prim, "type", "primitive.", type_name))
     return failed ();
-  PrimitiveShape type;
-  if (!parsePrimitiveShape (type_name, type))
+  pcl::PrimitiveShape type;
+  if (!pcl::parsePrimitiveShape (type_name, type))
     return r.fail ("\"primitive.type\" is \"" + type_name + "\", expected \"cylinder\" or \"sphere\""),
            failed ();
-  set.primitive = GraspEnvelopePrimitive (type);
+  set.primitive = pcl::GraspEnvelopePrimitive (type);
   const json* axes;
   if (!r.array (*prim, "axes", "primitive.", axes))
     return failed ();
@@ -520,7 +526,7 @@ pcl::GraspEnvelopeSet::fromJson (const std::string& text, GraspEnvelopeSet& out,
   {
     const std::string at = "primitive.axes[" + std::to_string (a) + "].";
     const json& x = (*axes)[a];
-    GraspEnvelopeAxis axis;
+    pcl::GraspEnvelopeAxis axis;
     long long samples;
     if (!r.string (x, "name", at, axis.name) || !r.number (x, "min", at, axis.min)
         || !r.number (x, "max", at, axis.max) || !r.integer (x, "samples", at, samples))
@@ -546,7 +552,7 @@ pcl::GraspEnvelopeSet::fromJson (const std::string& text, GraspEnvelopeSet& out,
   if (!r.object (j, "gripper", "", gripper))
     return failed ();
   std::string reason;
-  if (!GripperModel::fromJson (gripper->dump (), set.gripper, &reason))
+  if (!pcl::grasp_envelope::detail::parseGripperJson (gripper->dump (), set.gripper, reason))
     return r.fail ("\"gripper\": " + reason), failed ();
 
   if (!r.number (j, "map_resolution", "", set.map_resolution))
@@ -559,7 +565,7 @@ pcl::GraspEnvelopeSet::fromJson (const std::string& text, GraspEnvelopeSet& out,
     return failed ();
   for (std::size_t n = 0; n < list->size (); ++n)
   {
-    GraspEnvelope e;
+    pcl::GraspEnvelope e;
     const std::string where = "envelopes[" + std::to_string (n) + "].";
     if (!readEnvelope (r, (*list)[n], where, set.primitive, set.gripper.getOpeningMax (), e))
       return failed ();
@@ -580,45 +586,50 @@ pcl::GraspEnvelopeSet::fromJson (const std::string& text, GraspEnvelopeSet& out,
     return r.fail ("\"timing_ms\" has a negative time"), failed ();
   if (j.contains ("reason"))
   {
-    if (!r.string (j, "reason", "", set.reason))
+    if (!r.string (j, "reason", "", set.no_envelope_reason))
       return failed ();
   }
-  out = std::move (set);
+  return true;
+}
+
+} // namespace
+
+bool
+pcl::GraspEnvelopeSet::fromJson (const std::string& text)
+{
+  GraspEnvelopeSet set;
+  std::string message;
+  if (!parseEnvelopeSet (text, set, message))
+    return grasp_envelope::reportError ("pcl::GraspEnvelopeSet::fromJson", message, &last_error_);
+  *this = std::move (set);
   return true;
 }
 
 bool
-pcl::GraspEnvelopeSet::save (const std::string& path, int indent, bool include_samples) const
+pcl::GraspEnvelopeSet::save (const std::string& path, int indent, bool include_samples,
+                             std::string* error) const
 {
   std::ofstream file (path);
   if (file)
     file << toJson (indent, include_samples) << "\n";
   if (!file)
-  {
-    PCL_ERROR ("[pcl::GraspEnvelopeSet::save] Cannot write %s\n", path.c_str ());
-    return false;
-  }
+    return grasp_envelope::reportError ("pcl::GraspEnvelopeSet::save", "cannot write " + path, error);
   return true;
 }
 
 bool
-pcl::GraspEnvelopeSet::load (const std::string& path, GraspEnvelopeSet& out, std::string* why)
+pcl::GraspEnvelopeSet::load (const std::string& path)
 {
   std::ifstream file (path);
   if (!file)
-  {
-    if (why)
-      *why = "cannot read envelope file " + path;
-    return false;
-  }
+    return grasp_envelope::reportError ("pcl::GraspEnvelopeSet::load", "cannot read envelope file " + path,
+                                        &last_error_);
   std::stringstream text;
   text << file.rdbuf ();
-  std::string reason;
-  if (!fromJson (text.str (), out, &reason))
-  {
-    if (why)
-      *why = path + ": " + reason;
-    return false;
-  }
+  GraspEnvelopeSet set;
+  std::string message;
+  if (!parseEnvelopeSet (text.str (), set, message))
+    return grasp_envelope::reportError ("pcl::GraspEnvelopeSet::load", path + ": " + message, &last_error_);
+  *this = std::move (set);
   return true;
 }

@@ -1,6 +1,5 @@
+#include <pcl_grasp_envelope/common/error.h>
 #include <pcl_grasp_envelope/envelope/gripper_model.h>
-
-#include <pcl/console/print.h>
 
 #include <nlohmann/json.hpp>
 
@@ -11,17 +10,34 @@
 #include <fstream>
 #include <sstream>
 
+#include "gripper_json.h"
+
 namespace
 {
 
 constexpr float kPi = 3.14159265358979323846f;
 
+// Sets the message and returns false: the parsers below report nothing themselves.
 bool
-setWhy (std::string* why, const std::string& reason)
+setMessage (std::string& message, const std::string& text)
 {
-  if (why)
-    *why = reason;
+  message = text;
   return false;
+}
+
+// Reads a gripper file without logging (load() and loadPresetOrFile() log once).
+bool
+readGripperFile (const std::string& path, pcl::GripperModel& gripper, std::string& message)
+{
+  std::ifstream in (path);
+  if (!in)
+    return setMessage (message, "cannot read gripper file " + path);
+  std::stringstream text;
+  text << in.rdbuf ();
+  std::string reason;
+  if (!pcl::grasp_envelope::detail::parseGripperJson (text.str (), gripper, reason))
+    return setMessage (message, path + ": " + reason);
+  return true;
 }
 
 bool
@@ -134,24 +150,34 @@ pcl::GripperModel::fromPreset (const std::string& name, GripperModel& gripper)
 }
 
 bool
-pcl::GripperModel::fromPresetOrFile (const std::string& name_or_path, GripperModel& gripper, std::string* why)
+pcl::GripperModel::loadPresetOrFile (const std::string& name_or_path)
 {
-  if (fromPreset (name_or_path, gripper))
+  GripperModel g;
+  if (fromPreset (name_or_path, g))
+  {
+    *this = g;
     return true;
+  }
+  std::string message;
   std::ifstream probe (name_or_path);
   if (!probe)
   {
     std::string names;
     for (const auto& n : presetNames ())
       names += (names.empty () ? "" : ", ") + n;
-    return setWhy (why, "'" + name_or_path + "' is neither a gripper preset (" + names
-                          + ") nor a readable gripper JSON file");
+    message
+      = "'" + name_or_path + "' is neither a gripper preset (" + names + ") nor a readable gripper JSON file";
   }
-  return load (name_or_path, gripper, why);
+  else if (readGripperFile (name_or_path, g, message))
+  {
+    *this = g;
+    return true;
+  }
+  return grasp_envelope::reportError ("pcl::GripperModel::loadPresetOrFile", message, &last_error_);
 }
 
 bool
-pcl::GripperModel::isValid (std::string* why) const
+pcl::GripperModel::isValid (std::string* error) const
 {
   std::ostringstream r;
   if (!palm_center_.allFinite ())
@@ -173,7 +199,9 @@ pcl::GripperModel::isValid (std::string* why) const
     r << "q_open must be in (0, pi] (" << opening_max_ << ")";
   if (r.tellp () == 0)
     return true;
-  return setWhy (why, r.str ());
+  if (error)
+    *error = r.str ();
+  return false;
 }
 
 float
@@ -198,7 +226,8 @@ pcl::GripperModel::toJson (int indent) const
 }
 
 bool
-pcl::GripperModel::fromJson (const std::string& text, GripperModel& gripper, std::string* why)
+pcl::grasp_envelope::detail::parseGripperJson (const std::string& text, GripperModel& gripper,
+                                               std::string& message)
 {
   nlohmann::json j;
   try
@@ -207,78 +236,84 @@ pcl::GripperModel::fromJson (const std::string& text, GripperModel& gripper, std
   }
   catch (const nlohmann::json::exception& e)
   {
-    return setWhy (why, std::string ("gripper JSON does not parse: ") + e.what ());
+    return setMessage (message, std::string ("gripper JSON does not parse: ") + e.what ());
   }
   auto number = [&] (const nlohmann::json& obj, const char* key, float& out, const char* where)
   {
     if (!obj.is_object () || !obj.contains (key) || !obj[key].is_number ())
-      return setWhy (why, std::string ("gripper JSON: missing or non-numeric \"") + where + key + "\"");
+      return setMessage (message,
+                         std::string ("gripper JSON: missing or non-numeric \"") + where + key + "\"");
     out = obj[key].get<float> ();
     return true;
   };
   auto vec3 = [&] (const nlohmann::json& obj, const char* key, Eigen::Vector3f& out, const char* where)
   {
     if (!obj.is_object () || !obj.contains (key) || !obj[key].is_array () || obj[key].size () != 3)
-      return setWhy (why,
-                     std::string ("gripper JSON: \"") + where + key + "\" must be an array of 3 numbers");
+      return setMessage (message,
+                         std::string ("gripper JSON: \"") + where + key + "\" must be an array of 3 numbers");
     for (int i = 0; i < 3; ++i)
     {
       if (!obj[key][i].is_number ())
-        return setWhy (why,
-                       std::string ("gripper JSON: \"") + where + key + "\" must be an array of 3 numbers");
+        return setMessage (message, std::string ("gripper JSON: \"") + where + key
+                                      + "\" must be an array of 3 numbers");
       out[i] = obj[key][i].get<float> ();
     }
     return true;
   };
   if (!j.is_object ())
-    return setWhy (why, "gripper JSON must be an object");
-  GripperModel g;
-  g.name_ = (j.contains ("name") && j["name"].is_string ()) ? j["name"].get<std::string> () : "custom";
+    return setMessage (message, "gripper JSON must be an object");
+  const std::string name
+    = (j.contains ("name") && j["name"].is_string ()) ? j["name"].get<std::string> () : "custom";
   if (!j.contains ("palm") || !j.contains ("finger"))
-    return setWhy (why, "gripper JSON needs \"palm\" and \"finger\" objects");
-  Eigen::Vector3f base;
-  if (!vec3 (j["palm"], "center", g.palm_center_, "palm.") || !vec3 (j["palm"], "size", g.palm_size_, "palm.")
-      || !vec3 (j["finger"], "base", base, "finger.")
-      || !number (j["finger"], "length", g.finger_length_, "finger.")
-      || !number (j["finger"], "width", g.finger_width_, "finger.")
-      || !number (j["finger"], "thickness", g.finger_thickness_, "finger.")
-      || !number (j, "q_open", g.opening_max_, ""))
+    return setMessage (message, "gripper JSON needs \"palm\" and \"finger\" objects");
+  Eigen::Vector3f palm_center, palm_size, base;
+  float length, width, thickness, q_open;
+  if (!vec3 (j["palm"], "center", palm_center, "palm.") || !vec3 (j["palm"], "size", palm_size, "palm.")
+      || !vec3 (j["finger"], "base", base, "finger.") || !number (j["finger"], "length", length, "finger.")
+      || !number (j["finger"], "width", width, "finger.")
+      || !number (j["finger"], "thickness", thickness, "finger.") || !number (j, "q_open", q_open, ""))
     return false;
   if (base.x () != 0.f || base.z () != 0.f)
-    return setWhy (why, "gripper JSON: finger.base must be [0, b, 0] (fingers mounted on the y axis)");
-  g.finger_base_offset_ = base.y ();
+    return setMessage (message,
+                       "gripper JSON: finger.base must be [0, b, 0] (fingers mounted on the y axis)");
+  const GripperModel g (name, palm_center, palm_size, base.y (), length, width, thickness, q_open);
   std::string reason;
   if (!g.isValid (&reason))
-    return setWhy (why, "gripper JSON: " + reason);
+    return setMessage (message, "gripper JSON: " + reason);
   gripper = g;
   return true;
 }
 
 bool
-pcl::GripperModel::save (const std::string& path) const
+pcl::GripperModel::fromJson (const std::string& text)
+{
+  std::string message;
+  GripperModel g;
+  if (!grasp_envelope::detail::parseGripperJson (text, g, message))
+    return grasp_envelope::reportError ("pcl::GripperModel::fromJson", message, &last_error_);
+  *this = g;
+  return true;
+}
+
+bool
+pcl::GripperModel::save (const std::string& path, std::string* error) const
 {
   std::ofstream out (path);
   if (out)
     out << toJson (2) << "\n";
   if (!out)
-  {
-    PCL_ERROR ("[pcl::GripperModel::save] Cannot write %s\n", path.c_str ());
-    return false;
-  }
+    return grasp_envelope::reportError ("pcl::GripperModel::save", "cannot write " + path, error);
   return true;
 }
 
 bool
-pcl::GripperModel::load (const std::string& path, GripperModel& gripper, std::string* why)
+pcl::GripperModel::load (const std::string& path)
 {
-  std::ifstream in (path);
-  if (!in)
-    return setWhy (why, "cannot read gripper file " + path);
-  std::stringstream text;
-  text << in.rdbuf ();
-  std::string reason;
-  if (!fromJson (text.str (), gripper, &reason))
-    return setWhy (why, path + ": " + reason);
+  std::string message;
+  GripperModel g;
+  if (!readGripperFile (path, g, message))
+    return grasp_envelope::reportError ("pcl::GripperModel::load", message, &last_error_);
+  *this = g;
   return true;
 }
 

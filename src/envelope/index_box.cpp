@@ -4,7 +4,7 @@
 
 bool
 pcl::IndexBox::isValid (const std::array<int, 3>& dims, const std::array<bool, 3>& wrap,
-                        std::string* why) const
+                        std::string* error) const
 {
   std::ostringstream reason;
   for (int a = 0; a < 3 && reason.tellp () == 0; ++a)
@@ -21,8 +21,8 @@ pcl::IndexBox::isValid (const std::array<int, 3>& dims, const std::array<bool, 3
   }
   if (reason.tellp () == 0)
     return true;
-  if (why)
-    *why = reason.str ();
+  if (error)
+    *error = reason.str ();
   return false;
 }
 

@@ -1,3 +1,5 @@
+#include <pcl_grasp_envelope/common/cell_key.h>
+#include <pcl_grasp_envelope/common/error.h>
 #include <pcl_grasp_envelope/envelope/impl/point_cloud_occupancy_source.hpp>
 #include <pcl_grasp_envelope/envelope/point_cloud_occupancy_source.h>
 
@@ -8,36 +10,6 @@
 #include <algorithm>
 #include <cmath>
 
-namespace
-{
-
-constexpr int kCellRange = 1 << 20; // ±10⁶ cells per axis fit 21 bits
-
-std::uint64_t
-packIndex (const Eigen::Vector3i& i)
-{
-  return (static_cast<std::uint64_t> (i.x () + kCellRange) << 42)
-         | (static_cast<std::uint64_t> (i.y () + kCellRange) << 21)
-         | static_cast<std::uint64_t> (i.z () + kCellRange);
-}
-
-// The packed key keeps z in the low bits; robin_map masks the hash with a power of two, so an
-// identity hash would put whole x/y columns in one bucket run. Mix all bits (splitmix64 finalizer).
-struct MixedKeyHash
-{
-  std::size_t operator() (std::uint64_t k) const noexcept
-  {
-    k ^= k >> 30;
-    k *= 0xbf58476d1ce4e5b9ULL;
-    k ^= k >> 27;
-    k *= 0x94d049bb133111ebULL;
-    k ^= k >> 31;
-    return static_cast<std::size_t> (k);
-  }
-};
-
-} // namespace
-
 void
 pcl::grasp_envelope::detail::voxelizePoints (const std::vector<Eigen::Vector3f>& points,
                                              const std::vector<std::uint8_t>& target, float resolution,
@@ -45,7 +17,7 @@ pcl::grasp_envelope::detail::voxelizePoints (const std::vector<Eigen::Vector3f>&
 {
   cells.clear ();
   std::size_t skip = 0;
-  tsl::robin_map<std::uint64_t, std::uint32_t, MixedKeyHash> slot;
+  tsl::robin_map<std::uint64_t, std::uint32_t, CellKeyHash> slot;
   slot.reserve (points.size () / 4 + 16);
   const float inv = 1.f / resolution;
   for (std::size_t n = 0; n < points.size (); ++n)
@@ -57,14 +29,15 @@ pcl::grasp_envelope::detail::voxelizePoints (const std::vector<Eigen::Vector3f>&
       continue;
     }
     const Eigen::Vector3f f = (p * inv).array ().floor ();
-    if ((f.array ().abs () >= static_cast<float> (kCellRange - 1)).any ())
+    // Beyond what packCellKey() holds (with one cell to spare): skipped, never wrapped.
+    if ((f.array ().abs () >= static_cast<float> (kCellKeyRange - 1)).any ())
     {
       ++skip;
       continue;
     }
     const Eigen::Vector3i index = f.cast<int> ();
     const std::uint8_t flag = (!target.empty () && target[n]) ? CELL_TARGET : CELL_OBSTACLE;
-    auto [it, inserted] = slot.try_emplace (packIndex (index), static_cast<std::uint32_t> (cells.size ()));
+    auto [it, inserted] = slot.try_emplace (packCellKey (index), static_cast<std::uint32_t> (cells.size ()));
     if (inserted)
       cells.push_back ({index, flag});
     else
@@ -95,10 +68,8 @@ pcl::TargetMarkingOccupancySource::getCells (const Eigen::AlignedBox3f& region, 
                                              bool include_unknown, std::vector<OccupancyCell>& cells) const
 {
   if (!base_)
-  {
-    PCL_ERROR ("[pcl::TargetMarkingOccupancySource::getCells] No base occupancy source\n");
-    return false;
-  }
+    return grasp_envelope::reportError ("pcl::TargetMarkingOccupancySource::getCells",
+                                        "no base occupancy source (the constructor was given none)");
   const std::size_t first = cells.size ();
   if (!base_->getCells (region, resolution, include_unknown, cells))
     return false;

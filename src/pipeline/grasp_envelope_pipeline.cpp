@@ -181,15 +181,14 @@ pcl::GraspEnvelopePipeline::obtainCollisionMap (const GripperModel& gripper,
     if (fs::exists (path, ec))
     {
       auto map = std::make_shared<CollisionMap> ();
-      std::string reason;
-      if (CollisionMap::load (path, gripper, primitive, resolution, *map, &reason))
+      if (map->load (path, gripper, primitive, resolution))
       {
         if (origin)
           *origin = "cache " + path;
         return map;
       }
       PCL_WARN ("[pcl::GraspEnvelopePipeline] ignoring the cached collision map %s (%s); precomputing it\n",
-                path.c_str (), reason.c_str ());
+                path.c_str (), map->getLastError ().c_str ());
     }
   }
   CollisionMapPrecompute pre;
@@ -547,7 +546,7 @@ pcl::GraspEnvelopePipeline::compute (FrameSource& source, GraspEnvelopePipelineR
   estimation.setMaxEnvelopes (P.max_envelopes);
   estimation.setUnknownPolicy (P.palm_unknown_occupied, P.fingers_unknown_occupied);
   if (!estimation.compute (result.envelopes))
-    return fail ("grasp envelope estimation failed: " + estimation.getReason ());
+    return fail ("grasp envelope estimation failed: " + estimation.getLastError ());
   result.valid_samples = estimation.getValidCount ();
   result.occupancy_ms = estimation.getTiming ().cells_ms;
   result.collision_ms = estimation.getTiming ().collision_ms;
@@ -555,7 +554,7 @@ pcl::GraspEnvelopePipeline::compute (FrameSource& source, GraspEnvelopePipelineR
   result.target_cells = estimation.getTiming ().pass.target_cells;
   result.box_search_ms = estimation.getTiming ().box_search_ms;
   if (result.envelopes.size () < P.max_envelopes)
-    result.reason = estimation.getReason ();
+    result.reason = estimation.getNoEnvelopeReason ();
   stage ("envelopes", t);
   return true;
 }

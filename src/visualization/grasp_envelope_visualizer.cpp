@@ -268,11 +268,10 @@ bool
 pcl::GraspEnvelopeVisualizer::loadEnvelopeFile (const std::string& path, std::string* why)
 {
   GraspEnvelopeSet set;
-  std::string reason;
-  if (!GraspEnvelopeSet::load (path, set, &reason))
+  if (!set.load (path))
   {
     if (why)
-      *why = reason;
+      *why = set.getLastError ();
     return false;
   }
   if (!setEnvelopeSet (set))

@@ -155,8 +155,7 @@ TEST (GraspEnvelopePrograms, ExtractOnARealScanByLabelIndicesAndPose)
   ASSERT_EQ (r.code, 0) << r.err;
   const auto j = readJson (by_label);
   pcl::GraspEnvelopeSet set;
-  std::string why;
-  EXPECT_TRUE (pcl::GraspEnvelopeSet::load (by_label.string (), set, &why)) << why;
+  EXPECT_TRUE (set.load (by_label.string ())) << set.getLastError ();
   EXPECT_EQ (set.envelopes.size (), j["envelopes"].size ());
   EXPECT_EQ (j["format"], "pcl_grasp_envelope/1");
   EXPECT_EQ (j["primitive"]["type"], "cylinder");

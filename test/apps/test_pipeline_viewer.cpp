@@ -98,7 +98,7 @@ TEST (PipelineProgram, DefaultRunWritesEnvelopeMeshAndScreenshot)
   EXPECT_NE (out.find ("stage times"), std::string::npos) << out;
 
   pcl::GraspEnvelopeSet set;
-  ASSERT_TRUE (pcl::GraspEnvelopeSet::load (dir + "/envelope.json", set, &why)) << why;
+  ASSERT_TRUE (set.load (dir + "/envelope.json")) << set.getLastError ();
   ASSERT_FALSE (set.envelopes.empty ());
   EXPECT_GT (set.envelopes.front ().quality, 0u);
   EXPECT_FLOAT_EQ (set.map_resolution, 0.01f);
@@ -130,8 +130,7 @@ TEST (PipelineProgram, RealPCDSequenceRunsEndToEnd)
   EXPECT_TRUE (fs::exists (dir + "/envelope.json"));
   EXPECT_TRUE (fs::exists (dir + "/mesh.ply"));
   pcl::GraspEnvelopeSet set;
-  std::string why;
-  EXPECT_TRUE (pcl::GraspEnvelopeSet::load (dir + "/envelope.json", set, &why)) << why;
+  EXPECT_TRUE (set.load (dir + "/envelope.json")) << set.getLastError ();
 }
 
 TEST (PipelineProgram, BadInputGivesAClearErrorAndNonZeroExit)

@@ -293,10 +293,9 @@ TEST (CollisionMap, SaveLoadRoundTrip)
   const std::string path = tempPath ("pcl_ge_map_roundtrip.gecm");
   ASSERT_TRUE (map.save (path));
   pcl::CollisionMap back;
-  std::string why;
-  ASSERT_TRUE (
-    pcl::CollisionMap::load (path, pcl::GripperModel::velvetFingers (), smallCylinder (), 0.01f, back, &why))
-    << why;
+  ASSERT_TRUE (back.load (path, pcl::GripperModel::velvetFingers (), smallCylinder (), 0.01f))
+    << back.getLastError ();
+  EXPECT_TRUE (back.getLastError ().empty ());
   EXPECT_EQ (back.getEntryCount (), map.getEntryCount ());
   EXPECT_EQ (back.getMemoryBytes (), map.getMemoryBytes ());
   EXPECT_EQ (back.getKeyCount (), map.getKeyCount ());
@@ -315,22 +314,20 @@ TEST (CollisionMap, LoadNamesTheMismatch)
   const std::string path = tempPath ("pcl_ge_map_mismatch.gecm");
   ASSERT_TRUE (map.save (path));
   pcl::CollisionMap back;
-  std::string why;
-  EXPECT_FALSE (
-    pcl::CollisionMap::load (path, pcl::GripperModel::parallelJaw (), smallCylinder (), 0.01f, back, &why));
-  EXPECT_NE (why.find ("gripper"), std::string::npos) << why;
-  EXPECT_FALSE (
-    pcl::CollisionMap::load (path, pcl::GripperModel::velvetFingers (), smallSphere (), 0.01f, back, &why));
-  EXPECT_NE (why.find ("primitive"), std::string::npos) << why;
-  EXPECT_FALSE (pcl::CollisionMap::load (path, pcl::GripperModel::velvetFingers (), smallCylinder (), 0.005f,
-                                         back, &why));
-  EXPECT_NE (why.find ("resolution"), std::string::npos) << why;
+  EXPECT_FALSE (back.load (path, pcl::GripperModel::parallelJaw (), smallCylinder (), 0.01f));
+  EXPECT_NE (back.getLastError ().find ("gripper"), std::string::npos) << back.getLastError ();
+  EXPECT_TRUE (back.empty ()) << "a rejected file leaves the map as it was";
+  EXPECT_FALSE (back.load (path, pcl::GripperModel::velvetFingers (), smallSphere (), 0.01f));
+  EXPECT_NE (back.getLastError ().find ("primitive"), std::string::npos) << back.getLastError ();
+  EXPECT_FALSE (back.load (path, pcl::GripperModel::velvetFingers (), smallCylinder (), 0.005f));
+  EXPECT_NE (back.getLastError ().find ("resolution"), std::string::npos) << back.getLastError ();
+  EXPECT_TRUE (back.empty ());
 
   // Truncated.
   const auto size = std::filesystem::file_size (path);
   std::filesystem::resize_file (path, size - 100);
-  EXPECT_FALSE (pcl::CollisionMap::load (path, back, &why));
-  EXPECT_NE (why.find ("truncated"), std::string::npos) << why;
+  EXPECT_FALSE (back.load (path));
+  EXPECT_NE (back.getLastError ().find ("truncated"), std::string::npos) << back.getLastError ();
   // Corrupted: one flipped byte in the tables.
   ASSERT_TRUE (map.save (path));
   {
@@ -342,16 +339,18 @@ TEST (CollisionMap, LoadNamesTheMismatch)
     f.seekp (static_cast<std::streamoff> (size - 50));
     f.write (&c, 1);
   }
-  EXPECT_FALSE (pcl::CollisionMap::load (path, back, &why));
-  EXPECT_NE (why.find ("corrupted"), std::string::npos) << why;
+  EXPECT_FALSE (back.load (path));
+  EXPECT_NE (back.getLastError ().find ("corrupted"), std::string::npos) << back.getLastError ();
   // Not a map at all.
   {
     std::ofstream f (path);
     f << "this is not a collision map, just some text";
   }
-  EXPECT_FALSE (pcl::CollisionMap::load (path, back, &why));
-  EXPECT_NE (why.find ("magic"), std::string::npos) << why;
-  EXPECT_FALSE (pcl::CollisionMap::load (tempPath ("no_such_map.gecm"), back, &why));
+  EXPECT_FALSE (back.load (path));
+  EXPECT_NE (back.getLastError ().find ("magic"), std::string::npos) << back.getLastError ();
+  EXPECT_FALSE (back.load (tempPath ("no_such_map.gecm")));
+  EXPECT_FALSE (back.getLastError ().empty ());
+  EXPECT_TRUE (back.empty ());
   std::filesystem::remove (path);
 }
 

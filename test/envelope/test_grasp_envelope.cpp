@@ -330,10 +330,11 @@ TEST (GraspEnvelopeFitting, NoValidSampleGivesNoEnvelopeAndAReason)
   std::vector<GraspEnvelope> envelopes (2);
   ASSERT_TRUE (fitting.compute (envelopes));
   EXPECT_TRUE (envelopes.empty ());
-  EXPECT_NE (fitting.getReason ().find ("1 with a palm collision"), std::string::npos)
-    << fitting.getReason ();
-  EXPECT_NE (fitting.getReason ().find ("10499 without target contact"), std::string::npos)
-    << fitting.getReason ();
+  EXPECT_NE (fitting.getShortfallReason ().find ("1 with a palm collision"), std::string::npos)
+    << fitting.getShortfallReason ();
+  EXPECT_NE (fitting.getShortfallReason ().find ("10499 without target contact"), std::string::npos)
+    << fitting.getShortfallReason ();
+  EXPECT_TRUE (fitting.getLastError ().empty ());
   EXPECT_EQ (fitting.getValidCount (), 0u);
 }
 
@@ -345,6 +346,7 @@ TEST (GraspEnvelopeFitting, StatesOfTheWrongSizeAreAnError)
   std::vector<GraspEnvelope> envelopes;
   EXPECT_FALSE (fitting.compute (envelopes));
   EXPECT_TRUE (envelopes.empty ());
+  EXPECT_NE (fitting.getLastError ().find ("100 states"), std::string::npos) << fitting.getLastError ();
 }
 
 TEST (GraspEnvelopeFitting, FindsAPlantedBlockAcrossTheWrapBorder)
@@ -408,7 +410,8 @@ TEST (GraspEnvelopeFitting, ShrinksABoxWhoseMembersShareNoOpening)
   // Sample 9, cut away by the shrinking, is the next envelope.
   EXPECT_EQ (envelopes[1].index_box, box ({0, 9, 0}, {1, 1, 1}));
   EXPECT_FLOAT_EQ (envelopes[1].q_max, 0.5f);
-  EXPECT_NE (fitting.getReason ().find ("ran out after 2"), std::string::npos) << fitting.getReason ();
+  EXPECT_NE (fitting.getShortfallReason ().find ("ran out after 2"), std::string::npos)
+    << fitting.getShortfallReason ();
 }
 
 TEST (GraspEnvelopeFitting, ShrinkEqualsExhaustiveSubBoxSearch)

@@ -90,7 +90,7 @@ runAgainstReference (unsigned seed, bool sphere, float res, int clutter)
   est.setCollisionMap (map);
   est.setMaxEnvelopes (3);
   Comparison out;
-  EXPECT_TRUE (est.compute (out.envelopes)) << est.getReason ();
+  EXPECT_TRUE (est.compute (out.envelopes)) << est.getLastError ();
   pcl::grasp_envelope::reference::sampleStatesExhaustive (prim, map->getGripper (), positions (*scene.cloud),
                                                           targetFlags (*scene.cloud), 2.f * map->getMargin (),
                                                           out.exact);
@@ -199,8 +199,8 @@ TEST (GraspEnvelopeEstimation, EnvelopesAreRankedValidAndWithinTop)
   est.setCollisionMap (s.map);
   est.setMaxEnvelopes (4);
   std::vector<pcl::GraspEnvelope> envs;
-  ASSERT_TRUE (est.compute (envs)) << est.getReason ();
-  ASSERT_FALSE (envs.empty ()) << est.getReason ();
+  ASSERT_TRUE (est.compute (envs)) << est.getLastError ();
+  ASSERT_FALSE (envs.empty ()) << est.getNoEnvelopeReason ();
   EXPECT_LE (envs.size (), 4u);
   const auto& states = est.getSampleStates ();
   std::vector<bool> used (states.size (), false);
@@ -297,7 +297,7 @@ TEST (GraspEnvelopeEstimation, ApproachConeKeepsOnlyDirectionsInside)
   const Eigen::Vector3f dir = Eigen::Vector3f::UnitY ();
   est.setApproachCone (dir);
   std::vector<pcl::GraspEnvelope> cone_envs;
-  ASSERT_TRUE (est.compute (cone_envs)) << est.getReason ();
+  ASSERT_TRUE (est.compute (cone_envs)) << est.getLastError ();
   EXPECT_LT (est.getValidCount (), all_valid);
   // Brute force: valid samples whose approach axis is within π/4 of the direction.
   std::size_t expected = 0;
@@ -325,7 +325,7 @@ TEST (GraspEnvelopeEstimation, ApproachConeKeepsOnlyDirectionsInside)
   if (est.getValidCount () == 0)
   {
     EXPECT_TRUE (cone_envs.empty ());
-    EXPECT_FALSE (est.getReason ().empty ());
+    EXPECT_FALSE (est.getNoEnvelopeReason ().empty ());
   }
 }
 
@@ -384,14 +384,15 @@ TEST (GraspEnvelopeEstimation, BadInputErrorsNameTheProblem)
     configured (est);
     est.setCollisionMap (nullptr);
     EXPECT_FALSE (est.compute (envs));
-    EXPECT_NE (est.getReason ().find ("collision map"), std::string::npos) << est.getReason ();
+    EXPECT_NE (est.getLastError ().find ("collision map"), std::string::npos) << est.getLastError ();
+    EXPECT_TRUE (est.getNoEnvelopeReason ().empty ()) << "an error is not an explanation of an empty result";
   }
   {
     pcl::GraspEnvelopeEstimation<pcl::PointXYZL> est;
     configured (est);
     est.setIndices ({0, 1, static_cast<int> (s.scene.cloud->size ())});
     EXPECT_FALSE (est.compute (envs));
-    EXPECT_NE (est.getReason ().find ("out of range"), std::string::npos) << est.getReason ();
+    EXPECT_NE (est.getLastError ().find ("out of range"), std::string::npos) << est.getLastError ();
     est.setIndices ({-3});
     EXPECT_FALSE (est.compute (envs));
   }
@@ -401,11 +402,11 @@ TEST (GraspEnvelopeEstimation, BadInputErrorsNameTheProblem)
     Eigen::Isometry3f bad = s.primitive.getPose ();
     bad.linear () (0, 1) += 0.2f; // not orthonormal
     EXPECT_FALSE (est.setPrimitivePose (bad));
-    EXPECT_NE (est.getReason ().find ("rigid"), std::string::npos) << est.getReason ();
+    EXPECT_NE (est.getLastError ().find ("rigid"), std::string::npos) << est.getLastError ();
     pcl::GraspEnvelopePrimitive p = s.primitive;
     EXPECT_THROW (p.setPose (bad), pcl::PCLException);
     // The rejected pose left the previous one in place.
-    EXPECT_TRUE (est.compute (envs)) << est.getReason ();
+    EXPECT_TRUE (est.compute (envs)) << est.getLastError ();
     EXPECT_TRUE (est.getPrimitive ().getPose ().isApprox (s.primitive.getPose ()));
   }
   {
@@ -413,21 +414,21 @@ TEST (GraspEnvelopeEstimation, BadInputErrorsNameTheProblem)
     configured (est);
     est.setGripper (pcl::GripperModel::parallelJaw ());
     EXPECT_FALSE (est.compute (envs));
-    EXPECT_NE (est.getReason ().find ("gripper"), std::string::npos) << est.getReason ();
+    EXPECT_NE (est.getLastError ().find ("gripper"), std::string::npos) << est.getLastError ();
   }
   {
     pcl::GraspEnvelopeEstimation<pcl::PointXYZL> est;
     configured (est);
     est.setPrimitive (pcl::GraspEnvelopePrimitive::cylinder (0.1f, 0.3f, 6, 40, -0.1f, 0.1f, 4));
     EXPECT_FALSE (est.compute (envs)) << "a grid other than the map's";
-    EXPECT_FALSE (est.getReason ().empty ());
+    EXPECT_FALSE (est.getLastError ().empty ());
   }
   {
     pcl::GraspEnvelopeEstimation<pcl::PointXYZL> est;
     configured (est);
     est.setApproachCone (Eigen::Vector3f::Zero ());
     EXPECT_FALSE (est.compute (envs));
-    EXPECT_NE (est.getReason ().find ("cone"), std::string::npos);
+    EXPECT_NE (est.getLastError ().find ("cone"), std::string::npos);
   }
   {
     // A target label on a point type without labels.
@@ -439,10 +440,10 @@ TEST (GraspEnvelopeEstimation, BadInputErrorsNameTheProblem)
     est.setPrimitive (s.primitive);
     est.setCollisionMap (s.map);
     EXPECT_FALSE (est.compute (envs));
-    EXPECT_NE (est.getReason ().find ("label"), std::string::npos) << est.getReason ();
+    EXPECT_NE (est.getLastError ().find ("label"), std::string::npos) << est.getLastError ();
     // With indices, the same cloud works.
     est.setIndices (s.scene.target_indices);
-    EXPECT_TRUE (est.compute (envs)) << est.getReason ();
+    EXPECT_TRUE (est.compute (envs)) << est.getLastError ();
     EXPECT_FALSE (envs.empty ());
   }
   {
@@ -450,7 +451,7 @@ TEST (GraspEnvelopeEstimation, BadInputErrorsNameTheProblem)
     est.setPrimitive (s.primitive);
     est.setCollisionMap (s.map);
     EXPECT_FALSE (est.compute (envs));
-    EXPECT_NE (est.getReason ().find ("no scene"), std::string::npos);
+    EXPECT_NE (est.getLastError ().find ("no scene"), std::string::npos);
   }
 }
 
@@ -463,9 +464,10 @@ TEST (GraspEnvelopeEstimation, EmptyResultsCarryAReason)
     SCOPED_TRACE (what);
     est.setPrimitive (s.primitive);
     est.setCollisionMap (s.map);
-    EXPECT_TRUE (est.compute (envs)) << est.getReason ();
+    EXPECT_TRUE (est.compute (envs)) << est.getLastError ();
     EXPECT_TRUE (envs.empty ());
-    EXPECT_FALSE (est.getReason ().empty ());
+    EXPECT_FALSE (est.getNoEnvelopeReason ().empty ());
+    EXPECT_TRUE (est.getLastError ().empty ()) << "an empty result is not an error";
     EXPECT_EQ (est.getValidCount (), 0u);
   };
   {
@@ -506,6 +508,6 @@ TEST (GraspEnvelopeEstimation, EmptyResultsCarryAReason)
     est.setCollisionMap (s.map);
     EXPECT_TRUE (est.compute (envs));
     EXPECT_TRUE (envs.empty ());
-    EXPECT_FALSE (est.getReason ().empty ());
+    EXPECT_FALSE (est.getNoEnvelopeReason ().empty ());
   }
 }

@@ -67,7 +67,7 @@ expectSameSet (const GraspEnvelopeSet& a, const GraspEnvelopeSet& b)
   EXPECT_EQ (a.gripper.getName (), b.gripper.getName ());
   EXPECT_EQ (a.map_resolution, b.map_resolution);
   EXPECT_EQ (a.timing_ms.total, b.timing_ms.total);
-  EXPECT_EQ (a.reason, b.reason);
+  EXPECT_EQ (a.no_envelope_reason, b.no_envelope_reason);
   ASSERT_EQ (a.envelopes.size (), b.envelopes.size ());
   for (std::size_t n = 0; n < a.envelopes.size (); ++n)
   {
@@ -159,8 +159,7 @@ TEST (GraspEnvelopeSet, RoundTripKeepsEverything)
     ASSERT_EQ (set.envelopes.size (), 3u);
     const std::string text = set.toJson ();
     GraspEnvelopeSet back;
-    std::string why;
-    ASSERT_TRUE (GraspEnvelopeSet::fromJson (text, back, &why)) << why;
+    ASSERT_TRUE (back.fromJson (text)) << back.getLastError ();
     expectSameSet (set, back);
     // The read envelope works like the original.
     const auto& e = back.envelopes[0];
@@ -170,7 +169,7 @@ TEST (GraspEnvelopeSet, RoundTripKeepsEverything)
     // (quaternion → rotation matrix → quaternion).
     expectSameJson (json::parse (text), json::parse (back.toJson ()), "");
     GraspEnvelopeSet again;
-    ASSERT_TRUE (GraspEnvelopeSet::fromJson (back.toJson (), again, &why)) << why;
+    ASSERT_TRUE (again.fromJson (back.toJson ())) << again.getLastError ();
     expectSameSet (back, again);
   }
 }
@@ -218,20 +217,19 @@ TEST (GraspEnvelopeSet, DocumentHasTheDesignFields)
   const json light = json::parse (set.toJson (-1, false));
   EXPECT_TRUE (light["envelopes"][0]["samples"].empty ());
   GraspEnvelopeSet back;
-  std::string why;
-  EXPECT_TRUE (GraspEnvelopeSet::fromJson (light.dump (), back, &why)) << why;
+  EXPECT_TRUE (back.fromJson (light.dump ())) << back.getLastError ();
   EXPECT_TRUE (back.envelopes[0].samples.empty ());
 }
 
 TEST (GraspEnvelopeSet, EmptyResultKeepsItsReason)
 {
   GraspEnvelopeSet set;
-  set.reason = "no valid sample among 10500";
+  set.no_envelope_reason = "no valid sample among 10500";
+  EXPECT_EQ (json::parse (set.toJson ())["reason"], set.no_envelope_reason);
   GraspEnvelopeSet back;
-  std::string why;
-  ASSERT_TRUE (GraspEnvelopeSet::fromJson (set.toJson (), back, &why)) << why;
+  ASSERT_TRUE (back.fromJson (set.toJson ())) << back.getLastError ();
   EXPECT_TRUE (back.envelopes.empty ());
-  EXPECT_EQ (back.reason, set.reason);
+  EXPECT_EQ (back.no_envelope_reason, set.no_envelope_reason);
 }
 
 TEST (GraspEnvelopeSet, ReaderRejectsBadDocumentsNamingTheProblem)
@@ -322,9 +320,8 @@ TEST (GraspEnvelopeSet, ReaderRejectsBadDocumentsNamingTheProblem)
     c.edit (j);
     GraspEnvelopeSet out;
     out.map_resolution = 42.f;
-    std::string why;
-    EXPECT_FALSE (GraspEnvelopeSet::fromJson (j.dump (), out, &why))
-      << "accepted an edit expecting: " << c.expected;
+    EXPECT_FALSE (out.fromJson (j.dump ())) << "accepted an edit expecting: " << c.expected;
+    const std::string& why = out.getLastError ();
     EXPECT_NE (why.find (c.expected), std::string::npos) << "expected \"" << c.expected << "\" in: " << why;
     EXPECT_EQ (out.map_resolution, 42.f); // untouched
   }
@@ -333,9 +330,8 @@ TEST (GraspEnvelopeSet, ReaderRejectsBadDocumentsNamingTheProblem)
        {std::string ("hello"), good.substr (0, good.size () / 2), std::string ("[1, 2]")})
   {
     GraspEnvelopeSet out;
-    std::string why;
-    EXPECT_FALSE (GraspEnvelopeSet::fromJson (text, out, &why));
-    EXPECT_FALSE (why.empty ());
+    EXPECT_FALSE (out.fromJson (text));
+    EXPECT_FALSE (out.getLastError ().empty ());
   }
 }
 
@@ -345,11 +341,14 @@ TEST (GraspEnvelopeSet, SaveAndLoadFiles)
   const std::string path = std::string (PCL_GE_BINARY_DIR) + "/test_grasp_envelope_set.json";
   ASSERT_TRUE (set.save (path));
   GraspEnvelopeSet back;
-  std::string why;
-  ASSERT_TRUE (GraspEnvelopeSet::load (path, back, &why)) << why;
+  ASSERT_TRUE (back.load (path)) << back.getLastError ();
   expectSameSet (set, back);
   std::remove (path.c_str ());
-  EXPECT_FALSE (GraspEnvelopeSet::load (path, back, &why));
-  EXPECT_NE (why.find ("cannot read"), std::string::npos) << why;
+  EXPECT_FALSE (back.load (path));
+  EXPECT_NE (back.getLastError ().find ("cannot read"), std::string::npos) << back.getLastError ();
+  expectSameSet (set, back); // a failed load leaves the set as it was
   EXPECT_FALSE (set.save ("/nonexistent-directory/x.json"));
+  std::string error;
+  EXPECT_FALSE (set.save ("/nonexistent-directory/x.json", 2, true, &error));
+  EXPECT_NE (error.find ("cannot write"), std::string::npos) << error;
 }

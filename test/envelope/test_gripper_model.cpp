@@ -67,8 +67,7 @@ TEST (GripperModel, JsonRoundTripKeepsGeometryAndHash)
 {
   const pcl::GripperModel g = pcl::GripperModel::parallelJaw ();
   pcl::GripperModel back = pcl::GripperModel::velvetFingers ();
-  std::string why;
-  ASSERT_TRUE (pcl::GripperModel::fromJson (g.toJson (), back, &why)) << why;
+  ASSERT_TRUE (back.fromJson (g.toJson ())) << back.getLastError ();
   EXPECT_EQ (back.getName (), "parallel_jaw");
   EXPECT_EQ (back.parameterHash (), g.parameterHash ());
   EXPECT_EQ (back.signature (), g.signature ());
@@ -76,8 +75,13 @@ TEST (GripperModel, JsonRoundTripKeepsGeometryAndHash)
   const auto path = std::filesystem::temp_directory_path () / "pcl_ge_gripper_test.json";
   ASSERT_TRUE (g.save (path.string ()));
   pcl::GripperModel loaded;
-  ASSERT_TRUE (pcl::GripperModel::fromPresetOrFile (path.string (), loaded, &why)) << why;
+  ASSERT_TRUE (loaded.loadPresetOrFile (path.string ())) << loaded.getLastError ();
   EXPECT_EQ (loaded.parameterHash (), g.parameterHash ());
+  pcl::GripperModel direct;
+  ASSERT_TRUE (direct.load (path.string ())) << direct.getLastError ();
+  EXPECT_EQ (direct.parameterHash (), g.parameterHash ());
+  ASSERT_TRUE (direct.loadPresetOrFile ("velvet_fingers"));
+  EXPECT_EQ (direct.parameterHash (), pcl::GripperModel::velvetFingers ().parameterHash ());
   std::filesystem::remove (path);
 }
 
@@ -96,22 +100,26 @@ TEST (GripperModel, HashDiffersForOtherGeometry)
 
 TEST (GripperModel, RejectsBadJson)
 {
-  pcl::GripperModel g;
-  std::string why;
-  EXPECT_FALSE (pcl::GripperModel::fromJson ("{not json", g, &why));
+  pcl::GripperModel g = pcl::GripperModel::parallelJaw ();
+  const std::string& why = g.getLastError ();
+  EXPECT_FALSE (g.fromJson ("{not json"));
   EXPECT_NE (why.find ("parse"), std::string::npos) << why;
-  EXPECT_FALSE (pcl::GripperModel::fromJson ("{\"palm\": {}, \"finger\": {}}", g, &why));
+  EXPECT_FALSE (g.fromJson ("{\"palm\": {}, \"finger\": {}}"));
   EXPECT_NE (why.find ("palm.center"), std::string::npos) << why;
   {
     std::string text = pcl::GripperModel::velvetFingers ().toJson ();
     const auto pos = text.find ("\"length\": 0.11");
     ASSERT_NE (pos, std::string::npos) << text;
     text.replace (pos, 14, "\"length\": -0.1");
-    EXPECT_FALSE (pcl::GripperModel::fromJson (text, g, &why));
+    EXPECT_FALSE (g.fromJson (text));
     EXPECT_NE (why.find ("length"), std::string::npos) << why;
   }
-  EXPECT_FALSE (pcl::GripperModel::fromPresetOrFile ("/no/such/file.json", g, &why));
+  EXPECT_FALSE (g.loadPresetOrFile ("/no/such/file.json"));
   EXPECT_NE (why.find ("velvet_fingers"), std::string::npos) << why;
+  EXPECT_FALSE (g.load ("/no/such/file.json"));
+  EXPECT_NE (why.find ("cannot read"), std::string::npos) << why;
+  // Every failure left the gripper as it was.
+  EXPECT_EQ (g.parameterHash (), pcl::GripperModel::parallelJaw ().parameterHash ());
 }
 
 TEST (GripperModel, CoverIntervalsMatchDenseOpeningScan)

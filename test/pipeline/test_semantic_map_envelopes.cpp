@@ -364,10 +364,10 @@ TEST (MultiTSDFMap, GraspEnvelopeEstimationReadsTargetOthersAndBackground)
   est.setCollisionMap (collision_map);
   est.setMaxEnvelopes (3);
   std::vector<pcl::GraspEnvelope> envelopes;
-  ASSERT_TRUE (est.compute (envelopes)) << est.getReason ();
+  ASSERT_TRUE (est.compute (envelopes)) << est.getLastError ();
   EXPECT_GT (est.getTiming ().pass.target_cells, 0u);
   std::printf ("unknown palm-occupied: %zu envelopes, %zu valid samples of %zu (%s)\n", envelopes.size (),
-               est.getValidCount (), est.getSampleStates ().size (), est.getReason ().c_str ());
+               est.getValidCount (), est.getSampleStates ().size (), est.getNoEnvelopeReason ().c_str ());
   // The exact reference on the same occupancy (known cells as points at their centres, the
   // unknown ones occupied for the palm only is not expressible there: compare the pass with
   // unknown space free against the reference on the known cells).
@@ -390,8 +390,8 @@ TEST (MultiTSDFMap, GraspEnvelopeEstimationReadsTargetOthersAndBackground)
   known_only.setCollisionMap (collision_map);
   known_only.setUnknownPolicy (false, false);
   std::vector<pcl::GraspEnvelope> free_envelopes;
-  ASSERT_TRUE (known_only.compute (free_envelopes)) << known_only.getReason ();
-  ASSERT_FALSE (free_envelopes.empty ()) << known_only.getReason ();
+  ASSERT_TRUE (known_only.compute (free_envelopes)) << known_only.getLastError ();
+  ASSERT_FALSE (free_envelopes.empty ()) << known_only.getNoEnvelopeReason ();
   std::printf ("unknown free: %zu envelopes, Q %zu, %zu valid samples of %zu\n", free_envelopes.size (),
                free_envelopes[0].quality, known_only.getValidCount (), known_only.getSampleStates ().size ());
   std::vector<pcl::GraspSampleState> exact;
@@ -408,7 +408,7 @@ TEST (MultiTSDFMap, GraspEnvelopeEstimationReadsTargetOthersAndBackground)
   // Without a target the map has no target cells: the envelope estimation says so.
   map->clearTargetInstance ();
   std::vector<pcl::GraspEnvelope> none;
-  ASSERT_TRUE (known_only.compute (none)) << known_only.getReason ();
+  ASSERT_TRUE (known_only.compute (none)) << known_only.getLastError ();
   EXPECT_TRUE (none.empty ());
-  EXPECT_FALSE (known_only.getReason ().empty ());
+  EXPECT_FALSE (known_only.getNoEnvelopeReason ().empty ());
 }

@@ -23,7 +23,10 @@ struct CameraIntrinsics
   int width = 0;  ///< image width, pixels
   int height = 0; ///< image height, pixels
 
+  /** \brief All zero: not valid until set (isValid()). */
   CameraIntrinsics () = default;
+
+  /** \brief Intrinsics from focal lengths and principal point (pixels) and the image size. */
   CameraIntrinsics (float fx_, float fy_, float cx_, float cy_, int width_, int height_) :
     fx (fx_), fy (fy_), cx (cx_), cy (cy_), width (width_), height (height_)
   {
@@ -32,9 +35,10 @@ struct CameraIntrinsics
   /** \brief The PrimeSense / Kinect v1 / Asus Xtion default for 640 × 480 depth. */
   static CameraIntrinsics primeSenseDefault () { return {525.f, 525.f, 319.5f, 239.5f, 640, 480}; }
 
-  /** \brief True when focal lengths are positive and finite and the size is positive;
-   * otherwise false with the reason in \a why (if given). */
-  bool isValid (std::string* why = nullptr) const;
+  /** \brief True when the focal lengths are positive and finite, the principal point is
+   * finite and the image size is positive. A check: nothing is logged.
+   * \param[out] error receives what is wrong when not null */
+  bool isValid (std::string* error = nullptr) const;
 
   /** \brief True when the image size equals width × height. */
   bool matchesSize (int image_width, int image_height) const
@@ -68,15 +72,24 @@ struct CameraIntrinsics
 /** \brief Estimates pinhole intrinsics from an organized cloud in its camera frame by a
  * least-squares fit of u against x/z and v against y/z over the finite points.
  *
+ * A probe: callers use it on clouds that may not be organized, so a false result is an
+ * answer and nothing is logged (docs/architecture.md, "Errors").
+ *
+ * Precompiled for pcl::PointXYZ, pcl::PointXYZRGB, pcl::PointXYZRGBA, pcl::PointXYZRGBL and
+ * pcl::PointXYZL; other point types need PCL_NO_PRECOMPILE (or including
+ * impl/camera_intrinsics.hpp).
+ *
  * \param[in] cloud organized cloud (height > 1), camera optical frame (z forward), metres
- * \param[out] intrinsics the fit, with width and height of the cloud
- * \param[out] why reason for failure (unorganized, too few finite points, degenerate fit)
+ * \param[out] intrinsics the fit, with width and height of the cloud; unchanged on failure
+ * \param[out] error receives the reason for failure when not null (empty or unorganized
+ * cloud, fewer than 16 finite points with positive depth, degenerate fit, non-positive
+ * focal lengths)
  * \param[out] rms_residual_px RMS reprojection residual of the fit in pixels (if given)
  * \return true on success
  */
 template <typename PointT>
 bool estimateIntrinsicsFromOrganizedCloud (const pcl::PointCloud<PointT>& cloud, CameraIntrinsics& intrinsics,
-                                           std::string* why = nullptr, float* rms_residual_px = nullptr);
+                                           std::string* error = nullptr, float* rms_residual_px = nullptr);
 
 } // namespace pcl
 

@@ -53,6 +53,7 @@ cellKeyInRange (const Eigen::Vector3i& c)
  * power of two, and packed keys are very regular): the splitmix64 finalizer. */
 struct CellKeyHash
 {
+  /** \brief The hash of key \a k. */
   std::size_t operator() (std::uint64_t k) const noexcept
   {
     k ^= k >> 30;

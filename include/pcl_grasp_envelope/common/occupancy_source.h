@@ -12,7 +12,7 @@ namespace pcl
 {
 
 /** \brief What a cell of the scene holds, as the grasp envelope estimation sees it
- * (docs/architecture.md, collision rules). */
+ * (docs/architecture.md, "Collision rules"). */
 enum class CellLabel : std::uint8_t
 {
   FREE = 0,         ///< observed empty space
@@ -34,35 +34,42 @@ const char* cellLabelName (CellLabel label);
 struct OccupancyCell
 {
   Eigen::Vector3i index; ///< cell index in the map-aligned grid
-  CellLabel label;       ///< never Free
+  CellLabel label;       ///< never CellLabel::FREE
 };
 
 /** \brief Source of scene occupancy for the grasp envelope estimation.
  *
- * The open interface that TSDF volumes, multi-TSDF maps and plain point clouds implement
- *; GraspEnvelopeEstimation knows nothing else.
+ * The open interface that TSDF volumes, multi-TSDF maps and plain point clouds implement;
+ * GraspEnvelopeEstimation knows nothing else about the scene.
  * Implementations must be safe to query concurrently from several threads through a const
- * reference.
+ * reference; for that reason a failed query logs its message (reportError()) but keeps no
+ * last error, and the caller reports the failure to its own caller.
  */
 class OccupancySource
 {
 public:
-  using Ptr = std::shared_ptr<OccupancySource>;
-  using ConstPtr = std::shared_ptr<const OccupancySource>;
+  using Ptr = std::shared_ptr<OccupancySource>;            ///< shared pointer
+  using ConstPtr = std::shared_ptr<const OccupancySource>; ///< shared pointer to const
 
   virtual ~OccupancySource () = default;
 
-  /** \brief Appends to \a cells every non-free cell (occupied, and Unknown when
-   * \a include_unknown is true) of the map-aligned grid with cell size \a resolution
-   * whose centre lies inside \a region (map frame, metres). A cell is occupied when any
-   * observed surface lies in it; it is labelled with the highest-priority label found
-   * there (Target > OtherObject > Background). Order is unspecified; each cell appears once.
-   * \return false (with a PCL_ERROR naming the problem) when resolution ≤ 0 or the region
-   * is empty or not finite. */
+  /** \brief Appends to \a cells every non-free cell of the map-aligned grid with cell size
+   * \a resolution whose centre lies inside \a region.
+   *
+   * A cell is occupied when any observed surface lies in it; it is labelled with the
+   * highest-priority label found there (TARGET > OTHER_OBJECT > BACKGROUND). Order is
+   * unspecified; each cell appears once.
+   * \param[in] region query box, map frame, metres
+   * \param[in] resolution cell size, metres (the collision map's resolution)
+   * \param[in] include_unknown also list never-observed cells, as CellLabel::UNKNOWN
+   * \param[out] cells receives the cells (appended)
+   * \return false (logged through reportError()) when resolution ≤ 0 or the region is
+   * empty or not finite. */
   virtual bool getCells (const Eigen::AlignedBox3f& region, float resolution, bool include_unknown,
                          std::vector<OccupancyCell>& cells) const = 0;
 
-  /** \brief Label of the grid cell of size \a resolution that contains \a point_map. */
+  /** \brief Label of the grid cell of size \a resolution (metres) that contains
+   * \a point_map (map frame, metres). */
   virtual CellLabel labelAt (const Eigen::Vector3f& point_map, float resolution) const = 0;
 
   /** \brief Axis-aligned bounds (map frame) of everything the source knows about; empty

@@ -37,13 +37,20 @@ namespace pcl
  * circumradius plus the circumradius of any scene cell of size R whose centre lies in the bin,
  * in whatever orientation the primitive is placed.
  *
- * A map is immutable once built or loaded; many estimators may share one const map.
+ * A map is immutable once built or loaded; many estimators may share one const map (all
+ * const members are safe to call concurrently). The file format is docs/collision_map_format.md.
+ *
+ * \code
+ * pcl::CollisionMap map;
+ * if (!map.load ("cylinder_10mm.gecm", gripper, primitive, 0.01f))
+ *   std::cerr << map.getLastError () << "\n"; // missing, corrupted, or built for another setup
+ * \endcode
  */
 class CollisionMap
 {
 public:
-  using Ptr = std::shared_ptr<CollisionMap>;
-  using ConstPtr = std::shared_ptr<const CollisionMap>;
+  using Ptr = std::shared_ptr<CollisionMap>;            ///< shared pointer
+  using ConstPtr = std::shared_ptr<const CollisionMap>; ///< shared pointer to const
 
   /** \brief Consecutive steps [s_end − length + 1, s_end] of one posture in one key. */
   struct PalmRun
@@ -57,19 +64,20 @@ public:
    * getOpeningLo/Hi()[data + i] for the sample j = t − s_end + i (ascending j). */
   struct FingerRun
   {
-    std::uint16_t posture;
-    std::uint16_t s_end;
-    std::uint16_t length;
-    std::uint16_t reserved;
-    std::uint32_t data;
+    std::uint16_t posture;  ///< slice posture i·n2 + k
+    std::uint16_t s_end;    ///< last angular step of the run
+    std::uint16_t length;   ///< number of steps (≥ 1)
+    std::uint16_t reserved; ///< 0 (padding, written to files)
+    std::uint32_t data;     ///< index of the run's first step in getOpeningLo() / getOpeningHi()
   };
 
   /** \brief Quantization levels of openings: level 255 is q_open. */
   static constexpr int kOpeningLevels = 255;
 
+  /** \brief An empty map: build it with CollisionMapPrecompute or load() it. */
   CollisionMap () = default;
 
-  /** \brief True once built by CollisionMapPrecompute or loaded. */
+  /** \brief False once built by CollisionMapPrecompute or loaded. */
   bool empty () const { return key_count_ == 0; }
 
   /** \brief Cell size R of the polar grid and of the scene cells it expects, metres. */
@@ -90,13 +98,22 @@ public:
   /** \brief Height range [z0, z1] of the reach cylinder (primitive frame), metres. */
   Eigen::Vector2f getReachHeights () const { return {z0_, z0_ + height_count_ * resolution_}; }
 
-  /** \brief True when the map was built for this gripper geometry, primitive grid and
-   * resolution; otherwise false, with the mismatch named in \a why. */
+  /** \brief True when the map was built for this gripper geometry (GripperModel::parameterHash(),
+   * the name does not count), primitive grid (GraspEnvelopePrimitive::sameGrid(), the pose does
+   * not count) and resolution (equal within 10⁻⁶ relative). A check: nothing is logged.
+   * \param[in] gripper the gripper the caller will use
+   * \param[in] primitive the primitive grid the caller will use
+   * \param[in] resolution the cell size the caller expects, metres
+   * \param[out] error receives the mismatch when not null (it names "gripper", "primitive" or
+   * "resolution" and both values) */
   bool isCompatible (const GripperModel& gripper, const GraspEnvelopePrimitive& primitive, float resolution,
-                     std::string* why = nullptr) const;
+                     std::string* error = nullptr) const;
 
-  /** \brief Key of the polar bin holding \a p (primitive frame) and its angular step \a t;
-   * false when p lies outside the reach cylinder. */
+  /** \brief Polar bin of a point, for the collision pass.
+   * \param[in] p the point, primitive frame, metres
+   * \param[out] key the bin's key (ring, height, residue), < getKeyCount()
+   * \param[out] t the angular step of the bin
+   * \return false when \a p lies outside the reach cylinder */
   bool lookup (const Eigen::Vector3f& p, std::uint32_t& key, int& t) const
   {
     const float rho = std::sqrt (p.x () * p.x () + p.y () * p.y ());
@@ -157,24 +174,40 @@ public:
   /** \brief Bytes held in memory by the tables. */
   std::size_t getMemoryBytes () const;
 
-  /** \brief Writes the binary file (magic, version, parameters, tables, CRC-32); false with a
-   * PCL_ERROR when it cannot be written. */
-  bool save (const std::string& path) const;
+  /** \brief Writes the binary file of docs/collision_map_format.md (magic, version, JSON
+   * header, tables, CRC-32).
+   * \param[in] path the file to write
+   * \param[out] error receives the reason when not null (a const operation keeps no last
+   * error, so that a shared map stays safe to use concurrently)
+   * \return false, logged, when the map is empty or the file cannot be written */
+  bool save (const std::string& path, std::string* error = nullptr) const;
 
-  /** \brief Reads a file written by save(). Rejects, with the reason in \a why, a file that is
-   * missing, not a collision map (magic), of another version, truncated (shorter than its
-   * header declares) or corrupted (CRC mismatch or inconsistent tables). */
-  static bool load (const std::string& path, CollisionMap& map, std::string* why = nullptr);
+  /** \brief Replaces this map by the file \a path written by save(). False, logged and in
+   * getLastError(), for a file that is missing, not a collision map (magic), of another
+   * format version, truncated (shorter than its header declares) or corrupted (CRC mismatch,
+   * bytes beyond the declared end or inconsistent tables); the map is unchanged then. */
+  bool load (const std::string& path);
 
-  /** \brief load() followed by isCompatible(). */
-  static bool load (const std::string& path, const GripperModel& gripper,
-                    const GraspEnvelopePrimitive& primitive, float resolution, CollisionMap& map,
-                    std::string* why = nullptr);
+  /** \brief load() that also requires the file to be compatible (isCompatible()) with the
+   * caller's setup; on a mismatch it fails like a bad file, naming the mismatch, and the map
+   * is unchanged.
+   * \param[in] path the file to read
+   * \param[in] gripper the gripper the map must have been built for
+   * \param[in] primitive the primitive grid the map must have been built for
+   * \param[in] resolution the cell size the map must have, metres */
+  bool load (const std::string& path, const GripperModel& gripper, const GraspEnvelopePrimitive& primitive,
+             float resolution);
+
+  /** \brief Why the last load() failed; empty after a success. */
+  const std::string& getLastError () const { return last_error_; }
 
 private:
   friend class CollisionMapPrecompute;
 
   void finalizeLookup ();
+
+  // Reads and validates the file into the fresh map m without logging; false with the reason.
+  static bool readMap (const std::string& path, CollisionMap& m, std::string& message);
 
   GripperModel gripper_;
   GraspEnvelopePrimitive primitive_;
@@ -200,6 +233,7 @@ private:
   float inv_step_ = 0.f;
   float two_pi_ = 6.28318530717958647692f;
   float inv_two_pi_ = 1.f / 6.28318530717958647692f;
+  std::string last_error_;
 };
 
 /** \brief Builds a CollisionMap (paper Sec. III-B): rasterizes the palm and finger footprints
@@ -212,30 +246,43 @@ private:
  * pre.setResolution (0.01f);
  * pcl::CollisionMap map;
  * if (pre.compute (map)) map.save ("cylinder_10mm.gecm");
+ * else std::cerr << pre.getLastError () << "\n";
  * \endcode
+ *
+ * Single-threaded; the velvet_fingers cylinder at 10 mm takes seconds, at 5 mm about ten
+ * times longer, so programs cache maps on disk (pcl_ge_precompute, the pipeline's cache).
  */
 class CollisionMapPrecompute
 {
 public:
+  /** \brief Progress report: \a done of \a total slice postures rasterized. */
   using ProgressCallback = std::function<void (int done, int total)>;
 
+  /** \brief The gripper (default velvet_fingers). */
   void setGripper (const GripperModel& gripper) { gripper_ = gripper; }
+  /** \brief The primitive grid (default: the cylinder of GraspEnvelopePrimitive()); its pose
+   * is ignored, the map lives in the primitive frame. */
   void setPrimitive (const GraspEnvelopePrimitive& primitive) { primitive_ = primitive; }
-  /** \brief Cell size R, metres (> 0). */
+  /** \brief Cell size R, metres (> 0; default 0.01). */
   void setResolution (float resolution) { resolution_ = resolution; }
   /** \brief Called after each slice posture with (done, total). */
   void setProgressCallback (const ProgressCallback& cb) { progress_ = cb; }
 
-  /** \brief Builds the map; false with a PCL_ERROR naming the problem (invalid gripper,
-   * resolution ≤ 0 or not finite, a primitive whose angular axis does not wrap the full circle,
-   * a grid too large for the 16-bit tables, or a map that would exceed 2³² entries). */
-  bool compute (CollisionMap& map) const;
+  /** \brief Builds the map into \a map; false, logged and in getLastError(), naming the
+   * problem (invalid gripper, resolution ≤ 0 or not finite, a primitive whose angular axis
+   * does not wrap the full circle, a grid too large for the 16-bit tables, or a map that
+   * would exceed 2³² entries); \a map is unchanged then. */
+  bool compute (CollisionMap& map);
+
+  /** \brief Why the last compute() failed; empty after a success. */
+  const std::string& getLastError () const { return last_error_; }
 
 private:
   GripperModel gripper_;
   GraspEnvelopePrimitive primitive_;
   float resolution_ = 0.01f;
   ProgressCallback progress_;
+  std::string last_error_;
 };
 
 } // namespace pcl

@@ -33,17 +33,18 @@ namespace pcl
  */
 struct CartesianConstraint
 {
+  /** \brief The kind of inequality (see the struct description). */
   enum class Type
   {
-    PLANE,
-    DISTANCE_TO_AXIS,
-    DISTANCE_TO_POINT,
-    POLAR_ANGLE,
-    ANGULAR_SECTOR,
-    APPROACH_CONE
+    PLANE,             ///< normal · p ≤ offset
+    DISTANCE_TO_AXIS,  ///< distance of p to a line in [lower, upper]
+    DISTANCE_TO_POINT, ///< distance of p to a point in [lower, upper]
+    POLAR_ANGLE,       ///< angle of p − point to an axis in [lower, upper]
+    ANGULAR_SECTOR,    ///< angle of p about an axis in a sector wider than π
+    APPROACH_CONE      ///< angle of the gripper's z axis to a direction ≤ upper
   };
 
-  Type type = Type::PLANE;
+  Type type = Type::PLANE;                               ///< the kind of inequality
   Eigen::Vector3f point = Eigen::Vector3f::Zero ();      ///< axis point / centre (map frame)
   Eigen::Vector3f direction = Eigen::Vector3f::UnitZ (); ///< plane normal / axis / cone axis (unit)
   Eigen::Vector3f reference
@@ -74,10 +75,10 @@ struct CartesianConstraint
  * sample's own opening interval (rad). */
 struct GraspEnvelopeMember
 {
-  GraspEnvelopePrimitive::Index index{{0, 0, 0}};
-  Eigen::Isometry3f pose = Eigen::Isometry3f::Identity ();
-  float q_min = 0.f;
-  float q_max = 0.f;
+  GraspEnvelopePrimitive::Index index{{0, 0, 0}};          ///< grid index (i, j, k)
+  Eigen::Isometry3f pose = Eigen::Isometry3f::Identity (); ///< gripper pose, map frame
+  float q_min = 0.f;                                       ///< the sample's smallest valid opening, rad
+  float q_max = 0.f;                                       ///< the sample's largest valid opening, rad
 };
 
 /** \brief A grasp envelope (paper Sec. III-D, Eq. 1): a box of the primitive's sample grid in
@@ -91,18 +92,18 @@ struct GraspEnvelopeMember
  */
 struct GraspEnvelope
 {
-  using Ptr = std::shared_ptr<GraspEnvelope>;
-  using ConstPtr = std::shared_ptr<const GraspEnvelope>;
+  using Ptr = std::shared_ptr<GraspEnvelope>;            ///< shared pointer
+  using ConstPtr = std::shared_ptr<const GraspEnvelope>; ///< shared pointer to const
 
   int rank = 0;                                           ///< 0 for the best envelope
   GraspEnvelopePrimitive primitive;                       ///< grid and pose (map frame) it lives in
   IndexBox index_box;                                     ///< cells of the grid
   std::array<std::array<float, 2>, 3> parameter_bounds{}; ///< per grid axis [lower, upper], m / rad
-  float q_min = 0.f;                                      ///< common opening interval, rad
-  float q_max = 0.f;
-  std::size_t quality = 0;                      ///< valid samples inside (Q)
-  std::vector<GraspEnvelopeMember> samples;     ///< the member samples
-  std::vector<CartesianConstraint> constraints; ///< typed constraints, map frame
+  float q_min = 0.f;                                      ///< common opening interval: lower end, rad
+  float q_max = 0.f;                                      ///< common opening interval: upper end, rad
+  std::size_t quality = 0;                                ///< valid samples inside (Q)
+  std::vector<GraspEnvelopeMember> samples;               ///< the member samples
+  std::vector<CartesianConstraint> constraints;           ///< typed constraints, map frame
 
   /** \brief Builds the envelope of \a box of \a primitive (posed in the map frame): parameter
    * bounds, constraints and, from \a states (one per sample, linear-index order), the

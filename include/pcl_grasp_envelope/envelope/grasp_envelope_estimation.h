@@ -36,17 +36,26 @@ struct CollisionPassStats
 
 /** \brief The collision pass of paper Sec. III-C on flagged cells (map-aligned grid of the
  * map's resolution): palm hits, finger opening bounds and contact per sample, into \a states
- * (one per sample of the map's primitive, linear-index order). Unknown cells count as
- * occupied for the palm / fingers when the respective flag is set. Target cells are applied
- * first; runs of slice postures left without any sample that has contact and no palm hit are
- * then skipped, so the q bounds of such (invalid) samples may be partial. Valid samples get
- * the full state. */
+ * (one per sample of the map's primitive, linear-index order).
+ *
+ * Unknown cells count as occupied for the palm / fingers when the respective flag is set.
+ * Target cells are applied first; runs of slice postures left without any sample that has
+ * contact and no palm hit are then skipped, so the q bounds of such (invalid) samples may be
+ * partial. Valid samples get the full state.
+ * \param[in] map the collision map
+ * \param[in] primitive_in_map pose of the primitive in the map frame
+ * \param[in] cells the scene cells (map-aligned grid of the map's resolution)
+ * \param[in] palm_unknown_occupied unknown cells hit the palm
+ * \param[in] fingers_unknown_occupied unknown cells stop the fingers
+ * \param[out] states one state per sample
+ * \param[out] stats counters of the pass (if given) */
 void collisionPass (const CollisionMap& map, const Eigen::Isometry3f& primitive_in_map,
                     const std::vector<FlaggedCell>& cells, bool palm_unknown_occupied,
                     bool fingers_unknown_occupied, std::vector<GraspSampleState>& states,
                     CollisionPassStats* stats = nullptr);
 
-/** \brief Axis-aligned box (map frame) around the map's reach cylinder placed at \a pose. */
+/** \brief Axis-aligned box (map frame) around the map's reach cylinder placed at
+ * \a primitive_in_map. */
 Eigen::AlignedBox3f reachRegion (const CollisionMap& map, const Eigen::Isometry3f& primitive_in_map);
 
 } // namespace detail
@@ -63,24 +72,47 @@ Eigen::AlignedBox3f reachRegion (const CollisionMap& map, const Eigen::Isometry3
  * - setCollisionMap() (built for the same gripper, grid and resolution) and optionally
  *   setGripper() (checked against the map; default: the map's gripper).
  *
- * Collision rules (docs/architecture.md): a scene cell in a palm footprint invalidates the sample; a
- * target cell under a finger swept at [a, b] raises q_min to b and records contact; any other
- * occupied cell under a finger lowers q_max to a; a sample is valid when q_min < q_max and it
- * has contact. A point-cloud cell holding both target and other points applies both rules.
- * Unknown space is occupied for the palm and free for the fingers by default
- * (setUnknownPolicy). Optionally, only samples whose approach axis lies in a cone around a
- * direction are kept (Sec. IV-B, setApproachCone).
+ * Collision rules (docs/architecture.md, "Collision rules"): a scene cell in a palm footprint
+ * invalidates the sample; a target cell under a finger swept at [a, b] raises q_min to b and
+ * records contact; any other occupied cell under a finger lowers q_max to a; a sample is valid
+ * when q_min < q_max and it has contact. A point-cloud cell holding both target and other
+ * points applies both rules. Unknown space is occupied for the palm and free for the fingers
+ * by default (setUnknownPolicy). Optionally, only samples whose approach axis lies in a cone
+ * around a direction are kept (Sec. IV-B, setApproachCone).
+ *
+ * Results and errors (docs/architecture.md, "Errors"): compute() returns false only for bad
+ * input, with the message in getLastError(). An empty result is a success: compute() returns
+ * true with no envelope, and getNoEnvelopeReason() says why (no occupied cell in reach, no
+ * target cell in reach, no finger touches the target, every touching sample collides, no
+ * valid sample in the approach cone, ...).
+ *
+ * \code
+ * pcl::GraspEnvelopeEstimation<pcl::PointXYZL> estimation;
+ * estimation.setInputCloud (scene);          // map frame
+ * estimation.setTargetLabel (3);
+ * estimation.setPrimitive (primitive);       // grid and pose in the map frame
+ * estimation.setCollisionMap (map);          // shared, read only
+ * std::vector<pcl::GraspEnvelope> envelopes;
+ * if (!estimation.compute (envelopes))
+ *   std::cerr << estimation.getLastError () << "\n";
+ * else if (envelopes.empty ())
+ *   std::cout << "no envelope: " << estimation.getNoEnvelopeReason () << "\n";
+ * \endcode
  *
  * compute() is single-threaded; estimators are independent objects that may share one const
  * CollisionMap and run concurrently.
+ *
+ * Precompiled for pcl::PointXYZ, pcl::PointXYZRGB, pcl::PointXYZRGBA, pcl::PointXYZRGBL and
+ * pcl::PointXYZL (target labels need a type with a label field); other point types need
+ * PCL_NO_PRECOMPILE.
  */
 template <typename PointT> class GraspEnvelopeEstimation
 {
 public:
-  using Ptr = std::shared_ptr<GraspEnvelopeEstimation<PointT>>;
-  using ConstPtr = std::shared_ptr<const GraspEnvelopeEstimation<PointT>>;
-  using PointCloud = pcl::PointCloud<PointT>;
-  using PointCloudConstPtr = typename PointCloud::ConstPtr;
+  using Ptr = std::shared_ptr<GraspEnvelopeEstimation<PointT>>;            ///< shared pointer
+  using ConstPtr = std::shared_ptr<const GraspEnvelopeEstimation<PointT>>; ///< shared pointer to const
+  using PointCloud = pcl::PointCloud<PointT>;                              ///< the scene cloud type
+  using PointCloudConstPtr = typename PointCloud::ConstPtr;                ///< shared scene cloud
 
   /** \brief Timings of the last compute(), milliseconds, and counters. */
   struct Timing
@@ -89,10 +121,11 @@ public:
     double cells_ms = 0.0;        ///< fetching the cells in reach from the source
     double collision_ms = 0.0;    ///< the collision pass
     double box_search_ms = 0.0;   ///< maximum-volume boxes and envelope building
-    double total_ms = 0.0;
-    grasp_envelope::detail::CollisionPassStats pass;
+    double total_ms = 0.0;        ///< the whole compute()
+    grasp_envelope::detail::CollisionPassStats pass; ///< counters of the collision pass
   };
 
+  /** \brief An estimator without scene, primitive or map. */
   GraspEnvelopeEstimation () = default;
 
   /** \brief The scene cloud, map frame (NaN / Inf points are skipped). */
@@ -111,7 +144,8 @@ public:
     cloud_dirty_ = true;
   }
 
-  /** \brief Target points: label / \a divisor == \a label (point types with a label field). */
+  /** \brief Target points: those whose label field / \a divisor equals \a label (point
+   * types with a label field; divisor 10 for the mOSD scheme where label / 10 is the object). */
   void setTargetLabel (std::uint32_t label, std::uint32_t divisor = 1)
   {
     target_label_ = label;
@@ -132,9 +166,11 @@ public:
   }
 
   /** \brief Pose of the primitive in the map frame (origin at the object centre, z along its
-   * axis). False with a PCL_ERROR when it is not a rigid transform. */
+   * axis). False, logged and in getLastError(), when it is not a rigid transform; the previous
+   * pose stays then. */
   bool setPrimitivePose (const Eigen::Isometry3f& pose);
 
+  /** \brief The primitive (grid and pose, map frame). */
   const GraspEnvelopePrimitive& getPrimitive () const { return primitive_; }
 
   /** \brief The precomputed collision map (shared, read only). */
@@ -164,34 +200,49 @@ public:
     use_cone_ = true;
   }
 
+  /** \brief Keep samples of every approach direction again (no cone). */
   void clearApproachCone () { use_cone_ = false; }
 
   /** \brief At most this many disjoint envelopes (default 1). */
   void setMaxEnvelopes (std::size_t n) { max_envelopes_ = n; }
 
-  /** \brief Runs the collision pass and the box search. Returns false (with a PCL_ERROR and
-   * the reason in getReason()) on bad input: no map, a map for another gripper / grid, no
-   * scene, target indices out of range, a target label on a type without labels, a
-   * non-rigid pose, a bad cone. An empty scene or a target that no sample touches is not an
-   * error: true with \a envelopes empty and the reason in getReason(). */
+  /** \brief Runs the collision pass and the box search.
+   * \param[out] envelopes ranked 0, 1, … (at most setMaxEnvelopes()), disjoint
+   * \return false, logged and in getLastError(), on bad input: no map, a map for another
+   * gripper / grid, no scene, no target, target indices out of range, a target label on a
+   * type without labels, a non-rigid pose, a bad cone, an occupancy source that rejects the
+   * query. An empty scene or a target that no sample touches is not an error: true with
+   * \a envelopes empty and the explanation in getNoEnvelopeReason(). */
   bool compute (std::vector<GraspEnvelope>& envelopes);
 
-  /** \brief Collision pass only: one state per sample (linear-index order). Same errors. */
+  /** \brief Collision pass only: one state per sample (linear-index order), no cone filter
+   * and no box search. Same errors as compute(). */
   bool computeSampleStates (std::vector<GraspSampleState>& states);
 
   /** \brief Sample states of the last compute (before the cone filter). */
   const std::vector<GraspSampleState>& getSampleStates () const { return states_; }
 
-  /** \brief Why the last compute() gave no (or fewer) envelopes, or what went wrong. */
-  const std::string& getReason () const { return reason_; }
+  /** \brief What went wrong in the last failed call (compute(), computeSampleStates(),
+   * setPrimitivePose()); empty after a success. */
+  const std::string& getLastError () const { return last_error_; }
 
+  /** \brief Why the last successful compute() found no envelope, in words for a user (e.g.
+   * "no target cell lies within the primitive's reach", or the per-cause counts of
+   * GraspEnvelopeFitting::getShortfallReason()); empty when it found at least one envelope or
+   * when it failed (then see getLastError()). Part of the result, not an error. */
+  const std::string& getNoEnvelopeReason () const { return no_envelope_reason_; }
+
+  /** \brief Timings and counters of the last compute(). */
   const Timing& getTiming () const { return timing_; }
 
   /** \brief Number of valid samples (after the cone filter) in the last compute(). */
   std::size_t getValidCount () const { return valid_count_; }
 
 private:
-  bool fail (const std::string& why);
+  bool fail (const std::string& message);
+
+  // The collision pass of compute() and computeSampleStates(); errors name caller_.
+  bool passStates (std::vector<GraspSampleState>& states);
 
   bool gatherCells (std::vector<grasp_envelope::detail::FlaggedCell>& cells);
 
@@ -218,7 +269,9 @@ private:
   std::size_t max_envelopes_ = 1;
   std::vector<grasp_envelope::detail::FlaggedCell> cells_;
   std::vector<GraspSampleState> states_;
-  std::string reason_;
+  std::string last_error_;
+  std::string no_envelope_reason_;
+  const char* caller_ = "pcl::GraspEnvelopeEstimation::compute";
   Timing timing_;
   std::size_t valid_count_ = 0;
 };

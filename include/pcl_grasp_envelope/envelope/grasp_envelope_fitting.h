@@ -23,10 +23,10 @@ namespace pcl
  * members, tried in order of decreasing member count and pruned once the count cannot beat
  * the best sub-box), the maximum box of members valid at q* is found; the largest wins
  * (ties by IndexBox::rankedBefore in the box's own coordinates). This is exact within the
- * box (grasp_envelope::reference::shrinkToCommonOpeningExhaustive checks it). Cells cut away by the shrinking
- * stay available to the next ranks; cells of accepted envelopes do not (the envelopes are disjoint). Ranks
- * are in the order found; each next envelope is the best of the remaining valid samples, so qualities are
- * non-increasing unless a box had to be shrunk.
+ * box (grasp_envelope::reference::shrinkToCommonOpeningExhaustive checks it). Cells cut away
+ * by the shrinking stay available to the next ranks; cells of accepted envelopes do not (the
+ * envelopes are disjoint). Ranks are in the order found; each next envelope is the best of the
+ * remaining valid samples, so qualities are non-increasing unless a box had to be shrunk.
  *
  * Usage:
  * \code
@@ -35,21 +35,25 @@ namespace pcl
  * fitting.setSampleStates (states);       // one GraspSampleState per sample
  * fitting.setMaxEnvelopes (5);
  * std::vector<pcl::GraspEnvelope> envelopes;
- * if (!fitting.compute (envelopes)) ...;  // false only for bad input (PCL_ERROR)
- * if (envelopes.empty ()) std::cout << fitting.getReason ();
+ * if (!fitting.compute (envelopes))       // false only for bad input
+ *   std::cerr << fitting.getLastError ();
+ * else if (envelopes.size () < 5)         // fewer than asked: not an error
+ *   std::cout << fitting.getShortfallReason ();
  * \endcode
  */
 class GraspEnvelopeFitting
 {
 public:
-  using Ptr = std::shared_ptr<GraspEnvelopeFitting>;
-  using ConstPtr = std::shared_ptr<const GraspEnvelopeFitting>;
+  using Ptr = std::shared_ptr<GraspEnvelopeFitting>;            ///< shared pointer
+  using ConstPtr = std::shared_ptr<const GraspEnvelopeFitting>; ///< shared pointer to const
 
+  /** \brief A fitting without primitive or states; at most 1 envelope. */
   GraspEnvelopeFitting () = default;
 
   /** \brief The primitive (grid and pose in the map frame) the states belong to. */
   void setPrimitive (const GraspEnvelopePrimitive& primitive) { primitive_ = primitive; }
 
+  /** \brief The primitive the states belong to. */
   const GraspEnvelopePrimitive& getPrimitive () const { return primitive_; }
 
   /** \brief One state per sample of the primitive, in linear-index order (copied). */
@@ -69,10 +73,13 @@ public:
   /** \brief At most this many envelopes (default 1). */
   void setMaxEnvelopes (std::size_t n) { max_envelopes_ = n; }
 
+  /** \brief The largest number of envelopes compute() returns. */
   std::size_t getMaxEnvelopes () const { return max_envelopes_; }
 
-  /** \brief Envelopes ranked 0, 1, …; empty with getReason() when no sample is valid. Returns
-   * false (PCL_ERROR, \a envelopes empty) when the states do not match the primitive. */
+  /** \brief Envelopes ranked 0, 1, …, disjoint; fewer than asked (none when no sample is
+   * valid) with getShortfallReason() saying why.
+   * \return false, logged and in getLastError() (\a envelopes empty), when the states do not
+   * match the primitive */
   bool compute (std::vector<GraspEnvelope>& envelopes);
 
   /** \brief The largest sub-box of \a box (whose cells must all be valid) whose members share
@@ -82,8 +89,15 @@ public:
   static IndexBox shrinkToCommonOpening (const GraspEnvelopePrimitive& primitive,
                                          const std::vector<GraspSampleState>& states, const IndexBox& box);
 
-  /** \brief Why the last compute() returned fewer envelopes than asked (empty otherwise). */
-  const std::string& getReason () const { return reason_; }
+  /** \brief What went wrong in the last failed compute(); empty after a success. */
+  const std::string& getLastError () const { return last_error_; }
+
+  /** \brief Why the last successful compute() returned fewer envelopes than
+   * setMaxEnvelopes() asked for: no valid sample (with the counts per cause: palm collision,
+   * no target contact, q_min ≥ q_max), the valid samples ran out after n envelopes, or none
+   * was requested. Empty when it returned as many as asked, or when it failed. Part of the
+   * result, not an error. */
+  const std::string& getShortfallReason () const { return shortfall_reason_; }
 
   /** \brief Number of valid samples in the last compute(). */
   std::size_t getValidCount () const { return valid_count_; }
@@ -93,7 +107,8 @@ private:
   std::vector<GraspSampleState> states_;
   std::shared_ptr<const std::vector<GraspSampleState>> shared_states_;
   std::size_t max_envelopes_ = 1;
-  std::string reason_;
+  std::string last_error_;
+  std::string shortfall_reason_;
   std::size_t valid_count_ = 0;
 };
 

@@ -27,7 +27,10 @@ struct GraspEnvelopeAxis
   int samples = 0;   ///< number of samples n ≥ 1
   bool wrap = false; ///< the axis is periodic: index n − 1 neighbours index 0
 
+  /** \brief An unnamed axis without samples (not valid). */
   GraspEnvelopeAxis () = default;
+
+  /** \brief An axis from its fields (see the members); check it with isValid(). */
   GraspEnvelopeAxis (std::string name_, float min_, float max_, int samples_, bool wrap_) :
     name (std::move (name_)), min (min_), max (max_), samples (samples_), wrap (wrap_)
   {
@@ -48,21 +51,24 @@ struct GraspEnvelopeAxis
    * modulo the period (max − min) on a wrap axis. Ties go to the lower index. */
   int nearestIndex (float v) const;
 
-  /** \brief True when \a v lies in the axis' closed sample range [min, max] (plain axis) or
-   * always (wrap axis). */
+  /** \brief True when \a v lies in the axis' closed sample range [min, max] grown by
+   * \a tolerance (plain axis), or always (wrap axis). */
   bool covers (float v, float tolerance = 0.f) const
   {
     return wrap || (v >= min - tolerance && v <= max + tolerance);
   }
 
   /** \brief True when the axis is usable: samples ≥ 1, min and max finite, min ≤ max (min < max
-   * on a wrap axis); otherwise false with the reason in \a why (if given). */
-  bool isValid (std::string* why = nullptr) const;
+   * on a wrap axis). A check: nothing is logged.
+   * \param[out] error receives what is wrong when not null */
+  bool isValid (std::string* error = nullptr) const;
 
+  /** \brief Same name, range, sample count and wrap flag (exact float comparison). */
   bool operator== (const GraspEnvelopeAxis& o) const
   {
     return name == o.name && min == o.min && max == o.max && samples == o.samples && wrap == o.wrap;
   }
+  /** \brief Not operator==. */
   bool operator!= (const GraspEnvelopeAxis& o) const { return !(*this == o); }
 };
 
@@ -78,8 +84,8 @@ struct GraspEnvelopeAxis
  * primitives axis 1 is the angular axis of rotational symmetry and the default grid is
  * 15 × 100 × 7 = 10 500 samples. Parameter vectors (Eigen::Vector3f) are in grid-axis order.
  *
- * Sample poses (docs/architecture.md "Conventions"), gripper frame in the primitive frame: gripper z is
- * the approach axis, y the closing axis, x = y × z.
+ * Sample poses (docs/architecture.md, "Conventions"), gripper frame in the primitive frame:
+ * gripper z is the approach axis, y the closing axis, x = y × z.
  * - cylinder (d, α, h): r̂ = (cos α, sin α, 0), position d·r̂ + (0, 0, h), z = −r̂,
  *   y = (−sin α, cos α, 0), hence x = (0, 0, 1);
  * - sphere (r, φ, θ): n̂ = (sin θ cos φ, sin θ sin φ, cos θ), position r·n̂, z = −n̂,
@@ -98,8 +104,8 @@ struct GraspEnvelopeAxis
 class GraspEnvelopePrimitive
 {
 public:
-  using Ptr = std::shared_ptr<GraspEnvelopePrimitive>;
-  using ConstPtr = std::shared_ptr<const GraspEnvelopePrimitive>;
+  using Ptr = std::shared_ptr<GraspEnvelopePrimitive>;            ///< shared pointer
+  using ConstPtr = std::shared_ptr<const GraspEnvelopePrimitive>; ///< shared pointer to const
 
   /** \brief Grid index (i, j, k) along axes 0, 1, 2. */
   using Index = std::array<int, 3>;
@@ -124,6 +130,7 @@ public:
                                         float theta_max = static_cast<float> (M_PI / 2.0),
                                         int theta_samples = 7);
 
+  /** \brief Cylinder or sphere. */
   PrimitiveShape getType () const { return type_; }
 
   /** \brief "cylinder" or "sphere". */
@@ -141,6 +148,7 @@ public:
   /** \brief Grid axis \a dim (0, 1 or 2; throws pcl::BadArgumentException otherwise). */
   const GraspEnvelopeAxis& getAxis (int dim) const;
 
+  /** \brief The three grid axes, in index order. */
   const std::array<GraspEnvelopeAxis, 3>& getAxes () const { return axes_; }
 
   /** \brief Samples per axis, e.g. {15, 100, 7}. */
@@ -193,12 +201,13 @@ public:
   /** \brief Continuous parameters (grid-axis order) of a gripper pose given in the primitive
    * frame: the position determines d / r, h / θ and the angle; where the position lies within
    * 0.1 mm of the primitive's z axis (angle undefined) the angle is taken from the gripper's
-   * y axis. The
-   * angle is reduced into [min, min + 2π) of the angular axis. \a orientation_error (if
-   * given) receives the rotation angle (rad) between the pose and the primitive's pose at
-   * those parameters: 0 for a posture of the primitive's family.
-   * Returns false when the position is at the centre / on the axis such that no parameters
-   * exist (d or r below 1e-9 m). */
+   * y axis. The angle is reduced into [min, min + 2π) of the angular axis.
+   * \param[in] gripper_in_primitive the gripper pose, primitive frame
+   * \param[out] p the parameters, grid-axis order (metres, radians)
+   * \param[out] orientation_error if given, the rotation angle (rad) between the pose and the
+   * primitive's pose at those parameters: 0 for a posture of the primitive's family
+   * \return false when the position is at the centre / on the axis such that no parameters
+   * exist (d or r below 1e-9 m) */
   bool parametersOfPose (const Eigen::Isometry3f& gripper_in_primitive, Eigen::Vector3f& p,
                          float* orientation_error = nullptr) const;
 
@@ -233,9 +242,12 @@ public:
     return type_ == other.type_ && axes_ == other.axes_;
   }
 
-  /** \brief The checks of setAxis without throwing: false with the reason in \a why (if
-   * given). The name must be axisName(type, dim) here (no filling in). */
-  bool isValidAxis (int dim, const GraspEnvelopeAxis& axis, std::string* why = nullptr) const;
+  /** \brief The checks of setAxis() without throwing; nothing is logged. The name must be
+   * axisName(type, dim) here (no filling in).
+   * \param[in] dim the grid axis, 0, 1 or 2
+   * \param[in] axis the candidate
+   * \param[out] error receives what is wrong when not null */
+  bool isValidAxis (int dim, const GraspEnvelopeAxis& axis, std::string* error = nullptr) const;
 
 private:
   PrimitiveShape type_;

@@ -19,8 +19,8 @@ namespace reference
 {
 
 /** \brief Exact per-sample check of the gripper solids against scene points, independent of
- * the collision map (the reference of GraspEnvelopeEstimation's collision pass, docs/architecture.md
- * collision rules).
+ * the collision map (the reference of GraspEnvelopeEstimation's collision pass,
+ * docs/architecture.md, "Collision rules").
  *
  * For every sample of \a primitive (posed in the map frame) and every finite point (map
  * frame): a point inside the palm box sets palm_collision; a target point (\a is_target[i]
@@ -39,10 +39,10 @@ void sampleStatesExhaustive (const GraspEnvelopePrimitive& primitive, const Grip
 /** \brief Comparison of a fast pass against the reference. */
 struct SampleStateComparison
 {
-  std::size_t samples = 0;
-  std::size_t fast_valid = 0;      ///< valid in the fast pass
-  std::size_t reference_valid = 0; ///< valid in the reference
-  std::size_t both_valid = 0;
+  std::size_t samples = 0;          ///< samples compared
+  std::size_t fast_valid = 0;       ///< valid in the fast pass
+  std::size_t reference_valid = 0;  ///< valid in the reference
+  std::size_t both_valid = 0;       ///< valid in both
   std::size_t false_valid = 0;      ///< fast valid, reference invalid (must be 0)
   std::size_t interval_escapes = 0; ///< fast valid but [q_min, q_max] not inside the reference's
   std::string first_problem;        ///< description of the first false valid / escape
@@ -66,10 +66,14 @@ SampleStateComparison compareSampleStates (const GraspEnvelopePrimitive& primiti
 
 /** \brief Checks every member of \a envelopes against \a exact: each member must be valid
  * there and the envelope's [q_min, q_max] must lie inside the member's reference interval.
- * Returns the number of violations, the first described in \a why. */
+ * \param[in] envelopes envelopes of one primitive
+ * \param[in] exact reference states of that primitive (sampleStatesExhaustive())
+ * \param[out] first_violation receives a description of the first violation when not null
+ * \param[in] tolerance slack on the opening comparison, radians
+ * \return the number of violations */
 std::size_t verifyEnvelopes (const std::vector<GraspEnvelope>& envelopes,
-                             const std::vector<GraspSampleState>& exact, std::string* why = nullptr,
-                             float tolerance = 1e-5f);
+                             const std::vector<GraspSampleState>& exact,
+                             std::string* first_violation = nullptr, float tolerance = 1e-5f);
 
 } // namespace reference
 } // namespace grasp_envelope

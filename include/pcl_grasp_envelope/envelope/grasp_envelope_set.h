@@ -19,36 +19,24 @@ struct GraspEnvelopeTiming
   double total = 0.0;      ///< the whole extraction
 };
 
-/** \brief The result of one envelope extraction and its JSON form, `format:
- * "pcl_grasp_envelope/1"` (docs/envelope_json.md).
+/** \brief The result of one envelope extraction and its JSON form, `"format":
+ * "pcl_grasp_envelope/1"`, specified field by field in docs/envelope_json.md.
  *
- * Everything is in the map frame except the gripper solids (gripper frame). The document:
- * \code{.json}
- * {"format": "pcl_grasp_envelope/1", "frame": "map",
- *  "primitive": {"type": "cylinder", "pose": [x,y,z,qx,qy,qz,qw],
- *                "axes": [{"name": "d", "min": 0.1, "max": 0.3, "samples": 15, "wrap": false}, …]},
- *  "gripper": {"name": …, "palm": {"center": […], "size": […]},
- *              "finger": {"base": […], "length": L, "width": w, "thickness": t}, "q_open": …},
- *  "map_resolution": 0.01,
- *  "envelopes": [{"rank": 0, "quality": 161,
- *                 "index_box": {"lo": [i,j,k], "hi": [i,j,k]},     // hi < lo: crosses a wrap border
- *                 "bounds": {"d": [lo, hi], "alpha": [lo, hi], "h": [lo, hi]},
- *                 "q_min": …, "q_max": …,
- *                 "constraints": [{"type": "plane", "applies_to": "position", "normal": […], "offset": c},
- * …], "samples": [{"index": [i,j,k], "pose": […], "q_min": …, "q_max": …}, …]}], "timing_ms": {"collision":
- * …, "box_search": …, "total": …}, "reason": "…"}                                                   // only
- * when there is one \endcode Constraint objects by type (see CartesianConstraint): "plane" {normal, offset:
- * normal·p ≤ offset}; "distance_to_axis" {point, direction, min, max}; "distance_to_point" {point, min, max};
- * "polar_angle" {point, axis, min, max}; "angular_sector" {point, axis, reference, min, max}; "approach_cone"
- * {axis, half_angle} with "applies_to": "approach_axis" (the gripper's z axis); all others apply to the
- * gripper's origin ("position").
+ * Everything is in the map frame except the gripper solids (gripper frame); lengths in
+ * metres, angles and openings in radians, times in milliseconds. A document has "format",
+ * "frame" ("map"), "primitive" (type, pose [x, y, z, qx, qy, qz, qw], axes), "gripper" (the
+ * object of GripperModel::toJson()), "map_resolution", "envelopes" (per envelope: rank,
+ * quality, index_box {lo, hi}, bounds per axis, q_min, q_max, constraints, samples),
+ * "timing_ms" and, only when there is one, "reason" (no_envelope_reason). An index box with
+ * hi < lo along the wrap axis crosses its border; a whole ring is written lo = 0, hi = n − 1.
  *
- * A full index box along a wrap axis (a ring) is written lo = 0, hi = n − 1.
+ * Reading validates everything a consumer relies on (see fromJson()); a failed read leaves
+ * the set unchanged and says why in getLastError().
  */
 struct GraspEnvelopeSet
 {
-  using Ptr = std::shared_ptr<GraspEnvelopeSet>;
-  using ConstPtr = std::shared_ptr<const GraspEnvelopeSet>;
+  using Ptr = std::shared_ptr<GraspEnvelopeSet>;            ///< shared pointer
+  using ConstPtr = std::shared_ptr<const GraspEnvelopeSet>; ///< shared pointer to const
 
   /** \brief The format tag written and required by the reader. */
   static constexpr const char* kFormat = "pcl_grasp_envelope/1";
@@ -58,27 +46,48 @@ struct GraspEnvelopeSet
   float map_resolution = 0.f;           ///< collision-map resolution, metres (0: unknown)
   std::vector<GraspEnvelope> envelopes; ///< ranked 0, 1, …
   GraspEnvelopeTiming timing_ms;        ///< extraction times
-  std::string reason;                   ///< why there are no / fewer envelopes (may be empty)
+  /** \brief Why there is no envelope (GraspEnvelopeEstimation::getNoEnvelopeReason()), written
+   * as "reason"; empty when there are envelopes. Part of the result, not an error. */
+  std::string no_envelope_reason;
 
-  /** \brief The JSON document; \a include_samples false leaves out the member lists (a reader
-   * then sees "samples": []). Floats are written in their shortest exact decimal form. */
+  /** \brief The JSON document.
+   * \param[in] indent spaces per level; -1 for one line
+   * \param[in] include_samples false leaves out the member lists (a reader then sees
+   * "samples": [])
+   *
+   * Floats are written in their shortest exact decimal form. */
   std::string toJson (int indent = 2, bool include_samples = true) const;
 
-  /** \brief Parses and validates a document written by toJson(): format tag, frame "map",
-   * primitive type and axes, rigid pose, gripper, map resolution ≥ 0, and per envelope its
-   * rank (= its position in the list), an index box that fits the grid (hi < lo only on a
-   * wrap axis), bounds matching the box, finite q_min < q_max within [0, q_open] of the
-   * gripper, quality ≤ the box volume, members inside the box, distinct, as many
-   * as the quality, with poses matching the primitive's samples and intervals containing the
-   * envelope's, well-formed constraints. False with the reason (naming the field and the
-   * envelope) in \a why; \a out is untouched then. */
-  static bool fromJson (const std::string& text, GraspEnvelopeSet& out, std::string* why = nullptr);
+  /** \brief Replaces this set by the document \a text, written by toJson(), after validating
+   * it: format tag, frame "map", primitive type and axes, rigid pose, gripper, map resolution
+   * ≥ 0, and per envelope its rank (= its position in the list), an index box that fits the
+   * grid (hi < lo only on a wrap axis), bounds matching the box, finite q_min < q_max within
+   * [0, q_open] of the gripper, quality ≤ the box volume, members inside the box, distinct,
+   * as many as the quality, with poses matching the primitive's samples and intervals
+   * containing the envelope's, well-formed constraints, non-negative times.
+   * \return false, logged and in getLastError() (naming the field and the envelope, e.g.
+   * "envelope JSON: \"envelopes[0].bounds.d\" ... does not match the index box"); the set is
+   * unchanged then */
+  bool fromJson (const std::string& text);
 
-  /** \brief Writes toJson() to \a path; false with a PCL_ERROR when it cannot be written. */
-  bool save (const std::string& path, int indent = 2, bool include_samples = true) const;
+  /** \brief Writes toJson() to \a path.
+   * \param[in] path the file to write
+   * \param[in] indent as toJson()
+   * \param[in] include_samples as toJson()
+   * \param[out] error receives the reason when not null (a const operation keeps no last error)
+   * \return false, logged, when the file cannot be written */
+  bool save (const std::string& path, int indent = 2, bool include_samples = true,
+             std::string* error = nullptr) const;
 
-  /** \brief Reads and validates an envelope JSON file (see fromJson). */
-  static bool load (const std::string& path, GraspEnvelopeSet& out, std::string* why = nullptr);
+  /** \brief Replaces this set by the envelope JSON file \a path (validated as fromJson());
+   * false, logged and in getLastError(), when it cannot be read or is invalid. */
+  bool load (const std::string& path);
+
+  /** \brief Why the last load() or fromJson() failed; empty after a success. */
+  const std::string& getLastError () const { return last_error_; }
+
+private:
+  std::string last_error_;
 };
 
 } // namespace pcl

@@ -15,11 +15,11 @@ namespace pcl
  * along them, all in the frame the box was built in (metres). */
 struct OrientedBox
 {
-  Eigen::Vector3f center = Eigen::Vector3f::Zero ();
-  Eigen::Matrix3f axes = Eigen::Matrix3f::Identity ();
-  Eigen::Vector3f half_extents = Eigen::Vector3f::Zero ();
+  Eigen::Vector3f center = Eigen::Vector3f::Zero ();       ///< centre, metres
+  Eigen::Matrix3f axes = Eigen::Matrix3f::Identity ();     ///< box axes as orthonormal columns
+  Eigen::Vector3f half_extents = Eigen::Vector3f::Zero (); ///< half edge lengths along the axes, metres
 
-  /** \brief True when \a p lies inside the box grown by \a margin (≥ 0) on every face. */
+  /** \brief True when \a p lies inside the box grown by \a margin (≥ 0, metres) on every face. */
   bool contains (const Eigen::Vector3f& p, float margin = 0.f) const
   {
     const Eigen::Vector3f local = axes.transpose () * (p - center);
@@ -43,12 +43,12 @@ struct OrientedBox
 /** \brief A closed interval of gripper openings [lo, hi] (radians). */
 struct OpeningInterval
 {
-  float lo = 0.f;
-  float hi = 0.f;
+  float lo = 0.f; ///< smallest opening, radians
+  float hi = 0.f; ///< largest opening, radians
 };
 
 /** \brief Idealized two-finger gripper used for the collision map and the reference check
- * (docs/architecture.md, "gripper solids"; paper Sec. III-B, Fig. 4(a)).
+ * (docs/architecture.md, "Gripper solids"; paper Sec. III-B, Fig. 4(a)).
  *
  * Gripper frame: origin at the centre of the palm's front face, where the fingers are
  * mounted; z is the approach axis (palm towards fingertips), y the closing axis, x = y × z.
@@ -62,17 +62,29 @@ struct OpeningInterval
  *
  * Real grippers whose fingers differ (belts, phalanges, parallel jaws) are represented by an
  * idealized model that contains their real geometry; the presets document how.
+ *
+ * A value type: copy it freely. Reading a gripper is an operation of the object (load(),
+ * fromJson(), loadPresetOrFile()); on failure the object keeps its previous geometry and
+ * getLastError() says why.
  */
 class GripperModel
 {
 public:
-  using Ptr = std::shared_ptr<GripperModel>;
-  using ConstPtr = std::shared_ptr<const GripperModel>;
+  using Ptr = std::shared_ptr<GripperModel>;            ///< shared pointer
+  using ConstPtr = std::shared_ptr<const GripperModel>; ///< shared pointer to const
 
   /** \brief The velvet_fingers preset. */
   GripperModel ();
 
-  /** \brief A gripper from its parameters (metres, radians); check with isValid(). */
+  /** \brief A gripper from its parameters; check it with isValid().
+   * \param[in] name a label for messages and files (not part of the geometry)
+   * \param[in] palm_center centre of the palm box, gripper frame, metres
+   * \param[in] palm_size edge lengths of the palm box along x, y, z, metres
+   * \param[in] finger_base_offset b: the +y finger's base is at [0, b, 0], metres
+   * \param[in] finger_length L, metres
+   * \param[in] finger_width w along x, metres
+   * \param[in] finger_thickness t across the finger in the y–z plane, metres
+   * \param[in] opening_max q_open, the largest opening, radians */
   GripperModel (const std::string& name, const Eigen::Vector3f& palm_center, const Eigen::Vector3f& palm_size,
                 float finger_base_offset, float finger_length, float finger_width, float finger_thickness,
                 float opening_max);
@@ -101,20 +113,28 @@ public:
   /** \brief Names of the presets ("velvet_fingers", "parallel_jaw"). */
   static std::vector<std::string> presetNames ();
 
-  /** \brief The preset called \a name; false when there is none. */
+  /** \brief Looks up the preset called \a name into \a gripper; false (nothing logged,
+   * \a gripper unchanged) when there is none. */
   static bool fromPreset (const std::string& name, GripperModel& gripper);
 
-  /** \brief A preset name or else a JSON file path (see load()); false with the reason in
-   * \a why. */
-  static bool fromPresetOrFile (const std::string& name_or_path, GripperModel& gripper,
-                                std::string* why = nullptr);
+  /** \brief Becomes the preset called \a name_or_path or else the gripper of that JSON file
+   * (see load()). False, logged and in getLastError(), when it is neither a preset nor a
+   * readable, valid gripper file; the gripper is unchanged then. */
+  bool loadPresetOrFile (const std::string& name_or_path);
 
-  /** \brief True when all sizes are positive and finite, 0 ≤ b < L and q_open ∈ (0, π];
-   * otherwise false with the reason in \a why. */
-  bool isValid (std::string* why = nullptr) const;
+  /** \brief True when all sizes are positive and finite, 0 ≤ b < L and q_open ∈ (0, π].
+   * A check: nothing is logged.
+   * \param[out] error receives what is wrong when not null */
+  bool isValid (std::string* error = nullptr) const;
+
+  /** \brief Why the last load(), fromJson() or loadPresetOrFile() failed; empty after a
+   * success. */
+  const std::string& getLastError () const { return last_error_; }
 
   // ------------------------------------------------------------------ accessors
+  /** \brief The name (a label; not part of the geometry or parameterHash()). */
   const std::string& getName () const { return name_; }
+  /** \brief Sets the name. */
   void setName (const std::string& name) { name_ = name; }
   /** \brief Centre of the palm box, gripper frame, metres. */
   const Eigen::Vector3f& getPalmCenter () const { return palm_center_; }
@@ -133,11 +153,15 @@ public:
   /** \brief q0 = asin(b / L), the opening at which the fingers are parallel to z, radians. */
   float getFingerParallelOpening () const;
 
+  /** \brief Sets the palm box: \a center in the gripper frame and edge lengths \a size
+   * along x, y, z, metres. */
   void setPalm (const Eigen::Vector3f& center, const Eigen::Vector3f& size)
   {
     palm_center_ = center;
     palm_size_ = size;
   }
+  /** \brief Sets the fingers, metres: base offset b, length L, width w, thickness t (see the
+   * class description). */
   void setFinger (float base_offset, float length, float width, float thickness)
   {
     finger_base_offset_ = base_offset;
@@ -145,23 +169,32 @@ public:
     finger_width_ = width;
     finger_thickness_ = thickness;
   }
+  /** \brief Sets the largest opening q_open, radians. */
   void setOpeningMax (float q_open) { opening_max_ = q_open; }
 
   // ---------------------------------------------------------------------- IO
   /** \brief The gripper as the JSON object of docs/envelope_json.md:
    * {"name", "palm": {"center", "size"}, "finger": {"base", "length", "width",
-   * "thickness"}, "q_open"}. */
+   * "thickness"}, "q_open"}.
+   * \param[in] indent spaces per level; -1 for one line */
   std::string toJson (int indent = 2) const;
 
-  /** \brief Parses the object written by toJson(); false (reason in \a why) on a syntax
-   * error, a missing or non-numeric field or invalid dimensions. */
-  static bool fromJson (const std::string& text, GripperModel& gripper, std::string* why = nullptr);
+  /** \brief Becomes the gripper of \a text, an object as written by toJson() (a missing
+   * "name" reads as "custom"). False, logged and in getLastError(), on a syntax error, a
+   * missing or non-numeric field, a finger base other than [0, b, 0] or invalid dimensions
+   * (isValid()); the gripper is unchanged then. */
+  bool fromJson (const std::string& text);
 
-  /** \brief Writes toJson() to \a path; false with a PCL_ERROR when the file cannot be written. */
-  bool save (const std::string& path) const;
+  /** \brief Writes toJson() to \a path.
+   * \param[in] path the file to write
+   * \param[out] error receives the reason when not null (a const operation keeps no last
+   * error: docs/architecture.md, "Errors")
+   * \return false, logged, when the file cannot be written */
+  bool save (const std::string& path, std::string* error = nullptr) const;
 
-  /** \brief Reads a gripper JSON file; false (reason in \a why) when unreadable or invalid. */
-  static bool load (const std::string& path, GripperModel& gripper, std::string* why = nullptr);
+  /** \brief Becomes the gripper of the JSON file \a path (see fromJson()); false, logged
+   * and in getLastError(), when it is unreadable or invalid. */
+  bool load (const std::string& path);
 
   /** \brief Canonical text of the geometric parameters (not the name), e.g. for messages. */
   std::string signature () const;
@@ -209,6 +242,7 @@ private:
   float finger_width_;
   float finger_thickness_;
   float opening_max_;
+  std::string last_error_;
 };
 
 } // namespace pcl

@@ -59,10 +59,13 @@ struct IndexBox
   }
 
   /** \brief True when the box is well formed for a grid of \a dims with \a wrap flags: extents
-   * in [1, n], lo in [0, n), plain axes not crossing the end, whole rings with lo = 0;
-   * otherwise false with the reason in \a why (if given). */
+   * in [1, n], lo in [0, n), plain axes not crossing the end, whole rings with lo = 0. A
+   * check: nothing is logged.
+   * \param[in] dims samples per axis
+   * \param[in] wrap wrap flag per axis
+   * \param[out] error receives what is wrong when not null */
   bool isValid (const std::array<int, 3>& dims, const std::array<bool, 3>& wrap,
-                std::string* why = nullptr) const;
+                std::string* error = nullptr) const;
 
   /** \brief The deterministic order of MaxVolumeBox: larger volume first, then smaller lo
    * (lexicographic over axes 0, 1, 2), then smaller extent (lexicographic). */
@@ -75,7 +78,9 @@ struct IndexBox
     return extent < o.extent;
   }
 
+  /** \brief Same lo and extent (boxes are canonical, so equal cells compare equal). */
   bool operator== (const IndexBox& o) const { return lo == o.lo && extent == o.extent; }
+  /** \brief Not operator==. */
   bool operator!= (const IndexBox& o) const { return !(*this == o); }
 
   /** \brief "lo (i, j, k) extent (a, b, c)" for messages. */

@@ -35,11 +35,12 @@ namespace pcl
 class MaxVolumeBox
 {
 public:
-  using Ptr = std::shared_ptr<MaxVolumeBox>;
-  using ConstPtr = std::shared_ptr<const MaxVolumeBox>;
-  using Dimensions = std::array<int, 3>;
-  using WrapFlags = std::array<bool, 3>;
+  using Ptr = std::shared_ptr<MaxVolumeBox>;            ///< shared pointer
+  using ConstPtr = std::shared_ptr<const MaxVolumeBox>; ///< shared pointer to const
+  using Dimensions = std::array<int, 3>;                ///< cells per axis
+  using WrapFlags = std::array<bool, 3>;                ///< wrap-around per axis
 
+  /** \brief No grid yet: call setGrid(). */
   MaxVolumeBox () = default;
 
   /** \brief Grid of \a dims cells with wrap-around per axis (see setGrid). */
@@ -49,8 +50,10 @@ public:
    * below 1 or the grid has more than 2³¹ cells. Clears the input mask. */
   void setGrid (const Dimensions& dims, const WrapFlags& wrap);
 
+  /** \brief Cells per axis of the grid. */
   const Dimensions& getDimensions () const { return dims_; }
 
+  /** \brief Wrap flags of the grid. */
   const WrapFlags& getWrap () const { return wrap_; }
 
   /** \brief Valid cells: mask[(i·n1 + j)·n2 + k] != 0. Throws pcl::BadArgumentException when

@@ -29,18 +29,19 @@ enum CellFlags : std::uint8_t
 /** \brief One occupied cell of a voxelized point set (map-aligned grid, see OccupancyCell). */
 struct FlaggedCell
 {
-  Eigen::Vector3i index;
-  std::uint8_t flags;
+  Eigen::Vector3i index; ///< cell index in the map-aligned grid
+  std::uint8_t flags;    ///< CellFlags bits
 };
 
-/** \brief Voxelizes \a points (map frame) into the map-aligned grid of size \a resolution:
- * one cell per occupied voxel with the union of its points' flags (\a target[i] != 0 marks a
- * target point; \a target may be empty = no target). Non-finite points and points farther
- * than 10⁶ cells from the origin are skipped and counted in \a skipped (if given). */
+/** \brief Voxelizes \a points (map frame) into the map-aligned grid of size \a resolution
+ * (metres): one cell per occupied voxel with the union of its points' flags (\a target[i] !=
+ * 0 marks a target point; \a target may be empty = no target). Non-finite points and points
+ * farther than about 10⁶ cells from the origin (the range of packCellKey()) are skipped and
+ * counted in \a skipped (if given). */
 void voxelizePoints (const std::vector<Eigen::Vector3f>& points, const std::vector<std::uint8_t>& target,
                      float resolution, std::vector<FlaggedCell>& cells, std::size_t* skipped = nullptr);
 
-/** \brief The label a cell reports through OccupancySource (Target > OtherObject). */
+/** \brief The label a cell reports through OccupancySource (TARGET before OTHER_OBJECT). */
 inline CellLabel
 labelOfFlags (std::uint8_t flags)
 {
@@ -55,19 +56,25 @@ labelOfFlags (std::uint8_t flags)
 } // namespace grasp_envelope
 
 /** \brief Occupancy of a plain scene cloud (map frame, metres): a cell is occupied when a
- * finite point lies in it, Target when one of those points is a target point (by indices
- * or by label), otherwise OtherObject. A cloud carries no free-space information, so no cell
- * is Unknown: everything without points is treated as free.
+ * finite point lies in it, CellLabel::TARGET when one of those points is a target point (by
+ * indices or by label), otherwise CellLabel::OTHER_OBJECT. A cloud carries no free-space
+ * information, so no cell is CellLabel::UNKNOWN: everything without points is treated as
+ * free (docs/architecture.md, "Unknown space").
  *
  * Voxelization at a resolution is cached by prepare() (so a query is a filter of the cached
- * cells); queries at other resolutions voxelize on the fly. Const queries are thread-safe.
+ * cells); queries at other resolutions voxelize on the fly. Const queries are thread-safe;
+ * setters and prepare() are not.
+ *
+ * Precompiled for pcl::PointXYZ, pcl::PointXYZRGB, pcl::PointXYZRGBA, pcl::PointXYZRGBL and
+ * pcl::PointXYZL (setTargetLabel() needs a type with a label field); other point types need
+ * PCL_NO_PRECOMPILE.
  */
 template <typename PointT> class PointCloudOccupancySource : public OccupancySource
 {
 public:
-  using Ptr = std::shared_ptr<PointCloudOccupancySource<PointT>>;
-  using ConstPtr = std::shared_ptr<const PointCloudOccupancySource<PointT>>;
-  using PointCloudConstPtr = typename pcl::PointCloud<PointT>::ConstPtr;
+  using Ptr = std::shared_ptr<PointCloudOccupancySource<PointT>>;            ///< shared pointer
+  using ConstPtr = std::shared_ptr<const PointCloudOccupancySource<PointT>>; ///< shared pointer to const
+  using PointCloudConstPtr = typename pcl::PointCloud<PointT>::ConstPtr;     ///< shared scene cloud
 
   /** \brief The scene, map frame. NaN / Inf points are skipped. */
   void setInputCloud (const PointCloudConstPtr& cloud)
@@ -100,16 +107,21 @@ public:
     cache_resolution_ = 0.f;
   }
 
-  /** \brief Voxelizes the cloud at \a resolution and caches the cells; false with a PCL_ERROR
-   * naming the problem (no cloud, resolution ≤ 0, target index out of range, target label on
-   * a point type without label, label divisor 0). */
+  /** \brief Voxelizes the cloud at \a resolution (metres) and caches the cells; false,
+   * logged and in getLastError(), naming the problem (no cloud, resolution ≤ 0 or not finite,
+   * target index out of range, target label on a point type without label, label divisor 0). */
   bool prepare (float resolution);
+
+  /** \brief Why the last prepare() failed; empty after a success. (The const queries log their
+   * failures but keep nothing, so that they stay safe to call concurrently.) */
+  const std::string& getLastError () const { return last_error_; }
 
   /** \brief Number of cached occupied cells (after prepare()). */
   std::size_t getCachedCellCount () const { return cache_.size (); }
 
-  /** \brief Cells (with target / obstacle flags) of the cloud at \a resolution whose centres
-   * lie in \a region; false with a PCL_ERROR on bad input (as prepare()). */
+  /** \brief Cells (with target / obstacle flags) of the cloud at \a resolution (metres) whose
+   * centres lie in \a region (map frame); false, logged, on an empty or non-finite region or
+   * on bad input (as prepare()). */
   bool getFlaggedCells (const Eigen::AlignedBox3f& region, float resolution,
                         std::vector<grasp_envelope::detail::FlaggedCell>& cells) const;
 
@@ -120,19 +132,24 @@ public:
    * target is invalid. */
   bool targetCentroid (Eigen::Vector3f& centroid) const;
 
-  // OccupancySource
+  /** \copydoc OccupancySource::getCells
+   * A cloud knows no unknown space: \a include_unknown changes nothing. */
   bool getCells (const Eigen::AlignedBox3f& region, float resolution, bool include_unknown,
                  std::vector<OccupancyCell>& cells) const override;
 
+  /** \copydoc OccupancySource::labelAt */
   CellLabel labelAt (const Eigen::Vector3f& point_map, float resolution) const override;
 
+  /** \brief Bounds of the finite points of the cloud (map frame). */
   Eigen::AlignedBox3f bounds () const override;
 
 private:
   bool collect (std::vector<Eigen::Vector3f>& points, std::vector<std::uint8_t>& target,
-                std::string& why) const;
+                std::string& reason) const;
 
-  bool voxelize (float resolution, std::vector<grasp_envelope::detail::FlaggedCell>& cells) const;
+  // Logs a failure as \a caller; stores it in *error when given.
+  bool voxelize (float resolution, std::vector<grasp_envelope::detail::FlaggedCell>& cells,
+                 const char* caller, std::string* error) const;
 
   PointCloudConstPtr cloud_;
   std::vector<int> target_indices_;
@@ -143,32 +160,39 @@ private:
   std::vector<grasp_envelope::detail::FlaggedCell> cache_;
   float cache_resolution_ = 0.f;
   std::size_t target_point_count_ = 0;
+  std::string last_error_;
 };
 
-/** \brief Decorator that marks as Target the occupied cells of another source that hold a
- * given target point set or whose centres lie in a target box (map frame). Use it with a
- * plain TSDF, which reports every occupied cell as Background. Unknown and Free cells are
- * left as they are.
+/** \brief Decorator that marks as CellLabel::TARGET the occupied cells of another source that
+ * hold a given target point set or whose centres lie in a target box (map frame). Use it with
+ * a plain TSDF, which reports every occupied cell as CellLabel::BACKGROUND. Unknown and free
+ * cells are left as they are. Const queries are thread-safe when the base source's are.
  */
 class TargetMarkingOccupancySource : public OccupancySource
 {
 public:
-  using Ptr = std::shared_ptr<TargetMarkingOccupancySource>;
-  using ConstPtr = std::shared_ptr<const TargetMarkingOccupancySource>;
+  using Ptr = std::shared_ptr<TargetMarkingOccupancySource>;            ///< shared pointer
+  using ConstPtr = std::shared_ptr<const TargetMarkingOccupancySource>; ///< shared pointer to const
 
+  /** \brief Marks the cells of \a base (kept by shared pointer). */
   explicit TargetMarkingOccupancySource (const OccupancySource::ConstPtr& base) : base_ (base) {}
 
-  /** \brief Cells holding any of these points (map frame; non-finite ones are ignored) become Target. */
+  /** \brief Cells holding any of these points (map frame; non-finite ones are ignored) become
+   * CellLabel::TARGET. */
   void setTargetPoints (const std::vector<Eigen::Vector3f>& points) { target_points_ = points; }
 
-  /** \brief Cells whose centres lie in \a box (map frame) become Target. */
+  /** \brief Cells whose centres lie in \a box (map frame) become CellLabel::TARGET. */
   void setTargetRegion (const Eigen::AlignedBox3f& box) { target_region_ = box; }
 
+  /** \copydoc OccupancySource::getCells
+   * Also fails, logged, when there is no base source. */
   bool getCells (const Eigen::AlignedBox3f& region, float resolution, bool include_unknown,
                  std::vector<OccupancyCell>& cells) const override;
 
+  /** \copydoc OccupancySource::labelAt */
   CellLabel labelAt (const Eigen::Vector3f& point_map, float resolution) const override;
 
+  /** \brief The base source's bounds. */
   Eigen::AlignedBox3f bounds () const override { return base_ ? base_->bounds () : Eigen::AlignedBox3f (); }
 
 private:

@@ -7,12 +7,12 @@
 template <typename PointT>
 bool
 pcl::estimateIntrinsicsFromOrganizedCloud (const pcl::PointCloud<PointT>& cloud, CameraIntrinsics& intrinsics,
-                                           std::string* why, float* rms_residual_px)
+                                           std::string* error, float* rms_residual_px)
 {
-  auto fail = [why] (const std::string& reason)
+  auto fail = [error] (const std::string& reason)
   {
-    if (why)
-      *why = reason;
+    if (error)
+      *error = reason;
     return false;
   };
   if (cloud.empty ())

@@ -1,10 +1,10 @@
 #pragma once
 
+#include <pcl_grasp_envelope/common/error.h>
 #include <pcl_grasp_envelope/common/pose_utils.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope_estimation.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope_fitting.h>
 
-#include <pcl/console/print.h>
 #include <pcl/exceptions.h>
 #include <pcl/point_types.h>
 #include <pcl/type_traits.h>
@@ -14,24 +14,21 @@
 
 template <typename PointT>
 bool
-pcl::GraspEnvelopeEstimation<PointT>::fail (const std::string& why)
+pcl::GraspEnvelopeEstimation<PointT>::fail (const std::string& message)
 {
-  reason_ = why;
-  PCL_ERROR ("[pcl::GraspEnvelopeEstimation::compute] %s\n", why.c_str ());
-  return false;
+  return grasp_envelope::reportError (caller_, message, &last_error_);
 }
 
 template <typename PointT>
 bool
 pcl::GraspEnvelopeEstimation<PointT>::setPrimitivePose (const Eigen::Isometry3f& pose)
 {
-  std::string why;
-  if (!isRigidTransform (pose, 1e-3f, &why))
-  {
-    reason_ = "the primitive pose is not a rigid transform: " + why;
-    PCL_ERROR ("[pcl::GraspEnvelopeEstimation::setPrimitivePose] %s\n", reason_.c_str ());
-    return false;
-  }
+  last_error_.clear ();
+  std::string reason;
+  if (!isRigidTransform (pose, 1e-3f, &reason))
+    return grasp_envelope::reportError ("pcl::GraspEnvelopeEstimation::setPrimitivePose",
+                                        "the primitive pose is not a rigid transform: " + reason,
+                                        &last_error_);
   primitive_.setPose (pose);
   return true;
 }
@@ -98,7 +95,7 @@ pcl::GraspEnvelopeEstimation<PointT>::gatherCells (std::vector<grasp_envelope::d
     else
       cloud_source_.setTargetIndices (target_indices_);
     if (!cloud_source_.prepare (res))
-      return fail ("the scene cloud or its target is invalid (see the message above)");
+      return fail ("the scene cloud or its target is invalid: " + cloud_source_.getLastError ());
     cloud_dirty_ = false;
     cached_resolution_ = res;
     timing_.voxelization_ms = std::chrono::duration<double, std::milli> (Clock::now () - t0).count ();
@@ -114,21 +111,30 @@ template <typename PointT>
 bool
 pcl::GraspEnvelopeEstimation<PointT>::computeSampleStates (std::vector<GraspSampleState>& states)
 {
+  caller_ = "pcl::GraspEnvelopeEstimation::computeSampleStates";
+  return passStates (states);
+}
+
+template <typename PointT>
+bool
+pcl::GraspEnvelopeEstimation<PointT>::passStates (std::vector<GraspSampleState>& states)
+{
   using Clock = std::chrono::steady_clock;
   timing_ = Timing ();
-  reason_.clear ();
+  last_error_.clear ();
+  no_envelope_reason_.clear ();
   valid_count_ = 0;
   states.clear ();
   if (!map_ || map_->empty ())
     return fail ("no collision map: call setCollisionMap()");
   if (!has_primitive_)
     primitive_ = GraspEnvelopePrimitive (map_->getPrimitive ().getType ());
-  std::string why;
-  if (!isRigidTransform (primitive_.getPose (), 1e-3f, &why))
-    return fail ("the primitive pose is not a rigid transform: " + why);
+  std::string reason;
+  if (!isRigidTransform (primitive_.getPose (), 1e-3f, &reason))
+    return fail ("the primitive pose is not a rigid transform: " + reason);
   if (!map_->isCompatible (has_gripper_ ? gripper_ : map_->getGripper (), primitive_, map_->getResolution (),
-                           &why))
-    return fail (why);
+                           &reason))
+    return fail (reason);
   if (use_cone_
       && (!cone_direction_.allFinite () || cone_direction_.norm () < 1e-6f || !(cone_width_ > 0.f)
           || !(cone_width_ <= static_cast<float> (2.0 * M_PI))))
@@ -150,12 +156,13 @@ pcl::GraspEnvelopeEstimation<PointT>::compute (std::vector<GraspEnvelope>& envel
   using Clock = std::chrono::steady_clock;
   const auto t_start = Clock::now ();
   envelopes.clear ();
-  if (!computeSampleStates (states_))
+  caller_ = "pcl::GraspEnvelopeEstimation::compute";
+  if (!passStates (states_))
     return false;
   const grasp_envelope::detail::CollisionPassStats& st = timing_.pass;
   auto finish = [&] (const std::string& reason)
   {
-    reason_ = reason;
+    no_envelope_reason_ = reason;
     timing_.total_ms = std::chrono::duration<double, std::milli> (Clock::now () - t_start).count ();
     return true;
   };
@@ -202,7 +209,7 @@ pcl::GraspEnvelopeEstimation<PointT>::compute (std::vector<GraspEnvelope>& envel
   fitting.setSampleStates (filtered);
   fitting.setMaxEnvelopes (max_envelopes_);
   if (!fitting.compute (envelopes))
-    return fail ("the envelope fitting failed: " + fitting.getReason ());
+    return fail ("the envelope fitting failed: " + fitting.getLastError ());
   timing_.box_search_ms = std::chrono::duration<double, std::milli> (Clock::now () - t0).count ();
-  return finish (envelopes.empty () ? fitting.getReason () : "");
+  return finish (envelopes.empty () ? fitting.getShortfallReason () : "");
 }

@@ -1,21 +1,22 @@
 #pragma once
 
+#include <pcl_grasp_envelope/common/error.h>
 #include <pcl_grasp_envelope/envelope/point_cloud_occupancy_source.h>
 
-#include <pcl/console/print.h>
 #include <pcl/point_types.h>
 #include <pcl/type_traits.h>
 
 #include <cmath>
+#include <sstream>
 
 template <typename PointT>
 bool
 pcl::PointCloudOccupancySource<PointT>::collect (std::vector<Eigen::Vector3f>& points,
-                                                 std::vector<std::uint8_t>& target, std::string& why) const
+                                                 std::vector<std::uint8_t>& target, std::string& reason) const
 {
   if (!cloud_)
   {
-    why = "no input cloud";
+    reason = "no input cloud";
     return false;
   }
   points.resize (cloud_->size ());
@@ -29,7 +30,7 @@ pcl::PointCloudOccupancySource<PointT>::collect (std::vector<Eigen::Vector3f>& p
   {
     if (label_divisor_ == 0)
     {
-      why = "the label divisor must be positive";
+      reason = "the label divisor must be positive";
       return false;
     }
     if constexpr (pcl::traits::has_label<PointT>::value)
@@ -39,7 +40,7 @@ pcl::PointCloudOccupancySource<PointT>::collect (std::vector<Eigen::Vector3f>& p
     }
     else
     {
-      why = "a target label was set but the point type has no label field";
+      reason = "a target label was set but the point type has no label field";
       return false;
     }
   }
@@ -49,8 +50,8 @@ pcl::PointCloudOccupancySource<PointT>::collect (std::vector<Eigen::Vector3f>& p
     {
       if (idx < 0 || static_cast<std::size_t> (idx) >= cloud_->size ())
       {
-        why = "target index " + std::to_string (idx) + " is out of range (cloud has "
-              + std::to_string (cloud_->size ()) + " points)";
+        reason = "target index " + std::to_string (idx) + " is out of range (cloud has "
+                 + std::to_string (cloud_->size ()) + " points)";
         return false;
       }
       target[idx] = 1;
@@ -61,23 +62,21 @@ pcl::PointCloudOccupancySource<PointT>::collect (std::vector<Eigen::Vector3f>& p
 
 template <typename PointT>
 bool
-pcl::PointCloudOccupancySource<PointT>::voxelize (
-  float resolution, std::vector<grasp_envelope::detail::FlaggedCell>& cells) const
+pcl::PointCloudOccupancySource<PointT>::voxelize (float resolution,
+                                                  std::vector<grasp_envelope::detail::FlaggedCell>& cells,
+                                                  const char* caller, std::string* error) const
 {
   if (!(std::isfinite (resolution) && resolution > 0.f))
   {
-    PCL_ERROR ("[pcl::PointCloudOccupancySource] The resolution must be positive and finite (got %g)\n",
-               resolution);
-    return false;
+    std::ostringstream message;
+    message << "the resolution must be positive and finite (got " << resolution << ")";
+    return grasp_envelope::reportError (caller, message.str (), error);
   }
   std::vector<Eigen::Vector3f> points;
   std::vector<std::uint8_t> target;
-  std::string why;
-  if (!collect (points, target, why))
-  {
-    PCL_ERROR ("[pcl::PointCloudOccupancySource] %s\n", why.c_str ());
-    return false;
-  }
+  std::string reason;
+  if (!collect (points, target, reason))
+    return grasp_envelope::reportError (caller, reason, error);
   grasp_envelope::detail::voxelizePoints (points, target, resolution, cells);
   return true;
 }
@@ -86,16 +85,17 @@ template <typename PointT>
 bool
 pcl::PointCloudOccupancySource<PointT>::prepare (float resolution)
 {
+  last_error_.clear ();
   cache_.clear ();
   cache_resolution_ = 0.f;
-  if (!voxelize (resolution, cache_))
+  if (!voxelize (resolution, cache_, "pcl::PointCloudOccupancySource::prepare", &last_error_))
     return false;
   cache_resolution_ = resolution;
   std::vector<Eigen::Vector3f> points;
   std::vector<std::uint8_t> target;
-  std::string why;
+  std::string ignored;
   target_point_count_ = 0;
-  if (collect (points, target, why))
+  if (collect (points, target, ignored))
     for (std::size_t i = 0; i < target.size (); ++i)
       target_point_count_ += (target[i] && points[i].allFinite ()) ? 1 : 0;
   return true;
@@ -107,8 +107,8 @@ pcl::PointCloudOccupancySource<PointT>::targetCentroid (Eigen::Vector3f& centroi
 {
   std::vector<Eigen::Vector3f> points;
   std::vector<std::uint8_t> target;
-  std::string why;
-  if (!collect (points, target, why) || target.empty ())
+  std::string ignored;
+  if (!collect (points, target, ignored) || target.empty ())
     return false;
   Eigen::Vector3d sum = Eigen::Vector3d::Zero ();
   std::size_t n = 0;
@@ -132,15 +132,13 @@ pcl::PointCloudOccupancySource<PointT>::getFlaggedCells (
 {
   cells.clear ();
   if (region.isEmpty () || !region.min ().allFinite () || !region.max ().allFinite ())
-  {
-    PCL_ERROR ("[pcl::PointCloudOccupancySource::getCells] The query region is empty or not finite\n");
-    return false;
-  }
+    return grasp_envelope::reportError ("pcl::PointCloudOccupancySource::getCells",
+                                        "the query region is empty or not finite");
   std::vector<grasp_envelope::detail::FlaggedCell> fresh;
   const std::vector<grasp_envelope::detail::FlaggedCell>* all = &cache_;
   if (cache_resolution_ != resolution)
   {
-    if (!voxelize (resolution, fresh))
+    if (!voxelize (resolution, fresh, "pcl::PointCloudOccupancySource::getCells", nullptr))
       return false;
     all = &fresh;
   }
