@@ -249,8 +249,9 @@ private:
  * else std::cerr << pre.getLastError () << "\n";
  * \endcode
  *
- * Single-threaded; the velvet_fingers cylinder at 10 mm takes seconds, at 5 mm about ten
- * times longer, so programs cache maps on disk (pcl_ge_precompute, the pipeline's cache).
+ * Single-threaded and slow enough for the default grids (seconds, against milliseconds for a
+ * collision pass) that programs build a map once and keep it in a file (pcl_ge_precompute, the
+ * pipeline's cache).
  */
 class CollisionMapPrecompute
 {
