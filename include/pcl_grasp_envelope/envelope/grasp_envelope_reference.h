@@ -58,7 +58,11 @@ struct SampleStateComparison
 };
 
 /** \brief Compares \a fast with \a exact (same primitive, linear-index order). Throws
- * pcl::BadArgumentException when the sizes differ. */
+ * pcl::BadArgumentException when the sizes differ.
+ * \param[in] primitive the grid both belong to
+ * \param[in] fast states of the pass under test
+ * \param[in] exact reference states (sampleStatesExhaustive())
+ * \param[in] tolerance slack, radians, before a fast interval counts as escaping the reference's */
 SampleStateComparison compareSampleStates (const GraspEnvelopePrimitive& primitive,
                                            const std::vector<GraspSampleState>& fast,
                                            const std::vector<GraspSampleState>& exact,
