@@ -104,9 +104,11 @@ pcl::GraspEnvelopeVisualizer::loadEnvelopeFile (const std::string& path)
 {
   last_error_.clear ();
   GraspEnvelopeSet set;
-  std::string reason;
-  if (!GraspEnvelopeSet::load (path, set, &reason))
-    return fail ("pcl::GraspEnvelopeVisualizer::loadEnvelopeFile", reason);
+  if (!set.load (path))
+  {
+    last_error_ = set.getLastError (); // already logged by the reader
+    return false;
+  }
   return setEnvelopeSet (set);
 }
 
