@@ -52,15 +52,14 @@ pcl::CollisionMapCache::obtain (const GripperModel& gripper, const GraspEnvelope
   if (!path.empty () && fs::exists (path, ec))
   {
     auto map = std::make_shared<CollisionMap> ();
-    std::string rejected;
-    if (CollisionMap::load (path, gripper, primitive, resolution, *map, &rejected))
+    if (map->load (path, gripper, primitive, resolution))
     {
       entry.map = map;
       entry.origin = Origin::CACHE_FILE;
       entry.path = path;
       return true;
     }
-    entry.rejected = rejected.empty () ? path + " cannot be read" : rejected;
+    entry.rejected = map->getLastError ().empty () ? path + " cannot be read" : map->getLastError ();
     // The reasons load() gives name the file.
     PCL_WARN ("[pcl::CollisionMapCache::obtain] not using the cached collision map: %s; precomputing it\n",
               entry.rejected.c_str ());
@@ -76,7 +75,8 @@ pcl::CollisionMapCache::obtain (const GripperModel& gripper, const GraspEnvelope
   if (!precompute.compute (*map))
     return grasp_envelope::reportError ("pcl::CollisionMapCache::obtain",
                                         "cannot precompute the collision map for gripper "
-                                          + gripper.getName () + " at " + std::to_string (resolution) + " m",
+                                          + gripper.getName () + " at " + std::to_string (resolution)
+                                          + " m: " + precompute.getLastError (),
                                         &last_error_);
   entry.map = map;
   entry.origin = Origin::PRECOMPUTED;

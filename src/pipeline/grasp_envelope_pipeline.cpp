@@ -374,7 +374,7 @@ pcl::GraspEnvelopePipeline::extractEnvelopes (Run& run)
   estimation.setMaxEnvelopes (P.max_envelopes);
   estimation.setUnknownPolicy (P.palm_unknown_occupied, P.fingers_unknown_occupied);
   if (!estimation.compute (result.envelopes))
-    return fail (Step::EXTRACT_ENVELOPES, "grasp envelope estimation failed: " + estimation.getReason ());
+    return fail (Step::EXTRACT_ENVELOPES, "grasp envelope estimation failed: " + estimation.getLastError ());
   result.valid_samples = estimation.getValidCount ();
   result.occupancy_ms = estimation.getTiming ().cells_ms;
   result.collision_ms = estimation.getTiming ().collision_ms;
@@ -382,7 +382,7 @@ pcl::GraspEnvelopePipeline::extractEnvelopes (Run& run)
   result.target_cells = estimation.getTiming ().pass.target_cells;
   result.box_search_ms = estimation.getTiming ().box_search_ms;
   if (result.envelopes.size () < P.max_envelopes)
-    result.reason = estimation.getReason ();
+    result.reason = estimation.getNoEnvelopeReason ();
   run.stage ("envelopes", start);
   return true;
 }

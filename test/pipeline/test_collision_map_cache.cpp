@@ -84,7 +84,7 @@ expectReplaced (const std::string& name, const std::function<void (const std::st
 
   // The file was replaced: it now loads for what was asked, and the next run uses it.
   pcl::CollisionMap back;
-  EXPECT_TRUE (pcl::CollisionMap::load (path, gripper, grid, kResolution, back, &why)) << why;
+  EXPECT_TRUE (back.load (path, gripper, grid, kResolution)) << back.getLastError ();
   EXPECT_EQ (back.getEntryCount (), entry.map->getEntryCount ());
   pcl::CollisionMapCache again (cache.getDirectory ());
   pcl::CollisionMapCache::Entry reused;

@@ -1,3 +1,4 @@
+#include <pcl_grasp_envelope/common/instance_palette.h>
 // The pipeline's scene models on their own: LabelledSceneModel (semantic map: objects are its
 // instances) and UnlabelledSceneModel (one TSDF: support removed, clusters), each fusing the
 // synthetic shelf, finding its objects and support, meshing, and marking the target.
@@ -10,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -114,8 +116,8 @@ fractionLabelled (const pcl::OccupancySource& occupancy, const pcl::PipelineObje
 
 /** Labels of the mesh's vertices, and whether every vertex has \a color_of its label. */
 std::set<std::uint32_t>
-meshLabels (const pcl::PolygonMesh& mesh, const std::function<Eigen::Vector3i (std::uint32_t)>& color_of,
-            bool& colors_match)
+meshLabels (const pcl::PolygonMesh& mesh,
+            const std::function<std::array<std::uint8_t, 3> (std::uint32_t)>& color_of, bool& colors_match)
 {
   bool has_label = false, has_rgb = false;
   for (const auto& f : mesh.cloud.fields)
@@ -131,8 +133,8 @@ meshLabels (const pcl::PolygonMesh& mesh, const std::function<Eigen::Vector3i (s
   for (const auto& v : vertices)
   {
     labels.insert (v.label);
-    const Eigen::Vector3i c = color_of (v.label);
-    colors_match &= v.r == c.x () && v.g == c.y () && v.b == c.z ();
+    const std::array<std::uint8_t, 3> c = color_of (v.label);
+    colors_match &= v.r == c[0] && v.g == c[1] && v.b == c[2];
   }
   for (const auto& poly : mesh.polygons)
     for (const auto i : poly.vertices)
@@ -234,7 +236,7 @@ TEST (LabelledSceneModel, MeshColorsEachInstance)
   EXPECT_GT (mesh.polygons.size (), 1000u);
   bool colors_match = false;
   const auto labels = meshLabels (
-    mesh, [] (std::uint32_t id) { return pcl::MultiTSDFMap::instanceColor (id); }, colors_match);
+    mesh, [] (std::uint32_t id) { return pcl::instanceColor (id); }, colors_match);
   EXPECT_EQ (labels, (std::set<std::uint32_t>{0, 1, 2, 3, 4}));
   EXPECT_TRUE (colors_match);
 }
@@ -343,7 +345,7 @@ TEST (UnlabelledSceneModel, MeshIsOneGreySurface)
   EXPECT_GT (mesh.polygons.size (), 1000u);
   bool colors_match = false;
   const auto labels = meshLabels (
-    mesh, [] (std::uint32_t) { return Eigen::Vector3i (170, 170, 170); }, colors_match);
+    mesh, [] (std::uint32_t) { return pcl::instanceColor (0); }, colors_match);
   EXPECT_EQ (labels, (std::set<std::uint32_t>{0}));
   EXPECT_TRUE (colors_match);
 }
