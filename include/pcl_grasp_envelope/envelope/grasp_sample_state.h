@@ -35,7 +35,8 @@ struct GraspSampleState
     target_contact = false;
   }
 
-  /** \brief Valid (docs/architecture.md, "Collision rules"): no palm collision, target contact, and q_min < q_max. */
+  /** \brief Valid (docs/architecture.md, "Collision rules"): no palm collision, target contact, and q_min <
+   * q_max. */
   bool valid () const { return !palm_collision && target_contact && q_min < q_max; }
 };
 
