@@ -27,116 +27,16 @@
 #include <map>
 #include <set>
 
+#include "support/semantic_fusion.h"
 #include "support/semantic_scenes.h"
 #include "support/test_data_path.h"
 
-namespace
-{
-
-constexpr float kFine = 0.005f;
-
-const pcl::CameraIntrinsics kCamera = pcl::CameraIntrinsics::primeSenseDefault ();
-
-/** The shelf scene fused from 4 front views, labels either as rendered (consistent) or
- * replaced per frame by scrambled segment ids. */
-pcl::MultiTSDFMap::Ptr
-fuseShelf (pcl::InstanceLabelMode mode, std::map<std::uint32_t, std::uint32_t>* first_frame_ids = nullptr)
-{
-  const auto scene = pcl_ge_test::shelfScene ();
-  pcl::MultiTSDFMap::Parameters p;
-  p.label_mode = mode;
-  auto map = std::make_shared<pcl::MultiTSDFMap> (p);
-  const auto views = pcl_ge_test::frontViews (4);
-  for (std::size_t f = 0; f < views.size (); ++f)
-  {
-    auto cloud
-      = pcl_ge_test::renderLabelled (scene, kCamera, views[f], 0.001f, static_cast<unsigned> (f + 1));
-    if (mode == pcl::InstanceLabelMode::PER_FRAME_SEGMENTS)
-      for (auto& pt : *cloud)
-        if (pt.label != 0)
-          pt.label = 100 + ((pt.label * 7 + f * 3) % 11); // ids that mean nothing across frames
-    std::map<std::uint32_t, std::string> classes;
-    for (const auto& o : scene.objects)
-      if (o.label != 0)
-      {
-        const std::uint32_t seg
-          = mode == pcl::InstanceLabelMode::PER_FRAME_SEGMENTS ? 100 + ((o.label * 7 + f * 3) % 11) : o.label;
-        classes[seg] = o.kind == pcl_ge_test::SceneObject::Kind::Sphere     ? "ball"
-                       : o.kind == pcl_ge_test::SceneObject::Kind::Cylinder ? "can"
-                                                                            : "box";
-        if (f == 0 && first_frame_ids)
-          (*first_frame_ids)[o.label] = seg;
-      }
-    map->setInputCloud<pcl::PointXYZL> (cloud);
-    map->setIntrinsics (kCamera);
-    map->setSensorPose (views[f]);
-    map->setSegmentClasses (classes);
-    EXPECT_TRUE (map->integrate ()) << "frame " << f;
-  }
-  return map;
-}
-
-/** fuseShelf with explicit instance parameters (thread count). */
-pcl::MultiTSDFMap::Ptr
-fuseShelfWith (const pcl::MultiTSDFMap::Parameters& p)
-{
-  const auto scene = pcl_ge_test::shelfScene ();
-  auto map = std::make_shared<pcl::MultiTSDFMap> (p);
-  const auto views = pcl_ge_test::frontViews (4);
-  for (std::size_t f = 0; f < views.size (); ++f)
-  {
-    map->setInputCloud<pcl::PointXYZL> (
-      pcl_ge_test::renderLabelled (scene, kCamera, views[f], 0.001f, static_cast<unsigned> (f + 1)));
-    map->setIntrinsics (kCamera);
-    map->setSensorPose (views[f]);
-    EXPECT_TRUE (map->integrate ());
-  }
-  return map;
-}
-
-/** Instance id → true scene label, by majority of its surface points' nearest objects;
- * \a purity gets the fraction of surface points (all instances) on their true object. */
-std::map<std::uint32_t, std::uint32_t>
-trueLabels (const pcl::MultiTSDFMap& map, const pcl_ge_test::SemanticScene& scene, double& purity)
-{
-  std::map<std::uint32_t, std::uint32_t> truth;
-  std::size_t total = 0, right = 0;
-  for (const std::uint32_t id : map.getInstanceIds ())
-  {
-    pcl::PointCloud<pcl::PointXYZ> surface;
-    EXPECT_TRUE (map.getInstanceSurface (id, surface));
-    std::map<std::uint32_t, std::size_t> votes;
-    for (const auto& p : surface)
-      ++votes[scene.objects[scene.nearest (p.getVector3fMap ())].label];
-    std::uint32_t best = 0;
-    std::size_t most = 0;
-    for (const auto& [label, n] : votes)
-      if (n > most)
-        best = label, most = n;
-    truth[id] = best;
-    total += surface.size ();
-    right += most;
-  }
-  purity = total ? static_cast<double> (right) / total : 0.0;
-  return truth;
-}
-
-void
-expectOneInstancePerObject (const pcl::MultiTSDFMap& map)
-{
-  const auto scene = pcl_ge_test::shelfScene ();
-  ASSERT_EQ (map.numInstances (), 4u);
-  double purity = 0.0;
-  const auto truth = trueLabels (map, scene, purity);
-  std::set<std::uint32_t> objects;
-  for (const auto& entry : truth)
-    objects.insert (entry.second);
-  EXPECT_EQ (objects, (std::set<std::uint32_t>{1, 2, 3, 4}));
-  EXPECT_GE (purity, 0.95) << "surface points on their true object";
-  std::printf ("surface points on their true object: %.2f %%\n", 100.0 * purity);
-}
-
-} // namespace
+using pcl_ge_test::expectOneInstancePerObject;
+using pcl_ge_test::fuseShelf;
+using pcl_ge_test::fuseShelfWith;
+using pcl_ge_test::kCamera;
+using pcl_ge_test::kFine;
+using pcl_ge_test::trueLabels;
 
 TEST (MultiTSDFMap, ConsistentIdsGiveOneInstancePerObject)
 {
