@@ -75,6 +75,22 @@ public:
   /** \brief Axis-aligned bounds (map frame) of everything the source knows about; empty
    * when it holds nothing. */
   virtual Eigen::AlignedBox3f bounds () const = 0;
+
+  /** \brief Appends to \a points the observed surface of the target inside \a region: the
+   * measured points of the target, or samples of its fused surface (map frame, metres).
+   *
+   * The estimation certifies target contact with these points, not with cells: a posture
+   * touches the target only when a closing finger sweeps one of them. A source that knows no
+   * target (or none inside \a region) appends nothing, and then no posture has contact. The
+   * default appends nothing.
+   * \param[in] region query box, map frame, metres
+   * \param[out] points receives the points (appended) */
+  virtual void getTargetSurfacePoints (const Eigen::AlignedBox3f& region,
+                                       std::vector<Eigen::Vector3f>& points) const
+  {
+    (void)region;
+    (void)points;
+  }
 };
 
 } // namespace pcl
