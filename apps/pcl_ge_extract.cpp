@@ -163,9 +163,11 @@ main (int argc, char** argv)
     "top", po::value (&top)->default_value (top),
     "number of envelopes (N ≥ 1)") ("cone", po::value (&cone_values)->multitoken (),
                                     "x y z: keep approach directions within a cone around this direction") (
-    "cone-width", po::value (&cone_width)->default_value (cone_width), "full cone width, radians") (
+    "cone-width", po::value (&cone_width)->default_value (cone_width),
+    "full cone width, radians (the JSON's approach_cone holds the half-angle, width / 2)") (
     "unknown-free", po::bool_switch (&unknown_free),
-    "treat unobserved space as free for the palm (default occupied; a plain cloud has none)") (
+    "OPTIMISTIC: treat unobserved space (behind the observed surfaces, seen from the viewpoint) as free "
+    "for the palm and the fingers (default: occupied for both)") (
     "output,o", po::value (&output), "envelope JSON file to write (required; '-' for stdout)");
   po::positional_options_description pos;
   pos.add ("scene", 1);
@@ -290,6 +292,7 @@ main (int argc, char** argv)
   // The primitive pose: given, or centred on the target's centroid.
   Eigen::Isometry3f pose = Eigen::Isometry3f::Identity ();
   bool have_pose = false;
+  std::vector<Eigen::Vector3f> target_points; // for the target's fitted solid (hidden side)
   if (!pose_values.empty ())
   {
     std::array<float, 7> v;
@@ -307,6 +310,7 @@ main (int argc, char** argv)
       if (std::isfinite (p.x) && std::isfinite (p.y) && std::isfinite (p.z))
       {
         sum += p.getVector3fMap ().cast<double> ();
+        target_points.push_back (p.getVector3fMap ());
         ++count;
       }
     };
@@ -360,10 +364,33 @@ main (int argc, char** argv)
     estimation.setCollisionMap (map);
     estimation.setGripper (gripper);
     estimation.setMaxEnvelopes (static_cast<std::size_t> (top));
-    estimation.setUnknownPolicy (!unknown_free, false);
+    estimation.setUnknownPolicy (!unknown_free, !unknown_free);
     if (!cone_values.empty ())
       estimation.setApproachCone (Eigen::Vector3f (cone_values[0], cone_values[1], cone_values[2]),
-                                  cone_width);
+                                  0.5f * cone_width);
+    // The target's fitted solid stands for its hidden side (unknown cells in its own shadow).
+    if (!unknown_free && target_points.size () >= 10)
+    {
+      auto target_cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
+      for (const auto& p : target_points)
+        target_cloud->push_back (pcl::PointXYZ (p.x (), p.y (), p.z ()));
+      pcl::TargetPrimitiveFitting<pcl::PointXYZ> fit;
+      fit.setInputCloud (target_cloud);
+      fit.setUpVector (pose.linear ().col (2));
+      fit.setShape (primitive.getType () == pcl::PrimitiveShape::SPHERE
+                      ? pcl::TargetPrimitiveFitting<pcl::PointXYZ>::ShapeChoice::SPHERE
+                      : pcl::TargetPrimitiveFitting<pcl::PointXYZ>::ShapeChoice::CYLINDER);
+      pcl::TargetPrimitive fitted;
+      if (fit.compute (fitted))
+      {
+        estimation.setTargetShape (fitted.shape, fitted.pose, fitted.radius, fitted.height);
+        std::cerr << kProgram << ": target " << pcl::primitiveShapeName (fitted.shape) << " fitted, radius "
+                  << fitted.radius << " m, height " << fitted.height << " m (stands for its hidden side)\n";
+      }
+      else
+        std::cerr << kProgram << ": no " << primitive.getTypeName ()
+                  << " fits the target; its hidden side stays unknown (" << fit.getLastError () << ")\n";
+    }
     if (!estimation.compute (envelopes))
       return failWith (estimation.getLastError ());
     reason = estimation.getNoEnvelopeReason ();
@@ -379,6 +406,7 @@ main (int argc, char** argv)
   result.timing_ms.box_search = t.box_search_ms;
   result.timing_ms.total = t.total_ms;
   result.no_envelope_reason = reason;
+  result.diagnosis = estimation.getDiagnosis ();
   // The GraspEnvelopeSet document, plus what this program knows beyond it.
   json out = json::parse (result.toJson ());
   out["scene"] = scene_path;
@@ -402,5 +430,13 @@ main (int argc, char** argv)
   if (!reason.empty ())
     std::cerr << " (" << reason << ")";
   std::cerr << "; collision " << t.collision_ms << " ms, box search " << t.box_search_ms << " ms\n";
+  if (estimation.getDiagnosis ().available)
+    std::cerr << kProgram << ": " << estimation.getDiagnosis ().summary () << "\n";
+  if (unknown_free)
+    std::cerr << kProgram
+              << ": WARNING: --unknown-free: unobserved space was treated as FREE for the palm and "
+                 "the fingers; these envelopes may collide with what the sensor did not see\n";
+  else
+    std::cerr << kProgram << ": unobserved space treated as occupied for the palm and the fingers\n";
   return 0;
 }

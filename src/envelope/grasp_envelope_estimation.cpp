@@ -22,22 +22,32 @@ pcl::grasp_envelope::detail::reachRegion (const CollisionMap& map, const Eigen::
 // sample j0 < n1 and spans ≤ n1 samples never wraps inside the row, and the two halves are
 // folded (j and j + n1 are the same sample) at the end.
 //
-// Two phases. Contact comes only from target cells, so they go first; afterwards a posture row
-// in which no sample has contact without a palm hit cannot become valid, and the other cells
-// skip its runs (the states of such invalid samples are then partial: their q bounds are not
-// tightened further). Valid samples get exactly the state a single pass would give.
+// Three phases. Contact needs target cells, so they go first; afterwards a posture row in which
+// no sample has (grown) contact without a palm hit cannot become valid, and the other cells skip
+// its runs (the states of such invalid samples are then partial: their q bounds are not
+// tightened further). Valid samples get exactly the state a single pass would give. Last, the
+// contact of every sample that is still a candidate is certified exactly against the target's
+// surface points: the grown footprints list a finger for a point within √3·R of it, the exact
+// test (GripperModel::fingerCoverHull) only for a point the finger box really sweeps.
+//
+// Occupied and unknown cells are kept apart (palm bits, q_max levels) so that a sample blocked
+// only by unknown space says so (GraspSampleState::palm_unknown / fingers_unknown).
 void
 pcl::grasp_envelope::detail::collisionPass (const CollisionMap& map,
                                             const Eigen::Isometry3f& primitive_in_map,
-                                            const std::vector<FlaggedCell>& cells, bool palm_unknown_occupied,
-                                            bool fingers_unknown_occupied,
-                                            std::vector<GraspSampleState>& states, CollisionPassStats* stats)
+                                            const std::vector<FlaggedCell>& cells,
+                                            const std::vector<Eigen::Vector3f>& target_points,
+                                            bool palm_unknown_occupied, bool fingers_unknown_occupied,
+                                            std::vector<GraspSampleState>& states, CollisionPassStats* stats,
+                                            std::vector<std::size_t>* blocking_unknown)
 {
   const int n1 = map.getStepCount ();
   const int postures = map.getPostureCount ();
   const std::size_t row = 2 * static_cast<std::size_t> (n1);
-  std::vector<std::uint8_t> palm (postures * row, 0), qlo (postures * row, 0),
-    qhi (postures * row, CollisionMap::kOpeningLevels), contact (postures * row, 0);
+  const std::size_t total = static_cast<std::size_t> (postures) * row;
+  // palm: bit 1 = occupied cell, bit 2 = unknown cell
+  std::vector<std::uint8_t> palm (total, 0), qlo (total, 0), qhi (total, CollisionMap::kOpeningLevels),
+    qhi_unknown (total, CollisionMap::kOpeningLevels), contact (total, 0);
   std::vector<std::uint8_t> live (postures, 1);
   const Eigen::Isometry3f to_primitive = primitive_in_map.inverse ();
   const float res = map.getResolution ();
@@ -56,10 +66,12 @@ pcl::grasp_envelope::detail::collisionPass (const CollisionMap& map,
     ++st.cells_in_reach;
     const bool unknown = (cell.flags & CELL_UNKNOWN) != 0;
     const bool target = (cell.flags & CELL_TARGET) != 0;
-    const bool obstacle = (cell.flags & CELL_OBSTACLE) != 0 || (unknown && fingers_unknown_occupied);
-    const bool palm_hit = target || (cell.flags & CELL_OBSTACLE) != 0 || (unknown && palm_unknown_occupied);
+    const bool obstacle = (cell.flags & CELL_OBSTACLE) != 0;
+    const bool unknown_fingers = unknown && fingers_unknown_occupied && !obstacle;
+    const std::uint8_t palm_bit = (target || obstacle) ? 1 : ((unknown && palm_unknown_occupied) ? 2 : 0);
     st.target_cells += target ? 1 : 0;
-    if (palm_hit)
+    st.unknown_cells += unknown ? 1 : 0;
+    if (palm_bit)
     {
       const auto [b, e] = map.palmRuns (key);
       for (auto r = b; r != e; ++r)
@@ -70,10 +82,12 @@ pcl::grasp_envelope::detail::collisionPass (const CollisionMap& map,
         int j0 = t - r->s_end;
         if (j0 < 0)
           j0 += n1;
-        std::memset (palm.data () + r->posture * row + j0, 1, r->length);
+        std::uint8_t* pa = palm.data () + r->posture * row + j0;
+        for (int i = 0; i < r->length; ++i)
+          pa[i] |= palm_bit;
       }
     }
-    if (!target && !obstacle)
+    if (!target && !obstacle && !unknown_fingers)
       return;
     const auto [b, e] = map.fingerRuns (key);
     for (auto r = b; r != e; ++r)
@@ -98,9 +112,9 @@ pcl::grasp_envelope::detail::collisionPass (const CollisionMap& map,
           ct[i] = 1;
         }
       }
-      if (obstacle)
+      if (obstacle || unknown_fingers)
       {
-        std::uint8_t* qh = qhi.data () + at;
+        std::uint8_t* qh = (obstacle ? qhi.data () : qhi_unknown.data ()) + at;
         for (int i = 0; i < len; ++i)
           qh[i] = std::min (qh[i], lo[i]);
       }
@@ -126,20 +140,163 @@ pcl::grasp_envelope::detail::collisionPass (const CollisionMap& map,
   const auto dims = map.getPrimitive ().getDimensions ();
   const float q_open = map.getGripper ().getOpeningMax ();
   states.assign (map.getPrimitive ().size (), GraspSampleState (q_open));
+  // Candidates for the exact contact test: (grown) contact, palm free, q_min < q_max.
+  std::vector<std::uint8_t> candidate (static_cast<std::size_t> (postures) * n1, 0),
+    lo_level (candidate.size (), 0);
+  std::size_t candidates = 0;
   for (int i = 0; i < dims[0]; ++i)
     for (int k = 0; k < dims[2]; ++k)
     {
-      const std::size_t base = static_cast<std::size_t> (i * dims[2] + k) * row;
+      const int p = i * dims[2] + k;
+      const std::size_t base = static_cast<std::size_t> (p) * row;
       for (int j = 0; j < n1; ++j)
       {
         const std::size_t a = base + j, b = base + j + n1;
         GraspSampleState& s = states[(static_cast<std::size_t> (i) * n1 + j) * dims[2] + k];
-        s.palm_collision = (palm[a] | palm[b]) != 0;
+        const std::uint8_t pb = palm[a] | palm[b];
+        s.palm_collision = pb != 0;
+        s.palm_unknown = pb == 2;
         s.target_contact = (contact[a] | contact[b]) != 0;
-        s.q_min = map.openingOfLevel (std::max (qlo[a], qlo[b]));
-        s.q_max = map.openingOfLevel (std::min (qhi[a], qhi[b]));
+        const int lo = std::max (qlo[a], qlo[b]);
+        const int hi_occ = std::min (qhi[a], qhi[b]);
+        const int hi = std::min (hi_occ, static_cast<int> (std::min (qhi_unknown[a], qhi_unknown[b])));
+        s.q_min = map.openingOfLevel (lo);
+        s.q_max = map.openingOfLevel (hi);
+        s.fingers_unknown = lo >= hi && lo < hi_occ;
+        lo_level[static_cast<std::size_t> (p) * n1 + j] = static_cast<std::uint8_t> (lo);
+        // valid but for unknown space: the exact contact test decides these too, so that the
+        // diagnosis counts only samples that unknown space really blocks
+        if (s.target_contact && !(pb & 1) && lo < hi_occ)
+        {
+          candidate[static_cast<std::size_t> (p) * n1 + j] = 1;
+          ++candidates;
+        }
       }
     }
+
+  // Exact contact: a candidate keeps its contact only when a finger box sweeps one of the
+  // target's surface points (at some opening; every such opening lies below q_min, which the
+  // grown footprints bound from above, so closing from (q_min, q_max) meets the point).
+  std::vector<std::uint8_t> confirmed (candidate.size (), 0);
+  std::size_t open = candidates;
+  const GraspEnvelopePrimitive& grid = map.getPrimitive ();
+  const GripperModel& gripper = map.getGripper ();
+  std::vector<Eigen::Isometry3f> to_gripper (candidate.size ());
+  std::vector<std::uint8_t> have_pose (candidate.size (), 0);
+  st.target_points = target_points.size ();
+  OpeningInterval hull;
+  for (std::size_t n = 0; n < target_points.size () && open > 0; ++n)
+  {
+    const Eigen::Vector3f q = to_primitive * target_points[n];
+    std::uint32_t key;
+    int t;
+    if (!map.lookup (q, key, t))
+      continue;
+    const auto [b, e] = map.fingerRuns (key);
+    for (auto r = b; r != e && open > 0; ++r)
+    {
+      if (!live[r->posture])
+        continue;
+      int j0 = t - r->s_end;
+      if (j0 < 0)
+        j0 += n1;
+      for (int i = 0; i < r->length; ++i)
+      {
+        int j = j0 + i;
+        if (j >= n1)
+          j -= n1;
+        const std::size_t c = static_cast<std::size_t> (r->posture) * n1 + j;
+        if (!candidate[c] || confirmed[c])
+          continue;
+        if (!have_pose[c])
+        {
+          const int pi = r->posture / dims[2], pk = r->posture % dims[2];
+          to_gripper[c] = grid.samplePose (GraspEnvelopePrimitive::Index{pi, j, pk}).inverse ();
+          have_pose[c] = 1;
+        }
+        ++st.exact_contact_tests;
+        if (gripper.fingerCoverHull (to_gripper[c] * q, 0.f, hull))
+        {
+          confirmed[c] = 1;
+          --open;
+        }
+      }
+    }
+  }
+  for (int i = 0; i < dims[0]; ++i)
+    for (int k = 0; k < dims[2]; ++k)
+    {
+      const std::size_t p = static_cast<std::size_t> (i * dims[2] + k);
+      for (int j = 0; j < n1; ++j)
+        if (candidate[p * n1 + j] && !confirmed[p * n1 + j])
+        {
+          states[(static_cast<std::size_t> (i) * n1 + j) * dims[2] + k].target_contact = false;
+          ++st.contacts_rejected;
+        }
+    }
+
+  // Unknown cells that block a sample which would be valid if unknown space were free.
+  if (blocking_unknown)
+  {
+    blocking_unknown->clear ();
+    std::vector<std::uint8_t> blocked (candidate.size (), 0); // bit 1 palm, bit 2 fingers
+    bool any = false;
+    for (int i = 0; i < dims[0]; ++i)
+      for (int k = 0; k < dims[2]; ++k)
+      {
+        const std::size_t p = static_cast<std::size_t> (i * dims[2] + k);
+        for (int j = 0; j < n1; ++j)
+        {
+          const std::size_t c = p * n1 + j;
+          if (!confirmed[c])
+            continue;
+          const GraspSampleState& s = states[(static_cast<std::size_t> (i) * n1 + j) * dims[2] + k];
+          blocked[c] = (s.palm_unknown ? 1 : 0) | (s.fingers_unknown ? 2 : 0);
+          any = any || blocked[c] != 0;
+        }
+      }
+    for (std::size_t n = 0; any && n < cells.size (); ++n)
+    {
+      const FlaggedCell& cell = cells[n];
+      if (!(cell.flags & CELL_UNKNOWN) || (cell.flags & (CELL_TARGET | CELL_OBSTACLE)))
+        continue;
+      const Eigen::Vector3f centre = (cell.index.cast<float> ().array () + 0.5f) * res;
+      std::uint32_t key;
+      int t;
+      if (!map.lookup (to_primitive * centre, key, t))
+        continue;
+      bool blocks = false;
+      if (palm_unknown_occupied)
+      {
+        const auto [b, e] = map.palmRuns (key);
+        for (auto r = b; r != e && !blocks; ++r)
+        {
+          int j0 = t - r->s_end;
+          if (j0 < 0)
+            j0 += n1;
+          for (int i = 0; i < r->length && !blocks; ++i)
+            blocks = (blocked[static_cast<std::size_t> (r->posture) * n1 + (j0 + i) % n1] & 1) != 0;
+        }
+      }
+      if (fingers_unknown_occupied)
+      {
+        const auto [b, e] = map.fingerRuns (key);
+        for (auto r = b; r != e && !blocks; ++r)
+        {
+          int j0 = t - r->s_end;
+          if (j0 < 0)
+            j0 += n1;
+          for (int i = 0; i < r->length && !blocks; ++i)
+          {
+            const std::size_t c = static_cast<std::size_t> (r->posture) * n1 + (j0 + i) % n1;
+            blocks = (blocked[c] & 2) != 0 && open_lo[r->data + i] <= lo_level[c];
+          }
+        }
+      }
+      if (blocks)
+        blocking_unknown->push_back (n);
+    }
+  }
   if (stats)
     *stats = st;
 }

@@ -467,11 +467,132 @@ pcl::GraspEnvelopeSet::toJson (int indent, bool include_samples) const
     = {{"collision", timing_ms.collision}, {"box_search", timing_ms.box_search}, {"total", timing_ms.total}};
   if (!no_envelope_reason.empty ())
     j["reason"] = no_envelope_reason;
+  if (diagnosis.available)
+  {
+    const GraspEnvelopeDiagnosis& d = diagnosis;
+    ojson dj;
+    dj["samples"] = d.samples;
+    dj["valid"] = d.valid;
+    dj["removed"] = {{"no_target_contact", d.no_target_contact},
+                     {"palm_occupied", d.palm_occupied},
+                     {"palm_unknown", d.palm_unknown},
+                     {"fingers_blocked", d.fingers_blocked},
+                     {"fingers_blocked_by_unknown", d.fingers_blocked_by_unknown},
+                     {"outside_cone", d.outside_cone}};
+    dj["dominant_rule"] = d.dominantRule ();
+    dj["unknown_policy"] = {{"palm", d.palm_unknown_occupied ? "occupied" : "free"},
+                            {"fingers", d.fingers_unknown_occupied ? "occupied" : "free"}};
+    dj["unknown_cells"] = d.unknown_cells;
+    ojson b;
+    b["cells"] = d.blocking_unknown_cells;
+    if (d.blocking_unknown_cells > 0 && !d.blocking_unknown_bounds.isEmpty ())
+    {
+      b["min"] = vec (d.blocking_unknown_bounds.min ());
+      b["max"] = vec (d.blocking_unknown_bounds.max ());
+      b["centroid"] = vec (d.blocking_unknown_centroid);
+    }
+    ojson centres = ojson::array ();
+    for (const auto& c : d.blocking_unknown_centres)
+      centres.push_back (vec (c));
+    b["centres"] = centres;
+    dj["blocking_unknown"] = b;
+    j["diagnosis"] = dj;
+  }
   return j.dump (indent);
 }
 
 namespace
 {
+
+// The optional "diagnosis" object: every key optional (absent: 0 / empty), present ones checked.
+bool
+readDiagnosis (Reader& r, const json& j, pcl::GraspEnvelopeDiagnosis& d)
+{
+  if (!j.is_object ())
+    return r.fail ("\"diagnosis\" is not an object");
+  d = pcl::GraspEnvelopeDiagnosis ();
+  d.available = true;
+  auto count = [&] (const json& parent, const char* key, const std::string& where, std::size_t& out)
+  {
+    if (!parent.contains (key))
+      return true;
+    long long v;
+    if (!r.integer (parent, key, where, v))
+      return false;
+    if (v < 0)
+      return r.fail ("\"" + where + key + "\" is negative");
+    out = static_cast<std::size_t> (v);
+    return true;
+  };
+  if (!count (j, "samples", "diagnosis.", d.samples) || !count (j, "valid", "diagnosis.", d.valid)
+      || !count (j, "unknown_cells", "diagnosis.", d.unknown_cells))
+    return false;
+  if (j.contains ("removed"))
+  {
+    const json* rm;
+    if (!r.object (j, "removed", "diagnosis.", rm))
+      return false;
+    const std::string w = "diagnosis.removed.";
+    if (!count (*rm, "no_target_contact", w, d.no_target_contact)
+        || !count (*rm, "palm_occupied", w, d.palm_occupied)
+        || !count (*rm, "palm_unknown", w, d.palm_unknown)
+        || !count (*rm, "fingers_blocked", w, d.fingers_blocked)
+        || !count (*rm, "fingers_blocked_by_unknown", w, d.fingers_blocked_by_unknown)
+        || !count (*rm, "outside_cone", w, d.outside_cone))
+      return false;
+  }
+  if (j.contains ("unknown_policy"))
+  {
+    const json* up;
+    if (!r.object (j, "unknown_policy", "diagnosis.", up))
+      return false;
+    for (const char* key : {"palm", "fingers"})
+      if (up->contains (key))
+      {
+        std::string v;
+        if (!r.string (*up, key, "diagnosis.unknown_policy.", v))
+          return false;
+        if (v != "occupied" && v != "free")
+          return r.fail ("\"diagnosis.unknown_policy." + std::string (key) + "\" is \"" + v
+                         + "\", expected \"occupied\" or \"free\"");
+        (std::string (key) == "palm" ? d.palm_unknown_occupied : d.fingers_unknown_occupied)
+          = v == "occupied";
+      }
+  }
+  if (j.contains ("blocking_unknown"))
+  {
+    const json* b;
+    if (!r.object (j, "blocking_unknown", "diagnosis.", b))
+      return false;
+    const std::string w = "diagnosis.blocking_unknown.";
+    if (!count (*b, "cells", w, d.blocking_unknown_cells))
+      return false;
+    if (b->contains ("min") && b->contains ("max"))
+    {
+      Eigen::Vector3f lo, hi;
+      if (!r.vector3 (*b, "min", w, lo) || !r.vector3 (*b, "max", w, hi))
+        return false;
+      d.blocking_unknown_bounds = Eigen::AlignedBox3f (lo, hi);
+    }
+    if (b->contains ("centroid") && !r.vector3 (*b, "centroid", w, d.blocking_unknown_centroid))
+      return false;
+    if (b->contains ("centres"))
+    {
+      const json* list;
+      if (!r.array (*b, "centres", w, list))
+        return false;
+      for (std::size_t n = 0; n < list->size (); ++n)
+      {
+        const json& c = (*list)[n];
+        if (!c.is_array () || c.size () != 3 || !c[0].is_number () || !c[1].is_number ()
+            || !c[2].is_number ())
+          return r.fail ("\"" + w + "centres[" + std::to_string (n) + "]\" is not 3 numbers");
+        d.blocking_unknown_centres.emplace_back (c[0].get<float> (), c[1].get<float> (), c[2].get<float> ());
+      }
+    }
+  }
+  return true;
+}
 
 // Parses and validates a document into the fresh set \a set without logging; false with the
 // reason (naming the field) in \a message.
@@ -589,6 +710,8 @@ parseEnvelopeSet (const std::string& text, pcl::GraspEnvelopeSet& set, std::stri
     if (!r.string (j, "reason", "", set.no_envelope_reason))
       return failed ();
   }
+  if (j.contains ("diagnosis") && !readDiagnosis (r, j["diagnosis"], set.diagnosis))
+    return failed ();
   return true;
 }
 

@@ -91,6 +91,24 @@ public:
     (void)region;
     (void)points;
   }
+
+  /** \brief For each of \a cells (indices of unknown cells of the map-aligned grid with cell
+   * size \a resolution), whether it lies in the target's own occlusion shadow: the views that
+   * could have observed it saw the target's surface in front of it (docs/architecture.md,
+   * "Unknown space").
+   *
+   * GraspEnvelopeEstimation counts such cells as target when they lie inside the target's
+   * fitted solid (the fit stands for the hidden side); all other unknown cells stay unknown.
+   * The default marks none (\a in_shadow all 0), the safe answer: unknown space stays unknown.
+   * \param[in] cells unknown cells, as listed by getCells()
+   * \param[in] resolution cell size, metres
+   * \param[out] in_shadow one entry per cell (resized): 1 in the target's shadow, else 0 */
+  virtual void getTargetShadow (const std::vector<Eigen::Vector3i>& cells, float resolution,
+                                std::vector<std::uint8_t>& in_shadow) const
+  {
+    (void)resolution;
+    in_shadow.assign (cells.size (), 0);
+  }
 };
 
 } // namespace pcl

@@ -1,8 +1,10 @@
 #pragma once
 
 #include <pcl_grasp_envelope/common/occupancy_source.h>
+#include <pcl_grasp_envelope/common/primitive_shape.h>
 #include <pcl_grasp_envelope/envelope/collision_map.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope.h>
+#include <pcl_grasp_envelope/envelope/grasp_envelope_diagnosis.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope_primitive.h>
 #include <pcl_grasp_envelope/envelope/grasp_sample_state.h>
 #include <pcl_grasp_envelope/envelope/gripper_model.h>
@@ -28,10 +30,14 @@ namespace detail
 /** \brief Counters of one collision pass. */
 struct CollisionPassStats
 {
-  std::size_t cells = 0;          ///< scene cells received
-  std::size_t cells_in_reach = 0; ///< cells inside the map's reach cylinder
-  std::size_t target_cells = 0;   ///< of those, holding target
-  std::size_t runs_visited = 0;   ///< palm + finger runs applied
+  std::size_t cells = 0;               ///< scene cells received
+  std::size_t cells_in_reach = 0;      ///< cells inside the map's reach cylinder
+  std::size_t target_cells = 0;        ///< of those, holding target
+  std::size_t runs_visited = 0;        ///< palm + finger runs applied
+  std::size_t unknown_cells = 0;       ///< of those, unknown
+  std::size_t target_points = 0;       ///< target surface points given for the exact contact test
+  std::size_t exact_contact_tests = 0; ///< (sample, point) finger tests of the exact contact check
+  std::size_t contacts_rejected = 0;   ///< samples whose grown contact the exact test rejected
 };
 
 /** \brief The collision pass of paper Sec. III-C on flagged cells (map-aligned grid of the
@@ -41,18 +47,25 @@ struct CollisionPassStats
  * Unknown cells count as occupied for the palm / fingers when the respective flag is set.
  * Target cells are applied first; runs of slice postures left without any sample that has
  * contact and no palm hit are then skipped, so the q bounds of such (invalid) samples may be
- * partial. Valid samples get the full state.
+ * partial. Valid samples get the full state. Contact is granted by the (grown) target cells
+ * and then certified exactly: a sample that would be valid (with unknown space free) keeps its
+ * contact only when a finger box sweeps one of \a target_points (GripperModel::fingerCoverHull()
+ * at margin 0); no points, no contact.
  * \param[in] map the collision map
  * \param[in] primitive_in_map pose of the primitive in the map frame
  * \param[in] cells the scene cells (map-aligned grid of the map's resolution)
+ * \param[in] target_points the target's observed surface points, map frame
  * \param[in] palm_unknown_occupied unknown cells hit the palm
  * \param[in] fingers_unknown_occupied unknown cells stop the fingers
  * \param[out] states one state per sample
- * \param[out] stats counters of the pass (if given) */
+ * \param[out] stats counters of the pass (if given)
+ * \param[out] blocking_unknown indices into \a cells of the unknown cells that block a sample
+ * which would be valid if unknown space were free (if given) */
 void collisionPass (const CollisionMap& map, const Eigen::Isometry3f& primitive_in_map,
-                    const std::vector<FlaggedCell>& cells, bool palm_unknown_occupied,
-                    bool fingers_unknown_occupied, std::vector<GraspSampleState>& states,
-                    CollisionPassStats* stats = nullptr);
+                    const std::vector<FlaggedCell>& cells, const std::vector<Eigen::Vector3f>& target_points,
+                    bool palm_unknown_occupied, bool fingers_unknown_occupied,
+                    std::vector<GraspSampleState>& states, CollisionPassStats* stats = nullptr,
+                    std::vector<std::size_t>* blocking_unknown = nullptr);
 
 /** \brief Axis-aligned box (map frame) around the map's reach cylinder placed at
  * \a primitive_in_map. */
@@ -73,12 +86,14 @@ Eigen::AlignedBox3f reachRegion (const CollisionMap& map, const Eigen::Isometry3
  *   setGripper() (checked against the map; default: the map's gripper).
  *
  * Collision rules (docs/architecture.md, "Collision rules"): a scene cell in a palm footprint
- * invalidates the sample; a target cell under a finger swept at [a, b] raises q_min to b and
- * records contact; any other occupied cell under a finger lowers q_max to a; a sample is valid
- * when q_min < q_max and it has contact. A point-cloud cell holding both target and other
- * points applies both rules. Unknown space is occupied for the palm and free for the fingers
- * by default (setUnknownPolicy). Optionally, only samples whose approach axis lies in a cone
- * around a direction are kept (Sec. IV-B, setApproachCone).
+ * invalidates the sample; a target cell under a finger swept at [a, b] raises q_min to b; any
+ * other occupied cell under a finger lowers q_max to a; a sample has contact when a finger box
+ * really sweeps a point of the target's observed surface (exact test,
+ * OccupancySource::getTargetSurfacePoints()); a sample is valid when q_min < q_max and it has
+ * contact. A point-cloud cell holding both target and other points applies both rules. Unknown
+ * space is occupied for the palm and for the fingers by default (setUnknownPolicy). Optionally,
+ * only samples whose approach axis lies in a cone around a direction are kept (Sec. IV-B,
+ * setApproachCone). getDiagnosis() counts the samples each rule removed.
  *
  * Results and errors (docs/architecture.md, "Errors"): compute() returns false only for bad
  * input, with the message in getLastError(). An empty result is a success: compute() returns
@@ -163,10 +178,12 @@ public:
   {
     primitive_ = primitive;
     has_primitive_ = true;
+    has_pose_ = true;
   }
 
   /** \brief Pose of the primitive in the map frame (origin at the object centre, z along its
-   * axis). False, logged and in getLastError(), when it is not a rigid transform; the previous
+   * axis), keeping the grid of setPrimitive() or, without one, taking the collision map's grid at
+   * compute(). False, logged and in getLastError(), when it is not a rigid transform; the previous
    * pose stays then. */
   bool setPrimitivePose (const Eigen::Isometry3f& pose);
 
@@ -183,22 +200,59 @@ public:
     has_gripper_ = true;
   }
 
-  /** \brief Whether never-observed space counts as occupied for the palm (default true, the
-   * safe choice) and for the fingers (default false). */
+  /** \brief Whether never-observed space counts as occupied for the palm and for the fingers
+   * (default true for both, the safe choice: a robot does not close its fingers into space it
+   * has not seen). (false, false) is the optimistic rule. */
   void setUnknownPolicy (bool palm_unknown_occupied, bool fingers_unknown_occupied)
   {
     palm_unknown_occupied_ = palm_unknown_occupied;
     fingers_unknown_occupied_ = fingers_unknown_occupied;
   }
 
-  /** \brief Keep only samples whose approach axis (gripper z, map frame) lies within a cone of
-   * full width \a width (rad, default π/2) around \a direction (Sec. IV-B). */
-  void setApproachCone (const Eigen::Vector3f& direction, float width = static_cast<float> (M_PI / 2.0))
+  /** \brief Keep only samples whose approach axis (gripper z, map frame) makes an angle of at
+   * most \a half_angle (rad, in (0, π], default π/4) with \a direction (Sec. IV-B). The same
+   * half-angle as the `upper` bound of a CartesianConstraint::Type::APPROACH_CONE. Samples outside
+   * are marked GraspSampleState::outside_cone in getSampleStates(). */
+  void setApproachCone (const Eigen::Vector3f& direction, float half_angle = static_cast<float> (M_PI / 4.0))
   {
     cone_direction_ = direction;
-    cone_width_ = width;
+    cone_half_angle_ = half_angle;
     use_cone_ = true;
   }
+
+  /** \brief The cone of setApproachCone(): its half-angle, radians. */
+  float getApproachConeHalfAngle () const { return cone_half_angle_; }
+
+  /** \brief Viewpoint of the input cloud (sensor origin and orientation, map frame), for its
+   * unknown space (PointCloudOccupancySource::setViewpoint()); default: the cloud's
+   * sensor_origin_ / sensor_orientation_ under the rule documented there. */
+  void setViewpoint (const Eigen::Vector3f& origin,
+                     const Eigen::Quaternionf& orientation = Eigen::Quaternionf::Identity ())
+  {
+    viewpoint_origin_ = origin;
+    viewpoint_orientation_ = orientation;
+    has_viewpoint_ = true;
+    cloud_dirty_ = true;
+  }
+
+  /** \brief The target's fitted solid (map frame; cylinder: z along the axis, \a height its
+   * extent; sphere: \a height unused): unknown cells that may intersect it (centre within half a cell
+   * diagonal of the solid) and that the scene places in the target's
+   * own occlusion shadow (OccupancySource::getTargetShadow()) count as target cells: the palm must
+   * avoid them and the fingers must enclose them, but they give no contact (only observed surface
+   * does). Without a shape (the default) such cells stay unknown. */
+  void setTargetShape (PrimitiveShape shape, const Eigen::Isometry3f& pose, float radius, float height)
+  {
+    shape_ = shape;
+    shape_pose_ = pose;
+    shape_radius_ = radius;
+    shape_height_ = height;
+    has_shape_ = true;
+    cloud_dirty_ = true;
+  }
+
+  /** \brief No target shape (the default): unknown cells stay unknown. */
+  void clearTargetShape () { has_shape_ = false; }
 
   /** \brief Keep samples of every approach direction again (no cone). */
   void clearApproachCone () { use_cone_ = false; }
@@ -215,12 +269,18 @@ public:
    * \a envelopes empty and the explanation in getNoEnvelopeReason(). */
   bool compute (std::vector<GraspEnvelope>& envelopes);
 
-  /** \brief Collision pass only: one state per sample (linear-index order), no cone filter
-   * and no box search. Same errors as compute(). */
+  /** \brief Collision pass and cone filter (GraspSampleState::outside_cone), no box search: one
+   * state per sample (linear-index order), also kept for getSampleStates(), getValidCount() and
+   * getDiagnosis(). Same errors as compute(). */
   bool computeSampleStates (std::vector<GraspSampleState>& states);
 
-  /** \brief Sample states of the last compute (before the cone filter). */
+  /** \brief Sample states of the last compute() or computeSampleStates(), with the cone filter
+   * applied (valid() agrees with getValidCount()). */
   const std::vector<GraspSampleState>& getSampleStates () const { return states_; }
+
+  /** \brief Per-rule counts of the last compute() or computeSampleStates() and the unknown cells
+   * that block otherwise valid samples (where a next view would help). */
+  const GraspEnvelopeDiagnosis& getDiagnosis () const { return diagnosis_; }
 
   /** \brief What went wrong in the last failed call (compute(), computeSampleStates(),
    * setPrimitivePose()); empty after a success. */
@@ -235,7 +295,8 @@ public:
   /** \brief Timings and counters of the last compute(). */
   const Timing& getTiming () const { return timing_; }
 
-  /** \brief Number of valid samples (after the cone filter) in the last compute(). */
+  /** \brief Number of valid samples (after the cone filter) in the last compute() or
+   * computeSampleStates(). */
   std::size_t getValidCount () const { return valid_count_; }
 
 private:
@@ -244,7 +305,12 @@ private:
   // The collision pass of compute() and computeSampleStates(); errors name caller_.
   bool passStates (std::vector<GraspSampleState>& states);
 
-  bool gatherCells (std::vector<grasp_envelope::detail::FlaggedCell>& cells);
+  bool gatherCells (std::vector<grasp_envelope::detail::FlaggedCell>& cells,
+                    std::vector<Eigen::Vector3f>& target_points);
+
+  // Unknown cells inside the target shape that the source puts in the target's shadow become target.
+  void markHiddenTarget (const OccupancySource& source, float resolution,
+                         std::vector<grasp_envelope::detail::FlaggedCell>& cells) const;
 
   PointCloudConstPtr cloud_;
   std::vector<int> target_indices_;
@@ -258,17 +324,28 @@ private:
   OccupancySource::ConstPtr source_;
   GraspEnvelopePrimitive primitive_;
   bool has_primitive_ = false;
+  bool has_pose_ = false;
+  bool has_viewpoint_ = false;
+  Eigen::Vector3f viewpoint_origin_ = Eigen::Vector3f::Zero ();
+  Eigen::Quaternionf viewpoint_orientation_ = Eigen::Quaternionf::Identity ();
+  bool has_shape_ = false;
+  PrimitiveShape shape_ = PrimitiveShape::CYLINDER;
+  Eigen::Isometry3f shape_pose_ = Eigen::Isometry3f::Identity ();
+  float shape_radius_ = 0.f;
+  float shape_height_ = 0.f;
   CollisionMap::ConstPtr map_;
   GripperModel gripper_;
   bool has_gripper_ = false;
   bool palm_unknown_occupied_ = true;
-  bool fingers_unknown_occupied_ = false;
+  bool fingers_unknown_occupied_ = true;
   bool use_cone_ = false;
   Eigen::Vector3f cone_direction_ = Eigen::Vector3f::UnitZ ();
-  float cone_width_ = static_cast<float> (M_PI / 2.0);
+  float cone_half_angle_ = static_cast<float> (M_PI / 4.0);
   std::size_t max_envelopes_ = 1;
   std::vector<grasp_envelope::detail::FlaggedCell> cells_;
   std::vector<GraspSampleState> states_;
+  std::vector<Eigen::Vector3f> target_points_;
+  GraspEnvelopeDiagnosis diagnosis_;
   std::string last_error_;
   std::string no_envelope_reason_;
   const char* caller_ = "pcl::GraspEnvelopeEstimation::compute";

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <pcl_grasp_envelope/envelope/grasp_envelope.h>
+#include <pcl_grasp_envelope/envelope/grasp_envelope_diagnosis.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope_primitive.h>
 #include <pcl_grasp_envelope/envelope/gripper_model.h>
 
@@ -27,7 +28,9 @@ struct GraspEnvelopeTiming
  * "frame" ("map"), "primitive" (type, pose [x, y, z, qx, qy, qz, qw], axes), "gripper" (the
  * object of GripperModel::toJson()), "map_resolution", "envelopes" (per envelope: rank,
  * quality, index_box {lo, hi}, bounds per axis, q_min, q_max, constraints, samples),
- * "timing_ms" and, only when there is one, "reason" (no_envelope_reason). An index box with
+ * "timing_ms" and, only when there is one, "reason" (no_envelope_reason) and "diagnosis"
+ * (the per-rule counts and blocking unknown cells; optional, readers of the same format
+ * version that do not know it ignore it). An index box with
  * hi < lo along the wrap axis crosses its border; a whole ring is written lo = 0, hi = n − 1.
  *
  * Reading validates everything a consumer relies on (see fromJson()); a failed read leaves
@@ -49,6 +52,10 @@ struct GraspEnvelopeSet
   /** \brief Why there is no envelope (GraspEnvelopeEstimation::getNoEnvelopeReason()), written
    * as "reason"; empty when there are envelopes. Part of the result, not an error. */
   std::string no_envelope_reason;
+
+  /** \brief Why samples are not valid, rule by rule, and where the blocking unknown cells are
+   * (GraspEnvelopeEstimation::getDiagnosis()); written as "diagnosis" when available. */
+  GraspEnvelopeDiagnosis diagnosis;
 
   /** \brief The JSON document.
    * \param[in] indent spaces per level; -1 for one line

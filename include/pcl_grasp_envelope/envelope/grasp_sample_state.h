@@ -10,16 +10,22 @@ namespace pcl
  * Filled by GraspEnvelopeEstimation, one per sample in GraspEnvelopePrimitive linear-index
  * order, and consumed by GraspEnvelopeFitting (Sec. III-D). Openings in radians.
  * - a scene cell in the palm footprint sets palm_collision;
- * - a target cell under a finger swept at openings [a, b] raises q_min to b and sets
- *   target_contact;
+ * - a target cell under a finger swept at openings [a, b] raises q_min to b;
+ * - target_contact: a finger sweeps a point of the target's observed surface (exact test);
  * - an obstacle cell under a finger swept at [a, b] lowers q_max to a.
+ *
+ * The flags palm_unknown, fingers_unknown and outside_cone say why an otherwise good sample is
+ * invalid (GraspEnvelopeDiagnosis counts them).
  */
 struct GraspSampleState
 {
-  float q_min = 0.f;           ///< smallest valid pre-grasp opening, rad (starts at 0)
-  float q_max = 0.f;           ///< largest valid pre-grasp opening, rad (starts at q_open)
-  bool palm_collision = false; ///< a scene cell lies in the palm footprint
-  bool target_contact = false; ///< closing the fingers meets the target
+  float q_min = 0.f;            ///< smallest valid pre-grasp opening, rad (starts at 0)
+  float q_max = 0.f;            ///< largest valid pre-grasp opening, rad (starts at q_open)
+  bool palm_collision = false;  ///< a scene cell lies in the palm footprint
+  bool target_contact = false;  ///< closing the fingers meets the target's observed surface
+  bool palm_unknown = false;    ///< the palm collides with unknown cells only (counted as occupied)
+  bool fingers_unknown = false; ///< q_min ≥ q_max only because unknown cells limit q_max
+  bool outside_cone = false;    ///< the approach axis lies outside the approach cone
 
   GraspSampleState () = default;
 
@@ -33,11 +39,14 @@ struct GraspSampleState
     q_max = q_open;
     palm_collision = false;
     target_contact = false;
+    palm_unknown = false;
+    fingers_unknown = false;
+    outside_cone = false;
   }
 
-  /** \brief Valid (docs/architecture.md, "Collision rules"): no palm collision, target contact, and q_min <
-   * q_max. */
-  bool valid () const { return !palm_collision && target_contact && q_min < q_max; }
+  /** \brief Valid (docs/architecture.md, "Collision rules"): no palm collision, target contact,
+   * q_min < q_max, and inside the approach cone when one is set. */
+  bool valid () const { return !palm_collision && target_contact && !outside_cone && q_min < q_max; }
 };
 
 } // namespace pcl

@@ -41,6 +41,44 @@ struct FlaggedCell
 void voxelizePoints (const std::vector<Eigen::Vector3f>& points, const std::vector<std::uint8_t>& target,
                      float resolution, std::vector<FlaggedCell>& cells, std::size_t* skipped = nullptr);
 
+/** \brief Range image of a point set seen from a viewpoint: per angular bin (azimuth, elevation
+ * in the sensor frame) the range of the nearest point and whether that point is a target point.
+ * Bins are about half a cell wide at the median range of the points. */
+class ViewRangeMap
+{
+public:
+  /** \brief Builds the map of the finite \a points (map frame; \a target flags as
+   * voxelizePoints()) seen from \a origin with \a orientation (sensor to map), for cells of
+   * size \a resolution. */
+  void build (const std::vector<Eigen::Vector3f>& points, const std::vector<std::uint8_t>& target,
+              const Eigen::Vector3f& origin, const Eigen::Quaternionf& orientation, float resolution);
+
+  /** \brief False until build() saw at least one finite point. */
+  bool valid () const { return !range_.empty (); }
+
+  /** \brief 0 when \a p (map frame) is not behind an observed surface (in front of it, or in a
+   * direction without a point), 1 when it lies more than \a margin beyond the nearest point of
+   * its direction, 2 when that nearest point is a target point. */
+  int behind (const Eigen::Vector3f& p, float margin) const;
+
+  /** \brief Resolution the map was built for (0 before build()). */
+  float resolution () const { return resolution_; }
+
+private:
+  Eigen::Vector3f origin_ = Eigen::Vector3f::Zero ();
+  Eigen::Matrix3f to_sensor_ = Eigen::Matrix3f::Identity ();
+  float az0_ = 0.f, el0_ = 0.f, inv_bin_ = 0.f, resolution_ = 0.f;
+  int width_ = 0, height_ = 0;
+  std::vector<float> range_;
+  std::vector<std::uint8_t> target_;
+};
+
+/** \brief Appends to \a cells the unknown cells of the map-aligned grid of size \a resolution
+ * whose centres lie in \a region: cells without points (\a occupied, the occupied cells in the
+ * region) that lie more than a cell beyond the nearest point of their direction in \a view. */
+void appendUnknownCells (const ViewRangeMap& view, const Eigen::AlignedBox3f& region, float resolution,
+                         const std::vector<FlaggedCell>& occupied, std::vector<FlaggedCell>& cells);
+
 /** \brief The label a cell reports through OccupancySource (TARGET before OTHER_OBJECT). */
 inline CellLabel
 labelOfFlags (std::uint8_t flags)
@@ -57,9 +95,16 @@ labelOfFlags (std::uint8_t flags)
 
 /** \brief Occupancy of a plain scene cloud (map frame, metres): a cell is occupied when a
  * finite point lies in it, CellLabel::TARGET when one of those points is a target point (by
- * indices or by label), otherwise CellLabel::OTHER_OBJECT. A cloud carries no free-space
- * information, so no cell is CellLabel::UNKNOWN: everything without points is treated as
- * free (docs/architecture.md, "Unknown space").
+ * indices or by label), otherwise CellLabel::OTHER_OBJECT.
+ *
+ * Unknown space (docs/architecture.md, "Unknown space") comes from the viewpoint: a cell
+ * without points that lies, along the ray from the viewpoint, more than a cell beyond the
+ * nearest point of its direction is CellLabel::UNKNOWN; cells in front of the observed surface
+ * and in directions without points are free. The viewpoint is setViewpoint(), else the cloud's
+ * sensor_origin_ / sensor_orientation_ when they are not the default (origin 0, identity), else
+ * the origin for an organized cloud (a camera's image in its own frame). An unorganized cloud
+ * with the default sensor pose has no viewpoint: asking it for unknown cells logs a PCL_WARN
+ * and everything without points counts as free.
  *
  * Voxelization at a resolution is cached by prepare() (so a query is a filter of the cached
  * cells); queries at other resolutions voxelize on the fly. Const queries are thread-safe;
@@ -107,6 +152,32 @@ public:
     cache_resolution_ = 0.f;
   }
 
+  /** \brief The viewpoint of the cloud (sensor position and orientation, sensor to map), for
+   * its unknown space; overrides the cloud's sensor_origin_ / sensor_orientation_. */
+  void setViewpoint (const Eigen::Vector3f& origin,
+                     const Eigen::Quaternionf& orientation = Eigen::Quaternionf::Identity ())
+  {
+    vp_origin_ = origin;
+    vp_orientation_ = orientation;
+    vp_set_ = true;
+    cache_.clear ();
+    cache_resolution_ = 0.f;
+  }
+
+  /** \brief Back to the viewpoint of the cloud itself (see the class description). */
+  void clearViewpoint ()
+  {
+    vp_set_ = false;
+    cache_.clear ();
+    cache_resolution_ = 0.f;
+  }
+
+  /** \brief The viewpoint used for unknown space: false when there is none (an unorganized cloud
+   * with the default sensor pose and no setViewpoint()).
+   * \param[out] origin sensor position, map frame
+   * \param[out] orientation sensor to map rotation */
+  bool getViewpoint (Eigen::Vector3f& origin, Eigen::Quaternionf& orientation) const;
+
   /** \brief Voxelizes the cloud at \a resolution (metres) and caches the cells; false,
    * logged and in getLastError(), naming the problem (no cloud, resolution ≤ 0 or not finite,
    * target index out of range, target label on a point type without label, label divisor 0). */
@@ -123,6 +194,14 @@ public:
    * centres lie in \a region (map frame); false, logged, on an empty or non-finite region or
    * on bad input (as prepare()). */
   bool getFlaggedCells (const Eigen::AlignedBox3f& region, float resolution,
+                        std::vector<grasp_envelope::detail::FlaggedCell>& cells) const
+  {
+    return getFlaggedCells (region, resolution, false, cells);
+  }
+
+  /** \brief As getFlaggedCells(), also listing the unknown cells (flag CELL_UNKNOWN) when
+   * \a include_unknown is set and the cloud has a viewpoint (a PCL_WARN when it has none). */
+  bool getFlaggedCells (const Eigen::AlignedBox3f& region, float resolution, bool include_unknown,
                         std::vector<grasp_envelope::detail::FlaggedCell>& cells) const;
 
   /** \brief Number of target points (after prepare()). */
@@ -133,7 +212,7 @@ public:
   bool targetCentroid (Eigen::Vector3f& centroid) const;
 
   /** \copydoc OccupancySource::getCells
-   * A cloud knows no unknown space: \a include_unknown changes nothing. */
+   * Unknown cells come from the viewpoint (see the class description). */
   bool getCells (const Eigen::AlignedBox3f& region, float resolution, bool include_unknown,
                  std::vector<OccupancyCell>& cells) const override;
 
@@ -143,7 +222,22 @@ public:
   /** \brief Bounds of the finite points of the cloud (map frame). */
   Eigen::AlignedBox3f bounds () const override;
 
+  /** \brief The finite target points inside \a region (map frame). */
+  void getTargetSurfacePoints (const Eigen::AlignedBox3f& region,
+                               std::vector<Eigen::Vector3f>& points) const override;
+
+  /** \brief A cell is in the target's shadow when the nearest point in its direction from the
+   * viewpoint is a target point and the cell lies more than a cell beyond it; none without a
+   * viewpoint. */
+  void getTargetShadow (const std::vector<Eigen::Vector3i>& cells, float resolution,
+                        std::vector<std::uint8_t>& in_shadow) const override;
+
 private:
+  // The view of the cloud at \a resolution (cached by prepare(), else built into \a fresh);
+  // nullptr without a viewpoint.
+  const grasp_envelope::detail::ViewRangeMap* view (float resolution,
+                                                    grasp_envelope::detail::ViewRangeMap& fresh) const;
+
   bool collect (std::vector<Eigen::Vector3f>& points, std::vector<std::uint8_t>& target,
                 std::string& reason) const;
 
@@ -161,6 +255,11 @@ private:
   float cache_resolution_ = 0.f;
   std::size_t target_point_count_ = 0;
   std::string last_error_;
+  bool vp_set_ = false;
+  Eigen::Vector3f vp_origin_ = Eigen::Vector3f::Zero ();
+  Eigen::Quaternionf vp_orientation_ = Eigen::Quaternionf::Identity ();
+  grasp_envelope::detail::ViewRangeMap view_;  // at cache_resolution_ (when there is a viewpoint)
+  std::vector<Eigen::Vector3f> target_points_; // finite target points, after prepare()
 };
 
 /** \brief Decorator that marks as CellLabel::TARGET the occupied cells of another source that
@@ -194,6 +293,20 @@ public:
 
   /** \brief The base source's bounds. */
   Eigen::AlignedBox3f bounds () const override { return base_ ? base_->bounds () : Eigen::AlignedBox3f (); }
+
+  /** \brief The target points of setTargetPoints() inside \a region, else (none set) the base's. */
+  void getTargetSurfacePoints (const Eigen::AlignedBox3f& region,
+                               std::vector<Eigen::Vector3f>& points) const override;
+
+  /** \brief The base source's answer. */
+  void getTargetShadow (const std::vector<Eigen::Vector3i>& cells, float resolution,
+                        std::vector<std::uint8_t>& in_shadow) const override
+  {
+    if (base_)
+      base_->getTargetShadow (cells, resolution, in_shadow);
+    else
+      in_shadow.assign (cells.size (), 0);
+  }
 
 private:
   bool isTargetCell (const Eigen::Vector3i& index, float resolution,

@@ -30,22 +30,26 @@ pcl::GraspEnvelopeEstimation<PointT>::setPrimitivePose (const Eigen::Isometry3f&
                                         "the primitive pose is not a rigid transform: " + reason,
                                         &last_error_);
   primitive_.setPose (pose);
+  has_pose_ = true;
   return true;
 }
 
 template <typename PointT>
 bool
-pcl::GraspEnvelopeEstimation<PointT>::gatherCells (std::vector<grasp_envelope::detail::FlaggedCell>& cells)
+pcl::GraspEnvelopeEstimation<PointT>::gatherCells (std::vector<grasp_envelope::detail::FlaggedCell>& cells,
+                                                   std::vector<Eigen::Vector3f>& target_points)
 {
   using Clock = std::chrono::steady_clock;
   const float res = map_->getResolution ();
   const Eigen::AlignedBox3f region = grasp_envelope::detail::reachRegion (*map_, primitive_.getPose ());
   cells.clear ();
+  target_points.clear ();
+  const bool want_unknown = palm_unknown_occupied_ || fingers_unknown_occupied_;
   if (source_)
   {
     const auto t0 = Clock::now ();
     std::vector<OccupancyCell> occ;
-    if (!source_->getCells (region, res, palm_unknown_occupied_ || fingers_unknown_occupied_, occ))
+    if (!source_->getCells (region, res, want_unknown, occ))
       return fail ("the occupancy source rejected the query (see the message above)");
     cells.reserve (occ.size ());
     for (const auto& c : occ)
@@ -69,6 +73,14 @@ pcl::GraspEnvelopeEstimation<PointT>::gatherCells (std::vector<grasp_envelope::d
       if (flags)
         cells.push_back ({c.index, flags});
     }
+    source_->getTargetSurfacePoints (region, target_points);
+    if (target_points.empty ())
+      // A source that gives no surface points (see OccupancySource::getTargetSurfacePoints()):
+      // contact is certified against the centres of its target cells instead.
+      for (const auto& c : cells)
+        if (c.flags & grasp_envelope::detail::CELL_TARGET)
+          target_points.push_back ((c.index.cast<float> ().array () + 0.5f) * res);
+    markHiddenTarget (*source_, res, cells);
     timing_.cells_ms = std::chrono::duration<double, std::milli> (Clock::now () - t0).count ();
     return true;
   }
@@ -90,6 +102,10 @@ pcl::GraspEnvelopeEstimation<PointT>::gatherCells (std::vector<grasp_envelope::d
   {
     const auto t0 = Clock::now ();
     cloud_source_.setInputCloud (cloud_);
+    if (has_viewpoint_)
+      cloud_source_.setViewpoint (viewpoint_origin_, viewpoint_orientation_);
+    else
+      cloud_source_.clearViewpoint ();
     if (use_label_)
       cloud_source_.setTargetLabel (target_label_, label_divisor_);
     else
@@ -101,10 +117,50 @@ pcl::GraspEnvelopeEstimation<PointT>::gatherCells (std::vector<grasp_envelope::d
     timing_.voxelization_ms = std::chrono::duration<double, std::milli> (Clock::now () - t0).count ();
   }
   const auto t1 = Clock::now ();
-  if (!cloud_source_.getFlaggedCells (region, res, cells))
+  if (!cloud_source_.getFlaggedCells (region, res, want_unknown, cells))
     return fail ("the reach region of the primitive is not finite");
+  cloud_source_.getTargetSurfacePoints (region, target_points);
+  markHiddenTarget (cloud_source_, res, cells);
   timing_.cells_ms = std::chrono::duration<double, std::milli> (Clock::now () - t1).count ();
   return true;
+}
+
+template <typename PointT>
+void
+pcl::GraspEnvelopeEstimation<PointT>::markHiddenTarget (
+  const OccupancySource& source, float resolution,
+  std::vector<grasp_envelope::detail::FlaggedCell>& cells) const
+{
+  if (!has_shape_ || !(shape_radius_ > 0.f))
+    return;
+  const Eigen::Isometry3f to_shape = shape_pose_.inverse ();
+  // Cells that may intersect the solid: centres within half a cell diagonal of it.
+  const float grow = 0.5f * std::sqrt (3.f) * resolution;
+  const float radius = shape_radius_ + grow, half_height = 0.5f * shape_height_ + grow;
+  std::vector<std::size_t> inside;
+  std::vector<Eigen::Vector3i> indices;
+  for (std::size_t n = 0; n < cells.size (); ++n)
+  {
+    if (cells[n].flags != grasp_envelope::detail::CELL_UNKNOWN)
+      continue;
+    const Eigen::Vector3f c
+      = to_shape * Eigen::Vector3f ((cells[n].index.template cast<float> ().array () + 0.5f) * resolution);
+    const bool in = shape_ == PrimitiveShape::SPHERE
+                      ? c.norm () <= radius
+                      : (c.template head<2> ().norm () <= radius && std::abs (c.z ()) <= half_height);
+    if (in)
+    {
+      inside.push_back (n);
+      indices.push_back (cells[n].index);
+    }
+  }
+  if (inside.empty ())
+    return;
+  std::vector<std::uint8_t> shadow;
+  source.getTargetShadow (indices, resolution, shadow);
+  for (std::size_t i = 0; i < inside.size () && i < shadow.size (); ++i)
+    if (shadow[i])
+      cells[inside[i]].flags = grasp_envelope::detail::CELL_TARGET;
 }
 
 template <typename PointT>
@@ -112,7 +168,11 @@ bool
 pcl::GraspEnvelopeEstimation<PointT>::computeSampleStates (std::vector<GraspSampleState>& states)
 {
   caller_ = "pcl::GraspEnvelopeEstimation::computeSampleStates";
-  return passStates (states);
+  states.clear ();
+  if (!passStates (states_))
+    return false;
+  states = states_;
+  return true;
 }
 
 template <typename PointT>
@@ -123,12 +183,20 @@ pcl::GraspEnvelopeEstimation<PointT>::passStates (std::vector<GraspSampleState>&
   timing_ = Timing ();
   last_error_.clear ();
   no_envelope_reason_.clear ();
+  diagnosis_ = GraspEnvelopeDiagnosis ();
   valid_count_ = 0;
   states.clear ();
   if (!map_ || map_->empty ())
     return fail ("no collision map: call setCollisionMap()");
+  if (!has_pose_)
+    return fail ("no primitive pose: call setPrimitive() or setPrimitivePose()");
   if (!has_primitive_)
-    primitive_ = GraspEnvelopePrimitive (map_->getPrimitive ().getType ());
+  {
+    // setPrimitivePose() alone: the map's grid at that pose.
+    const Eigen::Isometry3f pose = primitive_.getPose ();
+    primitive_ = map_->getPrimitive ();
+    primitive_.setPose (pose);
+  }
   std::string reason;
   if (!isRigidTransform (primitive_.getPose (), 1e-3f, &reason))
     return fail ("the primitive pose is not a rigid transform: " + reason);
@@ -136,15 +204,69 @@ pcl::GraspEnvelopeEstimation<PointT>::passStates (std::vector<GraspSampleState>&
                            &reason))
     return fail (reason);
   if (use_cone_
-      && (!cone_direction_.allFinite () || cone_direction_.norm () < 1e-6f || !(cone_width_ > 0.f)
-          || !(cone_width_ <= static_cast<float> (2.0 * M_PI))))
-    return fail ("the approach cone needs a non-zero finite direction and a width in (0, 2 pi]");
+      && (!cone_direction_.allFinite () || cone_direction_.norm () < 1e-6f || !(cone_half_angle_ > 0.f)
+          || !(cone_half_angle_ <= static_cast<float> (M_PI))))
+    return fail ("the approach cone needs a non-zero finite direction and a half-angle in (0, pi]");
 
-  if (!gatherCells (cells_))
+  if (!gatherCells (cells_, target_points_))
     return false;
   const auto t0 = Clock::now ();
-  grasp_envelope::detail::collisionPass (*map_, primitive_.getPose (), cells_, palm_unknown_occupied_,
-                                         fingers_unknown_occupied_, states, &timing_.pass);
+  std::vector<std::size_t> blocking;
+  grasp_envelope::detail::collisionPass (*map_, primitive_.getPose (), cells_, target_points_,
+                                         palm_unknown_occupied_, fingers_unknown_occupied_, states,
+                                         &timing_.pass, &blocking);
+  if (use_cone_)
+  {
+    // Sec. IV-B: the approach axis within cone_half_angle_ of the direction.
+    const Eigen::Vector3f dir = cone_direction_.normalized ();
+    const float cos_half = std::cos (cone_half_angle_);
+    const Eigen::Matrix3f rot = primitive_.getPose ().linear ();
+    for (std::size_t n = 0; n < states.size (); ++n)
+    {
+      const Eigen::Vector3f z = rot * primitive_.samplePose (n).linear ().col (2);
+      states[n].outside_cone = z.dot (dir) < cos_half;
+    }
+  }
+
+  // The diagnosis: every sample under the first rule that removes it.
+  GraspEnvelopeDiagnosis& d = diagnosis_;
+  d.available = true;
+  d.samples = states.size ();
+  d.palm_unknown_occupied = palm_unknown_occupied_;
+  d.fingers_unknown_occupied = fingers_unknown_occupied_;
+  d.unknown_cells = timing_.pass.unknown_cells;
+  for (const auto& s : states)
+  {
+    if (!s.target_contact)
+      ++d.no_target_contact;
+    else if (s.palm_collision && !s.palm_unknown)
+      ++d.palm_occupied;
+    else if (s.palm_collision)
+      ++d.palm_unknown;
+    else if (!(s.q_min < s.q_max))
+    {
+      ++d.fingers_blocked;
+      d.fingers_blocked_by_unknown += s.fingers_unknown ? 1 : 0;
+    }
+    else if (s.outside_cone)
+      ++d.outside_cone;
+    else
+      ++d.valid;
+  }
+  valid_count_ = d.valid;
+  const float res = map_->getResolution ();
+  d.blocking_unknown_cells = blocking.size ();
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero ();
+  for (const std::size_t n : blocking)
+  {
+    const Eigen::Vector3f c = (cells_[n].index.template cast<float> ().array () + 0.5f) * res;
+    d.blocking_unknown_bounds.extend (c);
+    sum += c.template cast<double> ();
+    if (d.blocking_unknown_centres.size () < GraspEnvelopeDiagnosis::kMaxListedCells)
+      d.blocking_unknown_centres.push_back (c);
+  }
+  if (!blocking.empty ())
+    d.blocking_unknown_centroid = (sum / static_cast<double> (blocking.size ())).template cast<float> ();
   timing_.collision_ms = std::chrono::duration<double, std::milli> (Clock::now () - t0).count ();
   return true;
 }
@@ -160,6 +282,7 @@ pcl::GraspEnvelopeEstimation<PointT>::compute (std::vector<GraspEnvelope>& envel
   if (!passStates (states_))
     return false;
   const grasp_envelope::detail::CollisionPassStats& st = timing_.pass;
+  const GraspEnvelopeDiagnosis& d = diagnosis_;
   auto finish = [&] (const std::string& reason)
   {
     no_envelope_reason_ = reason;
@@ -170,43 +293,17 @@ pcl::GraspEnvelopeEstimation<PointT>::compute (std::vector<GraspEnvelope>& envel
     return finish ("the scene has no occupied cell within the primitive's reach");
   if (st.target_cells == 0)
     return finish ("no target cell lies within the primitive's reach");
+  if (d.no_target_contact == d.samples)
+    return finish ("no sample's fingers touch the target's observed surface");
+  if (d.valid + d.outside_cone == 0)
+    return finish ("every sample that touches the target collides: " + d.summary ());
+  if (valid_count_ == 0)
+    return finish ("no valid sample lies within the approach cone: " + d.summary ());
 
   const auto t0 = Clock::now ();
-  std::vector<GraspSampleState> filtered = states_;
-  std::size_t contact = 0;
-  for (const auto& s : states_)
-    contact += s.target_contact ? 1 : 0;
-  if (contact == 0)
-    return finish ("no sample's fingers touch the target");
-  if (use_cone_)
-  {
-    // Sec. IV-B: the approach axis within a cone of full width cone_width_ about the direction.
-    const Eigen::Vector3f dir = cone_direction_.normalized ();
-    const float cos_half = std::cos (0.5f * cone_width_);
-    const Eigen::Matrix3f rot = primitive_.getPose ().linear ();
-    for (std::size_t n = 0; n < filtered.size (); ++n)
-      if (filtered[n].valid ())
-      {
-        const Eigen::Vector3f z = rot * primitive_.samplePose (n).linear ().col (2);
-        if (z.dot (dir) < cos_half)
-          filtered[n].target_contact = false; // excluded: passed to the box search as invalid
-      }
-  }
-  std::size_t valid_before_cone = 0;
-  for (std::size_t n = 0; n < states_.size (); ++n)
-  {
-    valid_before_cone += states_[n].valid () ? 1 : 0;
-    valid_count_ += filtered[n].valid () ? 1 : 0;
-  }
-  if (valid_before_cone == 0)
-    return finish ("every sample that touches the target collides (palm hit, or the fingers meet an obstacle "
-                   "before the target)");
-  if (valid_count_ == 0)
-    return finish ("no valid sample lies within the approach cone");
-
   GraspEnvelopeFitting fitting;
   fitting.setPrimitive (primitive_);
-  fitting.setSampleStates (filtered);
+  fitting.setSampleStates (states_);
   fitting.setMaxEnvelopes (max_envelopes_);
   if (!fitting.compute (envelopes))
     return fail ("the envelope fitting failed: " + fitting.getLastError ());

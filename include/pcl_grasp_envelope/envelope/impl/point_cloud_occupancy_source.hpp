@@ -3,6 +3,7 @@
 #include <pcl_grasp_envelope/common/error.h>
 #include <pcl_grasp_envelope/envelope/point_cloud_occupancy_source.h>
 
+#include <pcl/console/print.h>
 #include <pcl/point_types.h>
 #include <pcl/type_traits.h>
 
@@ -95,10 +96,102 @@ pcl::PointCloudOccupancySource<PointT>::prepare (float resolution)
   std::vector<std::uint8_t> target;
   std::string ignored;
   target_point_count_ = 0;
+  target_points_.clear ();
+  view_ = grasp_envelope::detail::ViewRangeMap ();
   if (collect (points, target, ignored))
+  {
     for (std::size_t i = 0; i < target.size (); ++i)
-      target_point_count_ += (target[i] && points[i].allFinite ()) ? 1 : 0;
+      if (target[i] && points[i].allFinite ())
+        target_points_.push_back (points[i]);
+    target_point_count_ = target_points_.size ();
+    Eigen::Vector3f origin;
+    Eigen::Quaternionf orientation;
+    if (getViewpoint (origin, orientation))
+      view_.build (points, target, origin, orientation, resolution);
+  }
   return true;
+}
+
+template <typename PointT>
+bool
+pcl::PointCloudOccupancySource<PointT>::getViewpoint (Eigen::Vector3f& origin,
+                                                      Eigen::Quaternionf& orientation) const
+{
+  if (vp_set_)
+  {
+    origin = vp_origin_;
+    orientation = vp_orientation_;
+    return true;
+  }
+  if (!cloud_)
+    return false;
+  origin = cloud_->sensor_origin_.template head<3> ();
+  orientation = cloud_->sensor_orientation_;
+  const bool default_pose
+    = origin.isZero (0.f) && orientation.coeffs ().isApprox (Eigen::Quaternionf::Identity ().coeffs (), 0.f);
+  if (!default_pose)
+    return origin.allFinite () && orientation.coeffs ().allFinite () && orientation.norm () > 0.5f;
+  // The default pose: a camera's own frame for an organized cloud, no viewpoint otherwise.
+  return cloud_->height > 1;
+}
+
+template <typename PointT>
+const pcl::grasp_envelope::detail::ViewRangeMap*
+pcl::PointCloudOccupancySource<PointT>::view (float resolution,
+                                              grasp_envelope::detail::ViewRangeMap& fresh) const
+{
+  if (cache_resolution_ == resolution && cache_resolution_ > 0.f)
+    return view_.valid () ? &view_ : nullptr;
+  Eigen::Vector3f origin;
+  Eigen::Quaternionf orientation;
+  std::vector<Eigen::Vector3f> points;
+  std::vector<std::uint8_t> target;
+  std::string ignored;
+  if (!getViewpoint (origin, orientation) || !collect (points, target, ignored))
+    return nullptr;
+  fresh.build (points, target, origin, orientation, resolution);
+  return fresh.valid () ? &fresh : nullptr;
+}
+
+template <typename PointT>
+void
+pcl::PointCloudOccupancySource<PointT>::getTargetSurfacePoints (const Eigen::AlignedBox3f& region,
+                                                                std::vector<Eigen::Vector3f>& points) const
+{
+  if (cache_resolution_ > 0.f)
+  {
+    for (const auto& p : target_points_)
+      if (region.contains (p))
+        points.push_back (p);
+    return;
+  }
+  std::vector<Eigen::Vector3f> all;
+  std::vector<std::uint8_t> target;
+  std::string ignored;
+  if (!collect (all, target, ignored))
+    return;
+  for (std::size_t i = 0; i < target.size (); ++i)
+    if (target[i] && all[i].allFinite () && region.contains (all[i]))
+      points.push_back (all[i]);
+}
+
+template <typename PointT>
+void
+pcl::PointCloudOccupancySource<PointT>::getTargetShadow (const std::vector<Eigen::Vector3i>& cells,
+                                                         float resolution,
+                                                         std::vector<std::uint8_t>& in_shadow) const
+{
+  in_shadow.assign (cells.size (), 0);
+  grasp_envelope::detail::ViewRangeMap fresh;
+  const grasp_envelope::detail::ViewRangeMap* v
+    = (std::isfinite (resolution) && resolution > 0.f) ? view (resolution, fresh) : nullptr;
+  if (!v)
+    return;
+  for (std::size_t i = 0; i < cells.size (); ++i)
+  {
+    const Eigen::Vector3f centre = (cells[i].cast<float> ().array () + 0.5f) * resolution;
+    in_shadow[i] = v->behind (centre, resolution) == 2 ? 1 : 0;
+  }
 }
 
 template <typename PointT>
@@ -127,7 +220,7 @@ pcl::PointCloudOccupancySource<PointT>::targetCentroid (Eigen::Vector3f& centroi
 template <typename PointT>
 bool
 pcl::PointCloudOccupancySource<PointT>::getFlaggedCells (
-  const Eigen::AlignedBox3f& region, float resolution,
+  const Eigen::AlignedBox3f& region, float resolution, bool include_unknown,
   std::vector<grasp_envelope::detail::FlaggedCell>& cells) const
 {
   cells.clear ();
@@ -148,17 +241,31 @@ pcl::PointCloudOccupancySource<PointT>::getFlaggedCells (
     if (region.contains (centre))
       cells.push_back (c);
   }
+  if (include_unknown)
+  {
+    grasp_envelope::detail::ViewRangeMap fresh_view;
+    const grasp_envelope::detail::ViewRangeMap* v = view (resolution, fresh_view);
+    if (v)
+    {
+      const std::vector<grasp_envelope::detail::FlaggedCell> occupied = cells;
+      grasp_envelope::detail::appendUnknownCells (*v, region, resolution, occupied, cells);
+    }
+    else if (cloud_ && !cloud_->empty ())
+      PCL_WARN ("[pcl::PointCloudOccupancySource::getCells] the cloud is unorganized and has no viewpoint "
+                "(sensor origin 0, identity orientation, no setViewpoint()): unknown space cannot be told "
+                "from free space, so everything without points counts as free\n");
+  }
   return true;
 }
 
 template <typename PointT>
 bool
 pcl::PointCloudOccupancySource<PointT>::getCells (const Eigen::AlignedBox3f& region, float resolution,
-                                                  bool /*include_unknown*/,
+                                                  bool include_unknown,
                                                   std::vector<OccupancyCell>& cells) const
 {
   std::vector<grasp_envelope::detail::FlaggedCell> flagged;
-  if (!getFlaggedCells (region, resolution, flagged))
+  if (!getFlaggedCells (region, resolution, include_unknown, flagged))
     return false;
   for (const auto& c : flagged)
     cells.push_back ({c.index, grasp_envelope::detail::labelOfFlags (c.flags)});
@@ -180,6 +287,10 @@ pcl::PointCloudOccupancySource<PointT>::labelAt (const Eigen::Vector3f& point_ma
   for (const auto& c : cells)
     if (c.index == index)
       return grasp_envelope::detail::labelOfFlags (c.flags);
+  grasp_envelope::detail::ViewRangeMap fresh;
+  const grasp_envelope::detail::ViewRangeMap* v = view (resolution, fresh);
+  if (v && v->behind (centre, resolution) != 0)
+    return CellLabel::UNKNOWN;
   return CellLabel::FREE;
 }
 
