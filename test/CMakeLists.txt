@@ -12,7 +12,8 @@ target_compile_definitions(pcl_ge_test_support PUBLIC PCL_GE_TEST_DATA="${PCL_GE
 # folder -> libraries its suites link (beyond the support library, GoogleTest and PCL's io)
 set(PCL_GE_TEST_LINK_common pcl_grasp_envelope_common)
 set(PCL_GE_TEST_LINK_raycast pcl_grasp_envelope_raycast)
-set(PCL_GE_TEST_LINK_envelope pcl_grasp_envelope_envelope)
+# the mOSD oracle suite fits the objects with TargetPrimitiveFitting
+set(PCL_GE_TEST_LINK_envelope pcl_grasp_envelope_envelope pcl_grasp_envelope_segmentation)
 set(PCL_GE_TEST_LINK_segmentation pcl_grasp_envelope_segmentation)
 set(PCL_GE_TEST_LINK_tsdf pcl_grasp_envelope_tsdf pcl_grasp_envelope_io)
 set(PCL_GE_TEST_LINK_io pcl_grasp_envelope_io)
