@@ -14,7 +14,9 @@ namespace pcl
  *
  * Every sample is counted once, under the first rule that removes it, in this order:
  * no target contact, palm in occupied cells, palm in unknown cells, fingers blocked before the
- * target, outside the approach cone; the rest are valid. The blocking unknown cells are the
+ * target, outside the approach cone; the rest are valid. Contact is certified exactly for the
+ * samples that would be valid with unknown space free; for the others (already removed by an
+ * occupied cell) the count uses the cells' grown contact. The blocking unknown cells are the
  * unknown cells that remove a sample which would be valid if unknown space were free (it has
  * target contact and is blocked only by unknown cells); they are where a next view would help.
  * Filled by GraspEnvelopeEstimation::compute() (getDiagnosis()) and written to the envelope
