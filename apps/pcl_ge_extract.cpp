@@ -10,6 +10,7 @@
 #include <pcl/ModelCoefficients.h>
 #include <pcl/PointIndices.h>
 #include <pcl/common/io.h>
+#include <pcl/common/point_tests.h>
 #include <pcl/conversions.h>
 #include <pcl/filters/filter.h>
 #include <pcl/io/pcd_io.h>
@@ -292,7 +293,18 @@ main (int argc, char** argv)
   // The primitive pose: given, or centred on the target's centroid.
   Eigen::Isometry3f pose = Eigen::Isometry3f::Identity ();
   bool have_pose = false;
-  std::vector<Eigen::Vector3f> target_points; // for the target's fitted solid (hidden side)
+  // The target's finite points, for its fitted solid (the hidden side).
+  std::vector<Eigen::Vector3f> target_points;
+  if (vm.count ("target-label"))
+  {
+    for (const auto& p : *cloud)
+      if (p.label / label_divisor == static_cast<std::uint32_t> (target_label) && pcl::isFinite (p))
+        target_points.push_back (p.getVector3fMap ());
+  }
+  else
+    for (const int idx : target_indices)
+      if (pcl::isFinite ((*cloud)[idx]))
+        target_points.push_back ((*cloud)[idx].getVector3fMap ());
   if (!pose_values.empty ())
   {
     std::array<float, 7> v;
@@ -310,7 +322,6 @@ main (int argc, char** argv)
       if (std::isfinite (p.x) && std::isfinite (p.y) && std::isfinite (p.z))
       {
         sum += p.getVector3fMap ().cast<double> ();
-        target_points.push_back (p.getVector3fMap ());
         ++count;
       }
     };

@@ -1,9 +1,11 @@
+#include <pcl_grasp_envelope/common/cell_key.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope_estimation.h>
 #include <pcl_grasp_envelope/envelope/impl/grasp_envelope_estimation.hpp>
 
 #include <pcl/point_types.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 
 Eigen::AlignedBox3f
@@ -17,6 +19,59 @@ pcl::grasp_envelope::detail::reachRegion (const CollisionMap& map, const Eigen::
                 * Eigen::Vector3f ((i & 1) ? r : -r, (i & 2) ? r : -r, (i & 4) ? z[1] : z[0]));
   return box;
 }
+
+namespace
+{
+
+// A necessary condition for GripperModel::fingerCoverIntervals (p, margin) > 0, cheap enough to
+// reject most (sample, point) pairs of the exact contact test before the exact test: the point
+// must lie in the x slab of the fingers, within reach of a finger base, and (away from the base)
+// within the angular range the finger rectangle sweeps. Never rejects a covered point.
+struct FingerSweepBound
+{
+  float half_width, base, along, across, phi_lo, phi_hi;
+
+  FingerSweepBound (const pcl::GripperModel& g, float margin)
+  {
+    half_width = 0.5f * g.getFingerWidth () + margin;
+    base = g.getFingerBaseOffset ();
+    along = g.getFingerLength () + margin;
+    across = 0.5f * g.getFingerThickness () + margin;
+    const float q0 = g.getFingerParallelOpening ();
+    phi_lo = -q0;
+    phi_hi = g.getOpeningMax () - q0;
+    margin_ = margin;
+  }
+
+  bool mayCover (const Eigen::Vector3f& p) const
+  {
+    if (!(std::abs (p.x ()) <= half_width))
+      return false;
+    const float reach2 = along * along + across * across;
+    for (const float side : {1.f, -1.f})
+    {
+      const float vy = side * p.y () - base, vz = p.z ();
+      const float rho2 = vy * vy + vz * vz;
+      if (rho2 > reach2 * 1.0001f)
+        continue;
+      // Behind the base only within the margin: then the angle says nothing.
+      if (rho2 <= (margin_ * margin_ + across * across) * 1.0001f)
+        return true;
+      const float rho = std::sqrt (rho2);
+      const float dmax = std::asin (std::min (1.f, across / rho)) + 1e-4f;
+      const float beta = std::atan2 (vy, vz);
+      for (const float turn : {0.f, 6.2831853f, -6.2831853f})
+        if (beta + turn >= phi_lo - dmax && beta + turn <= phi_hi + dmax)
+          return true;
+    }
+    return false;
+  }
+
+private:
+  float margin_ = 0.f;
+};
+
+} // namespace
 
 // Sec. III-C. Per slice posture the state lives in rows of 2·n1 entries: a run that starts at
 // sample j0 < n1 and spans ≤ n1 samples never wraps inside the row, and the two halves are
@@ -177,51 +232,94 @@ pcl::grasp_envelope::detail::collisionPass (const CollisionMap& map,
   // Exact contact: a candidate keeps its contact only when a finger box sweeps one of the
   // target's surface points (at some opening; every such opening lies below q_min, which the
   // grown footprints bound from above, so closing from (q_min, q_max) meets the point).
+  //
+  // The points are grouped by scene cell and tested through the finger runs of their cell: a
+  // finger that covers a point of a cell comes within √3·R of the centre of the bin holding the
+  // cell's centre (the argument of the map's margin), so those runs list every sample that can
+  // touch the point. Runs of postures without open candidates are skipped.
   std::vector<std::uint8_t> confirmed (candidate.size (), 0);
+  std::vector<int> open_in (postures, 0);
+  for (std::size_t c = 0; c < candidate.size (); ++c)
+    open_in[c / n1] += candidate[c];
   std::size_t open = candidates;
   const GraspEnvelopePrimitive& grid = map.getPrimitive ();
   const GripperModel& gripper = map.getGripper ();
   std::vector<Eigen::Isometry3f> to_gripper (candidate.size ());
   std::vector<std::uint8_t> have_pose (candidate.size (), 0);
   st.target_points = target_points.size ();
-  OpeningInterval hull;
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> by_cell; // (cell key, point index)
+  by_cell.reserve (target_points.size ());
+  const float inv_res = 1.f / res;
   for (std::size_t n = 0; n < target_points.size () && open > 0; ++n)
   {
-    const Eigen::Vector3f q = to_primitive * target_points[n];
+    const Eigen::Vector3i index = (target_points[n] * inv_res).array ().floor ().cast<int> ();
+    if (cellKeyInRange (index))
+      by_cell.emplace_back (packCellKey (index), static_cast<std::uint32_t> (n));
+  }
+  std::sort (by_cell.begin (), by_cell.end ());
+  std::vector<Eigen::Vector3f> local; // the cell's points, primitive frame
+  const FingerSweepBound cell_bound (gripper, 0.5f * std::sqrt (3.f) * res * 1.001f),
+    point_bound (gripper, 0.f);
+  OpeningInterval hull;
+  for (std::size_t a = 0; a < by_cell.size () && open > 0;)
+  {
+    std::size_t b = a;
+    while (b < by_cell.size () && by_cell[b].first == by_cell[a].first)
+      ++b;
+    const Eigen::Vector3i index = unpackCellKey (by_cell[a].first);
+    const Eigen::Vector3f centre = (index.cast<float> ().array () + 0.5f) * res;
     std::uint32_t key;
     int t;
-    if (!map.lookup (q, key, t))
-      continue;
-    const auto [b, e] = map.fingerRuns (key);
-    for (auto r = b; r != e && open > 0; ++r)
+    if (map.lookup (to_primitive * centre, key, t))
     {
-      if (!live[r->posture])
-        continue;
-      int j0 = t - r->s_end;
-      if (j0 < 0)
-        j0 += n1;
-      for (int i = 0; i < r->length; ++i)
+      local.clear ();
+      const Eigen::Vector3f local_centre = to_primitive * centre;
+      for (std::size_t m = a; m < b; ++m)
+        local.push_back (to_primitive * target_points[by_cell[m].second]);
+      const auto [rb, re] = map.fingerRuns (key);
+      for (auto r = rb; r != re && open > 0; ++r)
       {
-        int j = j0 + i;
-        if (j >= n1)
-          j -= n1;
-        const std::size_t c = static_cast<std::size_t> (r->posture) * n1 + j;
-        if (!candidate[c] || confirmed[c])
+        if (!live[r->posture] || open_in[r->posture] == 0)
           continue;
-        if (!have_pose[c])
+        int j0 = t - r->s_end;
+        if (j0 < 0)
+          j0 += n1;
+        for (int i = 0; i < r->length; ++i)
         {
-          const int pi = r->posture / dims[2], pk = r->posture % dims[2];
-          to_gripper[c] = grid.samplePose (GraspEnvelopePrimitive::Index{pi, j, pk}).inverse ();
-          have_pose[c] = 1;
-        }
-        ++st.exact_contact_tests;
-        if (gripper.fingerCoverHull (to_gripper[c] * q, 0.f, hull))
-        {
-          confirmed[c] = 1;
-          --open;
+          int j = j0 + i;
+          if (j >= n1)
+            j -= n1;
+          const std::size_t c = static_cast<std::size_t> (r->posture) * n1 + j;
+          if (!candidate[c] || confirmed[c])
+            continue;
+          if (!have_pose[c])
+          {
+            const int pi = r->posture / dims[2], pk = r->posture % dims[2];
+            to_gripper[c] = grid.samplePose (GraspEnvelopePrimitive::Index{pi, j, pk}).inverse ();
+            have_pose[c] = 1;
+          }
+          // No point of the cell lies in the sweep when its centre is farther than the cell's
+          // half diagonal from it: one test rejects the whole cell.
+          if (!cell_bound.mayCover (to_gripper[c] * local_centre))
+            continue;
+          for (const Eigen::Vector3f& q : local)
+          {
+            const Eigen::Vector3f g = to_gripper[c] * q;
+            if (!point_bound.mayCover (g))
+              continue;
+            ++st.exact_contact_tests;
+            if (gripper.fingerCoverHull (g, 0.f, hull))
+            {
+              confirmed[c] = 1;
+              --open;
+              --open_in[r->posture];
+              break;
+            }
+          }
         }
       }
     }
+    a = b;
   }
   for (int i = 0; i < dims[0]; ++i)
     for (int k = 0; k < dims[2]; ++k)
