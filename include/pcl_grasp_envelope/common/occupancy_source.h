@@ -81,8 +81,9 @@ public:
    *
    * The estimation certifies target contact with these points, not with cells: a posture
    * touches the target only when a closing finger sweeps one of them. A source that knows no
-   * target (or none inside \a region) appends nothing, and then no posture has contact. The
-   * default appends nothing.
+   * target (or none inside \a region) appends nothing. The default appends nothing;
+   * GraspEnvelopeEstimation then certifies contact against the centres of the source's target
+   * cells (within half a cell diagonal of the surface), so a source that can give points should.
    * \param[in] region query box, map frame, metres
    * \param[out] points receives the points (appended) */
   virtual void getTargetSurfacePoints (const Eigen::AlignedBox3f& region,
