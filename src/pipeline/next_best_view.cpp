@@ -8,6 +8,7 @@
 #include <limits>
 #include <map>
 #include <numeric>
+#include <queue>
 #include <sstream>
 
 namespace
@@ -32,6 +33,14 @@ enum class Sight
   OCCLUDED_OCCUPIED,
   OCCLUDED_UNKNOWN
 };
+
+std::string
+numberText (float x)
+{
+  std::ostringstream s;
+  s << x;
+  return s.str ();
+}
 
 std::string
 vectorText (const Eigen::Vector3f& v)
@@ -90,6 +99,10 @@ public:
     return true;
   }
 
+  // First and one-past-last cell of the grid (empty when nothing was fetched).
+  const Eigen::Vector3i& first () const { return c0_; }
+  Eigen::Vector3i end () const { return c0_ + dims_; }
+
   std::uint8_t state (const Eigen::Vector3i& c) const
   {
     const std::uint8_t* s = const_cast<VisibilityGrid*> (this)->at (c);
@@ -119,16 +132,44 @@ cellOf (const Eigen::Vector3f& p, float res)
   return (p / res).array ().floor ().cast<int> ();
 }
 
-// Amanatides–Woo traversal of the grid from the camera at p0 to the centre of cell dest: the
-// first cell on the way (the camera's included, dest excluded) that blocks the sight.
+// Amanatides–Woo traversal of the line from the centre of cell dest to the camera at p0: the
+// first cell on the way (dest excluded, the camera's included) that blocks the sight. Walking
+// from the cell outwards meets the clutter about it first; the walk stops where the line
+// leaves the grid, beyond which every cell is free.
 Sight
 traceSight (const VisibilityGrid& grid, const Eigen::Vector3f& p0, const Eigen::Vector3i& dest, float res,
             bool unknown_occludes)
 {
-  const Eigen::Vector3d a = p0.cast<double> () / res;
-  const Eigen::Vector3d b = dest.cast<double> () + Eigen::Vector3d::Constant (0.5);
+  const Eigen::Vector3d a = dest.cast<double> () + Eigen::Vector3d::Constant (0.5);
+  const Eigen::Vector3d b = p0.cast<double> () / res;
   const Eigen::Vector3d d = b - a;
-  Eigen::Vector3i cell = a.array ().floor ().cast<int> ();
+  // The part [t0, t1] of the line x(t) = a + t·d, t in [0, 1], inside the grid's box.
+  const Eigen::Vector3d lo = grid.first ().cast<double> (), hi = grid.end ().cast<double> ();
+  double t0 = 0.0, t1 = 1.0;
+  for (int k = 0; k < 3; ++k)
+  {
+    if (d[k] == 0.0)
+    {
+      if (a[k] < lo[k] || a[k] > hi[k])
+        return Sight::SEEN;
+      continue;
+    }
+    double ta = (lo[k] - a[k]) / d[k], tb = (hi[k] - a[k]) / d[k];
+    if (ta > tb)
+      std::swap (ta, tb);
+    t0 = std::max (t0, ta);
+    t1 = std::min (t1, tb);
+  }
+  if (!(t0 <= t1))
+    return Sight::SEEN;
+  const Eigen::Vector3i camera = b.array ().floor ().cast<int> ();
+  Eigen::Vector3i cell = dest;
+  if (t0 > 0.0)
+  {
+    cell = (a + t0 * d).array ().floor ().cast<int> ();
+    for (int k = 0; k < 3; ++k) // the entry point lies on the box: keep its cell inside
+      cell[k] = std::clamp (cell[k], grid.first ()[k], grid.end ()[k] - 1);
+  }
   Eigen::Vector3i step;
   Eigen::Vector3d t_max, t_delta;
   for (int k = 0; k < 3; ++k)
@@ -151,26 +192,31 @@ traceSight (const VisibilityGrid& grid, const Eigen::Vector3f& p0, const Eigen::
       t_delta[k] = t_max[k] = std::numeric_limits<double>::infinity ();
     }
   }
-  // Every step moves one axis one cell towards dest: at most the L1 distance, plus slack.
-  const int limit = (dest - cell).cwiseAbs ().sum () + 3;
+  // Every step moves one axis one cell towards the camera: at most the L1 distance, plus slack.
+  const int limit = (camera - cell).cwiseAbs ().sum () + 3;
   for (int n = 0; n <= limit; ++n)
   {
-    if (cell == dest)
+    if (cell != dest)
+    {
+      const std::uint8_t s = grid.state (cell);
+      if (s == kOccupied)
+        return Sight::OCCLUDED_OCCUPIED;
+      if (s == kUnknown && unknown_occludes)
+        return Sight::OCCLUDED_UNKNOWN;
+    }
+    if (cell == camera)
       return Sight::SEEN;
-    const std::uint8_t s = grid.state (cell);
-    if (s == kOccupied)
-      return Sight::OCCLUDED_OCCUPIED;
-    if (s == kUnknown && unknown_occludes)
-      return Sight::OCCLUDED_UNKNOWN;
     int k = 0;
     if (t_max[1] < t_max[k])
       k = 1;
     if (t_max[2] < t_max[k])
       k = 2;
+    if (t_max[k] > t1)
+      return Sight::SEEN; // leaves the grid: free beyond
     cell[k] += step[k];
     t_max[k] += t_delta[k];
   }
-  return Sight::SEEN; // not reached: the line ends inside dest
+  return Sight::SEEN;
 }
 
 struct Sampled
@@ -222,7 +268,7 @@ pcl::NextBestViewPlanner::compute (NextBestViewResult& result)
   if (!source_)
     return fail ("no occupancy source is set");
   if (!std::isfinite (resolution_) || !(resolution_ > 0.f))
-    return fail ("the resolution must be positive and finite (got " + std::to_string (resolution_) + ")");
+    return fail ("the resolution must be positive and finite (got " + numberText (resolution_) + ")");
   if (blocking_.empty ())
     return fail ("no blocking cells are set: there is nothing for a view to observe");
   const float coordinate_limit = resolution_ * static_cast<float> (1 << 29);
@@ -236,13 +282,13 @@ pcl::NextBestViewPlanner::compute (NextBestViewResult& result)
     return fail ("the target centre " + vectorText (target_) + " is not finite");
   if (!std::isfinite (min_depth_) || !std::isfinite (max_depth_) || !(min_depth_ > 0.f)
       || !(min_depth_ < max_depth_))
-    return fail ("the sensor range must satisfy 0 < min < max (got [" + std::to_string (min_depth_) + ", "
-                 + std::to_string (max_depth_) + "] m)");
+    return fail ("the sensor range must satisfy 0 < min < max (got [" + numberText (min_depth_) + ", "
+                 + numberText (max_depth_) + "] m)");
   if (cone_half_angle_ != 0.f)
   {
     if (!std::isfinite (cone_half_angle_) || !(cone_half_angle_ > 0.f) || !(cone_half_angle_ < 0.5f * kPi))
       return fail ("the field-of-view half-angle must lie in (0, π/2) radians (got "
-                   + std::to_string (cone_half_angle_) + ")");
+                   + numberText (cone_half_angle_) + ")");
   }
   else
   {
@@ -254,15 +300,15 @@ pcl::NextBestViewPlanner::compute (NextBestViewResult& result)
     return fail ("the up vector " + vectorText (up_) + " is not finite");
   const bool has_up = up_.norm () > 0.f;
   if (!std::isfinite (min_elevation_) || min_elevation_ < -0.5f * kPi || !(min_elevation_ < 0.5f * kPi))
-    return fail ("the minimum elevation must lie in [−π/2, π/2) radians (got "
-                 + std::to_string (min_elevation_) + ")");
+    return fail ("the minimum elevation must lie in [−π/2, π/2) radians (got " + numberText (min_elevation_)
+                 + ")");
   for (std::size_t i = 0; i < current_.size (); ++i)
     if (!current_[i].allFinite () || !in_grid_range (current_[i]))
       return fail ("current camera position " + std::to_string (i) + " " + vectorText (current_[i])
                    + " is not finite");
   if (!std::isfinite (min_separation_) || min_separation_ < 0.f || min_separation_ > kPi)
-    return fail ("the minimum view separation must lie in [0, π] radians (got "
-                 + std::to_string (min_separation_) + ")");
+    return fail ("the minimum view separation must lie in [0, π] radians (got " + numberText (min_separation_)
+                 + ")");
   if (num_radii_ < 1)
     return fail ("the number of radii must be at least 1 (got " + std::to_string (num_radii_) + ")");
   if (num_directions_ < 1)
@@ -271,7 +317,7 @@ pcl::NextBestViewPlanner::compute (NextBestViewResult& result)
   if (top_k_ < 1)
     return fail ("top-k must be at least 1 (got " + std::to_string (top_k_) + ")");
   if (!std::isfinite (clearance_) || clearance_ < 0.f)
-    return fail ("the camera clearance must be finite and ≥ 0 (got " + std::to_string (clearance_) + ")");
+    return fail ("the camera clearance must be finite and ≥ 0 (got " + numberText (clearance_) + ")");
 
   const float R = resolution_;
 
@@ -366,10 +412,12 @@ pcl::NextBestViewPlanner::compute (NextBestViewResult& result)
 
   const bool unknown_occludes = unknown_visibility_ == UnknownVisibility::OCCLUDES;
   const float tan_cone = cone_half_angle_ > 0.f ? std::tan (cone_half_angle_) : 0.f;
-  std::size_t out_of_range = 0, out_of_view = 0, occluded_occupied = 0, occluded_unknown = 0;
+  NextBestViewSightCounts& sights = result.sights;
 
   // Observes the blocking cells from a camera pose; fills seen (per distinct cell) when given.
-  auto evaluate = [&] (const Eigen::Isometry3f& pose, std::vector<char>* seen, bool tally) -> std::size_t
+  // Gives up (returns a count below at_least) as soon as at_least cells can no longer be seen.
+  auto evaluate = [&] (const Eigen::Isometry3f& pose, std::vector<char>* seen, bool tally,
+                       std::size_t at_least) -> std::size_t
   {
     const Eigen::Matrix3f Rt = pose.linear ().transpose ();
     const Eigen::Vector3f c = pose.translation ();
@@ -401,18 +449,19 @@ pcl::NextBestViewPlanner::compute (NextBestViewResult& result)
         switch (sight)
         {
         case Sight::OUT_OF_RANGE:
-          ++out_of_range;
+          ++sights.out_of_range;
           break;
         case Sight::OUT_OF_VIEW:
-          ++out_of_view;
+          ++sights.out_of_view;
           break;
         case Sight::OCCLUDED_OCCUPIED:
-          ++occluded_occupied;
+          ++sights.occluded_occupied;
           break;
         case Sight::OCCLUDED_UNKNOWN:
-          ++occluded_unknown;
+          ++sights.occluded_unknown;
           break;
         case Sight::SEEN:
+          ++sights.seen;
           break;
         }
       if (sight == Sight::SEEN)
@@ -421,6 +470,8 @@ pcl::NextBestViewPlanner::compute (NextBestViewResult& result)
         if (seen)
           (*seen)[i] = 1;
       }
+      else if (count + (cells.size () - i - 1) < at_least)
+        return count;
     }
     return count;
   };
@@ -459,7 +510,10 @@ pcl::NextBestViewPlanner::compute (NextBestViewResult& result)
   };
 
   // ------------------------------------------------------------------ evaluation
+  // A candidate that cannot reach the k-th best count so far cannot be ranked: its evaluation
+  // stops early and it is left out (the counts of the ranked ones are exact).
   std::vector<NextBestViewCandidate> admissible;
+  std::priority_queue<std::size_t, std::vector<std::size_t>, std::greater<std::size_t>> top_counts;
   for (std::size_t s = 0; s < samples.size (); ++s)
   {
     const Sampled& sample = samples[s];
@@ -484,11 +538,17 @@ pcl::NextBestViewPlanner::compute (NextBestViewResult& result)
     c.camera_to_map = lookingAt (sample.position, target_, up_);
     c.radius = sample.radius;
     c.elevation = sample.elevation;
-    c.observed = evaluate (c.camera_to_map, nullptr, true);
+    ++result.num_admissible;
+    const std::size_t kth = top_counts.size () == static_cast<std::size_t> (top_k_) ? top_counts.top () : 0;
+    c.observed = evaluate (c.camera_to_map, nullptr, true, kth);
+    if (c.observed < kth)
+      continue;
+    top_counts.push (c.observed);
+    if (top_counts.size () > static_cast<std::size_t> (top_k_))
+      top_counts.pop ();
     c.observed_share = static_cast<float> (c.observed) / static_cast<float> (cells.size ());
     admissible.push_back (c);
   }
-  result.num_admissible = admissible.size ();
 
   for (const auto& p : current_)
   {
@@ -498,7 +558,7 @@ pcl::NextBestViewPlanner::compute (NextBestViewResult& result)
     {
       c.camera_to_map = lookingAt (p, target_, up_);
       c.elevation = has_up ? std::asin (std::clamp ((p - target_).normalized ().dot (e3), -1.f, 1.f)) : 0.f;
-      c.observed = evaluate (c.camera_to_map, nullptr, false);
+      c.observed = evaluate (c.camera_to_map, nullptr, false, 0);
     }
     else
       c.camera_to_map.translation () = p;
@@ -523,7 +583,7 @@ pcl::NextBestViewPlanner::compute (NextBestViewResult& result)
   for (std::size_t i = 0; i < order.size () && i < static_cast<std::size_t> (top_k_); ++i)
     result.ranked.push_back (admissible[order[i]]);
 
-  if (admissible.empty ())
+  if (result.num_admissible == 0)
   {
     std::ostringstream s;
     s << "none of the " << result.num_candidates
@@ -537,16 +597,20 @@ pcl::NextBestViewPlanner::compute (NextBestViewResult& result)
   if (result.best.observed == 0)
   {
     std::ostringstream s;
-    s << "no admissible viewpoint (" << admissible.size () << " of " << result.num_candidates
+    s << "no admissible viewpoint (" << result.num_admissible << " of " << result.num_candidates
       << ") observes any of the " << cells.size () << " blocking cells: of their lines of sight, "
-      << occluded_occupied << " cross an occupied cell, " << occluded_unknown << " an unknown cell, "
-      << out_of_view << " leave the field of view and " << out_of_range << " the sensor range";
+      << sights.occluded_occupied << " cross an occupied cell, " << sights.occluded_unknown
+      << " an unknown cell, " << sights.out_of_view << " leave the field of view and " << sights.out_of_range
+      << " the sensor range";
+    if (sights.occluded_unknown > 0)
+      s << "; unknown space hides them: counting the cells behind it as visible (unknown space transparent) "
+           "may find a view";
     result.reason = s.str ();
     return true;
   }
   result.found = true;
   std::vector<char> seen;
-  evaluate (result.best.camera_to_map, &seen, false);
+  evaluate (result.best.camera_to_map, &seen, false, 0);
   for (std::size_t i = 0; i < cells.size (); ++i)
     if (seen[i])
       result.best_observed_cells.insert (result.best_observed_cells.end (), cell_inputs[i].begin (),

@@ -47,6 +47,18 @@ struct NextBestViewCandidate
   float observed_share = 0.f;
 };
 
+/** \brief Lines of sight from the admissible candidates to the blocking cells, by what became
+ * of them. Complete when no candidate observes a blocking cell; otherwise partial, as the
+ * evaluation of a candidate that cannot be ranked stops early. */
+struct NextBestViewSightCounts
+{
+  std::size_t seen = 0;              ///< reached the cell
+  std::size_t occluded_occupied = 0; ///< stopped by an occupied cell
+  std::size_t occluded_unknown = 0;  ///< stopped by an unknown cell (UnknownVisibility::OCCLUDES)
+  std::size_t out_of_view = 0;       ///< the cell lies outside the field of view
+  std::size_t out_of_range = 0;      ///< the cell's depth lies outside the sensor range
+};
+
 /** \brief What NextBestViewPlanner::compute() found. */
 struct NextBestViewResult
 {
@@ -60,7 +72,7 @@ struct NextBestViewResult
    * a duplicate of a cell is listed with it. */
   std::vector<std::size_t> best_observed_cells;
   /** \brief The top-k admissible candidates, best first (at most getTopK(); ranked even when
-   * none observes anything). */
+   * none observes anything), with exact counts. */
   std::vector<NextBestViewCandidate> ranked;
   /** \brief The current camera positions, each looking at the target centre, evaluated like
    * the candidates (in the order set; their separation is 0). */
@@ -71,6 +83,10 @@ struct NextBestViewResult
   std::size_t rejected_occupied = 0;  ///< rejected: the camera is in an occupied cell
   std::size_t rejected_unknown = 0;   ///< rejected: the camera is in unknown space inside the source's bounds
   std::size_t rejected_separation = 0; ///< rejected: closer to a current view than the minimum separation
+  /** \brief What became of the lines of sight (see NextBestViewSightCounts). When found is
+   * false and occluded_unknown is not zero, unknown space hides the cells: with
+   * UnknownVisibility::TRANSPARENT some view may see them. */
+  NextBestViewSightCounts sights;
   /** \brief Why found is false, in words for a user (empty when found). */
   std::string reason;
 };
