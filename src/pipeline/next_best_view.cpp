@@ -144,6 +144,8 @@ traceSight (const VisibilityGrid& grid, const Eigen::Vector3f& p0, const Eigen::
   const Eigen::Vector3d b = p0.cast<double> () / res;
   const Eigen::Vector3d d = b - a;
   // The part [t0, t1] of the line x(t) = a + t·d, t in [0, 1], inside the grid's box.
+  if ((grid.end ().array () <= grid.first ().array ()).any ())
+    return Sight::SEEN; // nothing fetched: no cell of the source on the way
   const Eigen::Vector3d lo = grid.first ().cast<double> (), hi = grid.end ().cast<double> ();
   double t0 = 0.0, t1 = 1.0;
   for (int k = 0; k < 3; ++k)

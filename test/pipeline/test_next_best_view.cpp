@@ -348,6 +348,32 @@ TEST (NextBestViewPlanner, EnclosedTargetIsObservedByNoView)
   }
 }
 
+TEST (NextBestViewPlanner, EmptySourceHidesNothing)
+{
+  // A source that knows nothing: all space counts as empty, every candidate is admissible and
+  // the best one sees every cell its cone holds (the 4 × 4 × 4 cells fit a 10° cone at 0.67 m).
+  auto source = std::make_shared<CellSetSource> (kRes);
+  std::vector<Eigen::Vector3f> cells;
+  for (int i = -2; i < 2; ++i)
+    for (int j = -2; j < 2; ++j)
+      for (int k = -2; k < 2; ++k)
+        cells.push_back (Eigen::Vector3f (i + 0.5f, j + 0.5f, k + 0.5f) * kRes);
+  pcl::NextBestViewPlanner planner;
+  planner.setOccupancySource (source);
+  planner.setResolution (kRes);
+  planner.setBlockingCells (cells);
+  planner.setFieldOfViewHalfAngle (10.f * kPi / 180.f);
+  planner.setUnknownVisibility (pcl::UnknownVisibility::TRANSPARENT);
+  pcl::NextBestViewResult result;
+  ASSERT_TRUE (planner.compute (result)) << planner.getLastError ();
+  ASSERT_TRUE (result.found) << result.reason;
+  EXPECT_EQ (result.num_admissible, result.num_candidates);
+  EXPECT_EQ (result.best.observed, 64u);
+  EXPECT_NEAR (result.best.radius, 0.5f + 0.5f / 3.f, 1e-5f); // ties go to the nearest sphere
+  EXPECT_TRUE (result.current_views.empty ());
+  EXPECT_FLOAT_EQ (result.best.separation, kPi);
+}
+
 TEST (NextBestViewPlanner, NoCameraInOccupiedOrUnknownSpace)
 {
   // A slab z ∈ [0, 0.5) m over x, y ∈ [−2, 2) m with the blocking cells on top of it: every
