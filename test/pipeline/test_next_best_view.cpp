@@ -293,6 +293,19 @@ TEST (NextBestViewPlanner, TransparentUnknownSpaceSeesTheWholeBlockFromBehind)
   EXPECT_EQ (result.current_views[0].observed, 0u);
   EXPECT_EQ (bruteForceCount (*source, kRes, result.current_views[0].camera_to_map, cells, planner, false),
              0u);
+  // The same blocking cells given as grid cells.
+  std::vector<pcl::OccupancyCell> listed;
+  ASSERT_TRUE (source->getCells (source->bounds (), kRes, true, listed));
+  listed.erase (std::remove_if (listed.begin (), listed.end (),
+                                [] (const pcl::OccupancyCell& c)
+                                { return c.label != pcl::CellLabel::UNKNOWN; }),
+                listed.end ());
+  planner.setBlockingCells (listed, kRes);
+  pcl::NextBestViewResult again;
+  ASSERT_TRUE (planner.compute (again)) << planner.getLastError ();
+  EXPECT_EQ (again.num_blocking_cells, 72u);
+  EXPECT_EQ (again.best.observed, 72u);
+  EXPECT_TRUE (again.best.camera_to_map.isApprox (result.best.camera_to_map));
 }
 
 TEST (NextBestViewPlanner, ConeFieldOfViewAndMinimumSeparation)

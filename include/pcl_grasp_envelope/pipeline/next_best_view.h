@@ -140,6 +140,16 @@ public:
   /** \brief The unknown cells that block the best candidate postures, by any point inside
    * each (their centres, say), map frame, metres. Points in the same grid cell count once. */
   void setBlockingCells (const std::vector<Eigen::Vector3f>& points) { blocking_ = points; }
+  /** \brief The blocking cells as cells of the map-aligned grid of size \a resolution
+   * (metres), e.g. from OccupancySource::getCells(): sets their centres (any label counts).
+   * \param[in] cells grid cells (indices)
+   * \param[in] resolution their grid's cell size, metres (normally getResolution()) */
+  void setBlockingCells (const std::vector<OccupancyCell>& cells, float resolution)
+  {
+    blocking_.clear ();
+    for (const auto& c : cells)
+      blocking_.push_back ((c.index.cast<float> () + Eigen::Vector3f::Constant (0.5f)) * resolution);
+  }
   /** \brief The blocking cells, as set. */
   const std::vector<Eigen::Vector3f>& getBlockingCells () const { return blocking_; }
 
