@@ -142,9 +142,9 @@ printSummary (const pcl::FrameSource& source, const pcl::GraspEnvelopePipelineRe
             << r.primitive.getDimensions ()[1] << " x " << r.primitive.getDimensions ()[2] << "), valid "
             << r.valid_samples << "; collision map: " << r.collision_map_origin << "\n";
   std::cout << "unknown     never-observed space is "
-            << (unknown_occupied
-                  ? "occupied (conservative, --unknown-occupied)"
-                  : "free (not certified by the map; --unknown-occupied for the conservative rule)")
+            << (unknown_occupied ? "occupied for the palm and the fingers (conservative default)"
+                                 : "FREE (--unknown-free: OPTIMISTIC, space the sensor never saw counts as "
+                                   "empty; postures may collide with hidden objects)")
             << "\n\n";
 
   const auto& axes = r.primitive.getAxes ();
@@ -224,8 +224,9 @@ main (int argc, char** argv)
                                     "gripper preset (velvet_fingers, parallel_jaw) or JSON file") (
     "cache-dir", po::value (&cache_dir)->default_value (cache_dir),
     "collision-map cache directory ('' to precompute each run)") (
-    "unknown-occupied", "conservative rule: never-observed space blocks the palm (and the fingers); "
-                        "by default it is treated as free, see the summary line 'unknown'") (
+    "unknown-free", "optimistic rule: never-observed space counts as free for the palm and the fingers "
+                    "(by default it blocks both; the summary line 'unknown' says which rule ran)") (
+    "unknown-occupied", "the default: never-observed space blocks the palm and the fingers") (
     "no-screenshot", "do not render screenshot.png (no X server needed)") (
     "quiet,q", "no progress bar and no summary (errors only)");
   po::options_description all;
@@ -278,8 +279,10 @@ main (int argc, char** argv)
   parameters.max_depth = max_depth;
   parameters.max_envelopes = envelopes;
   parameters.cache_directory = cache_dir;
-  if (vm.count ("unknown-occupied"))
-    parameters.palm_unknown_occupied = parameters.fingers_unknown_occupied = true;
+  if (vm.count ("unknown-free") && vm.count ("unknown-occupied"))
+    return error ("--unknown-free and --unknown-occupied contradict each other", 2);
+  if (vm.count ("unknown-free"))
+    parameters.palm_unknown_occupied = parameters.fingers_unknown_occupied = false;
   if (vm.count ("target-label"))
   {
     parameters.target_selection = pcl::TargetSelection::LABEL;

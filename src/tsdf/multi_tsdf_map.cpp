@@ -586,6 +586,25 @@ pcl::MultiTSDFMap::labelAt (const Eigen::Vector3f& p, float resolution) const
   return bg;
 }
 
+void
+pcl::MultiTSDFMap::getTargetSurfacePoints (const Eigen::AlignedBox3f& region,
+                                           std::vector<Eigen::Vector3f>& points) const
+{
+  const auto it = instances_.find (target_id_);
+  if (target_id_ == 0 || it == instances_.end () || region.isEmpty ())
+    return;
+  const SparseTSDFVolume& volume = *it->second->volume;
+  pcl::PointCloud<pcl::PointXYZ> surface;
+  grasp_envelope::detail::extractSurfacePoints (volume, surface);
+  for (const auto& p : surface)
+  {
+    const Eigen::Vector3f q = p.getVector3fMap ();
+    if (region.contains (q))
+      points.push_back (q);
+  }
+  volume.getEvidencePoints (region, points);
+}
+
 const Eigen::AlignedBox3f&
 pcl::MultiTSDFMap::instanceBounds (std::uint32_t id) const
 {

@@ -16,7 +16,10 @@ namespace
 namespace fs = std::filesystem;
 using pcl::grasp_envelope::reportError;
 
-constexpr const char* kFormat = "pcl_grasp_envelope/multi_tsdf_map/1";
+// Version 2: the volumes are .tsdf version 2 (evidence and per-voxel free space); folders of
+// version 1 (version-1 volumes) still load.
+constexpr const char* kFormat = "pcl_grasp_envelope/multi_tsdf_map/2";
+constexpr const char* kFormatV1 = "pcl_grasp_envelope/multi_tsdf_map/1";
 
 nlohmann::json
 volumeParametersToJson (const pcl::SparseTSDFVolumeParameters& p)
@@ -132,8 +135,10 @@ pcl::loadMultiTSDFMap (const std::string& directory, MultiTSDFMap& map, std::str
   {
     nlohmann::json j;
     in >> j;
-    if (j.value ("format", std::string ()) != kFormat)
-      return fail (json_path.string () + " is not a " + std::string (kFormat) + " file");
+    const std::string format = j.value ("format", std::string ());
+    if (format != kFormat && format != kFormatV1)
+      return fail (json_path.string () + " is not a " + std::string (kFormat) + " (or " + kFormatV1
+                   + ") file");
     MultiTSDFMapParameters p;
     p.background = volumeParametersFromJson (j.at ("background_parameters"));
     p.instance = volumeParametersFromJson (j.at ("instance_parameters"));

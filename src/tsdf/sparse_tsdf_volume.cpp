@@ -54,7 +54,8 @@ pcl::SparseTSDFVolume::memoryUsage () const
 {
   return impl_->blocks.size ()
            * (sizeof (TSDFBlock) + (parameters_.use_color ? 3 * TSDFBlock::kVoxels : 0) + 16)
-         + impl_->blocks.bucket_count () * 24 + impl_->free_blocks.bucket_count () * 16;
+         + impl_->blocks.bucket_count () * 24
+         + impl_->free_blocks.bucket_count () * (sizeof (std::uint64_t) + sizeof (TSDFBlock::VoxelMask) + 8);
 }
 
 const pcl::TSDFBlock*
@@ -93,4 +94,52 @@ pcl::SparseTSDFVolume::numObservedVoxels () const
     for (const auto& v : kv.second->voxels)
       n += v.weight > 0.f;
   return n;
+}
+
+std::size_t
+pcl::SparseTSDFVolume::numEvidenceVoxels () const
+{
+  std::size_t n = 0;
+  for (const auto& kv : impl_->blocks)
+    for (std::uint64_t w : kv.second->evidence)
+      n += static_cast<std::size_t> (__builtin_popcountll (w));
+  return n;
+}
+
+bool
+pcl::SparseTSDFVolume::hasEvidence (const Eigen::Vector3i& g) const
+{
+  const Eigen::Vector3i b = grasp_envelope::detail::blockOfVoxel (g);
+  if (!grasp_envelope::detail::blockInRange (b))
+    return false;
+  const TSDFBlock* block = impl_->find (b);
+  return block && TSDFBlock::test (block->evidence, TSDFBlock::linear (g.x () & 7, g.y () & 7, g.z () & 7));
+}
+
+void
+pcl::SparseTSDFVolume::getEvidencePoints (const Eigen::AlignedBox3f& region,
+                                          std::vector<Eigen::Vector3f>& points) const
+{
+  if (region.isEmpty ())
+    return;
+  const float vs = parameters_.voxel_size;
+  const float bs = vs * TSDFBlock::kSide;
+  for (const auto& kv : impl_->blocks)
+  {
+    const TSDFBlock& b = *kv.second;
+    const Eigen::Vector3f lo = b.index.cast<float> () * bs;
+    if (!region.intersects (Eigen::AlignedBox3f (lo, lo + Eigen::Vector3f::Constant (bs))))
+      continue;
+    for (int w = 0; w < static_cast<int> (b.evidence.size ()); ++w)
+      for (std::uint64_t bits = b.evidence[w]; bits; bits &= bits - 1)
+      {
+        const int li = 64 * w + __builtin_ctzll (bits);
+        const Eigen::Vector3i local (li % TSDFBlock::kSide, (li / TSDFBlock::kSide) % TSDFBlock::kSide,
+                                     li / (TSDFBlock::kSide * TSDFBlock::kSide));
+        const Eigen::Vector3f c
+          = ((b.index * TSDFBlock::kSide + local).cast<float> () + Eigen::Vector3f::Constant (0.5f)) * vs;
+        if (region.contains (c))
+          points.push_back (c);
+      }
+  }
 }

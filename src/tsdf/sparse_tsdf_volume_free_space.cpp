@@ -1,5 +1,6 @@
-// SparseTSDFVolume free-space tracking: blocks in front of the measured surfaces that a frame
-// certifies empty, so that occupancy queries answer Free there without allocating voxels.
+// SparseTSDFVolume free-space tracking: voxels in front of the measured surfaces that a frame
+// certifies empty, so that occupancy queries answer Free there (and only there) without
+// allocating TSDF voxels: one bit per voxel, kept per 8³ block.
 #include <pcl_grasp_envelope/tsdf/sparse_tsdf_volume.h>
 
 #include <algorithm>
@@ -14,14 +15,15 @@ namespace
 
 constexpr int kSide = pcl::TSDFBlock::kSide;
 
-// Free-space tracking: tiles of kTile × kTile pixels keep the minimum depth of the tile,
-// or 0 when a pixel of the tile has no measurement (nothing can be certified through it).
+// Tiles of kTile × kTile pixels keep the minimum depth of the tile (0 when a pixel of the
+// tile has no measurement: no whole block can be certified through it) and the maximum
+// measured depth (how far a ray of the tile may certify anything).
 constexpr int kTile = 8;
 
 struct TileImage
 {
   int tw = 0, th = 0;
-  std::vector<float> min_depth;
+  std::vector<float> min_depth, max_depth;
 };
 
 TileImage
@@ -31,19 +33,23 @@ makeTiles (const float* depth, int width, int height)
   t.tw = (width + kTile - 1) / kTile;
   t.th = (height + kTile - 1) / kTile;
   t.min_depth.assign (static_cast<std::size_t> (t.tw) * t.th, std::numeric_limits<float>::infinity ());
+  t.max_depth.assign (static_cast<std::size_t> (t.tw) * t.th, 0.f);
   for (int v = 0; v < height; ++v)
     for (int u = 0; u < width; ++u)
     {
       const float d = depth[static_cast<std::size_t> (v) * width + u];
-      float& m = t.min_depth[static_cast<std::size_t> (v / kTile) * t.tw + u / kTile];
+      const std::size_t ti = static_cast<std::size_t> (v / kTile) * t.tw + u / kTile;
+      float& m = t.min_depth[ti];
       m = (d > 0.f) ? std::min (m, d) : 0.f; // NaN → 0, and 0 stays 0 (min)
+      if (d > 0.f)
+        t.max_depth[ti] = std::max (t.max_depth[ti], d);
     }
   return t;
 }
 
-// True when the whole block (corners c) lies in front of every measured surface along the
-// rays through its image footprint: all pixels of the footprint measured, and the block's
-// largest depth below their smallest depth minus a margin.
+// True when the whole block (corners c) lies more than \a margin in front of every measured
+// surface along the rays through its image footprint: all pixels of the footprint measured,
+// and the block's largest depth plus the margin below their smallest depth.
 bool
 blockCertifiedFree (const Eigen::Vector3f corners_cam[8], const pcl::CameraIntrinsics& k,
                     const TileImage& tiles, float min_depth, float margin)
@@ -80,66 +86,122 @@ blockCertifiedFree (const Eigen::Vector3f corners_cam[8], const pcl::CameraIntri
 
 } // namespace
 
-// Candidate blocks in front of the surfaces: marched along one ray per tile (block-unit
-// DDA from the near plane to the tile's nearest depth minus the truncation band), then
-// each is certified by blockCertifiedFree().
-std::vector<std::uint64_t>
+// Candidate blocks in front of the surfaces: marched along one ray per tile (block-unit DDA
+// from the near plane to the tile's farthest depth minus a voxel); each is then certified
+// whole by blockCertifiedFree() or voxel by voxel (the ray through the voxel centre, the
+// pixel the projective update would use, measured more than a voxel beyond it).
+std::vector<pcl::grasp_envelope::detail::FreeBlockUpdate>
 pcl::grasp_envelope::detail::collectFreeBlocks (const float* depth, int width, int height,
                                                 const CameraIntrinsics& k,
                                                 const Eigen::Isometry3f& camera_to_map, float trunc,
-                                                float block_size, float min_depth, const BlockMap& blocks,
-                                                const KeySet& known_free,
+                                                float voxel_size, float min_depth, const FreeMap& known_free,
                                                 const std::vector<std::uint64_t>& band, int num_threads)
 {
+  (void)trunc;
+  const float block_size = voxel_size * kSide;
   const TileImage tiles = makeTiles (depth, width, height);
   const Eigen::Matrix3f r = camera_to_map.linear () / block_size;
   const Eigen::Vector3f t = camera_to_map.translation () / block_size;
   const Eigen::Matrix3f r_cw = camera_to_map.linear ().transpose ();
   const Eigen::Vector3f t_cw = -(r_cw * camera_to_map.translation ());
-  KeySet band_set (band.begin (), band.end ());
-  std::vector<std::vector<std::uint64_t>> found (num_threads);
   std::vector<KeySet> tried (num_threads);
 #pragma omp parallel num_threads(num_threads)
   {
-    const int tid = omp_get_thread_num ();
+    KeySet& mine = tried[omp_get_thread_num ()];
 #pragma omp for schedule(dynamic, 4)
     for (int ti = 0; ti < tiles.tw * tiles.th; ++ti)
     {
-      const float m = tiles.min_depth[ti];
-      if (!(m > 0.f) || !std::isfinite (m))
-        continue;
-      const float far = m - trunc - block_size;
+      const float far = tiles.max_depth[ti] - voxel_size;
       if (!(far > min_depth))
         continue;
       const float u = (ti % tiles.tw) * kTile + 0.5f * (kTile - 1),
                   v = (ti / tiles.tw) * kTile + 0.5f * (kTile - 1);
       const Eigen::Vector3f ray ((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.f);
+      std::uint64_t last_key = ~std::uint64_t (0);
       traverseBlocks (r * (ray * min_depth) + t, r * (ray * far) + t,
                       [&] (const Eigen::Vector3i& b)
                       {
                         if (!blockInRange (b))
                           return;
                         const std::uint64_t key = packCellKey (b);
-                        if (!tried[tid].insert (key).second || known_free.count (key) || band_set.count (key)
-                            || blocks.count (key))
-                          return;
-                        Eigen::Vector3f corners[8];
-                        for (int c = 0; c < 8; ++c)
-                        {
-                          const Eigen::Vector3f pm
-                            = (b + Eigen::Vector3i (c & 1, (c >> 1) & 1, (c >> 2) & 1)).cast<float> ()
-                              * block_size;
-                          corners[c] = r_cw * pm + t_cw;
-                        }
-                        if (blockCertifiedFree (corners, k, tiles, min_depth, 0.5f * block_size / kSide))
-                          found[tid].push_back (key);
+                        if (key != last_key)
+                          mine.insert (key);
+                        last_key = key;
                       });
     }
   }
-  std::vector<std::uint64_t> keys;
-  for (auto& f : found)
-    keys.insert (keys.end (), f.begin (), f.end ());
-  std::sort (keys.begin (), keys.end ());
-  keys.erase (std::unique (keys.begin (), keys.end ()), keys.end ());
-  return keys;
+  KeySet all = std::move (tried[0]);
+  for (int i = 1; i < num_threads; ++i)
+    all.insert (tried[i].begin (), tried[i].end ());
+  std::vector<std::uint64_t> candidates;
+  candidates.reserve (all.size ());
+  for (std::uint64_t key : all)
+  {
+    if (std::binary_search (band.begin (), band.end (), key))
+      continue; // the projective update sets these voxels' free bits
+    auto it = known_free.find (key);
+    if (it != known_free.end () && allSet (it->second))
+      continue;
+    candidates.push_back (key);
+  }
+  std::sort (candidates.begin (), candidates.end ()); // a fixed order, whatever the thread count
+
+  std::vector<FreeBlockUpdate> updates (candidates.size ());
+  std::vector<std::uint8_t> keep (candidates.size (), 0);
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t> (candidates.size ());
+  const Eigen::Vector3f ax = r_cw.col (0) * voxel_size, ay = r_cw.col (1) * voxel_size,
+                        az = r_cw.col (2) * voxel_size;
+#pragma omp parallel for schedule(dynamic, 16) num_threads(num_threads)
+  for (std::ptrdiff_t ci = 0; ci < n; ++ci)
+  {
+    FreeBlockUpdate& up = updates[ci];
+    up.key = candidates[ci];
+    const Eigen::Vector3i b = unpackCellKey (up.key);
+    Eigen::Vector3f corners[8];
+    for (int c = 0; c < 8; ++c)
+    {
+      const Eigen::Vector3f pm
+        = (b + Eigen::Vector3i (c & 1, (c >> 1) & 1, (c >> 2) & 1)).cast<float> () * block_size;
+      corners[c] = r_cw * pm + t_cw;
+    }
+    if (blockCertifiedFree (corners, k, tiles, min_depth, voxel_size))
+    {
+      up.mask.fill (~std::uint64_t (0));
+      keep[ci] = 1;
+      continue;
+    }
+    const Eigen::Vector3f p0
+      = r_cw * (((b * kSide).cast<float> () + Eigen::Vector3f::Constant (0.5f)) * voxel_size) + t_cw;
+    bool any = false;
+    for (int kz = 0; kz < kSide; ++kz)
+      for (int jy = 0; jy < kSide; ++jy)
+      {
+        const Eigen::Vector3f row = p0 + static_cast<float> (jy) * ay + static_cast<float> (kz) * az;
+        for (int ix = 0; ix < kSide; ++ix)
+        {
+          const float x = row.x () + ix * ax.x (), y = row.y () + ix * ax.y (), z = row.z () + ix * ax.z ();
+          if (!(z > min_depth))
+            continue;
+          const float inv_z = 1.f / z;
+          const float uf = k.fx * x * inv_z + k.cx + 0.5f, vf = k.fy * y * inv_z + k.cy + 0.5f;
+          if (!(uf >= 0.f && vf >= 0.f && uf < static_cast<float> (width)
+                && vf < static_cast<float> (height)))
+            continue;
+          const float d
+            = depth[static_cast<std::size_t> (static_cast<int> (vf)) * width + static_cast<int> (uf)];
+          if (d > z + voxel_size) // false for NaN
+          {
+            TSDFBlock::set (up.mask, TSDFBlock::linear (ix, jy, kz));
+            any = true;
+          }
+        }
+      }
+    keep[ci] = any;
+  }
+  std::vector<FreeBlockUpdate> out;
+  out.reserve (updates.size ());
+  for (std::size_t i = 0; i < updates.size (); ++i)
+    if (keep[i])
+      out.push_back (updates[i]);
+  return out;
 }

@@ -88,19 +88,41 @@ traverseBlocks (const Eigen::Vector3f& a, const Eigen::Vector3f& b, Visit&& visi
   }
 }
 
-/** \brief Free-space tracking (sparse_tsdf_volume_free_space.cpp): the keys, sorted, of the
- * blocks not yet allocated, known free or in \a band that the frame certifies free (every
- * ray through the block's image footprint measured beyond it).
+using FreeMap = tsl::robin_map<std::uint64_t, TSDFBlock::VoxelMask, CellKeyHash>;
+
+/** \brief The free voxels one frame certifies in one block (free-space tracking). */
+struct FreeBlockUpdate
+{
+  std::uint64_t key = 0;       ///< the block
+  TSDFBlock::VoxelMask mask{}; ///< its voxels seen free (bits as TSDFBlock::free)
+};
+
+/** \brief Free-space tracking (sparse_tsdf_volume_free_space.cpp): the voxels, per block and
+ * sorted by block key, that the frame certifies free in blocks outside \a band (whose voxels
+ * the projective update handles): a voxel is free when the ray through its centre measured a
+ * depth more than one voxel beyond it. Whole blocks in front of every ray through their image
+ * footprint are certified at once; others voxel by voxel.
  * \param[in] depth width × height depths (metres, NaN: none), already range-filtered
  * \param[in] trunc truncation distance, metres
- * \param[in] block_size block edge, metres
- * \param[in] min_depth nearest depth of the volume, metres */
-std::vector<std::uint64_t> collectFreeBlocks (const float* depth, int width, int height,
-                                              const CameraIntrinsics& k,
-                                              const Eigen::Isometry3f& camera_to_map, float trunc,
-                                              float block_size, float min_depth, const BlockMap& blocks,
-                                              const KeySet& known_free,
-                                              const std::vector<std::uint64_t>& band, int num_threads);
+ * \param[in] voxel_size voxel edge, metres
+ * \param[in] min_depth nearest depth of the volume, metres
+ * \param[in] known_free the volume's free map (blocks already entirely free are skipped)
+ * \param[in] band sorted keys of the frame's truncation band */
+std::vector<FreeBlockUpdate> collectFreeBlocks (const float* depth, int width, int height,
+                                                const CameraIntrinsics& k,
+                                                const Eigen::Isometry3f& camera_to_map, float trunc,
+                                                float voxel_size, float min_depth, const FreeMap& known_free,
+                                                const std::vector<std::uint64_t>& band, int num_threads);
+
+/** \brief True when every bit of \a mask is set. */
+inline bool
+allSet (const TSDFBlock::VoxelMask& mask)
+{
+  for (std::uint64_t w : mask)
+    if (w != ~std::uint64_t (0))
+      return false;
+  return true;
+}
 
 } // namespace detail
 } // namespace grasp_envelope
@@ -108,16 +130,22 @@ std::vector<std::uint64_t> collectFreeBlocks (const float* depth, int width, int
 struct SparseTSDFVolume::Impl
 {
   grasp_envelope::detail::BlockMap blocks;
-  grasp_envelope::detail::KeySet free_blocks; // blocks certified empty by free-space tracking
+  // Free voxels of blocks that are not allocated (free-space tracking); an allocated block keeps
+  // its own (TSDFBlock::free) and has no entry here.
+  grasp_envelope::detail::FreeMap free_blocks;
 
   const TSDFBlock* find (const Eigen::Vector3i& b) const
   {
     auto it = blocks.find (grasp_envelope::packCellKey (b));
     return it == blocks.end () ? nullptr : it->second.get ();
   }
-  bool isFree (const Eigen::Vector3i& b) const
+  /** \brief Free mask of the unallocated block \a b, or null. */
+  const TSDFBlock::VoxelMask* freeMask (const Eigen::Vector3i& b) const
   {
-    return !free_blocks.empty () && free_blocks.count (grasp_envelope::packCellKey (b)) != 0;
+    if (free_blocks.empty ())
+      return nullptr;
+    auto it = free_blocks.find (grasp_envelope::packCellKey (b));
+    return it == free_blocks.end () ? nullptr : &it->second;
   }
 };
 

@@ -15,6 +15,8 @@ namespace
 
 constexpr int kSide = pcl::TSDFBlock::kSide;
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN ();
+// Heap bytes of one bucket of the free map (key, 512-bit mask, robin-hood bookkeeping).
+constexpr std::size_t kFreeBucketBytes = sizeof (std::uint64_t) + sizeof (pcl::TSDFBlock::VoxelMask) + 8;
 
 using pcl::grasp_envelope::detail::blockInRange;
 using pcl::grasp_envelope::detail::KeySet;
@@ -126,11 +128,14 @@ pcl::SparseTSDFVolume::integrate (const ProjectiveFrame& frame)
   std::size_t new_blocks = 0;
   for (std::uint64_t key : band)
     new_blocks += impl_->blocks.count (key) == 0;
-  std::vector<std::uint64_t> free_keys;
+  std::vector<grasp_envelope::detail::FreeBlockUpdate> free_updates;
   if (parameters_.track_free_space)
-    free_keys = grasp_envelope::detail::collectFreeBlocks (depth, width, height, k, camera_to_map, trunc,
-                                                           block_size, parameters_.min_depth, impl_->blocks,
-                                                           impl_->free_blocks, band, num_threads);
+    free_updates = grasp_envelope::detail::collectFreeBlocks (depth, width, height, k, camera_to_map, trunc,
+                                                              vs, parameters_.min_depth, impl_->free_blocks,
+                                                              band, num_threads);
+  std::size_t new_free = 0;
+  for (const auto& up : free_updates)
+    new_free += impl_->free_blocks.count (up.key) == 0 && impl_->blocks.count (up.key) == 0;
   if (parameters_.memory_budget_bytes > 0)
   {
     // Hash tables grow by doubling: count the growth the insertions would trigger.
@@ -148,8 +153,8 @@ pcl::SparseTSDFVolume::integrate (const ProjectiveFrame& frame)
                                         impl_->blocks.max_load_factor ())
                                    * 24
                                + grown (impl_->free_blocks.size (), impl_->free_blocks.bucket_count (),
-                                        free_keys.size (), impl_->free_blocks.max_load_factor ())
-                                   * 16;
+                                        new_free, impl_->free_blocks.max_load_factor ())
+                                   * kFreeBucketBytes;
     if (needed > parameters_.memory_budget_bytes)
     {
       return fail (kWhere,
@@ -177,6 +182,10 @@ pcl::SparseTSDFVolume::integrate (const ProjectiveFrame& frame)
           v.sdf = trunc;
         if (parameters_.use_color)
           slot->rgb.assign (3 * TSDFBlock::kVoxels, 0);
+        // Free space certified before the block held a surface stays certified.
+        auto free_it = impl_->free_blocks.find (key);
+        if (free_it != impl_->free_blocks.end ())
+          slot->free = free_it->second;
       }
       targets.push_back (slot.get ());
     }
@@ -237,6 +246,13 @@ pcl::SparseTSDFVolume::integrate (const ProjectiveFrame& frame)
           if (!(d > 0.f))
             continue;
           float sdf = d - z; // projective distance along the optical axis
+          // Per-voxel free space: the ray passed the voxel centre more than a voxel in front
+          // of the measured depth.
+          if (sdf > vs && !TSDFBlock::test (block.free, TSDFBlock::linear (ix, jy, kz)))
+          {
+            TSDFBlock::set (block.free, TSDFBlock::linear (ix, jy, kz));
+            changed = true;
+          }
           if (carve_only && carve_only[pix] && sdf < trunc)
             continue; // a carve-only pixel clears space, it adds no surface
           if (sdf < -trunc)
@@ -275,8 +291,56 @@ pcl::SparseTSDFVolume::integrate (const ProjectiveFrame& frame)
     if (b->stamp == 0)
       b->stamp = stamp;
 
-  for (std::uint64_t key : free_keys)
-    impl_->free_blocks.insert (key);
+  // 4. Evidence: the voxel holding each measured point of the frame (carve-only pixels add
+  // none), whatever the averaged distance says. Its block is in the band (the band spans
+  // the whole ray segment d ± trunc), so it is allocated.
+  {
+    const Eigen::Matrix3f r_wc = camera_to_map.linear () / vs;
+    const Eigen::Vector3f t_wc = camera_to_map.translation () / vs;
+    TSDFBlock* cached = nullptr;
+    Eigen::Vector3i cached_index (std::numeric_limits<int>::min (), 0, 0);
+    for (int v = 0; v < height; ++v)
+      for (int u = 0; u < width; ++u)
+      {
+        const std::size_t pix = static_cast<std::size_t> (v) * width + u;
+        const float d = depth[pix];
+        if (!(d > 0.f) || (carve_only && carve_only[pix]))
+          continue;
+        // Pixel (u, v) has its centre at (u, v): the inverse of the update's projection.
+        const Eigen::Vector3f q
+          = r_wc * Eigen::Vector3f ((u - k.cx) / k.fx * d, (v - k.cy) / k.fy * d, d) + t_wc;
+        const Eigen::Vector3i g (static_cast<int> (std::floor (q.x ())),
+                                 static_cast<int> (std::floor (q.y ())),
+                                 static_cast<int> (std::floor (q.z ())));
+        const Eigen::Vector3i b = grasp_envelope::detail::blockOfVoxel (g);
+        if (b != cached_index)
+        {
+          cached_index = b;
+          auto it
+            = blockInRange (b) ? impl_->blocks.find (grasp_envelope::packCellKey (b)) : impl_->blocks.end ();
+          cached = it == impl_->blocks.end () ? nullptr : it->second.get ();
+        }
+        if (!cached)
+          continue; // only out of the key range
+        const int li = TSDFBlock::linear (g.x () & 7, g.y () & 7, g.z () & 7);
+        if (!TSDFBlock::test (cached->evidence, li))
+        {
+          TSDFBlock::set (cached->evidence, li);
+          cached->stamp = stamp;
+        }
+      }
+  }
+
+  // 5. Free space outside the band: into the block when it is allocated, else the free map.
+  for (const auto& up : free_updates)
+  {
+    auto it = impl_->blocks.find (up.key);
+    TSDFBlock::VoxelMask& mask = it != impl_->blocks.end () ? it->second->free : impl_->free_blocks[up.key];
+    for (int w = 0; w < static_cast<int> (mask.size ()); ++w)
+      mask[w] |= up.mask[w];
+  }
+  for (std::uint64_t key : band)
+    impl_->free_blocks.erase (key); // now kept by the block
   modification_count_ = stamp;
   last_error_.clear ();
   return true;

@@ -2,12 +2,13 @@
 // everything before it.
 //
 //   char[8]  "PCLGTSDF"
-//   uint32   version (1)
+//   uint32   version (2; version 1 is still read)
 //   float    voxel_size, truncation_distance, max_weight, min_depth, max_depth
 //   uint8    use_color, depth_weighting, track_free_space, weight_dropoff
 //   uint64   modification_count, number of blocks, number of free blocks
-//   blocks   int32 index[3], uint64 stamp, 512 × (float sdf, float weight), [512 × 3 rgb]
-//   uint64   free block keys
+//   blocks   int32 index[3], uint64 stamp, 512 × (float sdf, float weight), [512 × 3 rgb],
+//            v2: 64 bytes evidence bits, 64 bytes free bits
+//   free     v1: uint64 key; v2: uint64 key, 64 bytes free bits
 //   uint32   CRC-32 of all bytes above
 #include <pcl_grasp_envelope/tsdf/sparse_tsdf_volume.h>
 
@@ -23,7 +24,8 @@ namespace
 {
 
 constexpr char kMagic[8] = {'P', 'C', 'L', 'G', 'T', 'S', 'D', 'F'};
-constexpr std::uint32_t kVersion = 1;
+constexpr std::uint32_t kVersion = 2;
+constexpr std::size_t kMaskBytes = sizeof (pcl::TSDFBlock::VoxelMask);
 
 class CrcWriter
 {
@@ -106,11 +108,18 @@ pcl::SparseTSDFVolume::save (const std::string& path) const
       w.write (b.voxels.data (), sizeof (TSDFVoxel) * TSDFBlock::kVoxels);
       if (p.use_color)
         w.write (b.rgb.data (), 3 * TSDFBlock::kVoxels);
+      w.write (b.evidence.data (), kMaskBytes);
+      w.write (b.free.data (), kMaskBytes);
     }
-    keys.assign (impl_->free_blocks.begin (), impl_->free_blocks.end ());
+    keys.clear ();
+    for (const auto& kv : impl_->free_blocks)
+      keys.push_back (kv.first);
     std::sort (keys.begin (), keys.end ());
     for (std::uint64_t key : keys)
+    {
       w.put (key);
+      w.write (impl_->free_blocks.find (key)->second.data (), kMaskBytes);
+    }
     const std::uint32_t crc = w.checksum ();
     out.write (reinterpret_cast<const char*> (&crc), sizeof (crc));
     out.flush ();
@@ -153,9 +162,10 @@ pcl::SparseTSDFVolume::load (const std::string& path)
   std::uint32_t version = 0;
   if (!r.get (version))
     return reject ("truncated header");
-  if (version != kVersion)
-    return reject ("unsupported version " + std::to_string (version) + " (this library reads version "
+  if (version != 1 && version != kVersion)
+    return reject ("unsupported version " + std::to_string (version) + " (this library reads versions 1 to "
                    + std::to_string (kVersion) + ")");
+  const bool v1 = version == 1;
   Parameters p;
   std::uint8_t flags[4];
   std::uint64_t mod_count = 0, num_blocks = 0, num_free = 0;
@@ -167,12 +177,13 @@ pcl::SparseTSDFVolume::load (const std::string& path)
   p.depth_weighting = flags[1] != 0;
   p.track_free_space = flags[2] != 0;
   p.weight_dropoff = flags[3] != 0;
-  const std::uint64_t block_bytes
-    = 12 + 8 + sizeof (TSDFVoxel) * TSDFBlock::kVoxels + (p.use_color ? 3 * TSDFBlock::kVoxels : 0);
+  const std::uint64_t block_bytes = 12 + 8 + sizeof (TSDFVoxel) * TSDFBlock::kVoxels
+                                    + (p.use_color ? 3 * TSDFBlock::kVoxels : 0) + (v1 ? 0 : 2 * kMaskBytes);
+  const std::uint64_t free_bytes = v1 ? 8 : 8 + kMaskBytes;
   const std::uint64_t header_bytes = 8 + 4 + 5 * 4 + 4 + 3 * 8;
   // Check the counts against the file size before allocating anything they imply.
-  if (num_blocks > file_size / block_bytes || num_free > file_size / 8
-      || header_bytes + num_blocks * block_bytes + num_free * 8 + 4 != file_size)
+  if (num_blocks > file_size / block_bytes || num_free > file_size / free_bytes
+      || header_bytes + num_blocks * block_bytes + num_free * free_bytes + 4 != file_size)
     return reject ("the file size (" + std::to_string (file_size) + " bytes) does not match its header ("
                    + std::to_string (num_blocks) + " blocks, " + std::to_string (num_free)
                    + " free blocks): truncated or corrupt");
@@ -204,6 +215,17 @@ pcl::SparseTSDFVolume::load (const std::string& path)
       if (!r.read (b->rgb.data (), b->rgb.size ()))
         return reject ("truncated color data");
     }
+    if (!v1 && (!r.read (b->evidence.data (), kMaskBytes) || !r.read (b->free.data (), kMaskBytes)))
+      return reject ("truncated evidence / free-space data");
+    if (v1)
+    {
+      // Version 1 kept no per-voxel free space: a voxel whose (weighted mean) distance exceeds
+      // one voxel had some frame's ray pass more than a voxel in front of its surface. No
+      // evidence either: only the surfaces the averaging kept.
+      for (int li = 0; li < TSDFBlock::kVoxels; ++li)
+        if (b->voxels[li].weight > 0.f && b->voxels[li].sdf > p.voxel_size)
+          TSDFBlock::set (b->free, li);
+    }
     b->index = Eigen::Vector3i (idx[0], idx[1], idx[2]);
     if (!grasp_envelope::cellKeyInRange (b->index))
       return reject ("block index out of range (corrupt)");
@@ -216,9 +238,20 @@ pcl::SparseTSDFVolume::load (const std::string& path)
   for (std::uint64_t i = 0; i < num_free; ++i)
   {
     std::uint64_t key;
-    if (!r.get (key))
+    TSDFBlock::VoxelMask mask;
+    mask.fill (~std::uint64_t (0)); // version 1: whole blocks
+    if (!r.get (key) || (!v1 && !r.read (mask.data (), kMaskBytes)))
       return reject ("truncated free-space data");
-    staged->free_blocks.insert (key);
+    auto block = staged->blocks.find (key);
+    if (block != staged->blocks.end ())
+    {
+      // Version 1 could list a block certified free before it was allocated: its voxels
+      // were all certified by that frame.
+      for (std::size_t w = 0; w < mask.size (); ++w)
+        block->second->free[w] |= mask[w];
+    }
+    else if (!staged->free_blocks.emplace (key, mask).second)
+      return reject ("duplicate free block (corrupt)");
   }
   const std::uint32_t computed = r.checksum ();
   std::uint32_t stored = 0;

@@ -182,8 +182,8 @@ pcl::SparseTSDFVolume::bounds () const
   };
   for (const auto& kv : impl_->blocks)
     add (kv.second->index);
-  for (std::uint64_t key : impl_->free_blocks)
-    add (grasp_envelope::unpackCellKey (key));
+  for (const auto& kv : impl_->free_blocks)
+    add (grasp_envelope::unpackCellKey (kv.first));
   return box;
 }
 
@@ -196,6 +196,29 @@ enum : std::uint8_t
   kCellOccupied = 1,
   kCellUnknown = 2
 };
+
+// A voxel's own state, evidence aside: occupied (observed at or behind the surface), free
+// (some frame's ray passed its centre more than a voxel in front of the measured depth) or
+// unknown.
+inline std::uint8_t
+voxelState (const pcl::TSDFBlock& block, int li, float occupied_below)
+{
+  const pcl::TSDFVoxel& v = block.voxels[li];
+  if (v.weight > 0.f && v.sdf <= occupied_below)
+    return kCellOccupied;
+  return pcl::TSDFBlock::test (block.free, li) ? 0 : kCellUnknown;
+}
+
+// Cells of size res overlapped by voxel g's cube (edge vs), along one axis: [lo, hi]. The
+// cube is shrunk by a hair so that aligned grids (res a multiple of vs) give one cell despite
+// rounding.
+inline void
+overlappedCells (int g, float vs, float res, int& lo, int& hi)
+{
+  const float eps = 1e-4f * vs;
+  lo = static_cast<int> (std::floor ((g * vs + eps) / res));
+  hi = static_cast<int> (std::floor (((g + 1) * vs - eps) / res));
+}
 
 } // namespace
 
@@ -244,9 +267,11 @@ pcl::SparseTSDFVolume::getCells (const Eigen::AlignedBox3f& region, float res, b
     };
     if (res >= vs)
     {
-      // Every voxel centre falls into exactly one cell (floor(centre / res)).
-      const Eigen::Vector3f s_lo (c0.x () * res, c0.y () * res, z_begin * res);
-      const Eigen::Vector3f s_hi ((c1.x () + 1) * res, (c1.y () + 1) * res, (z_end + 1) * res);
+      // Every voxel centre falls into exactly one cell (floor(centre / res)); an evidence
+      // voxel also marks every other cell its cube overlaps (the measured point may lie in
+      // any of them), hence the one-voxel margin around the slab.
+      const Eigen::Vector3f s_lo (c0.x () * res - vs, c0.y () * res - vs, z_begin * res - vs);
+      const Eigen::Vector3f s_hi ((c1.x () + 1) * res + vs, (c1.y () + 1) * res + vs, (z_end + 1) * res + vs);
       const Eigen::Vector3i b0 ((s_lo / bs).array ().floor ().cast<int> ());
       const Eigen::Vector3i b1 ((s_hi / bs).array ().floor ().cast<int> ());
       for (int bz = b0.z (); bz <= b1.z (); ++bz)
@@ -255,37 +280,41 @@ pcl::SparseTSDFVolume::getCells (const Eigen::AlignedBox3f& region, float res, b
           {
             const Eigen::Vector3i b (bx, by, bz);
             const TSDFBlock* block = blockInRange (b) ? impl_->find (b) : nullptr;
-            const bool block_free = impl_->isFree (b);
-            if (!block && block_free)
+            const TSDFBlock::VoxelMask* free_mask = block ? nullptr : impl_->freeMask (b);
+            if (!block && free_mask && grasp_envelope::detail::allSet (*free_mask))
               continue;
             for (int k = 0; k < kSide; ++k)
             {
-              const int ck = static_cast<int> (std::floor (((bz * kSide + k) + 0.5f) * vs / res));
-              if (ck < z_begin || ck > z_end)
-                continue;
+              const int gz = bz * kSide + k;
+              const int ck = static_cast<int> (std::floor ((gz + 0.5f) * vs / res));
               for (int j = 0; j < kSide; ++j)
               {
-                const int cj = static_cast<int> (std::floor (((by * kSide + j) + 0.5f) * vs / res));
-                if (cj < c0.y () || cj > c1.y ())
-                  continue;
+                const int gy = by * kSide + j;
+                const int cj = static_cast<int> (std::floor ((gy + 0.5f) * vs / res));
                 for (int i = 0; i < kSide; ++i)
                 {
-                  const int ci = static_cast<int> (std::floor (((bx * kSide + i) + 0.5f) * vs / res));
-                  std::uint8_t* fl = cell_flag (ci, cj, ck);
+                  const int gx = bx * kSide + i;
+                  const int li = TSDFBlock::linear (i, j, k);
+                  if (block && TSDFBlock::test (block->evidence, li))
+                  {
+                    int x0, x1, y0, y1, z0, z1;
+                    overlappedCells (gx, vs, res, x0, x1);
+                    overlappedCells (gy, vs, res, y0, y1);
+                    overlappedCells (gz, vs, res, z0, z1);
+                    for (int cz = z0; cz <= z1; ++cz)
+                      for (int cy = y0; cy <= y1; ++cy)
+                        for (int cx = x0; cx <= x1; ++cx)
+                          if (std::uint8_t* fl = cell_flag (cx, cy, cz))
+                            *fl |= kCellOccupied;
+                    continue;
+                  }
+                  std::uint8_t* fl
+                    = cell_flag (static_cast<int> (std::floor ((gx + 0.5f) * vs / res)), cj, ck);
                   if (!fl)
                     continue;
-                  if (!block)
-                  {
-                    *fl |= kCellUnknown;
-                    continue;
-                  }
-                  const TSDFVoxel& v = block->voxels[TSDFBlock::linear (i, j, k)];
-                  if (v.weight > 0.f)
-                  {
-                    if (v.sdf <= occupied_below)
-                      *fl |= kCellOccupied;
-                  }
-                  else if (!block_free)
+                  if (block)
+                    *fl |= voxelState (*block, li, occupied_below);
+                  else if (!(free_mask && TSDFBlock::test (*free_mask, li)))
                     *fl |= kCellUnknown;
                 }
               }
@@ -294,7 +323,8 @@ pcl::SparseTSDFVolume::getCells (const Eigen::AlignedBox3f& region, float res, b
     }
     else
     {
-      // Cells smaller than a voxel: the voxel containing the cell centre decides.
+      // Cells smaller than a voxel: labelAt() (the voxel containing the cell centre, and
+      // the evidence of every voxel the cell overlaps).
       for (int ck = z_begin; ck <= z_end; ++ck)
         for (int cj = c0.y (); cj <= c1.y (); ++cj)
           for (int ci = c0.x (); ci <= c1.x (); ++ci)
@@ -334,24 +364,45 @@ pcl::SparseTSDFVolume::labelAt (const Eigen::Vector3f& point_map, float res) con
     const Eigen::Vector3i b = grasp_envelope::detail::blockOfVoxel (g);
     if (!blockInRange (b))
       return kCellUnknown;
+    const int li = TSDFBlock::linear (g.x () & 7, g.y () & 7, g.z () & 7);
     const TSDFBlock* block = impl_->find (b);
     if (!block)
-      return impl_->isFree (b) ? 0 : kCellUnknown;
-    const TSDFVoxel& v = block->voxels[TSDFBlock::linear (g.x () & 7, g.y () & 7, g.z () & 7)];
-    if (v.weight > 0.f)
-      return v.sdf <= occupied_below ? kCellOccupied : 0;
-    return impl_->isFree (b) ? 0 : kCellUnknown;
+    {
+      const TSDFBlock::VoxelMask* mask = impl_->freeMask (b);
+      return mask && TSDFBlock::test (*mask, li) ? 0 : kCellUnknown;
+    }
+    return voxelState (*block, li, occupied_below);
   };
+  auto has_evidence = [&] (const Eigen::Vector3i& g)
+  {
+    const Eigen::Vector3i b = grasp_envelope::detail::blockOfVoxel (g);
+    const TSDFBlock* block = blockInRange (b) ? impl_->find (b) : nullptr;
+    return block && TSDFBlock::test (block->evidence, TSDFBlock::linear (g.x () & 7, g.y () & 7, g.z () & 7));
+  };
+  const Eigen::Vector3i cell ((point_map / res).array ().floor ().cast<int> ());
+  // Evidence: any voxel whose cube overlaps the cell (shrunk by a hair, as getCells()).
+  {
+    const float eps = 1e-4f * vs;
+    Eigen::Vector3i e_lo, e_hi;
+    for (int a = 0; a < 3; ++a)
+    {
+      e_lo[a] = static_cast<int> (std::floor ((cell[a] * res + eps) / vs));
+      e_hi[a] = static_cast<int> (std::floor (((cell[a] + 1) * res - eps) / vs));
+    }
+    for (int gz = e_lo.z (); gz <= e_hi.z (); ++gz)
+      for (int gy = e_lo.y (); gy <= e_hi.y (); ++gy)
+        for (int gx = e_lo.x (); gx <= e_hi.x (); ++gx)
+          if (has_evidence ({gx, gy, gz}))
+            return CellLabel::BACKGROUND;
+  }
   std::uint8_t fl = 0;
   if (res < vs)
   {
-    const Eigen::Vector3f q = point_map / res;
-    const Eigen::Vector3f centre = (q.array ().floor () + 0.5f).matrix () * res;
+    const Eigen::Vector3f centre = (cell.cast<float> () + Eigen::Vector3f::Constant (0.5f)) * res;
     fl = voxel_state (voxelIndexOf (centre));
   }
   else
   {
-    const Eigen::Vector3i cell ((point_map / res).array ().floor ().cast<int> ());
     // Voxels whose centres fall into the cell, with the same rounding as getCells().
     Eigen::Vector3i g_lo, g_hi;
     for (int a = 0; a < 3; ++a)

@@ -57,13 +57,13 @@ struct GraspEnvelopePipelineParameters
    * source as unlabelled (one TSDF, objects by support-plane removal and clustering). */
   bool use_instance_labels = true;
   /** \brief Whether never-observed space is occupied for the palm and for the fingers
-   * (GraspEnvelopeEstimation::setUnknownPolicy). Default false for both: the maps certify
-   * free space per 8³-voxel block only where every pixel of the block's footprint saw past
-   * it, so after a few views with sensor dropouts most of the space in front of the target
-   * still reads Unknown and a conservative palm rule leaves no sample valid. Set true for
-   * the conservative rule once the map has seen enough. */
-  bool palm_unknown_occupied = false;
-  bool fingers_unknown_occupied = false; ///< as palm_unknown_occupied, for the fingers
+   * (GraspEnvelopeEstimation::setUnknownPolicy). Default true for both (conservative): the
+   * maps certify free space per voxel, only where some frame's ray passed in front of its
+   * measured depth, so a posture is valid only in space the sensor saw empty and cannot
+   * reach into what hides behind the objects. False for both is the optimistic rule
+   * (pcl_ge_pipeline --unknown-free). */
+  bool palm_unknown_occupied = true;
+  bool fingers_unknown_occupied = true; ///< as palm_unknown_occupied, for the fingers
   /** \brief Where collision maps are cached (empty: precompute every run, keep nothing). */
   std::string cache_directory;
 };

@@ -109,7 +109,10 @@ struct FrameAssociation
  * Occupancy (OccupancySource, for GraspEnvelopeEstimation): with setTargetInstance(id), a
  * cell occupied in that instance's map is Target, in any other instance's map OtherObject,
  * in the background map Background (priority in that order); a cell is Unknown when the
- * background has not observed it and no instance map has observed it free.
+ * background has not observed it free and no instance map has observed it free. Every
+ * measured point of every fused frame keeps its cell occupied (the evidence voxels of
+ * SparseTSDFVolume), with the label of the map its pixel went to: the instance it was
+ * associated with, or the background.
  *
  * Label rendering: InstanceLabelRenderer; meshes and colored exports:
  * multi_tsdf_map_export.h; the files behind save() and load(): multi_tsdf_map_io.h.
@@ -266,6 +269,12 @@ public:
                  std::vector<OccupancyCell>& cells) const override;
   CellLabel labelAt (const Eigen::Vector3f& point_map, float resolution) const override;
   Eigen::AlignedBox3f bounds () const override;
+  /** \brief The target instance's observed surface inside \a region (map frame, metres):
+   * the zero crossings of its signed distance (getInstanceSurface()) and the centres of its
+   * evidence voxels (voxels holding a measured point of a pixel associated with it).
+   * Appends nothing without a target. */
+  void getTargetSurfacePoints (const Eigen::AlignedBox3f& region,
+                               std::vector<Eigen::Vector3f>& points) const override;
 
   // ------------------------------------------------------------------- persistence
   /** \brief Writes \a directory/map.json (ids, classes, counts, parameters), background.tsdf

@@ -7,7 +7,7 @@
 namespace pcl
 {
 
-/** \brief Writes \a map into \a directory: map.json (format "pcl_grasp_envelope/multi_tsdf_map/1":
+/** \brief Writes \a map into \a directory: map.json (format "pcl_grasp_envelope/multi_tsdf_map/2":
  * parameters, next instance id, per instance its id, file, class votes, counts and point
  * bounds), background.tsdf and instance_<id>.tsdf (SparseTSDFVolume::save()).
  * map.json is written last, through a temporary file, so a directory it names is complete.

@@ -34,6 +34,8 @@ struct TSDFBlock
 {
   static constexpr int kSide = 8;                       ///< voxels along each edge
   static constexpr int kVoxels = kSide * kSide * kSide; ///< voxels in a block
+  /** \brief One bit per voxel of a block (512 bits). */
+  using VoxelMask = std::array<std::uint64_t, kVoxels / 64>;
 
   Eigen::Vector3i index = Eigen::Vector3i::Zero (); ///< block index in the map grid
   std::array<TSDFVoxel, kVoxels> voxels;            ///< voxel (i, j, k) at linear(i, j, k)
@@ -41,9 +43,20 @@ struct TSDFBlock
   std::vector<std::uint8_t> rgb;
   /** \brief Value of SparseTSDFVolume::modificationCount() when the block last changed. */
   std::uint64_t stamp = 0;
+  /** \brief One bit per voxel (bit v % 64 of word v / 64, v = linear(i, j, k)): the voxel's
+   * cube holds a measured depth point of some integrated frame. Such a voxel is occupied
+   * whatever its signed distance (evidence cells, docs/architecture.md "Unknown space"). */
+  VoxelMask evidence{};
+  /** \brief One bit per voxel, same layout: some frame's ray passed through the voxel
+   * centre more than one voxel in front of its measured depth (per-voxel free space). */
+  VoxelMask free{};
 
   /** \brief Index in #voxels of voxel (i, j, k) of the block (each in [0, kSide)). */
   static int linear (int i, int j, int k) { return i + kSide * (j + kSide * k); }
+  /** \brief Bit \a v (a linear() index) of \a mask. */
+  static bool test (const VoxelMask& mask, int v) { return (mask[v >> 6] >> (v & 63)) & 1u; }
+  /** \brief Sets bit \a v (a linear() index) of \a mask. */
+  static void set (VoxelMask& mask, int v) { mask[v >> 6] |= std::uint64_t (1) << (v & 63); }
 };
 
 /** \brief A dense copy of a region of a SparseTSDFVolume (SparseTSDFVolume::exportDenseRegion). */
@@ -73,9 +86,12 @@ struct SparseTSDFVolumeParameters
   bool weight_dropoff = true;
   float min_depth = 0.1f; ///< metres; nearer pixels are ignored
   float max_depth = 4.0f; ///< metres; farther pixels are ignored
-  /** \brief Also record, at block granularity, space seen to be empty in front of the
-   * measured surfaces, so that occupancy queries answer Free there instead of Unknown.
-   * Costs one bit-set entry per free block (not voxels). */
+  /** \brief Also record space seen to be empty in front of the measured surfaces outside
+   * the truncation band, one bit per voxel (blocks wholly in front of every ray through
+   * their footprint at once, others voxel by voxel), so that occupancy queries answer Free
+   * there instead of Unknown. Costs one 512-bit mask per block with free voxels (no TSDF
+   * voxels are allocated). Inside the band the projective update marks free voxels
+   * whatever this says. */
   bool track_free_space = true;
   /** \brief Maximum bytes the volume may hold (blocks and free-space entries); 0: no
    * limit. An integration that would exceed it fails and leaves the map unchanged. */
@@ -94,14 +110,18 @@ struct SparseTSDFVolumeParameters
  * setInputDepthImage(), setSensorPose(), optionally setIntrinsics() (else estimated from the
  * organized cloud), then integrate().
  *
- * Occupancy (OccupancySource): a voxel is *observed* when its weight is positive. An
- * observed voxel is *occupied* when its signed distance is at most half a voxel diagonal
- * (√3/2 · voxel_size): the surface may pass through its cube, so collision checks stay
- * conservative; observed voxels behind the surface (inside the truncation band) are
- * occupied too. A query cell is Background when any voxel centre in it is occupied, Free
- * when every voxel centre in it is observed and unoccupied (or it lies in space certified
- * free by free-space tracking, see Parameters::track_free_space), and Unknown otherwise.
- * Cells smaller than a voxel take the label of the voxel containing their centre.
+ * Occupancy (OccupancySource): a voxel is *occupied* when it holds a measured depth point of
+ * any integrated frame (an *evidence* voxel, TSDFBlock::evidence: kept even where averaging
+ * over inconsistent poses or sparse depth moved the fused surface away), or when it is
+ * observed (positive weight) with a signed distance of at most half a voxel diagonal
+ * (√3/2 · voxel_size: the surface may pass through its cube; observed voxels behind the
+ * surface are occupied too). A voxel is *free* only when some frame's ray passed its centre
+ * more than one voxel in front of the depth measured along it (TSDFBlock::free; outside the
+ * truncation band with Parameters::track_free_space), and *unknown* otherwise — also inside
+ * allocated blocks. A query cell is Background when any voxel centre in it is occupied or
+ * any evidence voxel overlaps it, Free when every voxel centre in it is free, and Unknown
+ * otherwise. Cells smaller than a voxel take the label of the voxel containing their centre
+ * (Background also when an evidence voxel overlaps them).
  *
  * Integration is parallel over blocks (OpenMP); each voxel is updated by exactly one
  * thread in a fixed order, so the result does not depend on the thread count.
@@ -235,8 +255,19 @@ public:
   std::size_t numBlocks () const;
   /** \brief Voxels with positive weight. */
   std::size_t numObservedVoxels () const;
-  /** \brief Blocks certified free by free-space tracking (not allocated). */
+  /** \brief Blocks, not allocated, in which free-space tracking certified some voxel free. */
   std::size_t numFreeBlocks () const;
+  /** \brief Voxels whose cube holds a measured depth point of some integrated frame
+   * (TSDFBlock::evidence). */
+  std::size_t numEvidenceVoxels () const;
+  /** \brief Appends the centres (map frame, metres) of the evidence voxels whose centres
+   * lie in \a region: every measured point of the integrated frames lies within half a voxel
+   * (per axis) of one of them.
+   * \param[in] region map frame, metres
+   * \param[out] points receives the centres (appended) */
+  void getEvidencePoints (const Eigen::AlignedBox3f& region, std::vector<Eigen::Vector3f>& points) const;
+  /** \brief True when the voxel of global index \a voxel_index holds a measured depth point. */
+  bool hasEvidence (const Eigen::Vector3i& voxel_index) const;
   /** \brief Bytes held by blocks, the hash maps and the free-space set (an estimate of
    * the heap, within a few percent). */
   std::size_t memoryUsage () const;
