@@ -361,6 +361,36 @@ pcl::MultiTSDFMap::integrate (const ProjectiveFrame& frame)
     if (cls != segment_classes_.end () && !cls->second.empty ())
       ++instance.class_votes[cls->second];
   }
+  // Measured points that joined no instance (segments too small for one, segments an
+  // instance rejected) only carved the background: keep them as background evidence, so that
+  // no measured point is forgotten.
+  {
+    std::vector<int> orphans;
+    for (const std::uint32_t label : a.ignored_segments)
+    {
+      const auto seg = segments.find (label);
+      if (seg != segments.end ())
+        orphans.insert (orphans.end (), seg->second.begin (), seg->second.end ());
+    }
+    for (const Job& job : jobs)
+      if (!job.ok)
+        orphans.insert (orphans.end (), segments.at (job.label).begin (), segments.at (job.label).end ());
+    std::vector<Eigen::Vector3f> points;
+    const float lo = parameters_.background.min_depth, hi = parameters_.background.max_depth;
+    for (const int i : orphans)
+    {
+      const float d = frame.depth[i];
+      if (d >= lo && d <= hi)
+        points.push_back (r
+                            * frame.intrinsics.backProject (static_cast<float> (i % frame.width),
+                                                            static_cast<float> (i / frame.width), d)
+                          + t);
+    }
+    if (!background_->addEvidencePoints (points))
+      PCL_WARN (
+        "[pcl::MultiTSDFMap::integrate] %zu points of segments without an instance are not kept (%s)\n",
+        points.size (), background_->getLastError ().c_str ());
+  }
   for (auto it = a.segment_to_instance.begin (); it != a.segment_to_instance.end ();)
     it = instances_.count (it->second) ? std::next (it) : a.segment_to_instance.erase (it);
   segment_classes_.clear ();

@@ -345,3 +345,72 @@ pcl::SparseTSDFVolume::integrate (const ProjectiveFrame& frame)
   last_error_.clear ();
   return true;
 }
+
+bool
+pcl::SparseTSDFVolume::addEvidencePoints (const std::vector<Eigen::Vector3f>& points_map)
+{
+  constexpr const char* kWhere = "pcl::SparseTSDFVolume::addEvidencePoints";
+  if (points_map.empty ())
+  {
+    last_error_.clear ();
+    return true;
+  }
+  const float vs = parameters_.voxel_size;
+  std::vector<std::pair<std::uint64_t, int>> marks; // block key, voxel of the block
+  marks.reserve (points_map.size ());
+  KeySet new_keys;
+  for (const Eigen::Vector3f& p : points_map)
+  {
+    if (!p.allFinite ())
+      return fail (kWhere, "a point is not finite (the volume is unchanged)");
+    const Eigen::Vector3f q = p / vs;
+    const Eigen::Vector3i g (static_cast<int> (std::floor (q.x ())), static_cast<int> (std::floor (q.y ())),
+                             static_cast<int> (std::floor (q.z ())));
+    const Eigen::Vector3i b = grasp_envelope::detail::blockOfVoxel (g);
+    if (!blockInRange (b))
+      return fail (kWhere, "a point lies outside the volume's index range (the volume is unchanged)");
+    const std::uint64_t key = grasp_envelope::packCellKey (b);
+    if (!impl_->blocks.count (key))
+      new_keys.insert (key);
+    marks.emplace_back (key, TSDFBlock::linear (g.x () & 7, g.y () & 7, g.z () & 7));
+  }
+  if (parameters_.memory_budget_bytes > 0)
+  {
+    const std::size_t block_bytes
+      = sizeof (TSDFBlock) + (parameters_.use_color ? 3 * TSDFBlock::kVoxels : 0) + 64;
+    if (memoryUsage () + new_keys.size () * block_bytes > parameters_.memory_budget_bytes)
+      return fail (kWhere, "the points need " + std::to_string (new_keys.size ())
+                             + " new blocks, over the memory budget of "
+                             + std::to_string (parameters_.memory_budget_bytes)
+                             + " bytes (the volume is unchanged)");
+  }
+  const std::uint64_t stamp = modification_count_ + 1;
+  const float trunc = parameters_.truncation_distance;
+  for (const auto& [key, li] : marks)
+  {
+    auto& slot = impl_->blocks[key];
+    if (!slot)
+    {
+      slot.reset (new TSDFBlock);
+      slot->index = grasp_envelope::unpackCellKey (key);
+      for (auto& v : slot->voxels)
+        v.sdf = trunc;
+      if (parameters_.use_color)
+        slot->rgb.assign (3 * TSDFBlock::kVoxels, 0);
+      auto free_it = impl_->free_blocks.find (key);
+      if (free_it != impl_->free_blocks.end ())
+      {
+        slot->free = free_it->second;
+        impl_->free_blocks.erase (free_it);
+      }
+    }
+    if (!TSDFBlock::test (slot->evidence, li))
+    {
+      TSDFBlock::set (slot->evidence, li);
+      slot->stamp = stamp;
+    }
+  }
+  modification_count_ = stamp;
+  last_error_.clear ();
+  return true;
+}

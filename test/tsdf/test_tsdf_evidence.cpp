@@ -506,6 +506,31 @@ TEST (MultiTSDFMapEvidence, EveryLabelledPointKeepsItsInstanceLabel)
   expectPointsOccupied (map, all, 0.01f, "semantic map");
 }
 
+TEST (MultiTSDFMapEvidence, PointsOfSegmentsWithoutAnInstanceStayOccupied)
+{
+  // Segments too small for an instance only carve the background; their measured points must
+  // still be occupied (as background evidence). Here every segment is too small.
+  const auto scene = pcl_ge_test::shelfScene ();
+  pcl::MultiTSDFMap::Parameters p;
+  p.label_mode = pcl::InstanceLabelMode::PER_FRAME_SEGMENTS;
+  p.min_segment_pixels = std::size_t (1) << 30;
+  pcl::MultiTSDFMap map (p);
+  const Eigen::Isometry3f pose = pcl_ge_test::frontViews (1)[0];
+  auto cloud = pcl_ge_test::renderLabelled (scene, pcl_ge_test::kCamera, pose, 0.001f, 1u);
+  map.setInputCloud<pcl::PointXYZL> (cloud);
+  map.setIntrinsics (pcl_ge_test::kCamera);
+  map.setSensorPose (pose);
+  ASSERT_TRUE (map.integrate ()) << map.getLastError ();
+  EXPECT_EQ (map.numInstances (), 0u);
+  ASSERT_FALSE (map.getLastAssociation ().ignored_segments.empty ());
+  std::vector<Eigen::Vector3f> object_points;
+  for (const auto& pt : *cloud)
+    if (std::isfinite (pt.z) && pt.label != p.background_label)
+      object_points.push_back (pose * pt.getVector3fMap ());
+  ASSERT_GT (object_points.size (), 1000u);
+  expectPointsOccupied (map, object_points, 0.01f, "ignored segments");
+}
+
 // ------------------------------------------------------------------------- real data
 TEST (TSDFEvidence, RedKitchenWithPerturbedPosesKeepsEveryDepthPoint)
 {

@@ -162,6 +162,15 @@ public:
    * or a memory budget that the new blocks would exceed. */
   bool integrate (const ProjectiveFrame& frame);
 
+  /** \brief Marks the voxels holding \a points_map (map frame, metres) as evidence
+   * (occupied whatever their distance), allocating their blocks if needed (new voxels stay
+   * unobserved). For measured points that reach the volume without their distance, e.g.
+   * pixels of an object the semantic map gives no instance.
+   * \return false, with the reason logged and in getLastError() (the volume is unchanged),
+   * when a point is not finite or out of range, or the new blocks would exceed the memory
+   * budget. */
+  bool addEvidencePoints (const std::vector<Eigen::Vector3f>& points_map);
+
   /** \brief Organized cloud in the camera optical frame (z forward, metres); the depth of
    * pixel (u, v) is the z of point (u, v); NaN points are ignored. Color is taken when
    * PointT has rgb and the volume keeps color. The cloud is copied into a depth image.
