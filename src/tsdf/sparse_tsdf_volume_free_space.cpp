@@ -47,48 +47,66 @@ makeTiles (const float* depth, int width, int height)
   return t;
 }
 
-// True when the whole block (corners c) lies more than \a margin in front of every measured
-// surface along the rays through its image footprint: all pixels of the footprint measured,
-// and the block's largest depth plus the margin below their smallest depth.
-bool
-blockCertifiedFree (const Eigen::Vector3f corners_cam[8], const pcl::CameraIntrinsics& k,
-                    const TileImage& tiles, float min_depth, float margin)
+enum class BlockFreedom
 {
-  float u_lo = std::numeric_limits<float>::infinity (), v_lo = u_lo, u_hi = -u_lo, v_hi = -u_lo, z_hi = 0.f;
+  NONE,    // no voxel centre can lie more than the margin in front of a measured depth
+  PARTIAL, // voxel by voxel
+  FULL     // the whole block lies more than the margin in front of every ray through it
+};
+
+// Classifies a block (corners c, camera frame) against the depths of its image footprint:
+// FULL when all pixels of the footprint are measured and the block's largest depth plus the
+// margin is below their smallest depth; NONE when its smallest depth plus the margin reaches
+// beyond their largest (every voxel centre projects into the footprint and lies deeper).
+BlockFreedom
+classifyBlock (const Eigen::Vector3f corners_cam[8], const pcl::CameraIntrinsics& k, const TileImage& tiles,
+               float min_depth, float margin)
+{
+  float u_lo = std::numeric_limits<float>::infinity (), v_lo = u_lo, u_hi = -u_lo, v_hi = -u_lo, z_hi = 0.f,
+        z_lo = u_lo;
   for (int c = 0; c < 8; ++c)
   {
     const Eigen::Vector3f& p = corners_cam[c];
     if (!(p.z () > min_depth))
-      return false;
+      return BlockFreedom::PARTIAL;
     const float u = k.fx * p.x () / p.z () + k.cx, v = k.fy * p.y () / p.z () + k.cy;
     u_lo = std::min (u_lo, u);
     u_hi = std::max (u_hi, u);
     v_lo = std::min (v_lo, v);
     v_hi = std::max (v_hi, v);
     z_hi = std::max (z_hi, p.z ());
+    z_lo = std::min (z_lo, p.z ());
   }
   // Pixel centres at integers: the footprint's pixels are round(u_lo) .. round(u_hi).
   const int u0 = static_cast<int> (std::floor (u_lo + 0.5f)),
             u1 = static_cast<int> (std::floor (u_hi + 0.5f));
   const int v0 = static_cast<int> (std::floor (v_lo + 0.5f)),
             v1 = static_cast<int> (std::floor (v_hi + 0.5f));
-  if (u0 < 0 || v0 < 0 || u1 >= k.width || v1 >= k.height)
-    return false;
-  for (int tv = v0 / kTile; tv <= v1 / kTile; ++tv)
-    for (int tu = u0 / kTile; tu <= u1 / kTile; ++tu)
+  const bool inside = u0 >= 0 && v0 >= 0 && u1 < k.width && v1 < k.height;
+  const int cu0 = std::max (u0, 0), cv0 = std::max (v0, 0), cu1 = std::min (u1, k.width - 1),
+            cv1 = std::min (v1, k.height - 1);
+  if (cu0 > cu1 || cv0 > cv1)
+    return BlockFreedom::NONE;
+  float lowest = std::numeric_limits<float>::infinity (), deepest = 0.f;
+  for (int tv = cv0 / kTile; tv <= cv1 / kTile; ++tv)
+    for (int tu = cu0 / kTile; tu <= cu1 / kTile; ++tu)
     {
-      const float m = tiles.min_depth[static_cast<std::size_t> (tv) * tiles.tw + tu];
-      if (!(m > z_hi + margin))
-        return false;
+      const std::size_t ti = static_cast<std::size_t> (tv) * tiles.tw + tu;
+      lowest = std::min (lowest, tiles.min_depth[ti]);
+      deepest = std::max (deepest, tiles.max_depth[ti]);
     }
-  return true;
+  if (inside && lowest > z_hi + margin)
+    return BlockFreedom::FULL;
+  if (!(deepest > z_lo + margin))
+    return BlockFreedom::NONE;
+  return BlockFreedom::PARTIAL;
 }
 
 } // namespace
 
 // Candidate blocks in front of the surfaces: marched along one ray per tile (block-unit DDA
 // from the near plane to the tile's farthest depth minus a voxel); each is then certified
-// whole by blockCertifiedFree() or voxel by voxel (the ray through the voxel centre, the
+// whole or skipped by classifyBlock(), or certified voxel by voxel (the ray through the voxel centre, the
 // pixel the projective update would use, measured more than a voxel beyond it).
 std::vector<pcl::grasp_envelope::detail::FreeBlockUpdate>
 pcl::grasp_envelope::detail::collectFreeBlocks (const float* depth, int width, int height,
@@ -164,12 +182,15 @@ pcl::grasp_envelope::detail::collectFreeBlocks (const float* depth, int width, i
         = (b + Eigen::Vector3i (c & 1, (c >> 1) & 1, (c >> 2) & 1)).cast<float> () * block_size;
       corners[c] = r_cw * pm + t_cw;
     }
-    if (blockCertifiedFree (corners, k, tiles, min_depth, voxel_size))
+    const BlockFreedom freedom = classifyBlock (corners, k, tiles, min_depth, voxel_size);
+    if (freedom == BlockFreedom::FULL)
     {
       up.mask.fill (~std::uint64_t (0));
       keep[ci] = 1;
       continue;
     }
+    if (freedom == BlockFreedom::NONE)
+      continue;
     const Eigen::Vector3f p0
       = r_cw * (((b * kSide).cast<float> () + Eigen::Vector3f::Constant (0.5f)) * voxel_size) + t_cw;
     bool any = false;
