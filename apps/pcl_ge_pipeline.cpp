@@ -185,7 +185,8 @@ main (int argc, char** argv)
   std::uint64_t seed = 1;
   int objects = 5, frames = 30;
   std::uint32_t target_label = 0;
-  std::vector<float> target_near;
+  std::vector<float> target_near, up;
+  std::string background_dir;
 
   po::options_description sources ("Sources (one of them; the simulator when none is given)");
   sources.add_options () ("openni2", po::value (&openni2_uri)->implicit_value (""),
@@ -215,7 +216,12 @@ main (int argc, char** argv)
                                     "output directory (created): envelope.json, mesh.ply, screenshot.png") (
     "target-label", po::value (&target_label), "target: the instance with this label (labelled sources)") (
     "target-near", po::value (&target_near)->multitoken (),
-    "target: the object nearest the point x y z (map frame, m)") (
+    "target: the object within 5 cm of the point x y z (map frame, m)") (
+    "up", po::value (&up)->multitoken (),
+    "up direction x y z of the map frame (default 0 0 1; e.g. minus the gravity direction of a "
+    "sequence)") ("background-dir", po::value (&background_dir),
+                  "empty-scene frames (same kind, intrinsics, depth scale and --poses as the frames): "
+                  "what they measured is not an object (sources without labels)") (
     "envelopes,n", po::value (&envelopes)->default_value (envelopes),
     "top-N envelopes to extract") ("resolution", po::value (&resolution)->default_value (resolution),
                                    "collision map / background TSDF cell, m") (
@@ -224,6 +230,7 @@ main (int argc, char** argv)
                                     "gripper preset (velvet_fingers, parallel_jaw) or JSON file") (
     "cache-dir", po::value (&cache_dir)->default_value (cache_dir),
     "collision-map cache directory ('' to precompute each run)") (
+    "ignore-labels", "treat the frames as unlabelled: objects by segmentation, not by their labels") (
     "unknown-occupied", "conservative rule: never-observed space blocks the palm (and the fingers); "
                         "by default it is treated as free, see the summary line 'unknown'") (
     "no-screenshot", "do not render screenshot.png (no X server needed)") (
@@ -261,6 +268,10 @@ main (int argc, char** argv)
     return error ("give --target-label or --target-near, not both", 2);
   if (vm.count ("target-near") && target_near.size () != 3)
     return error ("--target-near takes three numbers x y z", 2);
+  if (vm.count ("up") && (up.size () != 3 || !(Eigen::Vector3f (up[0], up[1], up[2]).norm () > 0.f)))
+    return error ("--up takes three numbers x y z, not all zero", 2);
+  if (vm.count ("background-dir") && !vm.count ("pcd-dir") && !vm.count ("depth-dir"))
+    return error ("--background-dir applies to --pcd-dir and --depth-dir", 2);
   if (!vm.count ("depth-dir") && vm.count ("intrinsics"))
     return error ("--intrinsics applies to --depth-dir only", 2);
   if (vm.count ("poses") && !vm.count ("pcd-dir") && !vm.count ("depth-dir"))
@@ -278,8 +289,12 @@ main (int argc, char** argv)
   parameters.max_depth = max_depth;
   parameters.max_envelopes = envelopes;
   parameters.cache_directory = cache_dir;
+  if (vm.count ("ignore-labels"))
+    parameters.use_instance_labels = false;
   if (vm.count ("unknown-occupied"))
     parameters.palm_unknown_occupied = parameters.fingers_unknown_occupied = true;
+  if (vm.count ("up"))
+    parameters.up = Eigen::Vector3f (up[0], up[1], up[2]).normalized ();
   if (vm.count ("target-label"))
   {
     parameters.target_selection = pcl::TargetSelection::LABEL;
@@ -302,7 +317,11 @@ main (int argc, char** argv)
 #endif
   }
   else if (vm.count ("pcd-dir"))
+  {
     source = pcl::SequenceFrameSource::pcdDirectory (pcd_dir, poses, max_frames, stride);
+    if (vm.count ("background-dir"))
+      parameters.background_source = pcl::SequenceFrameSource::pcdDirectory (background_dir, poses, 0, 1);
+  }
   else if (vm.count ("depth-dir"))
   {
     if (intrinsics_words.empty ())
@@ -329,6 +348,9 @@ main (int argc, char** argv)
     if (!pcl::parseIntrinsics (text, k, &why))
       return error (why, 2);
     source = pcl::SequenceFrameSource::depthDirectory (depth_dir, k, depth_scale, poses, max_frames, stride);
+    if (vm.count ("background-dir"))
+      parameters.background_source
+        = pcl::SequenceFrameSource::depthDirectory (background_dir, k, depth_scale, poses, 0, 1);
   }
   else
   {

@@ -102,6 +102,7 @@ struct pcl::GraspEnvelopePipeline::Run
   SceneModel::Ptr model;
   const PipelineObject* target = nullptr; ///< into result.objects
   CollisionMap::ConstPtr collision_map;
+  Eigen::Vector4f support_plane = Eigen::Vector4f::Zero (); ///< map frame; zero when unknown
 
   void stage (const char* name, Clock::time_point start)
   {
@@ -122,7 +123,7 @@ pcl::GraspEnvelopePipeline::compute (FrameSource& source, GraspEnvelopePipelineR
   last_error_.clear ();
   failed_step_ = Step::NONE;
   result = GraspEnvelopePipelineResult ();
-  Run run{source, result, nullptr, nullptr, nullptr};
+  Run run{source, result, nullptr, nullptr, nullptr, Eigen::Vector4f::Zero ()};
   return checkParameters () && openSource (run) && fuse (run) && mesh (run) && findObjects (run)
          && chooseTarget (run) && fitPrimitive (run) && obtainCollisionMap (run) && extractEnvelopes (run);
 }
@@ -230,6 +231,34 @@ pcl::GraspEnvelopePipeline::fuse (Run& run)
   if (skipped > 0)
     PCL_WARN ("[pcl::GraspEnvelopePipeline::compute] %zu of %zu frames could not be fused (first: %s)\n",
               skipped, result.num_frames, first_skip.c_str ());
+  return P.background_source ? addBackground (run) : true;
+}
+
+bool
+pcl::GraspEnvelopePipeline::addBackground (Run& run)
+{
+  FrameSource& background = *parameters_.background_source;
+  auto model = std::dynamic_pointer_cast<UnlabelledSceneModel> (run.model);
+  if (!model)
+  {
+    PCL_WARN ("[pcl::GraspEnvelopePipeline::compute] the empty-scene frames of %s are not used: the "
+              "objects are the instances of the labelled frames\n",
+              background.describe ().c_str ());
+    return true;
+  }
+  const auto start = Clock::now ();
+  if (!background.open ())
+    return fail (Step::FUSE, "empty-scene frames: " + background.getLastError ());
+  SensorFrame frame;
+  while (background.next (frame))
+    if (!model->addBackgroundFrame (frame.cloud, frame.intrinsics,
+                                    frame.has_pose ? frame.camera_to_map : Eigen::Isometry3f::Identity ()))
+      return fail (Step::FUSE, "empty-scene frame " + frame.source_path + ": " + model->getLastError ());
+  if (!background.getLastError ().empty ())
+    return fail (Step::FUSE, "empty-scene frames: " + background.getLastError ());
+  if (model->numBackgroundFrames () == 0)
+    return fail (Step::FUSE, "no empty-scene frames: " + background.describe () + " delivered none");
+  run.stage ("background", start);
   return true;
 }
 
@@ -256,7 +285,12 @@ pcl::GraspEnvelopePipeline::findObjects (Run& run)
     return fail (Step::FIND_OBJECTS, run.model->getLastError ());
   if (!result.has_poses && found.has_support)
     result.up = found.support_normal;
+  if (found.has_support)
+    run.support_plane = found.support_plane;
   result.objects = std::move (found.objects);
+  // The clusters are known only now: color the mesh by them.
+  if (!run.model->isLabelled () && !result.objects.empty ())
+    run.model->getColoredMesh (*result.mesh);
   if (result.objects.empty ())
     return fail (Step::FIND_OBJECTS, "no objects found in the fused map of " + run.source.describe () + " ("
                                        + found.reason + ")");
@@ -300,7 +334,8 @@ pcl::GraspEnvelopePipeline::chooseTarget (Run& run)
           target = &o;
         }
       }
-    if (!target || best > P.target_search_radius)
+    // A point inside the object's bounds (its centre, say) names it too.
+    if (!target || (best > P.target_search_radius && !target->bounds.contains (P.target_point)))
     {
       std::ostringstream s;
       s << "no object near (" << P.target_point.x () << ", " << P.target_point.y () << ", "
@@ -332,7 +367,11 @@ pcl::GraspEnvelopePipeline::fitPrimitive (Run& run)
   TargetPrimitiveFitting<pcl::PointXYZ> fitting;
   fitting.setInputCloud (run.target->surface);
   fitting.setUpVector (result.up);
+  // Objects stand on the support or lie on it: the axis along up or along the object.
+  fitting.setAxisSource (TargetPrimitiveFitting<pcl::PointXYZ>::AxisSource::AUTOMATIC);
   fitting.setDistanceThreshold (std::max (0.005f, 0.5f * parameters_.object_voxel_size));
+  if (run.support_plane.head<3> ().norm () > 0.f)
+    fitting.setSupportPlane (run.support_plane);
   if (!fitting.compute (result.target))
     return fail (Step::FIT_PRIMITIVE, "cannot fit a primitive to object " + std::to_string (run.target->id)
                                         + ": " + fitting.getLastError ());

@@ -1,10 +1,14 @@
 #include <pcl_grasp_envelope/common/instance_palette.h>
+#include <pcl_grasp_envelope/common/pose_utils.h>
 #include <pcl_grasp_envelope/envelope/point_cloud_occupancy_source.h>
 #include <pcl_grasp_envelope/pipeline/unlabelled_scene_model.h>
 #include <pcl_grasp_envelope/tsdf/multi_tsdf_map.h>
 
 #include <pcl/common/io.h>
+#include <pcl/conversions.h>
+#include <pcl/kdtree/kdtree_flann.h>
 
+#include <cmath>
 #include <limits>
 
 #include "scene_geometry.h"
@@ -16,7 +20,10 @@ pcl::UnlabelledSceneModel::UnlabelledSceneModel (const SparseTSDFVolumeParameter
   segmentation_.setRemoveBelowFirstPlane (true);
   segmentation_.setPlaneDistanceThreshold (1.5f * v);
   segmentation_.setClusterTolerance (2.f * v);
+  segmentation_.setSupervoxelResolution (v, 4.f * v);
   segmentation_.setClusterSizeLimits (30, std::numeric_limits<std::size_t>::max () >> 1);
+  frame_segmentation_.setRemoveBelowFirstPlane (true);
+  frame_segmentation_.setClusterSizeLimits (300, std::numeric_limits<std::size_t>::max () >> 1);
 }
 
 bool
@@ -26,9 +33,63 @@ pcl::UnlabelledSceneModel::integrate (const Cloud::ConstPtr& cloud, const Camera
   volume_->setInputCloud<pcl::PointXYZRGBL> (cloud);
   volume_->setIntrinsics (intrinsics);
   volume_->setSensorPose (camera_to_map);
-  if (volume_->integrate ())
-    return true;
-  last_error_ = volume_->getLastError ();
+  if (!volume_->integrate ())
+  {
+    last_error_ = volume_->getLastError ();
+    return false;
+  }
+  // Only a single frame is segmented as a frame; keep it until a second one arrives.
+  if (++fused_frames_ == 1 && cloud->isOrganized ())
+    first_frame_ = View{cloud, camera_to_map, intrinsics};
+  else
+    first_frame_ = View{nullptr, Eigen::Isometry3f::Identity (), CameraIntrinsics ()};
+  return true;
+}
+
+bool
+pcl::UnlabelledSceneModel::addBackgroundFrame (const Cloud::ConstPtr& cloud,
+                                               const CameraIntrinsics& intrinsics,
+                                               const Eigen::Isometry3f& camera_to_map)
+{
+  last_error_.clear ();
+  constexpr const char* where = "pcl::UnlabelledSceneModel::addBackgroundFrame";
+  if (!cloud || !cloud->isOrganized () || cloud->empty ())
+    return fail (where, "the empty-scene frame is not an organized cloud");
+  if (!(intrinsics.fx > 0.f && intrinsics.fy > 0.f) || intrinsics.width != static_cast<int> (cloud->width)
+      || intrinsics.height != static_cast<int> (cloud->height))
+    return fail (where, "the empty-scene frame's intrinsics do not match its image size ("
+                          + std::to_string (cloud->width) + " x " + std::to_string (cloud->height) + ")");
+  if (!isRigidTransform (camera_to_map))
+    return fail (where, "the empty-scene frame's camera pose is not a rigid transform");
+  backgrounds_.push_back (View{cloud, camera_to_map, intrinsics});
+  return true;
+}
+
+bool
+pcl::UnlabelledSceneModel::isBackground (const Eigen::Vector3f& p) const
+{
+  // On the empty scene's surface in some view: a pixel of a 3 x 3 window around the
+  // projection measured the point's depth (the window absorbs the rounding at edges).
+  for (const auto& view : backgrounds_)
+  {
+    const Eigen::Vector3f q = view.camera_to_map.inverse () * p;
+    if (!(q.z () > 0.f))
+      continue;
+    const CameraIntrinsics& k = view.intrinsics;
+    const int u = static_cast<int> (std::lround (k.fx * q.x () / q.z () + k.cx));
+    const int v = static_cast<int> (std::lround (k.fy * q.y () / q.z () + k.cy));
+    const Cloud& c = *view.cloud;
+    for (int dv = -1; dv <= 1; ++dv)
+      for (int du = -1; du <= 1; ++du)
+      {
+        const int x = u + du, y = v + dv;
+        if (x < 0 || y < 0 || x >= static_cast<int> (c.width) || y >= static_cast<int> (c.height))
+          continue;
+        const float z = c (x, y).z;
+        if (std::isfinite (z) && std::abs (z - q.z ()) <= background_tolerance_)
+          return true;
+      }
+  }
   return false;
 }
 
@@ -38,21 +99,114 @@ pcl::UnlabelledSceneModel::getColoredMesh (pcl::PolygonMesh& mesh) const
   pcl::PointCloud<pcl::PointXYZRGBL> vertices;
   std::vector<pcl::Vertices> polygons;
   grasp_envelope::detail::appendVolumeMesh (volume_, 0, pcl::instanceColor (0), vertices, polygons);
+  if (!labelled_points_.empty () && !vertices.empty ())
+  {
+    // A vertex takes the id of the nearest object point within two voxels.
+    pcl::KdTreeFLANN<pcl::PointXYZL> tree;
+    tree.setInputCloud (labelled_points_.makeShared ());
+    const float reach = 2.f * volume_->getParameters ().voxel_size;
+    pcl::Indices k (1);
+    std::vector<float> d (1);
+    for (auto& v : vertices)
+    {
+      pcl::PointXYZL q;
+      q.getVector3fMap () = v.getVector3fMap ();
+      if (tree.nearestKSearch (q, 1, k, d) == 1 && d[0] <= reach * reach)
+      {
+        v.label = labelled_points_[k[0]].label;
+        const auto rgb = pcl::instanceColor (v.label);
+        v.r = rgb[0];
+        v.g = rgb[1];
+        v.b = rgb[2];
+      }
+    }
+  }
   grasp_envelope::detail::setMesh (vertices, std::move (polygons), mesh);
 }
 
 bool
 pcl::UnlabelledSceneModel::findObjects (SceneObjects& found)
 {
-  constexpr const char* where = "pcl::UnlabelledSceneModel::findObjects";
   last_error_.clear ();
   found = SceneObjects ();
+  labelled_points_.clear ();
+  const bool ok = segment_single_frame_ && first_frame_.cloud ? segmentFrame (found) : segmentSurface (found);
+  if (!ok)
+    return false;
+  for (const auto& o : found.objects)
+    for (const auto& p : *o.surface)
+    {
+      pcl::PointXYZL q;
+      q.getVector3fMap () = p.getVector3fMap ();
+      q.label = o.id;
+      labelled_points_.push_back (q);
+    }
+  if (found.objects.empty ())
+    found.reason = std::string ("no object is left ")
+                   + (found.has_support ? "above the support plane" : "(no support plane was found either)")
+                   + (backgrounds_.empty () ? "" : " that differs from the empty-scene frames");
+  return true;
+}
+
+bool
+pcl::UnlabelledSceneModel::segmentFrame (SceneObjects& found)
+{
+  const Cloud::ConstPtr& frame = first_frame_.cloud;
+  const Eigen::Isometry3f& pose = first_frame_.camera_to_map;
+  frame_segmentation_.setInputCloud (frame);
+  frame_segmentation_.setUpVector (pose.linear ().transpose () * up_);
+  pcl::IndicesPtr background (new pcl::Indices);
+  if (!backgrounds_.empty ())
+    for (std::size_t i = 0; i < frame->size (); ++i)
+    {
+      const auto& p = (*frame)[i];
+      if (std::isfinite (p.z) && isBackground (pose * p.getVector3fMap ()))
+        background->push_back (static_cast<pcl::index_t> (i));
+    }
+  frame_segmentation_.setBackgroundIndices (background);
+  InstanceSegmentation s;
+  if (!frame_segmentation_.segment (s))
+    return fail ("pcl::UnlabelledSceneModel::findObjects",
+                 "segmentation of the frame failed: " + frame_segmentation_.getLastError ());
+  if (!s.planes.empty ())
+  {
+    found.has_support = true;
+    const Eigen::Vector3f n = pose.linear () * s.planes.front ().head<3> ();
+    found.support_normal = n.normalized ();
+    found.support_plane << n, s.planes.front ()[3] - n.dot (pose.translation ());
+  }
+  for (std::size_t c = 0; c < s.clusters.size (); ++c)
+  {
+    pcl::PointCloud<pcl::PointXYZ>::Ptr points (new pcl::PointCloud<pcl::PointXYZ>);
+    points->reserve (s.clusters[c].indices.size ());
+    for (const auto i : s.clusters[c].indices)
+    {
+      pcl::PointXYZ q;
+      q.getVector3fMap () = pose * (*frame)[i].getVector3fMap ();
+      points->push_back (q);
+    }
+    found.objects.push_back (
+      grasp_envelope::detail::makePipelineObject (static_cast<std::uint32_t> (c + 1), points));
+  }
+  return true;
+}
+
+bool
+pcl::UnlabelledSceneModel::segmentSurface (SceneObjects& found)
+{
+  constexpr const char* where = "pcl::UnlabelledSceneModel::findObjects";
   pcl::PointCloud<pcl::PointXYZ>::Ptr surface (new pcl::PointCloud<pcl::PointXYZ>);
   grasp_envelope::detail::extractSurfacePoints (*volume_, *surface);
   if (surface->empty ())
     return fail (where, "the fused map has no surface");
   segmentation_.setInputCloud (surface);
   segmentation_.setUpVector (up_);
+  pcl::IndicesPtr background (new pcl::Indices);
+  if (!backgrounds_.empty ())
+    for (std::size_t i = 0; i < surface->size (); ++i)
+      if (isBackground ((*surface)[i].getVector3fMap ()))
+        background->push_back (static_cast<pcl::index_t> (i));
+  segmentation_.setBackgroundIndices (background);
   InstanceSegmentation s;
   if (!segmentation_.segment (s))
     return fail (where, "segmentation of the fused surface failed: " + segmentation_.getLastError ());
@@ -60,6 +214,7 @@ pcl::UnlabelledSceneModel::findObjects (SceneObjects& found)
   {
     found.has_support = true;
     found.support_normal = s.planes.front ().head<3> ().normalized ();
+    found.support_plane = s.planes.front ();
   }
   for (std::size_t c = 0; c < s.clusters.size (); ++c)
   {
@@ -68,9 +223,6 @@ pcl::UnlabelledSceneModel::findObjects (SceneObjects& found)
     found.objects.push_back (
       grasp_envelope::detail::makePipelineObject (static_cast<std::uint32_t> (c + 1), points));
   }
-  if (found.objects.empty ())
-    found.reason = std::string ("no cluster of surface points is left ")
-                   + (found.has_support ? "above the support plane" : "(no support plane was found either)");
   return true;
 }
 

@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <limits>
 
 Eigen::Isometry3f
@@ -71,7 +72,8 @@ distanceToClosedCylinder (float rho, float s, float r, float s0, float s1)
 pcl::grasp_envelope::detail::ShapeFit
 pcl::grasp_envelope::detail::fitCylinderWithAxis (const pcl::PointCloud<pcl::PointXYZ>& points,
                                                   const Eigen::Vector3f& axis_in, float threshold,
-                                                  float min_radius, float max_radius, int iterations)
+                                                  float min_radius, float max_radius, int iterations,
+                                                  const Eigen::Vector4f* support)
 {
   ShapeFit fit;
   const Eigen::Vector3f axis = axis_in.normalized ();
@@ -103,8 +105,14 @@ pcl::grasp_envelope::detail::fitCylinderWithAxis (const pcl::PointCloud<pcl::Poi
   Eigen::VectorXf coefficients, refined;
   ransac.getModelCoefficients (coefficients);
   model->optimizeModelCoefficients (inliers, coefficients, refined);
-  if (refined.size () != 3 || !refined.allFinite ()
-      || !(refined[2] >= min_radius && refined[2] <= max_radius))
+  // On a short arc (an occluded object) the refinement can run off along the arc's
+  // ill-conditioned direction: keep the sample consensus circle then.
+  const auto within = [&] (const Eigen::VectorXf& circle) {
+    return circle.size () == 3 && circle.allFinite () && circle[2] >= min_radius && circle[2] <= max_radius;
+  };
+  if (!within (refined))
+    refined = coefficients;
+  if (!within (refined))
   {
     fit.error = "refined circle radius is outside the radius limits";
     return fit;
@@ -163,6 +171,22 @@ pcl::grasp_envelope::detail::fitCylinderWithAxis (const pcl::PointCloud<pcl::Poi
   {
     fit.error = "the points have no extent along the axis";
     return fit;
+  }
+  // Down to the support: where the axis meets the plane, if the object's foot is hidden.
+  if (support && support->head<3> ().norm () > 0.f)
+  {
+    const Eigen::Vector3f n = support->head<3> ().normalized ();
+    const float d = (*support)[3] / support->head<3> ().norm ();
+    const float cos_axis = n.dot (axis);
+    if (std::abs (cos_axis) > std::cos (15.f * static_cast<float> (M_PI) / 180.f))
+    {
+      const Eigen::Vector3f on_axis = frame.linear () * Eigen::Vector3f (c.x (), c.y (), 0.f);
+      const float t = -(d + n.dot (on_axis)) / cos_axis; // axial coordinate of the plane
+      if (cos_axis > 0.f && t < s0 && s0 - t <= s1 - s0)
+        s0 = t;
+      else if (cos_axis < 0.f && t > s1 && t - s1 <= s1 - s0)
+        s1 = t;
+    }
   }
 
   double cost = 0.0, sq_inliers = 0.0;

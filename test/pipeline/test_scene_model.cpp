@@ -336,7 +336,7 @@ TEST (UnlabelledSceneModel, OccupancyMarksOnlyTheTargetCluster)
   EXPECT_NE (model.getLastError ().find ("object 7"), std::string::npos) << model.getLastError ();
 }
 
-TEST (UnlabelledSceneModel, MeshIsOneGreySurface)
+TEST (UnlabelledSceneModel, MeshIsGreyThenColoredByObject)
 {
   pcl::UnlabelledSceneModel model (unlabelledParameters ());
   fuseFrontViews (model);
@@ -344,10 +344,57 @@ TEST (UnlabelledSceneModel, MeshIsOneGreySurface)
   model.getColoredMesh (mesh);
   EXPECT_GT (mesh.polygons.size (), 1000u);
   bool colors_match = false;
-  const auto labels = meshLabels (
+  auto labels = meshLabels (
     mesh, [] (std::uint32_t) { return pcl::instanceColor (0); }, colors_match);
-  EXPECT_EQ (labels, (std::set<std::uint32_t>{0}));
+  EXPECT_EQ (labels, (std::set<std::uint32_t>{0})) << "grey before the objects are known";
   EXPECT_TRUE (colors_match);
+
+  model.setUpVector (Eigen::Vector3f::UnitZ ());
+  pcl::SceneObjects found;
+  ASSERT_TRUE (model.findObjects (found));
+  ASSERT_EQ (found.objects.size (), 4u);
+  model.getColoredMesh (mesh);
+  labels = meshLabels (
+    mesh, [] (std::uint32_t id) { return pcl::instanceColor (id); }, colors_match);
+  EXPECT_EQ (labels, (std::set<std::uint32_t>{0, 1, 2, 3, 4})) << "the board and the four objects";
+  EXPECT_TRUE (colors_match);
+}
+
+TEST (UnlabelledSceneModel, EmptySceneFramesAreBackground)
+{
+  // The "empty" scene still holds object 1: it is background, the other three are objects.
+  pcl_ge_test::SemanticScene empty = boardScene ();
+  empty.objects.resize (2); // the board and object 1
+  pcl::UnlabelledSceneModel model (unlabelledParameters ());
+  fuseFrontViews (model);
+  model.setUpVector (Eigen::Vector3f::UnitZ ());
+  const auto views = pcl_ge_test::frontViews (4);
+  for (std::size_t f = 0; f < views.size (); f += 2)
+    ASSERT_TRUE (model.addBackgroundFrame (frameCloud (empty, views[f], static_cast<unsigned> (f + 11)),
+                                           kCamera, views[f]))
+      << model.getLastError ();
+  EXPECT_EQ (model.numBackgroundFrames (), 2u);
+  pcl::SceneObjects found;
+  ASSERT_TRUE (model.findObjects (found)) << model.getLastError ();
+  const auto scene = boardScene ();
+  std::set<std::uint32_t> labels;
+  for (const auto& o : found.objects)
+  {
+    double fraction = 0.0;
+    labels.insert (trueLabel (o, scene, fraction));
+    EXPECT_GE (fraction, 0.95) << "object " << o.id;
+  }
+  EXPECT_EQ (labels, (std::set<std::uint32_t>{2, 3, 4}));
+
+  // Bad empty-scene frames are refused, naming the problem.
+  pcl::SceneModel::Cloud::Ptr unorganized (new pcl::SceneModel::Cloud);
+  unorganized->resize (10);
+  EXPECT_FALSE (model.addBackgroundFrame (unorganized, kCamera, views[0]));
+  EXPECT_NE (model.getLastError ().find ("organized"), std::string::npos) << model.getLastError ();
+  Eigen::Isometry3f scaled = views[0];
+  scaled.linear () *= 2.f;
+  EXPECT_FALSE (model.addBackgroundFrame (frameCloud (empty, views[0], 1), kCamera, scaled));
+  EXPECT_NE (model.getLastError ().find ("rigid"), std::string::npos) << model.getLastError ();
 }
 
 TEST (UnlabelledSceneModel, NothingFusedIsAnError)
@@ -374,6 +421,9 @@ TEST (UnlabelledSceneModel, SegmentationSettingsApply)
   model.getSegmentation ().setClusterTolerance (-1.f);
   EXPECT_FALSE (model.findObjects (found));
   EXPECT_NE (model.getLastError ().find ("cluster tolerance"), std::string::npos) << model.getLastError ();
+  // The single-frame segmentation has its own settings.
+  EXPECT_EQ (model.getFrameSegmentation ().getClusterMethod (),
+             pcl::UnlabelledSceneModel::FrameSegmentation::ClusterMethod::LOCALLY_CONVEX);
 }
 
 TEST (SceneModels, InvalidMapSettingsThrow)

@@ -15,15 +15,19 @@ namespace
 {
 
 /** A 1 m × 1 m table at z = 0 and three boxes on it, 3 mm grid, 1 mm noise. Labels: 1 the
- * table, 2.. the boxes. */
+ * table, 2.. the boxes. Every side of the boxes is there, as in a fused map: \a normals
+ * (when not null) receives their outward normals, which the convexity test needs. */
 pcl::PointCloud<pcl::PointXYZL>::Ptr
-tableWithBoxes (unsigned seed)
+tableWithBoxes (unsigned seed, pcl::PointCloud<pcl::Normal>* normals = nullptr)
 {
   std::mt19937 rng (seed);
   std::normal_distribution<float> noise (0.f, 0.001f);
   pcl::PointCloud<pcl::PointXYZL>::Ptr cloud (new pcl::PointCloud<pcl::PointXYZL>);
-  auto add = [&] (float x, float y, float z, std::uint32_t label)
+  auto add
+    = [&] (float x, float y, float z, std::uint32_t label, float nx = 0.f, float ny = 0.f, float nz = 1.f)
   {
+    if (normals)
+      normals->push_back (pcl::Normal (nx, ny, nz));
     pcl::PointXYZL p;
     p.x = x + noise (rng);
     p.y = y + noise (rng);
@@ -42,10 +46,10 @@ tableWithBoxes (unsigned seed)
     {
       for (float z = 0.012f; z <= h; z += 0.003f) // the four sides
       {
-        add (centres[b][0] + u, centres[b][1] - s, z, 2 + b);
-        add (centres[b][0] + u, centres[b][1] + s, z, 2 + b);
-        add (centres[b][0] - s, centres[b][1] + u, z, 2 + b);
-        add (centres[b][0] + s, centres[b][1] + u, z, 2 + b);
+        add (centres[b][0] + u, centres[b][1] - s, z, 2 + b, 0.f, -1.f, 0.f);
+        add (centres[b][0] + u, centres[b][1] + s, z, 2 + b, 0.f, 1.f, 0.f);
+        add (centres[b][0] - s, centres[b][1] + u, z, 2 + b, -1.f, 0.f, 0.f);
+        add (centres[b][0] + s, centres[b][1] + u, z, 2 + b, 1.f, 0.f, 0.f);
       }
       for (float v = -s; v <= s; v += 0.003f)
         add (centres[b][0] + u, centres[b][1] + v, h, 2 + b);
@@ -58,9 +62,11 @@ tableWithBoxes (unsigned seed)
 
 TEST (UnlabelledInstanceSegmentation, RemovesTheTableAndSplitsTheObjects)
 {
-  const auto cloud = tableWithBoxes (1);
+  pcl::PointCloud<pcl::Normal>::Ptr normals (new pcl::PointCloud<pcl::Normal>);
+  const auto cloud = tableWithBoxes (1, normals.get ());
   pcl::UnlabelledInstanceSegmentation<pcl::PointXYZL> seg;
   seg.setInputCloud (cloud);
+  seg.setInputNormals (normals);
   seg.setUpVector (Eigen::Vector3f::UnitZ ());
   pcl::InstanceSegmentation result;
   ASSERT_TRUE (seg.segment (result)) << seg.getLastError ();
@@ -79,9 +85,11 @@ TEST (UnlabelledInstanceSegmentation, RemovesTheTableAndSplitsTheObjects)
 
 TEST (UnlabelledInstanceSegmentation, WithoutUpVectorNormalsFaceTheViewpoint)
 {
-  const auto cloud = tableWithBoxes (2);
+  pcl::PointCloud<pcl::Normal>::Ptr normals (new pcl::PointCloud<pcl::Normal>);
+  const auto cloud = tableWithBoxes (2, normals.get ());
   pcl::UnlabelledInstanceSegmentation<pcl::PointXYZL> seg;
   seg.setInputCloud (cloud);
+  seg.setInputNormals (normals);
   seg.setViewpoint (Eigen::Vector3f (0.f, 0.f, 1.f));
   pcl::InstanceSegmentation result;
   ASSERT_TRUE (seg.segment (result));
@@ -122,6 +130,9 @@ TEST (UnlabelledInstanceSegmentation, FindsTheLabelledObjectsOfMosdScenes)
       0);
     pcl::UnlabelledInstanceSegmentation<pcl::PointXYZRGBL> seg;
     seg.setInputCloud (cloud);
+    // Plain Euclidean clustering suffices for objects apart; the locally convex default is
+    // scored on every labelled scene in test_mosd_segmentation.
+    seg.setClusterMethod (pcl::UnlabelledInstanceSegmentation<pcl::PointXYZRGBL>::ClusterMethod::EUCLIDEAN);
     seg.setClusterTolerance (0.01f);
     seg.setClusterSizeLimits (500, 1000000);
     pcl::InstanceSegmentation result;

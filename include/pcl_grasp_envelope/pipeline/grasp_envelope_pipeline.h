@@ -48,8 +48,12 @@ struct GraspEnvelopePipelineParameters
   TargetSelection target_selection = TargetSelection::SCENE_CENTRE;
   std::uint32_t target_label = 0;                          ///< for TargetSelection::LABEL
   Eigen::Vector3f target_point = Eigen::Vector3f::Zero (); ///< for TargetSelection::NEAR_POINT, map frame
-  /** \brief NEAR_POINT fails when no object surface lies within this distance, metres. */
-  float target_search_radius = 0.15f;
+  /** \brief NEAR_POINT takes the object with the surface point nearest target_point and fails
+   * when that point is farther than this, metres, unless target_point lies inside the object's
+   * bounding box (default 0.05: a point picked on an object's surface, with the sensor's noise
+   * and the map's resolution, lies within a few centimetres of it; farther points name no
+   * object). */
+  float target_search_radius = 0.05f;
   /** \brief Up direction of the map frame for sources with poses; sources without poses get
    * it from the largest plane (the support), oriented towards the camera. */
   Eigen::Vector3f up = Eigen::Vector3f::UnitZ ();
@@ -64,6 +68,10 @@ struct GraspEnvelopePipelineParameters
    * the conservative rule once the map has seen enough. */
   bool palm_unknown_occupied = false;
   bool fingers_unknown_occupied = false; ///< as palm_unknown_occupied, for the fingers
+  /** \brief Empty-scene frames (the same cameras with nothing on the support) for sources
+   * without instance labels: points they measured are background, never objects. Null (the
+   * default) for none; opened and read to the end by compute(). */
+  FrameSource::Ptr background_source;
   /** \brief Where collision maps are cached (empty: precompute every run, keep nothing). */
   std::string cache_directory;
 };
@@ -116,7 +124,7 @@ struct GraspEnvelopePipelineResult
  * 1. open the source (stage "open source");
  * 2. fuse its frames into a SceneModel: a LabelledSceneModel (semantic MultiTSDFMap) when the
  *    source has instance labels, an UnlabelledSceneModel (one SparseTSDFVolume) otherwise
- *    (stages "read frames", "fuse");
+ *    (stages "read frames", "fuse"; "background" when empty-scene frames are given);
  * 3. mesh the fused surface (stage "mesh");
  * 4. find the objects: map instances, or clusters above the support plane (stage "objects");
  * 5. choose the target (TargetSelection; stage "target");
@@ -189,6 +197,7 @@ private:
   bool checkParameters ();
   bool openSource (Run& run);
   bool fuse (Run& run);
+  bool addBackground (Run& run);
   bool mesh (Run& run);
   bool findObjects (Run& run);
   bool chooseTarget (Run& run);

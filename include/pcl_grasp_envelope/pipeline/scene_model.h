@@ -18,7 +18,7 @@ namespace pcl
 {
 
 /** \brief An object of a fused scene: an instance of the semantic map (labelled frames) or a
- * Euclidean cluster above the support (unlabelled frames). */
+ * segment above the support (unlabelled frames, UnlabelledInstanceSegmentation). */
 struct PipelineObject
 {
   std::uint32_t id = 0;                                ///< instance id / cluster number (≥ 1)
@@ -38,6 +38,10 @@ struct SceneObjects
    * free side: along the up vector when one is set, else towards the map origin (the camera
    * of a static map). Zero when has_support is false. */
   Eigen::Vector3f support_normal = Eigen::Vector3f::Zero ();
+  /** \brief The support plane [a, b, c, d] (a·x + b·y + c·z + d = 0, (a, b, c) =
+   * support_normal), map frame; zero when has_support is false or the model finds only the
+   * normal. */
+  Eigen::Vector4f support_plane = Eigen::Vector4f::Zero ();
   /** \brief Why objects is empty, in words for a user (empty when there are objects). */
   std::string reason;
 };
@@ -47,7 +51,7 @@ struct SceneObjects
  *
  * Two implementations: LabelledSceneModel (a semantic MultiTSDFMap; objects are its instances)
  * for frames whose labels are instance ids, and UnlabelledSceneModel (one SparseTSDFVolume;
- * objects by support-plane removal and Euclidean clustering) for all others.
+ * objects by support-plane removal and locally convex segmentation) for all others.
  *
  * \code
  * pcl::SceneModel::Ptr model = std::make_shared<pcl::UnlabelledSceneModel> (volume_parameters);

@@ -105,7 +105,9 @@ public:
   {
     UP_VECTOR = 0, ///< the up vector (objects standing on a horizontal support)
     NORMALS = 1,   ///< least-squares direction orthogonal to the surface normals
-    PCA = 2        ///< largest principal direction of the points (elongated objects)
+    PCA = 2,       ///< largest principal direction of the points (elongated objects)
+    AUTOMATIC = 3  ///< the up vector and the principal direction both tried, lower cost kept
+                   ///< (objects standing or lying)
   };
 
   /** \brief Which shapes to fit. */
@@ -123,6 +125,23 @@ public:
   void setUpVector (const Eigen::Vector3f& up) { up_ = up; }
   /** \brief Up direction of the map frame, as set. */
   const Eigen::Vector3f& getUpVector () const { return up_; }
+
+  /** \brief The plane the object stands on, [a, b, c, d] with a·x + b·y + c·z + d = 0 in the
+   * frame of the input points (e.g. InstanceSegmentation::planes.front()). When set and the
+   * cylinder's axis is within 15° of its normal, the cylinder reaches down to the plane: its
+   * height is the object's extent above the support, not only that of the points seen (the
+   * foot of an object is often hidden by its neighbours). Not extended when the gap exceeds
+   * the height seen (the object then rests on something else).
+   * \param[in] plane the support plane (normal of any length but zero) */
+  void setSupportPlane (const Eigen::Vector4f& plane)
+  {
+    support_ = plane;
+    has_support_ = true;
+  }
+  /** \brief Forgets the support plane: the height comes from the points alone (the default). */
+  void clearSupportPlane () { has_support_ = false; }
+  /** \brief True when a support plane is set. */
+  bool hasSupportPlane () const { return has_support_; }
 
   /** \brief Source of the cylinder axis; default AxisSource::UP_VECTOR. */
   void setAxisSource (AxisSource source) { axis_source_ = source; }
@@ -183,17 +202,19 @@ protected:
   /** \brief Reports \a message (reportError) and keeps it for getLastError(); returns false. */
   bool fail (const std::string& message);
 
-  Eigen::Vector3f up_ = Eigen::Vector3f::UnitZ ();    ///< up direction of the map frame
-  AxisSource axis_source_ = AxisSource::UP_VECTOR;    ///< where the cylinder axis comes from
-  ShapeChoice shape_choice_ = ShapeChoice::AUTOMATIC; ///< which shapes are fitted
-  float distance_threshold_ = 0.005f;                 ///< RANSAC inlier distance, metres
-  float min_radius_ = 0.005f;                         ///< smallest accepted radius, metres
-  float max_radius_ = 0.25f;                          ///< largest accepted radius, metres
-  std::size_t min_points_ = 30;                       ///< fewest finite points a fit accepts
-  int max_iterations_ = 500;                          ///< RANSAC iterations
-  bool has_manual_ = false;                           ///< manual_ replaces fitting
-  TargetPrimitive manual_;                            ///< the manual primitive
-  std::string last_error_;                            ///< why the last compute() failed
+  Eigen::Vector3f up_ = Eigen::Vector3f::UnitZ ();     ///< up direction of the map frame
+  AxisSource axis_source_ = AxisSource::UP_VECTOR;     ///< where the cylinder axis comes from
+  ShapeChoice shape_choice_ = ShapeChoice::AUTOMATIC;  ///< which shapes are fitted
+  float distance_threshold_ = 0.005f;                  ///< RANSAC inlier distance, metres
+  float min_radius_ = 0.005f;                          ///< smallest accepted radius, metres
+  float max_radius_ = 0.25f;                           ///< largest accepted radius, metres
+  std::size_t min_points_ = 30;                        ///< fewest finite points a fit accepts
+  int max_iterations_ = 500;                           ///< RANSAC iterations
+  bool has_manual_ = false;                            ///< manual_ replaces fitting
+  bool has_support_ = false;                           ///< support_ bounds the cylinder from below
+  Eigen::Vector4f support_ = Eigen::Vector4f::Zero (); ///< the support plane, frame of the points
+  TargetPrimitive manual_;                             ///< the manual primitive
+  std::string last_error_;                             ///< why the last compute() failed
 };
 
 namespace grasp_envelope
@@ -215,15 +236,18 @@ struct ShapeFit
   std::string error;           ///< why the fit failed (empty when ok)
 };
 
-/** \brief Circle fit in the plane normal to \a axis, then height from the inliers.
+/** \brief Circle fit in the plane normal to \a axis, then height from the inliers (down to
+ * \a support when given, see TargetPrimitiveFitting::setSupportPlane()).
  * \param[in] points the surface points
  * \param[in] axis the cylinder axis (normalized here)
  * \param[in] threshold inlier distance, metres
  * \param[in] min_radius smallest accepted radius, metres
  * \param[in] max_radius largest accepted radius, metres
- * \param[in] iterations RANSAC iterations */
+ * \param[in] iterations RANSAC iterations
+ * \param[in] support the support plane, or null */
 ShapeFit fitCylinderWithAxis (const pcl::PointCloud<pcl::PointXYZ>& points, const Eigen::Vector3f& axis,
-                              float threshold, float min_radius, float max_radius, int iterations);
+                              float threshold, float min_radius, float max_radius, int iterations,
+                              const Eigen::Vector4f* support = nullptr);
 
 /** \brief Sphere fit (RANSAC + refinement).
  * \param[in] points the surface points

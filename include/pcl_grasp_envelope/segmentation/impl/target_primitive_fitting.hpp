@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <sstream>
+#include <vector>
 
 template <typename PointT>
 void
@@ -75,22 +76,34 @@ pcl::TargetPrimitiveFitting<PointT>::compute (TargetPrimitive& primitive)
   std::string reasons;
   if (shape_choice_ != ShapeChoice::SPHERE)
   {
-    Eigen::Vector3f axis = up;
+    std::vector<Eigen::Vector3f> axes;
+    if (axis_source_ == AxisSource::UP_VECTOR || axis_source_ == AxisSource::AUTOMATIC)
+      axes.push_back (up);
     if (axis_source_ == AxisSource::NORMALS)
     {
+      Eigen::Vector3f axis;
       if (!grasp_envelope::detail::axisFromNormals (points, 15, axis))
         return fail ("could not estimate the cylinder axis from the surface normals");
+      axes.push_back (axis);
     }
-    else if (axis_source_ == AxisSource::PCA)
+    else if (axis_source_ == AxisSource::PCA || axis_source_ == AxisSource::AUTOMATIC)
     {
       pcl::PCA<pcl::PointXYZ> pca;
       pca.setInputCloud (points.makeShared ());
-      axis = pca.getEigenVectors ().col (0);
+      axes.push_back (pca.getEigenVectors ().col (0));
     }
-    if (axis.dot (up) < 0.f)
-      axis = -axis;
-    cylinder = grasp_envelope::detail::fitCylinderWithAxis (points, axis, distance_threshold_, min_radius_,
-                                                            max_radius_, max_iterations_);
+    for (Eigen::Vector3f axis : axes)
+    {
+      if (axis.dot (up) < 0.f)
+        axis = -axis;
+      const auto fit = grasp_envelope::detail::fitCylinderWithAxis (points, axis, distance_threshold_,
+                                                                    min_radius_, max_radius_, max_iterations_,
+                                                                    has_support_ ? &support_ : nullptr);
+      if (fit.ok && (!cylinder.ok || fit.cost < cylinder.cost))
+        cylinder = fit;
+      else if (!fit.ok && !cylinder.ok)
+        cylinder.error = fit.error;
+    }
     if (!cylinder.ok)
       reasons += "cylinder: " + cylinder.error + "; ";
   }
