@@ -3,6 +3,7 @@
 #include <pcl_grasp_envelope/envelope/point_cloud_occupancy_source.h>
 #include <pcl_grasp_envelope/pipeline/unlabelled_scene_model.h>
 #include <pcl_grasp_envelope/tsdf/multi_tsdf_map.h>
+#include <pcl_grasp_envelope/tsdf/tsdf_mesher.h>
 
 #include <pcl/common/io.h>
 #include <pcl/conversions.h>
@@ -195,11 +196,28 @@ bool
 pcl::UnlabelledSceneModel::segmentSurface (SceneObjects& found)
 {
   constexpr const char* where = "pcl::UnlabelledSceneModel::findObjects";
+  // The mesh's vertices: their normals face free space, which the convexity test of the
+  // segmentation needs on the far side of objects seen from several sides.
   pcl::PointCloud<pcl::PointXYZ>::Ptr surface (new pcl::PointCloud<pcl::PointXYZ>);
-  grasp_envelope::detail::extractSurfacePoints (*volume_, *surface);
+  pcl::PointCloud<pcl::Normal>::Ptr normals (new pcl::PointCloud<pcl::Normal>);
+  {
+    TSDFMesher mesher;
+    mesher.setInputVolume (volume_);
+    mesher.update ();
+    pcl::PointCloud<pcl::PointXYZRGBNormal> vertices;
+    mesher.getSurfaceCloud (vertices);
+    surface->reserve (vertices.size ());
+    normals->reserve (vertices.size ());
+    for (const auto& v : vertices)
+    {
+      surface->push_back (pcl::PointXYZ (v.x, v.y, v.z));
+      normals->push_back (pcl::Normal (v.normal_x, v.normal_y, v.normal_z));
+    }
+  }
   if (surface->empty ())
     return fail (where, "the fused map has no surface");
   segmentation_.setInputCloud (surface);
+  segmentation_.setInputNormals (normals);
   segmentation_.setUpVector (up_);
   pcl::IndicesPtr background (new pcl::Indices);
   if (!backgrounds_.empty ())

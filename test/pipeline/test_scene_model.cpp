@@ -307,6 +307,23 @@ TEST (UnlabelledSceneModel, StaticCameraFindsTheSupportFacingTheCamera)
     model.integrate (frameCloud (boardScene (), view, 1), kCamera, Eigen::Isometry3f::Identity ()));
   pcl::SceneObjects found;
   ASSERT_TRUE (model.findObjects (found)) << model.getLastError ();
+  // The single frame is segmented itself: each object is one true object (camera frame here).
+  std::set<std::uint32_t> labels;
+  for (const auto& o : found.objects)
+  {
+    pcl::PipelineObject in_map = o;
+    in_map.surface.reset (new pcl::PointCloud<pcl::PointXYZ>);
+    for (const auto& p : *o.surface)
+    {
+      pcl::PointXYZ q;
+      q.getVector3fMap () = view * p.getVector3fMap ();
+      in_map.surface->push_back (q);
+    }
+    double fraction = 0.0;
+    labels.insert (trueLabel (in_map, boardScene (), fraction));
+    EXPECT_GE (fraction, 0.95) << "object " << o.id;
+  }
+  EXPECT_EQ (labels, (std::set<std::uint32_t>{1, 2, 3, 4}));
   EXPECT_EQ (found.objects.size (), 4u);
   ASSERT_TRUE (found.has_support);
   const Eigen::Vector3f expected = view.linear ().transpose () * Eigen::Vector3f::UnitZ ();
@@ -369,11 +386,11 @@ TEST (UnlabelledSceneModel, EmptySceneFramesAreBackground)
   fuseFrontViews (model);
   model.setUpVector (Eigen::Vector3f::UnitZ ());
   const auto views = pcl_ge_test::frontViews (4);
-  for (std::size_t f = 0; f < views.size (); f += 2)
+  for (std::size_t f = 0; f < views.size (); ++f)
     ASSERT_TRUE (model.addBackgroundFrame (frameCloud (empty, views[f], static_cast<unsigned> (f + 11)),
                                            kCamera, views[f]))
       << model.getLastError ();
-  EXPECT_EQ (model.numBackgroundFrames (), 2u);
+  EXPECT_EQ (model.numBackgroundFrames (), 4u);
   pcl::SceneObjects found;
   ASSERT_TRUE (model.findObjects (found)) << model.getLastError ();
   const auto scene = boardScene ();

@@ -10,6 +10,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <limits>
 #include <set>
@@ -60,8 +62,9 @@ TEST (UnlabelledRealScenes, BinFlashlightIsSegmentedAndFittedAsACylinder)
   const Eigen::Vector3f flashlight (1.017f, 0.191f, -0.239f), whisk (0.911f, 0.287f, -0.244f),
     scissors (1.095f, 0.210f, -0.246f);
   pcl::SparseTSDFVolumeParameters parameters;
-  parameters.voxel_size = 0.01f; // the pipeline's default resolution
-  parameters.truncation_distance = 0.04f;
+  // The flashlight is about 2 cm thick: 1 cm voxels leave it a handful of surface points.
+  parameters.voxel_size = 0.005f;
+  parameters.truncation_distance = 4.f * parameters.voxel_size;
   pcl::UnlabelledSceneModel model (parameters);
   model.setUpVector (Eigen::Vector3f::UnitZ ()); // world z up
   for (int camera = 0; camera < 2; ++camera)
@@ -91,8 +94,8 @@ TEST (UnlabelledRealScenes, BinFlashlightIsSegmentedAndFittedAsACylinder)
   const Eigen::Vector3f extent = target->bounds.sizes ();
   std::printf ("flashlight segment: %zu points, extent %.3f %.3f %.3f, %zu objects\n",
                target->surface->size (), extent.x (), extent.y (), extent.z (), found.objects.size ());
-  // A hand-held flashlight: no side longer than 25 cm (a piece of the bin is far larger).
-  EXPECT_LT (extent.maxCoeff (), 0.25f);
+  // A small flashlight: no side longer than 15 cm (a piece of the bin is far larger).
+  EXPECT_LT (extent.maxCoeff (), 0.15f);
 
   // Lying on the bin's floor: a cylinder about its principal axis, of flashlight size.
   pcl::TargetPrimitiveFitting<pcl::PointXYZ> fitting;
@@ -105,7 +108,13 @@ TEST (UnlabelledRealScenes, BinFlashlightIsSegmentedAndFittedAsACylinder)
                std::string (pcl::primitiveShapeName (primitive.shape)).c_str (), primitive.radius,
                primitive.height, primitive.center ().x (), primitive.center ().y (), primitive.center ().z (),
                primitive.axis ().x (), primitive.axis ().y (), primitive.axis ().z ());
+  // Measured: r 0.009 m, length 0.097 m, axis (-0.16, -0.99, 0.04), centre 1.6 cm from the
+  // described point (which lies on its top). Bounds: a thin cylinder (r < 2 cm) lying down
+  // (axis within 17° of horizontal), 6–15 cm long, centred within 3 cm of that point.
   EXPECT_EQ (primitive.shape, pcl::PrimitiveShape::CYLINDER);
-  EXPECT_LT (primitive.radius, 0.04f);
-  EXPECT_LT ((primitive.center () - flashlight).norm (), 0.06f);
+  EXPECT_LT (primitive.radius, 0.02f);
+  EXPECT_LT (std::abs (primitive.axis ().z ()), 0.3f);
+  EXPECT_GT (primitive.height, 0.06f);
+  EXPECT_LT (primitive.height, 0.15f);
+  EXPECT_LT ((primitive.center () - flashlight).norm (), 0.03f);
 }

@@ -55,7 +55,8 @@ public:
   bool addBackgroundFrame (const Cloud::ConstPtr& cloud, const CameraIntrinsics& intrinsics,
                            const Eigen::Isometry3f& camera_to_map);
   /** \brief Largest depth difference from an empty-scene frame that still counts as background,
-   * metres (default 0.02). */
+   * metres (default 0.01: twice a Kinect-class sensor's noise at 1 m; 2 cm would take the lower
+   * half of a 2 cm thick object lying on the support for background). */
   void setBackgroundTolerance (float metres) { background_tolerance_ = metres; }
   /** \brief Number of empty-scene frames added. */
   std::size_t numBackgroundFrames () const { return backgrounds_.size (); }
@@ -110,7 +111,7 @@ private:
   std::size_t fused_frames_ = 0;
   View first_frame_;                                ///< the first fused frame (kept while it is the only one)
   std::vector<View> backgrounds_;                   ///< empty-scene frames
-  float background_tolerance_ = 0.02f;              ///< metres
+  float background_tolerance_ = 0.01f;              ///< metres
   pcl::PointCloud<pcl::PointXYZL> labelled_points_; ///< the objects' points, label = id (for the mesh)
 };
 

@@ -214,7 +214,7 @@ pcl::UnlabelledInstanceSegmentation<PointT>::removeOrganizedPlanes (pcl::Indices
     {
       const float s = c.head<3> ().dot ((*input_)[i].getVector3fMap ()) + c[3];
       const Eigen::Vector3f n = (*normals)[i].getNormalVector3fMap ();
-      if (below && s < -plane_threshold_)
+      if (below && s < 0.f)
         removed[i] = 1;
       else if (std::abs (s) <= 0.5f * plane_threshold_)
         removed[i] = 1;
