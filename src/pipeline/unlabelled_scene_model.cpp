@@ -63,35 +63,37 @@ pcl::UnlabelledSceneModel::addBackgroundFrame (const Cloud::ConstPtr& cloud,
   if (!isRigidTransform (camera_to_map))
     return fail (where, "the empty-scene frame's camera pose is not a rigid transform");
   backgrounds_.push_back (View{cloud, camera_to_map, intrinsics});
+  background_tree_.reset ();
   return true;
 }
 
 bool
 pcl::UnlabelledSceneModel::isBackground (const Eigen::Vector3f& p) const
 {
-  // On the empty scene's surface in some view: a pixel of a 3 x 3 window around the
-  // projection measured the point's depth (the window absorbs the rounding at edges).
-  for (const auto& view : backgrounds_)
+  // Near a point an empty-scene frame measured. In 3-D rather than along the frame's ray: the
+  // fused surface extends a little beyond depth edges, where the ray meets another surface.
+  if (!background_tree_)
   {
-    const Eigen::Vector3f q = view.camera_to_map.inverse () * p;
-    if (!(q.z () > 0.f))
-      continue;
-    const CameraIntrinsics& k = view.intrinsics;
-    const int u = static_cast<int> (std::lround (k.fx * q.x () / q.z () + k.cx));
-    const int v = static_cast<int> (std::lround (k.fy * q.y () / q.z () + k.cy));
-    const Cloud& c = *view.cloud;
-    for (int dv = -1; dv <= 1; ++dv)
-      for (int du = -1; du <= 1; ++du)
-      {
-        const int x = u + du, y = v + dv;
-        if (x < 0 || y < 0 || x >= static_cast<int> (c.width) || y >= static_cast<int> (c.height))
-          continue;
-        const float z = c (x, y).z;
-        if (std::isfinite (z) && std::abs (z - q.z ()) <= background_tolerance_)
-          return true;
-      }
+    pcl::PointCloud<pcl::PointXYZ>::Ptr points (new pcl::PointCloud<pcl::PointXYZ>);
+    for (const auto& view : backgrounds_)
+      for (const auto& q : *view.cloud)
+        if (std::isfinite (q.x) && std::isfinite (q.y) && std::isfinite (q.z))
+        {
+          pcl::PointXYZ m;
+          m.getVector3fMap () = view.camera_to_map * q.getVector3fMap ();
+          points->push_back (m);
+        }
+    if (points->empty ())
+      return false;
+    background_tree_ = std::make_shared<pcl::KdTreeFLANN<pcl::PointXYZ>> ();
+    background_tree_->setInputCloud (points);
   }
-  return false;
+  pcl::PointXYZ q;
+  q.getVector3fMap () = p;
+  pcl::Indices k (1);
+  std::vector<float> d (1);
+  return background_tree_->nearestKSearch (q, 1, k, d) == 1
+         && d[0] <= background_tolerance_ * background_tolerance_;
 }
 
 void

@@ -3,6 +3,7 @@
 // from the data's description, ground-truth labels).
 #include <pcl_grasp_envelope/io/depth_image.h>
 #include <pcl_grasp_envelope/io/pose_io.h>
+#include <pcl_grasp_envelope/pipeline/grasp_envelope_pipeline.h>
 #include <pcl_grasp_envelope/pipeline/unlabelled_scene_model.h>
 #include <pcl_grasp_envelope/segmentation/target_primitive_fitting.h>
 
@@ -117,4 +118,41 @@ TEST (UnlabelledRealScenes, BinFlashlightIsSegmentedAndFittedAsACylinder)
   EXPECT_GT (primitive.height, 0.06f);
   EXPECT_LT (primitive.height, 0.15f);
   EXPECT_LT ((primitive.center () - flashlight).norm (), 0.03f);
+}
+
+TEST (UnlabelledRealScenes, PipelineEmptySceneFramesRemoveWhatTheyShow)
+{
+  const std::string sequence = "pcl_test_clouds/grabber_sequence";
+  PCL_GE_REQUIRE_DATA (sequence);
+  const auto objectPoints = [] (const pcl::GraspEnvelopePipelineResult& r)
+  {
+    std::size_t n = 0;
+    for (const auto& o : r.objects)
+      n += o.surface->size ();
+    return n;
+  };
+  pcl::GraspEnvelopePipelineParameters p;
+  pcl::GraspEnvelopePipeline pipeline;
+  pipeline.setParameters (p);
+  auto source = pcl::SequenceFrameSource::pcdDirectory (pcl_ge_test::dataPath (sequence));
+  pcl::GraspEnvelopePipelineResult without;
+  ASSERT_TRUE (pipeline.compute (*source, without)) << pipeline.getLastError ();
+  // The frames themselves as the empty scene: what is left are slivers along depth edges,
+  // where the fused surface reaches beyond every measured point (measured: 917 of 6644
+  // object points left, 14 %). Bound: under 20 %.
+  p.background_source = pcl::SequenceFrameSource::pcdDirectory (pcl_ge_test::dataPath (sequence));
+  pipeline.setParameters (p);
+  source = pcl::SequenceFrameSource::pcdDirectory (pcl_ge_test::dataPath (sequence));
+  pcl::GraspEnvelopePipelineResult with;
+  pipeline.compute (*source, with);
+  std::printf ("object points: %zu without, %zu with the empty-scene frames\n", objectPoints (without),
+               objectPoints (with));
+  EXPECT_LT (objectPoints (with), objectPoints (without) / 5);
+  // A missing empty-scene directory is an error of the fuse step, naming it.
+  p.background_source = pcl::SequenceFrameSource::pcdDirectory ("/nonexistent/empty_scene");
+  pipeline.setParameters (p);
+  source = pcl::SequenceFrameSource::pcdDirectory (pcl_ge_test::dataPath (sequence));
+  EXPECT_FALSE (pipeline.compute (*source, with));
+  EXPECT_EQ (pipeline.getFailedStep (), pcl::GraspEnvelopePipeline::Step::FUSE);
+  EXPECT_NE (pipeline.getLastError ().find ("empty_scene"), std::string::npos) << pipeline.getLastError ();
 }

@@ -4,6 +4,8 @@
 #include <pcl_grasp_envelope/segmentation/unlabelled_instance_segmentation.h>
 #include <pcl_grasp_envelope/tsdf/sparse_tsdf_volume.h>
 
+#include <pcl/kdtree/kdtree_flann.h>
+
 #include <vector>
 
 namespace pcl
@@ -45,8 +47,8 @@ public:
   bool integrate (const Cloud::ConstPtr& cloud, const CameraIntrinsics& intrinsics,
                   const Eigen::Isometry3f& camera_to_map) override;
 
-  /** \brief Adds an empty-scene frame (same camera, nothing on the support): object points
-   * within the background tolerance of its depth, along its rays, are background.
+  /** \brief Adds an empty-scene frame (same camera, nothing on the support): points within the
+   * background tolerance of a point it measured are background.
    * \param[in] cloud organized cloud, camera optical frame, metres (NaN: no measurement)
    * \param[in] intrinsics intrinsics of \a cloud
    * \param[in] camera_to_map pose of its camera in the map frame (rigid)
@@ -109,9 +111,10 @@ private:
   FrameSegmentation frame_segmentation_;
   bool segment_single_frame_ = true;
   std::size_t fused_frames_ = 0;
-  View first_frame_;                                ///< the first fused frame (kept while it is the only one)
-  std::vector<View> backgrounds_;                   ///< empty-scene frames
-  float background_tolerance_ = 0.01f;              ///< metres
+  View first_frame_;              ///< the first fused frame (kept while it is the only one)
+  std::vector<View> backgrounds_; ///< empty-scene frames
+  mutable std::shared_ptr<pcl::KdTreeFLANN<pcl::PointXYZ>> background_tree_; ///< their points, map frame
+  float background_tolerance_ = 0.01f;                                       ///< metres
   pcl::PointCloud<pcl::PointXYZL> labelled_points_; ///< the objects' points, label = id (for the mesh)
 };
 
