@@ -82,6 +82,24 @@ TEST (UnlabelledRealScenes, BinFlashlightIsSegmentedAndFittedAsACylinder)
   pcl::SceneObjects found;
   ASSERT_TRUE (model.findObjects (found)) << model.getLastError ();
   ASSERT_FALSE (found.objects.empty ()) << found.reason;
+  {
+    // The pipeline's default target: the object nearest the cameras' viewing axes.
+    std::vector<Eigen::Isometry3f> poses;
+    for (int camera = 0; camera < 2; ++camera)
+    {
+      pcl::SceneModel::Cloud::Ptr c;
+      pcl::CameraIntrinsics k;
+      Eigen::Isometry3f pose;
+      loadBinFrame ("input", camera, c, k, pose);
+      poses.push_back (pose);
+    }
+    const int i = pcl::objectNearestViewingAxes (found.objects, poses);
+    const auto& o = found.objects[i];
+    // Before the empty-scene frames and the locally convex segments, the default target here
+    // was a piece of the bin ("sphere" of radius 0.24 m); now it is object-sized (measured:
+    // 3.0 x 8.4 x 1.5 cm, above the flashlight).
+    EXPECT_LT (o.bounds.sizes ().maxCoeff (), 0.15f) << "default target " << o.id;
+  }
 
   // The object at the flashlight's point is the flashlight: within 5 cm of it, and neither the
   // whisk handle nor the scissors (each about 10 cm away) belong to it.
