@@ -217,7 +217,7 @@ main (int argc, char** argv)
     "target-label", po::value (&target_label), "target: the instance with this label (labelled sources)") (
     "target-near", po::value (&target_near)->multitoken (),
     "target: the object within 5 cm of the point x y z (map frame, m)") (
-    "up", po::value (&up)->multitoken (),
+    "up", po::value (&up)->multitoken ()->composing (),
     "up direction x y z of the map frame (default 0 0 1; e.g. minus the gravity direction of a "
     "sequence)") ("background-dir", po::value (&background_dir),
                   "empty-scene frames (same kind, intrinsics, depth scale and --poses as the frames): "
