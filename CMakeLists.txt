@@ -58,7 +58,7 @@ pcl_ge_add_module(raycast DEPENDS common
 pcl_ge_add_module(tsdf DEPENDS common raycast
   PRIVATE pcl_io pcl_kdtree nlohmann_json::nlohmann_json tsl::robin_map OpenMP::OpenMP_CXX Boost::boost)
 set(PCL_GE_IO_SOURCES
-  src/io/depth_image.cpp src/io/frame_sequence.cpp src/io/frame_source.cpp
+  src/io/depth_image.cpp src/io/frame_sequence.cpp src/io/frame_source.cpp src/io/intrinsics_io.cpp
   src/io/pcd_inspection.cpp src/io/pose_io.cpp)
 if(PCL_GE_HAVE_OPENNI2)
   list(APPEND PCL_GE_IO_SOURCES src/io/openni2_frame_source.cpp)
@@ -116,11 +116,16 @@ if(PCL_GE_BUILD_APPS)
     file(GLOB PCL_GE_VIZ_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/apps/viz/pcl_ge_*.cpp)
     list(APPEND PCL_GE_APP_SOURCES ${PCL_GE_VIZ_APP_SOURCES})
   endif()
+  # apps/common: the programs' shared command-line layer (not installed, not part of the library).
+  file(GLOB PCL_GE_APP_COMMON_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/apps/common/*.cpp)
+  add_library(pcl_ge_app_common STATIC ${PCL_GE_APP_COMMON_SOURCES})
+  target_include_directories(pcl_ge_app_common PUBLIC ${CMAKE_SOURCE_DIR}/apps)
+  target_link_libraries(pcl_ge_app_common PUBLIC Boost::program_options)
   foreach(src ${PCL_GE_APP_SOURCES})
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
-    target_link_libraries(${name} PRIVATE pcl_grasp_envelope Boost::program_options nlohmann_json::nlohmann_json
-      pcl_io)
+    target_link_libraries(${name} PRIVATE pcl_ge_app_common pcl_grasp_envelope Boost::program_options
+      nlohmann_json::nlohmann_json pcl_io)
     target_compile_definitions(${name} PRIVATE ${PCL_GE_PCL_DEFINITIONS}
       PCL_GE_DEFAULT_DATA="${PCL_GE_TEST_DATA}" PCL_GE_CACHE_DIR="${CMAKE_BINARY_DIR}/cache")
     list(APPEND PCL_GE_INSTALLED_PROGRAMS ${name})

@@ -29,6 +29,8 @@
 #include <iostream>
 #include <sstream>
 
+#include "common/program_options.h"
+
 namespace po = boost::program_options;
 using json = nlohmann::json;
 
@@ -170,16 +172,8 @@ main (int argc, char** argv)
   po::positional_options_description pos;
   pos.add ("scene", 1);
   po::variables_map vm;
-  try
-  {
-    po::store (po::command_line_parser (argc, argv).options (opts).positional (pos).run (), vm);
-    po::notify (vm);
-  }
-  catch (const std::exception& e)
-  {
-    std::cerr << kProgram << ": " << e.what () << "\n(see --help)\n";
-    return 2;
-  }
+  if (!pcl::grasp_envelope::apps::parseCommandLine (kProgram, argc, argv, opts, vm, &pos))
+    return pcl::grasp_envelope::apps::kUsageError;
   if (vm.count ("help"))
   {
     std::cout << opts << "\n";
@@ -196,24 +190,32 @@ main (int argc, char** argv)
     return failWith ("give either --target-label or --target-indices, not both", 2);
   if (target_modes == 0 && !vm.count ("primitive-pose"))
     return failWith ("no target: give --target-label, --target-indices or --primitive-pose", 2);
-  if (top < 1)
-    return failWith ("--top must be at least 1 (got " + std::to_string (top) + ")", 2);
-  if (label_divisor == 0)
-    return failWith ("--label-divisor must be positive", 2);
+  pcl::grasp_envelope::apps::OptionChecks check (kProgram);
+  check.integerRange ("top", top, 1, std::numeric_limits<int>::max ());
+  check.integerRange ("label-divisor", label_divisor, 1, std::numeric_limits<unsigned>::max ());
+  if (vm.count ("primitive-pose"))
+    check.count ("primitive-pose", pose_values, 7, "x y z qx qy qz qw");
+  if (vm.count ("axis") && check.count ("axis", axis_values, 3, "x y z"))
+    check.nonZeroVector ("axis", axis_values);
+  if (vm.count ("cone") && check.count ("cone", cone_values, 3, "x y z"))
+    check.nonZeroVector ("cone", cone_values);
+  check.finiteRange ("cone-width", cone_width, 0.0, 2.0 * M_PI);
+  if (vm.count ("resolution"))
+    check.positive ("resolution", resolution);
+  check.existingFile ("scene", scene_path);
+  check.existingFile ("map", map_path);
+  check.existingFile ("target-indices", indices_path);
+  std::vector<std::pair<std::string, std::string>> inputs
+    = {{"scene", scene_path}, {"map", map_path}, {"target-indices", indices_path}};
+  if (std::filesystem::is_regular_file (gripper_name))
+    inputs.emplace_back ("gripper", gripper_name);
+  check.outputDiffers ("output", output, inputs);
+  if (!check.ok ())
+    return check.fail ();
   if (vm.count ("target-label")
       && (target_label < 0 || target_label > std::numeric_limits<std::uint32_t>::max ()))
     return failWith (
       "--target-label must be a non-negative 32-bit label (got " + std::to_string (target_label) + ")", 2);
-  if (vm.count ("primitive-pose") && pose_values.size () != 7)
-    return failWith ("--primitive-pose needs 7 numbers x y z qx qy qz qw (got "
-                       + std::to_string (pose_values.size ()) + ")",
-                     2);
-  if (vm.count ("axis") && axis_values.size () != 3)
-    return failWith ("--axis needs 3 numbers (got " + std::to_string (axis_values.size ()) + ")", 2);
-  if (vm.count ("cone") && cone_values.size () != 3)
-    return failWith ("--cone needs 3 numbers (got " + std::to_string (cone_values.size ()) + ")", 2);
-  if (vm.count ("resolution") && !(std::isfinite (resolution) && resolution > 0.f))
-    return failWith ("--resolution must be positive (got " + std::to_string (resolution) + ")", 2);
 
   const auto t_start = std::chrono::steady_clock::now ();
   // The map: its gripper, grid and resolution define the extraction; options only check it.

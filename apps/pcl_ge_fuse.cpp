@@ -20,6 +20,8 @@
 #include <sstream>
 #include <unistd.h>
 
+#include "common/program_options.h"
+
 namespace po = boost::program_options;
 
 namespace
@@ -83,7 +85,7 @@ main (int argc, char** argv)
   std::size_t every = 1, max_frames = 0;
   int threads = 0, eval_step = 2;
   po::options_description opts (
-    "pcl_ge_fuse (--pcd-dir DIR | --depth-dir DIR --intrinsics FX FY CX CY [--depth-scale S]) -o PREFIX "
+    "pcl_ge_fuse (--pcd-dir DIR | --depth-dir DIR [--intrinsics FX FY CX CY] [--depth-scale S]) -o PREFIX "
     "[options]\n"
     "Fuses a recorded depth sequence into a block-sparse TSDF volume and writes PREFIX.tsdf (the volume,\n"
     "loadable with pcl::SparseTSDFVolume::load()) and PREFIX.ply (its marching-cubes mesh with normals).\n"
@@ -91,13 +93,17 @@ main (int argc, char** argv)
     "in name order. Poses (camera-to-map): a TUM file (--poses: `timestamp tx ty tz qx qy qz qw`, one line\n"
     "per frame file), else per-frame 4 x 4 matrices beside the frames (frame-N.depth.png + "
     "frame-N.pose.txt,\n"
-    "the 7-Scenes layout), else --static-camera (every frame at the identity).\nOptions");
+    "the 7-Scenes layout), else camera-N.pose.txt of the frame's camera (NAME-N.depth.png), else\n"
+    "--static-camera (every frame at the identity). Intrinsics of depth frames: X.intrinsics.txt beside\n"
+    "the frame (3 x 3 K), else camera-N.intrinsics.txt, else --intrinsics. background-N.depth.png files\n"
+    "are not frames.\nOptions");
   opts.add_options () ("help,h", "this help") ("pcd-dir", po::value (&pcd_dir),
                                                "directory of organized PCD frames (camera frame, metres)") (
     "depth-dir", po::value (&depth_dir),
     "directory of 16-bit depth PNG frames") ("intrinsics", po::value (&intrinsics)->multitoken (),
-                                             "FX FY CX CY of the depth camera, pixels (needed with "
-                                             "--depth-dir; optional with --pcd-dir, where they are "
+                                             "FX FY CX CY of the depth camera, pixels (with "
+                                             "--depth-dir: for frames without an intrinsics file; "
+                                             "optional with --pcd-dir, where they are "
                                              "otherwise estimated from each cloud)") (
     "depth-scale", po::value (&depth_scale)->default_value (depth_scale),
     "depth units per metre of the PNGs (1000: millimetres, 5000: TUM)") (
@@ -119,16 +125,8 @@ main (int argc, char** argv)
     "evaluate-step", po::value (&eval_step)->default_value (eval_step),
     "pixel step (in u and v) of the points used by --evaluate") ("quiet,q", "no progress bar");
   po::variables_map vm;
-  try
-  {
-    po::store (po::parse_command_line (argc, argv, opts), vm);
-    po::notify (vm);
-  }
-  catch (const std::exception& e)
-  {
-    std::cerr << "pcl_ge_fuse: " << e.what () << "\n" << opts << "\n";
-    return 2;
-  }
+  if (!pcl::grasp_envelope::apps::parseCommandLine ("pcl_ge_fuse", argc, argv, opts, vm))
+    return pcl::grasp_envelope::apps::kUsageError;
   if (vm.count ("help"))
   {
     std::cout << opts << "\n";
@@ -141,10 +139,25 @@ main (int argc, char** argv)
   if (!intrinsics.empty () && intrinsics.size () != 4)
     return fail ("--intrinsics takes 4 numbers: FX FY CX CY (got " + std::to_string (intrinsics.size ())
                  + ")");
-  if (!depth_dir.empty () && intrinsics.empty ())
-    return fail ("--depth-dir needs --intrinsics FX FY CX CY");
-  if (!(voxel > 0.f) || !std::isfinite (voxel))
-    return fail ("the voxel size must be positive, got " + std::to_string (voxel));
+  pcl::grasp_envelope::apps::OptionChecks check ("pcl_ge_fuse");
+  check.existingDirectory ("pcd-dir", pcd_dir);
+  check.existingDirectory ("depth-dir", depth_dir);
+  check.existingFile ("poses", tum_file);
+  check.positive ("voxel", voxel);
+  check.positive ("depth-scale", depth_scale);
+  check.nonNegative ("min-depth", min_depth);
+  check.positive ("max-depth", max_depth);
+  if (check.ok () && !(max_depth > min_depth))
+    check.error ("--max-depth (" + pcl::grasp_envelope::apps::formatValue (max_depth)
+                 + " m) must exceed --min-depth (" + pcl::grasp_envelope::apps::formatValue (min_depth)
+                 + " m)");
+  check.nonNegative ("memory-budget-mb", budget_mb);
+  check.integerRange ("threads", threads, 0, 1024);
+  check.finite ("intrinsics", intrinsics);
+  for (const char* suffix : {".tsdf", ".ply"})
+    check.outputDiffers ("output", prefix + suffix, {{"poses", tum_file}});
+  if (!check.ok ())
+    return check.fail ();
   if (!vm.count ("trunc"))
     trunc = 4.f * voxel;
   if (!(trunc >= voxel))
@@ -180,6 +193,15 @@ main (int argc, char** argv)
                                                      static_cast<int> (first.cloud->height)));
     }
     opened = sequence.openPCDDirectory (pcd_dir, tum_file);
+  }
+  else if (intrinsics.empty ())
+  {
+    // Every frame needs its own intrinsics file (X.intrinsics.txt or camera-N.intrinsics.txt).
+    opened = sequence.openDepthDirectory (depth_dir, depth_scale, tum_file);
+    if (!opened)
+      return fail (sequence.getLastError ()
+                   + " (--depth-dir frames take their intrinsics from X.intrinsics.txt or "
+                     "camera-N.intrinsics.txt beside them, else from --intrinsics FX FY CX CY)");
   }
   else
   {

@@ -12,6 +12,8 @@
 #include <iomanip>
 #include <iostream>
 
+#include "common/program_options.h"
+
 namespace po = boost::program_options;
 
 int
@@ -25,16 +27,8 @@ main (int argc, char** argv)
   po::positional_options_description pos;
   pos.add ("input", -1);
   po::variables_map vm;
-  try
-  {
-    po::store (po::command_line_parser (argc, argv).options (opts).positional (pos).run (), vm);
-    po::notify (vm);
-  }
-  catch (const std::exception& e)
-  {
-    std::cerr << "pcl_ge_inspect: " << e.what () << "\n" << opts << "\n";
-    return 2;
-  }
+  if (!pcl::grasp_envelope::apps::parseCommandLine ("pcl_ge_inspect", argc, argv, opts, vm, &pos))
+    return pcl::grasp_envelope::apps::kUsageError;
   if (vm.count ("help"))
   {
     std::cout << opts << "\n";

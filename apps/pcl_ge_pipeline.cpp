@@ -27,8 +27,11 @@
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <sstream>
 #include <unistd.h>
+
+#include "common/program_options.h"
 
 namespace po = boost::program_options;
 namespace fs = std::filesystem;
@@ -91,13 +94,18 @@ private:
  * settings, never this program's flags. */
 std::string
 flagHint (pcl::GraspEnvelopePipeline::Step step, const pcl::GraspEnvelopePipelineParameters& parameters,
-          const pcl::GraspEnvelopePipelineResult& result)
+          const pcl::GraspEnvelopePipelineResult& result, bool depth_dir_without_intrinsics)
 {
   using Step = pcl::GraspEnvelopePipeline::Step;
   switch (step)
   {
   case Step::CHECK_PARAMETERS:
     return "; check --resolution, --envelopes and --gripper";
+  case Step::OPEN_SOURCE:
+    return depth_dir_without_intrinsics
+             ? "; --depth-dir frames take their intrinsics from X.intrinsics.txt or camera-N.intrinsics.txt "
+               "beside them, else from --intrinsics FX FY CX CY [WIDTH HEIGHT]"
+             : "";
   case Step::FUSE:
     return result.num_frames > 0 ? "; check --max-depth (and --intrinsics, --depth-scale for --depth-dir)"
                                  : "";
@@ -193,7 +201,9 @@ main (int argc, char** argv)
     "openni2-frames", po::value (&openni2_frames)->default_value (openni2_frames),
     "frames to grab from the sensor") ("pcd-dir", po::value (&pcd_dir),
                                        "directory of organized PCD frames (x y z [rgb] [label])") (
-    "depth-dir", po::value (&depth_dir), "directory of 16-bit depth PNGs (needs --intrinsics)") (
+    "depth-dir", po::value (&depth_dir),
+    "directory of 16-bit depth PNGs; intrinsics from X.intrinsics.txt or camera-N.intrinsics.txt beside "
+    "the frames, else --intrinsics") (
     "poses", po::value (&poses),
     "TUM trajectory (timestamp tx ty tz qx qy qz qw, camera-to-map), one line per frame") (
     "intrinsics", po::value (&intrinsics_words)->multitoken (),
@@ -232,15 +242,8 @@ main (int argc, char** argv)
   all.add (sources).add (job);
 
   po::variables_map vm;
-  try
-  {
-    po::store (po::parse_command_line (argc, argv, all), vm);
-    po::notify (vm);
-  }
-  catch (const std::exception& e)
-  {
-    return error (std::string (e.what ()) + " (see --help)", 2);
-  }
+  if (!pcl::grasp_envelope::apps::parseCommandLine (kProgram, argc, argv, all, vm))
+    return pcl::grasp_envelope::apps::kUsageError;
   if (vm.count ("help"))
   {
     std::cout
@@ -259,16 +262,30 @@ main (int argc, char** argv)
     return error ("give one source: --openni2, --pcd-dir or --depth-dir", 2);
   if (vm.count ("target-label") && vm.count ("target-near"))
     return error ("give --target-label or --target-near, not both", 2);
-  if (vm.count ("target-near") && target_near.size () != 3)
-    return error ("--target-near takes three numbers x y z", 2);
+  pcl::grasp_envelope::apps::OptionChecks check (kProgram);
+  if (vm.count ("target-near"))
+    check.count ("target-near", target_near, 3, "x y z");
+  check.existingDirectory ("pcd-dir", pcd_dir);
+  check.existingDirectory ("depth-dir", depth_dir);
+  check.existingFile ("poses", poses);
+  check.positive ("depth-scale", depth_scale);
+  check.positive ("resolution", resolution);
+  check.positive ("max-depth", max_depth);
+  const long long unbounded = std::numeric_limits<long long>::max ();
+  check.integerRange ("envelopes", static_cast<long long> (envelopes), 1, unbounded);
+  check.integerRange ("stride", static_cast<long long> (stride), 1, unbounded);
+  check.integerRange ("openni2-frames", static_cast<long long> (openni2_frames), 1, unbounded);
+  check.integerRange ("objects", objects, 1, pcl::SceneSimulator::kMaxObjects);
+  check.integerRange ("frames", frames, 1, unbounded);
+  check.outputDiffers ("out", out_dir, {{"pcd-dir", pcd_dir}, {"depth-dir", depth_dir}, {"poses", poses}});
+  if (!check.ok ())
+    return check.fail ();
   if (!vm.count ("depth-dir") && vm.count ("intrinsics"))
     return error ("--intrinsics applies to --depth-dir only", 2);
   if (vm.count ("poses") && !vm.count ("pcd-dir") && !vm.count ("depth-dir"))
     return error ("--poses applies to --pcd-dir and --depth-dir", 2);
   if (out_dir.empty ())
     return error ("--out must name a directory", 2);
-  if (envelopes < 1)
-    return error ("--envelopes must be at least 1", 2);
 
   pcl::GraspEnvelopePipelineParameters parameters;
   std::string why;
@@ -303,10 +320,11 @@ main (int argc, char** argv)
   }
   else if (vm.count ("pcd-dir"))
     source = pcl::SequenceFrameSource::pcdDirectory (pcd_dir, poses, max_frames, stride);
+  else if (vm.count ("depth-dir") && intrinsics_words.empty ())
+    // Every frame needs its own intrinsics file (X.intrinsics.txt or camera-N.intrinsics.txt).
+    source = pcl::SequenceFrameSource::depthDirectory (depth_dir, depth_scale, poses, max_frames, stride);
   else if (vm.count ("depth-dir"))
   {
-    if (intrinsics_words.empty ())
-      return error ("--depth-dir needs --intrinsics FX FY CX CY [WIDTH HEIGHT] (or 'primesense')", 2);
     std::string text;
     for (const auto& w : intrinsics_words)
       text += (text.empty () ? "" : " ") + w;
@@ -366,7 +384,9 @@ main (int argc, char** argv)
   const bool ok = pipeline.compute (*source, result);
   bar.close ();
   if (!ok)
-    return error (pipeline.getLastError () + flagHint (pipeline.getFailedStep (), parameters, result));
+    return error (pipeline.getLastError ()
+                  + flagHint (pipeline.getFailedStep (), parameters, result,
+                              vm.count ("depth-dir") && intrinsics_words.empty ()));
 
   // ------------------------------------------------------------------------ output
   auto t = std::chrono::steady_clock::now ();

@@ -10,6 +10,8 @@
 #include <filesystem>
 #include <iostream>
 
+#include "common/program_options.h"
+
 namespace po = boost::program_options;
 
 int
@@ -40,16 +42,8 @@ main (int argc, char** argv)
     "theta-max", po::value (&theta_max)->default_value (theta_max), "sphere: largest inclination, radians") (
     "output,o", po::value (&output), "collision map file to write (required)");
   po::variables_map vm;
-  try
-  {
-    po::store (po::parse_command_line (argc, argv, opts), vm);
-    po::notify (vm);
-  }
-  catch (const std::exception& e)
-  {
-    std::cerr << "pcl_ge_precompute: " << e.what () << "\n" << opts << "\n";
-    return 2;
-  }
+  if (!pcl::grasp_envelope::apps::parseCommandLine ("pcl_ge_precompute", argc, argv, opts, vm))
+    return pcl::grasp_envelope::apps::kUsageError;
   if (vm.count ("help"))
   {
     std::cout << opts << "\n";
@@ -60,6 +54,15 @@ main (int argc, char** argv)
     std::cerr << "pcl_ge_precompute: -o FILE is required\n";
     return 2;
   }
+  pcl::grasp_envelope::apps::OptionChecks check ("pcl_ge_precompute");
+  check.positive ("resolution", resolution);
+  check.integerRange ("radial-samples", radial_samples, 1, 100000);
+  check.integerRange ("angular-samples", angular_samples, 1, 100000);
+  check.integerRange ("height-samples", height_samples, 1, 100000);
+  if (std::filesystem::is_regular_file (gripper_name))
+    check.outputDiffers ("output", output, {{"gripper", gripper_name}});
+  if (!check.ok ())
+    return check.fail ();
   pcl::GripperModel gripper;
   if (!gripper.loadPresetOrFile (gripper_name))
   {

@@ -10,7 +10,10 @@
 #include <cmath>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <sstream>
+
+#include "common/program_options.h"
 
 namespace po = boost::program_options;
 
@@ -38,16 +41,8 @@ main (int argc, char** argv)
     "depth-png", "also write DIR/depth/frame-NNNNNN.depth.png (mm) + .pose.txt (7-Scenes layout)") (
     "quiet,q", "print nothing but errors");
   po::variables_map vm;
-  try
-  {
-    po::store (po::parse_command_line (argc, argv, opts), vm);
-    po::notify (vm);
-  }
-  catch (const std::exception& e)
-  {
-    std::cerr << "pcl_ge_simulate: " << e.what () << "\n" << opts << "\n";
-    return 2;
-  }
+  if (!pcl::grasp_envelope::apps::parseCommandLine ("pcl_ge_simulate", argc, argv, opts, vm))
+    return pcl::grasp_envelope::apps::kUsageError;
   if (vm.count ("help"))
   {
     std::cout << opts << "\n";
@@ -58,6 +53,11 @@ main (int argc, char** argv)
     std::cerr << "pcl_ge_simulate: an output directory is required (-o DIR)\n";
     return 2;
   }
+  pcl::grasp_envelope::apps::OptionChecks check ("pcl_ge_simulate");
+  check.integerRange ("objects", objects, 1, pcl::SceneSimulator::kMaxObjects);
+  check.integerRange ("frames", frames, 1, std::numeric_limits<int>::max ());
+  if (!check.ok ())
+    return check.fail ();
   pcl::SceneSimulator sim;
   if (scene_kind == "shelf")
     sim.setSceneKind (pcl::SimulatedSceneKind::SHELF);

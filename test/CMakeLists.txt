@@ -19,7 +19,7 @@ set(PCL_GE_TEST_LINK_io pcl_grasp_envelope_io)
 set(PCL_GE_TEST_LINK_simulation pcl_grasp_envelope_simulation)
 set(PCL_GE_TEST_LINK_pipeline pcl_grasp_envelope_pipeline pcl_grasp_envelope_simulation)
 set(PCL_GE_TEST_LINK_visualization pcl_grasp_envelope_visualization)
-set(PCL_GE_TEST_LINK_apps pcl_grasp_envelope)
+set(PCL_GE_TEST_LINK_apps pcl_grasp_envelope pcl_ge_app_common)
 # suites that run programs build them first
 set(PCL_GE_TEST_PROGRAMS_tsdf pcl_ge_fuse)
 set(PCL_GE_TEST_PROGRAMS_visualization pcl_ge_viewer)

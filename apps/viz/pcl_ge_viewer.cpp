@@ -11,8 +11,11 @@
 
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <string>
 #include <vector>
+
+#include "common/program_options.h"
 
 namespace po = boost::program_options;
 
@@ -68,16 +71,8 @@ main (int argc, char** argv)
                                       "member glyphs drawn per envelope at most");
 
   po::variables_map vm;
-  try
-  {
-    po::store (po::command_line_parser (argc, argv).options (options).run (), vm);
-    po::notify (vm);
-  }
-  catch (const po::error& e)
-  {
-    std::cerr << "pcl_ge_viewer: " << e.what () << "\n(see --help)\n";
-    return 2;
-  }
+  if (!pcl::grasp_envelope::apps::parseCommandLine ("pcl_ge_viewer", argc, argv, options, vm))
+    return pcl::grasp_envelope::apps::kUsageError;
   if (vm.count ("help"))
   {
     std::cout << options
@@ -110,6 +105,16 @@ main (int argc, char** argv)
     std::cerr << "pcl_ge_viewer: --width / --height must lie in [16, 8192]\n";
     return 2;
   }
+  pcl::grasp_envelope::apps::OptionChecks check ("pcl_ge_viewer");
+  for (const int index : sample)
+    check.integerRange ("sample", index, 0, std::numeric_limits<int>::max ());
+  check.existingFile ("mesh", mesh_path);
+  check.existingFile ("envelope", envelope_path);
+  check.existingFile ("cloud", cloud_path);
+  check.outputDiffers ("screenshot", screenshot_path,
+                       {{"mesh", mesh_path}, {"envelope", envelope_path}, {"cloud", cloud_path}});
+  if (!check.ok ())
+    return check.fail ();
   // Checked before reading anything: an interactive run without a display cannot succeed.
   std::string why;
   if (screenshot_path.empty () && !pcl::GraspEnvelopeVisualizer::isDisplayAvailable (&why))

@@ -27,6 +27,14 @@ pcl::FrameSource::keepError (const std::string& message)
   return false;
 }
 
+bool
+pcl::FrameSource::readBackground (int camera, SensorFrame& frame)
+{
+  (void)frame;
+  return fail ("pcl::FrameSource::readBackground",
+               describe () + " has no background frames (camera " + std::to_string (camera) + ")");
+}
+
 // --------------------------------------------------------------------- SequenceFrameSource
 
 pcl::FrameSource::Ptr
@@ -51,10 +59,35 @@ pcl::SequenceFrameSource::depthDirectory (const std::string& directory, const Ca
   s->directory_ = directory;
   s->tum_poses_ = tum_poses;
   s->intrinsics_ = intrinsics;
+  s->has_intrinsics_ = true;
   s->depth_scale_ = depth_scale;
   s->sequence_.setMaxFrames (max_frames);
   s->sequence_.setStride (stride);
   return s;
+}
+
+pcl::FrameSource::Ptr
+pcl::SequenceFrameSource::depthDirectory (const std::string& directory, float depth_scale,
+                                          const std::string& tum_poses, std::size_t max_frames,
+                                          std::size_t stride)
+{
+  std::shared_ptr<SequenceFrameSource> s (new SequenceFrameSource);
+  s->depth_ = true;
+  s->directory_ = directory;
+  s->tum_poses_ = tum_poses;
+  s->depth_scale_ = depth_scale;
+  s->sequence_.setMaxFrames (max_frames);
+  s->sequence_.setStride (stride);
+  return s;
+}
+
+bool
+pcl::SequenceFrameSource::readBackground (int camera, SensorFrame& frame)
+{
+  last_error_.clear ();
+  if (!sequence_.readBackground (camera, frame))
+    return keepError (sequence_.getLastError ());
+  return true;
 }
 
 bool
@@ -63,8 +96,10 @@ pcl::SequenceFrameSource::open ()
   last_error_.clear ();
   position_ = 0;
   has_labels_ = false;
-  const bool ok = depth_ ? sequence_.openDepthDirectory (directory_, intrinsics_, depth_scale_, tum_poses_)
-                         : sequence_.openPCDDirectory (directory_, tum_poses_);
+  const bool ok = !depth_ ? sequence_.openPCDDirectory (directory_, tum_poses_)
+                  : has_intrinsics_
+                    ? sequence_.openDepthDirectory (directory_, intrinsics_, depth_scale_, tum_poses_)
+                    : sequence_.openDepthDirectory (directory_, depth_scale_, tum_poses_);
   if (!ok)
     return keepError (sequence_.getLastError ());
   if (sequence_.size () == 0)

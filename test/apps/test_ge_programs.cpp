@@ -134,8 +134,10 @@ TEST (GraspEnvelopePrograms, PrecomputeBadInput)
   const std::string o = " -o " + (scratch () / "bad.gecm").string ();
   expectFailure (run ("pcl_ge_precompute", "--resolution 0" + o), "resolution");
   expectFailure (run ("pcl_ge_precompute", "--resolution -0.01" + o), "resolution");
-  expectFailure (run ("pcl_ge_precompute", "--radial-samples 0" + o), "grid sizes");
-  expectFailure (run ("pcl_ge_precompute", "--angular-samples 0" + o), "grid sizes");
+  expectFailure (run ("pcl_ge_precompute", "--radial-samples 0" + o),
+                 "--radial-samples must be an integer in [1, ");
+  expectFailure (run ("pcl_ge_precompute", "--angular-samples 0" + o),
+                 "--angular-samples must be an integer in [1, ");
   expectFailure (run ("pcl_ge_precompute", "--primitive cone" + o), "cylinder or sphere");
   expectFailure (run ("pcl_ge_precompute", "--gripper no_such_gripper_file.json" + o),
                  "no_such_gripper_file");

@@ -152,7 +152,7 @@ TEST (PipelineProgram, BadInputGivesAClearErrorAndNonZeroExit)
     {"--openni2 '#9'", "OpenNI2"},
     {"--target-label 42", "target label 42 not found"},
     {"--target-near 9 9 9", "no object near"},
-    {"--target-near 1 2", "three numbers"},
+    {"--target-near 1 2", "--target-near takes 3 numbers"},
     {"--pcd-dir a --depth-dir b", "one source"},
     {"--envelopes 0", "at least 1"},
     {"--no-such-option", "unrecognised"},

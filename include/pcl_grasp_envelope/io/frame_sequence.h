@@ -11,6 +11,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace pcl
@@ -28,10 +29,16 @@ struct SensorFrame
   bool has_pose = false;
   /** \brief Camera-to-map pose (identity when has_pose is false). */
   Eigen::Isometry3f camera_to_map = Eigen::Isometry3f::Identity ();
-  /** \brief Intrinsics of the cloud: given, or estimated from the organized cloud. */
+  /** \brief Intrinsics of the cloud: read from a file, given, or estimated from the organized cloud. */
   CameraIntrinsics intrinsics;
   /** \brief True when the intrinsics were estimated from the cloud (PCD sources without given intrinsics). */
   bool intrinsics_estimated = false;
+  /** \brief The intrinsics file the intrinsics were read from (`X.intrinsics.txt` or
+   * `camera-N.intrinsics.txt`); empty when they were given to the sequence or estimated. */
+  std::string intrinsics_path;
+  /** \brief Camera number N of a camera-rig frame `NAME-N.depth.png` (see FrameSequence); -1
+   * for frames of sequences that are not a rig. */
+  int camera = -1;
   /** \brief Seconds: from the TUM file, else from a PCL grabber file name
    * (`frame_YYYYMMDDTHHMMSS.ffffff.pcd`, seconds since 1970), else the frame's file index. */
   double timestamp = 0.0;
@@ -59,6 +66,26 @@ enum class PoseSource
  * sorted by name. Poses come from a TUM file given to open*(), with one line per frame file
  * (fewer lines than frames is an error; extra lines are ignored with a warning), or else from
  * per-frame 4 × 4 matrix files beside the frames when every frame has one.
+ *
+ * **Depth directories: intrinsics per frame.** Each depth frame `X.depth.png` (or `X.png`) takes
+ * its intrinsics, in this order of precedence, from
+ * 1. `X.intrinsics.txt` beside it (readIntrinsicsMatrixFile(): the 3 × 3 K, optionally the size),
+ * 2. `camera-N.intrinsics.txt` of its camera N (see below),
+ * 3. the intrinsics given to openDepthDirectory() (a program's single intrinsics option), which
+ *    thus apply only to frames without a file of their own,
+ * and a frame with none of them is an error at open(). A file without a size line takes each
+ * image's size, so frames of different sizes work; the file is checked against the image
+ * (fitIntrinsicsToImage()) when the frame is read.
+ *
+ * **Camera rigs.** A frame `NAME-N.depth.png` (N: the digits after the last '-') belongs to
+ * camera N when the directory holds `camera-N.intrinsics.txt` or `camera-N.pose.txt` (a 4 × 4
+ * camera-to-map matrix, used when the frame has no `X.pose.txt`). A directory with such camera
+ * files is a rig: its depth images that belong to no camera (e.g. a height map) are not frames
+ * (a warning lists them). `background-N.depth.png` is camera N's view of the empty scene: never a
+ * frame, it is read with readBackground() (intrinsics and pose from `background-N.*`, else from
+ * camera N's files, else the given intrinsics). This is the layout of a fixed multi-camera
+ * picking cell (`input-N.depth.png`, `background-N.depth.png`, `camera-N.intrinsics.txt`,
+ * `camera-N.pose.txt`); its depth units are given as the depth scale (10000 for 0.1 mm).
  *
  * Files are loaded directly (not through pcl::PCDGrabber) so frames can be read in any order,
  * errors name the file, and nothing runs in a background thread.
@@ -113,17 +140,51 @@ public:
   bool openPCDDirectory (const std::string& directory, const std::string& tum_poses = "");
 
   /** \brief Opens a directory of 16-bit depth PNGs with the given intrinsics and depth scale
-   * (raw units per metre: 1000 for millimetres, 5000 for TUM), poses as for openPCDDirectory().
-   * The first frame is read to check it decodes and matches the intrinsics' size.
+   * (raw units per metre: 1000 for millimetres, 5000 for TUM, 10000 for 0.1 mm), poses as for
+   * openPCDDirectory(). \a intrinsics apply to the frames without an intrinsics file of their own
+   * or of their camera (see the class). The first frame is read to check it decodes and matches
+   * its intrinsics.
    * \param[in] directory the directory of the frames
    * \param[in] intrinsics the depth camera's intrinsics, of the images' size
    * \param[in] depth_scale raw depth units per metre (> 0)
    * \param[in] tum_poses a TUM trajectory file with one line per frame file, or empty
    * \return false, logged and in getLastError(), on the failures of openPCDDirectory(),
-   * invalid intrinsics, a depth scale that is not positive, or a first frame that does not
-   * decode or does not match the intrinsics. */
+   * invalid intrinsics, a depth scale that is not positive, a corrupt intrinsics file, or a first
+   * frame that does not decode or does not match its intrinsics. */
   bool openDepthDirectory (const std::string& directory, const CameraIntrinsics& intrinsics,
                            float depth_scale, const std::string& tum_poses = "");
+
+  /** \brief Opens a directory of 16-bit depth PNGs whose frames all have intrinsics files
+   * (`X.intrinsics.txt` or `camera-N.intrinsics.txt`, see the class).
+   * \param[in] directory the directory of the frames
+   * \param[in] depth_scale raw depth units per metre (> 0)
+   * \param[in] tum_poses a TUM trajectory file with one line per frame file, or empty
+   * \return false, logged and in getLastError(), on the failures of the other overload or a
+   * frame without an intrinsics file. */
+  bool openDepthDirectory (const std::string& directory, float depth_scale,
+                           const std::string& tum_poses = "");
+
+  /** \brief Only frame files whose names start with \a prefix (e.g. "input-"; default empty:
+   * all). Takes effect at the next open. */
+  void setFramePrefix (const std::string& prefix) { frame_prefix_ = prefix; }
+
+  /** \brief Number of frames whose intrinsics come from a file (after stride and max frames). */
+  std::size_t numFramesWithIntrinsicsFiles () const;
+
+  /** \brief Camera numbers that have a background image `background-N.depth.png`, ascending. */
+  std::vector<int> getBackgroundCameras () const;
+
+  /** \brief True when camera \a camera has a background image (see the class). */
+  bool hasBackground (int camera) const;
+
+  /** \brief Reads camera \a camera's background image (the empty scene) like a frame: depth
+   * scale and maximum depth of the sequence, intrinsics and pose as the class says (has_pose
+   * false when none is found), `camera` set, `index` and `file_index` 0.
+   * \param[in] camera the camera number N of `background-N.depth.png`
+   * \param[out] frame the background; unchanged on failure
+   * \return false, logged and in getLastError(), when no depth directory is open, the camera
+   * has no background, or its files are unreadable or do not fit. */
+  bool readBackground (int camera, SensorFrame& frame);
 
   /** \brief Number of frames after stride and max frames. */
   std::size_t size () const;
@@ -158,7 +219,21 @@ private:
     DEPTH_PNG
   };
 
+  // Where a depth image's intrinsics come from.
+  struct IntrinsicsEntry
+  {
+    CameraIntrinsics intrinsics; // from a file: size 0 x 0 when the file gives none
+    std::string path;            // the file, empty for the given intrinsics
+  };
+
   bool openCommon (const char* where, const std::string& directory, Kind kind, const std::string& tum_poses);
+  bool openDepth (const char* where, const std::string& directory, const CameraIntrinsics* intrinsics,
+                  float depth_scale, const std::string& tum_poses);
+  bool selectDepthFrames (const char* where, const std::string& directory);
+  bool resolveIntrinsics (const char* where, const std::string& frame_path, int camera,
+                          IntrinsicsEntry& entry);
+  bool readDepthFrame (const char* where, const std::string& path, const IntrinsicsEntry& entry,
+                       SensorFrame& result);
   bool fail (const char* where, const std::string& message);
   bool keepError (const std::string& message);
   std::size_t fileIndex (std::size_t i) const { return i * stride_; }
@@ -170,9 +245,15 @@ private:
   CameraIntrinsics pcd_intrinsics_;
   bool has_pcd_intrinsics_ = false;
   CameraIntrinsics depth_intrinsics_;
+  bool has_depth_intrinsics_ = false;
   float depth_scale_ = 1000.f;
+  std::string frame_prefix_;
+  std::string directory_;
   std::vector<std::string> files_;
-  std::vector<StampedPose> poses_; // by file index, when pose_source_ != NONE
+  std::vector<int> cameras_;                             // by file index: camera number or -1
+  std::vector<IntrinsicsEntry> intrinsics_;              // by file index (depth directories)
+  std::vector<std::pair<int, std::string>> backgrounds_; // camera number, background image
+  std::vector<StampedPose> poses_;                       // by file index, when pose_source_ != NONE
   PoseSource pose_source_ = PoseSource::NONE;
   std::string last_error_;
 };

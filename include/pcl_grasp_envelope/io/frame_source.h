@@ -48,6 +48,22 @@ public:
   /** \brief Short description for messages, e.g. "simulator (shelf, seed 1)". */
   virtual std::string describe () const = 0;
 
+  /** \brief True when camera \a camera (SensorFrame::camera) has a background frame: its view
+   * of the empty scene, to subtract from its frames. None by default. */
+  virtual bool hasBackground (int camera) const
+  {
+    (void)camera;
+    return false;
+  }
+
+  /** \brief Reads the background frame of camera \a camera (see hasBackground()): an organized
+   * cloud in that camera's optical frame with its intrinsics and pose, like a frame.
+   * \param[in] camera the camera number (SensorFrame::camera of its frames)
+   * \param[out] frame the background; unchanged on failure
+   * \return false with getLastError() when the camera has no background or it cannot be read
+   * (the default: sources without backgrounds). */
+  virtual bool readBackground (int camera, SensorFrame& frame);
+
   /** \brief Why the last open() or next() failed; empty after a success and at a normal end
    * of the stream. */
   const std::string& getLastError () const { return last_error_; }
@@ -85,9 +101,17 @@ public:
   static Ptr pcdDirectory (const std::string& directory, const std::string& tum_poses = "",
                            std::size_t max_frames = 0, std::size_t stride = 1);
 
-  /** \brief Depth-PNG directory with \a intrinsics and \a depth_scale (raw units per metre). */
+  /** \brief Depth-PNG directory with \a intrinsics and \a depth_scale (raw units per metre);
+   * \a intrinsics apply to frames without an intrinsics file (FrameSequence says which files). */
   static Ptr depthDirectory (const std::string& directory, const CameraIntrinsics& intrinsics,
                              float depth_scale, const std::string& tum_poses = "", std::size_t max_frames = 0,
+                             std::size_t stride = 1);
+
+  /** \brief Depth-PNG directory whose frames all have intrinsics files (`X.intrinsics.txt` or
+   * `camera-N.intrinsics.txt`, see FrameSequence), e.g. a camera rig's, with \a depth_scale
+   * (raw units per metre). */
+  static Ptr depthDirectory (const std::string& directory, float depth_scale,
+                             const std::string& tum_poses = "", std::size_t max_frames = 0,
                              std::size_t stride = 1);
 
   bool open () override;
@@ -96,11 +120,17 @@ public:
   bool hasInstanceLabels () const override { return has_labels_; }
   bool hasPoses () const override { return sequence_.hasPoses (); }
   std::string describe () const override;
+  bool hasBackground (int camera) const override { return sequence_.hasBackground (camera); }
+  bool readBackground (int camera, SensorFrame& frame) override;
+
+  /** \brief The sequence read (after open()): frame files, intrinsics sources, backgrounds. */
+  const FrameSequence& getSequence () const { return sequence_; }
 
 private:
   SequenceFrameSource () = default;
 
   bool depth_ = false;
+  bool has_intrinsics_ = false;
   std::string directory_;
   std::string tum_poses_;
   CameraIntrinsics intrinsics_;
