@@ -191,8 +191,8 @@ main (int argc, char** argv)
   if (target_modes == 0 && !vm.count ("primitive-pose"))
     return failWith ("no target: give --target-label, --target-indices or --primitive-pose", 2);
   pcl::grasp_envelope::apps::OptionChecks check (kProgram);
-  check.integerRange ("top", top, 1, std::numeric_limits<int>::max ());
-  check.integerRange ("label-divisor", label_divisor, 1, std::numeric_limits<unsigned>::max ());
+  check.integerAtLeast ("top", top, 1);
+  check.integerAtLeast ("label-divisor", label_divisor, 1);
   if (vm.count ("primitive-pose"))
     check.count ("primitive-pose", pose_values, 7, "x y z qx qy qz qw");
   if (vm.count ("axis") && check.count ("axis", axis_values, 3, "x y z"))

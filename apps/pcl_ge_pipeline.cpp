@@ -27,7 +27,6 @@
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
-#include <limits>
 #include <sstream>
 #include <unistd.h>
 
@@ -271,12 +270,11 @@ main (int argc, char** argv)
   check.positive ("depth-scale", depth_scale);
   check.positive ("resolution", resolution);
   check.positive ("max-depth", max_depth);
-  const long long unbounded = std::numeric_limits<long long>::max ();
-  check.integerRange ("envelopes", static_cast<long long> (envelopes), 1, unbounded);
-  check.integerRange ("stride", static_cast<long long> (stride), 1, unbounded);
-  check.integerRange ("openni2-frames", static_cast<long long> (openni2_frames), 1, unbounded);
+  check.integerAtLeast ("envelopes", static_cast<long long> (envelopes), 1);
+  check.integerAtLeast ("stride", static_cast<long long> (stride), 1);
+  check.integerAtLeast ("openni2-frames", static_cast<long long> (openni2_frames), 1);
   check.integerRange ("objects", objects, 1, pcl::SceneSimulator::kMaxObjects);
-  check.integerRange ("frames", frames, 1, unbounded);
+  check.integerAtLeast ("frames", frames, 1);
   check.outputDiffers ("out", out_dir, {{"pcd-dir", pcd_dir}, {"depth-dir", depth_dir}, {"poses", poses}});
   if (!check.ok ())
     return check.fail ();

@@ -10,7 +10,6 @@
 #include <cmath>
 #include <iomanip>
 #include <iostream>
-#include <limits>
 #include <sstream>
 
 #include "common/program_options.h"
@@ -55,7 +54,7 @@ main (int argc, char** argv)
   }
   pcl::grasp_envelope::apps::OptionChecks check ("pcl_ge_simulate");
   check.integerRange ("objects", objects, 1, pcl::SceneSimulator::kMaxObjects);
-  check.integerRange ("frames", frames, 1, std::numeric_limits<int>::max ());
+  check.integerAtLeast ("frames", frames, 1);
   if (!check.ok ())
     return check.fail ();
   pcl::SceneSimulator sim;

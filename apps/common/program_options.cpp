@@ -62,7 +62,7 @@ public:
       values.push_back (adjacent);
     bool negative = false;
     std::size_t next = 1;
-    while (next < args.size () && values.size () < max_tokens && looksLikeNumberToken (args[next]))
+    while (next < args.size () && values.size () < max_tokens && isValueToken (args[next]))
     {
       negative = negative || args[next][0] == '-';
       values.push_back (args[next++]);
@@ -78,9 +78,18 @@ public:
   }
 
 private:
-  static bool looksLikeNumberToken (const std::string& t)
+  // Numbers, and the words boost reads as non-finite numbers, which the finiteness check then
+  // refuses by name (rather than boost reading "-2" after "inf" as an option).
+  static bool isValueToken (const std::string& t)
   {
-    return pcl::grasp_envelope::apps::looksLikeNumber (t);
+    if (pcl::grasp_envelope::apps::looksLikeNumber (t))
+      return true;
+    std::string word = t;
+    if (!word.empty () && (word[0] == '-' || word[0] == '+'))
+      word.erase (0, 1);
+    for (char& c : word)
+      c = static_cast<char> (std::tolower (static_cast<unsigned char> (c)));
+    return word == "inf" || word == "infinity" || word == "nan";
   }
 
   const po::options_description* options_;
@@ -235,11 +244,18 @@ pcl::grasp_envelope::apps::OptionChecks::integerRange (const std::string& name, 
 {
   if (value >= lo && value <= hi)
     return true;
-  if (hi == std::numeric_limits<long long>::max ())
-    return error ("--" + name + " must be at least " + std::to_string (lo) + " (got " + std::to_string (value)
-                  + ")");
   return error ("--" + name + " must be an integer in [" + std::to_string (lo) + ", " + std::to_string (hi)
                 + "] (got " + std::to_string (value) + ")");
+}
+
+bool
+pcl::grasp_envelope::apps::OptionChecks::integerAtLeast (const std::string& name, long long value,
+                                                         long long lo)
+{
+  if (value >= lo)
+    return true;
+  return error ("--" + name + " must be at least " + std::to_string (lo) + " (got " + std::to_string (value)
+                + ")");
 }
 
 bool

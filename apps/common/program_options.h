@@ -53,6 +53,7 @@ bool looksLikeNumber (const std::string& token);
  * OptionChecks check (kProgram);
  * check.positive ("resolution", resolution);
  * check.integerRange ("objects", objects, 1, 12);
+ * check.integerAtLeast ("top", top, 1);
  * check.existingFile ("map", map_path);
  * check.outputDiffers ("output", output, {{"scene", scene_path}, {"map", map_path}});
  * if (!check.ok ())
@@ -84,6 +85,8 @@ public:
                     double hi = std::numeric_limits<double>::infinity ());
   /** \brief The integer \a value lies in [lo, hi]. */
   bool integerRange (const std::string& name, long long value, long long lo, long long hi);
+  /** \brief The integer \a value is at least \a lo. */
+  bool integerAtLeast (const std::string& name, long long value, long long lo);
   /** \brief \a values has exactly \a n entries (\a what names them, e.g. "x y z"). */
   template <typename T>
   bool count (const std::string& name, const std::vector<T>& values, std::size_t n, const std::string& what)
@@ -118,13 +121,13 @@ private:
   std::string message_;
 };
 
-/** \brief \a value as the shortest text that reads back as it (for messages). */
+/** \brief \a value in six significant digits (for messages). */
 template <typename T>
 std::string
 formatValue (T value)
 {
   std::ostringstream s;
-  s.precision (9);
+  s.precision (6);
   s << value;
   return s.str ();
 }

@@ -11,7 +11,6 @@
 
 #include <filesystem>
 #include <iostream>
-#include <limits>
 #include <string>
 #include <vector>
 
@@ -107,7 +106,7 @@ main (int argc, char** argv)
   }
   pcl::grasp_envelope::apps::OptionChecks check ("pcl_ge_viewer");
   for (const int index : sample)
-    check.integerRange ("sample", index, 0, std::numeric_limits<int>::max ());
+    check.integerAtLeast ("sample", index, 0);
   check.existingFile ("mesh", mesh_path);
   check.existingFile ("envelope", envelope_path);
   check.existingFile ("cloud", cloud_path);

@@ -5,6 +5,10 @@
 #include <pcl_grasp_envelope/io/intrinsics_io.h>
 #include <pcl_grasp_envelope/io/pose_io.h>
 
+#include <pcl/conversions.h>
+#include <pcl/io/ply_io.h>
+#include <pcl/point_types.h>
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -152,7 +156,7 @@ TEST (ProgramOptions, ChecksKeepTheFirstFailure)
   range.integerRange ("objects", 13, 1, 12);
   EXPECT_EQ (range.message (), "--objects must be an integer in [1, 12] (got 13)");
   apps::OptionChecks at_least ("prog");
-  at_least.integerRange ("top", 0, 1, std::numeric_limits<long long>::max ());
+  at_least.integerAtLeast ("top", 0, 1);
   EXPECT_EQ (at_least.message (), "--top must be at least 1 (got 0)");
   apps::OptionChecks finite ("prog");
   finite.finiteRange ("cone-width", std::nan (""), 0.0, 7.0);
@@ -363,7 +367,7 @@ TEST (ProgramOptionsPrograms, FuseSimulateInspectViewer)
   if (!built ("pcl_ge_viewer"))
     GTEST_SKIP () << "pcl_ge_viewer not built (no visualization)";
   expectRefusal ("pcl_ge_viewer", "--envelope " + dir + "/e.json --sample 1 -2 3 --screenshot x.png",
-                 "--sample must be an integer in [0, ");
+                 "--sample must be at least 0 (got -2)");
   expectRefusal ("pcl_ge_viewer", "--envelope " + dir + "/missing.json --screenshot x.png",
                  "--envelope: the file");
 }
@@ -403,8 +407,20 @@ TEST (ProgramsWithIntrinsicsFiles, FuseMixesImageSizes)
   const auto at = r.output.find ("nearest mesh vertex ");
   ASSERT_NE (at, std::string::npos) << r.output;
   const float median_mm = std::stof (r.output.substr (at + 20));
-  // Measured MEASURED_FUSE mm; bound FUSE_BOUND mm.
-  EXPECT_LT (median_mm, 1000.f) << r.output;
+  // Measured 3.8 mm (on a 1 cm mesh); bound 5 mm.
+  EXPECT_LT (median_mm, 5.f) << r.output;
+  // The mesh lies on the plane: median distance of its vertices to z = 1 + 0.5 x.
+  pcl::PolygonMesh mesh;
+  ASSERT_EQ (pcl::io::loadPLYFile (dir + "/v.ply", mesh), 0);
+  pcl::PointCloud<pcl::PointXYZ> vertices;
+  pcl::fromPCLPointCloud2 (mesh.cloud, vertices);
+  ASSERT_GT (vertices.size (), 1000u);
+  std::vector<float> off;
+  for (const auto& p : vertices)
+    off.push_back (std::abs (p.z - 1.f - 0.5f * p.x) / std::sqrt (1.25f));
+  std::nth_element (off.begin (), off.begin () + off.size () / 2, off.end ());
+  // Measured 0.85 mm; bound 2 mm.
+  EXPECT_LT (off[off.size () / 2], 0.002f);
 
   // Without frame 1's file the single --intrinsics (frame 0's) cannot fit its 128 x 96 image.
   std::filesystem::remove (dir + "/frame-1.intrinsics.txt");
@@ -413,6 +429,30 @@ TEST (ProgramsWithIntrinsicsFiles, FuseMixesImageSizes)
   // ... and without any, frame 1 has none.
   expectRefusal ("pcl_ge_fuse", "--depth-dir " + dir + " -q -o " + dir + "/v",
                  "frame-1.depth.png has no intrinsics");
+}
+
+// The two-camera picking bin end to end: per-camera intrinsics and poses from the camera files,
+// 0.1 mm depth units, a target point with a negative coordinate. Which object the pipeline picks
+// and whether it finds envelopes is not checked here (the target choice is the pipeline's).
+TEST (ProgramsWithIntrinsicsFiles, PipelineRunsOnTheTwoCameraBin)
+{
+  PCL_GE_REQUIRE_BUILT ("pcl_ge_pipeline");
+  PCL_GE_REQUIRE_DATA ("arc2017_bin_two_views");
+  const std::string out = scratch ("pipeline_bin");
+  const ProgramRun r
+    = run ("pcl_ge_pipeline", "--depth-dir " + pcl_ge_test::dataPath ("arc2017_bin_two_views")
+                                + " --depth-scale 10000 --target-near 1.017 0.191 -0.2385"
+                                  " --no-screenshot --out "
+                                + out);
+  ASSERT_EQ (r.code, 0) << r.output;
+  EXPECT_NE (r.output.find ("2 frames, no labels"), std::string::npos) << r.output;
+  EXPECT_TRUE (fs::exists (out + "/envelope.json"));
+  EXPECT_GT (fs::file_size (out + "/mesh.ply"), 10000u) << r.output;
+  // Without the depth scale the depths read ten times too far (7.8 m), beyond --max-depth.
+  const ProgramRun mm
+    = run ("pcl_ge_pipeline", "--depth-dir " + pcl_ge_test::dataPath ("arc2017_bin_two_views")
+                                + " --target-near 1.017 0.191 -0.2385 --quiet --no-screenshot --out " + out);
+  EXPECT_GT (mm.code, 0) << mm.output;
 }
 
 } // namespace

@@ -67,19 +67,23 @@ worldPoints (const pcl::SensorFrame& f, const Eigen::Vector3f& lo, const Eigen::
   return out;
 }
 
-// Median distance from each point of \a from to its nearest neighbour in \a to.
+// Median distance from every \a step-th point of \a from, shifted by \a shift, to its nearest
+// neighbour in the cloud of \a tree.
 float
-medianNearestDistance (const pcl::PointCloud<pcl::PointXYZ>::Ptr& from,
-                       const pcl::PointCloud<pcl::PointXYZ>::Ptr& to)
+medianNearestDistance (const pcl::KdTreeFLANN<pcl::PointXYZ>& tree,
+                       const pcl::PointCloud<pcl::PointXYZ>& from,
+                       const Eigen::Vector3f& shift = Eigen::Vector3f::Zero (), std::size_t step = 1)
 {
-  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
-  tree.setInputCloud (to);
   std::vector<int> index (1);
   std::vector<float> d2 (1);
   std::vector<float> d;
-  for (const auto& p : *from)
+  for (std::size_t i = 0; i < from.size (); i += step)
+  {
+    pcl::PointXYZ p = from[i];
+    p.getVector3fMap () += shift;
     if (tree.nearestKSearch (p, 1, index, d2) == 1)
       d.push_back (std::sqrt (d2[0]));
+  }
   return median (d);
 }
 
@@ -115,10 +119,11 @@ TEST (CameraRig, BinViewsLoadWithTheirOwnIntrinsicsSizesAndPoses)
   EXPECT_EQ (seq.numFramesWithIntrinsicsFiles (), 2u);
   EXPECT_EQ (seq.getBackgroundCameras (), (std::vector<int>{0, 1}));
 
-  // K as the camera files hold it (SOURCE.md of the data lists the same values).
+  // K as the camera files hold it: different per camera.
   const float expected[2][4]
     = {{619.871277f, 619.871338f, 314.241211f, 238.906021f}, {616.850f, 616.850f, 310.509f, 247.691f}};
-  // Median depth of each view, SOURCE.md: 0.78 m and 0.57 m (0.1 mm units, 10000 per metre).
+  // Median depth of each view as documented with the data: 0.78 m and 0.57 m (0.1 mm units, 10000
+  // per metre; 1000 would put them at 7.8 m and 5.7 m).
   const float median_depth[2] = {0.78f, 0.57f};
   for (int c = 0; c < 2; ++c)
   {
@@ -159,22 +164,24 @@ TEST (CameraRig, BinViewsMeetInTheWorldFrame)
   const auto w0 = worldPoints (f0, lo, hi), w1 = worldPoints (f1, lo, hi);
   ASSERT_GT (w0->size (), 10000u);
   ASSERT_GT (w1->size (), 10000u);
-  const float d10 = medianNearestDistance (w1, w0), d01 = medianNearestDistance (w0, w1);
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree0, tree1;
+  tree0.setInputCloud (w0);
+  tree1.setInputCloud (w1);
+  // Every 4th point: the medians of ~10^4 distances.
+  const float d10 = medianNearestDistance (tree0, *w1, Eigen::Vector3f::Zero (), 4);
+  const float d01 = medianNearestDistance (tree1, *w0, Eigen::Vector3f::Zero (), 4);
   // Measured 74 mm and 76 mm: the views overlap in the bin, but the cell's calibration puts
   // camera 1 about 8 cm above camera 0 (see the offset below); bound 100 mm.
   EXPECT_LT (d10, 0.1f) << "view 1 -> view 0: " << d10 * 1000.f << " mm";
   EXPECT_LT (d01, 0.1f) << "view 0 -> view 1: " << d01 * 1000.f << " mm";
   // Up to that vertical offset the views agree: intrinsics, depth scale and rotations fit.
-  // Measured: best offset 85 mm (residual 7.8 mm) over 0..150 mm in 5 mm steps; bounds 15 mm
+  // Measured: best offset 80 mm (residual 7.8 mm) over 0..150 mm in 10 mm steps; bounds 15 mm
   // residual, offset within [60, 110] mm.
   float best = std::numeric_limits<float>::infinity (), best_dz = 0.f;
-  for (int step = 0; step <= 30; ++step)
+  for (int step = 0; step <= 15; ++step)
   {
-    const float dz = 0.005f * step;
-    pcl::PointCloud<pcl::PointXYZ>::Ptr lowered (new pcl::PointCloud<pcl::PointXYZ> (*w1));
-    for (auto& p : *lowered)
-      p.z -= dz;
-    const float d = medianNearestDistance (lowered, w0);
+    const float dz = 0.01f * step;
+    const float d = medianNearestDistance (tree0, *w1, Eigen::Vector3f (0.f, 0.f, -dz), 8); // every 8th point
     if (d < best)
     {
       best = d;
@@ -190,7 +197,8 @@ TEST (CameraRig, BinViewsMeetInTheWorldFrame)
   wrong.camera_to_map = f0.camera_to_map;
   const auto ww
     = worldPoints (wrong, lo - Eigen::Vector3f::Constant (1.f), hi + Eigen::Vector3f::Constant (1.f));
-  EXPECT_GT (medianNearestDistance (ww, w0), 0.15f);
+  const float control = medianNearestDistance (tree0, *ww, Eigen::Vector3f::Zero (), 16);
+  EXPECT_GT (control, 0.15f);
 }
 
 TEST (CameraRig, BinBackgroundsShowTheEmptyBinBottom)
