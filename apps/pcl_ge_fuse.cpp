@@ -227,6 +227,10 @@ main (int argc, char** argv)
   }
   if (!opened)
     return fail (sequence.getLastError ());
+  if (!depth_dir.empty () && !intrinsics.empty ()
+      && sequence.numFramesWithIntrinsicsFiles () == sequence.size ())
+    std::cerr << "pcl_ge_fuse: warning: --intrinsics is not used: every frame has an intrinsics file "
+                 "(X.intrinsics.txt or camera-N.intrinsics.txt), which takes precedence\n";
   if (!sequence.hasPoses () && !vm.count ("static-camera"))
     return fail (
       "no poses: give --poses TUM_FILE, put frame-N.pose.txt beside the frames, or say --static-camera");
