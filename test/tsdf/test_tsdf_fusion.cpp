@@ -278,11 +278,11 @@ TEST (PclGeFuse, HelpAndBadInputGiveClearErrors)
   };
   const std::vector<Case> cases = {
     {"-o x", "exactly one of --pcd-dir"},
-    {"--depth-dir " + frames.string () + " -o x", "needs --intrinsics"},
+    {"--depth-dir " + frames.string () + " -o x", "has no intrinsics"},
     {"--depth-dir " + frames.string () + " --intrinsics 60 60 32 -o x", "4 numbers"},
     {"--depth-dir " + frames.string () + " --intrinsics 60 60 32 24", "output prefix"},
-    {good + " --voxel 0", "voxel size must be positive"},
-    {good + " --voxel -0.01", "voxel size must be positive"},
+    {good + " --voxel 0", "--voxel must be a positive number"},
+    {good + " --voxel -0.01", "--voxel must be a positive number"},
     {good + " --voxel 0.01 --trunc 0.005", "at least one voxel"},
     {good + " --every 0", "--every"},
     {"--depth-dir " + (dir / "missing").string () + " --intrinsics 60 60 32 24 -o x", "missing"},

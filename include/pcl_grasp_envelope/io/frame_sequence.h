@@ -80,11 +80,11 @@ enum class PoseSource
  * **Camera rigs.** A frame `NAME-N.depth.png` (N: the digits after the last '-') belongs to
  * camera N when the directory holds `camera-N.intrinsics.txt` or `camera-N.pose.txt` (a 4 × 4
  * camera-to-map matrix, used when the frame has no `X.pose.txt`). A directory with such camera
- * files is a rig: its depth images that belong to no camera (e.g. a height map) are not frames
- * (a warning lists them). `background-N.depth.png` is camera N's view of the empty scene: never a
- * frame, it is read with readBackground() (intrinsics and pose from `background-N.*`, else from
- * camera N's files, else the given intrinsics). This is the layout of a fixed multi-camera
- * picking cell (`input-N.depth.png`, `background-N.depth.png`, `camera-N.intrinsics.txt`,
+ * files is a rig: its depth images that belong to no camera and have no `X.intrinsics.txt`
+ * (e.g. a height map) are not frames (a warning lists them). `background-N.depth.png` is camera N's view of
+ * the empty scene: never a frame, it is read with readBackground() (intrinsics and pose from
+ * `background-N.*`, else from camera N's files, else the given intrinsics). This is the layout of a fixed
+ * multi-camera picking cell (`input-N.depth.png`, `background-N.depth.png`, `camera-N.intrinsics.txt`,
  * `camera-N.pose.txt`); its depth units are given as the depth scale (10000 for 0.1 mm).
  *
  * Files are loaded directly (not through pcl::PCDGrabber) so frames can be read in any order,
