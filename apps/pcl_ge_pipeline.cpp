@@ -170,6 +170,22 @@ printSummary (const pcl::FrameSource& source, const pcl::GraspEnvelopePipelineRe
   }
   if (r.envelopes.empty ())
     std::cout << "(no envelope: " << r.reason << ")\n";
+  if (r.diagnosis.available && r.envelopes.size () < 2)
+    std::cout << "diagnosis   " << r.diagnosis.summary () << "\n";
+  if (r.next_view_planned)
+  {
+    const auto& v = r.next_view;
+    if (v.found)
+    {
+      const Eigen::Vector3f p = v.best.camera_to_map.translation ();
+      std::cout << "next view   camera at (" << std::setprecision (3) << p.x () << ", " << p.y () << ", " << p.z ()
+                << ") looking at the target from " << v.best.radius << " m sees " << v.best.observed << " of "
+                << v.num_blocking_cells << " blocking unknown cells (" << std::setprecision (0)
+                << 100.f * v.best.observed_share << " %); pose in envelope.json \"next_best_view\"\n";
+    }
+    else
+      std::cout << "next view   none found: " << v.reason << "\n";
+  }
   std::cout << "\n" << std::right << "stage times [ms]:";
   for (const auto& s : r.stages)
     std::cout << "  " << s.name << " " << std::setprecision (1) << s.ms;
@@ -436,6 +452,19 @@ main (int argc, char** argv)
   set.timing_ms.box_search = result.box_search_ms;
   set.timing_ms.total = result.totalMs ();
   set.no_envelope_reason = result.reason;
+  set.diagnosis = result.diagnosis;
+  if (result.next_view_planned)
+  {
+    const pcl::NextBestViewResult& v = result.next_view;
+    set.next_view.available = true;
+    set.next_view.found = v.found;
+    set.next_view.camera_to_map = v.best.camera_to_map;
+    set.next_view.distance = v.best.radius;
+    set.next_view.observed_cells = v.found ? v.best.observed : 0;
+    set.next_view.blocking_cells = v.num_blocking_cells;
+    set.next_view.unknown_occludes = parameters.palm_unknown_occupied;
+    set.next_view.reason = v.reason;
+  }
   if (!set.save (envelope_path))
     return error ("cannot write " + envelope_path);
   {

@@ -498,6 +498,23 @@ pcl::GraspEnvelopeSet::toJson (int indent, bool include_samples) const
     dj["blocking_unknown"] = b;
     j["diagnosis"] = dj;
   }
+  if (next_view.available)
+  {
+    ojson v;
+    v["frame"] = "map";
+    v["found"] = next_view.found;
+    if (next_view.found)
+    {
+      v["pose"] = pose (next_view.camera_to_map);
+      v["distance"] = clean (next_view.distance);
+    }
+    v["observed_cells"] = next_view.observed_cells;
+    v["blocking_cells"] = next_view.blocking_cells;
+    v["unknown_visibility"] = next_view.unknown_occludes ? "occludes" : "transparent";
+    if (!next_view.reason.empty ())
+      v["reason"] = next_view.reason;
+    j["next_best_view"] = v;
+  }
   return j.dump (indent);
 }
 
@@ -591,6 +608,47 @@ readDiagnosis (Reader& r, const json& j, pcl::GraspEnvelopeDiagnosis& d)
       }
     }
   }
+  return true;
+}
+
+// The optional "next_best_view" object: "found" required, a rigid "pose" when found.
+bool
+readProposedView (Reader& r, const json& j, pcl::ProposedView& v)
+{
+  if (!j.is_object ())
+    return r.fail ("\"next_best_view\" is not an object");
+  v = pcl::ProposedView ();
+  v.available = true;
+  if (!j.contains ("found") || !j["found"].is_boolean ())
+    return r.fail ("\"next_best_view.found\" must be true or false");
+  v.found = j["found"].get<bool> ();
+  if (v.found)
+  {
+    if (!r.rigidPose (j, "pose", "next_best_view.", v.camera_to_map)
+        || !r.number (j, "distance", "next_best_view.", v.distance))
+      return false;
+  }
+  for (const char* key : {"observed_cells", "blocking_cells"})
+    if (j.contains (key))
+    {
+      long long n;
+      if (!r.integer (j, key, "next_best_view.", n))
+        return false;
+      if (n < 0)
+        return r.fail ("\"next_best_view." + std::string (key) + "\" is negative");
+      (std::string (key) == "observed_cells" ? v.observed_cells : v.blocking_cells) = static_cast<std::size_t> (n);
+    }
+  if (j.contains ("unknown_visibility"))
+  {
+    std::string u;
+    if (!r.string (j, "unknown_visibility", "next_best_view.", u))
+      return false;
+    if (u != "occludes" && u != "transparent")
+      return r.fail ("\"next_best_view.unknown_visibility\" is \"" + u + "\", expected \"occludes\" or \"transparent\"");
+    v.unknown_occludes = u == "occludes";
+  }
+  if (j.contains ("reason") && !r.string (j, "reason", "next_best_view.", v.reason))
+    return false;
   return true;
 }
 
@@ -711,6 +769,8 @@ parseEnvelopeSet (const std::string& text, pcl::GraspEnvelopeSet& set, std::stri
       return failed ();
   }
   if (j.contains ("diagnosis") && !readDiagnosis (r, j["diagnosis"], set.diagnosis))
+    return failed ();
+  if (j.contains ("next_best_view") && !readProposedView (r, j["next_best_view"], set.next_view))
     return failed ();
   return true;
 }

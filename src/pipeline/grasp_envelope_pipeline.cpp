@@ -412,6 +412,8 @@ pcl::GraspEnvelopePipeline::extractEnvelopes (Run& run)
   estimation.setGripper (P.gripper);
   estimation.setMaxEnvelopes (P.max_envelopes);
   estimation.setUnknownPolicy (P.palm_unknown_occupied, P.fingers_unknown_occupied);
+  // The fitted solid stands for the target's hidden side where the source can tell its shadow.
+  estimation.setTargetShape (result.target.shape, result.target.pose, result.target.radius, result.target.height);
   if (!estimation.compute (result.envelopes))
     return fail (Step::EXTRACT_ENVELOPES, "grasp envelope estimation failed: " + estimation.getLastError ());
   result.valid_samples = estimation.getValidCount ();
@@ -422,6 +424,38 @@ pcl::GraspEnvelopePipeline::extractEnvelopes (Run& run)
   result.box_search_ms = estimation.getTiming ().box_search_ms;
   if (result.envelopes.size () < P.max_envelopes)
     result.reason = estimation.getNoEnvelopeReason ();
+  result.diagnosis = estimation.getDiagnosis ();
   run.stage ("envelopes", start);
+  if (P.propose_next_view && result.envelopes.size () < P.max_envelopes
+      && !result.diagnosis.blocking_unknown_centres.empty ())
+    proposeNextView (occupancy, result);
   return true;
+}
+
+void
+pcl::GraspEnvelopePipeline::proposeNextView (const OccupancySource::ConstPtr& occupancy,
+                                             GraspEnvelopePipelineResult& result) const
+{
+  const auto start = Clock::now ();
+  const Parameters& P = parameters_;
+  NextBestViewPlanner planner;
+  planner.setOccupancySource (occupancy);
+  planner.setResolution (P.resolution);
+  planner.setBlockingCells (result.diagnosis.blocking_unknown_centres);
+  planner.setTargetCenter (result.target.center ());
+  planner.setSensorRange (P.next_view_min_range, P.next_view_max_range);
+  planner.setUpVector (result.up);
+  std::vector<Eigen::Vector3f> cameras;
+  for (const auto& pose : result.camera_poses)
+    cameras.push_back (pose.translation ());
+  planner.setCurrentCameraPositions (cameras);
+  // Unknown space occludes when it is treated as possibly occupied for grasping, as it is then.
+  planner.setUnknownVisibility (P.palm_unknown_occupied ? UnknownVisibility::OCCLUDES
+                                                        : UnknownVisibility::TRANSPARENT);
+  result.next_view = NextBestViewResult ();
+  result.next_view_planned = planner.compute (result.next_view);
+  if (!result.next_view_planned)
+    PCL_WARN ("[pcl::GraspEnvelopePipeline] no next view proposed: %s\n", planner.getLastError ().c_str ());
+  result.stages.push_back (
+    {"next view", millisecondsSince (start)});
 }

@@ -232,6 +232,42 @@ TEST (GraspEnvelopeSet, EmptyResultKeepsItsReason)
   EXPECT_EQ (back.no_envelope_reason, set.no_envelope_reason);
 }
 
+TEST (GraspEnvelopeSet, ProposedViewRoundTripsAndIsValidated)
+{
+  GraspEnvelopeSet set;
+  set.no_envelope_reason = "no valid sample";
+  set.next_view.available = true;
+  set.next_view.found = true;
+  set.next_view.camera_to_map = Eigen::Translation3f (0.1f, -0.2f, 1.3f) * Eigen::AngleAxisf (0.7f, Eigen::Vector3f (1, 2, 3).normalized ());
+  set.next_view.distance = 0.9f;
+  set.next_view.observed_cells = 17;
+  set.next_view.blocking_cells = 40;
+  set.next_view.unknown_occludes = false;
+  const json doc = json::parse (set.toJson ());
+  ASSERT_TRUE (doc.contains ("next_best_view"));
+  EXPECT_EQ (doc["next_best_view"]["frame"], "map");
+  EXPECT_EQ (doc["next_best_view"]["pose"].size (), 7u);
+  EXPECT_EQ (doc["next_best_view"]["unknown_visibility"], "transparent");
+  GraspEnvelopeSet back;
+  ASSERT_TRUE (back.fromJson (set.toJson ())) << back.getLastError ();
+  EXPECT_TRUE (back.next_view.available && back.next_view.found);
+  EXPECT_TRUE (back.next_view.camera_to_map.isApprox (set.next_view.camera_to_map, 1e-5f));
+  EXPECT_EQ (back.next_view.observed_cells, 17u);
+  EXPECT_EQ (back.next_view.blocking_cells, 40u);
+  EXPECT_FALSE (back.next_view.unknown_occludes);
+  // Without a planned view the key is absent.
+  EXPECT_FALSE (json::parse (GraspEnvelopeSet ().toJson ()).contains ("next_best_view"));
+  // A found view needs a rigid pose; "found" must be a bool.
+  json bad = doc;
+  bad["next_best_view"]["pose"] = {0, 0, 0, 0, 0, 0, 0};
+  EXPECT_FALSE (back.fromJson (bad.dump ()));
+  EXPECT_NE (back.getLastError ().find ("next_best_view.pose"), std::string::npos) << back.getLastError ();
+  bad = doc;
+  bad["next_best_view"]["found"] = "yes";
+  EXPECT_FALSE (back.fromJson (bad.dump ()));
+  EXPECT_NE (back.getLastError ().find ("next_best_view.found"), std::string::npos) << back.getLastError ();
+}
+
 TEST (GraspEnvelopeSet, ReaderRejectsBadDocumentsNamingTheProblem)
 {
   const std::string good = exampleSet ().toJson ();

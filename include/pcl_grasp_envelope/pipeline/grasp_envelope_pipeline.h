@@ -5,6 +5,8 @@
 #include <pcl_grasp_envelope/envelope/grasp_envelope_primitive.h>
 #include <pcl_grasp_envelope/envelope/gripper_model.h>
 #include <pcl_grasp_envelope/io/frame_source.h>
+#include <pcl_grasp_envelope/envelope/grasp_envelope_diagnosis.h>
+#include <pcl_grasp_envelope/pipeline/next_best_view.h>
 #include <pcl_grasp_envelope/pipeline/scene_model.h>
 #include <pcl_grasp_envelope/segmentation/target_primitive_fitting.h>
 
@@ -74,6 +76,14 @@ struct GraspEnvelopePipelineParameters
   FrameSource::Ptr background_source;
   /** \brief Where collision maps are cached (empty: precompute every run, keep nothing). */
   std::string cache_directory;
+  /** \brief When fewer envelopes than asked are found and unknown cells block otherwise valid
+   * samples, propose the next camera view with NextBestViewPlanner (step "next view";
+   * default true). */
+  bool propose_next_view = true;
+  /** \brief Sensor depth range for the proposed view, metres (default 0.5–1.5, a
+   * PrimeSense-class camera at grasping distance). */
+  float next_view_min_range = 0.5f;
+  float next_view_max_range = 1.5f; ///< see next_view_min_range
 };
 
 /** \brief Wall time of one stage, milliseconds. */
@@ -99,6 +109,12 @@ struct GraspEnvelopePipelineResult
   std::vector<GraspEnvelope> envelopes; ///< best first
   std::size_t valid_samples = 0;        ///< valid samples of the collision pass
   std::string reason;                   ///< why there are fewer envelopes than asked (empty otherwise)
+  /** \brief Per-rule counts of the collision pass and where blocking unknown cells lie. */
+  GraspEnvelopeDiagnosis diagnosis;
+  /** \brief True when a next view was planned (see GraspEnvelopePipelineParameters::propose_next_view);
+   * next_view then holds the planner's answer (next_view.found: some view sees blocking cells). */
+  bool next_view_planned = false;
+  NextBestViewResult next_view; ///< the proposed next camera view, when next_view_planned
   std::string collision_map_origin;     ///< "cache <path>", "precomputed, cached in <path>" or "precomputed"
   double occupancy_ms = 0.0;            ///< of the estimation: fetching the scene cells in reach
   double collision_ms = 0.0;            ///< of the estimation: collision pass
@@ -130,7 +146,9 @@ struct GraspEnvelopePipelineResult
  * 5. choose the target (TargetSelection; stage "target");
  * 6. fit its primitive with TargetPrimitiveFitting (stage "fit primitive");
  * 7. obtain the collision map through a CollisionMapCache (stage "collision map");
- * 8. extract the top-N envelopes with GraspEnvelopeEstimation (stage "envelopes").
+ * 8. extract the top-N envelopes with GraspEnvelopeEstimation (stage "envelopes");
+ * 9. when fewer envelopes than asked are found and unknown cells block otherwise valid
+ *    samples, propose the next camera view (NextBestViewPlanner; stage "next view").
  *
  * \code
  * pcl::SimulatorFrameSource source;
@@ -204,6 +222,7 @@ private:
   bool fitPrimitive (Run& run);
   bool obtainCollisionMap (Run& run);
   bool extractEnvelopes (Run& run);
+  void proposeNextView (const OccupancySource::ConstPtr& occupancy, GraspEnvelopePipelineResult& result) const;
   bool fail (Step step, const std::string& message);
 
   Parameters parameters_;
