@@ -90,6 +90,22 @@ cylinderMap ()
   return p;
 }
 
+// The paper's 15 × 100 × 7 grid: with real contact and unknown space occupied (the defaults) the
+// small grid above leaves no valid sample on the mOSD objects.
+const fs::path&
+paperCylinderMap ()
+{
+  static const fs::path p = []
+  {
+    const fs::path m = scratch () / "cylinder_paper_10mm.gecm";
+    const ProgramRun r
+      = run ("pcl_ge_precompute", "--primitive cylinder --resolution 0.01 -o " + m.string ());
+    EXPECT_EQ (r.code, 0) << r.err;
+    return m;
+  }();
+  return p;
+}
+
 nlohmann::json
 readJson (const fs::path& p)
 {
@@ -147,7 +163,7 @@ TEST (GraspEnvelopePrograms, ExtractOnARealScanByLabelIndicesAndPose)
 {
   PCL_GE_REQUIRE_DATA (kScan);
   const std::string scan = pcl_ge_test::dataPath (kScan);
-  const std::string map = cylinderMap ().string ();
+  const std::string map = paperCylinderMap ().string ();
   const fs::path by_label = scratch () / "learn33_label.json";
   const ProgramRun r
     = run ("pcl_ge_extract",

@@ -6,7 +6,7 @@
 // viewpoint) and the fitted solid standing for the hidden side:
 // - no valid sample's palm holds a scene point, nor its fingers at the mid opening;
 // - every valid sample's fingers, closing from the mid opening, meet the target first.
-// One test per (gripper, resolution, third of the scenes), each well under a minute on one core.
+// One test per (gripper, resolution, quarter of the scenes), each well under a minute on one core.
 #include <pcl_grasp_envelope/envelope/grasp_envelope_estimation.h>
 #include <pcl_grasp_envelope/segmentation/target_primitive_fitting.h>
 
@@ -162,7 +162,7 @@ checkScene (const std::string& name, const std::string& gripper, float res, Tota
   }
 }
 
-using Param = std::tuple<std::string, float, int>; // gripper, resolution, third of the scenes
+using Param = std::tuple<std::string, float, int>; // gripper, resolution, quarter of the scenes
 
 class MosdOracle : public ::testing::TestWithParam<Param>
 {
@@ -176,7 +176,7 @@ TEST_P (MosdOracle, EveryValidSampleIsFreeAndTouchesTheTarget)
   const auto& [gripper, res, part] = GetParam ();
   Totals totals;
   for (std::size_t s = 0; s < kSceneCount; ++s)
-    if (static_cast<int> (s % 3) == part)
+    if (static_cast<int> (s % 4) == part)
     {
       SCOPED_TRACE (kScenes[s]);
       checkScene (kScenes[s], gripper, res, totals);
@@ -197,7 +197,8 @@ TEST_P (MosdOracle, EveryValidSampleIsFreeAndTouchesTheTarget)
 
 INSTANTIATE_TEST_SUITE_P (Presets, MosdOracle,
                           ::testing::Combine (::testing::Values ("velvet_fingers", "parallel_jaw"),
-                                              ::testing::Values (0.01f, 0.005f), ::testing::Values (0, 1, 2)),
+                                              ::testing::Values (0.01f, 0.005f),
+                                              ::testing::Values (0, 1, 2, 3)),
                           [] (const ::testing::TestParamInfo<Param>& info)
                           {
                             return std::get<0> (info.param) + "_"
