@@ -304,6 +304,9 @@ TEST (GraspEnvelopePipeline, EveryStepIsTimed)
   std::vector<std::string> names;
   for (const auto& s : run.result.stages)
     names.push_back (s.name);
+  // The next-view step runs only when fewer envelopes than asked were found.
+  if (!names.empty () && names.back () == "next view")
+    names.pop_back ();
   EXPECT_EQ (names, (std::vector<std::string>{"open source", "read frames", "fuse", "mesh", "objects",
                                               "target", "fit primitive", "collision map", "envelopes"}));
   EXPECT_FALSE (run.result.collision_map_origin.empty ());
