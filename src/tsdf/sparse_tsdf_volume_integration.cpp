@@ -294,41 +294,50 @@ pcl::SparseTSDFVolume::integrate (const ProjectiveFrame& frame)
   // 4. Evidence: the voxel holding each measured point of the frame (carve-only pixels add
   // none), whatever the averaged distance says. Its block is in the band (the band spans
   // the whole ray segment d ± trunc), so it is allocated.
+  // Parallel over image rows: the block map is only read, bits are set by atomic OR (the
+  // result is the same for any thread count), and the stamp, the same value from every
+  // thread, atomically.
   {
     const Eigen::Matrix3f r_wc = camera_to_map.linear () / vs;
     const Eigen::Vector3f t_wc = camera_to_map.translation () / vs;
-    TSDFBlock* cached = nullptr;
-    Eigen::Vector3i cached_index (std::numeric_limits<int>::min (), 0, 0);
-    for (int v = 0; v < height; ++v)
-      for (int u = 0; u < width; ++u)
-      {
-        const std::size_t pix = static_cast<std::size_t> (v) * width + u;
-        const float d = depth[pix];
-        if (!(d > 0.f) || (carve_only && carve_only[pix]))
-          continue;
-        // Pixel (u, v) has its centre at (u, v): the inverse of the update's projection.
-        const Eigen::Vector3f q
-          = r_wc * Eigen::Vector3f ((u - k.cx) / k.fx * d, (v - k.cy) / k.fy * d, d) + t_wc;
-        const Eigen::Vector3i g (static_cast<int> (std::floor (q.x ())),
-                                 static_cast<int> (std::floor (q.y ())),
-                                 static_cast<int> (std::floor (q.z ())));
-        const Eigen::Vector3i b = grasp_envelope::detail::blockOfVoxel (g);
-        if (b != cached_index)
+    const auto& blocks = impl_->blocks;
+#pragma omp parallel num_threads(num_threads)
+    {
+      TSDFBlock* cached = nullptr;
+      Eigen::Vector3i cached_index (std::numeric_limits<int>::min (), 0, 0);
+#pragma omp for schedule(static)
+      for (int v = 0; v < height; ++v)
+        for (int u = 0; u < width; ++u)
         {
-          cached_index = b;
-          auto it
-            = blockInRange (b) ? impl_->blocks.find (grasp_envelope::packCellKey (b)) : impl_->blocks.end ();
-          cached = it == impl_->blocks.end () ? nullptr : it->second.get ();
+          const std::size_t pix = static_cast<std::size_t> (v) * width + u;
+          const float d = depth[pix];
+          if (!(d > 0.f) || (carve_only && carve_only[pix]))
+            continue;
+          // Pixel (u, v) has its centre at (u, v): the inverse of the update's projection.
+          const Eigen::Vector3f q
+            = r_wc * Eigen::Vector3f ((u - k.cx) / k.fx * d, (v - k.cy) / k.fy * d, d) + t_wc;
+          const Eigen::Vector3i g (static_cast<int> (std::floor (q.x ())),
+                                   static_cast<int> (std::floor (q.y ())),
+                                   static_cast<int> (std::floor (q.z ())));
+          const Eigen::Vector3i b = grasp_envelope::detail::blockOfVoxel (g);
+          if (b != cached_index)
+          {
+            cached_index = b;
+            auto it = blockInRange (b) ? blocks.find (grasp_envelope::packCellKey (b)) : blocks.end ();
+            cached = it == blocks.end () ? nullptr : it->second.get ();
+          }
+          if (!cached)
+            continue; // only out of the key range
+          const int li = TSDFBlock::linear (g.x () & 7, g.y () & 7, g.z () & 7);
+          std::uint64_t& word = cached->evidence[li >> 6];
+          const std::uint64_t bit = std::uint64_t (1) << (li & 63);
+          if (!(__atomic_load_n (&word, __ATOMIC_RELAXED) & bit))
+          {
+            __atomic_fetch_or (&word, bit, __ATOMIC_RELAXED);
+            __atomic_store_n (&cached->stamp, stamp, __ATOMIC_RELAXED);
+          }
         }
-        if (!cached)
-          continue; // only out of the key range
-        const int li = TSDFBlock::linear (g.x () & 7, g.y () & 7, g.z () & 7);
-        if (!TSDFBlock::test (cached->evidence, li))
-        {
-          TSDFBlock::set (cached->evidence, li);
-          cached->stamp = stamp;
-        }
-      }
+    }
   }
 
   // 5. Free space outside the band: into the block when it is allocated, else the free map.
