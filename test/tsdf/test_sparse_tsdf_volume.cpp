@@ -76,7 +76,7 @@ sameVoxels (const pcl::SparseTSDFVolume& a, const pcl::SparseTSDFVolume& b)
     for (int i = 0; i < pcl::TSDFBlock::kVoxels; ++i)
       if (ba->voxels[i].sdf != bb->voxels[i].sdf || ba->voxels[i].weight != bb->voxels[i].weight)
         return false;
-    if (ba->rgb != bb->rgb)
+    if (ba->rgb != bb->rgb || ba->evidence != bb->evidence || ba->free != bb->free)
       return false;
   }
   return true;
