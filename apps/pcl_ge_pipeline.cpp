@@ -178,10 +178,12 @@ printSummary (const pcl::FrameSource& source, const pcl::GraspEnvelopePipelineRe
     if (v.found)
     {
       const Eigen::Vector3f p = v.best.camera_to_map.translation ();
-      std::cout << "next view   camera at (" << std::setprecision (3) << p.x () << ", " << p.y () << ", " << p.z ()
-                << ") looking at the target from " << v.best.radius << " m sees " << v.best.observed << " of "
-                << v.num_blocking_cells << " blocking unknown cells (" << std::setprecision (0)
-                << 100.f * v.best.observed_share << " %); pose in envelope.json \"next_best_view\"\n";
+      std::cout << "next view   camera at (" << std::setprecision (3) << p.x () << ", " << p.y () << ", "
+                << p.z () << ") looking at the target from " << v.best.radius << " m sees " << v.best.observed
+                << " of " << v.num_blocking_cells << " blocking unknown cells (" << std::setprecision (0)
+                << 100.f * v.best.observed_share << " %"
+                << (r.next_view_unknown_occludes ? "" : ", looking through unknown space")
+                << "); pose in envelope.json \"next_best_view\"\n";
     }
     else
       std::cout << "next view   none found: " << v.reason << "\n";
@@ -304,7 +306,9 @@ main (int argc, char** argv)
   check.integerAtLeast ("openni2-frames", static_cast<long long> (openni2_frames), 1);
   check.integerRange ("objects", objects, 1, pcl::SceneSimulator::kMaxObjects);
   check.integerAtLeast ("frames", frames, 1);
-  check.outputDiffers ("out", out_dir, {{"pcd-dir", pcd_dir}, {"depth-dir", depth_dir}, {"poses", poses}, {"background-dir", background_dir}});
+  check.outputDiffers (
+    "out", out_dir,
+    {{"pcd-dir", pcd_dir}, {"depth-dir", depth_dir}, {"poses", poses}, {"background-dir", background_dir}});
   if (!check.ok ())
     return check.fail ();
   if (!vm.count ("depth-dir") && vm.count ("intrinsics"))
@@ -462,7 +466,7 @@ main (int argc, char** argv)
     set.next_view.distance = v.best.radius;
     set.next_view.observed_cells = v.found ? v.best.observed : 0;
     set.next_view.blocking_cells = v.num_blocking_cells;
-    set.next_view.unknown_occludes = parameters.palm_unknown_occupied;
+    set.next_view.unknown_occludes = result.next_view_unknown_occludes;
     set.next_view.reason = v.reason;
   }
   if (!set.save (envelope_path))

@@ -636,7 +636,8 @@ readProposedView (Reader& r, const json& j, pcl::ProposedView& v)
         return false;
       if (n < 0)
         return r.fail ("\"next_best_view." + std::string (key) + "\" is negative");
-      (std::string (key) == "observed_cells" ? v.observed_cells : v.blocking_cells) = static_cast<std::size_t> (n);
+      (std::string (key) == "observed_cells" ? v.observed_cells : v.blocking_cells)
+        = static_cast<std::size_t> (n);
     }
   if (j.contains ("unknown_visibility"))
   {
@@ -644,7 +645,8 @@ readProposedView (Reader& r, const json& j, pcl::ProposedView& v)
     if (!r.string (j, "unknown_visibility", "next_best_view.", u))
       return false;
     if (u != "occludes" && u != "transparent")
-      return r.fail ("\"next_best_view.unknown_visibility\" is \"" + u + "\", expected \"occludes\" or \"transparent\"");
+      return r.fail ("\"next_best_view.unknown_visibility\" is \"" + u
+                     + "\", expected \"occludes\" or \"transparent\"");
     v.unknown_occludes = u == "occludes";
   }
   if (j.contains ("reason") && !r.string (j, "reason", "next_best_view.", v.reason))

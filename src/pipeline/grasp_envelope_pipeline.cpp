@@ -413,7 +413,8 @@ pcl::GraspEnvelopePipeline::extractEnvelopes (Run& run)
   estimation.setMaxEnvelopes (P.max_envelopes);
   estimation.setUnknownPolicy (P.palm_unknown_occupied, P.fingers_unknown_occupied);
   // The fitted solid stands for the target's hidden side where the source can tell its shadow.
-  estimation.setTargetShape (result.target.shape, result.target.pose, result.target.radius, result.target.height);
+  estimation.setTargetShape (result.target.shape, result.target.pose, result.target.radius,
+                             result.target.height);
   if (!estimation.compute (result.envelopes))
     return fail (Step::EXTRACT_ENVELOPES, "grasp envelope estimation failed: " + estimation.getLastError ());
   result.valid_samples = estimation.getValidCount ();
@@ -449,13 +450,22 @@ pcl::GraspEnvelopePipeline::proposeNextView (const OccupancySource::ConstPtr& oc
   for (const auto& pose : result.camera_poses)
     cameras.push_back (pose.translation ());
   planner.setCurrentCameraPositions (cameras);
-  // Unknown space occludes when it is treated as possibly occupied for grasping, as it is then.
-  planner.setUnknownVisibility (P.palm_unknown_occupied ? UnknownVisibility::OCCLUDES
-                                                        : UnknownVisibility::TRANSPARENT);
+  // First a view whose lines of sight cross only observed free space (certain to see the
+  // cells); failing that, the usual information-gain model, in which unknown space may be
+  // looked through and only occupied cells hide (after one view almost everything between a
+  // new viewpoint and the target's far side is unknown).
+  planner.setUnknownVisibility (UnknownVisibility::OCCLUDES);
   result.next_view = NextBestViewResult ();
   result.next_view_planned = planner.compute (result.next_view);
+  result.next_view_unknown_occludes = true;
+  if (result.next_view_planned && !result.next_view.found && result.next_view.sights.occluded_unknown > 0)
+  {
+    planner.setUnknownVisibility (UnknownVisibility::TRANSPARENT);
+    result.next_view = NextBestViewResult ();
+    result.next_view_planned = planner.compute (result.next_view);
+    result.next_view_unknown_occludes = false;
+  }
   if (!result.next_view_planned)
     PCL_WARN ("[pcl::GraspEnvelopePipeline] no next view proposed: %s\n", planner.getLastError ().c_str ());
-  result.stages.push_back (
-    {"next view", millisecondsSince (start)});
+  result.stages.push_back ({"next view", millisecondsSince (start)});
 }

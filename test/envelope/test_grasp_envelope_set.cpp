@@ -238,7 +238,8 @@ TEST (GraspEnvelopeSet, ProposedViewRoundTripsAndIsValidated)
   set.no_envelope_reason = "no valid sample";
   set.next_view.available = true;
   set.next_view.found = true;
-  set.next_view.camera_to_map = Eigen::Translation3f (0.1f, -0.2f, 1.3f) * Eigen::AngleAxisf (0.7f, Eigen::Vector3f (1, 2, 3).normalized ());
+  set.next_view.camera_to_map = Eigen::Translation3f (0.1f, -0.2f, 1.3f)
+                                * Eigen::AngleAxisf (0.7f, Eigen::Vector3f (1, 2, 3).normalized ());
   set.next_view.distance = 0.9f;
   set.next_view.observed_cells = 17;
   set.next_view.blocking_cells = 40;

@@ -90,7 +90,8 @@ TEST (GraspEnvelopePipeline, SingleViewProposesANextViewThatSeesTheBlockingCells
   // A different view: at least 10° (at the target) from the camera that took the frame.
   ASSERT_EQ (r.camera_poses.size (), 1u);
   const Eigen::Vector3f from_now = (r.camera_poses[0].translation () - target).normalized ();
-  EXPECT_LT (from_now.dot ((eye - target).normalized ()), std::cos (10.f * static_cast<float> (M_PI) / 180.f));
+  EXPECT_LT (from_now.dot ((eye - target).normalized ()),
+             std::cos (10.f * static_cast<float> (M_PI) / 180.f));
   // The cells it claims to observe: at least that many blocking centres lie in front of the
   // camera within the sensor range (a necessary condition, from geometry alone).
   std::size_t in_front = 0;

@@ -20,6 +20,21 @@ struct GraspEnvelopeTiming
   double total = 0.0;      ///< the whole extraction
 };
 
+/** \brief A camera view proposed for observing the unknown cells that block otherwise valid
+ * samples (written as "next_best_view"; see the pipeline's next-view step). */
+struct ProposedView
+{
+  bool available = false; ///< a view was planned (false: the key is not written)
+  bool found = false;     ///< some candidate observes blocking cells; camera_to_map is then that view
+  /** \brief Camera-to-map pose (camera optical frame: z towards the target, x right, y down). */
+  Eigen::Isometry3f camera_to_map = Eigen::Isometry3f::Identity ();
+  float distance = 0.f;           ///< camera to target centre, metres
+  std::size_t observed_cells = 0; ///< blocking cells the view observes
+  std::size_t blocking_cells = 0; ///< blocking cells planned for
+  bool unknown_occludes = true;   ///< whether unknown cells blocked lines of sight in the plan
+  std::string reason;             ///< why none was found (empty when found)
+};
+
 /** \brief The result of one envelope extraction and its JSON form, `"format":
  * "pcl_grasp_envelope/1"`, specified field by field in docs/envelope_json.md.
  *
@@ -36,21 +51,6 @@ struct GraspEnvelopeTiming
  * Reading validates everything a consumer relies on (see fromJson()); a failed read leaves
  * the set unchanged and says why in getLastError().
  */
-/** \brief A camera view proposed for observing the unknown cells that block otherwise valid
- * samples (written as "next_best_view"; see the pipeline's next-view step). */
-struct ProposedView
-{
-  bool available = false; ///< a view was planned (false: the key is not written)
-  bool found = false;     ///< some candidate observes blocking cells; camera_to_map is then that view
-  /** \brief Camera-to-map pose (camera optical frame: z towards the target, x right, y down). */
-  Eigen::Isometry3f camera_to_map = Eigen::Isometry3f::Identity ();
-  float distance = 0.f;              ///< camera to target centre, metres
-  std::size_t observed_cells = 0;    ///< blocking cells the view observes
-  std::size_t blocking_cells = 0;    ///< blocking cells planned for
-  bool unknown_occludes = true;      ///< whether unknown cells blocked lines of sight in the plan
-  std::string reason;                ///< why none was found (empty when found)
-};
-
 struct GraspEnvelopeSet
 {
   using Ptr = std::shared_ptr<GraspEnvelopeSet>;            ///< shared pointer

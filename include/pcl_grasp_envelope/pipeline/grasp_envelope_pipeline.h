@@ -2,10 +2,10 @@
 
 #include <pcl_grasp_envelope/envelope/collision_map.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope.h>
+#include <pcl_grasp_envelope/envelope/grasp_envelope_diagnosis.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope_primitive.h>
 #include <pcl_grasp_envelope/envelope/gripper_model.h>
 #include <pcl_grasp_envelope/io/frame_source.h>
-#include <pcl_grasp_envelope/envelope/grasp_envelope_diagnosis.h>
 #include <pcl_grasp_envelope/pipeline/next_best_view.h>
 #include <pcl_grasp_envelope/pipeline/scene_model.h>
 #include <pcl_grasp_envelope/segmentation/target_primitive_fitting.h>
@@ -115,12 +115,15 @@ struct GraspEnvelopePipelineResult
    * next_view then holds the planner's answer (next_view.found: some view sees blocking cells). */
   bool next_view_planned = false;
   NextBestViewResult next_view; ///< the proposed next camera view, when next_view_planned
-  std::string collision_map_origin;     ///< "cache <path>", "precomputed, cached in <path>" or "precomputed"
-  double occupancy_ms = 0.0;            ///< of the estimation: fetching the scene cells in reach
-  double collision_ms = 0.0;            ///< of the estimation: collision pass
-  std::size_t cells_in_reach = 0;       ///< occupied / unknown scene cells in the primitive's reach
-  std::size_t target_cells = 0;         ///< of those, target cells
-  double box_search_ms = 0.0;           ///< of the estimation: box search
+  /** \brief Whether unknown cells hid lines of sight in the plan that produced next_view
+   * (first tried; when no view is found that way, unknown space is looked through). */
+  bool next_view_unknown_occludes = true;
+  std::string collision_map_origin; ///< "cache <path>", "precomputed, cached in <path>" or "precomputed"
+  double occupancy_ms = 0.0;        ///< of the estimation: fetching the scene cells in reach
+  double collision_ms = 0.0;        ///< of the estimation: collision pass
+  std::size_t cells_in_reach = 0;   ///< occupied / unknown scene cells in the primitive's reach
+  std::size_t target_cells = 0;     ///< of those, target cells
+  double box_search_ms = 0.0;       ///< of the estimation: box search
   /** \brief The fused scene surface, map frame, with a per-vertex "label" (object id, 0 for
    * the background) and "rgb" (the object's color). */
   pcl::PolygonMesh::Ptr mesh;
@@ -222,7 +225,8 @@ private:
   bool fitPrimitive (Run& run);
   bool obtainCollisionMap (Run& run);
   bool extractEnvelopes (Run& run);
-  void proposeNextView (const OccupancySource::ConstPtr& occupancy, GraspEnvelopePipelineResult& result) const;
+  void proposeNextView (const OccupancySource::ConstPtr& occupancy,
+                        GraspEnvelopePipelineResult& result) const;
   bool fail (Step step, const std::string& message);
 
   Parameters parameters_;
