@@ -69,7 +69,7 @@ pcl_ge_add_module(io DEPENDS common
 pcl_ge_add_module(simulation DEPENDS common raycast io
   PRIVATE pcl_io nlohmann_json::nlohmann_json)
 pcl_ge_add_module(pipeline DEPENDS envelope segmentation tsdf io
-  PRIVATE pcl_filters)
+  PRIVATE pcl_filters pcl_features pcl_registration)
 set(PCL_GE_HAVE_VISUALIZATION OFF)
 if(PCL_GE_BUILD_VISUALIZATION AND PCL_VISUALIZATION_FOUND)
   pcl_ge_add_module(visualization DEPENDS envelope

@@ -100,6 +100,9 @@ flagHint (pcl::GraspEnvelopePipeline::Step step, const pcl::GraspEnvelopePipelin
   {
   case Step::CHECK_PARAMETERS:
     return "; check --resolution, --envelopes and --gripper";
+  case Step::ALIGN_VIEWS:
+    return "; the cameras' poses disagree more than --align-views can correct (or the views share too "
+           "little); check the camera poses, or run without --align-views";
   case Step::OPEN_SOURCE:
     return depth_dir_without_intrinsics
              ? "; --depth-dir frames take their intrinsics from X.intrinsics.txt or camera-N.intrinsics.txt "
@@ -138,6 +141,21 @@ printSummary (const pcl::FrameSource& source, const pcl::GraspEnvelopePipelineRe
   std::cout << "source      " << source.describe () << ": " << r.num_frames << " frames"
             << (r.labelled ? ", instance labels (semantic multi-map)" : ", no labels (one TSDF + clusters)")
             << (r.has_poses ? "" : ", no poses (static camera)") << "\n";
+  if (r.views_aligned)
+    for (std::size_t v = 1; v < r.view_alignment.views.size (); ++v)
+    {
+      const auto& a = r.view_alignment.views[v];
+      const Eigen::Vector3f t = a.correction.translation ();
+      std::cout << "alignment   view " << v;
+      if (v < r.view_cameras.size () && r.view_cameras[v] >= 0)
+        std::cout << " (camera " << r.view_cameras[v] << ")";
+      std::cout << std::setprecision (4) << " moved by (" << t.x () << ", " << t.y () << ", " << t.z ()
+                << ") m, turned " << std::setprecision (2)
+                << Eigen::AngleAxisf (a.correction.linear ()).angle () * 180.f / static_cast<float> (M_PI)
+                << " deg; median NN to the views before " << std::setprecision (4) << a.median_before << " -> "
+                << a.median_after << " m, " << a.correspondences << " pairs (" << std::setprecision (0)
+                << 100.f * a.overlap << " %), RMS " << std::setprecision (4) << a.rms << " m\n";
+    }
   std::cout << "objects     " << r.objects.size () << "; target " << r.target_id << ": "
             << pcl::primitiveShapeName (r.target.shape) << std::setprecision (3) << " r " << r.target.radius
             << " m";
@@ -258,6 +276,8 @@ main (int argc, char** argv)
     "unknown-free", "optimistic rule: never-observed space counts as free for the palm and the fingers "
                     "(by default it blocks both; the summary line 'unknown' says which rule ran)") (
     "unknown-occupied", "the default: never-observed space blocks the palm and the fingers") (
+    "align-views", "align the cameras' views to each other before fusing (ICP on the frames, first camera "
+                   "fixed; for rigs whose calibrations disagree; fails when the alignment is poor)") (
     "ignore-labels", "treat the frames as unlabelled: objects by segmentation, not by their labels") (
     "no-screenshot", "do not render screenshot.png (no X server needed)") (
     "quiet,q", "no progress bar and no summary (errors only)");
@@ -328,6 +348,8 @@ main (int argc, char** argv)
     parameters.palm_unknown_occupied = parameters.fingers_unknown_occupied = false;
   if (vm.count ("ignore-labels"))
     parameters.use_instance_labels = false;
+  if (vm.count ("align-views"))
+    parameters.align_views = true;
   if (vm.count ("up"))
     parameters.up = Eigen::Vector3f (up[0], up[1], up[2]).normalized ();
   if (vm.count ("target-label"))

@@ -4,7 +4,7 @@
 
 # find_package(PNG) first silences PCL's png/pcap warning; libpng also reads/writes depth PNGs.
 find_package(PNG REQUIRED)
-find_package(PCL 1.12 REQUIRED COMPONENTS common io kdtree search features sample_consensus segmentation filters)
+find_package(PCL 1.12 REQUIRED COMPONENTS common io kdtree search features sample_consensus segmentation filters registration)
 find_package(PCL 1.12 QUIET COMPONENTS visualization)
 # PCL's definitions are -D flags only (never -march). PCL's imported targets carry them to
 # whoever links them; we also compile our own sources with them, privately.

@@ -103,6 +103,17 @@ struct pcl::GraspEnvelopePipeline::Run
   const PipelineObject* target = nullptr; ///< into result.objects
   CollisionMap::ConstPtr collision_map;
   Eigen::Vector4f support_plane = Eigen::Vector4f::Zero (); ///< map frame; zero when unknown
+  std::vector<int> cameras; ///< camera numbers of the fused frames (SensorFrame::camera), ascending
+  /** Map-frame correction per camera number, from the view alignment (empty: none). */
+  std::vector<std::pair<int, Eigen::Isometry3f>> corrections;
+
+  Eigen::Isometry3f correction (int camera) const
+  {
+    for (const auto& c : corrections)
+      if (c.first == camera)
+        return c.second;
+    return Eigen::Isometry3f::Identity ();
+  }
 
   void stage (const char* name, Clock::time_point start)
   {
@@ -123,7 +134,7 @@ pcl::GraspEnvelopePipeline::compute (FrameSource& source, GraspEnvelopePipelineR
   last_error_.clear ();
   failed_step_ = Step::NONE;
   result = GraspEnvelopePipelineResult ();
-  Run run{source, result, nullptr, nullptr, nullptr, Eigen::Vector4f::Zero ()};
+  Run run{source, result, nullptr, nullptr, nullptr, Eigen::Vector4f::Zero (), {}, {}};
   return checkParameters () && openSource (run) && fuse (run) && mesh (run) && findObjects (run)
          && chooseTarget (run) && fitPrimitive (run) && obtainCollisionMap (run) && extractEnvelopes (run);
 }
@@ -192,6 +203,25 @@ pcl::GraspEnvelopePipeline::fuse (Run& run)
   std::size_t fused = 0, skipped = 0;
   SensorFrame frame;
   std::string first_skip;
+  std::vector<SensorFrame> pending; // with align_views: every frame, fused after the alignment
+  const auto integrate = [&] (const SensorFrame& f) {
+    const auto fuse_start = Clock::now ();
+    const Eigen::Isometry3f pose
+      = run.correction (f.camera) * (f.has_pose ? f.camera_to_map : Eigen::Isometry3f::Identity ());
+    const bool ok = run.model->integrate (f.cloud, f.intrinsics, pose);
+    fuse_ms += millisecondsSince (fuse_start);
+    if (ok)
+    {
+      ++fused;
+      result.camera_poses.push_back (pose);
+    }
+    else
+    {
+      ++skipped;
+      if (first_skip.empty ())
+        first_skip = f.source_path + ": " + run.model->getLastError ();
+    }
+  };
   for (;;)
   {
     const auto read_start = Clock::now ();
@@ -203,23 +233,24 @@ pcl::GraspEnvelopePipeline::fuse (Run& run)
     }
     read_ms += millisecondsSince (read_start);
     ++result.num_frames;
-    const auto fuse_start = Clock::now ();
-    const Eigen::Isometry3f pose = frame.has_pose ? frame.camera_to_map : Eigen::Isometry3f::Identity ();
-    const bool ok = run.model->integrate (frame.cloud, frame.intrinsics, pose);
-    fuse_ms += millisecondsSince (fuse_start);
-    if (ok)
+    if (frame.camera >= 0 && !std::binary_search (run.cameras.begin (), run.cameras.end (), frame.camera))
+      run.cameras.insert (std::upper_bound (run.cameras.begin (), run.cameras.end (), frame.camera), frame.camera);
+    if (P.align_views)
     {
-      ++fused;
-      result.camera_poses.push_back (pose);
+      pending.push_back (frame);
+      frame = SensorFrame ();
     }
     else
-    {
-      ++skipped;
-      if (first_skip.empty ())
-        first_skip = frame.source_path + ": " + run.model->getLastError ();
-    }
+      integrate (frame);
     if (progress_)
       progress_ (result.num_frames, run.source.size ());
+  }
+  if (P.align_views && !pending.empty ())
+  {
+    if (!alignViews (run, pending))
+      return false;
+    for (const auto& f : pending)
+      integrate (f);
   }
   result.stages.push_back ({"read frames", read_ms});
   result.stages.push_back ({"fuse", fuse_ms});
@@ -232,6 +263,53 @@ pcl::GraspEnvelopePipeline::fuse (Run& run)
     PCL_WARN ("[pcl::GraspEnvelopePipeline::compute] %zu of %zu frames could not be fused (first: %s)\n",
               skipped, result.num_frames, first_skip.c_str ());
   return P.background_source ? addBackground (run) : true;
+}
+
+bool
+pcl::GraspEnvelopePipeline::alignViews (Run& run, std::vector<SensorFrame>& frames)
+{
+  const auto start = Clock::now ();
+  GraspEnvelopePipelineResult& result = run.result;
+  // One view per camera (its first frame); frames without a camera number are views of their own.
+  ViewAlignment alignment;
+  alignment.setParameters (parameters_.view_alignment);
+  std::vector<int> view_cameras;
+  std::vector<SensorFrame*> views;
+  for (auto& f : frames)
+    if (f.camera < 0 || std::find (view_cameras.begin (), view_cameras.end (), f.camera) == view_cameras.end ())
+    {
+      view_cameras.push_back (f.camera);
+      views.push_back (&f);
+    }
+  if (views.size () < 2)
+  {
+    PCL_WARN ("[pcl::GraspEnvelopePipeline::compute] one view only: nothing to align\n");
+    return true;
+  }
+  if (std::count (view_cameras.begin (), view_cameras.end (), -1) > 0
+      && std::count (view_cameras.begin (), view_cameras.end (), -1) != static_cast<long> (view_cameras.size ()))
+    return fail (Step::ALIGN_VIEWS, "the frames mix camera-rig frames and frames of no camera; views can be "
+                                    "aligned per camera or per frame, not both");
+  for (const auto* f : views)
+    alignment.addView (f->cloud, f->has_pose ? f->camera_to_map : Eigen::Isometry3f::Identity ());
+  result.view_cameras = view_cameras;
+  const bool ok = alignment.compute (result.view_alignment);
+  run.stage ("align views", start);
+  if (!ok)
+    return fail (Step::ALIGN_VIEWS, alignment.getLastError ());
+  result.views_aligned = true;
+  if (view_cameras.front () >= 0)
+    for (std::size_t v = 0; v < view_cameras.size (); ++v)
+      run.corrections.emplace_back (view_cameras[v], result.view_alignment.views[v].correction);
+  else
+    // Frames of no camera: each frame is its own view and takes its correction itself.
+    for (std::size_t v = 0; v < views.size (); ++v)
+    {
+      views[v]->camera_to_map = result.view_alignment.views[v].correction
+                                * (views[v]->has_pose ? views[v]->camera_to_map : Eigen::Isometry3f::Identity ());
+      views[v]->has_pose = true;
+    }
+  return true;
 }
 
 bool
@@ -250,12 +328,36 @@ pcl::GraspEnvelopePipeline::addBackground (Run& run)
   if (!background.open ())
     return fail (Step::FUSE, "empty-scene frames: " + background.getLastError ());
   SensorFrame frame;
-  while (background.next (frame))
-    if (!model->addBackgroundFrame (frame.cloud, frame.intrinsics,
-                                    frame.has_pose ? frame.camera_to_map : Eigen::Isometry3f::Identity ()))
-      return fail (Step::FUSE, "empty-scene frame " + frame.source_path + ": " + model->getLastError ());
-  if (!background.getLastError ().empty ())
-    return fail (Step::FUSE, "empty-scene frames: " + background.getLastError ());
+  const auto add = [&] (const SensorFrame& f) {
+    const Eigen::Isometry3f pose
+      = run.correction (f.camera) * (f.has_pose ? f.camera_to_map : Eigen::Isometry3f::Identity ());
+    if (model->addBackgroundFrame (f.cloud, f.intrinsics, pose))
+      return true;
+    return fail (Step::FUSE, "empty-scene frame " + f.source_path + ": " + model->getLastError ());
+  };
+  // A camera rig keeps each camera's empty scene beside its frames (background-N): those, when
+  // every fused camera has one; otherwise the source's frames are the empty scenes.
+  bool rig = !run.cameras.empty ();
+  for (const int c : run.cameras)
+    rig = rig && background.hasBackground (c);
+  if (rig)
+  {
+    for (const int c : run.cameras)
+    {
+      if (!background.readBackground (c, frame))
+        return fail (Step::FUSE, "empty-scene frames: " + background.getLastError ());
+      if (!add (frame))
+        return false;
+    }
+  }
+  else
+  {
+    while (background.next (frame))
+      if (!add (frame))
+        return false;
+    if (!background.getLastError ().empty ())
+      return fail (Step::FUSE, "empty-scene frames: " + background.getLastError ());
+  }
   if (model->numBackgroundFrames () == 0)
     return fail (Step::FUSE, "no empty-scene frames: " + background.describe () + " delivered none");
   run.stage ("background", start);

@@ -8,6 +8,7 @@
 #include <pcl_grasp_envelope/envelope/grasp_envelope_diagnosis.h>
 #include <pcl_grasp_envelope/pipeline/next_best_view.h>
 #include <pcl_grasp_envelope/pipeline/scene_model.h>
+#include <pcl_grasp_envelope/pipeline/view_alignment.h>
 #include <pcl_grasp_envelope/segmentation/target_primitive_fitting.h>
 
 #include <pcl/PolygonMesh.h>
@@ -84,6 +85,15 @@ struct GraspEnvelopePipelineParameters
    * PrimeSense-class camera at grasping distance). */
   float next_view_min_range = 0.5f;
   float next_view_max_range = 1.5f; ///< see next_view_min_range
+  /** \brief Align the cameras' views to each other before fusing them (ViewAlignment; step
+   * "align views"; default false): the frames are grouped by camera (SensorFrame::camera; each
+   * frame is its own view when the source has no camera numbers), the first frame of each
+   * camera is registered to the cameras before it, the first camera stays fixed, and every
+   * frame and empty-scene frame of a camera gets its correction. A refused alignment fails
+   * the run. For fixed rigs whose calibrations disagree by centimetres. */
+  bool align_views = false;
+  /** \brief Settings of the view alignment (see align_views). */
+  ViewAlignmentParameters view_alignment;
 };
 
 /** \brief Wall time of one stage, milliseconds. */
@@ -115,6 +125,11 @@ struct GraspEnvelopePipelineResult
    * next_view then holds the planner's answer (next_view.found: some view sees blocking cells). */
   bool next_view_planned = false;
   NextBestViewResult next_view; ///< the proposed next camera view, when next_view_planned
+  /** \brief True when the views were aligned (GraspEnvelopePipelineParameters::align_views with
+   * at least two views); view_alignment then holds one residual per view. */
+  bool views_aligned = false;
+  ViewAlignmentResult view_alignment; ///< the corrections and residuals, when views_aligned
+  std::vector<int> view_cameras;      ///< camera number of each view of view_alignment (−1: none)
   std::string collision_map_origin;     ///< "cache <path>", "precomputed, cached in <path>" or "precomputed"
   double occupancy_ms = 0.0;            ///< of the estimation: fetching the scene cells in reach
   double collision_ms = 0.0;            ///< of the estimation: collision pass
@@ -138,7 +153,8 @@ struct GraspEnvelopePipelineResult
 /** \brief The end-to-end job (paper Sec. III on fused maps), in named steps:
  *
  * 1. open the source (stage "open source");
- * 2. fuse its frames into a SceneModel: a LabelledSceneModel (semantic MultiTSDFMap) when the
+ * 2. with align_views, read all frames and align the cameras' views (stage "align views");
+ *    then fuse the frames into a SceneModel: a LabelledSceneModel (semantic MultiTSDFMap) when the
  *    source has instance labels, an UnlabelledSceneModel (one SparseTSDFVolume) otherwise
  *    (stages "read frames", "fuse"; "background" when empty-scene frames are given);
  * 3. mesh the fused surface (stage "mesh");
@@ -172,6 +188,7 @@ public:
     NONE,                 ///< nothing failed
     CHECK_PARAMETERS,     ///< the parameters are invalid
     OPEN_SOURCE,          ///< the source cannot be opened
+    ALIGN_VIEWS,          ///< the views cannot be aligned to each other (align_views)
     FUSE,                 ///< a frame cannot be read, or no frame could be fused
     MESH,                 ///< meshing the fused surface
     FIND_OBJECTS,         ///< the map cannot be segmented or has no objects
@@ -215,6 +232,7 @@ private:
   bool checkParameters ();
   bool openSource (Run& run);
   bool fuse (Run& run);
+  bool alignViews (Run& run, std::vector<SensorFrame>& frames);
   bool addBackground (Run& run);
   bool mesh (Run& run);
   bool findObjects (Run& run);
