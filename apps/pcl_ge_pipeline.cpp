@@ -152,9 +152,10 @@ printSummary (const pcl::FrameSource& source, const pcl::GraspEnvelopePipelineRe
       std::cout << std::setprecision (4) << " moved by (" << t.x () << ", " << t.y () << ", " << t.z ()
                 << ") m, turned " << std::setprecision (2)
                 << Eigen::AngleAxisf (a.correction.linear ()).angle () * 180.f / static_cast<float> (M_PI)
-                << " deg; median NN to the views before " << std::setprecision (4) << a.median_before << " -> "
-                << a.median_after << " m, " << a.correspondences << " pairs (" << std::setprecision (0)
-                << 100.f * a.overlap << " %), RMS " << std::setprecision (4) << a.rms << " m\n";
+                << " deg; median NN to the views before " << std::setprecision (4) << a.median_before
+                << " -> " << a.median_after << " m, " << a.correspondences << " pairs ("
+                << std::setprecision (0) << 100.f * a.overlap << " %), RMS " << std::setprecision (4) << a.rms
+                << " m\n";
     }
   std::cout << "objects     " << r.objects.size () << "; target " << r.target_id << ": "
             << pcl::primitiveShapeName (r.target.shape) << std::setprecision (3) << " r " << r.target.radius

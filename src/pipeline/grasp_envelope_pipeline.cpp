@@ -204,7 +204,8 @@ pcl::GraspEnvelopePipeline::fuse (Run& run)
   SensorFrame frame;
   std::string first_skip;
   std::vector<SensorFrame> pending; // with align_views: every frame, fused after the alignment
-  const auto integrate = [&] (const SensorFrame& f) {
+  const auto integrate = [&] (const SensorFrame& f)
+  {
     const auto fuse_start = Clock::now ();
     const Eigen::Isometry3f pose
       = run.correction (f.camera) * (f.has_pose ? f.camera_to_map : Eigen::Isometry3f::Identity ());
@@ -234,7 +235,8 @@ pcl::GraspEnvelopePipeline::fuse (Run& run)
     read_ms += millisecondsSince (read_start);
     ++result.num_frames;
     if (frame.camera >= 0 && !std::binary_search (run.cameras.begin (), run.cameras.end (), frame.camera))
-      run.cameras.insert (std::upper_bound (run.cameras.begin (), run.cameras.end (), frame.camera), frame.camera);
+      run.cameras.insert (std::upper_bound (run.cameras.begin (), run.cameras.end (), frame.camera),
+                          frame.camera);
     if (P.align_views)
     {
       pending.push_back (frame);
@@ -276,7 +278,8 @@ pcl::GraspEnvelopePipeline::alignViews (Run& run, std::vector<SensorFrame>& fram
   std::vector<int> view_cameras;
   std::vector<SensorFrame*> views;
   for (auto& f : frames)
-    if (f.camera < 0 || std::find (view_cameras.begin (), view_cameras.end (), f.camera) == view_cameras.end ())
+    if (f.camera < 0
+        || std::find (view_cameras.begin (), view_cameras.end (), f.camera) == view_cameras.end ())
     {
       view_cameras.push_back (f.camera);
       views.push_back (&f);
@@ -287,7 +290,8 @@ pcl::GraspEnvelopePipeline::alignViews (Run& run, std::vector<SensorFrame>& fram
     return true;
   }
   if (std::count (view_cameras.begin (), view_cameras.end (), -1) > 0
-      && std::count (view_cameras.begin (), view_cameras.end (), -1) != static_cast<long> (view_cameras.size ()))
+      && std::count (view_cameras.begin (), view_cameras.end (), -1)
+           != static_cast<long> (view_cameras.size ()))
     return fail (Step::ALIGN_VIEWS, "the frames mix camera-rig frames and frames of no camera; views can be "
                                     "aligned per camera or per frame, not both");
   for (const auto* f : views)
@@ -305,8 +309,9 @@ pcl::GraspEnvelopePipeline::alignViews (Run& run, std::vector<SensorFrame>& fram
     // Frames of no camera: each frame is its own view and takes its correction itself.
     for (std::size_t v = 0; v < views.size (); ++v)
     {
-      views[v]->camera_to_map = result.view_alignment.views[v].correction
-                                * (views[v]->has_pose ? views[v]->camera_to_map : Eigen::Isometry3f::Identity ());
+      views[v]->camera_to_map
+        = result.view_alignment.views[v].correction
+          * (views[v]->has_pose ? views[v]->camera_to_map : Eigen::Isometry3f::Identity ());
       views[v]->has_pose = true;
     }
   return true;
@@ -328,7 +333,8 @@ pcl::GraspEnvelopePipeline::addBackground (Run& run)
   if (!background.open ())
     return fail (Step::FUSE, "empty-scene frames: " + background.getLastError ());
   SensorFrame frame;
-  const auto add = [&] (const SensorFrame& f) {
+  const auto add = [&] (const SensorFrame& f)
+  {
     const Eigen::Isometry3f pose
       = run.correction (f.camera) * (f.has_pose ? f.camera_to_map : Eigen::Isometry3f::Identity ());
     if (model->addBackgroundFrame (f.cloud, f.intrinsics, pose))

@@ -2,10 +2,10 @@
 
 #include <pcl_grasp_envelope/envelope/collision_map.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope.h>
+#include <pcl_grasp_envelope/envelope/grasp_envelope_diagnosis.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope_primitive.h>
 #include <pcl_grasp_envelope/envelope/gripper_model.h>
 #include <pcl_grasp_envelope/io/frame_source.h>
-#include <pcl_grasp_envelope/envelope/grasp_envelope_diagnosis.h>
 #include <pcl_grasp_envelope/pipeline/next_best_view.h>
 #include <pcl_grasp_envelope/pipeline/scene_model.h>
 #include <pcl_grasp_envelope/pipeline/view_alignment.h>
@@ -128,8 +128,8 @@ struct GraspEnvelopePipelineResult
   /** \brief True when the views were aligned (GraspEnvelopePipelineParameters::align_views with
    * at least two views); view_alignment then holds one residual per view. */
   bool views_aligned = false;
-  ViewAlignmentResult view_alignment; ///< the corrections and residuals, when views_aligned
-  std::vector<int> view_cameras;      ///< camera number of each view of view_alignment (−1: none)
+  ViewAlignmentResult view_alignment;   ///< the corrections and residuals, when views_aligned
+  std::vector<int> view_cameras;        ///< camera number of each view of view_alignment (−1: none)
   std::string collision_map_origin;     ///< "cache <path>", "precomputed, cached in <path>" or "precomputed"
   double occupancy_ms = 0.0;            ///< of the estimation: fetching the scene cells in reach
   double collision_ms = 0.0;            ///< of the estimation: collision pass
