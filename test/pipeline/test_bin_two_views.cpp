@@ -74,6 +74,33 @@ medianNearest (const std::vector<Eigen::Vector3f>& a, const std::vector<Eigen::V
   return d[d.size () / 2];
 }
 
+// The bin's frames with camera 1 moved by \a shift (map frame), as a miscalibrated rig.
+class ShiftedCameraSource : public pcl::FrameSource
+{
+public:
+  explicit ShiftedCameraSource (const Eigen::Vector3f& shift) :
+    inner_ (pcl::SequenceFrameSource::depthDirectory (pcl_ge_test::dataPath (kBin), kDepthScale))
+  {
+    shift_.translation () = shift;
+  }
+  bool open () override { return inner_->open () || keepError (inner_->getLastError ()); }
+  bool next (pcl::SensorFrame& frame) override
+  {
+    if (!inner_->next (frame))
+      return inner_->getLastError ().empty () ? false : keepError (inner_->getLastError ());
+    if (frame.camera == 1)
+      frame.camera_to_map = shift_ * frame.camera_to_map;
+    return true;
+  }
+  std::size_t size () const override { return inner_->size (); }
+  bool hasPoses () const override { return true; }
+  std::string describe () const override { return "the bin with camera 1 shifted"; }
+
+private:
+  pcl::FrameSource::Ptr inner_;
+  Eigen::Isometry3f shift_ = Eigen::Isometry3f::Identity ();
+};
+
 pcl::GraspEnvelopePipelineParameters
 binParameters (float resolution)
 {
@@ -253,4 +280,22 @@ TEST (BinTwoViews, FlashlightIsSegmentedAtThreeMillimetresAndPosturesAreFree)
   std::printf ("postures checked %zu: palm hits %zu, finger hits %zu\n", checked, palm_hits, finger_hits);
   EXPECT_EQ (palm_hits, 0u);
   EXPECT_EQ (finger_hits, 0u);
+}
+
+// A rig whose camera 1 is 0.5 m off shares nothing within reach of the ICP rounds: the run
+// fails in the alignment step, naming the view and the figures, rather than fusing it.
+TEST (BinTwoViews, PipelineRefusesAnAlignmentThatFails)
+{
+  PCL_GE_REQUIRE_DATA (kBin);
+  pcl::GraspEnvelopePipelineParameters parameters = binParameters (0.01f);
+  parameters.background_source.reset ();
+  pcl::GraspEnvelopePipeline pipeline;
+  pipeline.setParameters (parameters);
+  ShiftedCameraSource source (Eigen::Vector3f (0.f, 0.f, 0.5f));
+  pcl::GraspEnvelopePipelineResult result;
+  EXPECT_FALSE (pipeline.compute (source, result));
+  EXPECT_EQ (pipeline.getFailedStep (), pcl::GraspEnvelopePipeline::Step::ALIGN_VIEWS);
+  EXPECT_NE (pipeline.getLastError ().find ("view 1 cannot be aligned"), std::string::npos)
+    << pipeline.getLastError ();
+  EXPECT_FALSE (result.views_aligned);
 }
