@@ -1,4 +1,9 @@
-// exploration
+// Leave views out on real data (7-Scenes RedKitchen, the table with mugs): envelopes of a mug
+// built from 5 of the 334 frames through the pipeline's unlabelled path, then every listed
+// posture checked against the depth points of all 334 frames — what the 329 left-out frames
+// measured is ground truth the envelope never saw. The check is the test oracle
+// (support/gripper_oracle.h), which shares no code with the collision pass; the points are
+// back-projected here from the depth PNGs with the dataset's intrinsics and poses.
 #include <pcl_grasp_envelope/io/depth_image.h>
 #include <pcl_grasp_envelope/io/frame_source.h>
 #include <pcl_grasp_envelope/io/pose_io.h>
@@ -6,16 +11,14 @@
 
 #include <gtest/gtest.h>
 
-#include <cstdio>
-#include <cstdlib>
-#include <filesystem>
-#include <fstream>
-#include <string>
-#include <vector>
-#include <set>
-#include <map>
-#include <tuple>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <unordered_map>
+#include <vector>
 
 #include "support/gripper_oracle.h"
 #include "support/test_data_path.h"
@@ -26,20 +29,38 @@ namespace
 {
 
 const std::string kScene = "7scenes_redkitchen";
+constexpr std::size_t kFiles = 334; // frames 000000, 000003, ..., 000999
+// The dataset's depth camera (camera-intrinsics.txt) and gravity (gravity-direction.txt).
+constexpr float kFx = 585.f, kFy = 585.f, kCx = 320.f, kCy = 240.f;
+const Eigen::Vector3f kGravity (-8.874603550000000410e-03f, 9.044256210000000129e-01f,
+                                4.265391829999999884e-01f);
+// The envelope's frames: 5 kept frames, stride 3 (frames 000000, 000009, ..., 000036).
+const std::vector<std::size_t> kUsed = {0, 3, 6, 9, 12};
+// The mug on the table: centre of the cylinder pcl_ge_pipeline --up (minus gravity) fits on
+// these frames (target 15, r 0.040, h 0.085).
+const Eigen::Vector3f kMug (-0.711f, -0.137f, 1.953f);
+constexpr float kRegion = 0.4f; // points kept within this of the target centre, m
+constexpr int kPixelStep = 2;   // every 2nd pixel in u and v (about 3.4 mm apart at 2 m)
 
+std::string
+framePath (std::size_t file, const char* suffix)
+{
+  char name[64];
+  std::snprintf (name, sizeof (name), "frame-%06zu.%s", 3 * file, suffix);
+  return pcl_ge_test::dataPath (kScene + "/frames/" + name);
+}
+
+// The frames `files` of the sequence, in that order (per-frame pose matrices, the given K).
 class SelectedFrames : public pcl::FrameSource
 {
 public:
-  SelectedFrames (std::string dir, std::vector<std::size_t> files, pcl::CameraIntrinsics k)
-    : dir_ (std::move (dir)), files_ (std::move (files)), k_ (k)
-  {
-  }
+  explicit SelectedFrames (std::vector<std::size_t> files) : files_ (std::move (files)) {}
   bool open () override
   {
     given_ = 0;
-    if (!seq_.openDepthDirectory (dir_, k_, 1000.f))
-      return keepError (seq_.getLastError ());
-    return true;
+    return seq_.openDepthDirectory (pcl_ge_test::dataPath (kScene + "/frames"),
+                                    pcl::CameraIntrinsics (kFx, kFy, kCx, kCy, 640, 480), 1000.f)
+           || keepError (seq_.getLastError ());
   }
   bool next (pcl::SensorFrame& frame) override
   {
@@ -52,214 +73,293 @@ public:
   }
   std::size_t size () const override { return files_.size (); }
   bool hasPoses () const override { return true; }
-  std::string describe () const override { return "selected 7-Scenes frames"; }
+  std::string describe () const override { return std::to_string (files_.size ()) + " 7-Scenes frames"; }
 
 private:
-  std::string dir_;
   std::vector<std::size_t> files_;
-  pcl::CameraIntrinsics k_;
   pcl::FrameSequence seq_;
   std::size_t given_ = 0;
 };
 
-
-const Eigen::Vector3f kGravity (-8.874603550000000410e-03f, 9.044256210000000129e-01f, 4.265391829999999884e-01f);
-
-std::string
-framePath (std::size_t file, const char* suffix)
+// Points of all frames near the target, with the frame each came from, in a hash grid.
+struct ScenePoints
 {
-  char name[64];
-  std::snprintf (name, sizeof (name), "frame-%06zu.%s", 3 * file, suffix);
-  return pcl_ge_test::dataPath (kScene + "/frames/" + name);
-}
+  std::vector<Eigen::Vector3f> points;
+  std::vector<bool> left_out; // from a frame the envelope did not use
+  std::size_t frames = 0, measured = 0;
+  double load_ms = 0.0;
+  float cell = 0.05f;
+  std::unordered_map<std::int64_t, std::vector<std::uint32_t>> grid;
 
-// Points of frame files `files` within `radius` of `centre`, every `step`-th pixel.
-std::size_t
-loadPoints (const std::vector<std::size_t>& files, const Eigen::Vector3f& centre, float radius, int step,
-            std::vector<Eigen::Vector3f>& out, std::vector<std::uint16_t>* frame_of = nullptr)
+  std::int64_t key (int i, int j, int k) const
+  {
+    return (static_cast<std::int64_t> (i + (1 << 20)) << 42)
+           | (static_cast<std::int64_t> (j + (1 << 20)) << 21) | static_cast<std::int64_t> (k + (1 << 20));
+  }
+  void index ()
+  {
+    for (std::uint32_t n = 0; n < points.size (); ++n)
+    {
+      const Eigen::Vector3f c = points[n] / cell;
+      grid[key (int (std::floor (c.x ())), int (std::floor (c.y ())), int (std::floor (c.z ())))].push_back (
+        n);
+    }
+  }
+  // Indices of the points within `radius` of `p`.
+  void near (const Eigen::Vector3f& p, float radius, std::vector<std::uint32_t>& out) const
+  {
+    out.clear ();
+    const Eigen::Vector3f lo = (p.array () - radius) / cell, hi = (p.array () + radius) / cell;
+    for (int i = int (std::floor (lo.x ())); i <= int (std::floor (hi.x ())); ++i)
+      for (int j = int (std::floor (lo.y ())); j <= int (std::floor (hi.y ())); ++j)
+        for (int k = int (std::floor (lo.z ())); k <= int (std::floor (hi.z ())); ++k)
+        {
+          const auto it = grid.find (key (i, j, k));
+          if (it == grid.end ())
+            continue;
+          for (const std::uint32_t n : it->second)
+            if ((points[n] - p).squaredNorm () <= radius * radius)
+              out.push_back (n);
+        }
+  }
+};
+
+bool
+loadAllFrames (const Eigen::Vector3f& centre, ScenePoints& s, std::string& error)
 {
-  std::size_t total = 0;
-  for (const std::size_t f : files)
+  const auto t0 = std::chrono::steady_clock::now ();
+  std::vector<bool> used (kFiles, false);
+  for (const std::size_t f : kUsed)
+    used[f] = true;
+  for (std::size_t f = 0; f < kFiles; ++f)
   {
     pcl::RawDepthImage depth;
     Eigen::Isometry3f pose;
-    if (!pcl::readDepthPNG (framePath (f, "depth.png"), depth) || !pcl::readPoseMatrixFile (framePath (f, "pose.txt"), pose))
-      continue;
-    for (int v = 0; v < depth.height; v += step)
-      for (int u = 0; u < depth.width; u += step)
+    if (!pcl::readDepthPNG (framePath (f, "depth.png"), depth, &error)
+        || !pcl::readPoseMatrixFile (framePath (f, "pose.txt"), pose, &error))
+      return false;
+    ++s.frames;
+    for (int v = 0; v < depth.height; v += kPixelStep)
+      for (int u = 0; u < depth.width; u += kPixelStep)
       {
-        const std::uint16_t raw = depth.data[v * depth.width + u];
-        if (raw == 0 || raw == 65535)
+        const std::uint16_t raw = depth.at (u, v);
+        if (raw == 0 || raw == 65535) // no measurement (SOURCE.md)
           continue;
-        ++total;
-        const float z = raw * 1e-3f;
-        const Eigen::Vector3f p = pose * Eigen::Vector3f ((u - 320.f) * z / 585.f, (v - 240.f) * z / 585.f, z);
-        if ((p - centre).squaredNorm () < radius * radius)
+        ++s.measured;
+        const float z = 1e-3f * raw;
+        const Eigen::Vector3f p = pose * Eigen::Vector3f ((u - kCx) * z / kFx, (v - kCy) * z / kFy, z);
+        if ((p - centre).squaredNorm () < kRegion * kRegion)
         {
-          out.push_back (p);
-          if (frame_of)
-            frame_of->push_back (static_cast<std::uint16_t> (f));
+          s.points.push_back (p);
+          s.left_out.push_back (!used[f]);
         }
       }
   }
-  return total;
+  s.index ();
+  s.load_ms = std::chrono::duration<double, std::milli> (std::chrono::steady_clock::now () - t0).count ();
+  return true;
 }
+
+// One pipeline run on the 5 frames, conservative (default) or optimistic unknown-space rule.
+struct PipelineRun
+{
+  bool ok = false;
+  std::string error;
+  pcl::GraspEnvelopePipelineResult result;
+};
+
+PipelineRun
+runPipeline (bool unknown_free)
+{
+  PipelineRun run;
+  SelectedFrames source (kUsed);
+  pcl::GraspEnvelopePipelineParameters p;
+  p.use_instance_labels = false;
+  p.up = -kGravity.normalized ();
+  p.target_selection = pcl::TargetSelection::NEAR_POINT;
+  p.target_point = kMug;
+  p.propose_next_view = false;
+  if (unknown_free)
+    p.palm_unknown_occupied = p.fingers_unknown_occupied = false;
+  p.cache_directory = (fs::path (PCL_GE_BINARY_DIR) / "cache").string ();
+  pcl::GraspEnvelopePipeline pipeline;
+  pipeline.setParameters (p);
+  run.ok = pipeline.compute (source, run.result);
+  run.error = pipeline.getLastError ();
+  return run;
+}
+
+// What the oracle finds for every listed posture of a run.
+struct Check
+{
+  std::size_t envelopes = 0, postures = 0, points_checked = 0;
+  std::size_t colliding = 0;          // a point of any frame in the palm or in a finger at mid opening
+  std::size_t colliding_left_out = 0; // ... a point of a left-out frame
+  std::size_t no_contact = 0;         // closing from mid opening meets no target-region point first
+};
+
+Check
+checkPostures (const PipelineRun& run, const ScenePoints& s)
+{
+  Check c;
+  const auto& r = run.result;
+  const pcl_ge_test::OracleGripper g
+    = pcl_ge_test::OracleGripper::fromJsonText (pcl::GripperModel::velvetFingers ().toJson ());
+  // The target region: points within 2 cm of the fitted cylinder's side, from 2.5 cm above its
+  // bottom (the table lies about 6 mm above the fitted bottom, with about 7 mm of noise:
+  // measured on these frames) to 2 cm above its top.
+  const Eigen::Isometry3f to_primitive = r.target.pose.inverse ();
+  std::vector<std::uint8_t> is_target (s.points.size ());
+  for (std::size_t n = 0; n < s.points.size (); ++n)
+  {
+    const Eigen::Vector3f l = to_primitive * s.points[n];
+    is_target[n] = l.head<2> ().norm () <= r.target.radius + 0.02f
+                   && l.z () >= -0.5f * r.target.height + 0.025f && l.z () <= 0.5f * r.target.height + 0.02f;
+  }
+  const float reach = g.palm_size.norm () + g.palm_center.norm () + g.finger_base + g.finger_length
+                      + g.finger_thickness + g.finger_width + 0.01f;
+  std::vector<std::uint32_t> near;
+  std::vector<Eigen::Vector3f> pts, left;
+  std::vector<std::uint8_t> tgt;
+  c.envelopes = r.envelopes.size ();
+  for (const auto& e : r.envelopes)
+    for (const auto& m : e.samples)
+    {
+      ++c.postures;
+      s.near (m.pose.translation (), reach, near);
+      pts.clear ();
+      tgt.clear ();
+      left.clear ();
+      for (const std::uint32_t n : near)
+      {
+        pts.push_back (s.points[n]);
+        tgt.push_back (is_target[n]);
+        if (s.left_out[n])
+          left.push_back (s.points[n]);
+      }
+      c.points_checked += pts.size ();
+      // Contact tolerance 5 mm: the poses of distant frames disagree by a few millimetres.
+      const auto v = pcl_ge_test::checkPosture (g, m.pose, e.q_min, e.q_max, pts, tgt, 0.005f);
+      const auto vl = pcl_ge_test::checkPosture (g, m.pose, e.q_min, e.q_max, left, {}, 0.f);
+      c.colliding += !v.collisionFree ();
+      c.colliding_left_out += !vl.collisionFree ();
+      c.no_contact += !v.contact;
+    }
+  return c;
+}
+
+class SevenScenesLeaveViewsOut : public ::testing::Test
+{
+protected:
+  static void SetUpTestSuite ()
+  {
+    if (!fs::exists (pcl_ge_test::dataPath (kScene + "/frames/frame-000999.depth.png")))
+      return;
+    conservative_ = std::make_unique<PipelineRun> (runPipeline (false));
+    optimistic_ = std::make_unique<PipelineRun> (runPipeline (true));
+    points_ = std::make_unique<ScenePoints> ();
+    const Eigen::Vector3f centre = conservative_->ok ? conservative_->result.target.center () : kMug;
+    if (!loadAllFrames (centre, *points_, load_error_))
+      points_.reset ();
+  }
+  static void TearDownTestSuite ()
+  {
+    conservative_.reset ();
+    optimistic_.reset ();
+    points_.reset ();
+  }
+  void SetUp () override { PCL_GE_REQUIRE_DATA (kScene + "/frames/frame-000999.depth.png"); }
+
+  static std::unique_ptr<PipelineRun> conservative_, optimistic_;
+  static std::unique_ptr<ScenePoints> points_;
+  static std::string load_error_;
+};
+
+std::unique_ptr<PipelineRun> SevenScenesLeaveViewsOut::conservative_, SevenScenesLeaveViewsOut::optimistic_;
+std::unique_ptr<ScenePoints> SevenScenesLeaveViewsOut::points_;
+std::string SevenScenesLeaveViewsOut::load_error_;
 
 } // namespace
 
-TEST (SevenScenesLeaveViewsOut, Explore)
+TEST_F (SevenScenesLeaveViewsOut, TargetIsTheMug)
 {
-  PCL_GE_REQUIRE_DATA (kScene + "/frames");
-  const char* env = std::getenv ("EXPLORE");
-  if (!env)
-    GTEST_SKIP ();
-  std::size_t start = 0, stride = 3, count = 5;
-  bool free = false;
-  float tx = 0, ty = 0, tz = 0;
-  int near = std::sscanf (env, "%zu %zu %zu %d %f %f %f", &start, &stride, &count, (int*)&free, &tx, &ty, &tz);
-  std::vector<std::size_t> files;
-  for (std::size_t i = 0; i < count; ++i)
-    files.push_back (start + i * stride);
-  SelectedFrames source (pcl_ge_test::dataPath (kScene + "/frames"), files,
-                         pcl::CameraIntrinsics (585.f, 585.f, 320.f, 240.f, 640, 480));
-  pcl::GraspEnvelopePipelineParameters p;
-  p.use_instance_labels = false;
-  p.up = -Eigen::Vector3f (-8.874603550000000410e-03f, 9.044256210000000129e-01f, 4.265391829999999884e-01f);
-  p.cache_directory = (fs::path (PCL_GE_BINARY_DIR) / "cache").string ();
-  if (free)
-    p.palm_unknown_occupied = p.fingers_unknown_occupied = false;
-  if (near == 7)
+  ASSERT_TRUE (conservative_->ok) << conservative_->error;
+  const auto& r = conservative_->result;
+  EXPECT_EQ (r.num_frames, kUsed.size ());
+  EXPECT_FALSE (r.labelled);
+  // A mug: a standing cylinder of mug size at the mug's place (measured r 0.040, h 0.085,
+  // axis along up by construction; bounds: r 3-6 cm, h 6-12 cm, within 3 cm, axis within 5°).
+  EXPECT_EQ (r.target.shape, pcl::PrimitiveShape::CYLINDER);
+  EXPECT_GT (r.target.radius, 0.03f);
+  EXPECT_LT (r.target.radius, 0.06f);
+  EXPECT_GT (r.target.height, 0.06f);
+  EXPECT_LT (r.target.height, 0.12f);
+  EXPECT_LT ((r.target.center () - kMug).norm (), 0.03f);
+  EXPECT_GT (std::abs (r.target.axis ().dot (-kGravity.normalized ())), std::cos (5.f * M_PI / 180.f));
+}
+
+TEST_F (SevenScenesLeaveViewsOut, PosturesHoldAgainstAllFrames)
+{
+  ASSERT_TRUE (conservative_->ok) << conservative_->error;
+  ASSERT_TRUE (optimistic_->ok) << optimistic_->error;
+  ASSERT_TRUE (points_) << load_error_;
+  EXPECT_EQ (points_->frames, kFiles);
+  std::size_t left_out_points = 0;
+  for (const bool l : points_->left_out)
+    left_out_points += l;
+  // Most of what is known near the mug comes from the frames the envelopes never saw.
+  EXPECT_GT (left_out_points, points_->points.size () / 2);
+
+  const Check c = checkPostures (*conservative_, *points_);
+  const Check o = checkPostures (*optimistic_, *points_);
+  std::printf (
+    "all %zu frames: %zu measured pixels (every %d-th in u and v), %zu within %.1f m of the target "
+    "(%zu from left-out frames), loaded in %.0f ms\n",
+    points_->frames, points_->measured, kPixelStep, points_->points.size (), kRegion, left_out_points,
+    points_->load_ms);
+  for (const auto* x : {&c, &o})
+    std::printf (
+      "unknown %s: %zu envelopes, %zu postures, %zu point tests; %zu postures with a point in the palm "
+      "or a finger (%zu with a left-out frame's point), %zu without contact; %s\n",
+      x == &c ? "occupied" : "free", x->envelopes, x->postures, x->points_checked, x->colliding,
+      x->colliding_left_out, x->no_contact,
+      (x == &c ? conservative_ : optimistic_)->result.diagnosis.summary ().c_str ());
+  // The conservative default: every listed posture is free of every frame's points and closes
+  // onto the mug.
+  EXPECT_EQ (c.colliding, 0u);
+  EXPECT_EQ (c.no_contact, 0u);
+}
+
+TEST_F (SevenScenesLeaveViewsOut, DiagnosisExplainsMissingEnvelopes)
+{
+  ASSERT_TRUE (conservative_->ok) << conservative_->error;
+  ASSERT_TRUE (optimistic_->ok) << optimistic_->error;
+  for (const auto* run : {conservative_.get (), optimistic_.get ()})
   {
-    p.target_selection = pcl::TargetSelection::NEAR_POINT;
-    p.target_point = Eigen::Vector3f (tx, ty, tz);
+    const auto& r = run->result;
+    const auto& d = r.diagnosis;
+    ASSERT_TRUE (d.available);
+    EXPECT_EQ (d.samples, r.primitive.size ());
+    // Every sample is counted once: under the first rule that removes it, or valid.
+    EXPECT_EQ (d.no_target_contact + d.palm_occupied + d.palm_unknown + d.fingers_blocked + d.outside_cone
+                 + d.valid,
+               d.samples);
+    EXPECT_EQ (d.valid, r.valid_samples);
+    EXPECT_EQ (r.envelopes.empty (), d.valid == 0);
+    if (r.envelopes.size () < 5)
+      EXPECT_FALSE (r.reason.empty ());
   }
-  pcl::GraspEnvelopePipeline pipeline;
-  pipeline.setParameters (p);
-  pcl::GraspEnvelopePipelineResult r;
-  ASSERT_TRUE (pipeline.compute (source, r)) << pipeline.getLastError ();
-  for (const auto& o : r.objects)
-  {
-    const Eigen::Vector3f s = o.bounds.sizes ();
-    if ((o.centroid - Eigen::Vector3f (-0.711f, -0.137f, 1.953f)).norm () < 0.4f)
-      std::printf ("object %u: %zu pts centroid %.3f %.3f %.3f size %.3f %.3f %.3f\n", o.id, o.surface->size (),
-                   o.centroid.x (), o.centroid.y (), o.centroid.z (), s.x (), s.y (), s.z ());
-  }
-  std::printf ("target %u r %.3f h %.3f at %.3f %.3f %.3f; %zu envelopes valid %zu; %s\n", r.target_id,
-               r.target.radius, r.target.height, r.target.center ().x (), r.target.center ().y (),
-               r.target.center ().z (), r.envelopes.size (), r.valid_samples, r.reason.c_str ());
-  {
-    const Eigen::Isometry3f tp = r.target.pose.inverse ();
-    for (const auto& o : r.objects)
-    {
-      float best = 1e9f, bz = 0, zmin = 1e9f, zmax = -1e9f;
-      for (const auto& q : *o.surface)
-      {
-        const Eigen::Vector3f l = tp * q.getVector3fMap ();
-        if (l.head<2> ().norm () < 0.35f)
-        {
-          zmin = std::min (zmin, l.z ());
-          zmax = std::max (zmax, l.z ());
-        }
-        if (l.head<2> ().norm () < best)
-        {
-          best = l.head<2> ().norm ();
-          bz = l.z ();
-        }
-      }
-      if (best < 0.35f)
-        std::printf ("  object %u (%zu pts): nearest radial %.3f at height %.3f; heights within 0.35: %.3f..%.3f\n", o.id,
-                     o.surface->size (), best, bz, zmin, zmax);
-    }
-  }
-  for (const auto& e : r.envelopes)
-    std::printf ("  envelope %d Q %zu q [%.3f %.3f]\n", e.rank, e.quality, e.q_min, e.q_max);
-  if (!std::getenv ("ORACLE"))
-    return;
-  std::vector<Eigen::Vector3f> pts;
-  const bool all = std::atoi (std::getenv ("ORACLE")) == 2;
-  std::vector<std::size_t> use = files;
-  if (all)
-  {
-    use.clear ();
-    for (std::size_t f = 0; f < 334; ++f)
-      use.push_back (f);
-  }
-  loadPoints (use, r.target.center (), 0.4f, all ? 4 : 1, pts);
-  // dedupe at 3 mm
-  {
-    std::set<std::tuple<int, int, int>> seen;
-    std::vector<Eigen::Vector3f> kept;
-    for (const auto& q : pts)
-      if (seen.emplace (int (std::floor (q.x () / 0.003f)), int (std::floor (q.y () / 0.003f)), int (std::floor (q.z () / 0.003f))).second)
-        kept.push_back (q);
-    pts.swap (kept);
-  }
-  const Eigen::Isometry3f to_prim = r.target.pose.inverse ();
-  std::vector<std::uint8_t> is_target;
-  std::size_t nt = 0;
-  for (const auto& q : pts)
-  {
-    const Eigen::Vector3f l = to_prim * q;
-    const bool t = l.head<2> ().norm () < r.target.radius + 0.02f && l.z () > -0.5f * r.target.height + 0.01f
-                   && l.z () < 0.5f * r.target.height + 0.02f;
-    is_target.push_back (t);
-    nt += t;
-  }
-  std::printf ("%zu points, %zu target\n", pts.size (), nt);
-  {
-    std::map<int, int> hist;
-    for (const auto& q : pts)
-    {
-      const Eigen::Vector3f l = to_prim * q;
-      if (l.head<2> ().norm () > 0.06f && l.head<2> ().norm () < 0.3f && std::abs (l.z ()) < 0.15f)
-        ++hist[int (std::floor (l.z () / 0.005f))];
-    }
-    for (const auto& [b, n] : hist)
-      std::printf ("height %.3f: %d\n", b * 0.005f, n);
-    if (std::getenv ("HIST"))
-      return;
-  }
-  const auto g = pcl_ge_test::OracleGripper::fromJsonText (p.gripper.toJson ());
-  const auto dims = r.primitive.getDimensions ();
-  std::vector<int> valid_k (dims[2], 0), valid_d (dims[0], 0), palmfree_k (dims[2], 0), contact_k (dims[2], 0);
-  for (int i = 0; i < dims[0]; ++i)
-    for (int k = 0; k < dims[2]; ++k)
-      for (int j = 0; j < dims[1]; ++j)
-      {
-        const Eigen::Isometry3f pose = r.primitive.sampleMapPose ({i, j, k});
-        const Eigen::Isometry3f inv = pose.inverse ();
-        std::vector<Eigen::Vector3f> loc;
-        std::vector<std::uint8_t> lt;
-        bool palm = false;
-        for (std::size_t n = 0; n < pts.size (); ++n)
-        {
-          const Eigen::Vector3f l = inv * pts[n];
-          if (l.norm () > 0.25f)
-            continue;
-          if (pcl_ge_test::palmHolds (g, l))
-          {
-            palm = true;
-            break;
-          }
-          loc.push_back (pts[n]);
-          lt.push_back (is_target[n]);
-        }
-        if (palm)
-          continue;
-        ++palmfree_k[k];
-        bool ok = false, any_contact = false;
-        for (float q = g.q_open; q > 0.05f && !ok; q -= 0.04f)
-        {
-          const auto v = pcl_ge_test::checkPosture (g, pose, q, q, loc, lt, 0.f, 0.01f);
-          any_contact |= v.contact;
-          ok = v.finger_points == 0 && v.contact;
-        }
-        contact_k[k] += any_contact;
-        valid_k[k] += ok;
-        valid_d[i] += ok;
-      }
-  for (int k = 0; k < dims[2]; ++k)
-    std::printf ("k %d: palm free %d, contact %d, valid %d\n", k, palmfree_k[k], contact_k[k], valid_k[k]);
-  for (int i = 0; i < dims[0]; ++i)
-    std::printf ("i %d: valid %d\n", i, valid_d[i]);
+  const auto& dc = conservative_->result.diagnosis;
+  const auto& dopt = optimistic_->result.diagnosis;
+  EXPECT_TRUE (dc.palm_unknown_occupied && dc.fingers_unknown_occupied);
+  EXPECT_FALSE (dopt.palm_unknown_occupied || dopt.fingers_unknown_occupied);
+  // The unknown-space rule only moves samples between the later rules: contact and occupied
+  // palm cells do not depend on it, the optimistic rule has no unknown removals, and what the
+  // conservative rule removes for unknown cells is valid or finger-blocked under the other.
+  EXPECT_EQ (dc.no_target_contact, dopt.no_target_contact);
+  EXPECT_EQ (dc.palm_occupied, dopt.palm_occupied);
+  EXPECT_EQ (dopt.palm_unknown, 0u);
+  EXPECT_EQ (dopt.fingers_blocked_by_unknown, 0u);
+  EXPECT_LE (dc.valid, dopt.valid);
+  EXPECT_EQ (dc.palm_unknown + dc.fingers_blocked + dc.valid, dopt.fingers_blocked + dopt.valid);
 }
