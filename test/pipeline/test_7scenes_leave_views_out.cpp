@@ -4,10 +4,13 @@
 // measured is ground truth the envelope never saw. The check is the test oracle
 // (support/gripper_oracle.h), which shares no code with the collision pass; the points are
 // back-projected here from the depth PNGs with the dataset's intrinsics and poses.
+#include <pcl_grasp_envelope/envelope/grasp_envelope_estimation.h>
 #include <pcl_grasp_envelope/io/depth_image.h>
 #include <pcl_grasp_envelope/io/frame_source.h>
 #include <pcl_grasp_envelope/io/pose_io.h>
+#include <pcl_grasp_envelope/pipeline/collision_map_cache.h>
 #include <pcl_grasp_envelope/pipeline/grasp_envelope_pipeline.h>
+#include <pcl_grasp_envelope/pipeline/unlabelled_scene_model.h>
 
 #include <gtest/gtest.h>
 
@@ -189,6 +192,54 @@ runPipeline (bool unknown_free)
   return run;
 }
 
+// The conservative run's collision pass again, step by step as the pipeline runs it (same
+// volume settings, up vector, target, collision map and target shape), for its per-sample
+// states; `diagnosis` receives its counts, which must equal the pipeline's.
+bool
+conservativeSampleStates (const pcl::GraspEnvelopePipelineResult& r,
+                          std::vector<pcl::GraspSampleState>& states, pcl::GraspEnvelopeDiagnosis& diagnosis,
+                          std::string& error)
+{
+  pcl::SparseTSDFVolumeParameters volume;
+  const pcl::GraspEnvelopePipelineParameters defaults;
+  volume.voxel_size = defaults.resolution;
+  volume.truncation_distance = 4.f * defaults.resolution;
+  volume.max_depth = defaults.max_depth;
+  pcl::UnlabelledSceneModel model (volume);
+  SelectedFrames source (kUsed);
+  if (!source.open ())
+    return error = source.getLastError (), false;
+  pcl::SensorFrame frame;
+  while (source.next (frame))
+    model.integrate (frame.cloud, frame.intrinsics, frame.camera_to_map);
+  model.setUpVector (r.up);
+  pcl::SceneObjects found;
+  if (!model.findObjects (found))
+    return error = model.getLastError (), false;
+  const pcl::PipelineObject* target = nullptr;
+  for (const auto& o : found.objects)
+    if (o.id == r.target_id)
+      target = &o;
+  pcl::OccupancySource::ConstPtr occupancy;
+  if (!target || !model.getOccupancySource (*target, occupancy))
+    return error = "target " + std::to_string (r.target_id) + " not found again", false;
+  pcl::CollisionMapCache cache ((fs::path (PCL_GE_BINARY_DIR) / "cache").string ());
+  pcl::CollisionMapCache::Entry entry;
+  if (!cache.obtain (defaults.gripper, r.primitive, defaults.resolution, entry))
+    return error = cache.getLastError (), false;
+  pcl::GraspEnvelopeEstimation<pcl::PointXYZ> estimation;
+  estimation.setOccupancySource (occupancy);
+  estimation.setPrimitive (r.primitive);
+  estimation.setCollisionMap (entry.map);
+  estimation.setGripper (defaults.gripper);
+  estimation.setUnknownPolicy (true, true);
+  estimation.setTargetShape (r.target.shape, r.target.pose, r.target.radius, r.target.height);
+  if (!estimation.computeSampleStates (states))
+    return error = estimation.getLastError (), false;
+  diagnosis = estimation.getDiagnosis ();
+  return true;
+}
+
 // What the oracle finds for every listed posture of a run.
 struct Check
 {
@@ -257,6 +308,9 @@ protected:
       return;
     conservative_ = std::make_unique<PipelineRun> (runPipeline (false));
     optimistic_ = std::make_unique<PipelineRun> (runPipeline (true));
+    if (conservative_->ok
+        && !conservativeSampleStates (conservative_->result, states_, states_diagnosis_, states_error_))
+      states_.clear ();
     points_ = std::make_unique<ScenePoints> ();
     const Eigen::Vector3f centre = conservative_->ok ? conservative_->result.target.center () : kMug;
     if (!loadAllFrames (centre, *points_, load_error_))
@@ -273,11 +327,17 @@ protected:
   static std::unique_ptr<PipelineRun> conservative_, optimistic_;
   static std::unique_ptr<ScenePoints> points_;
   static std::string load_error_;
+  static std::vector<pcl::GraspSampleState> states_;
+  static pcl::GraspEnvelopeDiagnosis states_diagnosis_;
+  static std::string states_error_;
 };
 
 std::unique_ptr<PipelineRun> SevenScenesLeaveViewsOut::conservative_, SevenScenesLeaveViewsOut::optimistic_;
 std::unique_ptr<ScenePoints> SevenScenesLeaveViewsOut::points_;
 std::string SevenScenesLeaveViewsOut::load_error_;
+std::vector<pcl::GraspSampleState> SevenScenesLeaveViewsOut::states_;
+pcl::GraspEnvelopeDiagnosis SevenScenesLeaveViewsOut::states_diagnosis_;
+std::string SevenScenesLeaveViewsOut::states_error_;
 
 } // namespace
 
@@ -313,7 +373,7 @@ TEST_F (SevenScenesLeaveViewsOut, PosturesHoldAgainstAllFrames)
   const Check c = checkPostures (*conservative_, *points_);
   const Check o = checkPostures (*optimistic_, *points_);
   std::printf (
-    "all %zu frames: %zu measured pixels (every %d-th in u and v), %zu within %.1f m of the target "
+    "all %zu frames: %zu measured pixels (every %d. pixel in u and v), %zu within %.1f m of the target "
     "(%zu from left-out frames), loaded in %.0f ms\n",
     points_->frames, points_->measured, kPixelStep, points_->points.size (), kRegion, left_out_points,
     points_->load_ms);
@@ -328,6 +388,14 @@ TEST_F (SevenScenesLeaveViewsOut, PosturesHoldAgainstAllFrames)
   // onto the mug.
   EXPECT_EQ (c.colliding, 0u);
   EXPECT_EQ (c.no_contact, 0u);
+  // Measured: no envelope from these 5 frames, with either rule (nor from 5-30 frames at
+  // strides 1-6 of the first 90 frames, nor at 5 mm cells): the mug (8 cm across, with its
+  // handle about 16 cm in the fused cells) is at the limit of the Velvet Fingers' opening once
+  // the cells are grown by the collision map's margin, and the only height sample with real
+  // contact leaves the palm 3 cm above a table measured with about 7 mm of noise. The
+  // diagnosis test says why; this check is then empty, which the skip makes visible.
+  if (c.postures == 0)
+    GTEST_SKIP () << "no listed posture to check: " << conservative_->result.reason;
 }
 
 TEST_F (SevenScenesLeaveViewsOut, DiagnosisExplainsMissingEnvelopes)
@@ -362,4 +430,63 @@ TEST_F (SevenScenesLeaveViewsOut, DiagnosisExplainsMissingEnvelopes)
   EXPECT_EQ (dopt.fingers_blocked_by_unknown, 0u);
   EXPECT_LE (dc.valid, dopt.valid);
   EXPECT_EQ (dc.palm_unknown + dc.fingers_blocked + dc.valid, dopt.fingers_blocked + dopt.valid);
+}
+
+TEST_F (SevenScenesLeaveViewsOut, UnknownSpaceRejectionsAgainstLeftOutFrames)
+{
+  // The samples the conservative rule removes for unknown space alone (the optimistic rule
+  // would keep them for that rule): how many of them the left-out frames show blocked.
+  ASSERT_TRUE (conservative_->ok) << conservative_->error;
+  ASSERT_FALSE (states_.empty ()) << states_error_;
+  ASSERT_TRUE (points_) << load_error_;
+  const auto& r = conservative_->result;
+  // The replayed pass is the pipeline's: the same counts.
+  const auto& d = r.diagnosis;
+  EXPECT_EQ (states_diagnosis_.no_target_contact, d.no_target_contact);
+  EXPECT_EQ (states_diagnosis_.palm_occupied, d.palm_occupied);
+  EXPECT_EQ (states_diagnosis_.palm_unknown, d.palm_unknown);
+  EXPECT_EQ (states_diagnosis_.fingers_blocked, d.fingers_blocked);
+  EXPECT_EQ (states_diagnosis_.valid, d.valid);
+  ASSERT_EQ (states_.size (), r.primitive.size ());
+
+  const pcl_ge_test::OracleGripper g
+    = pcl_ge_test::OracleGripper::fromJsonText (pcl::GripperModel::velvetFingers ().toJson ());
+  const float palm_reach = 0.5f * g.palm_size.norm () + 1e-3f;
+  std::vector<std::uint32_t> near;
+  std::size_t palm_unknown = 0, palm_seen_blocked = 0, fingers_unknown = 0, fingers_seen_blocked = 0;
+  for (std::size_t i = 0; i < states_.size (); ++i)
+  {
+    const auto& st = states_[i];
+    const bool by_palm = st.target_contact && st.palm_unknown;
+    const bool by_fingers = st.target_contact && !st.palm_collision && st.fingers_unknown;
+    if (!by_palm && !by_fingers)
+      continue;
+    const Eigen::Isometry3f pose = r.primitive.getPose () * r.primitive.samplePose (i);
+    const Eigen::Isometry3f to_gripper = pose.inverse ();
+    if (by_palm)
+    {
+      ++palm_unknown;
+      points_->near (pose * g.palm_center, palm_reach, near);
+      std::size_t hits = 0;
+      for (const std::uint32_t n : near)
+        hits += points_->left_out[n] && pcl_ge_test::palmHolds (g, to_gripper * points_->points[n]);
+      palm_seen_blocked += hits > 0;
+    }
+    else
+    {
+      // Opened to the sample's largest opening: does a left-out frame's point lie in a finger?
+      ++fingers_unknown;
+      points_->near (pose.translation (), g.finger_base + g.finger_length + g.finger_width, near);
+      std::size_t hits = 0;
+      for (const std::uint32_t n : near)
+        hits
+          += points_->left_out[n] && pcl_ge_test::fingersHold (g, st.q_max, to_gripper * points_->points[n]);
+      fingers_seen_blocked += hits > 0;
+    }
+  }
+  std::printf (
+    "conservative rule: %zu samples removed for unknown cells in the palm, %zu of them with a left-out "
+    "frame's point in the palm; %zu for unknown cells under the fingers, %zu with such a point\n",
+    palm_unknown, palm_seen_blocked, fingers_unknown, fingers_seen_blocked);
+  EXPECT_EQ (palm_unknown, d.palm_unknown);
 }
