@@ -388,12 +388,13 @@ TEST_F (SevenScenesLeaveViewsOut, PosturesHoldAgainstAllFrames)
   // onto the mug.
   EXPECT_EQ (c.colliding, 0u);
   EXPECT_EQ (c.no_contact, 0u);
-  // Measured: no envelope from these 5 frames, with either rule (nor from 5-30 frames at
-  // strides 1-6 of the first 90 frames, nor at 5 mm cells): the mug (8 cm across, with its
-  // handle about 16 cm in the fused cells) is at the limit of the Velvet Fingers' opening once
-  // the cells are grown by the collision map's margin, and the only height sample with real
-  // contact leaves the palm 3 cm above a table measured with about 7 mm of noise. The
-  // diagnosis test says why; this check is then empty, which the skip makes visible.
+  // Measured: no envelope from these 5 frames with either rule (nor from 5-30 frames at
+  // strides 1-6 from the start, nor with 5 mm cells, nor for the other mug-sized targets the
+  // default selection picks in other parts of the sequence). Against the points of these 5
+  // frames the oracle, exact and with unknown space free, finds valid samples at the two height
+  // samples above the mug's centre; the pass, with its cells grown by the collision map's
+  // margin, keeps none. The diagnosis test checks the counts; this check is then empty, which
+  // the skip makes visible.
   if (c.postures == 0)
     GTEST_SKIP () << "no listed posture to check: " << conservative_->result.reason;
 }
