@@ -43,7 +43,7 @@ const std::vector<std::size_t> kUsed = {0, 3, 6, 9, 12};
 // these frames (target 15, r 0.040, h 0.085).
 const Eigen::Vector3f kMug (-0.711f, -0.137f, 1.953f);
 constexpr float kRegion = 0.4f; // points kept within this of the target centre, m
-constexpr int kPixelStep = 2;   // every 2nd pixel in u and v (about 3.4 mm apart at 2 m)
+constexpr int kPixelStep = 2;   // every 2nd pixel in u and v (about 7 mm apart at 2 m)
 
 std::string
 framePath (std::size_t file, const char* suffix)
@@ -373,7 +373,7 @@ TEST_F (SevenScenesLeaveViewsOut, PosturesHoldAgainstAllFrames)
   const Check c = checkPostures (*conservative_, *points_);
   const Check o = checkPostures (*optimistic_, *points_);
   std::printf (
-    "all %zu frames: %zu measured pixels (every %d. pixel in u and v), %zu within %.1f m of the target "
+    "all %zu frames: %zu measured pixels (every %d pixels in u and v), %zu within %.1f m of the target "
     "(%zu from left-out frames), loaded in %.0f ms\n",
     points_->frames, points_->measured, kPixelStep, points_->points.size (), kRegion, left_out_points,
     points_->load_ms);
