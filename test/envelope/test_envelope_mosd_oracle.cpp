@@ -195,14 +195,22 @@ TEST_P (MosdOracle, EveryValidSampleIsFreeAndTouchesTheTarget)
     EXPECT_GT (totals.valid, 0u) << "the check proves nothing without valid samples";
 }
 
+static std::string
+paramName (const ::testing::TestParamInfo<Param>& info)
+{
+  return std::get<0> (info.param) + "_"
+         + std::to_string (static_cast<int> (std::get<1> (info.param) * 1000.f + 0.5f)) + "mm_part"
+         + std::to_string (std::get<2> (info.param));
+}
+
 INSTANTIATE_TEST_SUITE_P (Presets, MosdOracle,
-                          ::testing::Combine (::testing::Values ("velvet_fingers", "parallel_jaw"),
+                          ::testing::Combine (::testing::Values ("velvet_fingers"),
                                               ::testing::Values (0.01f, 0.005f),
                                               ::testing::Values (0, 1, 2, 3)),
-                          [] (const ::testing::TestParamInfo<Param>& info)
-                          {
-                            return std::get<0> (info.param) + "_"
-                                   + std::to_string (
-                                     static_cast<int> (std::get<1> (info.param) * 1000.f + 0.5f))
-                                   + "mm_part" + std::to_string (std::get<2> (info.param));
-                          });
+                          paramName);
+// The parallel jaws leave no valid sample on these objects (see above), at either resolution;
+// one resolution shows that (and that nothing false slips through) at a fraction of the time.
+INSTANTIATE_TEST_SUITE_P (ParallelJaw, MosdOracle,
+                          ::testing::Combine (::testing::Values ("parallel_jaw"), ::testing::Values (0.01f),
+                                              ::testing::Values (0, 1, 2, 3)),
+                          paramName);
