@@ -189,7 +189,8 @@ printSummary (const pcl::FrameSource& source, const pcl::GraspEnvelopePipelineRe
   }
   if (r.envelopes.empty ())
     std::cout << "(no envelope: " << r.reason << ")\n";
-  if (r.diagnosis.available && r.envelopes.size () < 2)
+  if (r.diagnosis.available && r.reason.find (r.diagnosis.summary ()) == std::string::npos
+      && r.envelopes.size () < 2)
     std::cout << "diagnosis   " << r.diagnosis.summary () << "\n";
   if (r.next_view_planned)
   {
