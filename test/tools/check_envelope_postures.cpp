@@ -76,7 +76,7 @@ sampleMesh (const std::string& path, float spacing, const Eigen::AlignedBox3f& r
 int
 main (int argc, char** argv)
 {
-  if (argc < 2)
+  if (argc < 2 || std::string (argv[1]) == "--help" || std::string (argv[1]) == "-h")
   {
     std::cerr
       << "usage: check_envelope_postures envelope.json (--pcd F --target-label L [--label-divisor D] | "
@@ -110,7 +110,17 @@ main (int argc, char** argv)
     }
   }
   std::ifstream in (json_path);
-  const nlohmann::json doc = nlohmann::json::parse (in);
+  if (!in)
+  {
+    std::cerr << "cannot read " << json_path << "\n";
+    return 2;
+  }
+  const nlohmann::json doc = nlohmann::json::parse (in, nullptr, false);
+  if (doc.is_discarded () || !doc.is_object ())
+  {
+    std::cerr << json_path << " is not a JSON document\n";
+    return 2;
+  }
   const auto g = pcl_ge_test::OracleGripper::fromJsonText (doc.at ("gripper").dump ());
 
   // Only points a posture can reach matter: keep those near the postures' positions.
