@@ -39,7 +39,8 @@ struct GraspEnvelopeDiagnosis
   std::size_t blocking_unknown_cells = 0;      ///< unknown cells that block an otherwise valid sample
   Eigen::AlignedBox3f blocking_unknown_bounds; ///< bounds of their centres, map frame (empty when none)
   Eigen::Vector3f blocking_unknown_centroid = Eigen::Vector3f::Zero (); ///< mean of their centres, map frame
-  /** \brief Centres (map frame) of at most kMaxListedCells blocking cells, in scene order. */
+  /** \brief Centres (map frame) of at most kMaxListedCells blocking cells: an even subsample
+   * (every k-th in scene order) when there are more. */
   std::vector<Eigen::Vector3f> blocking_unknown_centres;
 
   /** \brief Cap of blocking_unknown_centres. */

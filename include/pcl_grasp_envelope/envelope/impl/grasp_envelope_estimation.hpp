@@ -9,6 +9,7 @@
 #include <pcl/point_types.h>
 #include <pcl/type_traits.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -257,12 +258,16 @@ pcl::GraspEnvelopeEstimation<PointT>::passStates (std::vector<GraspSampleState>&
   const float res = map_->getResolution ();
   d.blocking_unknown_cells = blocking.size ();
   Eigen::Vector3d sum = Eigen::Vector3d::Zero ();
-  for (const std::size_t n : blocking)
+  // The listed centres are an even subsample (every stride-th cell), so that a long list is
+  // represented over its whole extent, not by its first cells.
+  const std::size_t cap = GraspEnvelopeDiagnosis::kMaxListedCells;
+  const std::size_t stride = std::max<std::size_t> (1, (blocking.size () + cap - 1) / cap);
+  for (std::size_t i = 0; i < blocking.size (); ++i)
   {
-    const Eigen::Vector3f c = (cells_[n].index.template cast<float> ().array () + 0.5f) * res;
+    const Eigen::Vector3f c = (cells_[blocking[i]].index.template cast<float> ().array () + 0.5f) * res;
     d.blocking_unknown_bounds.extend (c);
     sum += c.template cast<double> ();
-    if (d.blocking_unknown_centres.size () < GraspEnvelopeDiagnosis::kMaxListedCells)
+    if (i % stride == 0 && d.blocking_unknown_centres.size () < cap)
       d.blocking_unknown_centres.push_back (c);
   }
   if (!blocking.empty ())
