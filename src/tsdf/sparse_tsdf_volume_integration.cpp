@@ -21,6 +21,25 @@ constexpr std::size_t kFreeBucketBytes = sizeof (std::uint64_t) + sizeof (pcl::T
 using pcl::grasp_envelope::detail::blockInRange;
 using pcl::grasp_envelope::detail::KeySet;
 
+// A new block at `key`: every voxel at +trunc (not yet observed), no colour, and the free
+// space certified before the block held a surface (the free-map entry itself stays for the
+// caller to drop).
+std::unique_ptr<pcl::TSDFBlock>
+newBlock (std::uint64_t key, float trunc, bool use_color,
+          const pcl::grasp_envelope::detail::FreeMap& free_blocks)
+{
+  std::unique_ptr<pcl::TSDFBlock> block (new pcl::TSDFBlock);
+  block->index = pcl::grasp_envelope::unpackCellKey (key);
+  for (auto& v : block->voxels)
+    v.sdf = trunc;
+  if (use_color)
+    block->rgb.assign (3 * pcl::TSDFBlock::kVoxels, 0);
+  auto free_it = free_blocks.find (key);
+  if (free_it != free_blocks.end ())
+    block->free = free_it->second;
+  return block;
+}
+
 // Blocks of the truncation band: for every valid pixel, the segment of its ray between
 // depths d − trunc and d + trunc (the voxels projective integration will update).
 std::vector<std::uint64_t>
@@ -174,19 +193,9 @@ pcl::SparseTSDFVolume::integrate (const ProjectiveFrame& frame)
     for (std::uint64_t key : band)
     {
       auto& slot = impl_->blocks[key];
+      // Free-map entries of new blocks are dropped after integration (kept for a rollback).
       if (!slot)
-      {
-        slot.reset (new TSDFBlock);
-        slot->index = grasp_envelope::unpackCellKey (key);
-        for (auto& v : slot->voxels)
-          v.sdf = trunc;
-        if (parameters_.use_color)
-          slot->rgb.assign (3 * TSDFBlock::kVoxels, 0);
-        // Free space certified before the block held a surface stays certified.
-        auto free_it = impl_->free_blocks.find (key);
-        if (free_it != impl_->free_blocks.end ())
-          slot->free = free_it->second;
-      }
+        slot = newBlock (key, trunc, parameters_.use_color, impl_->free_blocks);
       targets.push_back (slot.get ());
     }
   }
@@ -400,18 +409,8 @@ pcl::SparseTSDFVolume::addEvidencePoints (const std::vector<Eigen::Vector3f>& po
     auto& slot = impl_->blocks[key];
     if (!slot)
     {
-      slot.reset (new TSDFBlock);
-      slot->index = grasp_envelope::unpackCellKey (key);
-      for (auto& v : slot->voxels)
-        v.sdf = trunc;
-      if (parameters_.use_color)
-        slot->rgb.assign (3 * TSDFBlock::kVoxels, 0);
-      auto free_it = impl_->free_blocks.find (key);
-      if (free_it != impl_->free_blocks.end ())
-      {
-        slot->free = free_it->second;
-        impl_->free_blocks.erase (free_it);
-      }
+      slot = newBlock (key, trunc, parameters_.use_color, impl_->free_blocks);
+      impl_->free_blocks.erase (key); // now kept by the block
     }
     if (!TSDFBlock::test (slot->evidence, li))
     {
