@@ -27,13 +27,11 @@ namespace
 
 const std::string kBin = "arc2017_bin_two_views";
 
+// A fresh, empty directory under the build tree for one test.
 std::string
 scratchDir (const std::string& name)
 {
-  const fs::path dir = fs::path (PCL_GE_BINARY_DIR) / "test_scratch" / "camera_rig" / name;
-  fs::remove_all (dir);
-  fs::create_directories (dir);
-  return dir.string ();
+  return pcl_ge_test::scratchDirectory ("camera_rig", name);
 }
 
 void

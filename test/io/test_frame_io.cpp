@@ -24,10 +24,7 @@ namespace
 std::string
 scratchDir (const std::string& name)
 {
-  const fs::path dir = fs::path (PCL_GE_BINARY_DIR) / "test_scratch" / "frame_io" / name;
-  fs::remove_all (dir);
-  fs::create_directories (dir);
-  return dir.string ();
+  return pcl_ge_test::scratchDirectory ("frame_io", name);
 }
 
 void

@@ -23,13 +23,11 @@ namespace fs = std::filesystem;
 namespace
 {
 
+// A fresh, empty directory under the build tree for one test.
 std::string
 scratchDir (const std::string& name)
 {
-  const fs::path dir = fs::path (PCL_GE_BINARY_DIR) / "test_scratch" / "pipeline" / name;
-  fs::remove_all (dir);
-  fs::create_directories (dir);
-  return dir.string ();
+  return pcl_ge_test::scratchDirectory ("pipeline", name);
 }
 
 void

@@ -19,6 +19,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <support/test_data_path.h>
 
 namespace fs = std::filesystem;
 
@@ -109,13 +110,11 @@ lookAtCameraPoseForTest ()
   return pcl::lookAtCameraPose (Eigen::Vector3f (0.f, -1.f, 1.1f), Eigen::Vector3f (0.f, 0.2f, 0.85f));
 }
 
+// A fresh, empty directory under the build tree for one test.
 std::string
 scratchDir (const std::string& name)
 {
-  const fs::path dir = fs::path (PCL_GE_BINARY_DIR) / "test_scratch" / "scene_simulator" / name;
-  fs::remove_all (dir);
-  fs::create_directories (dir);
-  return dir.string ();
+  return pcl_ge_test::scratchDirectory ("scene_simulator", name);
 }
 
 } // namespace

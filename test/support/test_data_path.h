@@ -22,6 +22,17 @@ dataPath (const std::string& relative)
   return (std::filesystem::path (dataRoot ()) / relative).string ();
 }
 
+/** \brief A fresh, empty directory build/test_scratch/<suite>/<name> for one test (removed and
+ * created again on every call). */
+inline std::string
+scratchDirectory (const std::string& suite, const std::string& name)
+{
+  const std::filesystem::path dir = std::filesystem::path (PCL_GE_BINARY_DIR) / "test_scratch" / suite / name;
+  std::filesystem::remove_all (dir);
+  std::filesystem::create_directories (dir);
+  return dir.string ();
+}
+
 } // namespace pcl_ge_test
 
 /** Skips the current test, naming the path, when the data at \a relative is absent. */
