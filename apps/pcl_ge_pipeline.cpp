@@ -135,7 +135,7 @@ formatBounds (const std::array<float, 2>& b, int precision = 3)
 
 void
 printSummary (const pcl::FrameSource& source, const pcl::GraspEnvelopePipelineResult& r, double total_ms,
-              bool unknown_occupied)
+              bool unknown_occupied, bool fitted_grid)
 {
   std::cout << std::fixed;
   std::cout << "source      " << source.describe () << ": " << r.num_frames << " frames"
@@ -165,7 +165,10 @@ printSummary (const pcl::FrameSource& source, const pcl::GraspEnvelopePipelineRe
   const Eigen::Vector3f c = r.target.center ();
   std::cout << " at (" << c.x () << ", " << c.y () << ", " << c.z () << ")\n";
   std::cout << "samples     " << r.primitive.size () << " (" << r.primitive.getDimensions ()[0] << " x "
-            << r.primitive.getDimensions ()[1] << " x " << r.primitive.getDimensions ()[2] << "), valid "
+            << r.primitive.getDimensions ()[1] << " x " << r.primitive.getDimensions ()[2] << "; "
+            << r.primitive.getAxis (0).name << " " << r.primitive.getAxis (0).min << "-"
+            << r.primitive.getAxis (0).max << " m"
+            << (fitted_grid ? ", fitted to the target" : ", the paper's grid") << "), valid "
             << r.valid_samples << "; collision map: " << r.collision_map_origin << "\n";
   std::cout << "unknown     never-observed space is "
             << (unknown_occupied ? "occupied for the palm and the fingers (conservative default)"
@@ -283,6 +286,8 @@ main (int argc, char** argv)
     "align-views", "align the cameras' views to each other before fusing (ICP on the frames, first camera "
                    "fixed; for rigs whose calibrations disagree; fails when the alignment is poor)") (
     "ignore-labels", "treat the frames as unlabelled: objects by segmentation, not by their labels") (
+    "fit-grid", "size the sample grid to the target and the gripper's reach (by default the paper's "
+                "0.1-0.3 m distances and +-0.1 m heights; needed for short fingers and small objects)") (
     "no-screenshot", "do not render screenshot.png (no X server needed)") (
     "quiet,q", "no progress bar and no summary (errors only)");
   po::options_description all;
@@ -356,6 +361,8 @@ main (int argc, char** argv)
     parameters.use_instance_labels = false;
   if (vm.count ("align-views"))
     parameters.align_views = true;
+  if (vm.count ("fit-grid"))
+    parameters.fit_sample_grid = true;
   if (vm.count ("up"))
     parameters.up = Eigen::Vector3f (up[0], up[1], up[2]).normalized ();
   if (vm.count ("target-label"))
@@ -538,7 +545,7 @@ main (int argc, char** argv)
     printSummary (
       *source, result,
       std::chrono::duration<double, std::milli> (std::chrono::steady_clock::now () - t_start).count (),
-      parameters.palm_unknown_occupied);
+      parameters.palm_unknown_occupied, parameters.fit_sample_grid);
     std::cout << "wrote " << envelope_path << ", " << mesh_path
               << (screenshot_written ? ", " + screenshot_path : "") << "\n";
   }

@@ -1,5 +1,6 @@
 #include <pcl_grasp_envelope/common/error.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope_estimation.h>
+#include <pcl_grasp_envelope/envelope/sample_grid.h>
 #include <pcl_grasp_envelope/pipeline/collision_map_cache.h>
 #include <pcl_grasp_envelope/pipeline/grasp_envelope_pipeline.h>
 #include <pcl_grasp_envelope/pipeline/labelled_scene_model.h>
@@ -483,8 +484,11 @@ pcl::GraspEnvelopePipeline::fitPrimitive (Run& run)
   if (!fitting.compute (result.target))
     return fail (Step::FIT_PRIMITIVE, "cannot fit a primitive to object " + std::to_string (run.target->id)
                                         + ": " + fitting.getLastError ());
-  result.primitive = GraspEnvelopePrimitive (
-    result.target.shape == PrimitiveShape::SPHERE ? PrimitiveShape::SPHERE : PrimitiveShape::CYLINDER);
+  const PrimitiveShape shape
+    = result.target.shape == PrimitiveShape::SPHERE ? PrimitiveShape::SPHERE : PrimitiveShape::CYLINDER;
+  result.primitive = parameters_.fit_sample_grid ? fitSampleGrid (shape, result.target.radius,
+                                                                  result.target.height, parameters_.gripper)
+                                                 : GraspEnvelopePrimitive (shape);
   result.primitive.setPose (result.target.pose);
   run.stage ("fit primitive", start);
   return true;

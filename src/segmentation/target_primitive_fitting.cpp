@@ -14,6 +14,7 @@
 #include <cctype>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 Eigen::Isometry3f
 pcl::makePrimitivePose (const Eigen::Vector3f& center, const Eigen::Vector3f& axis)
@@ -67,6 +68,80 @@ distanceToClosedCylinder (float rho, float s, float r, float s0, float s1)
   return std::sqrt (std::max (dr, 0.f) * std::max (dr, 0.f) + std::max (ds, 0.f) * std::max (ds, 0.f));
 }
 
+/** For a cylinder whose axis lies within 15° of the support plane: when the circle (centre
+ * \a c, radius \a r in the plane normal to the axis, coordinates of \a projected) reaches
+ * more than \a threshold below the support or above the highest point seen, replaces it by the circle resting
+ * on the support: radius half the height of the points above the plane (their 98th percentile, so a few
+ * outliers cannot lift it), centre that radius above the plane, and its position across the axis the one of
+ * least truncated squared residual. Left unchanged when the axis is not horizontal, the circle stays above
+ * the plane, or the resting radius is outside the limits. */
+void
+restOnSupport (const pcl::PointCloud<pcl::PointXYZ>& points, const pcl::PointCloud<pcl::PointXYZ>& projected,
+               const Eigen::Isometry3f& frame, const Eigen::Vector4f& support, float threshold,
+               float min_radius, float max_radius, Eigen::Vector2f& c, float& r)
+{
+  Eigen::Vector3f n = support.head<3> ();
+  float d = support[3] / n.norm ();
+  n.normalize ();
+  const Eigen::Vector3f axis = frame.linear ().col (2);
+  if (std::abs (n.dot (axis)) > std::sin (15.f * static_cast<float> (M_PI) / 180.f) || points.empty ())
+    return;
+  std::vector<float> height (points.size ());
+  for (std::size_t i = 0; i < points.size (); ++i)
+    height[i] = n.dot (points[i].getVector3fMap ()) + d;
+  std::vector<float> sorted = height;
+  std::sort (sorted.begin (), sorted.end ());
+  if (sorted[sorted.size () / 2] < 0.f) // the normal points away from the object
+  {
+    n = -n, d = -d;
+    for (float& h : height)
+      h = -h;
+  }
+  // The normal in the plane normal to the axis: "up" of the circle's coordinates.
+  const Eigen::Vector3f n_frame = frame.linear ().transpose () * n;
+  const float n_norm = n_frame.head<2> ().norm ();
+  if (!(n_norm > 0.5f))
+    return;
+  const Eigen::Vector2f up = n_frame.head<2> () / n_norm, across (-up.y (), up.x ());
+  // Height above the plane of a circle centre: along `up`, the axial tilt (< 15°) neglected
+  // with the axial coordinate of the points' mean.
+  double axial_mean = 0.0;
+  for (const auto& p : points)
+    axial_mean += (frame.linear ().transpose () * p.getVector3fMap ()).z ();
+  axial_mean /= points.size ();
+  const float offset = n_frame.z () * static_cast<float> (axial_mean) + d;
+  const auto height_of = [&] (const Eigen::Vector2f& q) { return n_norm * up.dot (q) + offset; };
+  std::vector<float> above;
+  for (const float h : height)
+    if (h > 0.f)
+      above.push_back (h);
+  if (above.size () < 4)
+    return;
+  std::sort (above.begin (), above.end ());
+  const float top = above[static_cast<std::size_t> (0.98 * (above.size () - 1))];
+  // Consistent: the circle stays above the plane and does not rise above the highest point
+  // seen (a camera above would have seen that part).
+  if (height_of (c) - r >= -threshold && height_of (c) + r <= top + 2.f * threshold)
+    return;
+  const float resting = 0.5f * top;
+  if (!(resting >= min_radius && resting <= max_radius))
+    return;
+  // Centre: `resting` above the plane; across the axis, midway between the 2nd and 98th
+  // percentiles of the points (the part seen from above is symmetric about the top; a
+  // residual fit would slide a small circle to one edge of a flat, noisy strip).
+  const float a = (resting - offset) / n_norm;
+  std::vector<float> spread;
+  spread.reserve (projected.size ());
+  for (const auto& q : projected)
+    spread.push_back (across.dot (q.getVector3fMap ().head<2> ()));
+  std::sort (spread.begin (), spread.end ());
+  const float best = 0.5f
+                     * (spread[static_cast<std::size_t> (0.02 * (spread.size () - 1))]
+                        + spread[static_cast<std::size_t> (0.98 * (spread.size () - 1))]);
+  c = a * up + best * across;
+  r = resting;
+}
+
 } // namespace
 
 pcl::grasp_envelope::detail::ShapeFit
@@ -117,8 +192,13 @@ pcl::grasp_envelope::detail::fitCylinderWithAxis (const pcl::PointCloud<pcl::Poi
     fit.error = "refined circle radius is outside the radius limits";
     return fit;
   }
-  const Eigen::Vector2f c (refined[0], refined[1]);
-  const float r = refined[2];
+  Eigen::Vector2f c (refined[0], refined[1]);
+  float r = refined[2];
+  // A cylinder lying on the support cannot reach below it, nor far above what was seen of it:
+  // if the free circle does (a flat strip of the top is all that rose above the support
+  // band), the cylinder rests on the plane instead, its diameter the object's height above it.
+  if (support && support->head<3> ().norm () > 0.f)
+    restOnSupport (points, *projected, frame, *support, threshold, min_radius, max_radius, c, r);
 
   // Height: the axial extent of the mantle inliers, taking the largest run without gaps so
   // that clutter above or below on the same circle cannot stretch it; an end where a cap is
@@ -205,6 +285,15 @@ pcl::grasp_envelope::detail::fitCylinderWithAxis (const pcl::PointCloud<pcl::Poi
   fit.radius = r;
   fit.height = s1 - s0;
   fit.center = frame.linear () * Eigen::Vector3f (c.x (), c.y (), 0.5f * (s0 + s1));
+  if (support && support->head<3> ().norm () > 0.f)
+  {
+    // Lowest point of the closed cylinder above the plane (either side of it).
+    const Eigen::Vector3f n = support->head<3> ().normalized ();
+    const float centre_height = n.dot (fit.center) + (*support)[3] / support->head<3> ().norm ();
+    const float cos_axis = std::min (1.f, std::abs (n.dot (axis)));
+    const float reach = 0.5f * fit.height * cos_axis + r * std::sqrt (1.f - cos_axis * cos_axis);
+    fit.gap_to_support = std::abs (centre_height) - reach;
+  }
   fit.cost = static_cast<float> (cost / points.size ());
   fit.rms_inliers = fit.num_inliers ? static_cast<float> (std::sqrt (sq_inliers / fit.num_inliers)) : 0.f;
   return fit;

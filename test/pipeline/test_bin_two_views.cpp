@@ -194,16 +194,18 @@ TEST (BinTwoViews, FlashlightIsInsideTheSupportBandAtOneCentimetre)
 }
 
 // At 3 mm (plane band 4.5 mm) the flashlight is one segment of its own. Measured: 285 points,
-// 2.4 x 8.4 cm, nearest point 1 mm from the given one; the cylinder's axis is horizontal along
-// the flashlight and 8.4 cm long, but its radius (0.234 m) is not: only the top 7 mm of the
-// 24 mm high cylinder lie above the plane band, a strip too flat to tell the radius (refits of
-// it give 0.015 .. 0.234 m depending on the inlier threshold). The samples then lie 0.1 .. 0.3 m
-// from that axis and (nearly) none reaches the flashlight: 10236 of 10500 samples have no target
-// contact, no envelope. Every posture listed must still hold no point of either aligned view.
+// 2.4 x 8.4 cm, nearest point 1 mm from the given one. Only the top 7 mm of it lie above the
+// plane band, a strip too flat to tell a radius by a free circle fit (0.234 m), so the cylinder
+// rests on the support plane instead. With a grid fitted to it, no sample survives the
+// collision pass yet (the diagnosis below); every posture listed must hold no point of either
+// aligned view.
 TEST (BinTwoViews, FlashlightIsSegmentedAtThreeMillimetresAndPosturesAreFree)
 {
   PCL_GE_REQUIRE_DATA (kBin);
-  const pcl::GraspEnvelopePipelineParameters parameters = binParameters (0.003f);
+  pcl::GraspEnvelopePipelineParameters parameters = binParameters (0.003f);
+  // A 3 cm object: the paper's grid (0.1-0.3 m from the axis) would put nearly every sample
+  // out of the fingers' reach.
+  parameters.fit_sample_grid = true;
   pcl::GraspEnvelopePipeline pipeline;
   pipeline.setParameters (parameters);
   pcl::FrameSource::Ptr source
@@ -231,8 +233,10 @@ TEST (BinTwoViews, FlashlightIsSegmentedAtThreeMillimetresAndPosturesAreFree)
   EXPECT_FALSE (target->bounds.contains (Eigen::Vector3f (0.911f, 0.287f, -0.244f)));
   EXPECT_FALSE (target->bounds.contains (Eigen::Vector3f (1.095f, 0.210f, -0.246f)));
 
-  // The cylinder lies along the flashlight (horizontal axis, its length); the radius is not
-  // asserted (see above).
+  // The cylinder lies along the flashlight (horizontal axis, its length) and rests on the bin
+  // floor: the free circle fit gives 0.234 m (see above), the fit resting on the support plane
+  // half the flashlight's height above it (measured r 0.0148 m, centre z -0.248, floor -0.263;
+  // the flashlight is about 2.4 cm across: bounds 1-2 cm, centre 5-25 mm above the floor).
   const Eigen::Vector3f c = result.target.center ();
   const Eigen::Vector3f axis = result.target.pose.linear ().col (2);
   std::printf (
@@ -243,13 +247,23 @@ TEST (BinTwoViews, FlashlightIsSegmentedAtThreeMillimetresAndPosturesAreFree)
   EXPECT_LT (std::abs (axis.z ()), 0.2f);
   EXPECT_GT (result.target.height, 0.06f);
   EXPECT_LT (result.target.height, 0.11f);
+  EXPECT_GT (result.target.radius, 0.01f);
+  EXPECT_LT (result.target.radius, 0.02f);
+  EXPECT_GT (c.z (), -0.263f + 0.005f);
+  EXPECT_LT (c.z (), -0.263f + 0.025f);
+  // The fitted grid: from 5 mm off the surface to the fingers' reach, heights within the
+  // cylinder.
+  EXPECT_NEAR (result.primitive.getAxis (0).min, result.target.radius + 0.005f, 0.0051f);
+  EXPECT_LE (result.primitive.getAxis (2).max, 0.5f * result.target.height + 0.0051f);
 
   ASSERT_TRUE (result.diagnosis.available);
   if (result.envelopes.empty ())
   {
     EXPECT_FALSE (result.reason.empty ());
-    // The blocking rule is named: most samples never reach the flashlight.
-    EXPECT_GT (result.diagnosis.no_target_contact, result.diagnosis.samples / 2);
+    // The blocking rule is named. Measured: 1440 samples without contact, 6227 with the palm
+    // in occupied and 2374 in unknown cells, 459 with fingers blocked (the floor 15 mm below
+    // the axis, the neighbours 8-12 cm away): the palm removes most.
+    EXPECT_GT (result.diagnosis.palm_occupied + result.diagnosis.palm_unknown, result.diagnosis.samples / 2);
   }
 
   // Every listed posture, at its mid opening, holds no depth point of either aligned view.

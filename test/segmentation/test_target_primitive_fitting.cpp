@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <random>
 
@@ -300,4 +301,66 @@ TEST (TargetPrimitiveFitting, WorksOnLabelledPointTypes)
   ASSERT_TRUE (fitting.compute (p)) << fitting.getLastError ();
   EXPECT_NEAR (p.radius, 0.03f, kVoxel);
   EXPECT_LT (std::abs (p.center ().x ()), kVoxel);
+}
+
+// A flashlight-like cylinder (r 12 mm, 9 cm) lying on the plane z = 0, seen from above, of
+// which only what rises more than 16 mm above the plane is left (the rest fell into the
+// support plane's band): a flat strip of the top that a free circle fit cannot size. On the
+// support it rests: radius half the height above the plane, axis that radius above it.
+TEST (TargetPrimitiveFitting, LyingCylinderRestsOnTheSupportPlane)
+{
+  const float r = 0.012f, h = 0.09f;
+  const Eigen::Vector3f axis = Eigen::Vector3f (0.3f, 1.f, 0.f).normalized ();
+  const Eigen::Vector3f center (0.5f, 0.2f, r);
+  pcl::PointCloud<pcl::PointXYZ> strip;
+  for (const auto& p :
+       cylinderView (center, axis, r, h, center + Eigen::Vector3f (0.05f, 0.f, 0.7f), 0.0025f, 7, 0.002f))
+    if (p.z > 0.017f)
+      strip.push_back (p);
+  ASSERT_GT (strip.size (), 100u);
+  Fitting fitting;
+  fitting.setInputCloud (strip.makeShared ());
+  fitting.setAxisSource (Fitting::AxisSource::AUTOMATIC);
+  fitting.setShape (Fitting::ShapeChoice::CYLINDER);
+  fitting.setSupportPlane (Eigen::Vector4f (0.f, 0.f, 2.f, 0.f)); // z = 0, any normal length
+  pcl::TargetPrimitive p;
+  ASSERT_TRUE (fitting.compute (p)) << fitting.getLastError ();
+  // The top of the strip is r + r = 24 mm up (its 98th percentile higher by about 2 sigma):
+  // radius within 3 mm, the centre within 3 mm across the axis (the strip's middle), the axis
+  // within 5°.
+  EXPECT_NEAR (p.radius, r, 0.003f);
+  EXPECT_GT (std::abs (p.axis ().dot (axis)), std::cos (5.f * M_PI / 180.f));
+  const Eigen::Vector3f off = p.center () - center;
+  EXPECT_LT ((off - off.dot (axis) * axis).norm (), 0.003f);
+  // Without the plane the same strip gives a worse circle (measured: 15.8 mm against 13.9 mm
+  // resting; on the real bin's flatter strip 234 mm).
+  fitting.clearSupportPlane ();
+  pcl::TargetPrimitive free_fit;
+  if (fitting.compute (free_fit))
+    EXPECT_GT (std::abs (free_fit.radius - r), std::abs (p.radius - r));
+  std::printf ("resting fit r %.4f; free fit r %.4f\n", p.radius, free_fit.radius);
+}
+
+// A standing can on the plane keeps its fit when a support plane is given: the plane only
+// extends it down (its foot hidden) and never lays it down.
+TEST (TargetPrimitiveFitting, StandingCylinderStaysStandingOnTheSupportPlane)
+{
+  const float r = 0.033f, h = 0.12f;
+  const Eigen::Vector3f center (0.1f, -0.2f, 0.5f * h);
+  pcl::PointCloud<pcl::PointXYZ> upper;
+  for (const auto& p : cylinderView (center, Eigen::Vector3f::UnitZ (), r, h,
+                                     center + Eigen::Vector3f (0.6f, 0.f, 0.4f), 0.001f, 8))
+    if (p.z > 0.03f) // the foot hidden by a neighbour
+      upper.push_back (p);
+  Fitting fitting;
+  fitting.setInputCloud (upper.makeShared ());
+  fitting.setAxisSource (Fitting::AxisSource::AUTOMATIC);
+  fitting.setShape (Fitting::ShapeChoice::CYLINDER);
+  fitting.setSupportPlane (Eigen::Vector4f (0.f, 0.f, 1.f, 0.f));
+  pcl::TargetPrimitive p;
+  ASSERT_TRUE (fitting.compute (p)) << fitting.getLastError ();
+  EXPECT_GT (p.axis ().z (), std::cos (2.f * M_PI / 180.f));
+  EXPECT_NEAR (p.radius, r, kVoxel);
+  EXPECT_NEAR (p.height, h, 2.f * kVoxel);
+  EXPECT_LT ((p.center () - center).norm (), 2.f * kVoxel);
 }

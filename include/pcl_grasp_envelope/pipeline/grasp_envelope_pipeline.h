@@ -45,6 +45,10 @@ struct GraspEnvelopePipelineParameters
   float max_depth = 3.0f;
   /** \brief The gripper (default: the paper's Velvet Fingers). */
   GripperModel gripper = GripperModel::velvetFingers ();
+  /** \brief Sample grid sized to the target and the gripper (fitSampleGrid()) instead of the
+   * paper's fixed 0.1–0.3 m distances and ±0.1 m heights (default false: the paper's grid).
+   * Needed for grippers with short fingers and for small objects. */
+  bool fit_sample_grid = false;
   /** \brief Envelopes to extract (top-N, disjoint). */
   std::size_t max_envelopes = 5;
   /** \brief How the target is chosen among the objects found. */

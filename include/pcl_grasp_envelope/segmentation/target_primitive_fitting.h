@@ -10,6 +10,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
 
@@ -107,7 +108,8 @@ public:
     NORMALS = 1,   ///< least-squares direction orthogonal to the surface normals
     PCA = 2,       ///< largest principal direction of the points (elongated objects)
     AUTOMATIC = 3  ///< the up vector and the principal direction both tried, lower cost kept
-                   ///< (objects standing or lying)
+                   ///< (objects standing or lying); with a support plane, a cylinder that
+                   ///< stands or lies on it is preferred to one floating above it
   };
 
   /** \brief Which shapes to fit. */
@@ -131,8 +133,11 @@ public:
    * cylinder's axis is within 15° of its normal, the cylinder reaches down to the plane: its
    * height is the object's extent above the support, not only that of the points seen (the
    * foot of an object is often hidden by its neighbours). Not extended when the gap exceeds
-   * the height seen (the object then rests on something else).
-   * \param[in] plane the support plane (normal of any length but zero) */
+   * the height seen (the object then rests on something else). When the axis lies within 15°
+   * of the plane and the fitted circle would reach below it or above the highest point (only a flat strip of
+   * a lying object rose above the support band), the cylinder rests on the plane instead: diameter the
+   * object's height above it, axis that radius above it. \param[in] plane the support plane (normal of any
+   * length but zero) */
   void setSupportPlane (const Eigen::Vector4f& plane)
   {
     support_ = plane;
@@ -233,7 +238,10 @@ struct ShapeFit
   float cost = 0.f;            ///< MSAC cost over all points, m²
   float rms_inliers = 0.f;     ///< RMS residual of the inliers, metres
   std::size_t num_inliers = 0; ///< points within the threshold
-  std::string error;           ///< why the fit failed (empty when ok)
+  /// cylinder with a support plane: distance of its lowest point above the plane (negative:
+  /// through it), metres; infinite without a support plane
+  float gap_to_support = std::numeric_limits<float>::infinity ();
+  std::string error; ///< why the fit failed (empty when ok)
 };
 
 /** \brief Circle fit in the plane normal to \a axis, then height from the inliers (down to

@@ -6,6 +6,7 @@
 
 #include <pcl/common/pca.h>
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <vector>
@@ -99,7 +100,15 @@ pcl::TargetPrimitiveFitting<PointT>::compute (TargetPrimitive& primitive)
       const auto fit = grasp_envelope::detail::fitCylinderWithAxis (points, axis, distance_threshold_,
                                                                     min_radius_, max_radius_, max_iterations_,
                                                                     has_support_ ? &support_ : nullptr);
-      if (fit.ok && (!cylinder.ok || fit.cost < cylinder.cost))
+      // With a support plane, an axis whose cylinder stands or lies on it beats one whose
+      // cylinder floats above it (a disc hovering over a lying object fits a flat strip
+      // well); otherwise, and between two alike, the lower cost.
+      const float touch = std::max (2.f * distance_threshold_, 0.01f);
+      const bool fit_touches = fit.ok && std::abs (fit.gap_to_support) <= touch;
+      const bool kept_touches = cylinder.ok && std::abs (cylinder.gap_to_support) <= touch;
+      if (fit.ok
+          && (!cylinder.ok || (fit_touches && !kept_touches)
+              || (fit_touches == kept_touches && fit.cost < cylinder.cost)))
         cylinder = fit;
       else if (!fit.ok && !cylinder.ok)
         cylinder.error = fit.error;
