@@ -193,6 +193,92 @@ pcl::grasp_envelope::detail::collisionPass (const CollisionMap& map,
       apply (cell);
 
   const auto dims = map.getPrimitive ().getDimensions ();
+  // Exact palm: the map's palm footprint lists a cell for every sample whose palm comes within
+  // √3·R of the centre of the bin holding the cell's centre (the cell's half diagonal plus the
+  // bin's). A sample that only the palm removes (grown contact, openings left) is checked again
+  // against the cell itself: its palm collides only if the palm box grown by the cell's half
+  // diagonal holds the cell's centre, which every point of the cell then lies within. Postures
+  // that are not live keep the grown verdict (their other cells were skipped).
+  {
+    std::vector<std::uint8_t> recheck (static_cast<std::size_t> (postures) * n1, 0);
+    std::vector<int> recheck_in (postures, 0);
+    for (int p = 0; p < postures; ++p)
+    {
+      if (!live[p])
+        continue;
+      const std::size_t base = static_cast<std::size_t> (p) * row;
+      for (int j = 0; j < n1; ++j)
+      {
+        const std::size_t a = base + j, b = base + j + n1;
+        if ((palm[a] | palm[b]) != 0 && (contact[a] | contact[b]) != 0
+            && std::max (qlo[a], qlo[b]) < std::min (qhi[a], qhi[b]))
+        {
+          recheck[static_cast<std::size_t> (p) * n1 + j] = 1;
+          ++recheck_in[p];
+          ++st.palm_rechecked;
+        }
+      }
+    }
+    if (st.palm_rechecked > 0)
+    {
+      const GraspEnvelopePrimitive& grid = map.getPrimitive ();
+      const GripperModel& gripper = map.getGripper ();
+      const OrientedBox palm_box = gripper.palmBox ();
+      const float half_diagonal = 0.5f * std::sqrt (3.f) * res * 1.001f;
+      std::vector<std::uint8_t> exact (recheck.size (), 0);
+      std::vector<Eigen::Isometry3f> to_gripper (recheck.size ());
+      std::vector<std::uint8_t> have_pose (recheck.size (), 0);
+      for (const auto& cell : cells)
+      {
+        const bool unknown = (cell.flags & CELL_UNKNOWN) != 0;
+        const bool solid = (cell.flags & (CELL_TARGET | CELL_OBSTACLE)) != 0;
+        const std::uint8_t bit = solid ? 1 : ((unknown && palm_unknown_occupied) ? 2 : 0);
+        if (!bit)
+          continue;
+        const Eigen::Vector3f centre
+          = to_primitive * ((cell.index.cast<float> ().array () + 0.5f) * res).matrix ();
+        std::uint32_t key;
+        int t;
+        if (!map.lookup (centre, key, t))
+          continue;
+        const auto [rb, re] = map.palmRuns (key);
+        for (auto r = rb; r != re; ++r)
+        {
+          if (recheck_in[r->posture] == 0)
+            continue;
+          int j0 = t - r->s_end;
+          if (j0 < 0)
+            j0 += n1;
+          for (int i = 0; i < r->length; ++i)
+          {
+            int j = j0 + i;
+            if (j >= n1)
+              j -= n1;
+            const std::size_t c = static_cast<std::size_t> (r->posture) * n1 + j;
+            if (!recheck[c] || (exact[c] & bit) || (exact[c] & 1))
+              continue;
+            if (!have_pose[c])
+            {
+              const int pi = r->posture / dims[2], pk = r->posture % dims[2];
+              to_gripper[c] = grid.samplePose (GraspEnvelopePrimitive::Index{pi, j, pk}).inverse ();
+              have_pose[c] = 1;
+            }
+            ++st.exact_palm_tests;
+            if (palm_box.contains (to_gripper[c] * centre, half_diagonal))
+              exact[c] |= bit;
+          }
+        }
+      }
+      for (std::size_t c = 0; c < recheck.size (); ++c)
+        if (recheck[c])
+        {
+          const std::size_t p = c / n1, j = c % n1;
+          palm[p * row + j] = exact[c];
+          palm[p * row + j + n1] = 0;
+          st.palm_freed += exact[c] == 0 ? 1 : 0;
+        }
+    }
+  }
   const float q_open = map.getGripper ().getOpeningMax ();
   states.assign (map.getPrimitive ().size (), GraspSampleState (q_open));
   // Candidates for the exact contact test: (grown) contact, palm free, q_min < q_max.

@@ -191,15 +191,46 @@ pcl::TargetMarkingOccupancySource::getTargetSurfacePoints (const Eigen::AlignedB
       points.push_back (p);
 }
 
+void
+pcl::TargetMarkingOccupancySource::setTargetSolid (PrimitiveShape shape, const Eigen::Isometry3f& pose,
+                                                   float radius, float height, float margin,
+                                                   const Eigen::Vector3f& up, float support_clearance)
+{
+  has_solid_ = std::isfinite (radius) && radius > 0.f && up.allFinite () && up.norm () > 0.f
+               && pose.matrix ().allFinite ();
+  if (!has_solid_)
+    return;
+  solid_shape_ = shape;
+  solid_to_map_ = pose;
+  solid_radius_ = radius + std::max (margin, 0.f);
+  solid_half_height_ = (shape == PrimitiveShape::SPHERE ? radius : 0.5f * height) + std::max (margin, 0.f);
+  solid_up_ = up.normalized ();
+  // Lowest point of the (ungrown) solid along up.
+  const Eigen::Vector3f axis = pose.linear ().col (2);
+  const float c = std::min (1.f, std::abs (axis.dot (solid_up_)));
+  const float reach = shape == PrimitiveShape::SPHERE
+                        ? radius
+                        : 0.5f * height * c + radius * std::sqrt (std::max (0.f, 1.f - c * c));
+  solid_floor_ = solid_up_.dot (pose.translation ()) - reach + std::max (support_clearance, 0.f);
+}
+
 bool
 pcl::TargetMarkingOccupancySource::isTargetCell (const Eigen::Vector3i& index, float resolution,
                                                  const std::vector<Eigen::Vector3i>& target_cells) const
 {
-  if (!target_region_.isEmpty ())
+  if (!target_region_.isEmpty () || has_solid_)
   {
     const Eigen::Vector3f centre = (index.cast<float> ().array () + 0.5f) * resolution;
-    if (target_region_.contains (centre))
+    if (!target_region_.isEmpty () && target_region_.contains (centre))
       return true;
+    if (has_solid_ && solid_up_.dot (centre) >= solid_floor_)
+    {
+      const Eigen::Vector3f l = solid_to_map_.inverse () * centre;
+      if (solid_shape_ == PrimitiveShape::SPHERE
+            ? l.norm () <= solid_radius_
+            : l.head<2> ().norm () <= solid_radius_ && std::abs (l.z ()) <= solid_half_height_)
+        return true;
+    }
   }
   return std::binary_search (
     target_cells.begin (), target_cells.end (), index,

@@ -1,5 +1,6 @@
 #include <pcl_grasp_envelope/common/error.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope_estimation.h>
+#include <pcl_grasp_envelope/envelope/point_cloud_occupancy_source.h>
 #include <pcl_grasp_envelope/envelope/sample_grid.h>
 #include <pcl_grasp_envelope/pipeline/collision_map_cache.h>
 #include <pcl_grasp_envelope/pipeline/grasp_envelope_pipeline.h>
@@ -517,6 +518,15 @@ pcl::GraspEnvelopePipeline::extractEnvelopes (Run& run)
   OccupancySource::ConstPtr occupancy;
   if (!run.model->getOccupancySource (*run.target, occupancy))
     return fail (Step::EXTRACT_ENVELOPES, run.model->getLastError ());
+  // Occupied cells inside the fitted solid are the target's own (its rim, handle or a noisy
+  // border that the segment's points missed), not obstacles on it; the support under it stays
+  // an obstacle.
+  {
+    auto marking = std::make_shared<TargetMarkingOccupancySource> (occupancy);
+    marking->setTargetSolid (result.target.shape, result.target.pose, result.target.radius,
+                             result.target.height, 0.5f * P.resolution, result.up, P.resolution);
+    occupancy = marking;
+  }
   GraspEnvelopeEstimation<pcl::PointXYZ> estimation;
   estimation.setOccupancySource (occupancy);
   estimation.setPrimitive (result.primitive);

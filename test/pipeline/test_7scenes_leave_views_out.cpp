@@ -5,6 +5,7 @@
 // (support/gripper_oracle.h), which shares no code with the collision pass; the points are
 // back-projected here from the depth PNGs with the dataset's intrinsics and poses.
 #include <pcl_grasp_envelope/envelope/grasp_envelope_estimation.h>
+#include <pcl_grasp_envelope/envelope/point_cloud_occupancy_source.h>
 #include <pcl_grasp_envelope/io/depth_image.h>
 #include <pcl_grasp_envelope/io/frame_source.h>
 #include <pcl_grasp_envelope/io/pose_io.h>
@@ -223,6 +224,10 @@ conservativeSampleStates (const pcl::GraspEnvelopePipelineResult& r,
   pcl::OccupancySource::ConstPtr occupancy;
   if (!target || !model.getOccupancySource (*target, occupancy))
     return error = "target " + std::to_string (r.target_id) + " not found again", false;
+  auto marking = std::make_shared<pcl::TargetMarkingOccupancySource> (occupancy);
+  marking->setTargetSolid (r.target.shape, r.target.pose, r.target.radius, r.target.height,
+                           0.5f * defaults.resolution, r.up, defaults.resolution);
+  occupancy = marking;
   pcl::CollisionMapCache cache ((fs::path (PCL_GE_BINARY_DIR) / "cache").string ());
   pcl::CollisionMapCache::Entry entry;
   if (!cache.obtain (defaults.gripper, r.primitive, defaults.resolution, entry))

@@ -38,6 +38,9 @@ struct CollisionPassStats
   std::size_t target_points = 0;       ///< target surface points given for the exact contact test
   std::size_t exact_contact_tests = 0; ///< (sample, point) finger tests of the exact contact check
   std::size_t contacts_rejected = 0;   ///< samples whose grown contact the exact test rejected
+  std::size_t palm_rechecked = 0;      ///< samples only the (grown) palm footprint removed, rechecked
+  std::size_t exact_palm_tests = 0;    ///< (sample, cell) palm tests of that recheck
+  std::size_t palm_freed = 0;          ///< of the rechecked samples, those whose palm is free
 };
 
 /** \brief The collision pass of paper Sec. III-C on flagged cells (map-aligned grid of the
@@ -47,7 +50,9 @@ struct CollisionPassStats
  * Unknown cells count as occupied for the palm / fingers when the respective flag is set.
  * Target cells are applied first; runs of slice postures left without any sample that has
  * contact and no palm hit are then skipped, so the q bounds of such (invalid) samples may be
- * partial. Valid samples get the full state. Contact is granted by the (grown) target cells
+ * partial. Valid samples get the full state. A sample that only the grown palm footprint
+ * removes is checked again against the cells themselves (palm box grown by the cell's half
+ * diagonal against the cell's centre). Contact is granted by the (grown) target cells
  * and then certified exactly: a sample that would be valid (with unknown space free) keeps its
  * contact only when a finger box sweeps one of \a target_points (GripperModel::fingerCoverHull()
  * at margin 0); no points, no contact.

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <pcl_grasp_envelope/common/occupancy_source.h>
+#include <pcl_grasp_envelope/common/primitive_shape.h>
 
 #include <pcl/PointIndices.h>
 #include <pcl/point_cloud.h>
@@ -283,6 +284,22 @@ public:
   /** \brief Cells whose centres lie in \a box (map frame) become CellLabel::TARGET. */
   void setTargetRegion (const Eigen::AlignedBox3f& box) { target_region_ = box; }
 
+  /** \brief Occupied cells whose centres lie inside the target's fitted solid grown by
+   * \a margin become CellLabel::TARGET, except within \a support_clearance of the solid's
+   * lowest point along \a up (where the support it stands on lies). Use it when the target's
+   * points cover only part of its surface (a segment's points miss its rim, handle or noisy
+   * border, and the cells they miss would otherwise be obstacles on the target itself): no
+   * other object can lie inside the target.
+   * \param[in] shape cylinder (z of \a pose the axis, \a height along it) or sphere
+   * \param[in] pose primitive to map (origin at the solid's centre)
+   * \param[in] radius metres
+   * \param[in] height cylinder height, metres (ignored for the sphere)
+   * \param[in] margin growth of the solid, metres (e.g. half a cell)
+   * \param[in] up the map's up direction (normalized here)
+   * \param[in] support_clearance metres (e.g. one cell) */
+  void setTargetSolid (PrimitiveShape shape, const Eigen::Isometry3f& pose, float radius, float height,
+                       float margin, const Eigen::Vector3f& up, float support_clearance);
+
   /** \copydoc OccupancySource::getCells
    * Also fails, logged, when there is no base source. */
   bool getCells (const Eigen::AlignedBox3f& region, float resolution, bool include_unknown,
@@ -315,6 +332,12 @@ private:
   OccupancySource::ConstPtr base_;
   std::vector<Eigen::Vector3f> target_points_;
   Eigen::AlignedBox3f target_region_; // empty by default
+  bool has_solid_ = false;
+  PrimitiveShape solid_shape_ = PrimitiveShape::CYLINDER;
+  Eigen::Isometry3f solid_to_map_ = Eigen::Isometry3f::Identity ();
+  float solid_radius_ = 0.f, solid_half_height_ = 0.f; // grown by the margin
+  Eigen::Vector3f solid_up_ = Eigen::Vector3f::UnitZ ();
+  float solid_floor_ = 0.f; // lowest height (along up) a marked cell centre may have
 };
 
 } // namespace pcl
