@@ -394,12 +394,13 @@ TEST_F (SevenScenesLeaveViewsOut, PosturesHoldAgainstAllFrames)
   EXPECT_EQ (c.colliding, 0u);
   EXPECT_EQ (c.no_contact, 0u);
   // Measured: no envelope from these 5 frames with either rule (nor from 5-30 frames at
-  // strides 1-6 from the start, nor with 5 mm cells, nor for the other mug-sized targets the
-  // default selection picks in other parts of the sequence). Against the points of these 5
-  // frames the oracle, exact and with unknown space free, finds valid samples at the two height
-  // samples above the mug's centre; the pass, with its cells grown by the collision map's
-  // margin, keeps none. The diagnosis test checks the counts; this check is then empty, which
-  // the skip makes visible.
+  // strides 1-6 from the start, nor with 5 mm cells, nor with the grid fitted to the mug). The
+  // fitted cylinder (r 0.040, h 0.085) is smaller than what the map holds around the mug:
+  // occupied cells 1.5-3 cm outside its mantle and 2 cm above its top, not in the target's
+  // segment, lie in the fingers' path at closed openings, so every sample that reaches the mug
+  // is left without an opening (fitted grid: all 10500 have grown contact, 10020 also a palm
+  // hit, none an opening). The diagnosis test checks the counts; this check is then empty,
+  // which the skip makes visible.
   if (c.postures == 0)
     GTEST_SKIP () << "no listed posture to check: " << conservative_->result.reason;
 }
