@@ -71,6 +71,52 @@ private:
   float margin_ = 0.f;
 };
 
+/** Calls \a f (c, j) for every sample of run \a r of a cell at ring step \a t: j is the
+ * sample's ring index, c = posture · n1 + j its index in per-(posture, ring) arrays. */
+template <typename Run, typename F>
+void
+forRunSamples (const Run& r, int t, int n1, F&& f)
+{
+  int j0 = t - r.s_end;
+  if (j0 < 0)
+    j0 += n1;
+  for (int i = 0; i < r.length; ++i)
+  {
+    int j = j0 + i;
+    if (j >= n1)
+      j -= n1;
+    f (static_cast<std::size_t> (r.posture) * n1 + j, j);
+  }
+}
+
+/** Primitive-to-gripper transforms of samples, computed on first use. */
+class SamplePoseCache
+{
+public:
+  SamplePoseCache (const pcl::GraspEnvelopePrimitive& grid, std::size_t size) :
+    grid_ (grid), dims2_ (grid.getDimensions ()[2]), poses_ (size), have_ (size, 0)
+  {
+  }
+
+  /** The transform of sample (posture, ring index j), stored at \a c. */
+  const Eigen::Isometry3f& toGripper (std::size_t c, int posture, int j)
+  {
+    if (!have_[c])
+    {
+      poses_[c] = grid_.samplePose (pcl::GraspEnvelopePrimitive::Index{posture / dims2_, j, posture % dims2_})
+                    .inverse ();
+      have_[c] = 1;
+    }
+    return poses_[c];
+  }
+
+private:
+  const pcl::GraspEnvelopePrimitive& grid_;
+  int dims2_;
+  std::vector<Eigen::Isometry3f> poses_;
+  std::vector<std::uint8_t> have_;
+};
+
 } // namespace
 
 // Sec. III-C. Per slice posture the state lives in rows of 2·n1 entries: a run that starts at
@@ -226,8 +272,7 @@ pcl::grasp_envelope::detail::collisionPass (const CollisionMap& map,
       const OrientedBox palm_box = gripper.palmBox ();
       const float half_diagonal = 0.5f * std::sqrt (3.f) * res * 1.001f;
       std::vector<std::uint8_t> exact (recheck.size (), 0);
-      std::vector<Eigen::Isometry3f> to_gripper (recheck.size ());
-      std::vector<std::uint8_t> have_pose (recheck.size (), 0);
+      SamplePoseCache poses (grid, recheck.size ());
       for (const auto& cell : cells)
       {
         const bool unknown = (cell.flags & CELL_UNKNOWN) != 0;
@@ -246,27 +291,15 @@ pcl::grasp_envelope::detail::collisionPass (const CollisionMap& map,
         {
           if (recheck_in[r->posture] == 0)
             continue;
-          int j0 = t - r->s_end;
-          if (j0 < 0)
-            j0 += n1;
-          for (int i = 0; i < r->length; ++i)
-          {
-            int j = j0 + i;
-            if (j >= n1)
-              j -= n1;
-            const std::size_t c = static_cast<std::size_t> (r->posture) * n1 + j;
-            if (!recheck[c] || (exact[c] & bit) || (exact[c] & 1))
-              continue;
-            if (!have_pose[c])
-            {
-              const int pi = r->posture / dims[2], pk = r->posture % dims[2];
-              to_gripper[c] = grid.samplePose (GraspEnvelopePrimitive::Index{pi, j, pk}).inverse ();
-              have_pose[c] = 1;
-            }
-            ++st.exact_palm_tests;
-            if (palm_box.contains (to_gripper[c] * centre, half_diagonal))
-              exact[c] |= bit;
-          }
+          forRunSamples (*r, t, n1,
+                         [&] (std::size_t c, int j)
+                         {
+                           if (!recheck[c] || (exact[c] & bit) || (exact[c] & 1))
+                             return;
+                           ++st.exact_palm_tests;
+                           if (palm_box.contains (poses.toGripper (c, r->posture, j) * centre, half_diagonal))
+                             exact[c] |= bit;
+                         });
         }
       }
       for (std::size_t c = 0; c < recheck.size (); ++c)
@@ -330,8 +363,7 @@ pcl::grasp_envelope::detail::collisionPass (const CollisionMap& map,
   std::size_t open = candidates;
   const GraspEnvelopePrimitive& grid = map.getPrimitive ();
   const GripperModel& gripper = map.getGripper ();
-  std::vector<Eigen::Isometry3f> to_gripper (candidate.size ());
-  std::vector<std::uint8_t> have_pose (candidate.size (), 0);
+  SamplePoseCache poses (grid, candidate.size ());
   st.target_points = target_points.size ();
   std::vector<std::pair<std::uint64_t, std::uint32_t>> by_cell; // (cell key, point index)
   by_cell.reserve (target_points.size ());
@@ -367,42 +399,31 @@ pcl::grasp_envelope::detail::collisionPass (const CollisionMap& map,
       {
         if (!live[r->posture] || open_in[r->posture] == 0)
           continue;
-        int j0 = t - r->s_end;
-        if (j0 < 0)
-          j0 += n1;
-        for (int i = 0; i < r->length; ++i)
-        {
-          int j = j0 + i;
-          if (j >= n1)
-            j -= n1;
-          const std::size_t c = static_cast<std::size_t> (r->posture) * n1 + j;
-          if (!candidate[c] || confirmed[c])
-            continue;
-          if (!have_pose[c])
-          {
-            const int pi = r->posture / dims[2], pk = r->posture % dims[2];
-            to_gripper[c] = grid.samplePose (GraspEnvelopePrimitive::Index{pi, j, pk}).inverse ();
-            have_pose[c] = 1;
-          }
-          // No point of the cell lies in the sweep when its centre is farther than the cell's
-          // half diagonal from it: one test rejects the whole cell.
-          if (!cell_bound.mayCover (to_gripper[c] * local_centre))
-            continue;
-          for (const Eigen::Vector3f& q : local)
-          {
-            const Eigen::Vector3f g = to_gripper[c] * q;
-            if (!point_bound.mayCover (g))
-              continue;
-            ++st.exact_contact_tests;
-            if (gripper.fingerCoverHull (g, 0.f, hull))
-            {
-              confirmed[c] = 1;
-              --open;
-              --open_in[r->posture];
-              break;
-            }
-          }
-        }
+        forRunSamples (*r, t, n1,
+                       [&] (std::size_t c, int j)
+                       {
+                         if (!candidate[c] || confirmed[c])
+                           return;
+                         const Eigen::Isometry3f& to_gripper = poses.toGripper (c, r->posture, j);
+                         // No point of the cell lies in the sweep when its centre is farther
+                         // than the cell's half diagonal from it: one test rejects the cell.
+                         if (!cell_bound.mayCover (to_gripper * local_centre))
+                           return;
+                         for (const Eigen::Vector3f& q : local)
+                         {
+                           const Eigen::Vector3f g = to_gripper * q;
+                           if (!point_bound.mayCover (g))
+                             continue;
+                           ++st.exact_contact_tests;
+                           if (gripper.fingerCoverHull (g, 0.f, hull))
+                           {
+                             confirmed[c] = 1;
+                             --open;
+                             --open_in[r->posture];
+                             return;
+                           }
+                         }
+                       });
       }
     }
     a = b;
