@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace
@@ -373,4 +374,164 @@ pcl::GraspEnvelope::satisfiesConstraints (const Eigen::Isometry3f& gripper_in_ma
     if (!c.satisfiedBy (gripper_in_map, tolerance))
       return false;
   return true;
+}
+
+pcl::Grasp
+pcl::Grasp::atPose (const Eigen::Isometry3f& gripper_in_map, float q_min_, float q_max_,
+                    const GripperModel& gripper, float standoff_)
+{
+  Grasp g;
+  g.pose = gripper_in_map;
+  g.standoff = standoff_;
+  g.pre_grasp = g.backedOff (standoff_);
+  g.tcp = gripper_in_map * gripper.getTcpPose ();
+  g.flange = gripper_in_map * gripper.getFlangePose ();
+  g.flange_frame = gripper.getFlangeName ();
+  g.q_min = q_min_;
+  g.q_max = q_max_;
+  g.width_min = gripper.openingWidth (q_min_);
+  g.width_max = gripper.openingWidth (q_max_);
+  g.width = gripper.openingWidth (g.opening ());
+  g.parallel_jaw = gripper.getKinematics () == GripperModel::Kinematics::PARALLEL_JAW;
+  return g;
+}
+
+Eigen::Isometry3f
+pcl::Grasp::backedOff (float distance) const
+{
+  return pose * Eigen::Translation3f (0.f, 0.f, -distance);
+}
+
+std::size_t
+pcl::GraspEnvelope::memberCount () const
+{
+  return samples.empty () ? index_box.volume () : samples.size ();
+}
+
+pcl::GraspEnvelopePrimitive::Index
+pcl::GraspEnvelope::memberIndex (std::size_t n) const
+{
+  if (n >= memberCount ())
+    throw pcl::BadArgumentException ("GraspEnvelope: member " + std::to_string (n) + " of "
+                                       + std::to_string (memberCount ()),
+                                     __FILE__, "memberIndex", __LINE__);
+  if (!samples.empty ())
+    return samples[n].index;
+  const auto dims = primitive.getDimensions ();
+  const std::size_t e2 = static_cast<std::size_t> (index_box.extent[2]);
+  const std::size_t e1 = static_cast<std::size_t> (index_box.extent[1]);
+  const int d2 = static_cast<int> (n % e2), d1 = static_cast<int> ((n / e2) % e1),
+            d0 = static_cast<int> (n / (e1 * e2));
+  return {(index_box.lo[0] + d0) % dims[0], (index_box.lo[1] + d1) % dims[1],
+          (index_box.lo[2] + d2) % dims[2]};
+}
+
+Eigen::Isometry3f
+pcl::GraspEnvelope::memberPose (std::size_t n) const
+{
+  if (!samples.empty () && n < samples.size ())
+    return samples[n].pose;
+  return primitive.sampleMapPose (memberIndex (n));
+}
+
+long
+pcl::GraspEnvelope::findMember (const GraspEnvelopePrimitive::Index& index) const
+{
+  const auto dims = primitive.getDimensions ();
+  if (!primitive.isInside (index) || !index_box.contains (index, dims))
+    return -1;
+  if (samples.empty ())
+  {
+    long n = 0;
+    for (int a = 0; a < 3; ++a)
+    {
+      int offset = (index[a] - index_box.lo[a]) % dims[a];
+      if (offset < 0)
+        offset += dims[a];
+      n = n * index_box.extent[a] + offset;
+    }
+    return n;
+  }
+  for (std::size_t n = 0; n < samples.size (); ++n)
+    if (samples[n].index == index)
+      return static_cast<long> (n);
+  return -1;
+}
+
+pcl::GraspEnvelopePrimitive::Index
+pcl::GraspEnvelope::representativeIndex () const
+{
+  const auto dims = primitive.getDimensions ();
+  GraspEnvelopePrimitive::Index c;
+  for (int a = 0; a < 3; ++a)
+    c[a] = dims[a] > 0 ? (index_box.lo[a] + (index_box.extent[a] - 1) / 2) % dims[a] : 0;
+  return c;
+}
+
+float
+pcl::GraspEnvelope::poseDistance (const Eigen::Isometry3f& a, const Eigen::Isometry3f& b,
+                                  float metres_per_radian)
+{
+  const Eigen::AngleAxisf d (Eigen::Matrix3f (a.linear ().transpose () * b.linear ()));
+  return (a.translation () - b.translation ()).norm () + metres_per_radian * std::abs (d.angle ());
+}
+
+std::size_t
+pcl::GraspEnvelope::nearestMember (const Eigen::Isometry3f& gripper_in_map, float metres_per_radian) const
+{
+  const std::size_t n = memberCount ();
+  if (n == 0 || !(metres_per_radian >= 0.f))
+    throw pcl::BadArgumentException ("GraspEnvelope: nearestMember needs members and a weight >= 0", __FILE__,
+                                     "nearestMember", __LINE__);
+  std::size_t best = 0;
+  float best_d = std::numeric_limits<float>::infinity ();
+  for (std::size_t m = 0; m < n; ++m)
+  {
+    const float d = poseDistance (gripper_in_map, memberPose (m), metres_per_radian);
+    if (d < best_d)
+    {
+      best_d = d;
+      best = m;
+    }
+  }
+  return best;
+}
+
+pcl::Grasp
+pcl::GraspEnvelope::grasp (std::size_t n, const GripperModel& gripper, float standoff) const
+{
+  const auto index = memberIndex (n);
+  Grasp g = Grasp::atPose (memberPose (n), q_min, q_max, gripper, standoff);
+  g.index = index;
+  g.parameters = primitive.parameters (index);
+  g.envelope_rank = rank;
+  return g;
+}
+
+pcl::Grasp
+pcl::GraspEnvelope::representativeGrasp (const GripperModel& gripper, float standoff) const
+{
+  const long n = findMember (representativeIndex ());
+  if (n < 0)
+    throw pcl::BadArgumentException ("GraspEnvelope: the box centre is not a member (the envelope's members "
+                                     "do not fill its box)",
+                                     __FILE__, "representativeGrasp", __LINE__);
+  return grasp (static_cast<std::size_t> (n), gripper, standoff);
+}
+
+pcl::Grasp
+pcl::GraspEnvelope::nearestGrasp (const Eigen::Isometry3f& gripper_in_map, const GripperModel& gripper,
+                                  float standoff, float metres_per_radian) const
+{
+  return grasp (nearestMember (gripper_in_map, metres_per_radian), gripper, standoff);
+}
+
+std::vector<pcl::Grasp>
+pcl::GraspEnvelope::grasps (const GripperModel& gripper, float standoff) const
+{
+  std::vector<Grasp> out;
+  out.reserve (memberCount ());
+  for (std::size_t n = 0; n < memberCount (); ++n)
+    out.push_back (grasp (n, gripper, standoff));
+  return out;
 }

@@ -41,6 +41,15 @@ readGripperFile (const std::string& path, pcl::GripperModel& gripper, std::strin
 }
 
 bool
+rigidFinite (const Eigen::Isometry3f& t)
+{
+  return t.matrix ().allFinite ()
+         && (t.linear () * t.linear ().transpose () - Eigen::Matrix3f::Identity ()).cwiseAbs ().maxCoeff ()
+              < 1e-4f
+         && t.linear ().determinant () > 0.f;
+}
+
+bool
 finitePositive (float v)
 {
   return std::isfinite (v) && v > 0.f;
@@ -78,6 +87,45 @@ clean (float v)
   return std::strtod (buf, nullptr);
 }
 
+// [x, y, z, qx, qy, qz, qw] with qw ≥ 0.
+nlohmann::ordered_json
+poseJson (const Eigen::Isometry3f& t)
+{
+  Eigen::Quaternionf q (t.linear ());
+  q.normalize ();
+  if (q.w () < 0.f)
+    q.coeffs () = -q.coeffs ();
+  const Eigen::Vector3f p = t.translation ();
+  return {clean (p.x ()), clean (p.y ()), clean (p.z ()), clean (q.x ()),
+          clean (q.y ()), clean (q.z ()), clean (q.w ())};
+}
+
+// Reads [x, y, z, qx, qy, qz, qw] (quaternion norm within [0.9, 1.1], normalized).
+bool
+poseFromJson (const nlohmann::json& j, Eigen::Isometry3f& t)
+{
+  if (!j.is_array () || j.size () != 7)
+    return false;
+  float v[7];
+  for (int i = 0; i < 7; ++i)
+  {
+    if (!j[i].is_number ())
+      return false;
+    v[i] = j[i].get<float> ();
+    if (!std::isfinite (v[i]))
+      return false;
+  }
+  Eigen::Quaternionf q (v[6], v[3], v[4], v[5]);
+  const float n = q.norm ();
+  if (!(n >= 0.9f && n <= 1.1f))
+    return false;
+  q.normalize ();
+  t = Eigen::Isometry3f::Identity ();
+  t.linear () = q.toRotationMatrix ();
+  t.translation () = Eigen::Vector3f (v[0], v[1], v[2]);
+  return true;
+}
+
 } // namespace
 
 std::vector<Eigen::Vector3f>
@@ -109,7 +157,10 @@ pcl::GripperModel::GripperModel (const std::string& name, const Eigen::Vector3f&
 pcl::GripperModel
 pcl::GripperModel::velvetFingers ()
 {
-  return {"velvet_fingers", {0.f, 0.f, -0.04f}, {0.09f, 0.09f, 0.08f}, 0.035f, 0.11f, 0.04f, 0.025f, 1.0f};
+  GripperModel g ("velvet_fingers", {0.f, 0.f, -0.04f}, {0.09f, 0.09f, 0.08f}, 0.035f, 0.11f, 0.04f, 0.025f,
+                  1.0f);
+  g.tcp_ = Eigen::Translation3f (0.f, 0.f, 0.055f) * Eigen::Isometry3f::Identity ();
+  return g;
 }
 
 pcl::GripperModel
@@ -121,14 +172,46 @@ pcl::GripperModel::parallelJaw ()
   const float pad_length = 0.04f;
   const float pad_thickness = 0.008f;
   const float length = std::sqrt (delta * delta + pad_length * pad_length);
-  return {"parallel_jaw",
-          {0.f, 0.f, -0.055f},
-          {0.075f, 0.15f, 0.11f},
-          delta,
-          length,
-          0.025f,
-          2.f * (delta + 0.5f * pad_thickness),
-          2.f * std::asin (delta / length)};
+  GripperModel g ("parallel_jaw", {0.f, 0.f, -0.055f}, {0.075f, 0.15f, 0.11f}, delta, length, 0.025f,
+                  2.f * (delta + 0.5f * pad_thickness), 2.f * std::asin (delta / length));
+  g.kinematics_ = Kinematics::PARALLEL_JAW;
+  g.tcp_ = Eigen::Translation3f (0.f, 0.f, 0.5f * pad_length) * Eigen::Isometry3f::Identity ();
+  return g;
+}
+
+const char*
+pcl::GripperModel::kinematicsName (Kinematics kinematics)
+{
+  return kinematics == Kinematics::PARALLEL_JAW ? "parallel_jaw" : "rotating_fingers";
+}
+
+Eigen::Isometry3f
+pcl::GripperModel::getFlangePose () const
+{
+  if (has_flange_)
+    return flange_;
+  Eigen::Isometry3f f = Eigen::Isometry3f::Identity ();
+  f.translation () = palm_center_ - Eigen::Vector3f (0.f, 0.f, 0.5f * palm_size_.z ());
+  return f;
+}
+
+float
+pcl::GripperModel::openingWidth (float q) const
+{
+  return 2.f * (finger_base_offset_ + finger_length_ * std::sin (q - getFingerParallelOpening ()));
+}
+
+bool
+pcl::GripperModel::openingForWidth (float width, float& q) const
+{
+  // The width grows with q up to q0 + π/2 (fingers lateral); beyond it the smaller angle is meant.
+  const float q_top = std::min (opening_max_, getFingerParallelOpening () + 0.5f * kPi);
+  const float w0 = openingWidth (0.f), w1 = openingWidth (q_top);
+  if (!std::isfinite (width) || width < w0 - 1e-7f || width > w1 + 1e-7f)
+    return false;
+  const float s = std::clamp ((0.5f * width - finger_base_offset_) / finger_length_, -1.f, 1.f);
+  q = std::clamp (std::asin (s) + getFingerParallelOpening (), 0.f, q_top);
+  return true;
 }
 
 std::vector<std::string>
@@ -197,6 +280,12 @@ pcl::GripperModel::isValid (std::string* error) const
       << finger_length_ << ")";
   else if (!(std::isfinite (opening_max_) && opening_max_ > 0.f && opening_max_ <= kPi))
     r << "q_open must be in (0, pi] (" << opening_max_ << ")";
+  else if (!rigidFinite (tcp_))
+    r << "the tcp pose must be a rigid transform with a finite translation";
+  else if (!rigidFinite (getFlangePose ()))
+    r << "the flange pose must be a rigid transform with a finite translation";
+  else if (flange_name_.empty ())
+    r << "the flange name must not be empty";
   if (r.tellp () == 0)
     return true;
   if (error)
@@ -222,6 +311,10 @@ pcl::GripperModel::toJson (int indent) const
                  {"width", clean (finger_width_)},
                  {"thickness", clean (finger_thickness_)}};
   j["q_open"] = clean (opening_max_);
+  j["kinematics"] = kinematicsName (kinematics_);
+  j["tcp"] = poseJson (tcp_);
+  if (has_flange_)
+    j["flange"] = {{"name", flange_name_}, {"pose", poseJson (flange_)}};
   return j.dump (indent);
 }
 
@@ -276,7 +369,36 @@ pcl::grasp_envelope::detail::parseGripperJson (const std::string& text, GripperM
   if (base.x () != 0.f || base.z () != 0.f)
     return setMessage (message,
                        "gripper JSON: finger.base must be [0, b, 0] (fingers mounted on the y axis)");
-  const GripperModel g (name, palm_center, palm_size, base.y (), length, width, thickness, q_open);
+  GripperModel g (name, palm_center, palm_size, base.y (), length, width, thickness, q_open);
+  if (j.contains ("kinematics"))
+  {
+    const auto& k = j["kinematics"];
+    if (k == "rotating_fingers")
+      g.setKinematics (GripperModel::Kinematics::ROTATING_FINGERS);
+    else if (k == "parallel_jaw")
+      g.setKinematics (GripperModel::Kinematics::PARALLEL_JAW);
+    else
+      return setMessage (message,
+                         "gripper JSON: \"kinematics\" must be \"rotating_fingers\" or \"parallel_jaw\"");
+  }
+  if (j.contains ("tcp"))
+  {
+    Eigen::Isometry3f tcp;
+    if (!poseFromJson (j["tcp"], tcp))
+      return setMessage (message, "gripper JSON: \"tcp\" must be a pose [x, y, z, qx, qy, qz, qw] (finite, "
+                                  "unit quaternion)");
+    g.setTcpPose (tcp);
+  }
+  if (j.contains ("flange"))
+  {
+    const auto& f = j["flange"];
+    Eigen::Isometry3f pose;
+    if (!f.is_object () || !f.contains ("name") || !f["name"].is_string () || !f.contains ("pose")
+        || !poseFromJson (f["pose"], pose))
+      return setMessage (message, "gripper JSON: \"flange\" must be {\"name\": string, \"pose\": [x, y, z, "
+                                  "qx, qy, qz, qw]}");
+    g.setFlange (f["name"].get<std::string> (), pose);
+  }
   std::string reason;
   if (!g.isValid (&reason))
     return setMessage (message, "gripper JSON: " + reason);

@@ -169,3 +169,42 @@ TEST (GripperModel, BoundingBoxContainsSweepAndPalm)
       for (const auto& c : g.fingerBox (side, g.getOpeningMax () * i / 1000.f).corners ())
         EXPECT_TRUE (box.contains (c)) << c.transpose ();
 }
+
+TEST (GripperModel, TcpFlangeAndKinematicsRoundTripAndOldFilesLoad)
+{
+  pcl::GripperModel g = pcl::GripperModel::parallelJaw ();
+  Eigen::Isometry3f flange = Eigen::Isometry3f::Identity ();
+  flange.translation () = Eigen::Vector3f (0.f, 0.f, -0.12f);
+  flange.linear () = Eigen::AngleAxisf (float (M_PI) / 4.f, Eigen::Vector3f::UnitZ ()).toRotationMatrix ();
+  g.setFlange ("tool0", flange);
+  pcl::GripperModel back;
+  ASSERT_TRUE (back.fromJson (g.toJson ())) << back.getLastError ();
+  EXPECT_EQ (back.getKinematics (), pcl::GripperModel::Kinematics::PARALLEL_JAW);
+  EXPECT_EQ (back.getFlangeName (), "tool0");
+  EXPECT_TRUE (back.getFlangePose ().isApprox (flange, 1e-6f));
+  EXPECT_TRUE (back.getTcpPose ().isApprox (g.getTcpPose (), 1e-6f));
+  // the hand description is not geometry: collision maps stay valid
+  EXPECT_EQ (back.parameterHash (), pcl::GripperModel::parallelJaw ().parameterHash ());
+
+  // a file written before the hand description existed
+  const std::string old_file
+    = R"({"name": "old", "palm": {"center": [0, 0, -0.04], "size": [0.09, 0.09, 0.08]},
+    "finger": {"base": [0, 0.035, 0], "length": 0.11, "width": 0.04, "thickness": 0.025}, "q_open": 1.0})";
+  pcl::GripperModel old;
+  ASSERT_TRUE (old.fromJson (old_file)) << old.getLastError ();
+  EXPECT_EQ (old.getKinematics (), pcl::GripperModel::Kinematics::ROTATING_FINGERS);
+  EXPECT_TRUE (old.getTcpPose ().isApprox (Eigen::Isometry3f::Identity ()));
+  EXPECT_EQ (old.getFlangeName (), "flange");
+  EXPECT_NEAR (old.getFlangePose ().translation ().z (), -0.08f, 1e-6f); // the palm's back face
+
+  for (const std::string bad :
+       {R"("kinematics": "wheels")", R"("tcp": [0, 0, 0.1])", R"("tcp": [0, 0, 0.1, 0, 0, 0, 0])",
+        R"("flange": {"pose": [0, 0, 0, 0, 0, 0, 1]})"})
+  {
+    std::string text = old_file;
+    text.insert (1, bad + ", ");
+    pcl::GripperModel h;
+    EXPECT_FALSE (h.fromJson (text)) << bad;
+    EXPECT_NE (h.getLastError ().find ("gripper JSON"), std::string::npos) << h.getLastError ();
+  }
+}

@@ -1,7 +1,9 @@
 #pragma once
 
+#include <pcl_grasp_envelope/envelope/grasp.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope_primitive.h>
 #include <pcl_grasp_envelope/envelope/grasp_sample_state.h>
+#include <pcl_grasp_envelope/envelope/gripper_model.h>
 #include <pcl_grasp_envelope/envelope/index_box.h>
 
 #include <Eigen/Geometry>
@@ -138,6 +140,55 @@ struct GraspEnvelope
 
   /** \brief True when the gripper pose satisfies every Cartesian constraint (± \a tolerance). */
   bool satisfiesConstraints (const Eigen::Isometry3f& gripper_in_map, float tolerance = 1e-5f) const;
+
+  // ------------------------------------------------------------ grasps out of the envelope
+  /** \brief Number of members: samples.size(), or the box's volume when the members were not
+   * listed (an envelope read from JSON written without samples; every cell of an envelope's box
+   * is a valid sample). */
+  std::size_t memberCount () const;
+
+  /** \brief Grid index of member \a n (< memberCount()): samples[n].index, or the n-th cell of
+   * the box (axis 2 fastest, from lo) when the members were not listed. */
+  GraspEnvelopePrimitive::Index memberIndex (std::size_t n) const;
+
+  /** \brief Gripper pose (map frame) of member \a n. */
+  Eigen::Isometry3f memberPose (std::size_t n) const;
+
+  /** \brief Position in the member list of the sample \a index; -1 when it is not a member. */
+  long findMember (const GraspEnvelopePrimitive::Index& index) const;
+
+  /** \brief The box's centre cell: lo + ⌊(extent − 1) / 2⌋ on every axis, taken modulo the axis
+   * size, so that on the angular axis a box that crosses the border has its centre between its
+   * ends the short way round, not at the mean of the bounds. A member. */
+  GraspEnvelopePrimitive::Index representativeIndex () const;
+
+  /** \brief Distance between two gripper poses used by nearestMember(): |Δp| + \a
+   * metres_per_radian · angle(ΔR), metres. */
+  static float poseDistance (const Eigen::Isometry3f& a, const Eigen::Isometry3f& b, float metres_per_radian);
+
+  /** \brief Position of the member nearest to \a gripper_in_map (the arm's current gripper
+   * pose, map frame) under poseDistance(); ties go to the earlier member. Throws
+   * pcl::BadArgumentException for an envelope without members or a negative weight.
+   * \param[in] gripper_in_map the current gripper pose, map frame
+   * \param[in] metres_per_radian weight of the rotation angle against the translation (default
+   * 0.1 m per radian: a turn of 0.1 rad counts like 1 cm) */
+  std::size_t nearestMember (const Eigen::Isometry3f& gripper_in_map, float metres_per_radian = 0.1f) const;
+
+  /** \brief Member \a n as a Grasp for \a gripper (the envelope's gripper: TCP, flange, widths)
+   * with a pre-grasp \a standoff metres behind it. The opening range is the envelope's common
+   * interval (q_min, q_max), valid for every member. Throws pcl::BadArgumentException when \a n
+   * is not a member. */
+  Grasp grasp (std::size_t n, const GripperModel& gripper, float standoff = 0.1f) const;
+
+  /** \brief grasp() of the representative member (representativeIndex()). */
+  Grasp representativeGrasp (const GripperModel& gripper, float standoff = 0.1f) const;
+
+  /** \brief grasp() of nearestMember (\a gripper_in_map, \a metres_per_radian). */
+  Grasp nearestGrasp (const Eigen::Isometry3f& gripper_in_map, const GripperModel& gripper,
+                      float standoff = 0.1f, float metres_per_radian = 0.1f) const;
+
+  /** \brief Every member as a Grasp, in member order. */
+  std::vector<Grasp> grasps (const GripperModel& gripper, float standoff = 0.1f) const;
 };
 
 } // namespace pcl

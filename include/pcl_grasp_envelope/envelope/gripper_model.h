@@ -63,6 +63,12 @@ struct OpeningInterval
  * Real grippers whose fingers differ (belts, phalanges, parallel jaws) are represented by an
  * idealized model that contains their real geometry; the presets document how.
  *
+ * Beyond the collision solids the model carries what a robot integrator maps onto the arm
+ * (docs/gripper.md): the kinematics (rotating fingers or parallel jaws, which says what
+ * openingWidth() measures), the tool-centre point (getTcpPose()) and the named flange frame
+ * (getFlangePose(), getFlangeName()), all in the gripper frame. They are not part of the
+ * geometry: signature() and parameterHash() ignore them, so collision maps stay valid.
+ *
  * A value type: copy it freely. Reading a gripper is an operation of the object (load(),
  * fromJson(), loadPresetOrFile()); on failure the object keeps its previous geometry and
  * getLastError() says why.
@@ -72,6 +78,13 @@ class GripperModel
 public:
   using Ptr = std::shared_ptr<GripperModel>;            ///< shared pointer
   using ConstPtr = std::shared_ptr<const GripperModel>; ///< shared pointer to const
+
+  /** \brief How the real fingers move (what an opening means for the hand). */
+  enum class Kinematics
+  {
+    ROTATING_FINGERS, ///< fingers turn about their bases; the opening q is their angle
+    PARALLEL_JAW      ///< jaws translate along y; q stands for the jaw position (parallelJaw())
+  };
 
   /** \brief The velvet_fingers preset. */
   GripperModel ();
@@ -94,7 +107,9 @@ public:
    * not a datasheet: palm 90 × 90 × 80 mm behind the mounting face, fingers 110 mm long,
    * 40 mm wide, mounted 35 mm off the axis; each finger's two phalanges and belt, flexed or
    * straight, stay inside a 25 mm thick bar from base to tip, which the idealized finger
-   * is; q_open = 1.0 rad (fingertips ~ 210 mm apart). */
+   * is; q_open = 1.0 rad (fingertips ~ 210 mm apart). Rotating fingers; TCP on the approach
+   * axis half a finger length in front of the palm (z = 55 mm, the middle of the fingers
+   * when they are parallel); flange "flange" at the palm's back face (z = −80 mm). */
   static GripperModel velvetFingers ();
 
   /** \brief Generic parallel-jaw gripper with 85 mm stroke (2F-85 class): palm 75 × 150 ×
@@ -107,7 +122,9 @@ public:
    * (y_j = 0) and q_open = 2·asin(δ/L) gives y_j = 42.5 mm. Every point of the real pad at
    * y_j lies within |y_j − b| + 4 mm ≤ 25.25 mm of the finger's centre line and within
    * [0, L] along it, so a finger thickness t = 50.5 mm contains the pad at every opening:
-   * the check is conservative for the real jaws. */
+   * the check is conservative for the real jaws. Parallel-jaw kinematics (openingWidth() is
+   * the distance between the pads' centre planes, 0 to 85 mm); TCP at the pads' centre
+   * (z = 20 mm); flange "flange" at the palm's back face (z = −110 mm). */
   static GripperModel parallelJaw ();
 
   /** \brief Names of the presets ("velvet_fingers", "parallel_jaw"). */
@@ -122,7 +139,8 @@ public:
    * readable, valid gripper file; the gripper is unchanged then. */
   bool loadPresetOrFile (const std::string& name_or_path);
 
-  /** \brief True when all sizes are positive and finite, 0 ≤ b < L and q_open ∈ (0, π].
+  /** \brief True when all sizes are positive and finite, 0 ≤ b < L, q_open ∈ (0, π], the TCP
+   * and flange poses are rigid with finite translations and the flange name is not empty.
    * A check: nothing is logged.
    * \param[out] error receives what is wrong when not null */
   bool isValid (std::string* error = nullptr) const;
@@ -172,17 +190,58 @@ public:
   /** \brief Sets the largest opening q_open, radians. */
   void setOpeningMax (float q_open) { opening_max_ = q_open; }
 
+  // ------------------------------------------------ hand description (not geometry)
+  /** \brief Rotating fingers or parallel jaws (default ROTATING_FINGERS). */
+  Kinematics getKinematics () const { return kinematics_; }
+  /** \brief Sets the kinematics. */
+  void setKinematics (Kinematics kinematics) { kinematics_ = kinematics; }
+  /** \brief "rotating_fingers" or "parallel_jaw" (the JSON's "kinematics"). */
+  static const char* kinematicsName (Kinematics kinematics);
+
+  /** \brief The tool-centre point as a frame in the gripper frame (metres): where the hand
+   * holds an object. Default: the gripper origin (identity), also for files without "tcp". */
+  const Eigen::Isometry3f& getTcpPose () const { return tcp_; }
+  /** \brief Sets the tool-centre point, gripper frame (must be rigid, see isValid()). */
+  void setTcpPose (const Eigen::Isometry3f& tcp_in_gripper) { tcp_ = tcp_in_gripper; }
+
+  /** \brief The flange frame (where the hand mounts on the arm) in the gripper frame. Unless
+   * set (setFlange(), the JSON's "flange"), the centre of the palm box's back face (its −z
+   * face), axes parallel to the gripper frame's. */
+  Eigen::Isometry3f getFlangePose () const;
+  /** \brief Name of the flange frame for planners and URDFs (default "flange"). */
+  const std::string& getFlangeName () const { return flange_name_; }
+  /** \brief Sets the flange frame's name and pose (gripper frame, rigid). */
+  void setFlange (const std::string& name, const Eigen::Isometry3f& flange_in_gripper)
+  {
+    flange_name_ = name;
+    flange_ = flange_in_gripper;
+    has_flange_ = true;
+  }
+
+  /** \brief The hand's opening at opening angle \a q, metres: 2·(b + L·sin(q − q0)), the
+   * lateral distance between the two fingertips' centre lines (0 at q = 0). For PARALLEL_JAW
+   * grippers this is the jaw width (the distance between the pads' centre planes: parallelJaw()
+   * maps the jaw position onto the fingertip); for rotating fingers the fingertip distance. */
+  float openingWidth (float q) const;
+
+  /** \brief Inverse of openingWidth() where it grows, on [0, min(q_open, q0 + π/2)]: the
+   * opening angle (radians) at which the hand is \a width wide; false (q unchanged) when \a
+   * width is outside that range's widths or not finite. */
+  bool openingForWidth (float width, float& q) const;
+
   // ---------------------------------------------------------------------- IO
-  /** \brief The gripper as the JSON object of docs/envelope_json.md:
+  /** \brief The gripper as the JSON object of docs/envelope_json.md and docs/gripper.md:
    * {"name", "palm": {"center", "size"}, "finger": {"base", "length", "width",
-   * "thickness"}, "q_open"}.
+   * "thickness"}, "q_open", "kinematics", "tcp", "flange": {"name", "pose"}}; poses as
+   * [x, y, z, qx, qy, qz, qw] in the gripper frame. The flange is written only when set.
    * \param[in] indent spaces per level; -1 for one line */
   std::string toJson (int indent = 2) const;
 
   /** \brief Becomes the gripper of \a text, an object as written by toJson() (a missing
-   * "name" reads as "custom"). False, logged and in getLastError(), on a syntax error, a
-   * missing or non-numeric field, a finger base other than [0, b, 0] or invalid dimensions
-   * (isValid()); the gripper is unchanged then. */
+   * "name" reads as "custom"; missing "kinematics", "tcp" and "flange" take their defaults,
+   * so files written before they existed still load). False, logged and in getLastError(), on a syntax error,
+   * a missing or non-numeric field, a finger base other than [0, b, 0] or invalid dimensions (isValid()); the
+   * gripper is unchanged then. */
   bool fromJson (const std::string& text);
 
   /** \brief Writes toJson() to \a path.
@@ -242,6 +301,11 @@ private:
   float finger_width_;
   float finger_thickness_;
   float opening_max_;
+  Kinematics kinematics_ = Kinematics::ROTATING_FINGERS;
+  Eigen::Isometry3f tcp_ = Eigen::Isometry3f::Identity ();
+  Eigen::Isometry3f flange_ = Eigen::Isometry3f::Identity ();
+  std::string flange_name_ = "flange";
+  bool has_flange_ = false;
   std::string last_error_;
 };
 
