@@ -4,6 +4,7 @@
 #include <pcl_grasp_envelope/envelope/collision_map.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope_estimation.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope_set.h>
+#include <pcl_grasp_envelope/envelope/grasp_export.h>
 #include <pcl_grasp_envelope/io/pcd_inspection.h>
 #include <pcl_grasp_envelope/segmentation/target_primitive_fitting.h>
 
@@ -137,6 +138,8 @@ int
 main (int argc, char** argv)
 {
   std::string scene_path, map_path, output, indices_path, primitive_name, gripper_name;
+  std::string tsr_path, moveit_path;
+  float standoff = 0.1f;
   std::vector<float> pose_values, axis_values, cone_values;
   long long target_label = -1;
   unsigned label_divisor = 1;
@@ -171,7 +174,12 @@ main (int argc, char** argv)
     "unknown-free", po::bool_switch (&unknown_free),
     "OPTIMISTIC: treat unobserved space (behind the observed surfaces, seen from the viewpoint) as free "
     "for the palm and the fingers (default: occupied for both)") (
-    "output,o", po::value (&output), "envelope JSON file to write (required; '-' for stdout)");
+    "output,o", po::value (&output), "envelope JSON file to write (required; '-' for stdout)") (
+    "tsr", po::value (&tsr_path), "also write the envelopes as TSR chains (JSON, docs/tsr_format.md)") (
+    "moveit-yaml", po::value (&moveit_path),
+    "also write a MoveIt-style grasp list (YAML, docs/moveit_grasps_format.md)") (
+    "standoff", po::value (&standoff)->default_value (standoff),
+    "pre-grasp stand-off and retreat distance along the approach axis, metres (--moveit-yaml)");
   po::positional_options_description pos;
   pos.add ("scene", 1);
   po::variables_map vm;
@@ -213,6 +221,13 @@ main (int argc, char** argv)
   if (std::filesystem::is_regular_file (gripper_name))
     inputs.emplace_back ("gripper", gripper_name);
   check.outputDiffers ("output", output, inputs);
+  check.nonNegative ("standoff", standoff);
+  check.outputDiffers ("tsr", tsr_path, inputs);
+  check.outputDiffers ("moveit-yaml", moveit_path, inputs);
+  for (const auto& [name, path] :
+       {std::make_pair ("tsr", tsr_path), std::make_pair ("moveit-yaml", moveit_path)})
+    if (!path.empty () && path != "-" && pcl::grasp_envelope::apps::samePath (path, output))
+      check.error (std::string ("--") + name + " must not be the -o file");
   if (!check.ok ())
     return check.fail ();
   if (vm.count ("target-label")
@@ -436,6 +451,21 @@ main (int argc, char** argv)
     std::ofstream f (output);
     if (!(f << text))
       return failWith ("cannot write " + output);
+  }
+  std::string export_error;
+  if (!tsr_path.empty ()
+      && !pcl::saveGraspExport (tsr_path, pcl::taskSpaceRegionsJson (envelopes, gripper), &export_error))
+    return failWith ("--tsr: " + export_error);
+  if (!moveit_path.empty ())
+  {
+    pcl::MoveItGraspOptions moveit;
+    moveit.standoff = standoff;
+    moveit.retreat = standoff;
+    moveit.min_approach = std::min (moveit.min_approach, standoff);
+    moveit.min_retreat = std::min (moveit.min_retreat, standoff);
+    if (!pcl::saveGraspExport (moveit_path, pcl::moveitGraspsYaml (envelopes, gripper, moveit),
+                               &export_error))
+      return failWith ("--moveit-yaml: " + export_error);
   }
   std::cerr << kProgram << ": " << envelopes.size () << " envelope(s)";
   if (!envelopes.empty ())
