@@ -20,7 +20,7 @@ namespace
 {
 
 constexpr char kMagic[8] = {'P', 'C', 'L', 'G', 'E', 'C', 'M', 'P'};
-constexpr std::uint32_t kVersion = 1;
+constexpr std::uint32_t kVersion = 2; // 2: optional approach footprints; version 1 files still load
 constexpr double kTwoPi = 6.28318530717958647692;
 
 // Stores the reason when asked for and returns false: isCompatible() is a check and logs nothing.
@@ -122,6 +122,57 @@ polarExtentOf (const Eigen::AlignedBox3f& b)
   return e;
 }
 
+// Runs of consecutive steps per (key, posture), from sorted raw entries.
+void
+buildRuns (std::vector<RawEntry>& palm_raw, std::vector<RawEntry>& finger_raw, std::uint32_t key_count,
+           std::vector<std::uint32_t>& palm_offsets, std::vector<pcl::CollisionMap::PalmRun>& palm_runs,
+           std::vector<std::uint32_t>& finger_offsets, std::vector<pcl::CollisionMap::FingerRun>& finger_runs,
+           std::vector<std::uint8_t>& opening_lo, std::vector<std::uint8_t>& opening_hi)
+{
+  std::sort (palm_raw.begin (), palm_raw.end ());
+  std::sort (finger_raw.begin (), finger_raw.end ());
+  palm_offsets.assign (key_count + 1, 0);
+  finger_offsets.assign (key_count + 1, 0);
+  for (std::size_t i = 0; i < palm_raw.size ();)
+  {
+    std::size_t j = i + 1;
+    while (j < palm_raw.size () && palm_raw[j].key == palm_raw[i].key
+           && palm_raw[j].posture == palm_raw[i].posture && palm_raw[j].step == palm_raw[j - 1].step + 1)
+      ++j;
+    palm_runs.push_back ({palm_raw[i].posture, palm_raw[j - 1].step, static_cast<std::uint16_t> (j - i)});
+    ++palm_offsets[palm_raw[i].key + 1];
+    i = j;
+  }
+  for (std::size_t i = 0; i < finger_raw.size ();)
+  {
+    std::size_t j = i + 1;
+    while (j < finger_raw.size () && finger_raw[j].key == finger_raw[i].key
+           && finger_raw[j].posture == finger_raw[i].posture
+           && finger_raw[j].step == finger_raw[j - 1].step + 1)
+      ++j;
+    pcl::CollisionMap::FingerRun run;
+    run.posture = finger_raw[i].posture;
+    run.s_end = finger_raw[j - 1].step;
+    run.length = static_cast<std::uint16_t> (j - i);
+    run.reserved = 0;
+    run.data = static_cast<std::uint32_t> (opening_lo.size ());
+    // Ascending sample j = t − s: descending step s.
+    for (std::size_t e = j; e-- > i;)
+    {
+      opening_lo.push_back (finger_raw[e].lo);
+      opening_hi.push_back (finger_raw[e].hi);
+    }
+    finger_runs.push_back (run);
+    ++finger_offsets[finger_raw[i].key + 1];
+    i = j;
+  }
+  for (std::uint32_t k = 0; k < key_count; ++k)
+  {
+    palm_offsets[k + 1] += palm_offsets[k];
+    finger_offsets[k + 1] += finger_offsets[k];
+  }
+}
+
 template <typename T>
 void
 appendPod (std::string& out, const std::vector<T>& v)
@@ -165,7 +216,10 @@ pcl::CollisionMap::getMemoryBytes () const
          + ring_key_base_.size () * sizeof (std::uint32_t)
          + (palm_offsets_.size () + finger_offsets_.size ()) * sizeof (std::uint32_t)
          + palm_runs_.size () * sizeof (PalmRun) + finger_runs_.size () * sizeof (FingerRun)
-         + opening_lo_.size () + opening_hi_.size ();
+         + opening_lo_.size () + opening_hi_.size ()
+         + (approach_palm_offsets_.size () + approach_finger_offsets_.size ()) * sizeof (std::uint32_t)
+         + approach_palm_runs_.size () * sizeof (PalmRun) + approach_finger_runs_.size () * sizeof (FingerRun)
+         + approach_opening_lo_.size () + approach_opening_hi_.size ();
 }
 
 bool
@@ -219,6 +273,10 @@ pcl::CollisionMap::save (const std::string& path, std::string* error) const
   h["palm_runs"] = palm_runs_.size ();
   h["finger_runs"] = finger_runs_.size ();
   h["opening_entries"] = opening_lo_.size ();
+  h["approach_standoff"] = approach_standoff_;
+  h["approach_palm_runs"] = approach_palm_runs_.size ();
+  h["approach_finger_runs"] = approach_finger_runs_.size ();
+  h["approach_opening_entries"] = approach_opening_lo_.size ();
   const std::string header = h.dump ();
 
   std::string out (kMagic, sizeof (kMagic));
@@ -233,6 +291,12 @@ pcl::CollisionMap::save (const std::string& path, std::string* error) const
   appendPod (out, finger_runs_);
   appendPod (out, opening_lo_);
   appendPod (out, opening_hi_);
+  appendPod (out, approach_palm_offsets_); // key_count + 1 entries each with approach footprints, else none
+  appendPod (out, approach_finger_offsets_);
+  appendPod (out, approach_palm_runs_);
+  appendPod (out, approach_finger_runs_);
+  appendPod (out, approach_opening_lo_);
+  appendPod (out, approach_opening_hi_);
   boost::crc_32_type crc;
   crc.process_bytes (out.data (), out.size ());
   const std::uint32_t checksum = crc.checksum ();
@@ -265,13 +329,14 @@ pcl::CollisionMap::readMap (const std::string& path, CollisionMap& m, std::strin
   std::uint32_t version, header_len;
   std::memcpy (&version, data.data () + 8, 4);
   std::memcpy (&header_len, data.data () + 12, 4);
-  if (version != kVersion)
+  if (version != 1 && version != kVersion)
     return setMessage (message, path + " has collision map format version " + std::to_string (version)
-                                  + ", this library reads version " + std::to_string (kVersion));
+                                  + ", this library reads versions 1 and " + std::to_string (kVersion));
   if (16ull + header_len + 4ull > static_cast<unsigned long long> (size))
     return setMessage (message, path + " is truncated (header of " + std::to_string (header_len)
                                   + " bytes does not fit in " + std::to_string (size) + " bytes)");
   std::uint64_t palm_runs = 0, finger_runs = 0, opening_entries = 0;
+  std::uint64_t approach_palm_runs = 0, approach_finger_runs = 0, approach_entries = 0;
   try
   {
     const nlohmann::json h = nlohmann::json::parse (data.begin () + 16, data.begin () + 16 + header_len);
@@ -302,6 +367,13 @@ pcl::CollisionMap::readMap (const std::string& path, CollisionMap& m, std::strin
     palm_runs = h.at ("palm_runs").get<std::uint64_t> ();
     finger_runs = h.at ("finger_runs").get<std::uint64_t> ();
     opening_entries = h.at ("opening_entries").get<std::uint64_t> ();
+    if (version >= 2)
+    {
+      m.approach_standoff_ = h.at ("approach_standoff").get<float> ();
+      approach_palm_runs = h.at ("approach_palm_runs").get<std::uint64_t> ();
+      approach_finger_runs = h.at ("approach_finger_runs").get<std::uint64_t> ();
+      approach_entries = h.at ("approach_opening_entries").get<std::uint64_t> ();
+    }
   }
   catch (const std::exception& e)
   {
@@ -311,11 +383,17 @@ pcl::CollisionMap::readMap (const std::string& path, CollisionMap& m, std::strin
   if (!(m.resolution_ > 0.f) || !std::isfinite (m.z0_) || m.ring_count_ <= 0 || m.ring_count_ > 1000000
       || m.height_count_ <= 0 || m.height_count_ > 1000000 || m.steps_ != dims[1]
       || m.posture_count_ != dims[0] * dims[2] || m.key_count_ == 0 || palm_runs > (1ull << 32)
-      || finger_runs > (1ull << 32) || opening_entries > (1ull << 32))
+      || finger_runs > (1ull << 32) || opening_entries > (1ull << 32) || !std::isfinite (m.approach_standoff_)
+      || m.approach_standoff_ < 0.f || approach_palm_runs > (1ull << 32)
+      || approach_finger_runs > (1ull << 32) || approach_entries > (1ull << 32)
+      || (m.approach_standoff_ == 0.f && (approach_palm_runs | approach_finger_runs | approach_entries) != 0))
     return setMessage (message, path + " has a corrupted header (inconsistent sizes)");
-  const unsigned long long expected = 16ull + header_len + 2ull * m.ring_count_
-                                      + 2ull * 4ull * (m.key_count_ + 1ull) + palm_runs * sizeof (PalmRun)
-                                      + finger_runs * sizeof (FingerRun) + 2ull * opening_entries + 4ull;
+  const bool approach = m.approach_standoff_ > 0.f;
+  const unsigned long long expected
+    = 16ull + header_len + 2ull * m.ring_count_ + 2ull * 4ull * (m.key_count_ + 1ull)
+      + palm_runs * sizeof (PalmRun) + finger_runs * sizeof (FingerRun) + 2ull * opening_entries + 4ull
+      + (approach ? 2ull * 4ull * (m.key_count_ + 1ull) : 0ull) + approach_palm_runs * sizeof (PalmRun)
+      + approach_finger_runs * sizeof (FingerRun) + 2ull * approach_entries;
   if (static_cast<unsigned long long> (size) < expected)
     return setMessage (message, path + " is truncated: " + std::to_string (size)
                                   + " bytes, the header declares " + std::to_string (expected));
@@ -337,6 +415,12 @@ pcl::CollisionMap::readMap (const std::string& path, CollisionMap& m, std::strin
   readPod (p, m.finger_runs_, finger_runs);
   readPod (p, m.opening_lo_, opening_entries);
   readPod (p, m.opening_hi_, opening_entries);
+  readPod (p, m.approach_palm_offsets_, approach ? m.key_count_ + 1 : 0);
+  readPod (p, m.approach_finger_offsets_, approach ? m.key_count_ + 1 : 0);
+  readPod (p, m.approach_palm_runs_, approach_palm_runs);
+  readPod (p, m.approach_finger_runs_, approach_finger_runs);
+  readPod (p, m.approach_opening_lo_, approach_entries);
+  readPod (p, m.approach_opening_hi_, approach_entries);
 
   // The CRC guards against accidents; these checks keep a crafted file from indexing out of
   // bounds.
@@ -362,6 +446,24 @@ pcl::CollisionMap::readMap (const std::string& path, CollisionMap& m, std::strin
     if (r.posture >= m.posture_count_ || r.s_end >= m.steps_ || r.length == 0 || r.length > m.steps_
         || static_cast<std::uint64_t> (r.data) + r.length > opening_entries)
       return setMessage (message, path + " is corrupted: finger run out of range");
+  if (approach)
+  {
+    if (m.approach_palm_offsets_.front () != 0 || m.approach_finger_offsets_.front () != 0
+        || m.approach_palm_offsets_.back () != approach_palm_runs
+        || m.approach_finger_offsets_.back () != approach_finger_runs)
+      return setMessage (message, path + " is corrupted: approach key tables inconsistent");
+    for (std::uint32_t k = 0; k < m.key_count_; ++k)
+      if (m.approach_palm_offsets_[k] > m.approach_palm_offsets_[k + 1]
+          || m.approach_finger_offsets_[k] > m.approach_finger_offsets_[k + 1])
+        return setMessage (message, path + " is corrupted: approach key offsets not monotone");
+    for (const auto& r : m.approach_palm_runs_)
+      if (r.posture >= m.posture_count_ || r.s_end >= m.steps_ || r.length == 0 || r.length > m.steps_)
+        return setMessage (message, path + " is corrupted: approach palm run out of range");
+    for (const auto& r : m.approach_finger_runs_)
+      if (r.posture >= m.posture_count_ || r.s_end >= m.steps_ || r.length == 0 || r.length > m.steps_
+          || static_cast<std::uint64_t> (r.data) + r.length > approach_entries)
+        return setMessage (message, path + " is corrupted: approach finger run out of range");
+  }
   m.finalizeLookup ();
   return true;
 }
@@ -409,6 +511,12 @@ pcl::CollisionMapPrecompute::compute (CollisionMap& map)
     s << "the resolution must be positive and finite (got " << resolution_ << " m)";
     return fail (s.str ());
   }
+  if (!(std::isfinite (approach_standoff_) && approach_standoff_ >= 0.f))
+  {
+    std::ostringstream s;
+    s << "the approach stand-off must be finite and >= 0 (got " << approach_standoff_ << " m)";
+    return fail (s.str ());
+  }
   if (!primitive_.hasFullRotationalSymmetry ())
     return fail ("the primitive's angular axis must wrap the full circle: the map stores one angular slice "
                  "and rotates it");
@@ -432,6 +540,14 @@ pcl::CollisionMapPrecompute::compute (CollisionMap& map)
   const float sagitta = corner_radius * (1.f - std::cos (0.5f * q_open / sweep_steps));
   std::vector<Eigen::Isometry3f> poses (postures);
   std::vector<Eigen::AlignedBox3f> palm_bounds (postures), finger_bounds (postures);
+  std::vector<Eigen::AlignedBox3f> approach_palm_bounds (postures), approach_finger_bounds (postures);
+  const float standoff = approach_standoff_;
+  const bool approach = standoff > 0.f;
+  // The approach sweep, sampled: gripper offsets s·z, s = 0 … standoff, at most R apart; each
+  // sample's solid is grown by half the spacing, so the union covers the continuous sweep.
+  const int sweep_samples = approach ? static_cast<int> (std::ceil (standoff / res)) + 1 : 0;
+  const float sweep_spacing = approach ? standoff / (sweep_samples - 1) : 0.f;
+  const float sweep_margin = margin + 0.5f * sweep_spacing;
   Eigen::AlignedBox3f all;
   for (int i = 0; i < dims[0]; ++i)
     for (int k = 0; k < dims[2]; ++k)
@@ -448,6 +564,20 @@ pcl::CollisionMapPrecompute::compute (CollisionMap& map)
       finger_bounds[p] = boundsOf (pts, margin + sagitta);
       all.extend (palm_bounds[p]);
       all.extend (finger_bounds[p]);
+      if (approach)
+      {
+        const Eigen::Vector3f back = -standoff * poses[p].linear ().col (2);
+        std::vector<Eigen::Vector3f> palm_pts = gripper_.palmBox ().transformed (poses[p]).corners ();
+        const std::size_t n_palm = palm_pts.size (), n_finger = pts.size ();
+        for (std::size_t i = 0; i < n_palm; ++i)
+          palm_pts.push_back (palm_pts[i] + back);
+        for (std::size_t i = 0; i < n_finger; ++i)
+          pts.push_back (pts[i] + back);
+        approach_palm_bounds[p] = boundsOf (palm_pts, sweep_margin);
+        approach_finger_bounds[p] = boundsOf (pts, sweep_margin + sagitta);
+        all.extend (approach_palm_bounds[p]);
+        all.extend (approach_finger_bounds[p]);
+      }
     }
 
   CollisionMap m;
@@ -482,13 +612,21 @@ pcl::CollisionMapPrecompute::compute (CollisionMap& map)
   }
   m.key_count_ = static_cast<std::uint32_t> (keys);
 
-  std::vector<RawEntry> palm_raw, finger_raw;
+  std::vector<RawEntry> palm_raw, finger_raw, approach_palm_raw, approach_finger_raw;
+  // The palm swept back by the stand-off: the palm box lengthened along −z.
+  OrientedBox swept_palm = gripper_.palmBox ();
+  swept_palm.center.z () -= 0.5f * standoff;
+  swept_palm.half_extents.z () += 0.5f * standoff;
+  std::vector<OpeningInterval> intervals;
   for (int p = 0; p < postures; ++p)
   {
     const Eigen::Isometry3f to_gripper = poses[p].inverse ();
-    for (int part = 0; part < 2; ++part)
+    for (int part = 0; part < (approach ? 4 : 2); ++part)
     {
-      const Eigen::AlignedBox3f& b = part == 0 ? palm_bounds[p] : finger_bounds[p];
+      const Eigen::AlignedBox3f& b = part == 0   ? palm_bounds[p]
+                                     : part == 1 ? finger_bounds[p]
+                                     : part == 2 ? approach_palm_bounds[p]
+                                                 : approach_finger_bounds[p];
       const PolarExtent e = polarExtentOf (b);
       const int r_lo = std::max (0, static_cast<int> (std::floor (e.rho_min / res)));
       const int r_hi = std::min (m.ring_count_ - 1, static_cast<int> (std::floor (e.rho_max / res)));
@@ -532,6 +670,36 @@ pcl::CollisionMapPrecompute::compute (CollisionMap& map)
               if (gripper_.palmContains (g, margin))
                 palm_raw.push_back ({key, static_cast<std::uint16_t> (p), s, 0, 0});
             }
+            else if (part == 2)
+            {
+              if (swept_palm.contains (g, margin))
+                approach_palm_raw.push_back ({key, static_cast<std::uint16_t> (p), s, 0, 0});
+            }
+            else if (part == 3)
+            {
+              // the gripper backed off by o along its z sees the point at g + o·z
+              float lo_q = std::numeric_limits<float>::infinity (), hi_q = -lo_q;
+              if (std::abs (g.x ()) <= 0.5f * gripper_.getFingerWidth () + sweep_margin)
+                for (int o = 0; o < sweep_samples; ++o)
+                {
+                  const Eigen::Vector3f go (g.x (), g.y (), g.z () + o * sweep_spacing);
+                  if (gripper_.fingerCoverIntervals (go, sweep_margin, intervals) > 0)
+                  {
+                    lo_q = std::min (lo_q, intervals.front ().lo);
+                    hi_q = std::max (hi_q, intervals.back ().hi);
+                  }
+                }
+              if (lo_q <= hi_q)
+              {
+                const int lo = std::clamp (
+                  static_cast<int> (std::floor (lo_q / q_open * CollisionMap::kOpeningLevels)), 0, 255);
+                const int hi = std::clamp (
+                  static_cast<int> (std::ceil (hi_q / q_open * CollisionMap::kOpeningLevels)), 0, 255);
+                approach_finger_raw.push_back ({key, static_cast<std::uint16_t> (p), s,
+                                                static_cast<std::uint8_t> (lo),
+                                                static_cast<std::uint8_t> (hi)});
+              }
+            }
             else
             {
               OpeningInterval hull;
@@ -557,48 +725,16 @@ pcl::CollisionMapPrecompute::compute (CollisionMap& map)
   if (finger_raw.size () >= std::numeric_limits<std::uint32_t>::max ())
     return fail ("too many finger entries (" + std::to_string (finger_raw.size ()) + ")");
 
-  // Runs of consecutive steps per (key, posture).
-  std::sort (palm_raw.begin (), palm_raw.end ());
-  std::sort (finger_raw.begin (), finger_raw.end ());
-  m.palm_offsets_.assign (m.key_count_ + 1, 0);
-  m.finger_offsets_.assign (m.key_count_ + 1, 0);
-  for (std::size_t i = 0; i < palm_raw.size ();)
+  if (approach_finger_raw.size () >= std::numeric_limits<std::uint32_t>::max ())
+    return fail ("too many approach finger entries (" + std::to_string (approach_finger_raw.size ()) + ")");
+  buildRuns (palm_raw, finger_raw, m.key_count_, m.palm_offsets_, m.palm_runs_, m.finger_offsets_,
+             m.finger_runs_, m.opening_lo_, m.opening_hi_);
+  if (approach)
   {
-    std::size_t j = i + 1;
-    while (j < palm_raw.size () && palm_raw[j].key == palm_raw[i].key
-           && palm_raw[j].posture == palm_raw[i].posture && palm_raw[j].step == palm_raw[j - 1].step + 1)
-      ++j;
-    m.palm_runs_.push_back ({palm_raw[i].posture, palm_raw[j - 1].step, static_cast<std::uint16_t> (j - i)});
-    ++m.palm_offsets_[palm_raw[i].key + 1];
-    i = j;
-  }
-  for (std::size_t i = 0; i < finger_raw.size ();)
-  {
-    std::size_t j = i + 1;
-    while (j < finger_raw.size () && finger_raw[j].key == finger_raw[i].key
-           && finger_raw[j].posture == finger_raw[i].posture
-           && finger_raw[j].step == finger_raw[j - 1].step + 1)
-      ++j;
-    CollisionMap::FingerRun run;
-    run.posture = finger_raw[i].posture;
-    run.s_end = finger_raw[j - 1].step;
-    run.length = static_cast<std::uint16_t> (j - i);
-    run.reserved = 0;
-    run.data = static_cast<std::uint32_t> (m.opening_lo_.size ());
-    // Ascending sample j = t − s: descending step s.
-    for (std::size_t e = j; e-- > i;)
-    {
-      m.opening_lo_.push_back (finger_raw[e].lo);
-      m.opening_hi_.push_back (finger_raw[e].hi);
-    }
-    m.finger_runs_.push_back (run);
-    ++m.finger_offsets_[finger_raw[i].key + 1];
-    i = j;
-  }
-  for (std::uint32_t k = 0; k < m.key_count_; ++k)
-  {
-    m.palm_offsets_[k + 1] += m.palm_offsets_[k];
-    m.finger_offsets_[k + 1] += m.finger_offsets_[k];
+    m.approach_standoff_ = standoff;
+    buildRuns (approach_palm_raw, approach_finger_raw, m.key_count_, m.approach_palm_offsets_,
+               m.approach_palm_runs_, m.approach_finger_offsets_, m.approach_finger_runs_,
+               m.approach_opening_lo_, m.approach_opening_hi_);
   }
   m.finalizeLookup ();
   map = std::move (m);

@@ -399,6 +399,126 @@ pcl::grasp_envelope::detail::collisionPass (const CollisionMap& map,
     *stats = st;
 }
 
+// The approach check: the same rules as the final posture, through the approach footprints, for
+// the samples the pass left valid. Rows of 2·n1 entries per posture as in collisionPass().
+std::size_t
+pcl::grasp_envelope::detail::approachPass (const CollisionMap& map, const Eigen::Isometry3f& primitive_in_map,
+                                           const std::vector<FlaggedCell>& cells, bool palm_unknown_occupied,
+                                           bool fingers_unknown_occupied,
+                                           std::vector<GraspSampleState>& states)
+{
+  if (!map.hasApproach ())
+    return 0;
+  const int n1 = map.getStepCount ();
+  const int postures = map.getPostureCount ();
+  const auto dims = map.getPrimitive ().getDimensions ();
+  const std::size_t row = 2 * static_cast<std::size_t> (n1);
+  const std::size_t total = static_cast<std::size_t> (postures) * row;
+  // the samples to check: valid after the pass (the cone is applied later)
+  std::vector<std::uint8_t> live (postures, 0);
+  std::size_t candidates = 0;
+  for (int i = 0; i < dims[0]; ++i)
+    for (int k = 0; k < dims[2]; ++k)
+      for (int j = 0; j < n1; ++j)
+        if (states[(static_cast<std::size_t> (i) * n1 + j) * dims[2] + k].valid ())
+        {
+          live[i * dims[2] + k] = 1;
+          ++candidates;
+        }
+  if (candidates == 0)
+    return 0;
+  std::vector<std::uint8_t> palm (total, 0), qlo (total, 0), qhi (total, CollisionMap::kOpeningLevels),
+    qhi_unknown (total, CollisionMap::kOpeningLevels);
+  const Eigen::Isometry3f to_primitive = primitive_in_map.inverse ();
+  const float res = map.getResolution ();
+  const std::uint8_t* open_lo = map.getApproachOpeningLo ();
+  const std::uint8_t* open_hi = map.getApproachOpeningHi ();
+  for (const auto& cell : cells)
+  {
+    const Eigen::Vector3f centre = (cell.index.cast<float> ().array () + 0.5f) * res;
+    std::uint32_t key;
+    int t;
+    if (!map.lookup (to_primitive * centre, key, t))
+      continue;
+    const bool unknown = (cell.flags & CELL_UNKNOWN) != 0;
+    const bool target = (cell.flags & CELL_TARGET) != 0;
+    const bool obstacle = (cell.flags & CELL_OBSTACLE) != 0;
+    const bool unknown_fingers = unknown && fingers_unknown_occupied && !obstacle;
+    const std::uint8_t palm_bit = (target || obstacle) ? 1 : ((unknown && palm_unknown_occupied) ? 2 : 0);
+    if (palm_bit)
+    {
+      const auto [b, e] = map.approachPalmRuns (key);
+      for (auto r = b; r != e; ++r)
+      {
+        if (!live[r->posture])
+          continue;
+        int j0 = t - r->s_end;
+        if (j0 < 0)
+          j0 += n1;
+        std::uint8_t* pa = palm.data () + r->posture * row + j0;
+        for (int i = 0; i < r->length; ++i)
+          pa[i] |= palm_bit;
+      }
+    }
+    if (!target && !obstacle && !unknown_fingers)
+      continue;
+    const auto [b, e] = map.approachFingerRuns (key);
+    for (auto r = b; r != e; ++r)
+    {
+      if (!live[r->posture])
+        continue;
+      int j0 = t - r->s_end;
+      if (j0 < 0)
+        j0 += n1;
+      const std::size_t at = r->posture * row + j0;
+      const std::uint8_t* lo = open_lo + r->data;
+      const std::uint8_t* hi = open_hi + r->data;
+      if (target)
+        for (int i = 0; i < r->length; ++i)
+          qlo[at + i] = std::max (qlo[at + i], hi[i]);
+      if (obstacle || unknown_fingers)
+      {
+        std::uint8_t* qh = (obstacle ? qhi.data () : qhi_unknown.data ()) + at;
+        for (int i = 0; i < r->length; ++i)
+          qh[i] = std::min (qh[i], lo[i]);
+      }
+    }
+  }
+  std::size_t blocked = 0;
+  const float q_open = map.getGripper ().getOpeningMax ();
+  for (int i = 0; i < dims[0]; ++i)
+    for (int k = 0; k < dims[2]; ++k)
+    {
+      const std::size_t base = static_cast<std::size_t> (i * dims[2] + k) * row;
+      for (int j = 0; j < n1; ++j)
+      {
+        GraspSampleState& s = states[(static_cast<std::size_t> (i) * n1 + j) * dims[2] + k];
+        if (!s.valid ())
+          continue;
+        const std::size_t a = base + j, b = base + j + n1;
+        const std::uint8_t pb = palm[a] | palm[b];
+        // the pass's interval, in levels (its bounds are levels already)
+        const int lo0 = static_cast<int> (std::lround (s.q_min / q_open * CollisionMap::kOpeningLevels));
+        const int hi0 = static_cast<int> (std::lround (s.q_max / q_open * CollisionMap::kOpeningLevels));
+        const int lo = std::max (lo0, static_cast<int> (std::max (qlo[a], qlo[b])));
+        const int hi_occ = std::min (hi0, static_cast<int> (std::min (qhi[a], qhi[b])));
+        const int hi = std::min (hi_occ, static_cast<int> (std::min (qhi_unknown[a], qhi_unknown[b])));
+        if (pb != 0 || lo >= hi)
+        {
+          s.approach_blocked = true;
+          s.approach_unknown = !(pb & 1) && lo < hi_occ;
+          ++blocked;
+        }
+        else
+        {
+          s.q_min = map.openingOfLevel (lo);
+          s.q_max = map.openingOfLevel (hi);
+        }
+      }
+    }
+  return blocked;
+}
+
 #define PCL_GE_INSTANTIATE_ESTIMATION(T) template class pcl::GraspEnvelopeEstimation<T>;
 PCL_GE_INSTANTIATE_ESTIMATION (pcl::PointXYZ)
 PCL_GE_INSTANTIATE_ESTIMATION (pcl::PointXYZRGB)

@@ -479,6 +479,11 @@ pcl::GraspEnvelopeSet::toJson (int indent, bool include_samples) const
                      {"fingers_blocked", d.fingers_blocked},
                      {"fingers_blocked_by_unknown", d.fingers_blocked_by_unknown},
                      {"outside_cone", d.outside_cone}};
+    if (d.approach_checked)
+    {
+      dj["removed"]["approach_blocked"] = d.approach_blocked;
+      dj["removed"]["approach_blocked_by_unknown"] = d.approach_blocked_by_unknown;
+    }
     dj["dominant_rule"] = d.dominantRule ();
     dj["unknown_policy"] = {{"palm", d.palm_unknown_occupied ? "occupied" : "free"},
                             {"fingers", d.fingers_unknown_occupied ? "occupied" : "free"}};
@@ -556,6 +561,10 @@ readDiagnosis (Reader& r, const json& j, pcl::GraspEnvelopeDiagnosis& d)
         || !count (*rm, "fingers_blocked", w, d.fingers_blocked)
         || !count (*rm, "fingers_blocked_by_unknown", w, d.fingers_blocked_by_unknown)
         || !count (*rm, "outside_cone", w, d.outside_cone))
+      return false;
+    d.approach_checked = rm->contains ("approach_blocked");
+    if (!count (*rm, "approach_blocked", w, d.approach_blocked)
+        || !count (*rm, "approach_blocked_by_unknown", w, d.approach_blocked_by_unknown))
       return false;
   }
   if (j.contains ("unknown_policy"))

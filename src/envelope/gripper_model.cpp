@@ -199,7 +199,8 @@ float
 pcl::GripperModel::openingWidth (float q) const
 {
   // ≥ 0: at q = 0 the tips meet on the axis (rounding would give −1e-8).
-  return std::max (0.f, 2.f * (finger_base_offset_ + finger_length_ * std::sin (q - getFingerParallelOpening ())));
+  return std::max (0.f,
+                   2.f * (finger_base_offset_ + finger_length_ * std::sin (q - getFingerParallelOpening ())));
 }
 
 bool

@@ -150,6 +150,44 @@ public:
     return {finger_runs_.data () + finger_offsets_[key], finger_runs_.data () + finger_offsets_[key + 1]};
   }
 
+  // ------------------------------------------------------- approach footprints (optional)
+  /** \brief True when the map holds approach footprints (built with
+   * CollisionMapPrecompute::setApproachStandoff() > 0): for every slice posture, the palm and the
+   * fingers swept back along the gripper's −z from the posture to the pre-grasp pose
+   * getApproachStandoff() behind it (docs/collision_map_format.md, version 2). */
+  bool hasApproach () const { return approach_standoff_ > 0.f; }
+
+  /** \brief Stand-off of the approach footprints, metres (0: none). */
+  float getApproachStandoff () const { return approach_standoff_; }
+
+  /** \brief Approach palm runs of \a key: [first, last) (empty without approach footprints).
+   * Same layout as palmRuns(): the palm box at some point of the approach comes within
+   * getMargin() of the bin centre. */
+  std::pair<const PalmRun*, const PalmRun*> approachPalmRuns (std::uint32_t key) const
+  {
+    if (!hasApproach ())
+      return {nullptr, nullptr};
+    return {approach_palm_runs_.data () + approach_palm_offsets_[key],
+            approach_palm_runs_.data () + approach_palm_offsets_[key + 1]};
+  }
+
+  /** \brief Approach finger runs of \a key: [first, last); their opening intervals (at
+   * getApproachOpeningLo/Hi()[data + i]) bound the openings at which a finger, at some point of
+   * the approach, comes within getMargin() of the bin centre. */
+  std::pair<const FingerRun*, const FingerRun*> approachFingerRuns (std::uint32_t key) const
+  {
+    if (!hasApproach ())
+      return {nullptr, nullptr};
+    return {approach_finger_runs_.data () + approach_finger_offsets_[key],
+            approach_finger_runs_.data () + approach_finger_offsets_[key + 1]};
+  }
+
+  /** \brief Quantized lower opening bounds of the approach finger runs' steps. */
+  const std::uint8_t* getApproachOpeningLo () const { return approach_opening_lo_.data (); }
+
+  /** \brief Quantized upper opening bounds of the approach finger runs' steps. */
+  const std::uint8_t* getApproachOpeningHi () const { return approach_opening_hi_.data (); }
+
   /** \brief Quantized lower opening bounds a of the finger runs' steps. */
   const std::uint8_t* getOpeningLo () const { return opening_lo_.data (); }
 
@@ -168,7 +206,8 @@ public:
   /** \brief Number of keys (ring, height, residue). */
   std::uint32_t getKeyCount () const { return key_count_; }
 
-  /** \brief Total (posture, step) entries listed (palm + finger). */
+  /** \brief Total (posture, step) entries listed (palm + finger; approach footprints not
+   * counted). */
   std::size_t getEntryCount () const;
 
   /** \brief Bytes held in memory by the tables. */
@@ -228,6 +267,13 @@ private:
   std::vector<FingerRun> finger_runs_;
   std::vector<std::uint8_t> opening_lo_;
   std::vector<std::uint8_t> opening_hi_;
+  float approach_standoff_ = 0.f;
+  std::vector<std::uint32_t> approach_palm_offsets_;
+  std::vector<std::uint32_t> approach_finger_offsets_;
+  std::vector<PalmRun> approach_palm_runs_;
+  std::vector<FingerRun> approach_finger_runs_;
+  std::vector<std::uint8_t> approach_opening_lo_;
+  std::vector<std::uint8_t> approach_opening_hi_;
   // derived, for lookup()
   float inv_resolution_ = 0.f;
   float inv_step_ = 0.f;
@@ -268,6 +314,12 @@ public:
   void setResolution (float resolution) { resolution_ = resolution; }
   /** \brief Called after each slice posture with (done, total). */
   void setProgressCallback (const ProgressCallback& cb) { progress_ = cb; }
+  /** \brief Also rasterize the approach footprints: the palm and the fingers (at every opening)
+   * swept back along the gripper's −z by \a standoff metres (≥ 0, finite; default 0: none), for
+   * GraspEnvelopeEstimation::setCheckApproach(). The sweep is sampled at steps of at most R
+   * and every sample grown by half a step, so the footprints stay conservative; building
+   * takes about (1 + standoff / R) times longer for the fingers. */
+  void setApproachStandoff (float standoff) { approach_standoff_ = standoff; }
 
   /** \brief Builds the map into \a map; false, logged and in getLastError(), naming the
    * problem (invalid gripper, resolution ≤ 0 or not finite, a primitive whose angular axis
@@ -282,6 +334,7 @@ private:
   GripperModel gripper_;
   GraspEnvelopePrimitive primitive_;
   float resolution_ = 0.01f;
+  float approach_standoff_ = 0.f;
   ProgressCallback progress_;
   std::string last_error_;
 };

@@ -14,7 +14,8 @@ namespace pcl
  *
  * Every sample is counted once, under the first rule that removes it, in this order:
  * no target contact, palm in occupied cells, palm in unknown cells, fingers blocked before the
- * target, outside the approach cone; the rest are valid. Contact is certified exactly for the
+ * target, approach blocked (with approach checking), outside the approach cone; the rest are
+ * valid. Contact is certified exactly for the
  * samples that would be valid with unknown space free; for the others (already removed by an
  * occupied cell) the count uses the cells' grown contact. The blocking unknown cells are the
  * unknown cells that remove a sample which would be valid if unknown space were free (it has
@@ -31,6 +32,9 @@ struct GraspEnvelopeDiagnosis
   std::size_t palm_unknown = 0;      ///< the palm holds unknown cells (counted as occupied) only
   std::size_t fingers_blocked = 0;   ///< the fingers meet an obstacle before the target: q_min ≥ q_max
   std::size_t fingers_blocked_by_unknown = 0;  ///< of fingers_blocked: only because of unknown cells
+  std::size_t approach_blocked = 0;            ///< the straight approach is blocked (approach checking only)
+  std::size_t approach_blocked_by_unknown = 0; ///< of approach_blocked: only because of unknown cells
+  bool approach_checked = false;               ///< approach checking was on
   std::size_t outside_cone = 0;                ///< valid but for the approach cone
   std::size_t valid = 0;                       ///< valid samples (inside the cone)
   bool palm_unknown_occupied = true;           ///< the unknown-space rule of the palm that was used
@@ -47,7 +51,7 @@ struct GraspEnvelopeDiagnosis
   static constexpr std::size_t kMaxListedCells = 64;
 
   /** \brief Name of the rule that removed the most samples ("no_target_contact",
-   * "palm_occupied", "palm_unknown", "fingers_blocked", "outside_cone"); empty when none
+   * "palm_occupied", "palm_unknown", "fingers_blocked", "approach_blocked", "outside_cone"); empty when none
    * removed any or nothing is available. */
   std::string dominantRule () const;
 

@@ -67,6 +67,24 @@ void collisionPass (const CollisionMap& map, const Eigen::Isometry3f& primitive_
                     std::vector<GraspSampleState>& states, CollisionPassStats* stats = nullptr,
                     std::vector<std::size_t>* blocking_unknown = nullptr);
 
+/** \brief The approach check (GraspEnvelopeEstimation::setCheckApproach()) on the states of
+ * collisionPass(): every sample that is valid there is marked GraspSampleState::approach_blocked
+ * when a cell lies in its swept palm (occupied, or unknown with \a palm_unknown_occupied), or when
+ * the swept fingers' opening bounds (a target cell raises q_min, an obstacle cell — or an unknown
+ * cell with \a fingers_unknown_occupied — lowers q_max, as in the final posture) leave no opening
+ * in its interval; otherwise its interval shrinks to what the approach allows. The map must have
+ * approach footprints (CollisionMap::hasApproach()).
+ * \param[in] map the collision map
+ * \param[in] primitive_in_map pose of the primitive in the map frame
+ * \param[in] cells the scene cells, as given to collisionPass()
+ * \param[in] palm_unknown_occupied unknown cells hit the swept palm
+ * \param[in] fingers_unknown_occupied unknown cells stop the swept fingers
+ * \param[in,out] states the states of collisionPass()
+ * \return the number of samples whose approach is blocked */
+std::size_t approachPass (const CollisionMap& map, const Eigen::Isometry3f& primitive_in_map,
+                          const std::vector<FlaggedCell>& cells, bool palm_unknown_occupied,
+                          bool fingers_unknown_occupied, std::vector<GraspSampleState>& states);
+
 /** \brief Axis-aligned box (map frame) around the map's reach cylinder placed at
  * \a primitive_in_map. */
 Eigen::AlignedBox3f reachRegion (const CollisionMap& map, const Eigen::Isometry3f& primitive_in_map);
@@ -134,7 +152,8 @@ public:
   {
     double voxelization_ms = 0.0; ///< scene cloud → cells (0 when cached or using a source)
     double cells_ms = 0.0;        ///< fetching the cells in reach from the source
-    double collision_ms = 0.0;    ///< the collision pass
+    double collision_ms = 0.0;    ///< the collision pass (with the approach check, if on)
+    double approach_ms = 0.0;     ///< of collision_ms: the approach check
     double box_search_ms = 0.0;   ///< maximum-volume boxes and envelope building
     double total_ms = 0.0;        ///< the whole compute()
     grasp_envelope::detail::CollisionPassStats pass; ///< counters of the collision pass
@@ -219,6 +238,17 @@ public:
     cone_half_angle_ = half_angle;
     use_cone_ = true;
   }
+
+  /** \brief Also require the straight approach to be free (default false): a sample is valid only
+   * when the palm and the fingers, opened to the pre-grasp opening and moved back along the
+   * gripper's −z by the collision map's approach stand-off (CollisionMap::getApproachStandoff()),
+   * meet no cell on the way in, under the same occupancy and unknown-space rules as the final
+   * posture (docs/architecture.md, "Collision rules"). Needs a map built with approach
+   * footprints (CollisionMapPrecompute::setApproachStandoff()); compute() fails otherwise. */
+  void setCheckApproach (bool check) { check_approach_ = check; }
+
+  /** \brief Whether setCheckApproach() is on. */
+  bool getCheckApproach () const { return check_approach_; }
 
   /** \brief The cone of setApproachCone(): its half-angle, radians. */
   float getApproachConeHalfAngle () const { return cone_half_angle_; }
@@ -339,6 +369,7 @@ private:
   bool palm_unknown_occupied_ = true;
   bool fingers_unknown_occupied_ = true;
   bool use_cone_ = false;
+  bool check_approach_ = false;
   Eigen::Vector3f cone_direction_ = Eigen::Vector3f::UnitZ ();
   float cone_half_angle_ = static_cast<float> (M_PI / 4.0);
   std::size_t max_envelopes_ = 1;

@@ -26,6 +26,11 @@ struct GraspSampleState
   bool palm_unknown = false;    ///< the palm collides with unknown cells only (counted as occupied)
   bool fingers_unknown = false; ///< q_min ≥ q_max only because unknown cells limit q_max
   bool outside_cone = false;    ///< the approach axis lies outside the approach cone
+  /** \brief With approach checking (GraspEnvelopeEstimation::setCheckApproach()): the straight
+   * approach from the pre-grasp pose is blocked (the swept palm meets a cell, or the swept
+   * fingers leave no opening); q_min, q_max then stay those of the final posture. */
+  bool approach_blocked = false;
+  bool approach_unknown = false; ///< approach_blocked only because of unknown cells
 
   GraspSampleState () = default;
 
@@ -42,11 +47,17 @@ struct GraspSampleState
     palm_unknown = false;
     fingers_unknown = false;
     outside_cone = false;
+    approach_blocked = false;
+    approach_unknown = false;
   }
 
   /** \brief Valid (docs/architecture.md, "Collision rules"): no palm collision, target contact,
-   * q_min < q_max, and inside the approach cone when one is set. */
-  bool valid () const { return !palm_collision && target_contact && !outside_cone && q_min < q_max; }
+   * q_min < q_max, a free approach when approach checking is on, and inside the approach cone
+   * when one is set. */
+  bool valid () const
+  {
+    return !palm_collision && target_contact && !outside_cone && !approach_blocked && q_min < q_max;
+  }
 };
 
 } // namespace pcl

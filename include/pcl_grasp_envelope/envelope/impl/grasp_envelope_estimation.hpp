@@ -208,6 +208,9 @@ pcl::GraspEnvelopeEstimation<PointT>::passStates (std::vector<GraspSampleState>&
       && (!cone_direction_.allFinite () || cone_direction_.norm () < 1e-6f || !(cone_half_angle_ > 0.f)
           || !(cone_half_angle_ <= static_cast<float> (M_PI))))
     return fail ("the approach cone needs a non-zero finite direction and a half-angle in (0, pi]");
+  if (check_approach_ && !map_->hasApproach ())
+    return fail ("approach checking needs a collision map with approach footprints (build it with an "
+                 "approach stand-off); this map has none");
 
   if (!gatherCells (cells_, target_points_))
     return false;
@@ -216,6 +219,13 @@ pcl::GraspEnvelopeEstimation<PointT>::passStates (std::vector<GraspSampleState>&
   grasp_envelope::detail::collisionPass (*map_, primitive_.getPose (), cells_, target_points_,
                                          palm_unknown_occupied_, fingers_unknown_occupied_, states,
                                          &timing_.pass, &blocking);
+  if (check_approach_)
+  {
+    const auto ta = Clock::now ();
+    grasp_envelope::detail::approachPass (*map_, primitive_.getPose (), cells_, palm_unknown_occupied_,
+                                          fingers_unknown_occupied_, states);
+    timing_.approach_ms = std::chrono::duration<double, std::milli> (Clock::now () - ta).count ();
+  }
   if (use_cone_)
   {
     // Sec. IV-B: the approach axis within cone_half_angle_ of the direction.
@@ -236,6 +246,7 @@ pcl::GraspEnvelopeEstimation<PointT>::passStates (std::vector<GraspSampleState>&
   d.palm_unknown_occupied = palm_unknown_occupied_;
   d.fingers_unknown_occupied = fingers_unknown_occupied_;
   d.unknown_cells = timing_.pass.unknown_cells;
+  d.approach_checked = check_approach_;
   for (const auto& s : states)
   {
     if (!s.target_contact)
@@ -248,6 +259,11 @@ pcl::GraspEnvelopeEstimation<PointT>::passStates (std::vector<GraspSampleState>&
     {
       ++d.fingers_blocked;
       d.fingers_blocked_by_unknown += s.fingers_unknown ? 1 : 0;
+    }
+    else if (s.approach_blocked)
+    {
+      ++d.approach_blocked;
+      d.approach_blocked_by_unknown += s.approach_unknown ? 1 : 0;
     }
     else if (s.outside_cone)
       ++d.outside_cone;
