@@ -145,7 +145,7 @@ main (int argc, char** argv)
   unsigned label_divisor = 1;
   int top = 1;
   float resolution = 0.f, cone_width = static_cast<float> (M_PI / 2.0);
-  bool unknown_free = false;
+  bool unknown_free = false, check_approach = false;
   po::options_description opts ("pcl_ge_extract: grasp envelopes of a target in a scene cloud\n"
                                 "usage: pcl_ge_extract SCENE.pcd --map MAP (--target-label L | "
                                 "--target-indices FILE | --primitive-pose ...) -o OUT.json\n"
@@ -175,11 +175,15 @@ main (int argc, char** argv)
     "OPTIMISTIC: treat unobserved space (behind the observed surfaces, seen from the viewpoint) as free "
     "for the palm and the fingers (default: occupied for both)") (
     "output,o", po::value (&output), "envelope JSON file to write (required; '-' for stdout)") (
+    "check-approach", po::bool_switch (&check_approach),
+    "a posture is valid only when its straight approach from the pre-grasp pose is free (needs a map "
+    "built with pcl_ge_precompute --approach-standoff)") (
     "tsr", po::value (&tsr_path), "also write the envelopes as TSR chains (JSON, docs/tsr_format.md)") (
     "moveit-yaml", po::value (&moveit_path),
     "also write a MoveIt-style grasp list (YAML, docs/moveit_grasps_format.md)") (
     "standoff", po::value (&standoff)->default_value (standoff),
-    "pre-grasp stand-off and retreat distance along the approach axis, metres (--moveit-yaml)");
+    "pre-grasp stand-off and retreat distance along the approach axis, metres (--moveit-yaml; with "
+    "--check-approach the default is the map's approach stand-off)");
   po::positional_options_description pos;
   pos.add ("scene", 1);
   po::variables_map vm;
@@ -254,6 +258,16 @@ main (int argc, char** argv)
       return failWith ("the collision map " + map_path + " was built for a " + primitive.getTypeName ()
                        + " primitive, not a " + primitive_name);
   }
+  if (check_approach && !vm["standoff"].defaulted () && standoff > map->getApproachStandoff () + 1e-6f)
+    std::cerr << kProgram << ": WARNING: --standoff " << standoff
+              << " m exceeds the map's checked approach of " << map->getApproachStandoff ()
+              << " m; the pre-grasp poses lie beyond what was checked\n";
+  if (check_approach && vm["standoff"].defaulted ())
+    standoff = map->getApproachStandoff (); // the pre-grasp poses where the checked approach starts
+  if (check_approach && !map->hasApproach ())
+    return failWith ("--check-approach needs a collision map with approach footprints; " + map_path
+                       + " has none (build it with pcl_ge_precompute --approach-standoff D)",
+                     2);
   if (!map->isCompatible (gripper, primitive, vm.count ("resolution") ? resolution : map->getResolution (),
                           &why))
     return failWith ("the collision map " + map_path + " does not match: " + why);
@@ -393,6 +407,7 @@ main (int argc, char** argv)
     estimation.setGripper (gripper);
     estimation.setMaxEnvelopes (static_cast<std::size_t> (top));
     estimation.setUnknownPolicy (!unknown_free, !unknown_free);
+    estimation.setCheckApproach (check_approach);
     if (!cone_values.empty ())
       estimation.setApproachCone (Eigen::Vector3f (cone_values[0], cone_values[1], cone_values[2]),
                                   0.5f * cone_width);
@@ -442,6 +457,11 @@ main (int argc, char** argv)
   out["timing_ms"]["map_load"] = map_ms;
   out["timing_ms"]["voxelization"] = t.voxelization_ms;
   out["timing_ms"]["cells"] = t.cells_ms;
+  if (check_approach)
+  {
+    out["timing_ms"]["approach"] = t.approach_ms;
+    out["approach_standoff"] = map->getApproachStandoff ();
+  }
 
   const std::string text = out.dump (2) + "\n";
   if (output == "-")
@@ -472,7 +492,11 @@ main (int argc, char** argv)
     std::cerr << ", best quality " << envelopes.front ().quality;
   if (!reason.empty ())
     std::cerr << " (" << reason << ")";
-  std::cerr << "; collision " << t.collision_ms << " ms, box search " << t.box_search_ms << " ms\n";
+  std::cerr << "; collision " << t.collision_ms << " ms";
+  if (check_approach)
+    std::cerr << " (approach check " << t.approach_ms << " ms, stand-off " << map->getApproachStandoff ()
+              << " m)";
+  std::cerr << ", box search " << t.box_search_ms << " ms\n";
   if (estimation.getDiagnosis ().available)
     std::cerr << kProgram << ": " << estimation.getDiagnosis ().summary () << "\n";
   if (unknown_free)

@@ -19,7 +19,7 @@ main (int argc, char** argv)
 {
   std::string gripper_name = "velvet_fingers", primitive_name = "cylinder", output;
   float resolution = 0.01f, radial_min = 0.1f, radial_max = 0.3f, height_min = -0.1f, height_max = 0.1f;
-  float theta_min = 0.f, theta_max = static_cast<float> (M_PI / 2.0);
+  float theta_min = 0.f, theta_max = static_cast<float> (M_PI / 2.0), approach_standoff = 0.f;
   int radial_samples = 15, angular_samples = 100, height_samples = 7;
   po::options_description opts ("pcl_ge_precompute: collision map of a grasp envelope primitive\nOptions");
   opts.add_options () ("help,h",
@@ -40,7 +40,10 @@ main (int argc, char** argv)
     "height-max", po::value (&height_max)->default_value (height_max), "cylinder: highest h, metres") (
     "theta-min", po::value (&theta_min)->default_value (theta_min), "sphere: smallest inclination, radians") (
     "theta-max", po::value (&theta_max)->default_value (theta_max), "sphere: largest inclination, radians") (
-    "output,o", po::value (&output), "collision map file to write (required)");
+    "output,o", po::value (&output), "collision map file to write (required)") (
+    "approach-standoff", po::value (&approach_standoff)->default_value (approach_standoff),
+    "also store approach footprints: palm and fingers swept back along -z by this many metres, for "
+    "pcl_ge_extract --check-approach (0: none)");
   po::variables_map vm;
   if (!pcl::grasp_envelope::apps::parseCommandLine ("pcl_ge_precompute", argc, argv, opts, vm))
     return pcl::grasp_envelope::apps::kUsageError;
@@ -56,6 +59,7 @@ main (int argc, char** argv)
   }
   pcl::grasp_envelope::apps::OptionChecks check ("pcl_ge_precompute");
   check.positive ("resolution", resolution);
+  check.nonNegative ("approach-standoff", approach_standoff);
   check.integerRange ("radial-samples", radial_samples, 1, 100000);
   check.integerRange ("angular-samples", angular_samples, 1, 100000);
   check.integerRange ("height-samples", height_samples, 1, 100000);
@@ -105,6 +109,7 @@ main (int argc, char** argv)
   pre.setGripper (gripper);
   pre.setPrimitive (primitive);
   pre.setResolution (resolution);
+  pre.setApproachStandoff (approach_standoff);
   pre.setProgressCallback (
     [] (int done, int total)
     {
