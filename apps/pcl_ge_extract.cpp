@@ -401,7 +401,7 @@ main (int argc, char** argv)
     if (vm.count ("target-label"))
       estimation.setTargetLabel (static_cast<std::uint32_t> (target_label), label_divisor);
     else
-      estimation.setIndices (target_indices); // empty with a pose only: no target (empty result)
+      estimation.setTargetIndices (target_indices); // empty with a pose only: no target (empty result)
     estimation.setPrimitive (primitive);
     estimation.setCollisionMap (map);
     estimation.setGripper (gripper);

@@ -272,6 +272,25 @@ TEST (GraspEnvelopeEstimation, IndicesLabelAndOccupancySourceAgree)
   ASSERT_EQ (a.size (), d.size ());
   for (std::size_t e = 0; e < a.size (); ++e)
     EXPECT_EQ (a[e].quality, d[e].quality);
+  // PCL's index containers name the same target, under both names
+  pcl::GraspEnvelopeEstimation<pcl::PointXYZL> by_ptr, by_point_indices;
+  for (auto* e : {&by_ptr, &by_point_indices})
+  {
+    e->setPrimitive (s.primitive);
+    e->setCollisionMap (s.map);
+    e->setInputCloud (cloud);
+  }
+  EXPECT_EQ (by_ptr.getInputCloud (), cloud);
+  by_ptr.setIndices (pcl::IndicesPtr (new pcl::Indices (target.begin (), target.end ())));
+  auto point_indices = std::make_shared<pcl::PointIndices> ();
+  point_indices->indices.assign (target.begin (), target.end ());
+  by_point_indices.setTargetIndices (pcl::PointIndices::ConstPtr (point_indices));
+  EXPECT_EQ (by_point_indices.getTargetIndices (), target);
+  std::vector<pcl::GraspEnvelope> e1, e2;
+  ASSERT_TRUE (by_ptr.compute (e1));
+  ASSERT_TRUE (by_point_indices.compute (e2));
+  EXPECT_TRUE (sameStates (by_label.getSampleStates (), by_ptr.getSampleStates ()));
+  EXPECT_TRUE (sameStates (by_label.getSampleStates (), by_point_indices.getSampleStates ()));
   // A second compute reuses the cached voxelization and gives the same result.
   std::vector<pcl::GraspEnvelope> again;
   ASSERT_TRUE (by_label.compute (again));

@@ -10,6 +10,8 @@
 #include <pcl_grasp_envelope/envelope/gripper_model.h>
 #include <pcl_grasp_envelope/envelope/point_cloud_occupancy_source.h>
 
+#include <pcl/PointIndices.h>
+#include <pcl/pcl_base.h>
 #include <pcl/point_cloud.h>
 
 #include <Eigen/Geometry>
@@ -17,6 +19,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace pcl
@@ -97,8 +100,9 @@ Eigen::AlignedBox3f reachRegion (const CollisionMap& map, const Eigen::Isometry3
  *
  * Inputs, PCL style:
  * - the scene: either setInputCloud() (map frame, metres) with the target given by
- *   setIndices() or setTargetLabel(), or setOccupancySource() (TSDF maps and others; label
- *   the target with TargetMarkingOccupancySource when the source does not);
+ *   setTargetIndices() (also under the older name setIndices(); unlike PCL's setIndices() it
+ *   names the target, not a subset to process) or setTargetLabel(), or setOccupancySource() (TSDF maps and
+ * others; label the target with TargetMarkingOccupancySource when the source does not);
  * - setPrimitive() (sample grid and pose in the map frame) or setPrimitivePose();
  * - setCollisionMap() (built for the same gripper, grid and resolution) and optionally
  *   setGripper() (checked against the map; default: the map's gripper).
@@ -169,13 +173,55 @@ public:
     cloud_dirty_ = true;
   }
 
-  /** \brief Indices of the target's points in the input cloud. */
-  void setIndices (const std::vector<int>& indices)
+  /** \brief The scene cloud of setInputCloud() (null when none was set). */
+  const PointCloudConstPtr& getInputCloud () const { return cloud_; }
+
+  /** \brief Indices of the target's points in the input cloud (the object to grasp; the whole
+   * cloud stays the scene). */
+  void setTargetIndices (const std::vector<int>& indices)
   {
     target_indices_ = indices;
     use_label_ = false;
     has_target_ = true;
     cloud_dirty_ = true;
+  }
+
+  /** \brief setTargetIndices() from PCL's shared indices: a pcl::IndicesPtr / IndicesConstPtr or
+   * a pcl::PointIndices::Ptr / ConstPtr (a segmentation result); a null pointer means no target
+   * point. A template, so that a braced list of indices still picks the std::vector overload. */
+  template <
+    typename IndicesT,
+    typename = std::enable_if_t<
+      std::is_same_v<std::remove_const_t<IndicesT>,
+                     pcl::Indices> || std::is_same_v<std::remove_const_t<IndicesT>, pcl::PointIndices>>>
+  void setTargetIndices (const std::shared_ptr<IndicesT>& indices)
+  {
+    if (!indices)
+      setTargetIndices (std::vector<int> ());
+    else if constexpr (std::is_same_v<std::remove_const_t<IndicesT>, pcl::PointIndices>)
+      setTargetIndices (std::vector<int> (indices->indices.begin (), indices->indices.end ()));
+    else
+      setTargetIndices (std::vector<int> (indices->begin (), indices->end ()));
+  }
+
+  /** \brief The target indices of setTargetIndices() (empty when the target is given by label). */
+  const std::vector<int>& getTargetIndices () const { return target_indices_; }
+
+  /** \brief The same as setTargetIndices(), kept for code written before it. Note the meaning:
+   * unlike pcl::PCLBase::setIndices() (the subset of the cloud to process), here the indices
+   * name the target; the whole input cloud is always the scene. */
+  void setIndices (const std::vector<int>& indices) { setTargetIndices (indices); }
+
+  /** \brief setTargetIndices() of PCL's shared indices (pcl::IndicesPtr, pcl::PointIndices::ConstPtr,
+   * …), under the older name (see above). */
+  template <
+    typename IndicesT,
+    typename = std::enable_if_t<
+      std::is_same_v<std::remove_const_t<IndicesT>,
+                     pcl::Indices> || std::is_same_v<std::remove_const_t<IndicesT>, pcl::PointIndices>>>
+  void setIndices (const std::shared_ptr<IndicesT>& indices)
+  {
+    setTargetIndices (indices);
   }
 
   /** \brief Target points: those whose label field / \a divisor equals \a label (point
