@@ -1,7 +1,8 @@
 # ctest -R install_consumers: installs the build tree into a temporary prefix, then configures,
 # builds and runs consumers against that prefix only:
-#   examples/            the README's snippet: project(... LANGUAGES CXX), the umbrella target
-#                        (every module, the viewer's VTK included);
+#   examples/            the README's examples: project(... LANGUAGES CXX), the umbrella target
+#                        (every module, the viewer's VTK included); all are built, pcl_ge_example
+#                        is run;
 #   envelope_only/       COMPONENTS envelope: no Embree, VTK or OpenNI2 is looked for or linked,
 #                        and no private compile definition or dependency reaches it.
 file(REMOVE_RECURSE ${WORK_DIR})
