@@ -4,6 +4,7 @@
 #include <pcl_grasp_envelope/envelope/collision_map.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope_estimation.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope_set.h>
+#include <pcl_grasp_envelope/envelope/grasp_export.h>
 #include <pcl_grasp_envelope/io/pcd_inspection.h>
 #include <pcl_grasp_envelope/segmentation/target_primitive_fitting.h>
 
@@ -137,12 +138,14 @@ int
 main (int argc, char** argv)
 {
   std::string scene_path, map_path, output, indices_path, primitive_name, gripper_name;
+  std::string tsr_path, moveit_path;
+  float standoff = 0.1f;
   std::vector<float> pose_values, axis_values, cone_values;
   long long target_label = -1;
   unsigned label_divisor = 1;
   int top = 1;
   float resolution = 0.f, cone_width = static_cast<float> (M_PI / 2.0);
-  bool unknown_free = false;
+  bool unknown_free = false, check_approach = false;
   po::options_description opts ("pcl_ge_extract: grasp envelopes of a target in a scene cloud\n"
                                 "usage: pcl_ge_extract SCENE.pcd --map MAP (--target-label L | "
                                 "--target-indices FILE | --primitive-pose ...) -o OUT.json\n"
@@ -171,7 +174,16 @@ main (int argc, char** argv)
     "unknown-free", po::bool_switch (&unknown_free),
     "OPTIMISTIC: treat unobserved space (behind the observed surfaces, seen from the viewpoint) as free "
     "for the palm and the fingers (default: occupied for both)") (
-    "output,o", po::value (&output), "envelope JSON file to write (required; '-' for stdout)");
+    "output,o", po::value (&output), "envelope JSON file to write (required; '-' for stdout)") (
+    "check-approach", po::bool_switch (&check_approach),
+    "a posture is valid only when its straight approach from the pre-grasp pose is free (needs a map "
+    "built with pcl_ge_precompute --approach-standoff)") (
+    "tsr", po::value (&tsr_path), "also write the envelopes as TSR chains (JSON, docs/tsr_format.md)") (
+    "moveit-yaml", po::value (&moveit_path),
+    "also write a MoveIt-style grasp list (YAML, docs/moveit_grasps_format.md)") (
+    "standoff", po::value (&standoff)->default_value (standoff),
+    "pre-grasp stand-off and retreat distance along the approach axis, metres (--moveit-yaml; with "
+    "--check-approach the default is the map's approach stand-off)");
   po::positional_options_description pos;
   pos.add ("scene", 1);
   po::variables_map vm;
@@ -213,6 +225,13 @@ main (int argc, char** argv)
   if (std::filesystem::is_regular_file (gripper_name))
     inputs.emplace_back ("gripper", gripper_name);
   check.outputDiffers ("output", output, inputs);
+  check.nonNegative ("standoff", standoff);
+  check.outputDiffers ("tsr", tsr_path, inputs);
+  check.outputDiffers ("moveit-yaml", moveit_path, inputs);
+  for (const auto& [name, path] :
+       {std::make_pair ("tsr", tsr_path), std::make_pair ("moveit-yaml", moveit_path)})
+    if (!path.empty () && path != "-" && pcl::grasp_envelope::apps::samePath (path, output))
+      check.error (std::string ("--") + name + " must not be the -o file");
   if (!check.ok ())
     return check.fail ();
   if (vm.count ("target-label")
@@ -239,6 +258,16 @@ main (int argc, char** argv)
       return failWith ("the collision map " + map_path + " was built for a " + primitive.getTypeName ()
                        + " primitive, not a " + primitive_name);
   }
+  if (check_approach && !vm["standoff"].defaulted () && standoff > map->getApproachStandoff () + 1e-6f)
+    std::cerr << kProgram << ": WARNING: --standoff " << standoff
+              << " m exceeds the map's checked approach of " << map->getApproachStandoff ()
+              << " m; the pre-grasp poses lie beyond what was checked\n";
+  if (check_approach && vm["standoff"].defaulted ())
+    standoff = map->getApproachStandoff (); // the pre-grasp poses where the checked approach starts
+  if (check_approach && !map->hasApproach ())
+    return failWith ("--check-approach needs a collision map with approach footprints; " + map_path
+                       + " has none (build it with pcl_ge_precompute --approach-standoff D)",
+                     2);
   if (!map->isCompatible (gripper, primitive, vm.count ("resolution") ? resolution : map->getResolution (),
                           &why))
     return failWith ("the collision map " + map_path + " does not match: " + why);
@@ -372,12 +401,13 @@ main (int argc, char** argv)
     if (vm.count ("target-label"))
       estimation.setTargetLabel (static_cast<std::uint32_t> (target_label), label_divisor);
     else
-      estimation.setIndices (target_indices); // empty with a pose only: no target (empty result)
+      estimation.setTargetIndices (target_indices); // empty with a pose only: no target (empty result)
     estimation.setPrimitive (primitive);
     estimation.setCollisionMap (map);
     estimation.setGripper (gripper);
     estimation.setMaxEnvelopes (static_cast<std::size_t> (top));
     estimation.setUnknownPolicy (!unknown_free, !unknown_free);
+    estimation.setCheckApproach (check_approach);
     if (!cone_values.empty ())
       estimation.setApproachCone (Eigen::Vector3f (cone_values[0], cone_values[1], cone_values[2]),
                                   0.5f * cone_width);
@@ -427,6 +457,11 @@ main (int argc, char** argv)
   out["timing_ms"]["map_load"] = map_ms;
   out["timing_ms"]["voxelization"] = t.voxelization_ms;
   out["timing_ms"]["cells"] = t.cells_ms;
+  if (check_approach)
+  {
+    out["timing_ms"]["approach"] = t.approach_ms;
+    out["approach_standoff"] = map->getApproachStandoff ();
+  }
 
   const std::string text = out.dump (2) + "\n";
   if (output == "-")
@@ -437,12 +472,31 @@ main (int argc, char** argv)
     if (!(f << text))
       return failWith ("cannot write " + output);
   }
+  std::string export_error;
+  if (!tsr_path.empty ()
+      && !pcl::saveGraspExport (tsr_path, pcl::taskSpaceRegionsJson (envelopes, gripper), &export_error))
+    return failWith ("--tsr: " + export_error);
+  if (!moveit_path.empty ())
+  {
+    pcl::MoveItGraspOptions moveit;
+    moveit.standoff = standoff;
+    moveit.retreat = standoff;
+    moveit.min_approach = std::min (moveit.min_approach, standoff);
+    moveit.min_retreat = std::min (moveit.min_retreat, standoff);
+    if (!pcl::saveGraspExport (moveit_path, pcl::moveitGraspsYaml (envelopes, gripper, moveit),
+                               &export_error))
+      return failWith ("--moveit-yaml: " + export_error);
+  }
   std::cerr << kProgram << ": " << envelopes.size () << " envelope(s)";
   if (!envelopes.empty ())
     std::cerr << ", best quality " << envelopes.front ().quality;
   if (!reason.empty ())
     std::cerr << " (" << reason << ")";
-  std::cerr << "; collision " << t.collision_ms << " ms, box search " << t.box_search_ms << " ms\n";
+  std::cerr << "; collision " << t.collision_ms << " ms";
+  if (check_approach)
+    std::cerr << " (approach check " << t.approach_ms << " ms, stand-off " << map->getApproachStandoff ()
+              << " m)";
+  std::cerr << ", box search " << t.box_search_ms << " ms\n";
   if (estimation.getDiagnosis ().available)
     std::cerr << kProgram << ": " << estimation.getDiagnosis ().summary () << "\n";
   if (unknown_free)

@@ -10,6 +10,8 @@
 #include <pcl_grasp_envelope/envelope/gripper_model.h>
 #include <pcl_grasp_envelope/envelope/point_cloud_occupancy_source.h>
 
+#include <pcl/PointIndices.h>
+#include <pcl/pcl_base.h>
 #include <pcl/point_cloud.h>
 
 #include <Eigen/Geometry>
@@ -17,6 +19,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace pcl
@@ -72,6 +75,24 @@ void collisionPass (const CollisionMap& map, const Eigen::Isometry3f& primitive_
                     std::vector<GraspSampleState>& states, CollisionPassStats* stats = nullptr,
                     std::vector<std::size_t>* blocking_unknown = nullptr);
 
+/** \brief The approach check (GraspEnvelopeEstimation::setCheckApproach()) on the states of
+ * collisionPass(): every sample that is valid there is marked GraspSampleState::approach_blocked
+ * when a cell lies in its swept palm (occupied, or unknown with \a palm_unknown_occupied), or when
+ * the swept fingers' opening bounds (a target cell raises q_min, an obstacle cell — or an unknown
+ * cell with \a fingers_unknown_occupied — lowers q_max, as in the final posture) leave no opening
+ * in its interval; otherwise its interval shrinks to what the approach allows. The map must have
+ * approach footprints (CollisionMap::hasApproach()).
+ * \param[in] map the collision map
+ * \param[in] primitive_in_map pose of the primitive in the map frame
+ * \param[in] cells the scene cells, as given to collisionPass()
+ * \param[in] palm_unknown_occupied unknown cells hit the swept palm
+ * \param[in] fingers_unknown_occupied unknown cells stop the swept fingers
+ * \param[in,out] states the states of collisionPass()
+ * \return the number of samples whose approach is blocked */
+std::size_t approachPass (const CollisionMap& map, const Eigen::Isometry3f& primitive_in_map,
+                          const std::vector<FlaggedCell>& cells, bool palm_unknown_occupied,
+                          bool fingers_unknown_occupied, std::vector<GraspSampleState>& states);
+
 /** \brief Axis-aligned box (map frame) around the map's reach cylinder placed at
  * \a primitive_in_map. */
 Eigen::AlignedBox3f reachRegion (const CollisionMap& map, const Eigen::Isometry3f& primitive_in_map);
@@ -84,8 +105,9 @@ Eigen::AlignedBox3f reachRegion (const CollisionMap& map, const Eigen::Isometry3
  *
  * Inputs, PCL style:
  * - the scene: either setInputCloud() (map frame, metres) with the target given by
- *   setIndices() or setTargetLabel(), or setOccupancySource() (TSDF maps and others; label
- *   the target with TargetMarkingOccupancySource when the source does not);
+ *   setTargetIndices() (also under the older name setIndices(); unlike PCL's setIndices() it
+ *   names the target, not a subset to process) or setTargetLabel(), or setOccupancySource() (TSDF maps and
+ * others; label the target with TargetMarkingOccupancySource when the source does not);
  * - setPrimitive() (sample grid and pose in the map frame) or setPrimitivePose();
  * - setCollisionMap() (built for the same gripper, grid and resolution) and optionally
  *   setGripper() (checked against the map; default: the map's gripper).
@@ -139,7 +161,8 @@ public:
   {
     double voxelization_ms = 0.0; ///< scene cloud → cells (0 when cached or using a source)
     double cells_ms = 0.0;        ///< fetching the cells in reach from the source
-    double collision_ms = 0.0;    ///< the collision pass
+    double collision_ms = 0.0;    ///< the collision pass (with the approach check, if on)
+    double approach_ms = 0.0;     ///< of collision_ms: the approach check
     double box_search_ms = 0.0;   ///< maximum-volume boxes and envelope building
     double total_ms = 0.0;        ///< the whole compute()
     grasp_envelope::detail::CollisionPassStats pass; ///< counters of the collision pass
@@ -155,13 +178,55 @@ public:
     cloud_dirty_ = true;
   }
 
-  /** \brief Indices of the target's points in the input cloud. */
-  void setIndices (const std::vector<int>& indices)
+  /** \brief The scene cloud of setInputCloud() (null when none was set). */
+  const PointCloudConstPtr& getInputCloud () const { return cloud_; }
+
+  /** \brief Indices of the target's points in the input cloud (the object to grasp; the whole
+   * cloud stays the scene). */
+  void setTargetIndices (const std::vector<int>& indices)
   {
     target_indices_ = indices;
     use_label_ = false;
     has_target_ = true;
     cloud_dirty_ = true;
+  }
+
+  /** \brief setTargetIndices() from PCL's shared indices: a pcl::IndicesPtr / IndicesConstPtr or
+   * a pcl::PointIndices::Ptr / ConstPtr (a segmentation result); a null pointer means no target
+   * point. A template, so that a braced list of indices still picks the std::vector overload. */
+  template <
+    typename IndicesT,
+    typename = std::enable_if_t<
+      std::is_same_v<std::remove_const_t<IndicesT>,
+                     pcl::Indices> || std::is_same_v<std::remove_const_t<IndicesT>, pcl::PointIndices>>>
+  void setTargetIndices (const std::shared_ptr<IndicesT>& indices)
+  {
+    if (!indices)
+      setTargetIndices (std::vector<int> ());
+    else if constexpr (std::is_same_v<std::remove_const_t<IndicesT>, pcl::PointIndices>)
+      setTargetIndices (std::vector<int> (indices->indices.begin (), indices->indices.end ()));
+    else
+      setTargetIndices (std::vector<int> (indices->begin (), indices->end ()));
+  }
+
+  /** \brief The target indices of setTargetIndices() (empty when the target is given by label). */
+  const std::vector<int>& getTargetIndices () const { return target_indices_; }
+
+  /** \brief The same as setTargetIndices(), kept for code written before it. Note the meaning:
+   * unlike pcl::PCLBase::setIndices() (the subset of the cloud to process), here the indices
+   * name the target; the whole input cloud is always the scene. */
+  void setIndices (const std::vector<int>& indices) { setTargetIndices (indices); }
+
+  /** \brief setTargetIndices() of PCL's shared indices (pcl::IndicesPtr, pcl::PointIndices::ConstPtr,
+   * …), under the older name (see above). */
+  template <
+    typename IndicesT,
+    typename = std::enable_if_t<
+      std::is_same_v<std::remove_const_t<IndicesT>,
+                     pcl::Indices> || std::is_same_v<std::remove_const_t<IndicesT>, pcl::PointIndices>>>
+  void setIndices (const std::shared_ptr<IndicesT>& indices)
+  {
+    setTargetIndices (indices);
   }
 
   /** \brief Target points: those whose label field / \a divisor equals \a label (point
@@ -224,6 +289,17 @@ public:
     cone_half_angle_ = half_angle;
     use_cone_ = true;
   }
+
+  /** \brief Also require the straight approach to be free (default false): a sample is valid only
+   * when the palm and the fingers, opened to the pre-grasp opening and moved back along the
+   * gripper's −z by the collision map's approach stand-off (CollisionMap::getApproachStandoff()),
+   * meet no cell on the way in, under the same occupancy and unknown-space rules as the final
+   * posture (docs/architecture.md, "Collision rules"). Needs a map built with approach
+   * footprints (CollisionMapPrecompute::setApproachStandoff()); compute() fails otherwise. */
+  void setCheckApproach (bool check) { check_approach_ = check; }
+
+  /** \brief Whether setCheckApproach() is on. */
+  bool getCheckApproach () const { return check_approach_; }
 
   /** \brief The cone of setApproachCone(): its half-angle, radians. */
   float getApproachConeHalfAngle () const { return cone_half_angle_; }
@@ -344,6 +420,7 @@ private:
   bool palm_unknown_occupied_ = true;
   bool fingers_unknown_occupied_ = true;
   bool use_cone_ = false;
+  bool check_approach_ = false;
   Eigen::Vector3f cone_direction_ = Eigen::Vector3f::UnitZ ();
   float cone_half_angle_ = static_cast<float> (M_PI / 4.0);
   std::size_t max_envelopes_ = 1;
