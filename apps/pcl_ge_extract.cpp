@@ -1,5 +1,6 @@
 // pcl_ge_extract: grasp envelopes of a target in a scene cloud (paper Sec. III-C/D) from a
 // collision map written by pcl_ge_precompute; envelope JSON (docs/envelope_json.md) on -o.
+#include <pcl_grasp_envelope/common/atomic_file.h>
 #include <pcl_grasp_envelope/common/pose_utils.h>
 #include <pcl_grasp_envelope/envelope/collision_map.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope_estimation.h>
@@ -431,12 +432,8 @@ main (int argc, char** argv)
   const std::string text = out.dump (2) + "\n";
   if (output == "-")
     std::cout << text;
-  else
-  {
-    std::ofstream f (output);
-    if (!(f << text))
-      return failWith ("cannot write " + output);
-  }
+  else if (!pcl::grasp_envelope::writeFileAtomically (output, text, &why))
+    return failWith ("cannot write " + output + ": " + why);
   std::cerr << kProgram << ": " << envelopes.size () << " envelope(s)";
   if (!envelopes.empty ())
     std::cerr << ", best quality " << envelopes.front ().quality;

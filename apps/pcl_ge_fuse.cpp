@@ -1,5 +1,6 @@
 // pcl_ge_fuse: fuses a recorded depth sequence (organized PCD files or 16-bit depth PNGs) with
 // its camera poses into a block-sparse TSDF volume, and writes the volume and its mesh.
+#include <pcl_grasp_envelope/common/atomic_file.h>
 #include <pcl_grasp_envelope/io/depth_image.h>
 #include <pcl_grasp_envelope/io/frame_sequence.h>
 #include <pcl_grasp_envelope/tsdf/sparse_tsdf_volume.h>
@@ -312,10 +313,14 @@ main (int argc, char** argv)
   const double mesh_ms = msSince (t_mesh);
 
   const std::string volume_path = prefix + ".tsdf", mesh_path = prefix + ".ply";
-  if (!volume->save (volume_path))
-    return fail (volume->getLastError ());
+  // Both files or neither: a failed mesh write keeps the old pair.
+  pcl::grasp_envelope::AtomicOutputSet outputs;
+  if (!volume->save (outputs.add (volume_path)))
+    return fail (volume->getLastError () + "; " + volume_path + " and " + mesh_path + " are untouched");
   std::string mesh_error;
-  if (!pcl::saveMesh (mesh_path, mesh, &mesh_error))
+  if (!pcl::saveMesh (outputs.add (mesh_path), mesh, &mesh_error))
+    return fail (mesh_error + "; " + volume_path + " and " + mesh_path + " are untouched");
+  if (!outputs.commit (&mesh_error))
     return fail (mesh_error);
 
   std::vector<float> median_frame (per_frame_ms.begin (), per_frame_ms.end ());

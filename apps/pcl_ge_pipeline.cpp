@@ -2,6 +2,7 @@
 // directory, or a live OpenNI2 sensor) are fused into TSDF maps, the target object is chosen and
 // its primitive fitted, the grasp envelopes are extracted, and envelope.json, mesh.ply and
 // screenshot.png are written into --out DIR with a summary table on stdout.
+#include <pcl_grasp_envelope/common/atomic_file.h>
 #include <pcl_grasp_envelope/common/config.h>
 #include <pcl_grasp_envelope/io/depth_image.h>
 #include <pcl_grasp_envelope/io/frame_source.h>
@@ -493,8 +494,10 @@ main (int argc, char** argv)
     set.next_view.unknown_occludes = result.next_view_unknown_occludes;
     set.next_view.reason = v.reason;
   }
-  if (!set.save (envelope_path))
-    return error ("cannot write " + envelope_path);
+  // The three files are one set: all new, or (on any failure) the old ones untouched.
+  pcl::grasp_envelope::AtomicOutputSet outputs;
+  if (!outputs.write (envelope_path, set.toJson (2, true) + "\n", &why))
+    return error ("cannot write " + envelope_path + ": " + why);
   {
     // PLY has no "label" property: the file keeps positions and the instance colors.
     pcl::PolygonMesh file_mesh;
@@ -502,8 +505,9 @@ main (int argc, char** argv)
     pcl::fromPCLPointCloud2 (result.mesh->cloud, vertices);
     pcl::toPCLPointCloud2 (vertices, file_mesh.cloud);
     file_mesh.polygons = result.mesh->polygons;
-    if (!pcl::saveMesh (mesh_path, file_mesh))
-      return error ("cannot write " + mesh_path);
+    if (!pcl::saveMesh (outputs.add (mesh_path), file_mesh, &why))
+      return error ("cannot write " + mesh_path + ": " + why + "; the outputs in " + out_dir
+                    + " are untouched");
   }
   result.stages.push_back (
     {"write", std::chrono::duration<double, std::milli> (std::chrono::steady_clock::now () - t).count ()});
@@ -514,16 +518,16 @@ main (int argc, char** argv)
     t = std::chrono::steady_clock::now ();
 #if PCL_GE_HAVE_VISUALIZATION
     if (!pcl::GraspEnvelopeVisualizer::isDisplayAvailable (&why))
-      return error (
-        "cannot render " + screenshot_path + ": " + why
-        + " (run under xvfb-run -a, or pass --no-screenshot); envelope.json and mesh.ply are written");
+      return error ("cannot render " + screenshot_path + ": " + why
+                    + " (run under xvfb-run -a, or pass --no-screenshot); the outputs in " + out_dir
+                    + " are untouched");
     pcl::GraspEnvelopeVisualizer viewer;
     viewer.setSceneMesh (result.mesh);
     viewer.setPrimitive (result.primitive);
     viewer.setGripper (parameters.gripper);
     viewer.setMapResolution (parameters.resolution);
-    if (!viewer.setEnvelopes (result.envelopes) || !viewer.renderToFile (screenshot_path))
-      return error ("cannot render " + screenshot_path);
+    if (!viewer.setEnvelopes (result.envelopes) || !viewer.renderToFile (outputs.add (screenshot_path)))
+      return error ("cannot render " + screenshot_path + "; the outputs in " + out_dir + " are untouched");
     screenshot_written = true;
 #else
     return error ("this build has no viewer library (PCL visualization not found): pass --no-screenshot");
@@ -532,6 +536,11 @@ main (int argc, char** argv)
       {"screenshot",
        std::chrono::duration<double, std::milli> (std::chrono::steady_clock::now () - t).count ()});
   }
+
+  else
+    outputs.removeOnCommit (screenshot_path); // an old screenshot would not show these envelopes
+  if (!outputs.commit (&why))
+    return error (why);
 
   if (!quiet)
   {

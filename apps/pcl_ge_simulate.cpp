@@ -1,5 +1,6 @@
 // pcl_ge_simulate: renders a simulated warehouse scene (shelf or table with the paper's objects)
 // as Xtion-like organized clouds, and writes frames, poses and ground truth.
+#include <pcl_grasp_envelope/common/atomic_file.h>
 #include <pcl_grasp_envelope/simulation/scene_simulator.h>
 
 #include <pcl/console/print.h>
@@ -8,9 +9,11 @@
 
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
+#include <unistd.h>
 
 #include "common/program_options.h"
 
@@ -99,11 +102,55 @@ main (int argc, char** argv)
     return 1;
   }
   const auto t1 = std::chrono::steady_clock::now ();
+  // Written into a scratch folder inside DIR, then moved into DIR as one set: a failed write
+  // (full disk) leaves DIR as it was.
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories (out_dir, ec);
+  if (ec || !fs::is_directory (out_dir))
+  {
+    std::cerr << "pcl_ge_simulate: cannot create the output directory " << out_dir
+              << (ec ? ": " + ec.message () : "") << "\n";
+    return 1;
+  }
+  const fs::path scratch = fs::path (out_dir) / (".pcl_ge_simulate.tmp" + std::to_string (::getpid ()));
+  struct ScratchRemover
+  {
+    fs::path dir;
+    ~ScratchRemover ()
+    {
+      std::error_code e;
+      fs::remove_all (dir, e);
+    }
+  } remover{scratch};
   pcl::SimulatedSceneWriter writer;
   writer.setWriteDepthImages (vm.count ("depth-png") > 0);
-  if (!writer.write (scene, out_dir))
+  bool written = false;
+  std::string write_error;
+  try
   {
-    std::cerr << "pcl_ge_simulate: " << writer.getLastError () << "\n";
+    written = writer.write (scene, scratch.string ());
+    write_error = writer.getLastError ();
+  }
+  catch (const std::exception& e)
+  {
+    write_error = e.what ();
+  }
+  pcl::grasp_envelope::AtomicOutputSet outputs;
+  if (written)
+    for (auto it = fs::recursive_directory_iterator (scratch, ec);
+         !ec && it != fs::recursive_directory_iterator (); it.increment (ec))
+    {
+      const fs::path target = fs::path (out_dir) / fs::relative (it->path (), scratch);
+      if (it->is_directory ())
+        fs::create_directories (target, ec);
+      else
+        outputs.adopt (target.string (), it->path ().string ());
+    }
+  if (!written || ec || !outputs.commit (&write_error))
+  {
+    std::cerr << "pcl_ge_simulate: writing the scene to " << out_dir
+              << " failed: " << (ec ? ec.message () : write_error) << "; " << out_dir << " is as it was\n";
     return 1;
   }
   const auto t2 = std::chrono::steady_clock::now ();

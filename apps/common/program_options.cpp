@@ -2,6 +2,7 @@
 
 #include <cctype>
 #include <cerrno>
+#include <csignal>
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
@@ -155,6 +156,9 @@ pcl::grasp_envelope::apps::parseCommandLine (const std::string& program, int arg
                                              const po::options_description& options, po::variables_map& vm,
                                              const po::positional_options_description* positional)
 {
+  // A file-size limit (ulimit -f) then fails a write with EFBIG, reported like a full disk,
+  // instead of killing the program in the middle of a file.
+  std::signal (SIGXFSZ, SIG_IGN);
   try
   {
     po::command_line_parser parser (argc, argv);

@@ -31,6 +31,9 @@ constexpr int kUsageError = 2;
  * number for an unsigned option (which boost would wrap round) and a floating-point value that is
  * not finite (nan, inf).
  *
+ * It also ignores SIGXFSZ, so that a file-size limit makes a write fail (and the program report
+ * it, its old outputs untouched) rather than killing the program.
+ *
  * On failure prints "PROGRAM: message (see --help)" on stderr and returns false; the caller
  * exits with kUsageError.
  * \param[in] program the program's name, for messages

@@ -1,6 +1,7 @@
 // pcl_ge_viewer: shows a scene mesh, the target primitive and the grasp envelopes of an
 // envelope JSON (format pcl_grasp_envelope/1) in a PCLVisualizer window, or renders them
 // off-screen to a PNG with --screenshot.
+#include <pcl_grasp_envelope/common/atomic_file.h>
 #include <pcl_grasp_envelope/visualization/grasp_envelope_visualizer.h>
 
 #include <pcl/console/print.h>
@@ -200,9 +201,13 @@ main (int argc, char** argv)
 
   if (!screenshot_path.empty ())
   {
-    if (!visualizer.renderToFile (screenshot_path))
+    // Through a temporary beside it: a failed render or write leaves an old file untouched.
+    pcl::grasp_envelope::AtomicOutputSet output;
+    std::string write_error;
+    if (!visualizer.renderToFile (output.add (screenshot_path)) || !output.commit (&write_error))
     {
-      std::cerr << "pcl_ge_viewer: could not write the screenshot " << screenshot_path << "\n";
+      std::cerr << "pcl_ge_viewer: could not write the screenshot " << screenshot_path
+                << (write_error.empty () ? "" : ": " + write_error) << "\n";
       return 1;
     }
     std::cout << "wrote " << screenshot_path << " (" << width << " x " << height

@@ -483,6 +483,19 @@ pcl::grasp_envelope::AtomicOutputSet::add (const std::string& path)
   return entries_.back ().temporary;
 }
 
+void
+pcl::grasp_envelope::AtomicOutputSet::adopt (const std::string& path, const std::string& temporary)
+{
+  committed_ = false;
+  for (Entry& e : entries_)
+    if (e.path == path)
+    {
+      e.temporary = temporary;
+      return;
+    }
+  entries_.push_back ({path, temporary});
+}
+
 bool
 pcl::grasp_envelope::AtomicOutputSet::write (const std::string& path, const std::string& contents,
                                              std::string* error)

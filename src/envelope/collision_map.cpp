@@ -1,3 +1,4 @@
+#include <pcl_grasp_envelope/common/atomic_file.h>
 #include <pcl_grasp_envelope/common/error.h>
 #include <pcl_grasp_envelope/envelope/collision_map.h>
 
@@ -238,10 +239,11 @@ pcl::CollisionMap::save (const std::string& path, std::string* error) const
   const std::uint32_t checksum = crc.checksum ();
   out.append (reinterpret_cast<const char*> (&checksum), 4);
 
-  std::ofstream f (path, std::ios::binary);
-  f.write (out.data (), static_cast<std::streamsize> (out.size ()));
-  if (!f)
-    return grasp_envelope::reportError ("pcl::CollisionMap::save", "cannot write " + path, error);
+  // Through a temporary beside the file: a failed write (full disk) leaves the old file.
+  std::string why;
+  if (!grasp_envelope::writeFileAtomically (path, out, &why))
+    return grasp_envelope::reportError ("pcl::CollisionMap::save", "cannot write " + path + ": " + why,
+                                        error);
   return true;
 }
 

@@ -1,3 +1,4 @@
+#include <pcl_grasp_envelope/common/atomic_file.h>
 #include <pcl_grasp_envelope/common/error.h>
 #include <pcl_grasp_envelope/common/pose_utils.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope_set.h>
@@ -794,11 +795,11 @@ bool
 pcl::GraspEnvelopeSet::save (const std::string& path, int indent, bool include_samples,
                              std::string* error) const
 {
-  std::ofstream file (path);
-  if (file)
-    file << toJson (indent, include_samples) << "\n";
-  if (!file)
-    return grasp_envelope::reportError ("pcl::GraspEnvelopeSet::save", "cannot write " + path, error);
+  // Through a temporary beside the file: a failed write (full disk) leaves the old file.
+  std::string why;
+  if (!grasp_envelope::writeFileAtomically (path, toJson (indent, include_samples) + "\n", &why))
+    return grasp_envelope::reportError ("pcl::GraspEnvelopeSet::save", "cannot write " + path + ": " + why,
+                                        error);
   return true;
 }
 

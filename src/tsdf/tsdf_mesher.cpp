@@ -1,3 +1,4 @@
+#include <pcl_grasp_envelope/common/atomic_file.h>
 #include <pcl_grasp_envelope/common/error.h>
 #include <pcl_grasp_envelope/tsdf/tsdf_mesher.h>
 
@@ -385,6 +386,10 @@ pcl::saveMesh (const std::string& path, const pcl::PolygonMesh& mesh, std::strin
   }
   if (rc < 0)
     return grasp_envelope::reportError ("pcl::saveMesh", "writing " + path + " failed", error);
+  // PCL's writers do not check their writes: a full disk leaves a file cut short.
+  std::string why;
+  if (!grasp_envelope::checkWrittenFile (path, &why))
+    return grasp_envelope::reportError ("pcl::saveMesh", "writing " + path + " failed: " + why, error);
   return true;
 }
 

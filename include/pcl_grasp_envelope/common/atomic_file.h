@@ -39,6 +39,11 @@ public:
    * temporary. */
   std::string add (const std::string& path);
 
+  /** \brief Registers the output \a path with a temporary \a temporary already written by the
+   * caller (on the same file system as \a path, for example in a scratch folder inside the
+   * output folder): commit() checks it and renames it onto \a path like the others. */
+  void adopt (const std::string& path, const std::string& temporary);
+
   /** \brief Writes \a contents to the temporary of \a path (adding it), every write checked.
    * \param[in] path the output
    * \param[in] contents the bytes to write

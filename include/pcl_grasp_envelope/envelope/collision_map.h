@@ -175,7 +175,8 @@ public:
   std::size_t getMemoryBytes () const;
 
   /** \brief Writes the binary file of docs/collision_map_format.md (magic, version, JSON
-   * header, tables, CRC-32).
+   * header, tables, CRC-32), through a temporary file beside it (writeFileAtomically()): a
+   * failed write leaves an existing file untouched.
    * \param[in] path the file to write
    * \param[out] error receives the reason when not null (a const operation keeps no last
    * error, so that a shared map stays safe to use concurrently)

@@ -95,7 +95,8 @@ struct GraspEnvelopeSet
    * unchanged then */
   bool fromJson (const std::string& text);
 
-  /** \brief Writes toJson() to \a path.
+  /** \brief Writes toJson() to \a path, through a temporary file beside it
+   * (writeFileAtomically()): a failed write leaves an existing file untouched.
    * \param[in] path the file to write
    * \param[in] indent as toJson()
    * \param[in] include_samples as toJson()

@@ -106,7 +106,8 @@ private:
 };
 
 /** \brief Writes \a mesh by extension: .ply (binary), .vtk, or .pcd (the vertices with
- * normals and colors; a point cloud has no faces).
+ * normals and colors; a point cloud has no faces). The written file is checked
+ * (grasp_envelope::checkWrittenFile()): a file cut short by a full disk is a failure.
  * \param[in] path the file; its extension picks the format
  * \param[in] mesh the mesh
  * \param[out] error why writing failed, when not null
