@@ -29,8 +29,9 @@ if(CCACHE_PROGRAM)
 endif()
 
 if(PCL_GE_SANITIZE)
-  add_compile_options(-fsanitize=${PCL_GE_SANITIZE} -fno-omit-frame-pointer)
-  add_link_options(-fsanitize=${PCL_GE_SANITIZE})
+  # Every report is fatal (UBSan would otherwise print and go on), so a test fails on it.
+  add_compile_options(-fsanitize=${PCL_GE_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${PCL_GE_SANITIZE} -fno-sanitize-recover=all)
 endif()
 
 include(GNUInstallDirs)

@@ -263,6 +263,26 @@ main (int argc, char** argv)
   const bool has_label = has_field ("label");
   if (vm.count ("target-label") && !has_label)
     return failWith ("--target-label given but the scene " + scene_path + " has no 'label' field");
+  // The cloud is read as PointXYZL: PCL's conversion leaves a field of another type at 0 (with
+  // only a "Failed to find match" line), which would put phantom points at the origin.
+  for (const char* name : {"x", "y", "z"})
+  {
+    const int i = info.fieldIndex (name);
+    if (info.datatypes[i] != pcl::PCLPointField::FLOAT32 || info.counts[i] != 1)
+      return failWith (
+        "the scene's field '" + std::string (name) + "' is " + pcl::pcdDatatypeName (info.datatypes[i])
+        + (info.counts[i] != 1 ? " with COUNT " + std::to_string (info.counts[i]) : std::string ())
+        + "; x, y and z must be float32 (TYPE F, SIZE 4, COUNT 1)");
+  }
+  if (vm.count ("target-label"))
+  {
+    const int i = info.fieldIndex ("label");
+    if (info.datatypes[i] != pcl::PCLPointField::UINT32 || info.counts[i] != 1)
+      return failWith ("the scene's field 'label' is " + pcl::pcdDatatypeName (info.datatypes[i])
+                       + "; --target-label needs an unsigned 32-bit label field (TYPE U, SIZE 4, COUNT 1)");
+  }
+  if (!pcl::checkPCDFileData (info, 0, &why))
+    return failWith ("the scene " + scene_path + " is not usable: " + why);
   auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZL>> ();
   if (static_cast<std::size_t> (info.width) * info.height > 0)
   {
@@ -279,6 +299,29 @@ main (int argc, char** argv)
       return failWith ("the scene " + scene_path + " is truncated");
     pcl::fromPCLPointCloud2 (blob, *cloud);
   }
+  // An empty or all-invalid scene, or points far beyond any scene in metres (a point at 1e30
+  // would move the primitive placed on its target's centroid off to 1e27 m).
+  constexpr float kMaxCoordinate = 1e5f; // metres
+  std::size_t finite_points = 0;
+  for (std::size_t i = 0; i < cloud->size (); ++i)
+  {
+    const auto& p = (*cloud)[i];
+    if (!pcl::isFinite (p))
+      continue;
+    ++finite_points;
+    if (std::abs (p.x) > kMaxCoordinate || std::abs (p.y) > kMaxCoordinate || std::abs (p.z) > kMaxCoordinate)
+      return failWith ("point " + std::to_string (i) + " of the scene " + scene_path + " lies at ("
+                       + pcl::grasp_envelope::apps::formatValue (p.x) + ", "
+                       + pcl::grasp_envelope::apps::formatValue (p.y) + ", "
+                       + pcl::grasp_envelope::apps::formatValue (p.z) + "), more than "
+                       + pcl::grasp_envelope::apps::formatValue (kMaxCoordinate)
+                       + " m from the origin: the scene must be in metres around the robot");
+  }
+  if (cloud->empty ())
+    return failWith ("the scene " + scene_path + " has no points");
+  if (finite_points == 0)
+    return failWith ("the scene " + scene_path + " has no finite points (all "
+                     + std::to_string (cloud->size ()) + " are NaN or infinite)");
   Eigen::Vector3f sensor = cloud->sensor_origin_.head<3> ();
   if (!sensor.allFinite ())
     sensor.setZero ();
@@ -286,6 +329,30 @@ main (int argc, char** argv)
   std::vector<int> target_indices;
   if (!indices_path.empty () && !readIndices (indices_path, target_indices, why))
     return failWith (why);
+  if (!indices_path.empty () && target_indices.empty ())
+    return failWith ("the target indices file " + indices_path + " lists no index");
+  if (vm.count ("target-label"))
+  {
+    std::size_t n = 0;
+    std::vector<std::uint32_t> present;
+    for (const auto& p : *cloud)
+    {
+      const std::uint32_t l = p.label / label_divisor;
+      n += l == static_cast<std::uint32_t> (target_label);
+      if (present.size () < 20 && std::find (present.begin (), present.end (), l) == present.end ())
+        present.push_back (l);
+    }
+    if (n == 0)
+    {
+      std::sort (present.begin (), present.end ());
+      std::string list;
+      for (const std::uint32_t l : present)
+        list += (list.empty () ? "" : ", ") + std::to_string (l);
+      return failWith ("no point of the scene " + scene_path + " has the target label "
+                       + std::to_string (target_label) + " (label / " + std::to_string (label_divisor)
+                       + "; labels present: " + list + (present.size () == 20 ? ", ..." : "") + ")");
+    }
+  }
   for (const int idx : target_indices)
     if (static_cast<std::size_t> (idx) >= cloud->size ())
       return failWith ("target index " + std::to_string (idx) + " is out of range (the scene has "
@@ -338,7 +405,7 @@ main (int argc, char** argv)
       for (const int idx : target_indices)
         add ((*cloud)[idx]);
     if (count == 0)
-      reason = "the target has no finite points in the scene, so no primitive can be placed on it";
+      return failWith ("the target has no finite points in the scene, so no primitive can be placed on it");
     else
     {
       const Eigen::Vector3f centroid = (sum / static_cast<double> (count)).cast<float> ();

@@ -1,6 +1,7 @@
 // pcl_ge_fuse: fuses a recorded depth sequence (organized PCD files or 16-bit depth PNGs) with
 // its camera poses into a block-sparse TSDF volume, and writes the volume and its mesh.
 #include <pcl_grasp_envelope/common/atomic_file.h>
+#include <pcl_grasp_envelope/common/memory_budget.h>
 #include <pcl_grasp_envelope/io/depth_image.h>
 #include <pcl_grasp_envelope/io/frame_sequence.h>
 #include <pcl_grasp_envelope/tsdf/sparse_tsdf_volume.h>
@@ -120,7 +121,8 @@ main (int argc, char** argv)
     "ignore farther depths, metres") ("color", "keep color per voxel (PCD frames with rgb)") (
     "threads", po::value (&threads)->default_value (threads), "integration threads (0: OpenMP default)") (
     "memory-budget-mb", po::value (&budget_mb)->default_value (budget_mb),
-    "stop with an error (writing nothing) when the volume would exceed this many MiB (0: no limit)") (
+    "stop with an error (writing nothing) when the volume would exceed this many MiB (0: the default budget, "
+    "4096 or PCL_GE_MEMORY_BUDGET_MB)") (
     "evaluate",
     "after fusing, print the median distance of the fused depth points to the nearest mesh vertex") (
     "evaluate-step", po::value (&eval_step)->default_value (eval_step),
@@ -144,7 +146,8 @@ main (int argc, char** argv)
   check.existingDirectory ("pcd-dir", pcd_dir);
   check.existingDirectory ("depth-dir", depth_dir);
   check.existingFile ("poses", tum_file);
-  check.positive ("voxel", voxel);
+  if (check.positive ("voxel", voxel))
+    check.finiteRange ("voxel", voxel, 5e-4, 1.0);
   check.positive ("depth-scale", depth_scale);
   check.nonNegative ("min-depth", min_depth);
   check.positive ("max-depth", max_depth);
@@ -154,7 +157,11 @@ main (int argc, char** argv)
                  + " m)");
   check.nonNegative ("memory-budget-mb", budget_mb);
   check.integerRange ("threads", threads, 0, 1024);
-  check.finite ("intrinsics", intrinsics);
+  if (check.finite ("intrinsics", intrinsics) && intrinsics.size () == 4)
+  {
+    check.finiteRange ("intrinsics", intrinsics[0], 1.0, 1e6); // focal lengths, pixels
+    check.finiteRange ("intrinsics", intrinsics[1], 1.0, 1e6);
+  }
   for (const char* suffix : {".tsdf", ".ply"})
     check.outputDiffers ("output", prefix + suffix, {{"poses", tum_file}});
   if (!check.ok ())
@@ -246,7 +253,8 @@ main (int argc, char** argv)
   parameters.max_depth = max_depth;
   parameters.use_color = vm.count ("color") != 0;
   parameters.num_threads = threads;
-  parameters.memory_budget_bytes = static_cast<std::size_t> (std::max (0.f, budget_mb) * 1024.f * 1024.f);
+  parameters.memory_budget_bytes = budget_mb > 0.f ? static_cast<std::size_t> (budget_mb * 1024.0 * 1024.0)
+                                                   : pcl::grasp_envelope::defaultMemoryBudgetBytes ();
   pcl::SparseTSDFVolume::Ptr volume;
   try
   {
@@ -282,12 +290,10 @@ main (int argc, char** argv)
       for (const auto& p : frame.cloud->points)
         in_range += std::isfinite (p.z) && p.z >= min_depth && p.z <= max_depth;
       if (in_range > 0)
-        return fail (
-          "frame " + frame.source_path + " could not be fused"
-          + (parameters.memory_budget_bytes > 0
-               ? " within the memory budget of " + std::to_string (budget_mb) + " MiB (--memory-budget-mb)"
-               : std::string ())
-          + ": " + volume->getLastError () + "; nothing written");
+        return fail ("frame " + frame.source_path + " could not be fused" + " within the memory budget of "
+                     + std::to_string (parameters.memory_budget_bytes / (1024 * 1024))
+                     + " MiB (raise it with --memory-budget-mb or PCL_GE_MEMORY_BUDGET_MB)" + ": "
+                     + volume->getLastError () + "; nothing written");
       std::cerr << "pcl_ge_fuse: skipped frame " << frame.source_path << ": " << volume->getLastError ()
                 << "\n";
       ++skipped;

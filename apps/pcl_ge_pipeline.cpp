@@ -310,19 +310,22 @@ main (int argc, char** argv)
     return error ("give one source: --openni2, --pcd-dir or --depth-dir", 2);
   if (vm.count ("target-label") && vm.count ("target-near"))
     return error ("give --target-label or --target-near, not both", 2);
-  if (vm.count ("up") && (up.size () != 3 || !(Eigen::Vector3f (up[0], up[1], up[2]).norm () > 0.f)))
+  if (vm.count ("up") && up.size () != 3)
     return error ("--up takes three numbers x y z, not all zero", 2);
   if (vm.count ("background-dir") && !vm.count ("pcd-dir") && !vm.count ("depth-dir"))
     return error ("--background-dir applies to --pcd-dir and --depth-dir", 2);
   pcl::grasp_envelope::apps::OptionChecks check (kProgram);
   if (vm.count ("target-near"))
     check.count ("target-near", target_near, 3, "x y z");
+  if (vm.count ("up"))
+    check.nonZeroVector ("up", up);
   check.existingDirectory ("pcd-dir", pcd_dir);
   check.existingDirectory ("background-dir", background_dir);
   check.existingDirectory ("depth-dir", depth_dir);
   check.existingFile ("poses", poses);
   check.positive ("depth-scale", depth_scale);
-  check.positive ("resolution", resolution);
+  if (check.positive ("resolution", resolution))
+    check.finiteRange ("resolution", resolution, 1e-3, 0.1); // cells beyond 10 cm: coarser than the gripper
   check.positive ("max-depth", max_depth);
   check.integerAtLeast ("envelopes", static_cast<long long> (envelopes), 1);
   check.integerAtLeast ("stride", static_cast<long long> (stride), 1);
@@ -417,6 +420,11 @@ main (int argc, char** argv)
     pcl::CameraIntrinsics k;
     if (!pcl::parseIntrinsics (text, k, &why))
       return error (why, 2);
+    if (!(k.fx >= 1.f && k.fx <= 1e6f && k.fy >= 1.f && k.fy <= 1e6f))
+      return error ("--intrinsics: the focal lengths must lie in [1, 1e6] pixels (got "
+                      + pcl::grasp_envelope::apps::formatValue (k.fx) + ", "
+                      + pcl::grasp_envelope::apps::formatValue (k.fy) + ")",
+                    2);
     source = pcl::SequenceFrameSource::depthDirectory (depth_dir, k, depth_scale, poses, max_frames, stride);
     if (vm.count ("background-dir"))
       parameters.background_source

@@ -21,6 +21,7 @@ main (int argc, char** argv)
   float resolution = 0.01f, radial_min = 0.1f, radial_max = 0.3f, height_min = -0.1f, height_max = 0.1f;
   float theta_min = 0.f, theta_max = static_cast<float> (M_PI / 2.0);
   int radial_samples = 15, angular_samples = 100, height_samples = 7;
+  double budget_mb = 0.0;
   po::options_description opts ("pcl_ge_precompute: collision map of a grasp envelope primitive\nOptions");
   opts.add_options () ("help,h",
                        "this help") ("gripper", po::value (&gripper_name)->default_value (gripper_name),
@@ -40,6 +41,8 @@ main (int argc, char** argv)
     "height-max", po::value (&height_max)->default_value (height_max), "cylinder: highest h, metres") (
     "theta-min", po::value (&theta_min)->default_value (theta_min), "sphere: smallest inclination, radians") (
     "theta-max", po::value (&theta_max)->default_value (theta_max), "sphere: largest inclination, radians") (
+    "memory-budget-mb", po::value (&budget_mb)->default_value (budget_mb),
+    "memory the precomputation may use, MiB (0: the default budget, 4096 or PCL_GE_MEMORY_BUDGET_MB)") (
     "output,o", po::value (&output), "collision map file to write (required)");
   po::variables_map vm;
   if (!pcl::grasp_envelope::apps::parseCommandLine ("pcl_ge_precompute", argc, argv, opts, vm))
@@ -55,7 +58,10 @@ main (int argc, char** argv)
     return 2;
   }
   pcl::grasp_envelope::apps::OptionChecks check ("pcl_ge_precompute");
-  check.positive ("resolution", resolution);
+  // Cells beyond 10 cm are coarser than the gripper itself.
+  if (check.positive ("resolution", resolution))
+    check.finiteRange ("resolution", resolution, 1e-4, 0.1);
+  check.finiteRange ("memory-budget-mb", budget_mb, 0.0, 1e9);
   check.integerRange ("radial-samples", radial_samples, 1, 100000);
   check.integerRange ("angular-samples", angular_samples, 1, 100000);
   check.integerRange ("height-samples", height_samples, 1, 100000);
@@ -105,6 +111,7 @@ main (int argc, char** argv)
   pre.setGripper (gripper);
   pre.setPrimitive (primitive);
   pre.setResolution (resolution);
+  pre.setMemoryBudget (static_cast<std::size_t> (budget_mb * 1024.0 * 1024.0));
   pre.setProgressCallback (
     [] (int done, int total)
     {

@@ -280,9 +280,13 @@ pcl::grasp_envelope::apps::OptionChecks::nonZeroVector (const std::string& name,
   double norm2 = 0.0;
   for (const float v : values)
     norm2 += static_cast<double> (v) * v;
-  if (norm2 > 1e-12)
-    return true;
-  return error ("--" + name + " must be a non-zero vector");
+  if (!(norm2 > 1e-12))
+    return error ("--" + name + " must be a non-zero vector");
+  // Programs normalise in float: a norm beyond float's range would give a zero or NaN direction.
+  if (!(norm2 < 1e36))
+    return error ("--" + name + " is too long to normalise (norm " + formatValue (std::sqrt (norm2))
+                  + "); give a direction with components within ±1e18");
+  return true;
 }
 
 bool

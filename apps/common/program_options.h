@@ -101,7 +101,7 @@ public:
   }
   /** \brief Every entry of \a values is finite. */
   bool finite (const std::string& name, const std::vector<float>& values);
-  /** \brief \a values is a non-zero finite vector. */
+  /** \brief \a values is a non-zero finite vector whose norm float can hold (a direction). */
   bool nonZeroVector (const std::string& name, const std::vector<float>& values);
 
   /** \brief \a path names an existing regular file (an empty path is not checked). */

@@ -132,6 +132,14 @@ main (int argc, char** argv)
   {
     if (!readableFile (mesh_path, "mesh"))
       return 1;
+    // The header's element counts against the file first: PCL's reader allocates what a header
+    // declares (a 150-byte file declaring 2e9 vertices would take 13 GB).
+    std::string incomplete;
+    if (!pcl::grasp_envelope::checkWrittenFile (mesh_path, &incomplete))
+    {
+      std::cerr << "pcl_ge_viewer: cannot read the mesh " << mesh_path << ": " << incomplete << "\n";
+      return 1;
+    }
     pcl::PolygonMesh::Ptr mesh (new pcl::PolygonMesh);
     if (pcl::io::loadPLYFile (mesh_path, *mesh) < 0)
     {

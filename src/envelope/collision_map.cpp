@@ -1,5 +1,6 @@
 #include <pcl_grasp_envelope/common/atomic_file.h>
 #include <pcl_grasp_envelope/common/error.h>
+#include <pcl_grasp_envelope/common/memory_budget.h>
 #include <pcl_grasp_envelope/envelope/collision_map.h>
 
 #include <pcl/exceptions.h>
@@ -310,6 +311,17 @@ pcl::CollisionMap::readMap (const std::string& path, CollisionMap& m, std::strin
     return setMessage (message, path + " has a corrupted header: " + e.what ());
   }
   const auto dims = m.primitive_.getDimensions ();
+  // Values a precomputation can produce (a crafted file with a valid CRC can hold anything).
+  if (!(m.resolution_ >= 1e-5f && m.resolution_ <= 1.f))
+    return setMessage (message, path + " is corrupted: resolution " + std::to_string (m.resolution_)
+                                  + " m outside [1e-5, 1] m");
+  if (!(m.margin_ >= 0.f && m.margin_ <= 4.f * m.resolution_ + 1e-3f))
+    return setMessage (message, path + " is corrupted: margin " + std::to_string (m.margin_)
+                                  + " m is not within [0, 4 x resolution]");
+  if (!(std::abs (m.z0_) <= 100.f) || !std::isfinite (m.angle0_))
+    return setMessage (message, path + " is corrupted: z0 or angle0 out of range");
+  if (!m.gripper_.isValid (&message))
+    return setMessage (message, path + " is corrupted: its gripper is invalid: " + message);
   if (!(m.resolution_ > 0.f) || !std::isfinite (m.z0_) || m.ring_count_ <= 0 || m.ring_count_ > 1000000
       || m.height_count_ <= 0 || m.height_count_ > 1000000 || m.steps_ != dims[1]
       || m.posture_count_ != dims[0] * dims[2] || m.key_count_ == 0 || palm_runs > (1ull << 32)
@@ -451,6 +463,22 @@ pcl::CollisionMapPrecompute::compute (CollisionMap& map)
       all.extend (palm_bounds[p]);
       all.extend (finger_bounds[p]);
     }
+
+  // The rasterization visits every cell of every posture's palm and finger bounds and keeps an
+  // entry per occupied (cell, step): estimated from the bounds before anything is allocated.
+  double cells = 0.0;
+  for (int p = 0; p < postures; ++p)
+    for (const Eigen::AlignedBox3f* b : {&palm_bounds[p], &finger_bounds[p]})
+    {
+      const Eigen::Vector3d size = b->sizes ().cast<double> () / res + Eigen::Vector3d::Ones ();
+      cells += size.x () * size.y () * size.z ();
+    }
+  if (!grasp_envelope::checkMemoryEstimate (
+        cells * sizeof (RawEntry), memory_budget_,
+        "precomputing the collision map at " + std::to_string (res) + " m for this gripper ("
+          + std::to_string (static_cast<double> (cells)) + " posture cells)",
+        "--memory-budget-mb", &last_error_))
+    return false;
 
   CollisionMap m;
   m.gripper_ = gripper_;

@@ -741,6 +741,10 @@ parseEnvelopeSet (const std::string& text, pcl::GraspEnvelopeSet& set, std::stri
     return failed ();
   if (set.map_resolution < 0.f)
     return r.fail ("\"map_resolution\" is negative"), failed ();
+  if (!(set.map_resolution <= 1.f))
+    return r.fail ("\"map_resolution\" " + std::to_string (set.map_resolution)
+                   + " m is beyond 1 m (or not finite): not a collision-map cell"),
+           failed ();
 
   const json* list;
   if (!r.array (j, "envelopes", "", list))

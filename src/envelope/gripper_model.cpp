@@ -16,6 +16,8 @@ namespace
 {
 
 constexpr float kPi = 3.14159265358979323846f;
+// Beyond this a "gripper" is not one in metres (and its solids overflow the map sizes).
+constexpr float kMaxSize = 10.f;
 
 // Sets the message and returns false: the parsers below report nothing themselves.
 bool
@@ -197,6 +199,11 @@ pcl::GripperModel::isValid (std::string* error) const
       << finger_length_ << ")";
   else if (!(std::isfinite (opening_max_) && opening_max_ > 0.f && opening_max_ <= kPi))
     r << "q_open must be in (0, pi] (" << opening_max_ << ")";
+  else if (!(palm_size_.maxCoeff () <= kMaxSize && palm_center_.cwiseAbs ().maxCoeff () <= kMaxSize
+             && std::max ({finger_length_, finger_width_, finger_thickness_}) <= kMaxSize))
+    r << "a gripper dimension exceeds " << kMaxSize << " m (palm size " << palm_size_.transpose ()
+      << ", palm center " << palm_center_.transpose () << ", finger " << finger_length_ << " x "
+      << finger_width_ << " x " << finger_thickness_ << "): not a gripper in metres";
   if (r.tellp () == 0)
     return true;
   if (error)

@@ -1,4 +1,5 @@
 #include <pcl_grasp_envelope/common/error.h>
+#include <pcl_grasp_envelope/common/memory_budget.h>
 #include <pcl_grasp_envelope/io/depth_image.h>
 #include <pcl_grasp_envelope/io/impl/depth_image.hpp>
 
@@ -9,6 +10,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <memory>
 #include <png.h>
 
@@ -151,21 +153,48 @@ pcl::readDepthPNG (const std::string& path, RawDepthImage& image, std::string* e
 
   PNGErrorState state;
   int width = 0, height = 0, bit_depth = 0, color_type = 0;
-  RawDepthImage result;
+  // The size the header declares is checked before the image is allocated: against the file
+  // (deflate packs at most 1032 bytes into one, so a 1 KB file cannot hold 60000 x 60000
+  // pixels) and against the memory budget (the image and the cloud made of it, 48 bytes a point).
+  struct Target
+  {
+    RawDepthImage image;
+    std::string path, why;
+    double file_bytes = 0.0;
+  } target;
+  std::error_code ec;
+  target.path = path;
+  target.file_bytes = static_cast<double> (std::filesystem::file_size (path, ec));
   auto allocate = [] (void* user, int w, int h) -> std::uint16_t*
   {
-    auto* img = static_cast<RawDepthImage*> (user);
+    auto* t = static_cast<Target*> (user);
+    const double pixels = static_cast<double> (w) * h;
+    const std::string size = std::to_string (w) + " x " + std::to_string (h);
+    if (t->file_bytes * 1032.0 < pixels * 2.0)
+    {
+      t->why = t->path + " declares " + size + " pixels, more than its "
+               + std::to_string (static_cast<long long> (t->file_bytes))
+               + " bytes can hold (corrupt or crafted)";
+      return nullptr;
+    }
+    if (!grasp_envelope::checkMemoryEstimate (pixels * (2.0 + 48.0), 0,
+                                              "the " + size + " depth image " + t->path, "", &t->why))
+      return nullptr;
     try
     {
-      *img = RawDepthImage (w, h);
+      t->image = RawDepthImage (w, h);
     }
     catch (const std::bad_alloc&)
     {
       return nullptr;
     }
-    return img->data.data ();
+    return t->image.data.data ();
   };
-  if (!readPNGRows (file.get (), state, width, height, bit_depth, color_type, allocate, &result))
+  const bool read = readPNGRows (file.get (), state, width, height, bit_depth, color_type, allocate, &target);
+  RawDepthImage& result = target.image;
+  if (!read && !target.why.empty ())
+    return grasp_envelope::reportError (where, target.why, error);
+  if (!read)
     return grasp_envelope::reportError (where, "corrupt or truncated PNG " + path + ": " + state.message,
                                         error);
   if (bit_depth != 16 || color_type != PNG_COLOR_TYPE_GRAY)

@@ -1,16 +1,23 @@
 // The programs on hostile conditions and inputs: a full disk (a file-size limit), outputs that
 // would overwrite inputs, crafted files, absurd options. Each program must fail with a message
 // naming the problem and a non-zero exit, never crash, and leave its old outputs untouched.
-#include <gtest/gtest.h>
+#include <pcl_grasp_envelope/envelope/grasp_envelope_set.h>
 
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
 #include <string>
 #include <sys/wait.h>
+#include <tuple>
 #include <unistd.h>
+#include <vector>
 
 #include "support/test_data_path.h"
 
@@ -234,4 +241,213 @@ TEST (ProgramRobustness, PipelineOnAFullDiskKeepsTheOldOutputSet)
   EXPECT_NE (slurp (dir / "envelope.json"), "old envelopes");
   EXPECT_GT (fs::file_size (dir / "mesh.ply"), 1000u);
   EXPECT_FALSE (fs::exists (dir / "screenshot.png")) << "a screenshot of the old run would be stale";
+}
+
+// ---------------------------------------------------------------- silent wrong answers
+
+namespace
+{
+
+std::string
+extractArgs (const fs::path& scene, const std::string& rest)
+{
+  return scene.string () + " --map " + smallMap ().string () + " --axis 0 0 1 " + rest + " -o "
+         + (scratch () / "x.json").string ();
+}
+
+} // namespace
+
+TEST (ProgramRobustness, ExtractRefusesScenesItWouldMisread)
+{
+  std::vector<std::string> lines = tableTop ();
+  const std::string label = "--target-label 2 --label-divisor 10";
+  // A float label field, uint8 coordinates: PCL would read them as 0 (phantom points).
+  expectFailure (run ("pcl_ge_extract", extractArgs (writeScene ("float_label.pcd", lines, "F"), label)),
+                 "'label' is float32");
+  std::vector<std::string> small;
+  for (int i = 0; i < 5; ++i)
+    small.push_back (std::to_string (i) + " 1 2 20");
+  expectFailure (run ("pcl_ge_extract", extractArgs (writeScene ("uint8_xyz.pcd", small, "U", "U 1"), label)),
+                 "'x' is uint8");
+  // One labelled point at 1e30 would move the primitive to 1e27 m.
+  lines.push_back ("1e30 0 0.02 20");
+  expectFailure (run ("pcl_ge_extract", extractArgs (writeScene ("far_point.pcd", lines), label)),
+                 "from the origin");
+  lines.pop_back ();
+  // A target label no point has: an error naming the labels present, not an empty result.
+  expectFailure (run ("pcl_ge_extract", extractArgs (writeScene ("table_top.pcd", lines),
+                                                     "--target-label 7 --label-divisor 10")),
+                 "labels present: 1, 2");
+  // Malformed ASCII data lines, which PCL's reader accepts.
+  std::vector<std::string> bad = lines;
+  bad[3] = "0.01 0 zz 10";
+  expectFailure (run ("pcl_ge_extract", extractArgs (writeScene ("bad_token.pcd", bad), label)), "'zz'");
+  bad[3] = "0.01 0";
+  expectFailure (run ("pcl_ge_extract", extractArgs (writeScene ("short_line.pcd", bad), label)), "2 values");
+  // All-NaN and empty scenes.
+  expectFailure (
+    run ("pcl_ge_extract", extractArgs (writeScene ("nan.pcd", {"nan nan nan 20", "nan nan nan 20"}), label)),
+    "no finite points");
+  expectFailure (run ("pcl_ge_extract", extractArgs (writeScene ("empty.pcd", {}), label)), "no points");
+  // Empty and directory --target-indices.
+  spit (scratch () / "empty_indices.txt", "\n");
+  expectFailure (
+    run ("pcl_ge_extract", extractArgs (writeScene ("table_top.pcd", lines),
+                                        "--target-indices " + (scratch () / "empty_indices.txt").string ())),
+    "lists no index");
+  expectFailure (run ("pcl_ge_extract", extractArgs (writeScene ("table_top.pcd", lines),
+                                                     "--target-indices " + scratch ().string ())),
+                 "is a directory");
+  // --label-divisor -1 would wrap to 4294967295 and make the whole scene the target.
+  expectFailure (run ("pcl_ge_extract", extractArgs (writeScene ("table_top.pcd", lines),
+                                                     "--target-label 2 --label-divisor -1")),
+                 "--label-divisor");
+  // The well-formed scene still works.
+  const ProgramRun ok = run ("pcl_ge_extract", extractArgs (writeScene ("table_top.pcd", lines), label));
+  EXPECT_EQ (ok.code, 0) << ok.err;
+}
+
+TEST (ProgramRobustness, InspectRefusesAPngNamedPcd)
+{
+  const fs::path fake = scratch () / "image.pcd";
+  fs::copy_file (fs::path (PCL_GE_SOURCE_DIR) / "docs" / "envelope.png", fake,
+                 fs::copy_options::overwrite_existing);
+  const ProgramRun r = run ("pcl_ge_inspect", fake.string ());
+  EXPECT_NE (r.code, 0) << r.out;
+  EXPECT_NE (r.out.find ("not a PCD file"), std::string::npos) << r.out;
+}
+
+// ---------------------------------------------------------------- crashes and absurd sizes
+
+namespace
+{
+
+std::uint32_t
+crc32 (const std::string& data)
+{
+  std::uint32_t c = 0xffffffffu;
+  for (unsigned char b : data)
+  {
+    c ^= b;
+    for (int k = 0; k < 8; ++k)
+      c = (c >> 1) ^ (0xedb88320u & (0u - (c & 1u)));
+  }
+  return ~c;
+}
+
+// The small map with one header value replaced and a valid CRC.
+fs::path
+craftedMap (const std::string& name, const std::string& key, const std::string& value)
+{
+  std::string data = slurp (smallMap ());
+  std::uint32_t header_len = 0;
+  std::memcpy (&header_len, data.data () + 12, 4);
+  std::string header = data.substr (16, header_len);
+  const std::string needle = "\"" + key + "\":";
+  const std::size_t at = header.find (needle);
+  EXPECT_NE (at, std::string::npos) << header;
+  const std::size_t end = header.find_first_of (",}", at + needle.size ());
+  header.replace (at + needle.size (), end - at - needle.size (), value);
+  header_len = static_cast<std::uint32_t> (header.size ());
+  std::string out = data.substr (0, 12);
+  out.append (reinterpret_cast<const char*> (&header_len), 4);
+  out += header;
+  std::uint32_t old_len = 0;
+  std::memcpy (&old_len, data.data () + 12, 4);
+  out += data.substr (16 + old_len, data.size () - 16 - old_len - 4);
+  const std::uint32_t c = crc32 (out);
+  out.append (reinterpret_cast<const char*> (&c), 4);
+  const fs::path p = scratch () / name;
+  spit (p, out);
+  return p;
+}
+
+} // namespace
+
+TEST (ProgramRobustness, CraftedCollisionMapsWithAValidCrcAreRefused)
+{
+  const fs::path scene = writeScene ("table_top.pcd", tableTop ());
+  const std::string target
+    = " --target-label 2 --label-divisor 10 --axis 0 0 1 -o " + (scratch () / "c.json").string ();
+  for (const auto& [key, value, needle] :
+       std::vector<std::tuple<std::string, std::string, std::string>>{{"resolution", "1e30", "resolution"},
+                                                                      {"resolution", "1e-30", "resolution"},
+                                                                      {"margin", "-1e30", "margin"},
+                                                                      {"length", "1e30", "gripper"}})
+  {
+    const fs::path map = craftedMap (key + value + ".gecm", key, value);
+    expectFailure (run ("pcl_ge_extract", scene.string () + " --map " + map.string () + target), needle);
+  }
+}
+
+TEST (ProgramRobustness, AbsurdSizesAreRefusedBeforeAllocating)
+{
+  const std::string o = " -o " + (scratch () / "absurd.gecm").string ();
+  expectFailure (run ("pcl_ge_precompute", "--resolution 100" + o), "--resolution must lie in");
+  expectFailure (run ("pcl_ge_precompute", "--resolution 1e-6" + o), "--resolution must lie in");
+  // A 1e30 m finger, and a 5 m finger at 1 mm: the gripper check and the memory estimate.
+  spit (scratch () / "huge_finger.json",
+        "{\"finger\": {\"base\": [0.0, 0.035, 0.0], \"length\": 1e30, \"thickness\": "
+        "0.025, \"width\": 0.04}, \"name\": \"huge\", \"palm\": {\"center\": [0.0, 0.0, "
+        "-0.04], \"size\": [0.09, 0.09, 0.08]}, \"q_open\": 1.0}");
+  expectFailure (run ("pcl_ge_precompute", "--gripper " + (scratch () / "huge_finger.json").string () + o),
+                 "exceeds");
+  spit (scratch () / "long_finger.json",
+        "{\"finger\": {\"base\": [0.0, 0.035, 0.0], \"length\": 5, \"thickness\": "
+        "0.025, \"width\": 0.04}, \"name\": \"long\", \"palm\": {\"center\": [0.0, 0.0, "
+        "-0.04], \"size\": [0.09, 0.09, 0.08]}, \"q_open\": 1.0}");
+  expectFailure (run ("pcl_ge_precompute",
+                      "--resolution 0.001 --gripper " + (scratch () / "long_finger.json").string () + o),
+                 "memory budget");
+  const fs::path sim = simulatedScene ();
+  const std::string fuse = "--pcd-dir " + sim.string () + " --poses " + (sim / "poses.txt").string ()
+                           + " -q -o " + (scratch () / "absurd").string ();
+  expectFailure (run ("pcl_ge_fuse", fuse + " --voxel 1e-4"), "--voxel must lie in");
+  expectFailure (run ("pcl_ge_fuse", fuse + " --threads 100000"), "--threads");
+  expectFailure (run ("pcl_ge_fuse", fuse + " --threads -5"), "--threads");
+  expectFailure (run ("pcl_ge_fuse", fuse + " --memory-budget-mb -5"), "--memory-budget-mb");
+  expectFailure (
+    run ("pcl_ge_pipeline", "--resolution 5 --no-screenshot --out " + (scratch () / "p").string ()),
+    "--resolution must lie in");
+  expectFailure (run ("pcl_ge_pipeline", "--stride 0 --no-screenshot --out " + (scratch () / "p").string ()),
+                 "--stride");
+  expectFailure (
+    run ("pcl_ge_pipeline", "--up 1e30 1e30 1e30 --no-screenshot --out " + (scratch () / "p").string ()),
+    "too long to normalise");
+  // An axis whose norm overflows float: an option error, not an uncaught exception.
+  expectFailure (run ("pcl_ge_extract", writeScene ("table_top.pcd", tableTop ()).string () + " --map "
+                                          + smallMap ().string ()
+                                          + " --target-label 2 --label-divisor 10 --axis 1e30 1e30 1e30 -o "
+                                          + (scratch () / "a.json").string ()),
+                 "too long to normalise");
+  // The viewer on a 150-byte PLY whose header declares 2e9 vertices.
+  spit (scratch () / "huge.ply",
+        "ply\nformat binary_little_endian 1.0\nelement vertex 2000000000\nproperty float x\n"
+        "property float y\nproperty float z\nend_header\n");
+  if (fs::exists (kBin + "pcl_ge_viewer"))
+    expectFailure (run ("pcl_ge_viewer", "--mesh " + (scratch () / "huge.ply").string () + " --screenshot "
+                                           + (scratch () / "v.png").string ()),
+                   "cut short");
+}
+
+TEST (ProgramRobustness, EnvelopeFileWithAnAbsurdMapResolutionIsRefused)
+{
+  pcl::GraspEnvelopeSet set;
+  set.map_resolution = 0.01f;
+  nlohmann::json j = nlohmann::json::parse (set.toJson ());
+  pcl::GraspEnvelopeSet read;
+  ASSERT_TRUE (read.fromJson (j.dump ())) << read.getLastError ();
+  j["map_resolution"] = 1e300;
+  EXPECT_FALSE (read.fromJson (j.dump ()));
+  EXPECT_NE (read.getLastError ().find ("map_resolution"), std::string::npos) << read.getLastError ();
+  j["map_resolution"] = 5.0;
+  EXPECT_FALSE (read.fromJson (j.dump ()));
+}
+
+TEST (ProgramRobustness, FuseRefusesAbsurdIntrinsics)
+{
+  const fs::path dir = scratch () / "depth_intrinsics";
+  fs::create_directories (dir);
+  const std::string base = "--depth-dir " + dir.string () + " --static-camera -q -o " + (dir / "v").string ();
+  expectFailure (run ("pcl_ge_fuse", base + " --intrinsics 1e-30 1e-30 320 240"), "--intrinsics must lie in [1, 1e+06]");
 }

@@ -117,10 +117,13 @@ public:
   bool lookup (const Eigen::Vector3f& p, std::uint32_t& key, int& t) const
   {
     const float rho = std::sqrt (p.x () * p.x () + p.y () * p.y ());
-    const int ring = static_cast<int> (rho * inv_resolution_);
+    const float rf = rho * inv_resolution_;
     const float zf = (p.z () - z0_) * inv_resolution_;
-    if (!(zf >= 0.f) || ring >= ring_count_)
+    // Compared as floats before the conversion: a far point must not wrap to a negative index.
+    if (!(zf >= 0.f) || !(rf >= 0.f) || !(rf < static_cast<float> (ring_count_))
+        || !(zf < static_cast<float> (height_count_)))
       return false;
+    const int ring = static_cast<int> (rf);
     const int zb = static_cast<int> (zf);
     if (zb >= height_count_)
       return false;
@@ -269,11 +272,16 @@ public:
   void setResolution (float resolution) { resolution_ = resolution; }
   /** \brief Called after each slice posture with (done, total). */
   void setProgressCallback (const ProgressCallback& cb) { progress_ = cb; }
+  /** \brief Memory the precomputation may use, bytes (0, the default:
+   * grasp_envelope::defaultMemoryBudgetBytes()). compute() estimates its working memory from the
+   * solids' bounds before allocating and refuses a larger one (a huge gripper, a tiny
+   * resolution). */
+  void setMemoryBudget (std::size_t bytes) { memory_budget_ = bytes; }
 
   /** \brief Builds the map into \a map; false, logged and in getLastError(), naming the
    * problem (invalid gripper, resolution ≤ 0 or not finite, a primitive whose angular axis
-   * does not wrap the full circle, a grid too large for the 16-bit tables, or a map that
-   * would exceed 2³² entries); \a map is unchanged then. */
+   * does not wrap the full circle, a grid too large for the 16-bit tables, a map that
+   * would exceed 2³² entries, or an estimate beyond the memory budget); \a map is unchanged then. */
   bool compute (CollisionMap& map);
 
   /** \brief Why the last compute() failed; empty after a success. */
@@ -283,6 +291,7 @@ private:
   GripperModel gripper_;
   GraspEnvelopePrimitive primitive_;
   float resolution_ = 0.01f;
+  std::size_t memory_budget_ = 0;
   ProgressCallback progress_;
   std::string last_error_;
 };

@@ -122,7 +122,7 @@ public:
    * readable, valid gripper file; the gripper is unchanged then. */
   bool loadPresetOrFile (const std::string& name_or_path);
 
-  /** \brief True when all sizes are positive and finite, 0 ≤ b < L and q_open ∈ (0, π].
+  /** \brief True when all sizes are positive, finite and at most 10 m, 0 ≤ b < L and q_open ∈ (0, π].
    * A check: nothing is logged.
    * \param[out] error receives what is wrong when not null */
   bool isValid (std::string* error = nullptr) const;
