@@ -232,15 +232,12 @@ TEST (GraspEnvelopePrograms, ExtractEmptyResultsCarryAReason)
   PCL_GE_REQUIRE_DATA (kScan);
   const std::string scan = pcl_ge_test::dataPath (kScan);
   const std::string map = cylinderMap ().string ();
-  // A label no point has: exit 0, no envelope, a reason.
+  // A label no point has, and a scene without a finite point (even with a pose): errors naming
+  // the problem, not an empty result (which would read as "the target cannot be grasped").
   const fs::path none = scratch () / "none.json";
   ProgramRun r = run ("pcl_ge_extract",
                       scan + " --map " + map + " --target-label 99 --label-divisor 10 -o " + none.string ());
-  ASSERT_EQ (r.code, 0) << r.err;
-  auto j = readJson (none);
-  EXPECT_TRUE (j["envelopes"].empty ());
-  EXPECT_FALSE (j["reason"].get<std::string> ().empty ());
-  // An empty scene with a pose.
+  expectFailure (r, "has the target label 99");
   const fs::path empty_pcd = scratch () / "empty.pcd";
   {
     pcl::PointCloud<pcl::PointXYZL> empty;
@@ -251,10 +248,8 @@ TEST (GraspEnvelopePrograms, ExtractEmptyResultsCarryAReason)
   }
   r = run ("pcl_ge_extract",
            empty_pcd.string () + " --map " + map + " --primitive-pose 0 0 0.5 0 0 0 1 -o " + none.string ());
-  ASSERT_EQ (r.code, 0) << r.err;
-  j = readJson (none);
-  EXPECT_TRUE (j["envelopes"].empty ());
-  EXPECT_FALSE (j["reason"].get<std::string> ().empty ());
+  expectFailure (r, "no finite points");
+  nlohmann::json j;
   // The primitive far from the target: no sample touches it.
   r = run ("pcl_ge_extract", scan + " --map " + map
                                + " --target-label 2 --label-divisor 10 --primitive-pose 5 5 5 0 0 0 1 -o "
