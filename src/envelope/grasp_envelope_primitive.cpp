@@ -11,6 +11,10 @@
 namespace
 {
 
+// A grid beyond this (2^24 postures, 1600 times the paper's) is a mistake or an attack: its
+// per-sample arrays alone would take gigabytes.
+constexpr double kMaxGridSamples = 16777216.0;
+
 constexpr double kTwoPi = 2.0 * M_PI;
 // Tolerance on "the wrap axis spans 2π": float rounding of 2π and of user input.
 constexpr float kWrapRangeTolerance = 1e-4f;
@@ -147,6 +151,11 @@ pcl::GraspEnvelopePrimitive::isValidAxis (int dim, const GraspEnvelopeAxis& axis
     else if (axis.wrap
              && std::abs ((static_cast<double> (axis.max) - axis.min) - kTwoPi) > kWrapRangeTolerance)
       s << "wrap axis '" << expected << "' must span 2π (max − min = " << axis.max - axis.min << ")";
+    else if (static_cast<double> (axis.samples) * axes_[(dim + 1) % 3].samples * axes_[(dim + 2) % 3].samples
+             > kMaxGridSamples)
+      s << "axis '" << expected << "' with " << axis.samples << " samples makes a grid of "
+        << static_cast<double> (axis.samples) * axes_[(dim + 1) % 3].samples * axes_[(dim + 2) % 3].samples
+        << " samples, more than " << kMaxGridSamples << " (each sample is a gripper posture to test)";
     else if (dim == 0 && axis.min < 0.f)
       s << "axis '" << expected << "' is a distance and cannot be negative (min " << axis.min << ")";
     else if (type_ == PrimitiveShape::SPHERE && dim == 2

@@ -1,16 +1,19 @@
 // The programs on hostile conditions and inputs: a full disk (a file-size limit), outputs that
 // would overwrite inputs, crafted files, absurd options. Each program must fail with a message
 // naming the problem and a non-zero exit, never crash, and leave its old outputs untouched.
+#include <pcl_grasp_envelope/envelope/collision_map.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope_set.h>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <string>
@@ -385,6 +388,8 @@ TEST (ProgramRobustness, AbsurdSizesAreRefusedBeforeAllocating)
   const std::string o = " -o " + (scratch () / "absurd.gecm").string ();
   expectFailure (run ("pcl_ge_precompute", "--resolution 100" + o), "--resolution must lie in");
   expectFailure (run ("pcl_ge_precompute", "--resolution 1e-6" + o), "--resolution must lie in");
+  // 1e5 radial x 1e5 height samples: a grid of 1e12 postures, refused before any allocation.
+  expectFailure (run ("pcl_ge_precompute", "--radial-samples 100000 --height-samples 100000" + o), "samples");
   // A 1e30 m finger, and a 5 m finger at 1 mm: the gripper check and the memory estimate.
   spit (scratch () / "huge_finger.json",
         "{\"finger\": {\"base\": [0.0, 0.035, 0.0], \"length\": 1e30, \"thickness\": "
@@ -449,5 +454,46 @@ TEST (ProgramRobustness, FuseRefusesAbsurdIntrinsics)
   const fs::path dir = scratch () / "depth_intrinsics";
   fs::create_directories (dir);
   const std::string base = "--depth-dir " + dir.string () + " --static-camera -q -o " + (dir / "v").string ();
-  expectFailure (run ("pcl_ge_fuse", base + " --intrinsics 1e-30 1e-30 320 240"), "--intrinsics must lie in [1, 1e+06]");
+  expectFailure (run ("pcl_ge_fuse", base + " --intrinsics 1e-30 1e-30 320 240"),
+                 "--intrinsics must lie in [1, 1e+06]");
+}
+
+TEST (ProgramRobustness, OutputsNamingAnInputAreRefusedAndTheInputSurvives)
+{
+  const fs::path sim = simulatedScene ();
+  const fs::path mesh = scratch () / "input_mesh.ply";
+  fs::copy_file (sim / "scene_mesh.ply", mesh, fs::copy_options::overwrite_existing);
+  const std::string before = slurp (mesh);
+  if (fs::exists (kBin + "pcl_ge_viewer"))
+  {
+    expectFailure (run ("pcl_ge_viewer", "--mesh " + mesh.string () + " --screenshot " + mesh.string ()),
+                   "is the input --mesh");
+    // The same file through "..": still the input.
+    expectFailure (run ("pcl_ge_viewer", "--mesh " + mesh.string () + " --screenshot " + scratch ().string ()
+                                           + "/../" + scratch ().filename ().string () + "/input_mesh.ply"),
+                   "is the input --mesh");
+    EXPECT_EQ (slurp (mesh), before);
+  }
+  // pcl_ge_fuse whose PREFIX.ply would be its --poses file.
+  const fs::path poses = scratch () / "trajectory.ply";
+  fs::copy_file (sim / "poses.txt", poses, fs::copy_options::overwrite_existing);
+  expectFailure (run ("pcl_ge_fuse", "--pcd-dir " + sim.string () + " --poses " + poses.string () + " -q -o "
+                                       + (scratch () / "trajectory").string ()),
+                 "is the input --poses");
+}
+
+TEST (ProgramRobustness, CollisionMapLookupOfFarPointsIsSafe)
+{
+  pcl::CollisionMap map;
+  ASSERT_TRUE (map.load (smallMap ().string ())) << map.getLastError ();
+  std::uint32_t key = 0;
+  int t = 0;
+  EXPECT_TRUE (map.lookup (Eigen::Vector3f (0.05f, 0.02f, 0.f), key, t));
+  // Beyond int's range once divided by the resolution: must not wrap to a negative ring.
+  for (const float far : {1e12f, 1e30f, -1e30f, std::numeric_limits<float>::max ()})
+  {
+    EXPECT_FALSE (map.lookup (Eigen::Vector3f (far, 0.f, 0.f), key, t)) << far;
+    EXPECT_FALSE (map.lookup (Eigen::Vector3f (0.f, 0.f, far), key, t)) << far;
+  }
+  EXPECT_FALSE (map.lookup (Eigen::Vector3f (std::nanf (""), 0.f, 0.f), key, t));
 }
