@@ -12,6 +12,7 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -251,6 +252,9 @@ pcl::CollisionMap::save (const std::string& path, std::string* error) const
 bool
 pcl::CollisionMap::readMap (const std::string& path, CollisionMap& m, std::string& message)
 {
+  // A directory opens as a stream whose size reads as 2^63 (std::length_error below).
+  if (std::filesystem::is_directory (path))
+    return setMessage (message, path + " is a directory, not a collision map file");
   std::ifstream f (path, std::ios::binary | std::ios::ate);
   if (!f)
     return setMessage (message, "cannot open collision map " + path);

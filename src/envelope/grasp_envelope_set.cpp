@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -810,6 +811,9 @@ pcl::GraspEnvelopeSet::save (const std::string& path, int indent, bool include_s
 bool
 pcl::GraspEnvelopeSet::load (const std::string& path)
 {
+  if (std::filesystem::is_directory (path))
+    return grasp_envelope::reportError ("pcl::GraspEnvelopeSet::load",
+                                        path + " is a directory, not an envelope file", &last_error_);
   std::ifstream file (path);
   if (!file)
     return grasp_envelope::reportError ("pcl::GraspEnvelopeSet::load", "cannot read envelope file " + path,

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -31,6 +32,8 @@ setMessage (std::string& message, const std::string& text)
 bool
 readGripperFile (const std::string& path, pcl::GripperModel& gripper, std::string& message)
 {
+  if (std::filesystem::is_directory (path))
+    return setMessage (message, path + " is a directory, not a gripper JSON file");
   std::ifstream in (path);
   if (!in)
     return setMessage (message, "cannot read gripper file " + path);

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
@@ -34,6 +35,8 @@ bool
 pcl::readIntrinsicsMatrixFile (const std::string& path, CameraIntrinsics& intrinsics, std::string* error)
 {
   const char* where = "pcl::readIntrinsicsMatrixFile";
+  if (std::filesystem::is_directory (path))
+    return grasp_envelope::reportError (where, path + " is a directory, not an intrinsics file", error);
   std::ifstream in (path);
   if (!in)
     return grasp_envelope::reportError (where, "cannot open the intrinsics file " + path, error);

@@ -31,6 +31,63 @@ startsLikePCD (const std::string& path)
   return false;
 }
 
+// PCL's readHeader sizes the cloud's data buffer from WIDTH x HEIGHT x the point size before
+// reading a byte of data: a few bytes declaring 2e9 points would take tens of GB. The header is
+// read here first, and the declared size checked against the file (binary data) and the budget.
+bool
+preflightHeader (const std::string& path, std::string& why)
+{
+  std::ifstream in (path, std::ios::binary);
+  std::string line;
+  double step = 0.0, width = 0.0, height = 1.0, points = -1.0;
+  std::vector<double> sizes, counts;
+  std::string encoding;
+  std::size_t offset = 0;
+  for (int i = 0; i < 256 && std::getline (in, line); ++i)
+  {
+    offset += line.size () + 1;
+    std::istringstream s (line);
+    std::string key;
+    s >> key;
+    double v = 0.0;
+    if (key == "SIZE")
+      while (s >> v)
+        sizes.push_back (v);
+    else if (key == "COUNT")
+      while (s >> v)
+        counts.push_back (v);
+    else if (key == "WIDTH")
+      s >> width;
+    else if (key == "HEIGHT")
+      s >> height;
+    else if (key == "POINTS")
+      s >> points;
+    else if (key == "DATA")
+    {
+      s >> encoding;
+      break;
+    }
+  }
+  for (std::size_t i = 0; i < sizes.size (); ++i)
+    step += sizes[i] * (i < counts.size () ? counts[i] : 1.0);
+  const double n = std::max (points, width * height);
+  if (!pcl::grasp_envelope::checkMemoryEstimate (n * std::max (step, 1.0), 0,
+                                                 "the " + std::to_string (static_cast<long long> (n))
+                                                   + " points the PCD header of " + path + " declares",
+                                                 "", &why))
+    return false;
+  std::error_code ec;
+  const double file_bytes = static_cast<double> (std::filesystem::file_size (path, ec));
+  if (encoding == "binary" && !ec && file_bytes < static_cast<double> (offset) + n * step)
+  {
+    why = path + " is truncated: its header declares " + std::to_string (static_cast<long long> (n))
+          + " points of " + std::to_string (static_cast<long long> (step)) + " bytes but the file has "
+          + std::to_string (static_cast<long long> (file_bytes)) + " bytes";
+    return false;
+  }
+  return true;
+}
+
 std::size_t
 datatypeSize (std::uint8_t t)
 {
@@ -243,6 +300,9 @@ pcl::readPCDFileInfo (const std::string& path, PCDFileInfo& info, std::string* e
   if (!startsLikePCD (path))
     return grasp_envelope::reportError (
       "pcl::readPCDFileInfo", path + " is not a PCD file (it does not begin with a PCD header)", error);
+  std::string why;
+  if (!preflightHeader (path, why))
+    return grasp_envelope::reportError ("pcl::readPCDFileInfo", why, error);
   pcl::PCDReader reader;
   pcl::PCLPointCloud2 header;
   Eigen::Vector4f origin;

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
@@ -50,6 +51,8 @@ pcl::readTUMPoses (const std::string& path, std::vector<StampedPose>& poses, std
 {
   const char* where = "pcl::readTUMPoses";
   poses.clear ();
+  if (std::filesystem::is_directory (path))
+    return grasp_envelope::reportError (where, path + " is a directory, not a TUM pose file", error);
   std::ifstream in (path);
   if (!in)
     return grasp_envelope::reportError (where, "cannot open the TUM pose file " + path, error);
@@ -125,6 +128,8 @@ pcl::readPoseMatrixFile (const std::string& path, Eigen::Isometry3f& camera_to_m
                          std::string* error)
 {
   const char* where = "pcl::readPoseMatrixFile";
+  if (std::filesystem::is_directory (path))
+    return grasp_envelope::reportError (where, path + " is a directory, not a pose matrix file", error);
   std::ifstream in (path);
   if (!in)
     return grasp_envelope::reportError (where, "cannot open the pose matrix file " + path, error);

@@ -390,6 +390,7 @@ TEST (ProgramRobustness, AbsurdSizesAreRefusedBeforeAllocating)
   expectFailure (run ("pcl_ge_precompute", "--resolution 1e-6" + o), "--resolution must lie in");
   // 1e5 radial x 1e5 height samples: a grid of 1e12 postures, refused before any allocation.
   expectFailure (run ("pcl_ge_precompute", "--radial-samples 100000 --height-samples 100000" + o), "samples");
+  expectFailure (run ("pcl_ge_precompute", "--gripper " + scratch ().string () + o), "is a directory");
   // A 1e30 m finger, and a 5 m finger at 1 mm: the gripper check and the memory estimate.
   spit (scratch () / "huge_finger.json",
         "{\"finger\": {\"base\": [0.0, 0.035, 0.0], \"length\": 1e30, \"thickness\": "
@@ -496,4 +497,17 @@ TEST (ProgramRobustness, CollisionMapLookupOfFarPointsIsSafe)
     EXPECT_FALSE (map.lookup (Eigen::Vector3f (0.f, 0.f, far), key, t)) << far;
   }
   EXPECT_FALSE (map.lookup (Eigen::Vector3f (std::nanf (""), 0.f, 0.f), key, t));
+}
+
+TEST (ProgramRobustness, LoadersGivenADirectoryNameIt)
+{
+  pcl::CollisionMap map;
+  EXPECT_FALSE (map.load (scratch ().string ()));
+  EXPECT_NE (map.getLastError ().find ("is a directory"), std::string::npos) << map.getLastError ();
+  pcl::GraspEnvelopeSet set;
+  EXPECT_FALSE (set.load (scratch ().string ()));
+  EXPECT_NE (set.getLastError ().find ("is a directory"), std::string::npos) << set.getLastError ();
+  pcl::GripperModel gripper;
+  EXPECT_FALSE (gripper.loadPresetOrFile (scratch ().string ()));
+  EXPECT_NE (gripper.getLastError ().find ("is a directory"), std::string::npos) << gripper.getLastError ();
 }

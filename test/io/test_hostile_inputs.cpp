@@ -2,7 +2,9 @@
 // memory budget before anything is allocated, and PCD data that PCL's reader would skip or
 // zero-fill is refused with the line and the field.
 #include <pcl_grasp_envelope/io/depth_image.h>
+#include <pcl_grasp_envelope/io/intrinsics_io.h>
 #include <pcl_grasp_envelope/io/pcd_inspection.h>
+#include <pcl_grasp_envelope/io/pose_io.h>
 
 #include <gtest/gtest.h>
 
@@ -128,12 +130,32 @@ TEST (HostileInputs, PcdDataThatPclWouldMisreadIsRefused)
     = "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2000000000\n"
       "HEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2000000000\nDATA binary\n"
       + std::string (24, '\0');
-  ASSERT_TRUE (pcl::readPCDFileInfo (write (dir, "huge.pcd", binary), info, &why)) << why;
-  EXPECT_FALSE (pcl::checkPCDFileData (info, 0, &why));
+  // PCL's header reader alone would allocate the 24 GB: refused before it runs.
+  EXPECT_FALSE (pcl::readPCDFileInfo (write (dir, "huge.pcd", binary), info, &why));
   EXPECT_NE (why.find ("memory budget"), std::string::npos) << why;
-  EXPECT_FALSE (pcl::checkPCDFileData (info, std::size_t (1) << 40, &why));
+  const std::string cut = "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1000\n"
+                          "HEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1000\nDATA binary\n"
+                          + std::string (24, '\0');
+  EXPECT_FALSE (pcl::readPCDFileInfo (write (dir, "cut.pcd", cut), info, &why));
   EXPECT_NE (why.find ("truncated"), std::string::npos) << why;
   // A PNG named .pcd is not a PCD file (PCL's header reader takes it as an empty cloud).
   EXPECT_FALSE (pcl::readPCDFileInfo (write (dir, "image.pcd", pngDeclaring (4, 4)), info, &why));
   EXPECT_NE (why.find ("not a PCD file"), std::string::npos) << why;
+}
+
+TEST (HostileInputs, DirectoriesGivenAsFilesAreNamedAsSuch)
+{
+  const std::string dir = pcl_ge_test::scratchDirectory ("hostile_inputs", "directory");
+  std::string why;
+  std::vector<pcl::StampedPose> poses;
+  EXPECT_FALSE (pcl::readTUMPoses (dir, poses, &why));
+  EXPECT_NE (why.find ("is a directory"), std::string::npos) << why;
+  Eigen::Isometry3f pose;
+  EXPECT_FALSE (pcl::readPoseMatrixFile (dir, pose, &why));
+  EXPECT_NE (why.find ("is a directory"), std::string::npos) << why;
+  pcl::CameraIntrinsics k;
+  EXPECT_FALSE (pcl::readIntrinsicsMatrixFile (dir, k, &why));
+  EXPECT_NE (why.find ("is a directory"), std::string::npos) << why;
+  pcl::PCDFileInfo info;
+  EXPECT_FALSE (pcl::readPCDFileInfo (dir, info, &why));
 }
