@@ -4,6 +4,7 @@
 #include <pcl_grasp_envelope/io/frame_sequence.h>
 #include <pcl_grasp_envelope/io/impl/depth_image.hpp>
 #include <pcl_grasp_envelope/io/intrinsics_io.h>
+#include <pcl_grasp_envelope/io/pcd_inspection.h>
 
 #include <pcl/common/io.h>
 #include <pcl/console/print.h>
@@ -527,6 +528,19 @@ pcl::FrameSequence::readFrame (std::size_t i, SensorFrame& frame)
 
   if (kind_ == Kind::PCD)
   {
+    // The header and the data checked first: PCL's reader allocates what the header declares and
+    // skips or zero-fills malformed ASCII lines and fields of another type.
+    PCDFileInfo info;
+    if (!readPCDFileInfo (path, info, &why) || !checkPCDFileData (info, 0, &why))
+      return fail (where, why);
+    for (const char* name : {"x", "y", "z", "label"})
+    {
+      const int f = info.fieldIndex (name);
+      const std::uint8_t wanted = name[0] == 'l' ? pcl::PCLPointField::UINT32 : pcl::PCLPointField::FLOAT32;
+      if (f >= 0 && (info.datatypes[f] != wanted || info.counts[f] != 1))
+        return fail (where, "the field '" + std::string (name) + "' of " + path + " is "
+                              + pcdDatatypeName (info.datatypes[f]) + ", not " + pcdDatatypeName (wanted));
+    }
     pcl::PCLPointCloud2 blob;
     pcl::PCDReader reader;
     if (reader.read (path, blob) < 0)

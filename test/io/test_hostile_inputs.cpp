@@ -2,6 +2,7 @@
 // memory budget before anything is allocated, and PCD data that PCL's reader would skip or
 // zero-fill is refused with the line and the field.
 #include <pcl_grasp_envelope/io/depth_image.h>
+#include <pcl_grasp_envelope/io/frame_sequence.h>
 #include <pcl_grasp_envelope/io/intrinsics_io.h>
 #include <pcl_grasp_envelope/io/pcd_inspection.h>
 #include <pcl_grasp_envelope/io/pose_io.h>
@@ -158,4 +159,34 @@ TEST (HostileInputs, DirectoriesGivenAsFilesAreNamedAsSuch)
   EXPECT_NE (why.find ("is a directory"), std::string::npos) << why;
   pcl::PCDFileInfo info;
   EXPECT_FALSE (pcl::readPCDFileInfo (dir, info, &why));
+}
+
+TEST (HostileInputs, FrameSequenceRefusesMalformedPcdFrames)
+{
+  const std::string dir = pcl_ge_test::scratchDirectory ("hostile_inputs", "frames");
+  // An organized 8 x 6 ASCII frame of a plane at 1 m (a pinhole camera, f = 100 px); then the
+  // same with a bad token, and with float labels.
+  const std::string header = "VERSION .7\nFIELDS x y z label\nSIZE 4 4 4 4\nTYPE F F F U\nCOUNT 1 1 1 1\n"
+                             "WIDTH 8\nHEIGHT 6\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 48\nDATA ascii\n";
+  std::string rows, bad_rows;
+  for (int v = 0; v < 6; ++v)
+    for (int u = 0; u < 8; ++u)
+    {
+      const std::string x = std::to_string ((u - 3.5) / 100.0), y = std::to_string ((v - 2.5) / 100.0);
+      rows += x + " " + y + " 1 1\n";
+      bad_rows += x + " " + y + (u == 3 && v == 2 ? " zz 1\n" : " 1 1\n");
+    }
+  write (dir, "frame-000000.pcd", header + rows);
+  pcl::FrameSequence sequence;
+  ASSERT_TRUE (sequence.openPCDDirectory (dir)) << sequence.getLastError ();
+  pcl::SensorFrame frame;
+  ASSERT_TRUE (sequence.readFrame (0, frame)) << sequence.getLastError ();
+  write (dir, "frame-000000.pcd", header + bad_rows);
+  EXPECT_FALSE (sequence.readFrame (0, frame));
+  EXPECT_NE (sequence.getLastError ().find ("'zz'"), std::string::npos) << sequence.getLastError ();
+  std::string float_labels = header;
+  float_labels.replace (float_labels.find ("TYPE F F F U"), 12, "TYPE F F F F");
+  write (dir, "frame-000000.pcd", float_labels + rows);
+  EXPECT_FALSE (sequence.readFrame (0, frame));
+  EXPECT_NE (sequence.getLastError ().find ("'label'"), std::string::npos) << sequence.getLastError ();
 }
