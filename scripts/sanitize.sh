@@ -3,16 +3,19 @@
 # (build-sanitize/, -DPCL_GE_SANITIZE=address,undefined), failing on any report.
 # Environment:
 #   PCL_GE_JOBS              parallel jobs (default 2)
-#   PCL_GE_SANITIZE_LABELS   ctest label regex of the suites to run (default: common|io|apps, the
-#                            parsers, writers and programs; "all" runs every suite)
+#   PCL_GE_SANITIZE_LABELS   ctest label regex of the suites to run (default: common|io, the
+#                            output helper, the readers and parsers of files; "common|io|apps"
+#                            adds every program run as a process; "all" runs every suite)
 #   PCL_GE_SANITIZE_TARGETS  targets to build (default: the test programs of those labels; with
 #                            PCL_GE_SANITIZE_LABELS=all, everything)
-# A sanitized build of everything takes hours on two cores, so CI builds and runs the subset.
+# A sanitized build of everything takes hours on two loaded cores, so CI builds and runs the
+# subset (measured on two cores shared with other builds, load 7: 857 s to build, 35 s to run;
+# the same suites take 15 s unsanitized).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "${root}"
 "${root}/scripts/install_deps.sh" build core test
-labels="${PCL_GE_SANITIZE_LABELS:-common|io|apps}"
+labels="${PCL_GE_SANITIZE_LABELS:-common|io}"
 generator=()
 if [ ! -f build-sanitize/CMakeCache.txt ] && command -v ninja >/dev/null; then generator=(-G Ninja); fi
 cmake -S . -B build-sanitize "${generator[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPCL_GE_BUILD_TESTS=ON \

@@ -234,7 +234,9 @@ pcl::checkPCDFileData (const PCDFileInfo& info, std::size_t budget_bytes, std::s
   std::vector<std::pair<std::uint8_t, std::string>> columns; // datatype, field name
   for (std::size_t i = 0; i < info.fields.size (); ++i)
     for (unsigned c = 0; c < (i < info.counts.size () ? info.counts[i] : 1u); ++c)
-      columns.emplace_back (i < info.datatypes.size () ? info.datatypes[i] : pcl::PCLPointField::FLOAT32,
+      columns.emplace_back (i < info.datatypes.size ()
+                              ? info.datatypes[i]
+                              : static_cast<std::uint8_t> (pcl::PCLPointField::FLOAT32),
                             info.fields[i]);
   std::string line, token;
   std::size_t rows = 0, line_number = 0;
