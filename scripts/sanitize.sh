@@ -9,8 +9,8 @@
 #   PCL_GE_SANITIZE_TARGETS  targets to build (default: the test programs of those labels; with
 #                            PCL_GE_SANITIZE_LABELS=all, everything)
 # A sanitized build of everything takes hours on two loaded cores, so CI builds and runs the
-# subset (measured on two cores shared with other builds, load 7: 857 s to build, 35 s to run;
-# the same suites take 15 s unsanitized).
+# subset (measured on two cores shared with other builds, load 7: 857 s to build the io library,
+# the test support and the suites, 35 s to run them; 15 s unsanitized).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "${root}"
