@@ -137,7 +137,8 @@ main (int argc, char** argv)
     std::string incomplete;
     if (!pcl::grasp_envelope::checkWrittenFile (mesh_path, &incomplete))
     {
-      std::cerr << "pcl_ge_viewer: cannot read the mesh " << mesh_path << ": " << incomplete << "\n";
+      std::cerr << "pcl_ge_viewer: cannot read the mesh " << mesh_path
+                << " (not a valid PLY file): " << incomplete << "\n";
       return 1;
     }
     pcl::PolygonMesh::Ptr mesh (new pcl::PolygonMesh);

@@ -462,7 +462,7 @@ pcl::grasp_envelope::checkWrittenFile (const std::string& path, std::string* err
   else if (ext == ".png")
     ok = checkPNG (path, f, why);
   if (!ok)
-    return reportError (where, why + " (disk full or file-size limit?)", error);
+    return reportError (where, why, error);
   return true;
 }
 
@@ -547,7 +547,8 @@ pcl::grasp_envelope::AtomicOutputSet::commit (std::string* error)
     if (!fs::is_regular_file (e.temporary, ec))
       return failWith ("the new " + e.path + " was not written; no output was changed");
     if (!checkWrittenFile (e.temporary, &why))
-      return failWith ("the new " + e.path + " is incomplete: " + why + "; no output was changed");
+      return failWith ("the new " + e.path + " is incomplete: " + why
+                       + " (disk full or file-size limit?); no output was changed");
     if (!fsyncPath (e.temporary, false, why))
       return failWith (why + "; no output was changed");
   }

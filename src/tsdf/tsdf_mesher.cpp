@@ -389,7 +389,8 @@ pcl::saveMesh (const std::string& path, const pcl::PolygonMesh& mesh, std::strin
   // PCL's writers do not check their writes: a full disk leaves a file cut short.
   std::string why;
   if (!grasp_envelope::checkWrittenFile (path, &why))
-    return grasp_envelope::reportError ("pcl::saveMesh", "writing " + path + " failed: " + why, error);
+    return grasp_envelope::reportError (
+      "pcl::saveMesh", "writing " + path + " failed: " + why + " (disk full or file-size limit?)", error);
   return true;
 }
 
