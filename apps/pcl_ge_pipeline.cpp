@@ -2,6 +2,7 @@
 // directory, or a live OpenNI2 sensor) are fused into TSDF maps, the target object is chosen and
 // its primitive fitted, the grasp envelopes are extracted, and envelope.json, mesh.ply and
 // screenshot.png are written into --out DIR with a summary table on stdout.
+#include <pcl_grasp_envelope/common/atomic_file.h>
 #include <pcl_grasp_envelope/common/config.h>
 #include <pcl_grasp_envelope/io/depth_image.h>
 #include <pcl_grasp_envelope/io/frame_source.h>
@@ -314,19 +315,22 @@ main (int argc, char** argv)
     return error ("give one source: --openni2, --pcd-dir or --depth-dir", 2);
   if (vm.count ("target-label") && vm.count ("target-near"))
     return error ("give --target-label or --target-near, not both", 2);
-  if (vm.count ("up") && (up.size () != 3 || !(Eigen::Vector3f (up[0], up[1], up[2]).norm () > 0.f)))
+  if (vm.count ("up") && up.size () != 3)
     return error ("--up takes three numbers x y z, not all zero", 2);
   if (vm.count ("background-dir") && !vm.count ("pcd-dir") && !vm.count ("depth-dir"))
     return error ("--background-dir applies to --pcd-dir and --depth-dir", 2);
   pcl::grasp_envelope::apps::OptionChecks check (kProgram);
   if (vm.count ("target-near"))
     check.count ("target-near", target_near, 3, "x y z");
+  if (vm.count ("up"))
+    check.nonZeroVector ("up", up);
   check.existingDirectory ("pcd-dir", pcd_dir);
   check.existingDirectory ("background-dir", background_dir);
   check.existingDirectory ("depth-dir", depth_dir);
   check.existingFile ("poses", poses);
   check.positive ("depth-scale", depth_scale);
-  check.positive ("resolution", resolution);
+  if (check.positive ("resolution", resolution))
+    check.finiteRange ("resolution", resolution, 1e-3, 0.1); // cells beyond 10 cm: coarser than the gripper
   check.positive ("max-depth", max_depth);
   check.integerAtLeast ("envelopes", static_cast<long long> (envelopes), 1);
   check.integerAtLeast ("stride", static_cast<long long> (stride), 1);
@@ -423,6 +427,11 @@ main (int argc, char** argv)
     pcl::CameraIntrinsics k;
     if (!pcl::parseIntrinsics (text, k, &why))
       return error (why, 2);
+    if (!(k.fx >= 1.f && k.fx <= 1e6f && k.fy >= 1.f && k.fy <= 1e6f))
+      return error ("--intrinsics: the focal lengths must lie in [1, 1e6] pixels (got "
+                      + pcl::grasp_envelope::apps::formatValue (k.fx) + ", "
+                      + pcl::grasp_envelope::apps::formatValue (k.fy) + ")",
+                    2);
     source = pcl::SequenceFrameSource::depthDirectory (depth_dir, k, depth_scale, poses, max_frames, stride);
     if (vm.count ("background-dir"))
       parameters.background_source
@@ -500,8 +509,10 @@ main (int argc, char** argv)
     set.next_view.unknown_occludes = result.next_view_unknown_occludes;
     set.next_view.reason = v.reason;
   }
-  if (!set.save (envelope_path))
-    return error ("cannot write " + envelope_path);
+  // The three files are one set: all new, or (on any failure) the old ones untouched.
+  pcl::grasp_envelope::AtomicOutputSet outputs;
+  if (!outputs.write (envelope_path, set.toJson (2, true) + "\n", &why))
+    return error ("cannot write " + envelope_path + ": " + why);
   {
     // PLY has no "label" property: the file keeps positions and the instance colors.
     pcl::PolygonMesh file_mesh;
@@ -509,8 +520,9 @@ main (int argc, char** argv)
     pcl::fromPCLPointCloud2 (result.mesh->cloud, vertices);
     pcl::toPCLPointCloud2 (vertices, file_mesh.cloud);
     file_mesh.polygons = result.mesh->polygons;
-    if (!pcl::saveMesh (mesh_path, file_mesh))
-      return error ("cannot write " + mesh_path);
+    if (!pcl::saveMesh (outputs.add (mesh_path), file_mesh, &why))
+      return error ("cannot write " + mesh_path + ": " + why + "; the outputs in " + out_dir
+                    + " are untouched");
   }
   result.stages.push_back (
     {"write", std::chrono::duration<double, std::milli> (std::chrono::steady_clock::now () - t).count ()});
@@ -521,16 +533,16 @@ main (int argc, char** argv)
     t = std::chrono::steady_clock::now ();
 #if PCL_GE_HAVE_VISUALIZATION
     if (!pcl::GraspEnvelopeVisualizer::isDisplayAvailable (&why))
-      return error (
-        "cannot render " + screenshot_path + ": " + why
-        + " (run under xvfb-run -a, or pass --no-screenshot); envelope.json and mesh.ply are written");
+      return error ("cannot render " + screenshot_path + ": " + why
+                    + " (run under xvfb-run -a, or pass --no-screenshot); the outputs in " + out_dir
+                    + " are untouched");
     pcl::GraspEnvelopeVisualizer viewer;
     viewer.setSceneMesh (result.mesh);
     viewer.setPrimitive (result.primitive);
     viewer.setGripper (parameters.gripper);
     viewer.setMapResolution (parameters.resolution);
-    if (!viewer.setEnvelopes (result.envelopes) || !viewer.renderToFile (screenshot_path))
-      return error ("cannot render " + screenshot_path);
+    if (!viewer.setEnvelopes (result.envelopes) || !viewer.renderToFile (outputs.add (screenshot_path)))
+      return error ("cannot render " + screenshot_path + "; the outputs in " + out_dir + " are untouched");
     screenshot_written = true;
 #else
     return error ("this build has no viewer library (PCL visualization not found): pass --no-screenshot");
@@ -539,6 +551,11 @@ main (int argc, char** argv)
       {"screenshot",
        std::chrono::duration<double, std::milli> (std::chrono::steady_clock::now () - t).count ()});
   }
+
+  else
+    outputs.removeOnCommit (screenshot_path); // an old screenshot would not show these envelopes
+  if (!outputs.commit (&why))
+    return error (why);
 
   if (!quiet)
   {

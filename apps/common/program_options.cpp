@@ -2,6 +2,7 @@
 
 #include <cctype>
 #include <cerrno>
+#include <csignal>
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
@@ -155,6 +156,9 @@ pcl::grasp_envelope::apps::parseCommandLine (const std::string& program, int arg
                                              const po::options_description& options, po::variables_map& vm,
                                              const po::positional_options_description* positional)
 {
+  // A file-size limit (ulimit -f) then fails a write with EFBIG, reported like a full disk,
+  // instead of killing the program in the middle of a file.
+  std::signal (SIGXFSZ, SIG_IGN);
   try
   {
     po::command_line_parser parser (argc, argv);
@@ -276,9 +280,13 @@ pcl::grasp_envelope::apps::OptionChecks::nonZeroVector (const std::string& name,
   double norm2 = 0.0;
   for (const float v : values)
     norm2 += static_cast<double> (v) * v;
-  if (norm2 > 1e-12)
-    return true;
-  return error ("--" + name + " must be a non-zero vector");
+  if (!(norm2 > 1e-12))
+    return error ("--" + name + " must be a non-zero vector");
+  // Programs normalise in float: a norm beyond float's range would give a zero or NaN direction.
+  if (!(norm2 < 1e36))
+    return error ("--" + name + " is too long to normalise (norm " + formatValue (std::sqrt (norm2))
+                  + "); give a direction with components within ±1e18");
+  return true;
 }
 
 bool

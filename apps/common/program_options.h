@@ -31,6 +31,9 @@ constexpr int kUsageError = 2;
  * number for an unsigned option (which boost would wrap round) and a floating-point value that is
  * not finite (nan, inf).
  *
+ * It also ignores SIGXFSZ, so that a file-size limit makes a write fail (and the program report
+ * it, its old outputs untouched) rather than killing the program.
+ *
  * On failure prints "PROGRAM: message (see --help)" on stderr and returns false; the caller
  * exits with kUsageError.
  * \param[in] program the program's name, for messages
@@ -98,7 +101,7 @@ public:
   }
   /** \brief Every entry of \a values is finite. */
   bool finite (const std::string& name, const std::vector<float>& values);
-  /** \brief \a values is a non-zero finite vector. */
+  /** \brief \a values is a non-zero finite vector whose norm float can hold (a direction). */
   bool nonZeroVector (const std::string& name, const std::vector<float>& values);
 
   /** \brief \a path names an existing regular file (an empty path is not checked). */

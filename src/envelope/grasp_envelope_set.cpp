@@ -1,3 +1,4 @@
+#include <pcl_grasp_envelope/common/atomic_file.h>
 #include <pcl_grasp_envelope/common/error.h>
 #include <pcl_grasp_envelope/common/pose_utils.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope_set.h>
@@ -9,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -749,6 +751,10 @@ parseEnvelopeSet (const std::string& text, pcl::GraspEnvelopeSet& set, std::stri
     return failed ();
   if (set.map_resolution < 0.f)
     return r.fail ("\"map_resolution\" is negative"), failed ();
+  if (!(set.map_resolution <= 1.f))
+    return r.fail ("\"map_resolution\" " + std::to_string (set.map_resolution)
+                   + " m is beyond 1 m (or not finite): not a collision-map cell"),
+           failed ();
 
   const json* list;
   if (!r.array (j, "envelopes", "", list))
@@ -803,17 +809,20 @@ bool
 pcl::GraspEnvelopeSet::save (const std::string& path, int indent, bool include_samples,
                              std::string* error) const
 {
-  std::ofstream file (path);
-  if (file)
-    file << toJson (indent, include_samples) << "\n";
-  if (!file)
-    return grasp_envelope::reportError ("pcl::GraspEnvelopeSet::save", "cannot write " + path, error);
+  // Through a temporary beside the file: a failed write (full disk) leaves the old file.
+  std::string why;
+  if (!grasp_envelope::writeFileAtomically (path, toJson (indent, include_samples) + "\n", &why))
+    return grasp_envelope::reportError ("pcl::GraspEnvelopeSet::save", "cannot write " + path + ": " + why,
+                                        error);
   return true;
 }
 
 bool
 pcl::GraspEnvelopeSet::load (const std::string& path)
 {
+  if (std::filesystem::is_directory (path))
+    return grasp_envelope::reportError ("pcl::GraspEnvelopeSet::load",
+                                        path + " is a directory, not an envelope file", &last_error_);
   std::ifstream file (path);
   if (!file)
     return grasp_envelope::reportError ("pcl::GraspEnvelopeSet::load", "cannot read envelope file " + path,

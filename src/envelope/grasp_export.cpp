@@ -1,3 +1,4 @@
+#include <pcl_grasp_envelope/common/atomic_file.h>
 #include <pcl_grasp_envelope/common/error.h>
 #include <pcl_grasp_envelope/envelope/grasp_export.h>
 
@@ -82,18 +83,6 @@ matrixJson (const Eigen::Isometry3f& t)
     rows.push_back (row);
   }
   return rows;
-}
-
-nlohmann::ordered_json
-poseJson (const Eigen::Isometry3f& t)
-{
-  Eigen::Quaternionf q (t.linear ());
-  q.normalize ();
-  if (q.w () < 0.f)
-    q.coeffs () = -q.coeffs ();
-  const Eigen::Vector3f p = t.translation ();
-  return {clean (p.x ()), clean (p.y ()), clean (p.z ()), clean (q.x ()),
-          clean (q.y ()), clean (q.z ()), clean (q.w ())};
 }
 
 // Arrays of numbers on one line: "[\n  1.0,\n  2.0\n]" → "[1.0, 2.0]" (matrices stay readable).
@@ -331,10 +320,9 @@ pcl::moveitGraspsYaml (const std::vector<GraspEnvelope>& envelopes, const Grippe
 bool
 pcl::saveGraspExport (const std::string& path, const std::string& text, std::string* error)
 {
-  std::ofstream out (path);
-  if (out)
-    out << text;
-  if (!out)
-    return grasp_envelope::reportError ("pcl::saveGraspExport", "cannot write " + path, error);
+  // Through a temporary file: a failed write leaves an existing file as it was.
+  std::string why;
+  if (!grasp_envelope::writeFileAtomically (path, text, &why))
+    return grasp_envelope::reportError ("pcl::saveGraspExport", "cannot write " + path + ": " + why, error);
   return true;
 }

@@ -139,8 +139,8 @@ public:
    * readable, valid gripper file; the gripper is unchanged then. */
   bool loadPresetOrFile (const std::string& name_or_path);
 
-  /** \brief True when all sizes are positive and finite, 0 ≤ b < L, q_open ∈ (0, π], the TCP
-   * and flange poses are rigid with finite translations and the flange name is not empty.
+  /** \brief True when all sizes are positive, finite and at most 10 m, 0 ≤ b < L, q_open ∈ (0, π],
+   * the TCP and flange poses are rigid with finite translations and the flange name is not empty.
    * A check: nothing is logged.
    * \param[out] error receives what is wrong when not null */
   bool isValid (std::string* error = nullptr) const;
