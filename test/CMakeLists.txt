@@ -15,7 +15,8 @@ set(PCL_GE_TEST_LINK_raycast pcl_grasp_envelope_raycast)
 # the mOSD oracle suite fits the objects with TargetPrimitiveFitting
 set(PCL_GE_TEST_LINK_envelope pcl_grasp_envelope_envelope pcl_grasp_envelope_segmentation)
 set(PCL_GE_TEST_LINK_segmentation pcl_grasp_envelope_segmentation)
-set(PCL_GE_TEST_LINK_tsdf pcl_grasp_envelope_tsdf pcl_grasp_envelope_io)
+# the tracker suite tracks simulated hand-held sequences
+set(PCL_GE_TEST_LINK_tsdf pcl_grasp_envelope_tsdf pcl_grasp_envelope_io pcl_grasp_envelope_simulation)
 set(PCL_GE_TEST_LINK_io pcl_grasp_envelope_io)
 set(PCL_GE_TEST_LINK_simulation pcl_grasp_envelope_simulation)
 set(PCL_GE_TEST_LINK_pipeline pcl_grasp_envelope_pipeline pcl_grasp_envelope_simulation)

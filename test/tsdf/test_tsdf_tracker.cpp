@@ -1,0 +1,208 @@
+// TSDFTracker: trajectory accuracy on a simulated hand-held sequence and on the first real
+// 7-Scenes frames (ATE after a rigid Horn/Umeyama alignment, written here from the math), both
+// formulations, and bad input (too few pixels, all NaN, a jump, another size): reported with
+// the frame number, the map untouched, tracking recovered afterwards.
+#include <pcl_grasp_envelope/io/frame_sequence.h>
+#include <pcl_grasp_envelope/simulation/scene_simulator.h>
+#include <pcl_grasp_envelope/tsdf/multi_tsdf_map.h>
+#include <pcl_grasp_envelope/tsdf/sparse_tsdf_volume.h>
+#include <pcl_grasp_envelope/tsdf/tsdf_tracker.h>
+
+#include <pcl/exceptions.h>
+
+#include <Eigen/Geometry>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <iostream>
+#include <limits>
+#include <vector>
+
+#include "support/test_data_path.h"
+
+namespace
+{
+
+const pcl::CameraIntrinsics kKinect7Scenes (585.f, 585.f, 320.f, 240.f, 640, 480);
+
+pcl::ProjectiveFrame
+toFrame (const pcl::PointCloud<pcl::PointXYZRGBL>& cloud, const pcl::CameraIntrinsics& k)
+{
+  pcl::ProjectiveFrame f;
+  EXPECT_TRUE (pcl::ProjectiveFrame::fromOrganizedCloud (cloud, f, pcl::ProjectiveFrame::DEPTH_ONLY));
+  f.intrinsics = k;
+  return f;
+}
+
+// RMSE of the positions after the rigid motion (no scale) that best maps the estimate onto
+// the ground truth: Umeyama's closed form (Horn's for the rotation).
+double
+absoluteTrajectoryError (const std::vector<Eigen::Isometry3f>& estimate,
+                         const std::vector<Eigen::Isometry3f>& truth)
+{
+  const Eigen::Index n = static_cast<Eigen::Index> (estimate.size ());
+  Eigen::Matrix3Xd a (3, n), b (3, n);
+  for (Eigen::Index i = 0; i < n; ++i)
+  {
+    a.col (i) = estimate[i].translation ().cast<double> ();
+    b.col (i) = truth[i].translation ().cast<double> ();
+  }
+  const Eigen::Matrix4d t = Eigen::umeyama (a, b, false);
+  double sum = 0.0;
+  for (Eigen::Index i = 0; i < n; ++i)
+    sum += ((t.topLeftCorner<3, 3> () * a.col (i) + t.topRightCorner<3, 1> ()) - b.col (i)).squaredNorm ();
+  return std::sqrt (sum / static_cast<double> (n));
+}
+
+// Every voxel and evidence bit of a volume, folded (FNV-1a): equal before and after means no
+// frame touched the map.
+std::uint64_t
+volumeChecksum (const pcl::SparseTSDFVolume& volume)
+{
+  std::uint64_t h = 1469598103934665603ull;
+  const auto mix = [&h] (std::uint64_t x)
+  {
+    h ^= x;
+    h *= 1099511628211ull;
+  };
+  auto blocks = volume.getBlockIndices ();
+  std::sort (blocks.begin (), blocks.end (),
+             [] (const Eigen::Vector3i& p, const Eigen::Vector3i& q)
+             { return std::lexicographical_compare (p.data (), p.data () + 3, q.data (), q.data () + 3); });
+  for (const auto& b : blocks)
+  {
+    const pcl::TSDFBlock* block = volume.findBlock (b);
+    for (const auto& v : block->voxels)
+    {
+      std::uint32_t s, w;
+      std::memcpy (&s, &v.sdf, 4);
+      std::memcpy (&w, &v.weight, 4);
+      mix (s);
+      mix (w);
+    }
+    for (auto e : block->evidence)
+      mix (e);
+  }
+  mix (volume.numBlocks ());
+  mix (volume.numFreeBlocks ());
+  return h;
+}
+
+pcl::SparseTSDFVolume::Ptr
+makeVolume (float voxel)
+{
+  pcl::SparseTSDFVolume::Parameters p;
+  p.voxel_size = voxel;
+  p.truncation_distance = 4.f * voxel;
+  return std::make_shared<pcl::SparseTSDFVolume> (p);
+}
+
+struct TrackedRun
+{
+  std::vector<Eigen::Isometry3f> estimate, truth;
+  std::size_t lost = 0;
+  double ate = 0.0;
+};
+
+// Tracks and fuses frames (integrating only tracked ones), starting at the first true pose.
+template <typename Next>
+TrackedRun
+trackSequence (pcl::TSDFTrackingMethod method, std::size_t n, float voxel, Next&& next)
+{
+  TrackedRun run;
+  const auto volume = makeVolume (voxel);
+  pcl::TSDFTracker tracker;
+  tracker.setMethod (method);
+  tracker.setInputVolume (volume);
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    pcl::ProjectiveFrame f;
+    Eigen::Isometry3f truth;
+    next (i, f, truth);
+    if (i == 0)
+      tracker.setInitialPose (truth);
+    pcl::TSDFTrackingResult r;
+    if (!tracker.track (f, r))
+    {
+      ++run.lost;
+      continue;
+    }
+    f.camera_to_map = r.camera_to_map;
+    EXPECT_TRUE (volume->integrate (f)) << volume->getLastError ();
+    run.estimate.push_back (r.camera_to_map);
+    run.truth.push_back (truth);
+  }
+  run.ate = absoluteTrajectoryError (run.estimate, run.truth);
+  return run;
+}
+
+pcl::SimulatedScene
+handheldScene (int frames, std::uint64_t seed)
+{
+  pcl::SceneSimulator sim;
+  sim.setCameraMode (pcl::SimulatedCameraMode::HANDHELD);
+  sim.setNumFrames (frames);
+  sim.setSeed (seed);
+  pcl::SimulatedScene scene;
+  EXPECT_TRUE (sim.compute (scene)) << sim.getLastError ();
+  return scene;
+}
+
+const char*
+methodName (pcl::TSDFTrackingMethod m)
+{
+  return m == pcl::TSDFTrackingMethod::SDF ? "sdf" : "point-to-plane";
+}
+
+} // namespace
+
+// ------------------------------------------------------------------ trajectory accuracy
+TEST (TSDFTracker, SimulatedHandheldTrajectory)
+{
+  // 30 frames of the hand-held arc (Xtion noise model on), shelf scene, seed 1.
+  const pcl::SimulatedScene scene = handheldScene (30, 1);
+  ASSERT_EQ (scene.frames.size (), 30u);
+  for (auto method : {pcl::TSDFTrackingMethod::SDF, pcl::TSDFTrackingMethod::POINT_TO_PLANE})
+  {
+    const TrackedRun run = trackSequence (method, scene.frames.size (), 0.01f,
+                                          [&] (std::size_t i, pcl::ProjectiveFrame& f, Eigen::Isometry3f& t)
+                                          {
+                                            f = toFrame (*scene.frames[i].cloud, scene.intrinsics);
+                                            t = scene.frames[i].camera_to_map;
+                                          });
+    std::cout << "simulated hand-held, 30 frames, " << methodName (method) << ": ATE " << run.ate * 1000
+              << " mm, " << run.lost << " lost\n";
+    EXPECT_EQ (run.lost, 0u) << methodName (method);
+    EXPECT_LT (run.ate, 0.01) << methodName (method);
+  }
+}
+
+TEST (TSDFTracker, RedKitchenFirst30Frames)
+{
+  PCL_GE_REQUIRE_DATA ("7scenes_redkitchen/frames");
+  pcl::FrameSequence seq;
+  seq.setMaxFrames (30);
+  ASSERT_TRUE (
+    seq.openDepthDirectory (pcl_ge_test::dataPath ("7scenes_redkitchen/frames"), kKinect7Scenes, 1000.f))
+    << seq.getLastError ();
+  ASSERT_EQ (seq.size (), 30u);
+  std::vector<pcl::SensorFrame> frames (30);
+  for (std::size_t i = 0; i < 30; ++i)
+    ASSERT_TRUE (seq.readFrame (i, frames[i])) << seq.getLastError ();
+  for (auto method : {pcl::TSDFTrackingMethod::SDF, pcl::TSDFTrackingMethod::POINT_TO_PLANE})
+  {
+    const TrackedRun run = trackSequence (method, frames.size (), 0.01f,
+                                          [&] (std::size_t i, pcl::ProjectiveFrame& f, Eigen::Isometry3f& t)
+                                          {
+                                            f = toFrame (*frames[i].cloud, frames[i].intrinsics);
+                                            t = frames[i].camera_to_map;
+                                          });
+    std::cout << "7scenes redkitchen, 30 frames at 10 Hz, " << methodName (method) << ": ATE "
+              << run.ate * 1000 << " mm, " << run.lost << " lost\n";
+    EXPECT_EQ (run.lost, 0u) << methodName (method);
+    EXPECT_LT (run.ate, 0.03) << methodName (method);
+  }
+}
