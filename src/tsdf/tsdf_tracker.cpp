@@ -96,6 +96,8 @@ pcl::TSDFTracker::setParameters (const Parameters& p)
   std::string why;
   if (p.pyramid_levels < 1 || p.pyramid_levels > 6)
     why = "the pyramid needs 1 to 6 levels";
+  else if (p.pixel_step < 1 || p.pixel_step > 8)
+    why = "the pixel step must lie in [1, 8]";
   else if (p.iterations.empty ()
            || std::any_of (p.iterations.begin (), p.iterations.end (), [] (int n) { return n < 1; }))
     why = "every level needs at least one iteration";
@@ -187,6 +189,7 @@ pcl::TSDFTracker::lose (TSDFTrackingResult& result, TSDFTrackingStatus status, c
 {
   result.status = status;
   result.reason = reason;
+  result.camera_to_map = result.predicted;
   ++consecutive_lost_;
   tracked_ = 0; // no velocity across a loss
   std::ostringstream message;
@@ -431,8 +434,9 @@ pcl::TSDFTracker::run (const ProjectiveFrame& frame, const Eigen::Isometry3f& gu
   for (int l = 0; l < levels; ++l)
   {
     const CameraIntrinsics& k = intrinsics[l];
-    for (int v = 0; v < k.height; ++v)
-      for (int u = 0; u < k.width; ++u)
+    const int s = P.pixel_step;
+    for (int v = 0; v < k.height; v += s)
+      for (int u = 0; u < k.width; u += s)
       {
         const float z = depth[l][static_cast<std::size_t> (u) + static_cast<std::size_t> (k.width) * v];
         if (std::isfinite (z))
@@ -458,7 +462,12 @@ pcl::TSDFTracker::run (const ProjectiveFrame& frame, const Eigen::Isometry3f& gu
   {
     raycaster_->update ();
     std::vector<float> model_depth, normals;
-    model_intrinsics_ = frame.intrinsics;
+    // At the resolution of the finest level's points: projective association needs no more.
+    const float s = static_cast<float> (P.pixel_step);
+    const CameraIntrinsics& k = frame.intrinsics;
+    model_intrinsics_
+      = CameraIntrinsics (k.fx / s, k.fy / s, (k.cx + 0.5f) / s - 0.5f, (k.cy + 0.5f) / s - 0.5f,
+                          std::max (1, k.width / P.pixel_step), std::max (1, k.height / P.pixel_step));
     raycaster_->renderDepth (model_intrinsics_, guess, model_depth, &normals, nullptr,
                              P.max_depth + P.max_correspondence_distance);
     model_map_to_camera_ = guess.inverse ();
@@ -506,12 +515,15 @@ pcl::TSDFTracker::run (const ProjectiveFrame& frame, const Eigen::Isometry3f& gu
   evaluate (pyramid[0], P.max_correspondence_distance, pose, matched, inliers, sum_squares);
   result.camera_to_map = pose;
   result.matched_points = matched;
-  result.inlier_share = static_cast<float> (inliers) / static_cast<float> (valid);
+  const std::size_t sampled = std::max<std::size_t> (1, pyramid[0].points.size ());
+  result.inlier_share = static_cast<float> (inliers) / static_cast<float> (sampled);
   result.residual = matched > 0 ? static_cast<float> (std::sqrt (sum_squares / matched)) : 0.f;
-  if (matched < min_valid / 4)
+  // A quarter of the fewest valid pixels, at the finest level's sampling.
+  const std::size_t min_matched = std::max<std::size_t> (50, min_valid / (4 * P.pixel_step * P.pixel_step));
+  if (matched < min_matched)
     return lose (result, TSDFTrackingStatus::LOST_TOO_FEW_POINTS,
-                 std::to_string (matched) + " of " + std::to_string (valid)
-                   + " valid points match the model, fewer than " + std::to_string (min_valid / 4));
+                 std::to_string (matched) + " of " + std::to_string (sampled)
+                   + " sampled points match the model, fewer than " + std::to_string (min_matched));
   if (result.residual > P.max_residual)
     return lose (result, TSDFTrackingStatus::LOST_RESIDUAL,
                  "RMS residual " + formatMetres (result.residual) + " exceeds "

@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -105,6 +106,7 @@ struct TrackedRun
   std::vector<Eigen::Isometry3f> estimate, truth;
   std::size_t lost = 0;
   double ate = 0.0;
+  double track_ms = 0.0, integrate_ms = 0.0; // totals (printed, never asserted)
 };
 
 // Tracks and fuses frames (integrating only tracked ones), starting at the first true pose.
@@ -125,13 +127,20 @@ trackSequence (pcl::TSDFTrackingMethod method, std::size_t n, float voxel, Next&
     if (i == 0)
       tracker.setInitialPose (truth);
     pcl::TSDFTrackingResult r;
-    if (!tracker.track (f, r))
+    const auto t0 = std::chrono::steady_clock::now ();
+    const bool tracked = tracker.track (f, r);
+    run.track_ms
+      += std::chrono::duration<double, std::milli> (std::chrono::steady_clock::now () - t0).count ();
+    if (!tracked)
     {
       ++run.lost;
       continue;
     }
     f.camera_to_map = r.camera_to_map;
+    const auto t1 = std::chrono::steady_clock::now ();
     EXPECT_TRUE (volume->integrate (f)) << volume->getLastError ();
+    run.integrate_ms
+      += std::chrono::duration<double, std::milli> (std::chrono::steady_clock::now () - t1).count ();
     run.estimate.push_back (r.camera_to_map);
     run.truth.push_back (truth);
   }
@@ -174,7 +183,8 @@ TEST (TSDFTracker, SimulatedHandheldTrajectory)
                                             t = scene.frames[i].camera_to_map;
                                           });
     std::cout << "simulated hand-held, 30 frames, " << methodName (method) << ": ATE " << run.ate * 1000
-              << " mm, " << run.lost << " lost\n";
+              << " mm, " << run.lost << " lost; tracking " << run.track_ms / 30 << " ms/frame, integration "
+              << run.integrate_ms / 30 << " ms/frame\n";
     EXPECT_EQ (run.lost, 0u) << methodName (method);
     EXPECT_LT (run.ate, 0.01) << methodName (method);
   }
@@ -201,8 +211,138 @@ TEST (TSDFTracker, RedKitchenFirst30Frames)
                                             t = frames[i].camera_to_map;
                                           });
     std::cout << "7scenes redkitchen, 30 frames at 10 Hz, " << methodName (method) << ": ATE "
-              << run.ate * 1000 << " mm, " << run.lost << " lost\n";
+              << run.ate * 1000 << " mm, " << run.lost << " lost; tracking " << run.track_ms / 30
+              << " ms/frame, integration " << run.integrate_ms / 30 << " ms/frame\n";
     EXPECT_EQ (run.lost, 0u) << methodName (method);
     EXPECT_LT (run.ate, 0.03) << methodName (method);
   }
+}
+
+// ------------------------------------------------------------------ bad input
+TEST (TSDFTracker, BadFramesAreReportedNotIntegratedAndTrackingRecovers)
+{
+  pcl::SceneSimulator sim;
+  sim.setCameraMode (pcl::SimulatedCameraMode::HANDHELD);
+  sim.setNumFrames (12);
+  pcl::SimulatedScene scene;
+  ASSERT_TRUE (sim.compute (scene)) << sim.getLastError ();
+  const auto volume = makeVolume (0.01f);
+  pcl::TSDFTracker tracker;
+  tracker.setInputVolume (volume);
+  tracker.setInitialPose (scene.frames[0].camera_to_map);
+  std::size_t frame_number = 0;
+  const auto trackAndFuse = [&] (pcl::ProjectiveFrame f, pcl::TSDFTrackingResult& r)
+  {
+    const bool ok = tracker.track (f, r);
+    EXPECT_EQ (r.frame, frame_number++);
+    if (ok)
+    {
+      f.camera_to_map = r.camera_to_map;
+      EXPECT_TRUE (volume->integrate (f)) << volume->getLastError ();
+    }
+    return ok;
+  };
+  pcl::TSDFTrackingResult r;
+  for (std::size_t i = 0; i < 6; ++i)
+    ASSERT_TRUE (trackAndFuse (toFrame (*scene.frames[i].cloud, scene.intrinsics), r))
+      << tracker.getLastError ();
+  const std::uint64_t before = volumeChecksum (*volume);
+  const std::uint64_t modifications = volume->modificationCount ();
+  const pcl::ProjectiveFrame good = toFrame (*scene.frames[6].cloud, scene.intrinsics);
+
+  const auto expectLost = [&] (const pcl::ProjectiveFrame& f, const std::string& what)
+  {
+    const std::size_t expected = frame_number;
+    EXPECT_FALSE (trackAndFuse (f, r)) << what;
+    EXPECT_FALSE (r.isTracked ()) << what;
+    EXPECT_EQ (r.frame, expected) << what;
+    EXPECT_FALSE (r.reason.empty ()) << what;
+    EXPECT_NE (tracker.getLastError ().find ("frame " + std::to_string (expected)), std::string::npos)
+      << what << ": " << tracker.getLastError ();
+    EXPECT_EQ (volumeChecksum (*volume), before) << what;
+    EXPECT_EQ (volume->modificationCount (), modifications) << what;
+    std::cout << what << ": " << tracker.getLastError () << "\n";
+  };
+
+  // A jump: the camera 0.5 m to the side and turned by 0.5 rad, delivered as the next frame.
+  {
+    Eigen::Isometry3f jumped = scene.frames[6].camera_to_map;
+    jumped.translate (Eigen::Vector3f (0.5f, 0.f, 0.f));
+    jumped.rotate (Eigen::AngleAxisf (0.5f, Eigen::Vector3f::UnitY ()));
+    pcl::PointCloud<pcl::PointXYZRGBL> cloud;
+    ASSERT_TRUE (sim.renderFrame (scene, jumped, 100, cloud)) << sim.getLastError ();
+    expectLost (toFrame (cloud, scene.intrinsics), "jump");
+    EXPECT_TRUE (r.status == pcl::TSDFTrackingStatus::LOST_MOTION
+                 || r.status == pcl::TSDFTrackingStatus::LOST_RESIDUAL
+                 || r.status == pcl::TSDFTrackingStatus::LOST_INLIERS
+                 || r.status == pcl::TSDFTrackingStatus::LOST_TOO_FEW_POINTS)
+      << pcl::trackingStatusName (r.status);
+  }
+  // Too few valid pixels: 50 of the good frame's.
+  {
+    pcl::ProjectiveFrame f = good;
+    std::size_t kept = 0;
+    for (float& z : f.depth)
+      if (std::isfinite (z) && kept++ >= 50)
+        z = std::numeric_limits<float>::quiet_NaN ();
+    expectLost (f, "too few valid pixels");
+    EXPECT_EQ (r.status, pcl::TSDFTrackingStatus::LOST_TOO_FEW_POINTS);
+    EXPECT_EQ (r.valid_points, 50u);
+  }
+  // All NaN.
+  {
+    pcl::ProjectiveFrame f = good;
+    std::fill (f.depth.begin (), f.depth.end (), std::numeric_limits<float>::quiet_NaN ());
+    expectLost (f, "all NaN");
+    EXPECT_EQ (r.status, pcl::TSDFTrackingStatus::LOST_TOO_FEW_POINTS);
+    EXPECT_EQ (r.valid_points, 0u);
+  }
+  // Another size: every second pixel of the good frame, with matching intrinsics (valid in itself).
+  {
+    pcl::ProjectiveFrame f;
+    f.width = good.width / 2;
+    f.height = good.height / 2;
+    for (int v = 0; v < f.height; ++v)
+      for (int u = 0; u < f.width; ++u)
+        f.depth.push_back (
+          good.depth[static_cast<std::size_t> (2 * u) + static_cast<std::size_t> (good.width) * 2 * v]);
+    const pcl::CameraIntrinsics& k = scene.intrinsics;
+    f.intrinsics = pcl::CameraIntrinsics (k.fx / 2, k.fy / 2, k.cx / 2, k.cy / 2, f.width, f.height);
+    ASSERT_TRUE (f.isValid ());
+    expectLost (f, "another size");
+    EXPECT_EQ (r.status, pcl::TSDFTrackingStatus::LOST_INVALID_FRAME);
+    EXPECT_NE (r.reason.find ("320 x 240"), std::string::npos) << r.reason;
+  }
+  EXPECT_EQ (tracker.getConsecutiveLost (), 4u);
+
+  // Good frames again: tracked from the last good pose, close to the truth.
+  for (std::size_t i = 6; i < 12; ++i)
+  {
+    ASSERT_TRUE (trackAndFuse (toFrame (*scene.frames[i].cloud, scene.intrinsics), r))
+      << "frame " << i << ": " << tracker.getLastError ();
+    const Eigen::Isometry3f error = scene.frames[i].camera_to_map.inverse () * r.camera_to_map;
+    // Measured below 3 mm on this arc; 1 cm leaves room for the noise model.
+    EXPECT_LT (error.translation ().norm (), 0.01f) << "frame " << i;
+    EXPECT_TRUE (tracker.getLastError ().empty ());
+  }
+  EXPECT_EQ (tracker.getConsecutiveLost (), 0u);
+}
+
+TEST (TSDFTracker, NoModelAndBadParametersAreErrors)
+{
+  pcl::TSDFTracker tracker;
+  pcl::ProjectiveFrame f;
+  f.width = 4;
+  f.height = 4;
+  f.depth.assign (16, 1.f);
+  f.intrinsics = pcl::CameraIntrinsics (4.f, 4.f, 1.5f, 1.5f, 4, 4);
+  pcl::TSDFTrackingResult r;
+  EXPECT_FALSE (tracker.track (f, r));
+  EXPECT_NE (tracker.getLastError ().find ("no model"), std::string::npos) << tracker.getLastError ();
+  pcl::TSDFTrackerParameters p;
+  p.pyramid_levels = 0;
+  EXPECT_THROW (pcl::TSDFTracker t (p), pcl::BadArgumentException);
+  p = pcl::TSDFTrackerParameters ();
+  p.iterations = {};
+  EXPECT_THROW (tracker.setParameters (p), pcl::BadArgumentException);
 }

@@ -83,6 +83,9 @@ struct TSDFTrackerParameters
   TSDFTrackingMethod method = TSDFTrackingMethod::SDF;
   /** \brief Levels of the depth pyramid (each halves the resolution), ≥ 1. */
   int pyramid_levels = 3;
+  /** \brief Pixel stride of every level's points (and of the point-to-plane model image):
+   * 1 uses every pixel, 2 every second in u and v. */
+  int pixel_step = 2;
   /** \brief Gauss–Newton iterations per level, finest first (missing levels: the last entry). */
   std::vector<int> iterations = {4, 6, 10};
   TSDFTrackingLoss loss = TSDFTrackingLoss::HUBER; ///< robust weight
