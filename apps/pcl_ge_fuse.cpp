@@ -1,10 +1,13 @@
 // pcl_ge_fuse: fuses a recorded depth sequence (organized PCD files or 16-bit depth PNGs) with
-// its camera poses into a block-sparse TSDF volume, and writes the volume and its mesh.
+// its camera poses, or with poses tracked against the volume, into a block-sparse TSDF volume,
+// and writes the volume and its mesh (and the trajectory).
 #include <pcl_grasp_envelope/io/depth_image.h>
 #include <pcl_grasp_envelope/io/frame_sequence.h>
+#include <pcl_grasp_envelope/io/pose_io.h>
 #include <pcl_grasp_envelope/tsdf/sparse_tsdf_volume.h>
 #include <pcl_grasp_envelope/tsdf/surface_distance.h>
 #include <pcl_grasp_envelope/tsdf/tsdf_mesher.h>
+#include <pcl_grasp_envelope/tsdf/tsdf_tracker.h>
 
 #include <pcl/common/transforms.h>
 #include <pcl/console/print.h>
@@ -79,7 +82,7 @@ fail (const std::string& message)
 int
 main (int argc, char** argv)
 {
-  std::string pcd_dir, depth_dir, tum_file, prefix;
+  std::string pcd_dir, depth_dir, tum_file, prefix, poses_out, tracking = "sdf";
   std::vector<float> intrinsics;
   float depth_scale = 1000.f, voxel = 0.01f, trunc = 0.f, max_depth = 4.f, min_depth = 0.1f, budget_mb = 0.f;
   std::size_t every = 1, max_frames = 0;
@@ -93,8 +96,10 @@ main (int argc, char** argv)
     "in name order. Poses (camera-to-map): a TUM file (--poses: `timestamp tx ty tz qx qy qz qw`, one line\n"
     "per frame file), else per-frame 4 x 4 matrices beside the frames (frame-N.depth.png + "
     "frame-N.pose.txt,\n"
-    "the 7-Scenes layout), else camera-N.pose.txt of the frame's camera (NAME-N.depth.png), else\n"
-    "--static-camera (every frame at the identity). Intrinsics of depth frames: X.intrinsics.txt beside\n"
+    "the 7-Scenes layout), else camera-N.pose.txt of the frame's camera (NAME-N.depth.png); without\n"
+    "poses the camera is tracked against the volume (the first frame at the identity), or with\n"
+    "--static-camera every frame is fused at the identity. Frames tracking loses are reported and not\n"
+    "fused. Intrinsics of depth frames: X.intrinsics.txt beside\n"
     "the frame (3 x 3 K), else camera-N.intrinsics.txt, else --intrinsics. background-N.depth.png files\n"
     "are not frames.\nOptions");
   opts.add_options () ("help,h", "this help") ("pcd-dir", po::value (&pcd_dir),
@@ -109,6 +114,11 @@ main (int argc, char** argv)
     "depth units per metre of the PNGs (1000: millimetres, 5000: TUM)") (
     "poses", po::value (&tum_file), "TUM trajectory file, one camera-to-map pose per frame file") (
     "static-camera", "no poses: fuse every frame at the identity pose (a camera on a tripod)") (
+    "track", "track the camera even where the sequence has poses (they are not used)") (
+    "refine-poses", "track the camera starting from each given pose (kinematic poses off by millimetres)") (
+    "tracking", po::value (&tracking)->default_value (tracking),
+    "tracking method: sdf (direct SDF alignment) or point-to-plane (ICP against the rendered model)") (
+    "poses-out", po::value (&poses_out), "write the camera-to-map pose of every fused frame (TUM format)") (
     "output,o", po::value (&prefix), "output prefix: writes PREFIX.tsdf and PREFIX.ply") (
     "voxel", po::value (&voxel)->default_value (voxel), "voxel size, metres (> 0)") (
     "trunc", po::value (&trunc), "truncation distance, metres (≥ one voxel; default 4 voxels)") (
@@ -156,6 +166,10 @@ main (int argc, char** argv)
   check.finite ("intrinsics", intrinsics);
   for (const char* suffix : {".tsdf", ".ply"})
     check.outputDiffers ("output", prefix + suffix, {{"poses", tum_file}});
+  if (!poses_out.empty ())
+    check.outputDiffers ("poses-out", poses_out, {{"poses", tum_file}});
+  if (check.ok () && tracking != "sdf" && tracking != "point-to-plane")
+    check.error ("--tracking must be sdf or point-to-plane (got '" + tracking + "')");
   if (!check.ok ())
     return check.fail ();
   if (!vm.count ("trunc"))
@@ -169,6 +183,10 @@ main (int argc, char** argv)
     return fail ("--evaluate-step must be at least 1");
   if (vm.count ("static-camera") && !tum_file.empty ())
     return fail ("--static-camera and --poses exclude each other");
+  if (vm.count ("static-camera") + vm.count ("refine-poses") + vm.count ("track") > 1)
+    return fail ("--static-camera, --track and --refine-poses exclude each other");
+  if (vm.count ("track") && !tum_file.empty ())
+    return fail ("--track does not use poses: give --refine-poses to start tracking from --poses");
   const bool quiet = vm.count ("quiet") != 0;
   pcl::console::setVerbosityLevel (quiet ? pcl::console::L_ERROR : pcl::console::L_WARN);
 
@@ -231,9 +249,10 @@ main (int argc, char** argv)
       && sequence.numFramesWithIntrinsicsFiles () == sequence.size ())
     std::cerr << "pcl_ge_fuse: warning: --intrinsics is not used: every frame has an intrinsics file "
                  "(X.intrinsics.txt or camera-N.intrinsics.txt), which takes precedence\n";
-  if (!sequence.hasPoses () && !vm.count ("static-camera"))
-    return fail (
-      "no poses: give --poses TUM_FILE, put frame-N.pose.txt beside the frames, or say --static-camera");
+  if (!sequence.hasPoses () && vm.count ("refine-poses"))
+    return fail ("--refine-poses needs poses: give --poses TUM_FILE or put frame-N.pose.txt beside the frames");
+  const bool track
+    = vm.count ("refine-poses") || vm.count ("track") || (!sequence.hasPoses () && !vm.count ("static-camera"));
   if (sequence.size () == 0)
     return fail ("no frames left after --every / --max-frames");
 
@@ -256,6 +275,18 @@ main (int argc, char** argv)
     return fail (e.detailedMessage ());
   }
 
+  pcl::TSDFTracker::Parameters tracker_parameters;
+  tracker_parameters.method
+    = tracking == "sdf" ? pcl::TSDFTrackingMethod::SDF : pcl::TSDFTrackingMethod::POINT_TO_PLANE;
+  tracker_parameters.min_depth = min_depth;
+  tracker_parameters.max_depth = max_depth;
+  tracker_parameters.num_threads = threads;
+  pcl::TSDFTracker tracker (tracker_parameters);
+  tracker.setInputVolume (volume);
+  std::vector<pcl::StampedPose> trajectory;
+  std::vector<std::size_t> lost_frames;
+  std::vector<float> track_ms;
+
   const std::size_t n = sequence.size ();
   ProgressBar bar (n, !quiet);
   std::size_t fused = 0, skipped = 0;
@@ -267,9 +298,31 @@ main (int argc, char** argv)
   {
     if (!sequence.readFrame (i, frame))
       return fail (sequence.getLastError ());
+    Eigen::Isometry3f pose = frame.has_pose && !vm.count ("track") ? frame.camera_to_map : Eigen::Isometry3f::Identity ();
+    if (track)
+    {
+      pcl::ProjectiveFrame depth;
+      pcl::ProjectiveFrame::fromOrganizedCloud (*frame.cloud, depth, pcl::ProjectiveFrame::DEPTH_ONLY);
+      depth.intrinsics = frame.intrinsics;
+      pcl::TSDFTrackingResult result;
+      const auto t_track = Clock::now ();
+      const bool tracked
+        = vm.count ("refine-poses") ? tracker.track (depth, pose, result) : tracker.track (depth, result);
+      track_ms.push_back (static_cast<float> (msSince (t_track)));
+      if (!tracked)
+      {
+        // The tracker has logged the loss with its frame number; the volume stays as it was.
+        std::cerr << "pcl_ge_fuse: frame " << i << " (" << frame.source_path << ") not fused: " << result.reason
+                  << "\n";
+        lost_frames.push_back (i);
+        bar.update (i + 1, fused ? integrate_ms / fused : 0.0, volume->numBlocks ());
+        continue;
+      }
+      pose = result.camera_to_map;
+    }
     volume->setInputCloud<pcl::PointXYZRGBL> (frame.cloud);
     volume->setIntrinsics (frame.intrinsics);
-    volume->setSensorPose (frame.has_pose ? frame.camera_to_map : Eigen::Isometry3f::Identity ());
+    volume->setSensorPose (pose);
     const auto t0 = Clock::now ();
     const bool ok = volume->integrate ();
     const double ms = msSince (t0);
@@ -296,12 +349,14 @@ main (int argc, char** argv)
       ++fused;
       integrate_ms += ms;
       per_frame_ms.push_back (ms);
+      trajectory.push_back ({frame.timestamp, pose});
     }
     bar.update (i + 1, fused ? integrate_ms / fused : 0.0, volume->numBlocks ());
   }
   const double total_ms = msSince (t_start);
   if (fused == 0)
-    return fail ("no frame could be fused (all " + std::to_string (skipped) + " were rejected)");
+    return fail ("no frame could be fused (all " + std::to_string (skipped + lost_frames.size ())
+                 + " were rejected)");
 
   pcl::TSDFMesher mesher;
   mesher.setInputVolume (volume);
@@ -317,11 +372,27 @@ main (int argc, char** argv)
   std::string mesh_error;
   if (!pcl::saveMesh (mesh_path, mesh, &mesh_error))
     return fail (mesh_error);
+  std::string poses_error;
+  if (!poses_out.empty () && !pcl::writeTUMPoses (poses_out, trajectory, &poses_error))
+    return fail (poses_error);
 
   std::vector<float> median_frame (per_frame_ms.begin (), per_frame_ms.end ());
   std::cout << std::fixed << std::setprecision (2) << "fused " << fused << " of " << n << " frames ("
             << skipped << " skipped) in " << total_ms / 1000.0 << " s; integration median "
-            << pcl::medianOf (median_frame) << " ms/frame\n"
+            << pcl::medianOf (median_frame) << " ms/frame\n";
+  if (track)
+  {
+    std::cout << "tracking (" << tracking << (vm.count ("refine-poses") ? ", refining the given poses" : "")
+              << "): " << n - lost_frames.size () << " of " << n << " frames tracked, " << lost_frames.size ()
+              << " lost";
+    for (std::size_t k = 0; k < lost_frames.size () && k < 20; ++k)
+      std::cout << (k ? ", " : " (frames ") << lost_frames[k];
+    std::cout << (lost_frames.empty () ? "" : lost_frames.size () > 20 ? ", ...)" : ")") << "; median "
+              << pcl::medianOf (track_ms) << " ms/frame\n";
+  }
+  if (!poses_out.empty ())
+    std::cout << "trajectory: " << trajectory.size () << " poses -> " << poses_out << "\n";
+  std::cout
             << "volume: " << volume->numBlocks () << " blocks, " << volume->numObservedVoxels ()
             << " observed voxels, " << volume->memoryUsage () / (1024.0 * 1024.0) << " MiB -> " << volume_path
             << "\n"
