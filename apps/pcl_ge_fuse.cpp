@@ -250,9 +250,10 @@ main (int argc, char** argv)
     std::cerr << "pcl_ge_fuse: warning: --intrinsics is not used: every frame has an intrinsics file "
                  "(X.intrinsics.txt or camera-N.intrinsics.txt), which takes precedence\n";
   if (!sequence.hasPoses () && vm.count ("refine-poses"))
-    return fail ("--refine-poses needs poses: give --poses TUM_FILE or put frame-N.pose.txt beside the frames");
-  const bool track
-    = vm.count ("refine-poses") || vm.count ("track") || (!sequence.hasPoses () && !vm.count ("static-camera"));
+    return fail (
+      "--refine-poses needs poses: give --poses TUM_FILE or put frame-N.pose.txt beside the frames");
+  const bool track = vm.count ("refine-poses") || vm.count ("track")
+                     || (!sequence.hasPoses () && !vm.count ("static-camera"));
   if (sequence.size () == 0)
     return fail ("no frames left after --every / --max-frames");
 
@@ -298,7 +299,8 @@ main (int argc, char** argv)
   {
     if (!sequence.readFrame (i, frame))
       return fail (sequence.getLastError ());
-    Eigen::Isometry3f pose = frame.has_pose && !vm.count ("track") ? frame.camera_to_map : Eigen::Isometry3f::Identity ();
+    Eigen::Isometry3f pose
+      = frame.has_pose && !vm.count ("track") ? frame.camera_to_map : Eigen::Isometry3f::Identity ();
     if (track)
     {
       pcl::ProjectiveFrame depth;
@@ -312,8 +314,8 @@ main (int argc, char** argv)
       if (!tracked)
       {
         // The tracker has logged the loss with its frame number; the volume stays as it was.
-        std::cerr << "pcl_ge_fuse: frame " << i << " (" << frame.source_path << ") not fused: " << result.reason
-                  << "\n";
+        std::cerr << "pcl_ge_fuse: frame " << i << " (" << frame.source_path
+                  << ") not fused: " << result.reason << "\n";
         lost_frames.push_back (i);
         bar.update (i + 1, fused ? integrate_ms / fused : 0.0, volume->numBlocks ());
         continue;
@@ -387,13 +389,14 @@ main (int argc, char** argv)
               << " lost";
     for (std::size_t k = 0; k < lost_frames.size () && k < 20; ++k)
       std::cout << (k ? ", " : " (frames ") << lost_frames[k];
-    std::cout << (lost_frames.empty () ? "" : lost_frames.size () > 20 ? ", ...)" : ")") << "; median "
-              << pcl::medianOf (track_ms) << " ms/frame\n";
+    std::cout << (lost_frames.empty ()       ? ""
+                  : lost_frames.size () > 20 ? ", ...)"
+                                             : ")")
+              << "; median " << pcl::medianOf (track_ms) << " ms/frame\n";
   }
   if (!poses_out.empty ())
     std::cout << "trajectory: " << trajectory.size () << " poses -> " << poses_out << "\n";
-  std::cout
-            << "volume: " << volume->numBlocks () << " blocks, " << volume->numObservedVoxels ()
+  std::cout << "volume: " << volume->numBlocks () << " blocks, " << volume->numObservedVoxels ()
             << " observed voxels, " << volume->memoryUsage () / (1024.0 * 1024.0) << " MiB -> " << volume_path
             << "\n"
             << "mesh: " << mesh.cloud.width * mesh.cloud.height << " vertices, " << mesh.polygons.size ()

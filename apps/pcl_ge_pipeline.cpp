@@ -5,6 +5,7 @@
 #include <pcl_grasp_envelope/common/config.h>
 #include <pcl_grasp_envelope/io/depth_image.h>
 #include <pcl_grasp_envelope/io/frame_source.h>
+#include <pcl_grasp_envelope/io/pose_io.h>
 #if PCL_GE_HAVE_OPENNI2
 #include <pcl_grasp_envelope/io/openni2_frame_source.h>
 #endif
@@ -140,7 +141,13 @@ printSummary (const pcl::FrameSource& source, const pcl::GraspEnvelopePipelineRe
   std::cout << std::fixed;
   std::cout << "source      " << source.describe () << ": " << r.num_frames << " frames"
             << (r.labelled ? ", instance labels (semantic multi-map)" : ", no labels (one TSDF + clusters)")
-            << (r.has_poses ? "" : ", no poses (static camera)") << "\n";
+            << (r.tracked     ? ", camera tracked"
+                : r.has_poses ? ""
+                              : ", no poses (static camera)")
+            << "\n";
+  if (r.tracked)
+    std::cout << "tracking    " << r.num_frames - r.lost_frames.size () << " of " << r.num_frames
+              << " frames tracked, " << r.lost_frames.size () << " lost (not fused)\n";
   if (r.views_aligned)
     for (std::size_t v = 1; v < r.view_alignment.views.size (); ++v)
     {
@@ -231,7 +238,7 @@ main (int argc, char** argv)
   int objects = 5, frames = 30;
   std::uint32_t target_label = 0;
   std::vector<float> target_near, up;
-  std::string background_dir;
+  std::string background_dir, poses_out, tracking = "sdf";
 
   po::options_description sources ("Sources (one of them; the simulator when none is given)");
   sources.add_options () ("openni2", po::value (&openni2_uri)->implicit_value (""),
@@ -257,6 +264,14 @@ main (int argc, char** argv)
     "simulator: bottle | mug | box | ball | plush_toy | brick_stack") (
     "cameras", po::value (&cameras)->default_value (cameras), "simulator: robot (3 views) | handheld") (
     "frames", po::value (&frames)->default_value (frames), "simulator: hand-held frames");
+  po::options_description track ("Camera tracking (sources without poses are tracked against the map)");
+  track.add_options () ("static-camera",
+                        "sources without poses: fuse every frame at the identity, no tracking") (
+    "track", "track the camera even when the source has poses (they are not used)") (
+    "refine-poses", "track the camera starting from each pose of the source (kinematic poses off by mm)") (
+    "tracking", po::value (&tracking)->default_value (tracking),
+    "tracking method: sdf (direct SDF alignment) or point-to-plane (ICP against the rendered map)") (
+    "poses-out", po::value (&poses_out), "write the camera-to-map pose of every fused frame (TUM format)");
   po::options_description job ("Target, envelopes and output");
   job.add_options () ("help,h",
                       "this help") ("out,o", po::value (&out_dir)->default_value (out_dir),
@@ -286,7 +301,7 @@ main (int argc, char** argv)
     "no-screenshot", "do not render screenshot.png (no X server needed)") (
     "quiet,q", "no progress bar and no summary (errors only)");
   po::options_description all;
-  all.add (sources).add (job);
+  all.add (sources).add (track).add (job);
 
   po::variables_map vm;
   if (!pcl::grasp_envelope::apps::parseCommandLine (kProgram, argc, argv, all, vm))
@@ -331,6 +346,8 @@ main (int argc, char** argv)
   check.outputDiffers (
     "out", out_dir,
     {{"pcd-dir", pcd_dir}, {"depth-dir", depth_dir}, {"poses", poses}, {"background-dir", background_dir}});
+  if (!poses_out.empty ())
+    check.outputDiffers ("poses-out", poses_out, {{"poses", poses}});
   if (!check.ok ())
     return check.fail ();
   if (!vm.count ("depth-dir") && vm.count ("intrinsics"))
@@ -356,6 +373,15 @@ main (int argc, char** argv)
     parameters.use_instance_labels = false;
   if (vm.count ("align-views"))
     parameters.align_views = true;
+  if (vm.count ("static-camera") + vm.count ("track") + vm.count ("refine-poses") > 1)
+    return error ("--static-camera, --track and --refine-poses exclude each other", 2);
+  if (tracking != "sdf" && tracking != "point-to-plane")
+    return error ("--tracking must be sdf or point-to-plane (got '" + tracking + "')", 2);
+  parameters.track_camera = !vm.count ("static-camera");
+  parameters.track_with_poses = vm.count ("track") != 0;
+  parameters.refine_poses = vm.count ("refine-poses") != 0;
+  parameters.tracker.method
+    = tracking == "sdf" ? pcl::TSDFTrackingMethod::SDF : pcl::TSDFTrackingMethod::POINT_TO_PLANE;
   if (vm.count ("up"))
     parameters.up = Eigen::Vector3f (up[0], up[1], up[2]).normalized ();
   if (vm.count ("target-label"))
@@ -456,6 +482,18 @@ main (int argc, char** argv)
   pcl::GraspEnvelopePipelineResult result;
   const bool ok = pipeline.compute (*source, result);
   bar.close ();
+  for (const auto& lost : result.lost_frames)
+    std::cerr << kProgram << ": frame " << lost.frame << " not fused: tracking lost it ("
+              << pcl::trackingStatusName (lost.status) << "): " << lost.reason << "\n";
+  if (!poses_out.empty () && !result.camera_poses.empty ())
+  {
+    std::vector<pcl::StampedPose> trajectory;
+    for (std::size_t i = 0; i < result.camera_poses.size (); ++i)
+      trajectory.push_back ({result.camera_timestamps[i], result.camera_poses[i]});
+    std::string poses_error;
+    if (!pcl::writeTUMPoses (poses_out, trajectory, &poses_error))
+      return error (poses_error);
+  }
   if (!ok)
     return error (pipeline.getLastError ()
                   + flagHint (pipeline.getFailedStep (), parameters, result,

@@ -23,6 +23,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -125,7 +126,8 @@ voxelCloud (const pcl::ProjectiveFrame& f, float leaf)
       const float z = f.depth[static_cast<std::size_t> (u) + static_cast<std::size_t> (f.width) * v];
       if (std::isfinite (z) && z > 0.1f && z < 4.f)
       {
-        const Eigen::Vector3f p = f.intrinsics.backProject (static_cast<float> (u), static_cast<float> (v), z);
+        const Eigen::Vector3f p
+          = f.intrinsics.backProject (static_cast<float> (u), static_cast<float> (v), z);
         all->push_back (pcl::PointXYZ (p.x (), p.y (), p.z ()));
       }
     }
@@ -142,7 +144,8 @@ voxelCloud (const pcl::ProjectiveFrame& f, float leaf)
 template <typename Registration>
 Eigen::Isometry3f
 registerFrames (Registration& reg, const pcl::PointCloud<pcl::PointXYZ>::Ptr& source,
-                const pcl::PointCloud<pcl::PointXYZ>::Ptr& target, const Eigen::Isometry3f& guess, bool& converged)
+                const pcl::PointCloud<pcl::PointXYZ>::Ptr& target, const Eigen::Isometry3f& guess,
+                bool& converged)
 {
   reg.setInputSource (source);
   reg.setInputTarget (target);
@@ -213,16 +216,19 @@ printRow (const std::string& method, const std::vector<Eigen::Isometry3f>& est,
 {
   double rt = 0.0, rr = 0.0;
   rpe (est, truth, rt, rr);
-  std::printf ("  %-16s ATE %6.1f mm  RPE %5.1f mm %5.2f deg  lost %3zu  track %6.1f ms/frame  integrate %6.1f "
-               "ms/frame\n",
-               method.c_str (), ate (est, truth) * 1000.0, rt * 1000.0, rr, lost, track_ms, fuse_ms);
+  std::printf (
+    "  %-16s ATE %6.1f mm  RPE %5.1f mm %5.2f deg  lost %3zu  track %6.1f ms/frame  integrate %6.1f "
+    "ms/frame\n",
+    method.c_str (), ate (est, truth) * 1000.0, rt * 1000.0, rr, lost, track_ms, fuse_ms);
 }
+
+pcl::TSDFTrackerParameters g_parameters; // --figures options
 
 void
 trackerFigures (const Sequence& s, pcl::TSDFTrackingMethod method)
 {
   const auto volume = makeVolume ();
-  pcl::TSDFTracker tracker;
+  pcl::TSDFTracker tracker (g_parameters);
   tracker.setMethod (method);
   tracker.setInputVolume (volume);
   tracker.setInitialPose (s.frames.front ().camera_to_map);
@@ -263,7 +269,8 @@ template <typename Registration>
 void
 baselineFigures (const Sequence& s, const std::string& name)
 {
-  std::vector<Eigen::Isometry3f> est (1, s.frames.front ().camera_to_map), truth (1, s.frames.front ().camera_to_map);
+  std::vector<Eigen::Isometry3f> est (1, s.frames.front ().camera_to_map),
+    truth (1, s.frames.front ().camera_to_map);
   std::vector<double> ms;
   std::size_t failed = 0;
   auto previous = voxelCloud (s.frames.front (), 0.02f);
@@ -286,7 +293,7 @@ baselineFigures (const Sequence& s, const std::string& name)
 }
 
 int
-figures (std::size_t n)
+figures (std::size_t n, const std::string& methods, bool baselines)
 {
   std::printf ("machine load (1, 5, 15 min):");
   if (FILE* f = std::fopen ("/proc/loadavg", "r"))
@@ -306,8 +313,12 @@ figures (std::size_t n)
     }
     std::printf ("%s (10 mm voxels; ICP baselines frame to frame on 2 cm voxels, 'lost' = not converged):\n",
                  s.name.c_str ());
-    trackerFigures (s, pcl::TSDFTrackingMethod::SDF);
-    trackerFigures (s, pcl::TSDFTrackingMethod::POINT_TO_PLANE);
+    if (methods != "point-to-plane")
+      trackerFigures (s, pcl::TSDFTrackingMethod::SDF);
+    if (methods != "sdf")
+      trackerFigures (s, pcl::TSDFTrackingMethod::POINT_TO_PLANE);
+    if (!baselines)
+      continue;
     baselineFigures<pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ>> (s, "pcl icp");
     baselineFigures<pcl::GeneralizedIterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ>> (s, "pcl gicp");
   }
@@ -413,8 +424,50 @@ BENCHMARK (BM_integrate)->Unit (benchmark::kMillisecond);
 int
 main (int argc, char** argv)
 {
+  // bench_tracking --figures [N] [--methods sdf|point-to-plane|all] [--no-baselines] [--step S]
+  //   [--iterations FINEST,MIDDLE,COARSEST] [--tukey] [--scale C] [--no-depth-weighting]
   if (argc >= 2 && std::string (argv[1]) == "--figures")
-    return figures (argc >= 3 ? static_cast<std::size_t> (std::strtoul (argv[2], nullptr, 10)) : 90);
+  {
+    std::size_t n = 90;
+    std::string methods = "all";
+    bool baselines = true;
+    for (int i = 2; i < argc; ++i)
+    {
+      const std::string a = argv[i];
+      const char* next = i + 1 < argc ? argv[i + 1] : "";
+      if (a == "--methods")
+        methods = next, ++i;
+      else if (a == "--no-baselines")
+        baselines = false;
+      else if (a == "--step")
+        g_parameters.pixel_step = std::atoi (next), ++i;
+      else if (a == "--scale")
+        g_parameters.loss_scale = static_cast<float> (std::atof (next)), ++i;
+      else if (a == "--tukey")
+        g_parameters.loss = pcl::TSDFTrackingLoss::TUKEY;
+      else if (a == "--no-depth-weighting")
+        g_parameters.depth_weighting = false;
+      else if (a == "--iterations")
+      {
+        g_parameters.iterations.clear ();
+        for (const char* p = next; *p;)
+        {
+          char* end = nullptr;
+          g_parameters.iterations.push_back (static_cast<int> (std::strtol (p, &end, 10)));
+          p = *end == ',' ? end + 1 : end;
+        }
+        ++i;
+      }
+      else if (std::isdigit (static_cast<unsigned char> (a[0])))
+        n = static_cast<std::size_t> (std::strtoul (a.c_str (), nullptr, 10));
+      else
+      {
+        std::fprintf (stderr, "bench_tracking: unknown option %s\n", a.c_str ());
+        return 2;
+      }
+    }
+    return figures (n, methods, baselines);
+  }
   benchmark::Initialize (&argc, argv);
   benchmark::RunSpecifiedBenchmarks ();
   benchmark::Shutdown ();

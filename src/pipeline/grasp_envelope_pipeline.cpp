@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <chrono>
 #include <limits>
+#include <memory>
 #include <sstream>
 
 namespace
@@ -199,22 +200,60 @@ pcl::GraspEnvelopePipeline::fuse (Run& run)
     return fail (Step::FUSE, std::string ("invalid map settings: ") + e.detailedMessage ());
   }
 
-  double read_ms = 0.0, fuse_ms = 0.0;
+  // Tracking against the model (the semantic map: background and instances together).
+  std::unique_ptr<TSDFTracker> tracker;
+  result.tracked = P.track_with_poses || P.refine_poses || (P.track_camera && !result.has_poses);
+  if (result.tracked)
+  {
+    TSDFTrackerParameters tp = P.tracker;
+    tp.max_depth = P.max_depth;
+    try
+    {
+      tracker.reset (new TSDFTracker (tp));
+    }
+    catch (const pcl::PCLException& e)
+    {
+      return fail (Step::FUSE, std::string ("invalid tracker settings: ") + e.detailedMessage ());
+    }
+    if (const auto* labelled = dynamic_cast<const LabelledSceneModel*> (run.model.get ()))
+      tracker->setInputMap (labelled->getMapPointer ());
+    else
+      tracker->setInputVolume (static_cast<const UnlabelledSceneModel&> (*run.model).getVolumePointer ());
+  }
+  double read_ms = 0.0, fuse_ms = 0.0, track_ms = 0.0;
   std::size_t fused = 0, skipped = 0;
   SensorFrame frame;
   std::string first_skip;
   std::vector<SensorFrame> pending; // with align_views: every frame, fused after the alignment
   const auto integrate = [&] (const SensorFrame& f)
   {
+    Eigen::Isometry3f pose
+      = run.correction (f.camera)
+        * (f.has_pose && (!tracker || P.refine_poses) ? f.camera_to_map : Eigen::Isometry3f::Identity ());
+    if (tracker)
+    {
+      const auto track_start = Clock::now ();
+      ProjectiveFrame depth;
+      ProjectiveFrame::fromOrganizedCloud (*f.cloud, depth, ProjectiveFrame::DEPTH_ONLY);
+      depth.intrinsics = f.intrinsics;
+      TSDFTrackingResult r;
+      const bool ok = P.refine_poses ? tracker->track (depth, pose, r) : tracker->track (depth, r);
+      track_ms += millisecondsSince (track_start);
+      if (!ok)
+      {
+        result.lost_frames.push_back (r);
+        return;
+      }
+      pose = r.camera_to_map;
+    }
     const auto fuse_start = Clock::now ();
-    const Eigen::Isometry3f pose
-      = run.correction (f.camera) * (f.has_pose ? f.camera_to_map : Eigen::Isometry3f::Identity ());
     const bool ok = run.model->integrate (f.cloud, f.intrinsics, pose);
     fuse_ms += millisecondsSince (fuse_start);
     if (ok)
     {
       ++fused;
       result.camera_poses.push_back (pose);
+      result.camera_timestamps.push_back (f.timestamp);
     }
     else
     {
@@ -255,12 +294,20 @@ pcl::GraspEnvelopePipeline::fuse (Run& run)
       integrate (f);
   }
   result.stages.push_back ({"read frames", read_ms});
+  if (tracker)
+    result.stages.push_back ({"track", track_ms});
   result.stages.push_back ({"fuse", fuse_ms});
   if (result.num_frames == 0)
     return fail (Step::FUSE, "no frames: " + run.source.describe () + " delivered none");
+  if (first_skip.empty () && !result.lost_frames.empty ())
+    first_skip = "frame " + std::to_string (result.lost_frames.front ().frame)
+                 + " lost by tracking: " + result.lost_frames.front ().reason;
   if (fused == 0)
     return fail (Step::FUSE, "none of the " + std::to_string (result.num_frames) + " frames of "
                                + run.source.describe () + " could be fused (e.g. " + first_skip + ")");
+  if (!result.lost_frames.empty ())
+    PCL_WARN ("[pcl::GraspEnvelopePipeline::compute] tracking lost %zu of %zu frames (not fused)\n",
+              result.lost_frames.size (), result.num_frames);
   if (skipped > 0)
     PCL_WARN ("[pcl::GraspEnvelopePipeline::compute] %zu of %zu frames could not be fused (first: %s)\n",
               skipped, result.num_frames, first_skip.c_str ());

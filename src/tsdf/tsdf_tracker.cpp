@@ -276,7 +276,12 @@ pcl::TSDFTracker::step (const Level& level, float max_distance, Eigen::Isometry3
     Eigen::Vector3f g;
     if (!correspondence (x, max_distance, r, g))
       continue;
-    const float w = robustWeight (parameters_.loss, r, c);
+    float w = robustWeight (parameters_.loss, r, c);
+    if (parameters_.depth_weighting)
+    {
+      const float z = level.points[i].z ();
+      w *= z > 1.f ? 1.f / (z * z) : 1.f;
+    }
     if (!(w > 0.f))
       continue;
     const Eigen::Vector3f xg = x.cross (g);

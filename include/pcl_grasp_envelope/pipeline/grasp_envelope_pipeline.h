@@ -10,6 +10,7 @@
 #include <pcl_grasp_envelope/pipeline/scene_model.h>
 #include <pcl_grasp_envelope/pipeline/view_alignment.h>
 #include <pcl_grasp_envelope/segmentation/target_primitive_fitting.h>
+#include <pcl_grasp_envelope/tsdf/tsdf_tracker.h>
 
 #include <pcl/PolygonMesh.h>
 #include <pcl/point_cloud.h>
@@ -94,6 +95,16 @@ struct GraspEnvelopePipelineParameters
   bool align_views = false;
   /** \brief Settings of the view alignment (see align_views). */
   ViewAlignmentParameters view_alignment;
+  /** \brief Track the camera against the map (TSDFTracker: the background and all object maps
+   * of a semantic map together) when the source has no poses (default true; false: a static
+   * camera, every frame at the identity). Frames tracking loses are not fused. */
+  bool track_camera = true;
+  /** \brief Track also when the source has poses: from each frame's pose as the guess when
+   * refine_poses is set (kinematic poses off by millimetres), else ignoring them. */
+  bool track_with_poses = false;
+  bool refine_poses = false; ///< track from the source's poses as guesses (implies tracking)
+  /** \brief Settings of the tracker (its depth range is the pipeline's max_depth). */
+  TSDFTrackerParameters tracker;
 };
 
 /** \brief Wall time of one stage, milliseconds. */
@@ -145,6 +156,12 @@ struct GraspEnvelopePipelineResult
   std::vector<PipelineStageTime> stages; ///< wall time of each stage, in order
   /** \brief Camera-to-map poses of the fused frames (for framing views). */
   std::vector<Eigen::Isometry3f> camera_poses;
+  /** \brief Timestamps of the fused frames (SensorFrame::timestamp), one per camera_poses entry. */
+  std::vector<double> camera_timestamps;
+  bool tracked = false; ///< true when the camera was tracked against the map (see track_camera)
+  /** \brief Frames tracking lost (not fused): their tracking results (frame = position in the
+   * source, from 0). */
+  std::vector<TSDFTrackingResult> lost_frames;
 
   /** \brief The object with id \a id, or null.
    * \param[in] id an object id (PipelineObject::id) */

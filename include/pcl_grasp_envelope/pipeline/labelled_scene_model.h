@@ -54,6 +54,8 @@ public:
 
   /** \brief The semantic map the frames are fused into. */
   const MultiTSDFMap& getMap () const { return *map_; }
+  /** \brief The semantic map, shared (e.g. for a TSDFTracker). */
+  MultiTSDFMap::ConstPtr getMapPointer () const { return map_; }
 
 private:
   MultiTSDFMap::Ptr map_;

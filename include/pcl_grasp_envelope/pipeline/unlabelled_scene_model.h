@@ -92,6 +92,8 @@ public:
 
   /** \brief The volume the frames are fused into. */
   const SparseTSDFVolume& getVolume () const { return *volume_; }
+  /** \brief The volume, shared (e.g. for a TSDFTracker). */
+  SparseTSDFVolume::ConstPtr getVolumePointer () const { return volume_; }
 
 private:
   struct View

@@ -90,6 +90,9 @@ struct TSDFTrackerParameters
   std::vector<int> iterations = {4, 6, 10};
   TSDFTrackingLoss loss = TSDFTrackingLoss::HUBER; ///< robust weight
   float loss_scale = 0.01f;                        ///< robust weight scale c, metres
+  /** \brief Weight a point at depth z by min(1, (1 m / z)²) (structured-light depth noise grows
+   * with z²), as SparseTSDFVolumeParameters::depth_weighting does for integration. */
+  bool depth_weighting = true;
   /** \brief Point-to-plane: a frame point and its projected model point farther apart are not
    * matched, metres (at the finest level; doubled per coarser level). */
   float max_correspondence_distance = 0.05f;
