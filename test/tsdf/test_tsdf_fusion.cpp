@@ -326,14 +326,20 @@ TEST (PclGeFuse, HelpAndBadInputGiveClearErrors)
   EXPECT_NE (r.output.find ("no frame could be fused"), std::string::npos) << r.output;
   EXPECT_FALSE (fs::exists (prefix3 + ".tsdf"));
 
-  // PCD frames without poses need --static-camera.
+  // PCD frames without poses are tracked (--static-camera fuses them at the identity instead);
+  // --refine-poses needs poses.
   if (fs::exists (pcl_ge_test::dataPath ("pcl_test_clouds/grabber_sequence")))
   {
-    r = runFuse ("--pcd-dir " + pcl_ge_test::dataPath ("pcl_test_clouds/grabber_sequence") + " -o "
+    r = runFuse ("--pcd-dir " + pcl_ge_test::dataPath ("pcl_test_clouds/grabber_sequence") + " -q -o "
                    + (dir / "p").string (),
                  dir);
+    EXPECT_EQ (r.status, 0) << r.output;
+    EXPECT_NE (r.output.find ("3 of 3 frames tracked"), std::string::npos) << r.output;
+    r = runFuse ("--pcd-dir " + pcl_ge_test::dataPath ("pcl_test_clouds/grabber_sequence")
+                   + " --refine-poses -o " + (dir / "p").string (),
+                 dir);
     EXPECT_NE (r.status, 0);
-    EXPECT_NE (r.output.find ("--static-camera"), std::string::npos) << r.output;
+    EXPECT_NE (r.output.find ("--refine-poses needs poses"), std::string::npos) << r.output;
   }
 
   // A memory budget too small for one frame: a clear error, nothing written.

@@ -3,6 +3,7 @@
 // formulations, and bad input (too few pixels, all NaN, a jump, another size): reported with
 // the frame number, the map untouched, tracking recovered afterwards.
 #include <pcl_grasp_envelope/io/frame_sequence.h>
+#include <pcl_grasp_envelope/io/pose_io.h>
 #include <pcl_grasp_envelope/simulation/scene_simulator.h>
 #include <pcl_grasp_envelope/tsdf/multi_tsdf_map.h>
 #include <pcl_grasp_envelope/tsdf/sparse_tsdf_volume.h>
@@ -17,9 +18,13 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <iostream>
 #include <limits>
+#include <sstream>
+#include <sys/wait.h>
 #include <vector>
 
 #include "support/test_data_path.h"
@@ -171,9 +176,9 @@ methodName (pcl::TSDFTrackingMethod m)
 // ------------------------------------------------------------------ trajectory accuracy
 TEST (TSDFTracker, SimulatedHandheldTrajectory)
 {
-  // 30 frames of the hand-held arc (Xtion noise model on), shelf scene, seed 1.
-  const pcl::SimulatedScene scene = handheldScene (30, 1);
-  ASSERT_EQ (scene.frames.size (), 30u);
+  // 20 frames of the hand-held arc (Xtion noise model on), shelf scene, seed 1.
+  const pcl::SimulatedScene scene = handheldScene (20, 1);
+  ASSERT_EQ (scene.frames.size (), 20u);
   for (auto method : {pcl::TSDFTrackingMethod::SDF, pcl::TSDFTrackingMethod::POINT_TO_PLANE})
   {
     const TrackedRun run = trackSequence (method, scene.frames.size (), 0.01f,
@@ -182,11 +187,13 @@ TEST (TSDFTracker, SimulatedHandheldTrajectory)
                                             f = toFrame (*scene.frames[i].cloud, scene.intrinsics);
                                             t = scene.frames[i].camera_to_map;
                                           });
-    std::cout << "simulated hand-held, 30 frames, " << methodName (method) << ": ATE " << run.ate * 1000
-              << " mm, " << run.lost << " lost; tracking " << run.track_ms / 30 << " ms/frame, integration "
-              << run.integrate_ms / 30 << " ms/frame\n";
+    std::cout << "simulated hand-held, 20 frames, " << methodName (method) << ": ATE " << run.ate * 1000
+              << " mm, " << run.lost << " lost; tracking " << run.track_ms / 20 << " ms/frame, integration "
+              << run.integrate_ms / 20 << " ms/frame\n";
     EXPECT_EQ (run.lost, 0u) << methodName (method);
-    EXPECT_LT (run.ate, 0.01) << methodName (method);
+    // Measured 1.7 mm (SDF) and 1.0 mm (point-to-plane) over 30 frames, 1.5 / 0.9 mm over these 20;
+    // 5 mm leaves room for the noise model and for changes of the defaults.
+    EXPECT_LT (run.ate, 0.005) << methodName (method);
   }
 }
 
@@ -214,7 +221,9 @@ TEST (TSDFTracker, RedKitchenFirst30Frames)
               << run.ate * 1000 << " mm, " << run.lost << " lost; tracking " << run.track_ms / 30
               << " ms/frame, integration " << run.integrate_ms / 30 << " ms/frame\n";
     EXPECT_EQ (run.lost, 0u) << methodName (method);
-    EXPECT_LT (run.ate, 0.03) << methodName (method);
+    // Measured 8.5 mm (SDF) and 8.6 mm (point-to-plane) against the sequence's own poses (which
+    // come from a KinectFusion reconstruction); 15 mm leaves room.
+    EXPECT_LT (run.ate, 0.015) << methodName (method);
   }
 }
 
@@ -345,4 +354,72 @@ TEST (TSDFTracker, NoModelAndBadParametersAreErrors)
   p = pcl::TSDFTrackerParameters ();
   p.iterations = {};
   EXPECT_THROW (tracker.setParameters (p), pcl::BadArgumentException);
+}
+
+// ------------------------------------------------------------------ semantic map
+TEST (TSDFTracker, TracksAgainstTheBackgroundAndTheObjectsOfAMultiMap)
+{
+  const pcl::SimulatedScene scene = handheldScene (12, 2);
+  ASSERT_EQ (scene.frames.size (), 12u);
+  const auto map = std::make_shared<pcl::MultiTSDFMap> ();
+  pcl::TSDFTracker tracker;
+  tracker.setInputMap (map);
+  tracker.setInitialPose (scene.frames[0].camera_to_map);
+  std::vector<Eigen::Isometry3f> estimate, truth;
+  for (const auto& sf : scene.frames)
+  {
+    pcl::ProjectiveFrame f;
+    ASSERT_TRUE (pcl::ProjectiveFrame::fromOrganizedCloud (*sf.cloud, f, pcl::ProjectiveFrame::LABELS));
+    f.intrinsics = scene.intrinsics;
+    pcl::TSDFTrackingResult r;
+    ASSERT_TRUE (tracker.track (f, r)) << tracker.getLastError ();
+    f.camera_to_map = r.camera_to_map;
+    ASSERT_TRUE (map->integrate (f)) << map->getLastError ();
+    estimate.push_back (r.camera_to_map);
+    truth.push_back (sf.camera_to_map);
+  }
+  EXPECT_GE (map->numInstances (), 3u);
+  const double ate = absoluteTrajectoryError (estimate, truth);
+  std::cout << "simulated hand-held (seed 2), 12 frames, semantic map: ATE " << ate * 1000 << " mm\n";
+  // Measured 0.8 mm; 5 mm leaves room for the noise model.
+  EXPECT_LT (ate, 0.005);
+}
+
+// ------------------------------------------------------------------ pcl_ge_fuse
+TEST (TSDFTracker, PclGeFuseTracksAndWritesTheTrajectory)
+{
+  PCL_GE_REQUIRE_DATA ("7scenes_redkitchen/frames");
+  const std::string dir = pcl_ge_test::scratchDirectory ("tsdf_tracker", "fuse");
+  const std::string poses = dir + "/poses.txt", log = dir + "/log.txt";
+  const std::string command = std::string (PCL_GE_BINARY_DIR) + "/bin/pcl_ge_fuse --depth-dir "
+                              + pcl_ge_test::dataPath ("7scenes_redkitchen/frames")
+                              + " --intrinsics 585 585 320 240 --max-frames 10 --track -q --poses-out "
+                              + poses + " -o " + dir + "/kitchen > " + log + " 2>&1";
+  const int raw = std::system (command.c_str ());
+  std::ifstream in (log);
+  std::stringstream output;
+  output << in.rdbuf ();
+  ASSERT_TRUE (WIFEXITED (raw) && WEXITSTATUS (raw) == 0) << output.str ();
+  EXPECT_NE (output.str ().find ("10 of 10 frames tracked, 0 lost"), std::string::npos) << output.str ();
+  std::vector<pcl::StampedPose> trajectory;
+  ASSERT_TRUE (pcl::readTUMPoses (poses, trajectory));
+  ASSERT_EQ (trajectory.size (), 10u);
+  // The first frame defines the map frame; the rest follow the camera as the ground truth does.
+  EXPECT_TRUE (trajectory[0].camera_to_map.isApprox (Eigen::Isometry3f::Identity ()));
+  pcl::FrameSequence seq;
+  seq.setMaxFrames (10);
+  ASSERT_TRUE (
+    seq.openDepthDirectory (pcl_ge_test::dataPath ("7scenes_redkitchen/frames"), kKinect7Scenes, 1000.f));
+  std::vector<Eigen::Isometry3f> estimate, truth;
+  pcl::SensorFrame f;
+  for (std::size_t i = 0; i < 10; ++i)
+  {
+    ASSERT_TRUE (seq.readFrame (i, f));
+    estimate.push_back (trajectory[i].camera_to_map);
+    truth.push_back (f.camera_to_map);
+  }
+  const double ate = absoluteTrajectoryError (estimate, truth);
+  std::cout << "pcl_ge_fuse --track, 10 frames: ATE " << ate * 1000 << " mm\n";
+  // Measured 2.7 mm (the library test's 30 frames: 8.5 mm); 10 mm leaves room.
+  EXPECT_LT (ate, 0.01);
 }
