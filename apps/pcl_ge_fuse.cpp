@@ -285,6 +285,7 @@ main (int argc, char** argv)
   pcl::TSDFTracker tracker (tracker_parameters);
   tracker.setInputVolume (volume);
   std::vector<pcl::StampedPose> trajectory;
+  std::vector<std::size_t> fused_frames; // sequence position of each trajectory entry
   std::vector<std::size_t> lost_frames;
   std::vector<float> track_ms;
 
@@ -352,6 +353,7 @@ main (int argc, char** argv)
       integrate_ms += ms;
       per_frame_ms.push_back (ms);
       trajectory.push_back ({frame.timestamp, pose});
+      fused_frames.push_back (i);
     }
     bar.update (i + 1, fused ? integrate_ms / fused : 0.0, volume->numBlocks ());
   }
@@ -410,11 +412,12 @@ main (int argc, char** argv)
     pcl::NearestVertexDistance nearest;
     nearest.setVertices (vertices);
     std::vector<float> distances;
-    for (std::size_t i = 0; i < n; ++i)
+    // The fused frames at the poses they were fused at (tracked or refined ones included).
+    for (std::size_t k = 0; k < fused_frames.size (); ++k)
     {
-      if (!sequence.readFrame (i, frame))
+      if (!sequence.readFrame (fused_frames[k], frame))
         return fail (sequence.getLastError ());
-      const Eigen::Isometry3f pose = frame.has_pose ? frame.camera_to_map : Eigen::Isometry3f::Identity ();
+      const Eigen::Isometry3f& pose = trajectory[k].camera_to_map;
       pcl::PointCloud<pcl::PointXYZ> points;
       for (std::uint32_t v = 0; v < frame.cloud->height; v += eval_step)
         for (std::uint32_t u = 0; u < frame.cloud->width; u += eval_step)
