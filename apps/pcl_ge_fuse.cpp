@@ -114,7 +114,8 @@ main (int argc, char** argv)
     "depth units per metre of the PNGs (1000: millimetres, 5000: TUM)") (
     "poses", po::value (&tum_file), "TUM trajectory file, one camera-to-map pose per frame file") (
     "static-camera", "no poses: fuse every frame at the identity pose (a camera on a tripod)") (
-    "track", "track the camera even where the sequence has poses (they are not used)") (
+    "track", "track the camera even where the sequence has poses (only the first frame's pose is used: it "
+             "places the map)") (
     "refine-poses", "track the camera starting from each given pose (kinematic poses off by millimetres)") (
     "tracking", po::value (&tracking)->default_value (tracking),
     "tracking method: sdf (direct SDF alignment) or point-to-plane (ICP against the rendered model)") (
@@ -300,8 +301,11 @@ main (int argc, char** argv)
   {
     if (!sequence.readFrame (i, frame))
       return fail (sequence.getLastError ());
-    Eigen::Isometry3f pose
-      = frame.has_pose && !vm.count ("track") ? frame.camera_to_map : Eigen::Isometry3f::Identity ();
+    Eigen::Isometry3f pose = frame.has_pose && (!vm.count ("track") || i == 0)
+                               ? frame.camera_to_map
+                               : Eigen::Isometry3f::Identity ();
+    if (i == 0 && vm.count ("track"))
+      tracker.setInitialPose (pose); // the first pose places the map
     if (track)
     {
       pcl::ProjectiveFrame depth;

@@ -267,7 +267,7 @@ main (int argc, char** argv)
   po::options_description track ("Camera tracking (sources without poses are tracked against the map)");
   track.add_options () ("static-camera",
                         "sources without poses: fuse every frame at the identity, no tracking") (
-    "track", "track the camera even when the source has poses (they are not used)") (
+    "track", "track the camera even when the source has poses (only the first frame's places the map)") (
     "refine-poses", "track the camera starting from each pose of the source (kinematic poses off by mm)") (
     "tracking", po::value (&tracking)->default_value (tracking),
     "tracking method: sdf (direct SDF alignment) or point-to-plane (ICP against the rendered map)") (

@@ -221,6 +221,7 @@ pcl::GraspEnvelopePipeline::fuse (Run& run)
       tracker->setInputVolume (static_cast<const UnlabelledSceneModel&> (*run.model).getVolumePointer ());
   }
   double read_ms = 0.0, fuse_ms = 0.0, track_ms = 0.0;
+  bool tracking_started = false;
   std::size_t fused = 0, skipped = 0;
   SensorFrame frame;
   std::string first_skip;
@@ -230,6 +231,10 @@ pcl::GraspEnvelopePipeline::fuse (Run& run)
     Eigen::Isometry3f pose
       = run.correction (f.camera)
         * (f.has_pose && (!tracker || P.refine_poses) ? f.camera_to_map : Eigen::Isometry3f::Identity ());
+    if (tracker && !tracking_started && f.has_pose && !P.refine_poses)
+      // The first pose places the map: later ones are tracked.
+      tracker->setInitialPose (run.correction (f.camera) * f.camera_to_map);
+    tracking_started = true;
     if (tracker)
     {
       const auto track_start = Clock::now ();

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 #include <string>
 #include <support/test_data_path.h>
@@ -442,12 +443,45 @@ TEST (GraspEnvelopePipeline, RealPCDSequenceRunsEndToEnd)
   EXPECT_EQ (r.num_frames, 3u);
   EXPECT_FALSE (r.labelled);
   EXPECT_FALSE (r.has_poses);
+  // Without poses the camera is tracked against the map; the hand-held camera barely moves.
+  EXPECT_TRUE (r.tracked);
+  EXPECT_TRUE (r.lost_frames.empty ());
+  ASSERT_EQ (r.camera_poses.size (), 3u);
+  EXPECT_LT (r.camera_poses.back ().translation ().norm (), 0.05f);
   EXPECT_FALSE (r.objects.empty ());
   EXPECT_NE (r.target_id, 0u);
   // Without poses the up vector comes from the floor: roughly the camera's −y.
   EXPECT_LT (r.up.y (), -0.5f) << r.up.transpose ();
   ASSERT_TRUE (r.mesh);
   EXPECT_GT (r.mesh->polygons.size (), 1000u);
+}
+
+TEST (GraspEnvelopePipeline, TracksAHandheldSimulatorSequenceAgainstTheSemanticMap)
+{
+  pcl::SimulatorFrameSource source;
+  source.getSimulator ().setCameraMode (pcl::SimulatedCameraMode::HANDHELD);
+  source.getSimulator ().setNumFrames (10);
+  pcl::GraspEnvelopePipeline pipeline;
+  pcl::GraspEnvelopePipelineParameters p;
+  p.cache_directory = (fs::path (PCL_GE_BINARY_DIR) / "cache").string ();
+  p.track_with_poses = true; // the first pose places the map, the others are tracked
+  pipeline.setParameters (p);
+  pcl::GraspEnvelopePipelineResult r;
+  ASSERT_TRUE (pipeline.compute (source, r)) << pipeline.getLastError ();
+  EXPECT_TRUE (r.labelled);
+  EXPECT_TRUE (r.tracked);
+  EXPECT_TRUE (r.lost_frames.empty ());
+  ASSERT_EQ (r.camera_poses.size (), 10u);
+  ASSERT_EQ (r.camera_timestamps.size (), 10u);
+  float worst = 0.f;
+  for (std::size_t i = 0; i < 10; ++i)
+    worst = std::max (
+      worst, (r.camera_poses[i].translation () - source.getScene ()->frames[i].camera_to_map.translation ())
+               .norm ());
+  std::cout << "hand-held simulator, 10 tracked frames: largest position error " << worst * 1000 << " mm\n";
+  // Measured 3.3 mm at worst; 1 cm leaves room for the noise model.
+  EXPECT_LT (worst, 0.01f);
+  EXPECT_FALSE (r.envelopes.empty ());
 }
 
 TEST (GraspEnvelopePipeline, TargetLabelOnUnlabelledSourceIsAnError)

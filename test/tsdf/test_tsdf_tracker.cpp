@@ -404,8 +404,6 @@ TEST (TSDFTracker, PclGeFuseTracksAndWritesTheTrajectory)
   std::vector<pcl::StampedPose> trajectory;
   ASSERT_TRUE (pcl::readTUMPoses (poses, trajectory));
   ASSERT_EQ (trajectory.size (), 10u);
-  // The first frame defines the map frame; the rest follow the camera as the ground truth does.
-  EXPECT_TRUE (trajectory[0].camera_to_map.isApprox (Eigen::Isometry3f::Identity ()));
   pcl::FrameSequence seq;
   seq.setMaxFrames (10);
   ASSERT_TRUE (
@@ -418,6 +416,8 @@ TEST (TSDFTracker, PclGeFuseTracksAndWritesTheTrajectory)
     estimate.push_back (trajectory[i].camera_to_map);
     truth.push_back (f.camera_to_map);
   }
+  // The first frame's pose places the map; the others are tracked.
+  EXPECT_TRUE (trajectory[0].camera_to_map.isApprox (truth[0], 1e-5f));
   const double ate = absoluteTrajectoryError (estimate, truth);
   std::cout << "pcl_ge_fuse --track, 10 frames: ATE " << ate * 1000 << " mm\n";
   // Measured 2.7 mm (the library test's 30 frames: 8.5 mm); 10 mm leaves room.

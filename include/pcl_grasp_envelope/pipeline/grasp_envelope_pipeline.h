@@ -100,7 +100,8 @@ struct GraspEnvelopePipelineParameters
    * camera, every frame at the identity). Frames tracking loses are not fused. */
   bool track_camera = true;
   /** \brief Track also when the source has poses: from each frame's pose as the guess when
-   * refine_poses is set (kinematic poses off by millimetres), else ignoring them. */
+   * refine_poses is set (kinematic poses off by millimetres), else from the first frame's pose
+   * (which places the map) on, ignoring the others. */
   bool track_with_poses = false;
   bool refine_poses = false; ///< track from the source's poses as guesses (implies tracking)
   /** \brief Settings of the tracker (its depth range is the pipeline's max_depth). */
