@@ -417,7 +417,9 @@ TEST (TSDFTracker, PclGeFuseTracksAndWritesTheTrajectory)
     truth.push_back (f.camera_to_map);
   }
   // The first frame's pose places the map; the others are tracked.
-  EXPECT_TRUE (trajectory[0].camera_to_map.isApprox (truth[0], 1e-5f));
+  const Eigen::Isometry3f first = truth[0].inverse () * trajectory[0].camera_to_map;
+  EXPECT_LT (first.translation ().norm (), 1e-5f);
+  EXPECT_LT (Eigen::AngleAxisf (first.linear ()).angle (), 1e-4f);
   const double ate = absoluteTrajectoryError (estimate, truth);
   std::cout << "pcl_ge_fuse --track, 10 frames: ATE " << ate * 1000 << " mm\n";
   // Measured 2.7 mm (the library test's 30 frames: 8.5 mm); 10 mm leaves room.
