@@ -107,12 +107,14 @@ simulated (int n)
   return s;
 }
 
+float g_voxel = 0.01f; // --figures --voxel
+
 pcl::SparseTSDFVolume::Ptr
 makeVolume ()
 {
   pcl::SparseTSDFVolume::Parameters p;
-  p.voxel_size = 0.01f;
-  p.truncation_distance = 0.04f;
+  p.voxel_size = g_voxel;
+  p.truncation_distance = 4.f * g_voxel;
   return std::make_shared<pcl::SparseTSDFVolume> (p);
 }
 
@@ -311,8 +313,9 @@ figures (std::size_t n, const std::string& methods, bool baselines)
       std::printf ("%s: skipped (%s)\n", s.name.c_str (), s.error.c_str ());
       continue;
     }
-    std::printf ("%s (10 mm voxels; ICP baselines frame to frame on 2 cm voxels, 'lost' = not converged):\n",
-                 s.name.c_str ());
+    std::printf (
+      "%s (%.0f mm voxels; ICP baselines frame to frame on 2 cm voxels, 'lost' = not converged):\n",
+      s.name.c_str (), g_voxel * 1000.0);
     if (methods != "point-to-plane")
       trackerFigures (s, pcl::TSDFTrackingMethod::SDF);
     if (methods != "sdf")
@@ -425,7 +428,7 @@ int
 main (int argc, char** argv)
 {
   // bench_tracking --figures [N] [--methods sdf|point-to-plane|all] [--no-baselines] [--step S]
-  //   [--iterations FINEST,MIDDLE,COARSEST] [--tukey] [--scale C] [--no-depth-weighting]
+  //   [--iterations FINEST,MIDDLE,COARSEST] [--tukey] [--scale C] [--no-depth-weighting] [--voxel M]
   if (argc >= 2 && std::string (argv[1]) == "--figures")
   {
     std::size_t n = 90;
@@ -441,6 +444,8 @@ main (int argc, char** argv)
         baselines = false;
       else if (a == "--step")
         g_parameters.pixel_step = std::atoi (next), ++i;
+      else if (a == "--voxel")
+        g_voxel = static_cast<float> (std::atof (next)), ++i;
       else if (a == "--scale")
         g_parameters.loss_scale = static_cast<float> (std::atof (next)), ++i;
       else if (a == "--tukey")
