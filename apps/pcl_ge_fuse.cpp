@@ -186,8 +186,6 @@ main (int argc, char** argv)
     return fail ("--static-camera and --poses exclude each other");
   if (vm.count ("static-camera") + vm.count ("refine-poses") + vm.count ("track") > 1)
     return fail ("--static-camera, --track and --refine-poses exclude each other");
-  if (vm.count ("track") && !tum_file.empty ())
-    return fail ("--track does not use poses: give --refine-poses to start tracking from --poses");
   const bool quiet = vm.count ("quiet") != 0;
   pcl::console::setVerbosityLevel (quiet ? pcl::console::L_ERROR : pcl::console::L_WARN);
 
