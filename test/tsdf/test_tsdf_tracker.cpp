@@ -209,7 +209,9 @@ TEST (TSDFTracker, RedKitchenFirst30Frames)
   std::vector<pcl::SensorFrame> frames (30);
   for (std::size_t i = 0; i < 30; ++i)
     ASSERT_TRUE (seq.readFrame (i, frames[i])) << seq.getLastError ();
-  for (auto method : {pcl::TSDFTrackingMethod::SDF, pcl::TSDFTrackingMethod::POINT_TO_PLANE})
+  // The default formulation (the point-to-plane one re-meshes the model every frame: slow here;
+  // the simulated arc runs both).
+  for (auto method : {pcl::TSDFTrackerParameters ().method})
   {
     const TrackedRun run = trackSequence (method, frames.size (), 0.01f,
                                           [&] (std::size_t i, pcl::ProjectiveFrame& f, Eigen::Isometry3f& t)
@@ -221,7 +223,7 @@ TEST (TSDFTracker, RedKitchenFirst30Frames)
               << run.ate * 1000 << " mm, " << run.lost << " lost; tracking " << run.track_ms / 30
               << " ms/frame, integration " << run.integrate_ms / 30 << " ms/frame\n";
     EXPECT_EQ (run.lost, 0u) << methodName (method);
-    // Measured 8.5 mm (SDF) and 8.6 mm (point-to-plane) against the sequence's own poses (which
+    // Measured 7.7 mm against the sequence's own poses (which
     // come from a KinectFusion reconstruction); 15 mm leaves room.
     EXPECT_LT (run.ate, 0.015) << methodName (method);
   }
@@ -422,6 +424,6 @@ TEST (TSDFTracker, PclGeFuseTracksAndWritesTheTrajectory)
   EXPECT_LT (Eigen::AngleAxisf (first.linear ()).angle (), 1e-4f);
   const double ate = absoluteTrajectoryError (estimate, truth);
   std::cout << "pcl_ge_fuse --track, 10 frames: ATE " << ate * 1000 << " mm\n";
-  // Measured 2.7 mm (the library test's 30 frames: 8.5 mm); 10 mm leaves room.
+  // Measured 2.7 mm (the library test's 30 frames: 7.7 mm); 10 mm leaves room.
   EXPECT_LT (ate, 0.01);
 }
