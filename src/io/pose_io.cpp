@@ -1,3 +1,4 @@
+#include <pcl_grasp_envelope/common/atomic_file.h>
 #include <pcl_grasp_envelope/common/error.h>
 #include <pcl_grasp_envelope/common/pose_utils.h>
 #include <pcl_grasp_envelope/io/pose_io.h>
@@ -107,13 +108,10 @@ pcl::writeTUMPoses (const std::string& path, const std::vector<StampedPose>& pos
       out << ' ' << x;
     out << '\n';
   }
-  std::ofstream file (path);
-  if (!file)
-    return grasp_envelope::reportError (where, "cannot write the TUM pose file " + path, error);
-  file << out.str ();
-  file.close ();
-  if (!file)
-    return grasp_envelope::reportError (where, "write error on " + path, error);
+  // Through a temporary file: a failed write leaves an existing trajectory as it was.
+  std::string why;
+  if (!grasp_envelope::writeFileAtomically (path, out.str (), &why))
+    return grasp_envelope::reportError (where, "cannot write the TUM pose file " + path + ": " + why, error);
   return true;
 }
 
