@@ -685,7 +685,7 @@ pcl::MultiTSDFMap::load (const std::string& directory)
 }
 
 #define PCL_GE_INSTANTIATE_MULTI_TSDF_INPUT(T)                                                               \
-  template void pcl::MultiTSDFMap::setInputCloud<T> (const pcl::PointCloud<T>::ConstPtr&);
+  template void pcl::MultiTSDFMap::setInputCloud<T> (const std::shared_ptr<const pcl::PointCloud<T>>&);
 PCL_GE_INSTANTIATE_MULTI_TSDF_INPUT (pcl::PointXYZ)
 PCL_GE_INSTANTIATE_MULTI_TSDF_INPUT (pcl::PointXYZRGB)
 PCL_GE_INSTANTIATE_MULTI_TSDF_INPUT (pcl::PointXYZRGBA)

@@ -93,7 +93,7 @@ pcl::SparseTSDFVolume::integrate ()
 }
 
 #define PCL_GE_INSTANTIATE_TSDF_INPUT(T)                                                                     \
-  template void pcl::SparseTSDFVolume::setInputCloud<T> (const pcl::PointCloud<T>::ConstPtr&);
+  template void pcl::SparseTSDFVolume::setInputCloud<T> (const std::shared_ptr<const pcl::PointCloud<T>>&);
 PCL_GE_INSTANTIATE_TSDF_INPUT (pcl::PointXYZ)
 PCL_GE_INSTANTIATE_TSDF_INPUT (pcl::PointXYZRGB)
 PCL_GE_INSTANTIATE_TSDF_INPUT (pcl::PointXYZRGBA)

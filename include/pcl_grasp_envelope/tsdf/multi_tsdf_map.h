@@ -153,7 +153,14 @@ public:
    *
    * Precompiled for pcl::PointXYZ, pcl::PointXYZRGB, pcl::PointXYZRGBA, pcl::PointXYZRGBL
    * and pcl::PointXYZL. */
-  template <typename PointT> void setInputCloud (const typename pcl::PointCloud<PointT>::ConstPtr& cloud);
+  template <typename PointT> void setInputCloud (const std::shared_ptr<const pcl::PointCloud<PointT>>& cloud);
+
+  /** \brief The same for a cloud held by non-const pointer (the point type is deduced:
+   * `setInputCloud (cloud)`). */
+  template <typename PointT> void setInputCloud (const std::shared_ptr<pcl::PointCloud<PointT>>& cloud)
+  {
+    setInputCloud (std::shared_ptr<const pcl::PointCloud<PointT>> (cloud));
+  }
 
   /** \brief A label image for the current input; must match its size (integrate() says so
    * otherwise).

@@ -39,6 +39,13 @@ public:
   /** \brief Renders only \a volume (user id 0); forgets volumes added before. */
   void setInputVolume (const SparseTSDFVolume::ConstPtr& volume);
 
+  /** \brief The same for a volume held by the caller (not owned: it must outlive the
+   * raycaster or the next setInputVolume() / clear()). */
+  void setInputVolume (const SparseTSDFVolume& volume)
+  {
+    setInputVolume (SparseTSDFVolume::ConstPtr (&volume, [] (const SparseTSDFVolume*) {}));
+  }
+
   /** \brief Adds a volume to render.
    * \param[in] volume the volume (shared: the raycaster re-meshes it on update())
    * \param[in] user_id what its pixels get in label images (ids need not be distinct, but 0
@@ -56,7 +63,8 @@ public:
   /** \brief Renders the surface seen by a camera (intrinsics, camera-to-map pose):
    * \a image is organized (width × height), the point of pixel (u, v) is the surface
    * point in the camera optical frame (so z is the depth, metres) with its unit normal in
-   * the camera frame facing the camera; NaN where no surface is within \a max_depth.
+   * the **camera** frame facing the camera (renderDepth() gives normals in the map frame);
+   * NaN where no surface is within \a max_depth.
    * \a labels (if given) gets the user id per pixel (0 where nothing is hit).
    * Throws pcl::BadArgumentException for invalid intrinsics.
    * \param[in] intrinsics the camera
@@ -68,8 +76,9 @@ public:
                pcl::PointCloud<pcl::PointNormal>& image, std::vector<std::uint32_t>* labels = nullptr,
                float max_depth = std::numeric_limits<float>::infinity ()) const;
 
-  /** \brief Depth image only (metres, NaN for no hit), and normals in the map frame (3 per
-   * pixel) when \a normals_map is given: the fast path of render().
+  /** \brief Depth image only (metres, NaN for no hit), and normals in the **map** frame (3 per
+   * pixel; render() gives camera-frame normals) when \a normals_map is given: the fast path of
+   * render().
    * \param[in] intrinsics the camera
    * \param[in] camera_to_map the camera pose, map frame
    * \param[out] depth width × height depths along the optical axis, metres

@@ -56,6 +56,13 @@ public:
   /** \brief The volume to mesh; a different volume resets the meshes. */
   void setInputVolume (const SparseTSDFVolume::ConstPtr& volume);
 
+  /** \brief The volume to mesh, held by the caller (not owned: it must outlive the mesher or
+   * the next setInputVolume()). */
+  void setInputVolume (const SparseTSDFVolume& volume)
+  {
+    setInputVolume (SparseTSDFVolume::ConstPtr (&volume, [] (const SparseTSDFVolume*) {}));
+  }
+
   /** \brief Voxels with a weight below this count as unobserved (default: any weight > 0). */
   void setMinWeight (float min_weight) { min_weight_ = min_weight; }
 

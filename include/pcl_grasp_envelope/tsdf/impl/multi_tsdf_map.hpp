@@ -5,7 +5,7 @@
 
 template <typename PointT>
 void
-pcl::MultiTSDFMap::setInputCloud (const typename pcl::PointCloud<PointT>::ConstPtr& cloud)
+pcl::MultiTSDFMap::setInputCloud (const std::shared_ptr<const pcl::PointCloud<PointT>>& cloud)
 {
   has_input_ = false;
   has_labels_ = false;

@@ -5,7 +5,7 @@
 
 template <typename PointT>
 void
-pcl::SparseTSDFVolume::setInputCloud (const typename pcl::PointCloud<PointT>::ConstPtr& cloud)
+pcl::SparseTSDFVolume::setInputCloud (const std::shared_ptr<const pcl::PointCloud<PointT>>& cloud)
 {
   has_input_ = false;
   has_estimated_intrinsics_ = false;
