@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "gripper_json.h"
+#include "json_number.h"
 
 namespace
 {
@@ -24,27 +25,12 @@ using ojson = nlohmann::ordered_json;
 using json = nlohmann::json;
 using Index = pcl::GraspEnvelopePrimitive::Index;
 
-// The shortest decimal that reads back as the same float, as a double (so that the JSON shows
-// 0.1, not 0.10000000149011612).
-double
-clean (float v)
-{
-  if (!std::isfinite (v))
-    return static_cast<double> (v);
-  char buf[32];
-  for (int precision = 6; precision <= 9; ++precision)
-  {
-    std::snprintf (buf, sizeof (buf), "%.*g", precision, static_cast<double> (v));
-    if (std::strtof (buf, nullptr) == v)
-      break;
-  }
-  return std::strtod (buf, nullptr);
-}
+using pcl::grasp_envelope::detail::shortestDecimal;
 
 ojson
 vec (const Eigen::Vector3f& v)
 {
-  return ojson::array ({clean (v.x ()), clean (v.y ()), clean (v.z ())});
+  return ojson::array ({shortestDecimal (v.x ()), shortestDecimal (v.y ()), shortestDecimal (v.z ())});
 }
 
 ojson
@@ -52,7 +38,7 @@ pose (const Eigen::Isometry3f& p)
 {
   ojson a = ojson::array ();
   for (float x : pcl::poseToVector (p))
-    a.push_back (clean (x));
+    a.push_back (shortestDecimal (x));
   return a;
 }
 
@@ -73,35 +59,35 @@ constraintJson (const pcl::CartesianConstraint& c)
   {
   case T::PLANE:
     j["normal"] = vec (c.direction);
-    j["offset"] = clean (c.upper);
+    j["offset"] = shortestDecimal (c.upper);
     break;
   case T::DISTANCE_TO_AXIS:
     j["point"] = vec (c.point);
     j["direction"] = vec (c.direction);
-    j["min"] = clean (c.lower);
-    j["max"] = clean (c.upper);
+    j["min"] = shortestDecimal (c.lower);
+    j["max"] = shortestDecimal (c.upper);
     break;
   case T::DISTANCE_TO_POINT:
     j["point"] = vec (c.point);
-    j["min"] = clean (c.lower);
-    j["max"] = clean (c.upper);
+    j["min"] = shortestDecimal (c.lower);
+    j["max"] = shortestDecimal (c.upper);
     break;
   case T::POLAR_ANGLE:
     j["point"] = vec (c.point);
     j["axis"] = vec (c.direction);
-    j["min"] = clean (c.lower);
-    j["max"] = clean (c.upper);
+    j["min"] = shortestDecimal (c.lower);
+    j["max"] = shortestDecimal (c.upper);
     break;
   case T::ANGULAR_SECTOR:
     j["point"] = vec (c.point);
     j["axis"] = vec (c.direction);
     j["reference"] = vec (c.reference);
-    j["min"] = clean (c.lower);
-    j["max"] = clean (c.upper);
+    j["min"] = shortestDecimal (c.lower);
+    j["max"] = shortestDecimal (c.upper);
     break;
   case T::APPROACH_CONE:
     j["axis"] = vec (c.direction);
-    j["half_angle"] = clean (c.upper);
+    j["half_angle"] = shortestDecimal (c.upper);
     break;
   }
   return j;
@@ -427,14 +413,14 @@ pcl::GraspEnvelopeSet::toJson (int indent, bool include_samples) const
   ojson axes = ojson::array ();
   for (const auto& a : primitive.getAxes ())
     axes.push_back ({{"name", a.name},
-                     {"min", clean (a.min)},
-                     {"max", clean (a.max)},
+                     {"min", shortestDecimal (a.min)},
+                     {"max", shortestDecimal (a.max)},
                      {"samples", a.samples},
                      {"wrap", a.wrap}});
   j["primitive"]
     = {{"type", primitive.getTypeName ()}, {"pose", pose (primitive.getPose ())}, {"axes", axes}};
   j["gripper"] = ojson::parse (gripper.toJson (-1));
-  j["map_resolution"] = clean (map_resolution);
+  j["map_resolution"] = shortestDecimal (map_resolution);
   ojson list = ojson::array ();
   const auto dims = primitive.getDimensions ();
   for (const GraspEnvelope& e : envelopes)
@@ -446,10 +432,10 @@ pcl::GraspEnvelopeSet::toJson (int indent, bool include_samples) const
     ojson bounds;
     for (int a = 0; a < 3; ++a)
       bounds[primitive.getAxis (a).name]
-        = {clean (e.parameter_bounds[a][0]), clean (e.parameter_bounds[a][1])};
+        = {shortestDecimal (e.parameter_bounds[a][0]), shortestDecimal (e.parameter_bounds[a][1])};
     o["bounds"] = bounds;
-    o["q_min"] = clean (e.q_min);
-    o["q_max"] = clean (e.q_max);
+    o["q_min"] = shortestDecimal (e.q_min);
+    o["q_max"] = shortestDecimal (e.q_max);
     ojson constraints = ojson::array ();
     for (const auto& c : e.constraints)
       constraints.push_back (constraintJson (c));
@@ -459,8 +445,8 @@ pcl::GraspEnvelopeSet::toJson (int indent, bool include_samples) const
       for (const auto& m : e.samples)
         samples.push_back ({{"index", index (m.index)},
                             {"pose", pose (m.pose)},
-                            {"q_min", clean (m.q_min)},
-                            {"q_max", clean (m.q_max)}});
+                            {"q_min", shortestDecimal (m.q_min)},
+                            {"q_max", shortestDecimal (m.q_max)}});
     o["samples"] = samples;
     list.push_back (o);
   }
@@ -513,7 +499,7 @@ pcl::GraspEnvelopeSet::toJson (int indent, bool include_samples) const
     if (next_view.found)
     {
       v["pose"] = pose (next_view.camera_to_map);
-      v["distance"] = clean (next_view.distance);
+      v["distance"] = shortestDecimal (next_view.distance);
     }
     v["observed_cells"] = next_view.observed_cells;
     v["blocking_cells"] = next_view.blocking_cells;

@@ -14,25 +14,14 @@
 #include <numeric>
 #include <sstream>
 
+#include "json_number.h"
+
 namespace
 {
 
 constexpr double kTwoPi = 2.0 * M_PI;
 
-// The shortest decimal that reads back as the same float.
-double
-clean (float v)
-{
-  char buf[32];
-  for (int digits = 6; digits < 9; ++digits)
-  {
-    std::snprintf (buf, sizeof (buf), "%.*g", digits, v);
-    if (std::strtof (buf, nullptr) == v)
-      return std::strtod (buf, nullptr);
-  }
-  std::snprintf (buf, sizeof (buf), "%.9g", v);
-  return std::strtod (buf, nullptr);
-}
+using pcl::grasp_envelope::detail::shortestDecimal;
 
 // The shortest decimal that reads back as the same float, "-0" written as "0".
 std::string
@@ -79,7 +68,7 @@ matrixJson (const Eigen::Isometry3f& t)
   {
     nlohmann::ordered_json row = nlohmann::ordered_json::array ();
     for (int c = 0; c < 4; ++c)
-      row.push_back (clean (t.matrix () (r, c)));
+      row.push_back (shortestDecimal (t.matrix () (r, c)));
     rows.push_back (row);
   }
   return rows;
@@ -216,16 +205,16 @@ pcl::taskSpaceRegionsJson (const std::vector<GraspEnvelope>& envelopes, const Gr
     jc["envelope_rank"] = c.envelope_rank;
     jc["quality"] = c.quality;
     jc["primitive"] = e.primitive.getTypeName ();
-    jc["opening"] = {{"q_min", clean (c.q_min)},
-                     {"q_max", clean (c.q_max)},
-                     {"width_min", clean (gripper.openingWidth (c.q_min))},
-                     {"width_max", clean (gripper.openingWidth (c.q_max))}};
+    jc["opening"] = {{"q_min", shortestDecimal (c.q_min)},
+                     {"q_max", shortestDecimal (c.q_max)},
+                     {"width_min", shortestDecimal (gripper.openingWidth (c.q_min))},
+                     {"width_max", shortestDecimal (gripper.openingWidth (c.q_max))}};
     nlohmann::ordered_json regions = nlohmann::ordered_json::array ();
     for (const auto& r : c.regions)
     {
       nlohmann::ordered_json bw = nlohmann::ordered_json::array ();
       for (const auto& row : r.Bw)
-        bw.push_back ({clean (row[0]), clean (row[1])});
+        bw.push_back ({shortestDecimal (row[0]), shortestDecimal (row[1])});
       regions.push_back ({{"T0_w", matrixJson (r.T0_w)}, {"Tw_e", matrixJson (r.Tw_e)}, {"Bw", bw}});
     }
     jc["tsrs"] = regions;

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "gripper_json.h"
+#include "json_number.h"
 
 namespace
 {
@@ -77,20 +78,7 @@ mergeIntervals (std::vector<pcl::OpeningInterval>& v)
   v.resize (out);
 }
 
-// The shortest decimal that reads back as the same float: JSON files stay readable.
-double
-clean (float v)
-{
-  char buf[32];
-  for (int digits = 6; digits < 9; ++digits)
-  {
-    std::snprintf (buf, sizeof (buf), "%.*g", digits, v);
-    if (std::strtof (buf, nullptr) == v)
-      return std::strtod (buf, nullptr);
-  }
-  std::snprintf (buf, sizeof (buf), "%.9g", v);
-  return std::strtod (buf, nullptr);
-}
+using pcl::grasp_envelope::detail::shortestDecimal;
 
 // [x, y, z, qx, qy, qz, qw] with qw ≥ 0.
 nlohmann::ordered_json
@@ -101,8 +89,9 @@ poseJson (const Eigen::Isometry3f& t)
   if (q.w () < 0.f)
     q.coeffs () = -q.coeffs ();
   const Eigen::Vector3f p = t.translation ();
-  return {clean (p.x ()), clean (p.y ()), clean (p.z ()), clean (q.x ()),
-          clean (q.y ()), clean (q.z ()), clean (q.w ())};
+  return {shortestDecimal (p.x ()), shortestDecimal (p.y ()), shortestDecimal (p.z ()),
+          shortestDecimal (q.x ()), shortestDecimal (q.y ()), shortestDecimal (q.z ()),
+          shortestDecimal (q.w ())};
 }
 
 // Reads [x, y, z, qx, qy, qz, qw] (quaternion norm within [0.9, 1.1], normalized).
@@ -316,13 +305,17 @@ pcl::GripperModel::toJson (int indent) const
 {
   nlohmann::ordered_json j;
   j["name"] = name_;
-  j["palm"] = {{"center", {clean (palm_center_.x ()), clean (palm_center_.y ()), clean (palm_center_.z ())}},
-               {"size", {clean (palm_size_.x ()), clean (palm_size_.y ()), clean (palm_size_.z ())}}};
-  j["finger"] = {{"base", {0.0, clean (finger_base_offset_), 0.0}},
-                 {"length", clean (finger_length_)},
-                 {"width", clean (finger_width_)},
-                 {"thickness", clean (finger_thickness_)}};
-  j["q_open"] = clean (opening_max_);
+  j["palm"] = {{"center",
+                {shortestDecimal (palm_center_.x ()), shortestDecimal (palm_center_.y ()),
+                 shortestDecimal (palm_center_.z ())}},
+               {"size",
+                {shortestDecimal (palm_size_.x ()), shortestDecimal (palm_size_.y ()),
+                 shortestDecimal (palm_size_.z ())}}};
+  j["finger"] = {{"base", {0.0, shortestDecimal (finger_base_offset_), 0.0}},
+                 {"length", shortestDecimal (finger_length_)},
+                 {"width", shortestDecimal (finger_width_)},
+                 {"thickness", shortestDecimal (finger_thickness_)}};
+  j["q_open"] = shortestDecimal (opening_max_);
   j["kinematics"] = kinematicsName (kinematics_);
   j["tcp"] = poseJson (tcp_);
   if (has_flange_)
