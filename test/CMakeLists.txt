@@ -7,7 +7,8 @@ file(GLOB PCL_GE_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/supp
 add_library(pcl_ge_test_support STATIC ${PCL_GE_TEST_SUPPORT})
 target_link_libraries(pcl_ge_test_support PUBLIC pcl_grasp_envelope_raycast GTest::gtest PRIVATE nlohmann_json::nlohmann_json)
 target_include_directories(pcl_ge_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(pcl_ge_test_support PUBLIC PCL_GE_TEST_DATA="${PCL_GE_TEST_DATA}")
+target_compile_definitions(pcl_ge_test_support PUBLIC PCL_GE_TEST_DATA="${PCL_GE_TEST_DATA}"
+  PRIVATE PCL_GE_BINARY_DIR="${CMAKE_BINARY_DIR}")
 
 # folder -> libraries its suites link (beyond the support library, GoogleTest and PCL's io)
 set(PCL_GE_TEST_LINK_common pcl_grasp_envelope_common)

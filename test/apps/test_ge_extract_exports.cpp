@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include "support/cluttered_scene.h"
+#include "support/program_run.h"
 
 namespace fs = std::filesystem;
 
@@ -38,35 +39,13 @@ scratch ()
   return dir;
 }
 
-std::string
-slurp (const fs::path& p)
-{
-  std::ifstream f (p);
-  std::stringstream s;
-  s << f.rdbuf ();
-  return s.str ();
-}
+using pcl_ge_test::ProgramRun;
 
-struct ProgramRun
-{
-  int code = -1;
-  std::string out, err;
-};
-
+// Runs build/bin/<program> with a 300 s limit (no input may hang it).
 ProgramRun
 run (const std::string& program, const std::string& args)
 {
-  static int counter = 0;
-  const fs::path out = scratch () / ("run" + std::to_string (++counter) + ".out");
-  const fs::path err = scratch () / ("run" + std::to_string (counter) + ".err");
-  const std::string cmd
-    = "timeout 300 " + kBin + program + " " + args + " > " + out.string () + " 2> " + err.string ();
-  const int status = std::system (cmd.c_str ());
-  ProgramRun r;
-  r.code = WIFEXITED (status) ? WEXITSTATUS (status) : -1;
-  r.out = slurp (out);
-  r.err = slurp (err);
-  return r;
+  return pcl_ge_test::runProgram ("ge_exports", program, args, 300);
 }
 
 std::size_t
@@ -101,9 +80,9 @@ TEST (ExtractExports, TsrMoveItAndApproachCheck)
   r = run ("pcl_ge_extract", common + " --map " + approach_map.string () + " -o " + env.string () + " --tsr "
                                + tsr.string () + " --moveit-yaml " + yaml.string ());
   ASSERT_EQ (r.code, 0) << r.err;
-  const auto e = nlohmann::json::parse (slurp (env));
+  const auto e = nlohmann::json::parse (pcl_ge_test::readText (fs::path (env).string ()));
   ASSERT_FALSE (e["envelopes"].empty ()) << r.err;
-  const auto t = nlohmann::json::parse (slurp (tsr));
+  const auto t = nlohmann::json::parse (pcl_ge_test::readText (fs::path (tsr).string ()));
   EXPECT_EQ (t["format"], "pcl_grasp_envelope_tsr/1");
   ASSERT_EQ (t["chains"].size (), e["envelopes"].size ());
   std::size_t members = 0;
@@ -114,7 +93,7 @@ TEST (ExtractExports, TsrMoveItAndApproachCheck)
     EXPECT_NEAR (t["chains"][n]["tsrs"][1]["Bw"][0][0].get<double> (),
                  e["envelopes"][n]["bounds"]["d"][0].get<double> (), 1e-6);
   }
-  const std::string grasps = slurp (yaml);
+  const std::string grasps = pcl_ge_test::readText (fs::path (yaml).string ());
   EXPECT_EQ (occurrences (grasps, "  - id: envelope"), members);
   EXPECT_EQ (occurrences (grasps, "desired_distance: 0.1\n"), 2 * members) << "the default stand-off";
 
@@ -124,14 +103,15 @@ TEST (ExtractExports, TsrMoveItAndApproachCheck)
                                + " --check-approach --moveit-yaml " + checked_yaml.string ());
   ASSERT_EQ (r.code, 0) << r.err;
   EXPECT_NE (r.err.find ("approach check"), std::string::npos) << r.err;
-  const auto c2 = nlohmann::json::parse (slurp (checked));
+  const auto c2 = nlohmann::json::parse (pcl_ge_test::readText (fs::path (checked).string ()));
   EXPECT_LE (c2["valid_samples"].get<std::size_t> (), e["valid_samples"].get<std::size_t> ());
   EXPECT_EQ (c2["valid_samples"].get<std::size_t> ()
                + c2["diagnosis"]["removed"]["approach_blocked"].get<std::size_t> (),
              e["valid_samples"].get<std::size_t> ());
   EXPECT_TRUE (c2["timing_ms"].contains ("approach"));
   EXPECT_NEAR (c2["approach_standoff"].get<double> (), 0.08, 1e-6);
-  EXPECT_NE (slurp (checked_yaml).find ("desired_distance: 0.08"), std::string::npos)
+  EXPECT_NE (pcl_ge_test::readText (fs::path (checked_yaml).string ()).find ("desired_distance: 0.08"),
+             std::string::npos)
     << "with --check-approach the stand-off is the map's";
 
   // a map without approach footprints cannot check approaches

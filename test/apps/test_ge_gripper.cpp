@@ -17,6 +17,8 @@
 #include <unistd.h>
 #include <vector>
 
+#include "support/program_run.h"
+
 namespace fs = std::filesystem;
 
 namespace
@@ -37,35 +39,13 @@ scratch ()
   return dir;
 }
 
-std::string
-slurp (const fs::path& p)
-{
-  std::ifstream f (p);
-  std::stringstream s;
-  s << f.rdbuf ();
-  return s.str ();
-}
+using pcl_ge_test::ProgramRun;
 
-struct ProgramRun
-{
-  int code = -1;
-  std::string out, err;
-};
-
+// Runs pcl_ge_gripper with a 60 s limit.
 ProgramRun
 run (const std::string& args)
 {
-  static int counter = 0;
-  const fs::path out = scratch () / ("run" + std::to_string (++counter) + ".out");
-  const fs::path err = scratch () / ("run" + std::to_string (counter) + ".err");
-  const std::string cmd
-    = "timeout 60 " + kBin + "pcl_ge_gripper " + args + " > " + out.string () + " 2> " + err.string ();
-  const int status = std::system (cmd.c_str ());
-  ProgramRun r;
-  r.code = WIFEXITED (status) ? WEXITSTATUS (status) : -1;
-  r.out = slurp (out);
-  r.err = slurp (err);
-  return r;
+  return pcl_ge_test::runProgram ("ge_gripper", "pcl_ge_gripper", args, 60);
 }
 
 // The documented model: palm box; +y finger base (0, b, 0), direction u = (0, sin(q − q0),
@@ -236,7 +216,7 @@ TEST (GripperProgram, PresetFiguresMatchTheModel)
                 1.f,
                 {0.f, 0.f, 0.055f},
                 {0.f, 0.f, -0.08f}},
-               slurp (svg));
+               pcl_ge_test::readText (fs::path (svg).string ()));
 
   const fs::path jaw = scratch () / "jaw.svg";
   r = run ("--preset parallel_jaw --svg " + jaw.string ());
@@ -252,7 +232,7 @@ TEST (GripperProgram, PresetFiguresMatchTheModel)
                 2.f * std::asin (b / L),
                 {0.f, 0.f, 0.02f},
                 {0.f, 0.f, -0.11f}},
-               slurp (jaw));
+               pcl_ge_test::readText (fs::path (jaw).string ()));
 }
 
 TEST (GripperProgram, CustomFileWithTcpAndFlange)
@@ -277,8 +257,8 @@ TEST (GripperProgram, CustomFileWithTcpAndFlange)
                 0.9f,
                 {0.f, 0.005f, 0.07f},
                 {0.01f, 0.f, -0.06f}},
-               slurp (svg));
-  EXPECT_NE (slurp (json).find ("\"tool0\""), std::string::npos);
+               pcl_ge_test::readText (fs::path (svg).string ()));
+  EXPECT_NE (pcl_ge_test::readText (fs::path (json).string ()).find ("\"tool0\""), std::string::npos);
 }
 
 TEST (GripperProgram, BadInput)

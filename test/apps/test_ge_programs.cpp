@@ -17,6 +17,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "support/program_run.h"
 #include "support/test_data_path.h"
 
 namespace fs = std::filesystem;
@@ -42,35 +43,13 @@ scratch ()
   return dir;
 }
 
-struct ProgramRun
-{
-  int code = -1;
-  std::string err;
-  std::string out;
-};
+using pcl_ge_test::ProgramRun;
 
-// Runs a program with a time limit (no input may hang it); stdout and stderr captured.
+// Runs build/bin/<program> with a 120 s limit (no input may hang it).
 ProgramRun
 run (const std::string& program, const std::string& args)
 {
-  static int counter = 0;
-  const fs::path out = scratch () / ("run" + std::to_string (++counter) + ".out");
-  const fs::path err = scratch () / ("run" + std::to_string (counter) + ".err");
-  const std::string cmd
-    = "timeout 120 " + kBin + program + " " + args + " > " + out.string () + " 2> " + err.string ();
-  const int status = std::system (cmd.c_str ());
-  ProgramRun r;
-  r.code = WIFEXITED (status) ? WEXITSTATUS (status) : -1;
-  auto slurp = [] (const fs::path& p)
-  {
-    std::ifstream f (p);
-    std::stringstream s;
-    s << f.rdbuf ();
-    return s.str ();
-  };
-  r.out = slurp (out);
-  r.err = slurp (err);
-  return r;
+  return pcl_ge_test::runProgram ("ge_programs", program, args, 120);
 }
 
 // A small grid keeps the precomputation fast; the programs take any grid.

@@ -1,0 +1,41 @@
+#include "support/program_run.h"
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <sys/wait.h>
+#include <unistd.h>
+
+namespace fs = std::filesystem;
+
+std::string
+pcl_ge_test::readText (const std::string& path)
+{
+  std::ifstream f (path);
+  std::stringstream s;
+  s << f.rdbuf ();
+  return s.str ();
+}
+
+pcl_ge_test::ProgramRun
+pcl_ge_test::runProgram (const std::string& suite, const std::string& program, const std::string& args,
+                         int timeout_seconds)
+{
+  static std::map<std::string, int> counters;
+  const fs::path dir
+    = fs::path (PCL_GE_BINARY_DIR) / "test_scratch" / (suite + "_" + std::to_string (::getpid ()));
+  fs::create_directories (dir);
+  const int n = ++counters[suite];
+  const fs::path out = dir / ("run" + std::to_string (n) + ".out");
+  const fs::path err = dir / ("run" + std::to_string (n) + ".err");
+  const std::string cmd = "timeout " + std::to_string (timeout_seconds) + " " + PCL_GE_BINARY_DIR + "/bin/"
+                          + program + " " + args + " > " + out.string () + " 2> " + err.string ();
+  const int status = std::system (cmd.c_str ());
+  ProgramRun r;
+  r.code = WIFEXITED (status) ? WEXITSTATUS (status) : -1;
+  r.out = readText (out.string ());
+  r.err = readText (err.string ());
+  return r;
+}
