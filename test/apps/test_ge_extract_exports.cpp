@@ -29,14 +29,7 @@ const std::string kSmallGrid = "--radial-samples 5 --angular-samples 40 --height
 fs::path
 scratch ()
 {
-  static const fs::path dir = []
-  {
-    const fs::path d
-      = fs::path (PCL_GE_BINARY_DIR) / "test_scratch" / ("ge_exports_" + std::to_string (::getpid ()));
-    fs::create_directories (d);
-    return d;
-  }();
-  return dir;
+  return pcl_ge_test::processScratch ("ge_exports");
 }
 
 using pcl_ge_test::ProgramRun;

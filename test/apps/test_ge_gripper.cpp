@@ -29,14 +29,7 @@ const std::string kBin = std::string (PCL_GE_BINARY_DIR) + "/bin/";
 fs::path
 scratch ()
 {
-  static const fs::path dir = []
-  {
-    const fs::path d
-      = fs::path (PCL_GE_BINARY_DIR) / "test_scratch" / ("ge_gripper_" + std::to_string (::getpid ()));
-    fs::create_directories (d);
-    return d;
-  }();
-  return dir;
+  return pcl_ge_test::processScratch ("ge_gripper");
 }
 
 using pcl_ge_test::ProgramRun;

@@ -31,16 +31,7 @@ const std::string kScan = "mosd_tabletop/learn33.pcd";
 fs::path
 scratch ()
 {
-  static const fs::path dir = []
-  {
-    // One folder per test process: ctest runs the tests of this file in parallel processes,
-    // each numbering its runs from 1, so a shared folder would mix their outputs.
-    const fs::path d
-      = fs::path (PCL_GE_BINARY_DIR) / "test_scratch" / ("ge_programs_" + std::to_string (::getpid ()));
-    fs::create_directories (d);
-    return d;
-  }();
-  return dir;
+  return pcl_ge_test::processScratch ("ge_programs");
 }
 
 using pcl_ge_test::ProgramRun;

@@ -19,6 +19,15 @@ pcl_ge_test::readText (const std::string& path)
   return s.str ();
 }
 
+std::string
+pcl_ge_test::processScratch (const std::string& suite)
+{
+  const fs::path dir
+    = fs::path (PCL_GE_BINARY_DIR) / "test_scratch" / (suite + "_" + std::to_string (::getpid ()));
+  fs::create_directories (dir);
+  return dir.string ();
+}
+
 pcl_ge_test::ProgramRun
 pcl_ge_test::runProgram (const std::string& suite, const std::string& program, const std::string& args,
                          int timeout_seconds)

@@ -22,6 +22,10 @@ struct ProgramRun
 ProgramRun runProgram (const std::string& suite, const std::string& program, const std::string& args,
                        int timeout_seconds = 120);
 
+/** \brief The per-process folder build/test_scratch/<suite>_<pid> (created on first use) that
+ * runProgram() captures into, for a suite's other outputs too. */
+std::string processScratch (const std::string& suite);
+
 /** \brief The whole contents of a file (empty when it cannot be read). */
 std::string readText (const std::string& path);
 
