@@ -532,14 +532,13 @@ main (int argc, char** argv)
   }
 
   const std::string text = out.dump (2) + "\n";
-  if (output == "-")
-    std::cout << text;
-  else if (!pcl::grasp_envelope::writeFileAtomically (output, text, &why))
+  // The envelope file and the planner exports as one set: all of them are new, or (a write
+  // failed) all keep their old contents.
+  pcl::grasp_envelope::AtomicOutputSet outputs;
+  if (output != "-" && !outputs.write (output, text, &why))
     return failWith ("cannot write " + output + ": " + why);
-  std::string export_error;
-  if (!tsr_path.empty ()
-      && !pcl::saveGraspExport (tsr_path, pcl::taskSpaceRegionsJson (envelopes, gripper), &export_error))
-    return failWith ("--tsr: " + export_error);
+  if (!tsr_path.empty () && !outputs.write (tsr_path, pcl::taskSpaceRegionsJson (envelopes, gripper), &why))
+    return failWith ("--tsr: cannot write " + tsr_path + ": " + why);
   if (!moveit_path.empty ())
   {
     pcl::MoveItGraspOptions moveit;
@@ -547,10 +546,13 @@ main (int argc, char** argv)
     moveit.retreat = standoff;
     moveit.min_approach = std::min (moveit.min_approach, standoff);
     moveit.min_retreat = std::min (moveit.min_retreat, standoff);
-    if (!pcl::saveGraspExport (moveit_path, pcl::moveitGraspsYaml (envelopes, gripper, moveit),
-                               &export_error))
-      return failWith ("--moveit-yaml: " + export_error);
+    if (!outputs.write (moveit_path, pcl::moveitGraspsYaml (envelopes, gripper, moveit), &why))
+      return failWith ("--moveit-yaml: cannot write " + moveit_path + ": " + why);
   }
+  if (!outputs.commit (&why))
+    return failWith ("cannot write the outputs: " + why);
+  if (output == "-")
+    std::cout << text;
   std::cerr << kProgram << ": " << envelopes.size () << " envelope(s)";
   if (!envelopes.empty ())
     std::cerr << ", best quality " << envelopes.front ().quality;

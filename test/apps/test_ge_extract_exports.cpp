@@ -119,6 +119,15 @@ TEST (ExtractExports, TsrMoveItAndApproachCheck)
   r = run ("pcl_ge_extract", common + " --map " + plain_map.string () + " -o " + env.string ()
                                + " --moveit-yaml " + pcd.string ());
   EXPECT_EQ (r.code, 2) << r.err;
+  // the envelope file and the exports are one set: when the last cannot be written (its path
+  // is a directory), the envelope file keeps its old contents (written with the other map)
+  const std::string before = pcl_ge_test::readText (env.string ());
+  const fs::path blocked = scratch () / "blocked.yaml";
+  fs::create_directories (blocked);
+  r = run ("pcl_ge_extract", common + " --map " + plain_map.string () + " -o " + env.string ()
+                               + " --moveit-yaml " + blocked.string ());
+  EXPECT_NE (r.code, 0) << r.err;
+  EXPECT_EQ (pcl_ge_test::readText (env.string ()), before) << r.err;
   r = run ("pcl_ge_precompute",
            "--approach-standoff -0.1 " + kSmallGrid + " -o " + (scratch () / "x.gecm").string ());
   EXPECT_EQ (r.code, 2);
