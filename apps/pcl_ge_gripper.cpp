@@ -230,7 +230,8 @@ main (int argc, char** argv)
                                                "gripper JSON file to check") (
     "preset", po::value (&preset), "a preset instead (velvet_fingers, parallel_jaw)") (
     "svg", po::value (&svg_path), "write the figure (SVG) here") (
-    "json", po::value (&json_path), "write the gripper JSON (defaults filled in; the flange only when set) here") (
+    "json", po::value (&json_path),
+    "write the gripper JSON (defaults filled in; the flange only when set) here") (
     "list-presets", po::bool_switch (&list), "print the preset names and exit");
   po::variables_map vm;
   if (!pcl::grasp_envelope::apps::parseCommandLine (kProgram, argc, argv, opts, vm))

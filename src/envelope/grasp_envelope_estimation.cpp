@@ -71,6 +71,85 @@ private:
   float margin_ = 0.f;
 };
 
+/** Per-posture rows of 2·n1 entries (see collisionPass()) that the collision table's rules
+ * write into: palm bits (1 occupied, 2 unknown), the q_min and q_max levels (occupied and
+ * unknown apart) and the grown-contact flag. */
+struct SampleRows
+{
+  std::vector<std::uint8_t> palm, qlo, qhi, qhi_unknown, contact;
+
+  explicit SampleRows (std::size_t total) :
+    palm (total, 0), qlo (total, 0), qhi (total, pcl::CollisionMap::kOpeningLevels),
+    qhi_unknown (total, pcl::CollisionMap::kOpeningLevels), contact (total, 0)
+  {
+  }
+};
+
+/** Applies the collision table to one cell whose palm and finger runs (at ring step \a t) are
+ * given, for the postures marked in \a live: palm hits, q_min (target) and q_max (obstacles,
+ * unknown cells when the fingers treat them as occupied), and grown contact. Returns the runs
+ * visited. */
+template <typename PalmRange, typename FingerRange>
+std::size_t
+applyCellRules (std::uint8_t flags, bool palm_unknown_occupied, bool fingers_unknown_occupied,
+                const PalmRange& palm_runs, const FingerRange& finger_runs, int t, int n1, std::size_t row,
+                const std::vector<std::uint8_t>& live, const std::uint8_t* open_lo,
+                const std::uint8_t* open_hi, SampleRows& rows)
+{
+  using pcl::grasp_envelope::detail::CELL_OBSTACLE;
+  using pcl::grasp_envelope::detail::CELL_TARGET;
+  using pcl::grasp_envelope::detail::CELL_UNKNOWN;
+  const bool unknown = (flags & CELL_UNKNOWN) != 0;
+  const bool target = (flags & CELL_TARGET) != 0;
+  const bool obstacle = (flags & CELL_OBSTACLE) != 0;
+  const bool unknown_fingers = unknown && fingers_unknown_occupied && !obstacle;
+  const std::uint8_t palm_bit = (target || obstacle) ? 1 : ((unknown && palm_unknown_occupied) ? 2 : 0);
+  std::size_t visited = 0;
+  const auto first = [&] (const auto& r)
+  {
+    const int j0 = t - r.s_end;
+    return r.posture * row + (j0 < 0 ? j0 + n1 : j0);
+  };
+  if (palm_bit)
+    for (auto r = palm_runs.first; r != palm_runs.second; ++r)
+    {
+      if (!live[r->posture])
+        continue;
+      ++visited;
+      std::uint8_t* pa = rows.palm.data () + first (*r);
+      for (int i = 0; i < r->length; ++i)
+        pa[i] |= palm_bit;
+    }
+  if (!target && !obstacle && !unknown_fingers)
+    return visited;
+  for (auto r = finger_runs.first; r != finger_runs.second; ++r)
+  {
+    if (!live[r->posture])
+      continue;
+    ++visited;
+    const std::size_t at = first (*r);
+    const std::uint8_t* lo = open_lo + r->data;
+    const std::uint8_t* hi = open_hi + r->data;
+    if (target)
+    {
+      std::uint8_t* ql = rows.qlo.data () + at;
+      std::uint8_t* ct = rows.contact.data () + at;
+      for (int i = 0; i < r->length; ++i)
+      {
+        ql[i] = std::max (ql[i], hi[i]);
+        ct[i] = 1;
+      }
+    }
+    if (obstacle || unknown_fingers)
+    {
+      std::uint8_t* qh = (obstacle ? rows.qhi.data () : rows.qhi_unknown.data ()) + at;
+      for (int i = 0; i < r->length; ++i)
+        qh[i] = std::min (qh[i], lo[i]);
+    }
+  }
+  return visited;
+}
+
 /** Calls \a f (c, j) for every sample of run \a r of a cell at ring step \a t: j is the
  * sample's ring index, c = posture · n1 + j its index in per-(posture, ring) arrays. */
 template <typename Run, typename F>
@@ -147,8 +226,9 @@ pcl::grasp_envelope::detail::collisionPass (const CollisionMap& map,
   const std::size_t row = 2 * static_cast<std::size_t> (n1);
   const std::size_t total = static_cast<std::size_t> (postures) * row;
   // palm: bit 1 = occupied cell, bit 2 = unknown cell
-  std::vector<std::uint8_t> palm (total, 0), qlo (total, 0), qhi (total, CollisionMap::kOpeningLevels),
-    qhi_unknown (total, CollisionMap::kOpeningLevels), contact (total, 0);
+  SampleRows rows (total);
+  std::vector<std::uint8_t>&palm = rows.palm, &qlo = rows.qlo, &qhi = rows.qhi,
+  &qhi_unknown = rows.qhi_unknown, &contact = rows.contact;
   std::vector<std::uint8_t> live (postures, 1);
   const Eigen::Isometry3f to_primitive = primitive_in_map.inverse ();
   const float res = map.getResolution ();
@@ -165,61 +245,11 @@ pcl::grasp_envelope::detail::collisionPass (const CollisionMap& map,
     if (!map.lookup (to_primitive * centre, key, t))
       return;
     ++st.cells_in_reach;
-    const bool unknown = (cell.flags & CELL_UNKNOWN) != 0;
-    const bool target = (cell.flags & CELL_TARGET) != 0;
-    const bool obstacle = (cell.flags & CELL_OBSTACLE) != 0;
-    const bool unknown_fingers = unknown && fingers_unknown_occupied && !obstacle;
-    const std::uint8_t palm_bit = (target || obstacle) ? 1 : ((unknown && palm_unknown_occupied) ? 2 : 0);
-    st.target_cells += target ? 1 : 0;
-    st.unknown_cells += unknown ? 1 : 0;
-    if (palm_bit)
-    {
-      const auto [b, e] = map.palmRuns (key);
-      for (auto r = b; r != e; ++r)
-      {
-        if (!live[r->posture])
-          continue;
-        ++st.runs_visited;
-        int j0 = t - r->s_end;
-        if (j0 < 0)
-          j0 += n1;
-        std::uint8_t* pa = palm.data () + r->posture * row + j0;
-        for (int i = 0; i < r->length; ++i)
-          pa[i] |= palm_bit;
-      }
-    }
-    if (!target && !obstacle && !unknown_fingers)
-      return;
-    const auto [b, e] = map.fingerRuns (key);
-    for (auto r = b; r != e; ++r)
-    {
-      if (!live[r->posture])
-        continue;
-      ++st.runs_visited;
-      int j0 = t - r->s_end;
-      if (j0 < 0)
-        j0 += n1;
-      const std::size_t at = r->posture * row + j0;
-      const std::uint8_t* lo = open_lo + r->data;
-      const std::uint8_t* hi = open_hi + r->data;
-      const int len = r->length;
-      if (target)
-      {
-        std::uint8_t* ql = qlo.data () + at;
-        std::uint8_t* ct = contact.data () + at;
-        for (int i = 0; i < len; ++i)
-        {
-          ql[i] = std::max (ql[i], hi[i]);
-          ct[i] = 1;
-        }
-      }
-      if (obstacle || unknown_fingers)
-      {
-        std::uint8_t* qh = (obstacle ? qhi.data () : qhi_unknown.data ()) + at;
-        for (int i = 0; i < len; ++i)
-          qh[i] = std::min (qh[i], lo[i]);
-      }
-    }
+    st.target_cells += (cell.flags & CELL_TARGET) ? 1 : 0;
+    st.unknown_cells += (cell.flags & CELL_UNKNOWN) ? 1 : 0;
+    st.runs_visited
+      += applyCellRules (cell.flags, palm_unknown_occupied, fingers_unknown_occupied, map.palmRuns (key),
+                         map.fingerRuns (key), t, n1, row, live, open_lo, open_hi, rows);
   };
 
   for (const auto& cell : cells)
@@ -534,8 +564,9 @@ pcl::grasp_envelope::detail::approachPass (const CollisionMap& map, const Eigen:
         }
   if (candidates == 0)
     return 0;
-  std::vector<std::uint8_t> palm (total, 0), qlo (total, 0), qhi (total, CollisionMap::kOpeningLevels),
-    qhi_unknown (total, CollisionMap::kOpeningLevels);
+  SampleRows rows (total);
+  const std::vector<std::uint8_t>&palm = rows.palm, &qlo = rows.qlo, &qhi = rows.qhi,
+        &qhi_unknown = rows.qhi_unknown;
   const Eigen::Isometry3f to_primitive = primitive_in_map.inverse ();
   const float res = map.getResolution ();
   const std::uint8_t* open_lo = map.getApproachOpeningLo ();
@@ -545,51 +576,9 @@ pcl::grasp_envelope::detail::approachPass (const CollisionMap& map, const Eigen:
     const Eigen::Vector3f centre = (cell.index.cast<float> ().array () + 0.5f) * res;
     std::uint32_t key;
     int t;
-    if (!map.lookup (to_primitive * centre, key, t))
-      continue;
-    const bool unknown = (cell.flags & CELL_UNKNOWN) != 0;
-    const bool target = (cell.flags & CELL_TARGET) != 0;
-    const bool obstacle = (cell.flags & CELL_OBSTACLE) != 0;
-    const bool unknown_fingers = unknown && fingers_unknown_occupied && !obstacle;
-    const std::uint8_t palm_bit = (target || obstacle) ? 1 : ((unknown && palm_unknown_occupied) ? 2 : 0);
-    if (palm_bit)
-    {
-      const auto [b, e] = map.approachPalmRuns (key);
-      for (auto r = b; r != e; ++r)
-      {
-        if (!live[r->posture])
-          continue;
-        int j0 = t - r->s_end;
-        if (j0 < 0)
-          j0 += n1;
-        std::uint8_t* pa = palm.data () + r->posture * row + j0;
-        for (int i = 0; i < r->length; ++i)
-          pa[i] |= palm_bit;
-      }
-    }
-    if (!target && !obstacle && !unknown_fingers)
-      continue;
-    const auto [b, e] = map.approachFingerRuns (key);
-    for (auto r = b; r != e; ++r)
-    {
-      if (!live[r->posture])
-        continue;
-      int j0 = t - r->s_end;
-      if (j0 < 0)
-        j0 += n1;
-      const std::size_t at = r->posture * row + j0;
-      const std::uint8_t* lo = open_lo + r->data;
-      const std::uint8_t* hi = open_hi + r->data;
-      if (target)
-        for (int i = 0; i < r->length; ++i)
-          qlo[at + i] = std::max (qlo[at + i], hi[i]);
-      if (obstacle || unknown_fingers)
-      {
-        std::uint8_t* qh = (obstacle ? qhi.data () : qhi_unknown.data ()) + at;
-        for (int i = 0; i < r->length; ++i)
-          qh[i] = std::min (qh[i], lo[i]);
-      }
-    }
+    if (map.lookup (to_primitive * centre, key, t))
+      applyCellRules (cell.flags, palm_unknown_occupied, fingers_unknown_occupied, map.approachPalmRuns (key),
+                      map.approachFingerRuns (key), t, n1, row, live, open_lo, open_hi, rows);
   }
   std::size_t blocked = 0;
   const float q_open = map.getGripper ().getOpeningMax ();
