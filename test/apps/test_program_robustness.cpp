@@ -22,6 +22,7 @@
 #include <unistd.h>
 #include <vector>
 
+#include "support/file_bytes.h"
 #include "support/test_data_path.h"
 
 namespace fs = std::filesystem;
@@ -46,22 +47,6 @@ struct ProgramRun
   std::string out;
 };
 
-std::string
-slurp (const fs::path& p)
-{
-  std::ifstream f (p, std::ios::binary);
-  std::stringstream s;
-  s << f.rdbuf ();
-  return s.str ();
-}
-
-void
-spit (const fs::path& p, const std::string& text)
-{
-  std::ofstream f (p, std::ios::binary);
-  f << text;
-}
-
 // Runs a program with a time limit and, when \a file_kib > 0, a file-size limit of that many KiB
 // (ulimit -f: the stand-in for a full disk; the programs ignore SIGXFSZ, so writes fail).
 ProgramRun
@@ -77,8 +62,8 @@ run (const std::string& program, const std::string& args, int file_kib = 0)
   const int status = std::system (("bash -c '" + cmd + "'").c_str ());
   ProgramRun r;
   r.code = WIFEXITED (status) ? WEXITSTATUS (status) : -1;
-  r.out = slurp (out);
-  r.err = slurp (err);
+  r.out = pcl_ge_test::readBytes (out);
+  r.err = pcl_ge_test::readBytes (err);
   return r;
 }
 
@@ -99,7 +84,7 @@ snapshot (const fs::path& dir)
   std::map<std::string, std::string> files;
   for (const auto& e : fs::recursive_directory_iterator (dir))
     if (e.is_regular_file ())
-      files[fs::relative (e.path (), dir).string ()] = slurp (e.path ());
+      files[fs::relative (e.path (), dir).string ()] = pcl_ge_test::readBytes (e.path ());
   return files;
 }
 
@@ -145,7 +130,7 @@ writeScene (const std::string& name, const std::vector<std::string>& lines,
   for (const auto& l : lines)
     text += l + "\n";
   const fs::path p = scratch () / name;
-  spit (p, text);
+  pcl_ge_test::writeBytes (p, text);
   return p;
 }
 
@@ -173,13 +158,13 @@ TEST (ProgramRobustness, PrecomputeOnAFullDiskKeepsTheOldMap)
 {
   const fs::path map = scratch () / "keep.gecm";
   fs::copy_file (smallMap (), map, fs::copy_options::overwrite_existing);
-  const std::string before = slurp (map);
+  const std::string before = pcl_ge_test::readBytes (map);
   ASSERT_GT (before.size (), 100000u);
   const ProgramRun r = run (
     "pcl_ge_precompute", "--resolution 0.01 --primitive sphere " + kSmallGrid + " -o " + map.string (), 64);
   expectFailure (r, "keep.gecm");
   EXPECT_NE (r.err.find ("failed"), std::string::npos) << r.err;
-  EXPECT_EQ (slurp (map), before) << "the old map must survive a failed write";
+  EXPECT_EQ (pcl_ge_test::readBytes (map), before) << "the old map must survive a failed write";
   for (const auto& e : fs::directory_iterator (scratch ()))
     EXPECT_EQ (e.path ().filename ().string ().find (".keep.gecm"), std::string::npos)
       << "temporary left: " << e.path ();
@@ -189,34 +174,34 @@ TEST (ProgramRobustness, ExtractOnAFullDiskKeepsTheOldEnvelopeFile)
 {
   const fs::path scene = writeScene ("table_top.pcd", tableTop ());
   const fs::path out = scratch () / "keep.json";
-  spit (out, "{\"the\": \"old envelopes\"}\n");
+  pcl_ge_test::writeBytes (out, "{\"the\": \"old envelopes\"}\n");
   const ProgramRun r = run ("pcl_ge_extract",
                             scene.string () + " --map " + smallMap ().string ()
                               + " --target-label 2 --label-divisor 10 --axis 0 0 1 -o " + out.string (),
                             1);
   expectFailure (r, "cannot write");
-  EXPECT_EQ (slurp (out), "{\"the\": \"old envelopes\"}\n");
+  EXPECT_EQ (pcl_ge_test::readBytes (out), "{\"the\": \"old envelopes\"}\n");
 }
 
 TEST (ProgramRobustness, FuseOnAFullDiskKeepsTheOldVolumeAndMeshPair)
 {
   const fs::path sim = simulatedScene ();
   const std::string prefix = (scratch () / "fz").string ();
-  spit (prefix + ".tsdf", "old volume");
-  spit (prefix + ".ply", "old mesh");
+  pcl_ge_test::writeBytes (prefix + ".tsdf", "old volume");
+  pcl_ge_test::writeBytes (prefix + ".ply", "old mesh");
   const ProgramRun r = run (
     "pcl_ge_fuse",
     "--pcd-dir " + sim.string () + " --poses " + (sim / "poses.txt").string () + " -q -o " + prefix, 200);
   expectFailure (r, "untouched");
-  EXPECT_EQ (slurp (prefix + ".tsdf"), "old volume");
-  EXPECT_EQ (slurp (prefix + ".ply"), "old mesh");
+  EXPECT_EQ (pcl_ge_test::readBytes (prefix + ".tsdf"), "old volume");
+  EXPECT_EQ (pcl_ge_test::readBytes (prefix + ".ply"), "old mesh");
 }
 
 TEST (ProgramRobustness, SimulateOnAFullDiskLeavesTheFolderAsItWas)
 {
   const fs::path dir = scratch () / "sim_full";
   fs::create_directories (dir);
-  spit (dir / "poses.txt", "old poses\n");
+  pcl_ge_test::writeBytes (dir / "poses.txt", "old poses\n");
   const auto before = snapshot (dir);
   const ProgramRun r = run ("pcl_ge_simulate", "--objects 3 -q -o " + dir.string (), 300);
   expectFailure (r, "as it was");
@@ -231,9 +216,9 @@ TEST (ProgramRobustness, PipelineOnAFullDiskKeepsTheOldOutputSet)
 {
   const fs::path dir = scratch () / "pipeline_full";
   fs::create_directories (dir);
-  spit (dir / "envelope.json", "old envelopes");
-  spit (dir / "mesh.ply", "old mesh");
-  spit (dir / "screenshot.png", "old screenshot");
+  pcl_ge_test::writeBytes (dir / "envelope.json", "old envelopes");
+  pcl_ge_test::writeBytes (dir / "mesh.ply", "old mesh");
+  pcl_ge_test::writeBytes (dir / "screenshot.png", "old screenshot");
   const auto before = snapshot (dir);
   const ProgramRun r = run ("pcl_ge_pipeline", "--objects 3 --no-screenshot -q --out " + dir.string (), 100);
   expectFailure (r, "untouched");
@@ -241,7 +226,7 @@ TEST (ProgramRobustness, PipelineOnAFullDiskKeepsTheOldOutputSet)
   // Without the limit the set is replaced, and the stale screenshot removed (--no-screenshot).
   const ProgramRun ok = run ("pcl_ge_pipeline", "--objects 3 --no-screenshot -q --out " + dir.string ());
   ASSERT_EQ (ok.code, 0) << ok.err;
-  EXPECT_NE (slurp (dir / "envelope.json"), "old envelopes");
+  EXPECT_NE (pcl_ge_test::readBytes (dir / "envelope.json"), "old envelopes");
   EXPECT_GT (fs::file_size (dir / "mesh.ply"), 1000u);
   EXPECT_FALSE (fs::exists (dir / "screenshot.png")) << "a screenshot of the old run would be stale";
 }
@@ -293,7 +278,7 @@ TEST (ProgramRobustness, ExtractRefusesScenesItWouldMisread)
     "no finite points");
   expectFailure (run ("pcl_ge_extract", extractArgs (writeScene ("empty.pcd", {}), label)), "no points");
   // Empty and directory --target-indices.
-  spit (scratch () / "empty_indices.txt", "\n");
+  pcl_ge_test::writeBytes (scratch () / "empty_indices.txt", "\n");
   expectFailure (
     run ("pcl_ge_extract", extractArgs (writeScene ("table_top.pcd", lines),
                                         "--target-indices " + (scratch () / "empty_indices.txt").string ())),
@@ -325,24 +310,11 @@ TEST (ProgramRobustness, InspectRefusesAPngNamedPcd)
 namespace
 {
 
-std::uint32_t
-crc32 (const std::string& data)
-{
-  std::uint32_t c = 0xffffffffu;
-  for (unsigned char b : data)
-  {
-    c ^= b;
-    for (int k = 0; k < 8; ++k)
-      c = (c >> 1) ^ (0xedb88320u & (0u - (c & 1u)));
-  }
-  return ~c;
-}
-
 // The small map with one header value replaced and a valid CRC.
 fs::path
 craftedMap (const std::string& name, const std::string& key, const std::string& value)
 {
-  std::string data = slurp (smallMap ());
+  std::string data = pcl_ge_test::readBytes (smallMap ());
   std::uint32_t header_len = 0;
   std::memcpy (&header_len, data.data () + 12, 4);
   std::string header = data.substr (16, header_len);
@@ -358,10 +330,10 @@ craftedMap (const std::string& name, const std::string& key, const std::string& 
   std::uint32_t old_len = 0;
   std::memcpy (&old_len, data.data () + 12, 4);
   out += data.substr (16 + old_len, data.size () - 16 - old_len - 4);
-  const std::uint32_t c = crc32 (out);
+  const std::uint32_t c = pcl_ge_test::crc32 (out);
   out.append (reinterpret_cast<const char*> (&c), 4);
   const fs::path p = scratch () / name;
-  spit (p, out);
+  pcl_ge_test::writeBytes (p, out);
   return p;
 }
 
@@ -392,16 +364,16 @@ TEST (ProgramRobustness, AbsurdSizesAreRefusedBeforeAllocating)
   expectFailure (run ("pcl_ge_precompute", "--radial-samples 100000 --height-samples 100000" + o), "samples");
   expectFailure (run ("pcl_ge_precompute", "--gripper " + scratch ().string () + o), "is a directory");
   // A 1e30 m finger, and a 5 m finger at 1 mm: the gripper check and the memory estimate.
-  spit (scratch () / "huge_finger.json",
-        "{\"finger\": {\"base\": [0.0, 0.035, 0.0], \"length\": 1e30, \"thickness\": "
-        "0.025, \"width\": 0.04}, \"name\": \"huge\", \"palm\": {\"center\": [0.0, 0.0, "
-        "-0.04], \"size\": [0.09, 0.09, 0.08]}, \"q_open\": 1.0}");
+  pcl_ge_test::writeBytes (scratch () / "huge_finger.json",
+                           "{\"finger\": {\"base\": [0.0, 0.035, 0.0], \"length\": 1e30, \"thickness\": "
+                           "0.025, \"width\": 0.04}, \"name\": \"huge\", \"palm\": {\"center\": [0.0, 0.0, "
+                           "-0.04], \"size\": [0.09, 0.09, 0.08]}, \"q_open\": 1.0}");
   expectFailure (run ("pcl_ge_precompute", "--gripper " + (scratch () / "huge_finger.json").string () + o),
                  "exceeds");
-  spit (scratch () / "long_finger.json",
-        "{\"finger\": {\"base\": [0.0, 0.035, 0.0], \"length\": 5, \"thickness\": "
-        "0.025, \"width\": 0.04}, \"name\": \"long\", \"palm\": {\"center\": [0.0, 0.0, "
-        "-0.04], \"size\": [0.09, 0.09, 0.08]}, \"q_open\": 1.0}");
+  pcl_ge_test::writeBytes (scratch () / "long_finger.json",
+                           "{\"finger\": {\"base\": [0.0, 0.035, 0.0], \"length\": 5, \"thickness\": "
+                           "0.025, \"width\": 0.04}, \"name\": \"long\", \"palm\": {\"center\": [0.0, 0.0, "
+                           "-0.04], \"size\": [0.09, 0.09, 0.08]}, \"q_open\": 1.0}");
   expectFailure (run ("pcl_ge_precompute",
                       "--resolution 0.001 --gripper " + (scratch () / "long_finger.json").string () + o),
                  "memory budget");
@@ -427,9 +399,10 @@ TEST (ProgramRobustness, AbsurdSizesAreRefusedBeforeAllocating)
                                           + (scratch () / "a.json").string ()),
                  "too long to normalise");
   // The viewer on a 150-byte PLY whose header declares 2e9 vertices.
-  spit (scratch () / "huge.ply",
-        "ply\nformat binary_little_endian 1.0\nelement vertex 2000000000\nproperty float x\n"
-        "property float y\nproperty float z\nend_header\n");
+  pcl_ge_test::writeBytes (
+    scratch () / "huge.ply",
+    "ply\nformat binary_little_endian 1.0\nelement vertex 2000000000\nproperty float x\n"
+    "property float y\nproperty float z\nend_header\n");
   if (fs::exists (kBin + "pcl_ge_viewer"))
     expectFailure (run ("pcl_ge_viewer", "--mesh " + (scratch () / "huge.ply").string () + " --screenshot "
                                            + (scratch () / "v.png").string ()),
@@ -464,7 +437,7 @@ TEST (ProgramRobustness, OutputsNamingAnInputAreRefusedAndTheInputSurvives)
   const fs::path sim = simulatedScene ();
   const fs::path mesh = scratch () / "input_mesh.ply";
   fs::copy_file (sim / "scene_mesh.ply", mesh, fs::copy_options::overwrite_existing);
-  const std::string before = slurp (mesh);
+  const std::string before = pcl_ge_test::readBytes (mesh);
   if (fs::exists (kBin + "pcl_ge_viewer"))
   {
     expectFailure (run ("pcl_ge_viewer", "--mesh " + mesh.string () + " --screenshot " + mesh.string ()),
@@ -473,7 +446,7 @@ TEST (ProgramRobustness, OutputsNamingAnInputAreRefusedAndTheInputSurvives)
     expectFailure (run ("pcl_ge_viewer", "--mesh " + mesh.string () + " --screenshot " + scratch ().string ()
                                            + "/../" + scratch ().filename ().string () + "/input_mesh.ply"),
                    "is the input --mesh");
-    EXPECT_EQ (slurp (mesh), before);
+    EXPECT_EQ (pcl_ge_test::readBytes (mesh), before);
   }
   // pcl_ge_fuse whose PREFIX.ply would be its --poses file.
   const fs::path poses = scratch () / "trajectory.ply";

@@ -15,6 +15,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "support/file_bytes.h"
 #include "support/test_data_path.h"
 
 namespace fs = std::filesystem;
@@ -24,22 +25,6 @@ using pcl::grasp_envelope::writeFileAtomically;
 
 namespace
 {
-
-std::string
-slurp (const fs::path& p)
-{
-  std::ifstream f (p, std::ios::binary);
-  std::stringstream s;
-  s << f.rdbuf ();
-  return s.str ();
-}
-
-void
-spit (const fs::path& p, const std::string& text)
-{
-  std::ofstream f (p, std::ios::binary);
-  f << text;
-}
 
 // Files in \a dir besides the given ones (temporaries left behind).
 std::size_t
@@ -88,42 +73,42 @@ inChildWithFileSizeLimit (rlim_t limit, F body)
 TEST (AtomicOutputSet, WritesAndReplacesAllOutputs)
 {
   const fs::path dir = fs::path (pcl_ge_test::scratchDirectory ("atomic_file", "atomic_replace"));
-  spit (dir / "a.json", "old a");
+  pcl_ge_test::writeBytes (dir / "a.json", "old a");
   AtomicOutputSet set;
   std::string error;
   ASSERT_TRUE (set.write ((dir / "a.json").string (), "new a", &error)) << error;
   ASSERT_TRUE (set.write ((dir / "b.txt").string (), "new b", &error)) << error;
-  EXPECT_EQ (slurp (dir / "a.json"), "old a") << "nothing changes before commit";
+  EXPECT_EQ (pcl_ge_test::readBytes (dir / "a.json"), "old a") << "nothing changes before commit";
   ASSERT_TRUE (set.commit (&error)) << error;
-  EXPECT_EQ (slurp (dir / "a.json"), "new a");
-  EXPECT_EQ (slurp (dir / "b.txt"), "new b");
+  EXPECT_EQ (pcl_ge_test::readBytes (dir / "a.json"), "new a");
+  EXPECT_EQ (pcl_ge_test::readBytes (dir / "b.txt"), "new b");
   EXPECT_EQ (countFiles (dir), 2u) << "no temporary or backup left";
 }
 
 TEST (AtomicOutputSet, IncompleteMemberLeavesEveryOldOutputUntouched)
 {
   const fs::path dir = fs::path (pcl_ge_test::scratchDirectory ("atomic_file", "atomic_incomplete"));
-  spit (dir / "envelope.json", "old json");
-  spit (dir / "mesh.ply", binaryPly (4));
-  const std::string old_mesh = slurp (dir / "mesh.ply");
+  pcl_ge_test::writeBytes (dir / "envelope.json", "old json");
+  pcl_ge_test::writeBytes (dir / "mesh.ply", binaryPly (4));
+  const std::string old_mesh = pcl_ge_test::readBytes (dir / "mesh.ply");
   AtomicOutputSet set;
   std::string error;
   ASSERT_TRUE (set.write ((dir / "envelope.json").string (), "new json", &error));
   // The mesh writer "succeeded" but the disk filled: the file ends inside the vertex list.
   const std::string cut = binaryPly (100).substr (0, 300);
-  spit (set.add ((dir / "mesh.ply").string ()), cut);
+  pcl_ge_test::writeBytes (set.add ((dir / "mesh.ply").string ()), cut);
   EXPECT_FALSE (set.commit (&error));
   EXPECT_NE (error.find ("mesh.ply"), std::string::npos) << error;
   EXPECT_NE (error.find ("cut short"), std::string::npos) << error;
-  EXPECT_EQ (slurp (dir / "envelope.json"), "old json");
-  EXPECT_EQ (slurp (dir / "mesh.ply"), old_mesh);
+  EXPECT_EQ (pcl_ge_test::readBytes (dir / "envelope.json"), "old json");
+  EXPECT_EQ (pcl_ge_test::readBytes (dir / "mesh.ply"), old_mesh);
   EXPECT_EQ (countFiles (dir), 2u) << "the temporaries are removed";
 }
 
 TEST (AtomicOutputSet, RemoveOnCommitAndDiscard)
 {
   const fs::path dir = fs::path (pcl_ge_test::scratchDirectory ("atomic_file", "atomic_remove"));
-  spit (dir / "screenshot.png", "stale");
+  pcl_ge_test::writeBytes (dir / "screenshot.png", "stale");
   {
     AtomicOutputSet set;
     ASSERT_TRUE (set.write ((dir / "envelope.json").string (), "{}"));
@@ -144,7 +129,7 @@ TEST (AtomicOutputSet, FileSizeLimitIsAWriteErrorAndTheOldFileSurvives)
 {
   const fs::path dir = fs::path (pcl_ge_test::scratchDirectory ("atomic_file", "atomic_fsize"));
   const fs::path out = dir / "map.gecm";
-  spit (out, "the good old map");
+  pcl_ge_test::writeBytes (out, "the good old map");
   const int code = inChildWithFileSizeLimit (1024,
                                              [&]
                                              {
@@ -154,7 +139,7 @@ TEST (AtomicOutputSet, FileSizeLimitIsAWriteErrorAndTheOldFileSurvives)
                                                return !ok && error.find ("failed after") != std::string::npos;
                                              });
   EXPECT_EQ (code, 0) << "the write must fail with a message";
-  EXPECT_EQ (slurp (out), "the good old map");
+  EXPECT_EQ (pcl_ge_test::readBytes (out), "the good old map");
   EXPECT_EQ (countFiles (dir), 1u);
 }
 
@@ -162,29 +147,29 @@ TEST (CheckWrittenFile, RecognisesCompleteAndCutFiles)
 {
   const fs::path dir = fs::path (pcl_ge_test::scratchDirectory ("atomic_file", "atomic_check"));
   std::string error;
-  spit (dir / "ok.ply", binaryPly (10));
+  pcl_ge_test::writeBytes (dir / "ok.ply", binaryPly (10));
   EXPECT_TRUE (checkWrittenFile ((dir / "ok.ply").string (), &error)) << error;
   const std::string full = binaryPly (10);
-  spit (dir / "cut.ply", full.substr (0, full.size () - 1));
+  pcl_ge_test::writeBytes (dir / "cut.ply", full.substr (0, full.size () - 1));
   EXPECT_FALSE (checkWrittenFile ((dir / "cut.ply").string (), &error));
   // A header declaring 2e9 vertices in a 150-byte file.
-  spit (dir / "huge.ply",
-        "ply\nformat binary_little_endian 1.0\nelement vertex 2000000000\nproperty float x\n"
-        "property float y\nproperty float z\nend_header\n");
+  pcl_ge_test::writeBytes (
+    dir / "huge.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 2000000000\nproperty float x\n"
+                      "property float y\nproperty float z\nend_header\n");
   EXPECT_FALSE (checkWrittenFile ((dir / "huge.ply").string (), &error));
   const std::string pcd_header = "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\n"
                                  "HEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\nDATA ";
-  spit (dir / "ok.pcd", pcd_header + "binary\n" + std::string (36, '\0'));
+  pcl_ge_test::writeBytes (dir / "ok.pcd", pcd_header + "binary\n" + std::string (36, '\0'));
   EXPECT_TRUE (checkWrittenFile ((dir / "ok.pcd").string (), &error)) << error;
-  spit (dir / "cut.pcd", pcd_header + "binary\n" + std::string (35, '\0'));
+  pcl_ge_test::writeBytes (dir / "cut.pcd", pcd_header + "binary\n" + std::string (35, '\0'));
   EXPECT_FALSE (checkWrittenFile ((dir / "cut.pcd").string (), &error));
-  spit (dir / "ascii.pcd", pcd_header + "ascii\n1 2 3\n4 5 6\n");
+  pcl_ge_test::writeBytes (dir / "ascii.pcd", pcd_header + "ascii\n1 2 3\n4 5 6\n");
   EXPECT_FALSE (checkWrittenFile ((dir / "ascii.pcd").string (), &error));
   const std::string png_start ("\x89PNG\r\n\x1a\n", 8);
   const std::string iend ("\0\0\0\0IEND\xae\x42\x60\x82", 12);
-  spit (dir / "ok.png", png_start + std::string (40, 'd') + iend);
+  pcl_ge_test::writeBytes (dir / "ok.png", png_start + std::string (40, 'd') + iend);
   EXPECT_TRUE (checkWrittenFile ((dir / "ok.png").string (), &error)) << error;
-  spit (dir / "cut.png", png_start + std::string (40, 'd'));
+  pcl_ge_test::writeBytes (dir / "cut.png", png_start + std::string (40, 'd'));
   EXPECT_FALSE (checkWrittenFile ((dir / "cut.png").string (), &error));
   EXPECT_NE (error.find ("IEND"), std::string::npos) << error;
   EXPECT_FALSE (checkWrittenFile ((dir / "missing.json").string (), &error));

@@ -14,25 +14,13 @@
 #include <fstream>
 #include <string>
 
+#include "support/file_bytes.h"
 #include "support/test_data_path.h"
 
 namespace fs = std::filesystem;
 
 namespace
 {
-
-std::uint32_t
-crc32 (const std::string& data)
-{
-  std::uint32_t c = 0xffffffffu;
-  for (unsigned char b : data)
-  {
-    c ^= b;
-    for (int k = 0; k < 8; ++k)
-      c = (c >> 1) ^ (0xedb88320u & (0u - (c & 1u)));
-  }
-  return ~c;
-}
 
 void
 putBE (std::string& s, std::uint32_t v)
@@ -47,7 +35,7 @@ chunk (const std::string& type, const std::string& body)
   std::string c;
   putBE (c, static_cast<std::uint32_t> (body.size ()));
   c += type + body;
-  putBE (c, crc32 (type + body));
+  putBE (c, pcl_ge_test::crc32 (type + body));
   return c;
 }
 

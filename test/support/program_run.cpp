@@ -8,15 +8,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "support/file_bytes.h"
+
 namespace fs = std::filesystem;
 
 std::string
 pcl_ge_test::readText (const std::string& path)
 {
-  std::ifstream f (path);
-  std::stringstream s;
-  s << f.rdbuf ();
-  return s.str ();
+  return readBytes (path);
 }
 
 std::string
