@@ -265,6 +265,92 @@ pcl::TargetMarkingOccupancySource::getCells (const Eigen::AlignedBox3f& region, 
   return true;
 }
 
+void
+pcl::TargetMarkingOccupancySource::setObservingViews (const std::vector<ObservingView>& views)
+{
+  views_.clear ();
+  for (const auto& v : views)
+    if (v.intrinsics.isValid () && v.camera_to_map.matrix ().allFinite ())
+      views_.push_back (v);
+}
+
+void
+pcl::TargetMarkingOccupancySource::getTargetShadow (const std::vector<Eigen::Vector3i>& cells,
+                                                    float resolution,
+                                                    std::vector<std::uint8_t>& in_shadow) const
+{
+  if (views_.empty () || !base_)
+  {
+    if (base_)
+      base_->getTargetShadow (cells, resolution, in_shadow);
+    else
+      in_shadow.assign (cells.size (), 0);
+    return;
+  }
+  in_shadow.assign (cells.size (), 0);
+  if (!std::isfinite (resolution) || !(resolution > 0.f) || cells.empty ())
+    return;
+  std::vector<Eigen::Vector3i> target_cells;
+  for (const auto& p : target_points_)
+    if (p.allFinite ())
+      target_cells.push_back ((p / resolution).array ().floor ().cast<int> ());
+  std::sort (target_cells.begin (), target_cells.end (),
+             [] (const Eigen::Vector3i& a, const Eigen::Vector3i& b)
+             { return std::lexicographical_compare (a.data (), a.data () + 3, b.data (), b.data () + 3); });
+  // How far a line of sight may run through the target before its near surface: the solid's
+  // extent, else (no solid) the target points' bounding box diagonal.
+  float extent = 0.f;
+  if (has_solid_)
+    extent = 2.f * solid_radius_ + (solid_shape_ == PrimitiveShape::SPHERE ? 0.f : 2.f * solid_half_height_);
+  else if (!target_points_.empty ())
+  {
+    Eigen::AlignedBox3f box;
+    for (const auto& p : target_points_)
+      if (p.allFinite ())
+        box.extend (p);
+    extent = box.isEmpty () ? 0.f : box.diagonal ().norm ();
+  }
+  const float walk = extent + 2.f * resolution;
+  const float step = 0.5f * resolution;
+  std::vector<Eigen::Isometry3f> map_to_camera;
+  for (const auto& v : views_)
+    map_to_camera.push_back (v.camera_to_map.inverse ());
+  for (std::size_t i = 0; i < cells.size (); ++i)
+  {
+    const Eigen::Vector3f centre = (cells[i].cast<float> ().array () + 0.5f) * resolution;
+    bool seen_by_some = false, shadowed = true;
+    for (std::size_t n = 0; n < views_.size () && shadowed; ++n)
+    {
+      const Eigen::Vector3f c = map_to_camera[n] * centre;
+      float u = 0.f, v = 0.f;
+      const CameraIntrinsics& K = views_[n].intrinsics;
+      if (!K.project (c, u, v) || u < -0.5f || v < -0.5f || u > K.width - 0.5f || v > K.height - 0.5f)
+        continue; // this view could not have seen the cell
+      seen_by_some = true;
+      const Eigen::Vector3f eye = views_[n].camera_to_map.translation ();
+      const float length = std::min ((eye - centre).norm (), walk);
+      const Eigen::Vector3f dir = (eye - centre).normalized ();
+      bool met_target = false;
+      Eigen::Vector3i last = cells[i];
+      for (float t = step; t <= length; t += step)
+      {
+        const Eigen::Vector3f p = centre + t * dir;
+        const Eigen::Vector3i index = (p / resolution).array ().floor ().cast<int> ();
+        if (index == last)
+          continue;
+        last = index;
+        const CellLabel l = base_->labelAt (p, resolution);
+        if (l == CellLabel::FREE || l == CellLabel::UNKNOWN)
+          continue;
+        met_target = l == CellLabel::TARGET || isTargetCell (index, resolution, target_cells);
+        break;
+      }
+      shadowed = met_target;
+    }
+    in_shadow[i] = seen_by_some && shadowed ? 1 : 0;
+  }
+}
+
 pcl::CellLabel
 pcl::TargetMarkingOccupancySource::labelAt (const Eigen::Vector3f& point_map, float resolution) const
 {

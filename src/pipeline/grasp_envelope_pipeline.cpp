@@ -109,6 +109,8 @@ struct pcl::GraspEnvelopePipeline::Run
   std::vector<int> cameras; ///< camera numbers of the fused frames (SensorFrame::camera), ascending
   /** Map-frame correction per camera number, from the view alignment (empty: none). */
   std::vector<std::pair<int, Eigen::Isometry3f>> corrections;
+  /** Every fused frame's camera pose and intrinsics (what could have seen a cell). */
+  std::vector<TargetMarkingOccupancySource::ObservingView> views;
 
   Eigen::Isometry3f correction (int camera) const
   {
@@ -137,7 +139,7 @@ pcl::GraspEnvelopePipeline::compute (FrameSource& source, GraspEnvelopePipelineR
   last_error_.clear ();
   failed_step_ = Step::NONE;
   result = GraspEnvelopePipelineResult ();
-  Run run{source, result, nullptr, nullptr, nullptr, Eigen::Vector4f::Zero (), {}, {}};
+  Run run{source, result, nullptr, nullptr, nullptr, Eigen::Vector4f::Zero (), {}, {}, {}};
   return checkParameters () && openSource (run) && fuse (run) && mesh (run) && findObjects (run)
          && chooseTarget (run) && fitPrimitive (run) && obtainCollisionMap (run) && extractEnvelopes (run);
 }
@@ -259,6 +261,7 @@ pcl::GraspEnvelopePipeline::fuse (Run& run)
     if (ok)
     {
       ++fused;
+      run.views.push_back ({pose, f.intrinsics});
       result.camera_poses.push_back (pose);
       result.camera_timestamps.push_back (f.timestamp);
     }
@@ -532,8 +535,11 @@ pcl::GraspEnvelopePipeline::fitPrimitive (Run& run)
   // Objects stand on the support or lie on it: the axis along up or along the object.
   fitting.setAxisSource (TargetPrimitiveFitting<pcl::PointXYZ>::AxisSource::AUTOMATIC);
   fitting.setDistanceThreshold (std::max (0.005f, 0.5f * parameters_.object_voxel_size));
+  Eigen::Vector4f below = Eigen::Vector4f::Zero ();
   if (run.support_plane.head<3> ().norm () > 0.f)
     fitting.setSupportPlane (run.support_plane);
+  else if (run.model->findSupportBelow (*run.target, result.up, below))
+    fitting.setSupportPlane (below); // the labelled map: the background under the target
   if (!fitting.compute (result.target))
     return fail (Step::FIT_PRIMITIVE, "cannot fit a primitive to object " + std::to_string (run.target->id)
                                         + ": " + fitting.getLastError ());
@@ -572,11 +578,13 @@ pcl::GraspEnvelopePipeline::extractEnvelopes (Run& run)
     return fail (Step::EXTRACT_ENVELOPES, run.model->getLastError ());
   // Occupied cells inside the fitted solid are the target's own (its rim, handle or a noisy
   // border that the segment's points missed), not obstacles on it; the support under it stays
-  // an obstacle.
+  // an obstacle. Unknown cells inside it that every fused view saw behind the target's surface
+  // are its hidden side (the estimation asks the marking for that shadow).
   {
     auto marking = std::make_shared<TargetMarkingOccupancySource> (occupancy);
     marking->setTargetSolid (result.target.shape, result.target.pose, result.target.radius,
                              result.target.height, 0.5f * P.resolution, result.up, P.resolution);
+    marking->setObservingViews (run.views);
     occupancy = marking;
   }
   GraspEnvelopeEstimation<pcl::PointXYZ> estimation;

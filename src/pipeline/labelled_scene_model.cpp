@@ -2,6 +2,15 @@
 #include <pcl_grasp_envelope/pipeline/labelled_scene_model.h>
 #include <pcl_grasp_envelope/segmentation/unlabelled_instance_segmentation.h>
 
+#include <pcl/ModelCoefficients.h>
+#include <pcl/sample_consensus/method_types.h>
+#include <pcl/sample_consensus/model_types.h>
+#include <pcl/segmentation/sac_segmentation.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
 #include "scene_geometry.h"
 
 pcl::LabelledSceneModel::LabelledSceneModel (const MultiTSDFMapParameters& parameters) :
@@ -81,5 +90,67 @@ pcl::LabelledSceneModel::getOccupancySource (const PipelineObject& target,
     return fail ("pcl::LabelledSceneModel::getOccupancySource",
                  "the map has no instance " + std::to_string (target.id));
   occupancy = map_;
+  return true;
+}
+
+bool
+pcl::LabelledSceneModel::findSupportBelow (const PipelineObject& object, const Eigen::Vector3f& up,
+                                           Eigen::Vector4f& plane) const
+{
+  if (!object.surface || object.surface->empty () || !(up.norm () > 0.f) || !up.allFinite ())
+    return false;
+  const Eigen::Vector3f n = up.normalized ();
+  float foot = std::numeric_limits<float>::infinity ();
+  Eigen::Vector3f lowest = Eigen::Vector3f::Zero ();
+  for (const auto& p : *object.surface)
+    if (std::isfinite (p.x) && std::isfinite (p.y) && std::isfinite (p.z)
+        && n.dot (p.getVector3fMap ()) < foot)
+    {
+      foot = n.dot (p.getVector3fMap ());
+      lowest = p.getVector3fMap ();
+    }
+  if (!std::isfinite (foot) || object.bounds.isEmpty ())
+    return false;
+  constexpr float kAround = 0.08f, kBelow = 0.08f, kAbove = 0.02f;
+  const Eigen::AlignedBox3f region (object.bounds.min ().array () - kAround,
+                                    object.bounds.max ().array () + kAround);
+  std::vector<Eigen::Vector3f> cells;
+  map_->getBackground ().getEvidencePoints (region, cells);
+  pcl::PointCloud<pcl::PointXYZ>::Ptr near (new pcl::PointCloud<pcl::PointXYZ>);
+  for (const auto& c : cells)
+  {
+    const float h = n.dot (c);
+    if (h >= foot - kBelow && h <= foot + kAbove)
+      near->push_back (pcl::PointXYZ (c.x (), c.y (), c.z ()));
+  }
+  constexpr std::size_t kMinCells = 30;
+  if (near->size () < kMinCells)
+    return false;
+  pcl::SACSegmentation<pcl::PointXYZ> sac;
+  sac.setModelType (pcl::SACMODEL_PERPENDICULAR_PLANE);
+  sac.setMethodType (pcl::SAC_RANSAC);
+  sac.setAxis (n);
+  sac.setEpsAngle (15.f * static_cast<float> (M_PI) / 180.f);
+  // Evidence cells stand for points within half a cell of their centres.
+  sac.setDistanceThreshold (std::max (0.005f, map_->getBackground ().getParameters ().voxel_size));
+  sac.setMaxIterations (200);
+  sac.setInputCloud (near);
+  pcl::PointIndices inliers;
+  pcl::ModelCoefficients coefficients;
+  sac.segment (inliers, coefficients);
+  if (inliers.indices.size () < kMinCells || coefficients.values.size () != 4)
+    return false;
+  Eigen::Vector4f p (coefficients.values[0], coefficients.values[1], coefficients.values[2],
+                     coefficients.values[3]);
+  const float norm = p.head<3> ().norm ();
+  if (!(norm > 0.f) || !p.allFinite ())
+    return false;
+  p /= norm;
+  if (p.head<3> ().dot (n) < 0.f)
+    p = -p;
+  // The object's lowest point lies above the plane, or at most kAbove under it (noise).
+  if (p.head<3> ().dot (lowest) + p[3] < -kAbove)
+    return false;
+  plane = p;
   return true;
 }

@@ -211,8 +211,12 @@ conservativeSampleStates (const pcl::GraspEnvelopePipelineResult& r,
   if (!source.open ())
     return error = source.getLastError (), false;
   pcl::SensorFrame frame;
+  std::vector<pcl::TargetMarkingOccupancySource::ObservingView> views;
   while (source.next (frame))
+  {
     model.integrate (frame.cloud, frame.intrinsics, frame.camera_to_map);
+    views.push_back ({frame.camera_to_map, frame.intrinsics});
+  }
   model.setUpVector (r.up);
   pcl::SceneObjects found;
   if (!model.findObjects (found))
@@ -227,6 +231,7 @@ conservativeSampleStates (const pcl::GraspEnvelopePipelineResult& r,
   auto marking = std::make_shared<pcl::TargetMarkingOccupancySource> (occupancy);
   marking->setTargetSolid (r.target.shape, r.target.pose, r.target.radius, r.target.height,
                            0.5f * defaults.resolution, r.up, defaults.resolution);
+  marking->setObservingViews (views);
   occupancy = marking;
   pcl::CollisionMapCache cache ((fs::path (PCL_GE_BINARY_DIR) / "cache").string ());
   pcl::CollisionMapCache::Entry entry;

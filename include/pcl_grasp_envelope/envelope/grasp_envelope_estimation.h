@@ -321,7 +321,9 @@ public:
    * diagonal of the solid) and that the scene places in the target's
    * own occlusion shadow (OccupancySource::getTargetShadow()) count as target cells: the palm must
    * avoid them and the fingers must enclose them, but they give no contact (only observed surface
-   * does). Without a shape (the default) such cells stay unknown. */
+   * does), under either unknown-space rule (with a shape the unknown cells are fetched even when
+   * both rules treat unknown space as free). Without a shape (the default) such cells stay
+   * unknown. */
   void setTargetShape (PrimitiveShape shape, const Eigen::Isometry3f& pose, float radius, float height)
   {
     shape_ = shape;

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <pcl_grasp_envelope/common/camera_intrinsics.h>
 #include <pcl_grasp_envelope/common/occupancy_source.h>
 #include <pcl_grasp_envelope/common/primitive_shape.h>
 
@@ -315,15 +316,26 @@ public:
   void getTargetSurfacePoints (const Eigen::AlignedBox3f& region,
                                std::vector<Eigen::Vector3f>& points) const override;
 
-  /** \brief The base source's answer. */
-  void getTargetShadow (const std::vector<Eigen::Vector3i>& cells, float resolution,
-                        std::vector<std::uint8_t>& in_shadow) const override
+  /** \brief One camera view that was fused into the base source. */
+  struct ObservingView
   {
-    if (base_)
-      base_->getTargetShadow (cells, resolution, in_shadow);
-    else
-      in_shadow.assign (cells.size (), 0);
-  }
+    Eigen::Isometry3f camera_to_map = Eigen::Isometry3f::Identity (); ///< optical frame to map
+    CameraIntrinsics intrinsics; ///< its image size bounds what it could see
+  };
+
+  /** \brief The views fused into the base source, for getTargetShadow(). Views with invalid
+   * intrinsics or a non-finite pose are ignored. */
+  void setObservingViews (const std::vector<ObservingView>& views);
+
+  /** \brief Without observing views, the base source's answer. With them, a cell is in the
+   * target's shadow when at least one view could have seen it (its centre projects into that
+   * view's image, in front of the camera) and every such view's line of sight, walked from the
+   * cell towards the camera for at most the target solid's extent (diameter plus height, plus
+   * two cells), meets a target cell (as getCells() labels them) before any
+   * other occupied cell. A line that meets nothing occupied, or another object or the
+   * background first, leaves the cell unknown. */
+  void getTargetShadow (const std::vector<Eigen::Vector3i>& cells, float resolution,
+                        std::vector<std::uint8_t>& in_shadow) const override;
 
 private:
   bool isTargetCell (const Eigen::Vector3i& index, float resolution,
@@ -338,6 +350,7 @@ private:
   float solid_radius_ = 0.f, solid_half_height_ = 0.f; // grown by the margin
   Eigen::Vector3f solid_up_ = Eigen::Vector3f::UnitZ ();
   float solid_floor_ = 0.f; // lowest height (along up) a marked cell centre may have
+  std::vector<ObservingView> views_;
 };
 
 } // namespace pcl

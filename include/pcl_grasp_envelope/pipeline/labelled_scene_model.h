@@ -47,6 +47,12 @@ public:
    * \return false when the map has no instance with \a target's id. */
   bool getOccupancySource (const PipelineObject& target, OccupancySource::ConstPtr& occupancy) override;
 
+  /** \brief The background's surface around \a object's foot (from 8 cm below its lowest
+   * point to 2 cm above it, within 8 cm of its footprint): a plane within 15° of \a up with
+   * at least 30 measured cells, its top no higher than 2 cm above the foot. */
+  bool findSupportBelow (const PipelineObject& object, const Eigen::Vector3f& up,
+                         Eigen::Vector4f& plane) const override;
+
   /** \brief Instances with fewer surface points are not objects (default 10: too little to fit). */
   void setMinObjectPoints (std::size_t points) { min_object_points_ = points; }
   /** \brief Fewest surface points of an object. */

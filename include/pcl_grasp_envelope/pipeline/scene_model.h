@@ -118,6 +118,22 @@ public:
    * \return false with getLastError() when \a target is not an object of this model. */
   virtual bool getOccupancySource (const PipelineObject& target, OccupancySource::ConstPtr& occupancy) = 0;
 
+  /** \brief The support surface right under \a object, when the model can tell it: a plane
+   * whose normal lies within 15° of \a up, fitted to the background surface around the
+   * object's foot. The default knows none.
+   * \param[in] object an object of the last findObjects()
+   * \param[in] up the map's up direction (any length but zero)
+   * \param[out] plane [a, b, c, d] with (a, b, c) the unit normal along \a up
+   * \return true when a plane was found */
+  virtual bool findSupportBelow (const PipelineObject& object, const Eigen::Vector3f& up,
+                                 Eigen::Vector4f& plane) const
+  {
+    (void)object;
+    (void)up;
+    (void)plane;
+    return false;
+  }
+
   /** \brief Why the last findObjects() or getOccupancySource() failed (empty after a success). */
   const std::string& getLastError () const { return last_error_; }
 

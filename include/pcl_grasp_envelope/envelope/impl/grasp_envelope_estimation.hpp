@@ -45,7 +45,9 @@ pcl::GraspEnvelopeEstimation<PointT>::gatherCells (std::vector<grasp_envelope::d
   const Eigen::AlignedBox3f region = grasp_envelope::detail::reachRegion (*map_, primitive_.getPose ());
   cells.clear ();
   target_points.clear ();
-  const bool want_unknown = palm_unknown_occupied_ || fingers_unknown_occupied_;
+  // Unknown cells are needed by the conservative rules, and by the target shape under any rule:
+  // those in the target's own shadow inside its solid are the target's hidden side.
+  const bool want_unknown = palm_unknown_occupied_ || fingers_unknown_occupied_ || has_shape_;
   if (source_)
   {
     const auto t0 = Clock::now ();
