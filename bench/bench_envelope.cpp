@@ -5,15 +5,20 @@
 // Peers in the same run:
 // - extract_*: GraspEnvelopeEstimation with the precomputed collision map (the scene cloud is
 //   voxelized once, as a map would be; extract_with_voxelization_* redoes it every time).
-// - extract_fcl_*: the brute-force baseline a user would otherwise write: FCL
-//   collision queries of each sample's gripper boxes against fcl::OcTree's of the scene at the
-//   same resolution (one of the target, one of everything else): the palm box, then, for a
-//   posture whose palm is free, both finger boxes at kFclOpenings openings over [0, q_open]
-//   against both trees; q_min = the widest opening at which a finger touches the target,
-//   q_max = the narrowest at which one touches anything else, valid when q_min < q_max and the
-//   target was touched (docs/architecture.md collision rules, openings discretized). Then the same box
-//   search (GraspEnvelopeFitting) as the fast path. The octrees are built once, outside the
-//   timed loop, like the fast path's voxelization.
+// - extract_fcl_*: the brute-force baseline a user would otherwise write: FCL collision
+//   queries of the gripper boxes against fcl::OcTree's of the scene at the same resolution
+//   (one of the target, one of everything else), kFclOpenings + 1 openings over [0, q_open],
+//   the same rules as ours (docs/architecture.md): q_min = the widest opening at which a
+//   finger touches the target, q_max = the narrowest at which one touches anything else, a
+//   palm hit invalidates, target contact required; valid when q_min < q_max (the benchmark
+//   scenes are unorganized clouds without a viewpoint, so there is no unknown space for
+//   either side). The fair baseline (FairFclBaseline) asks the target first, prunes with
+//   boxes enclosing a finger over a range of openings (the whole sweep first) and stops at the
+//   first hit; extract_fcl_naive_* (every opening, both trees) is kept for its query count.
+//   Then the same box search (GraspEnvelopeFitting, top 5) as the fast path. The octrees are
+//   built once, outside the timed loop, like the fast path's voxelization. Counters
+//   fcl_cpu_ms, ours_cpu_ms and fcl_over_ours: thread CPU time per extraction of the baseline
+//   and of ours (top 5, median of 15), interleaved in the same iterations.
 //
 // Counters: valid (valid samples), quality (Q of the best envelope), and for the FCL baseline
 // fcl_queries (box–octree collide calls per extraction) and fast_valid_not_fcl (samples the
@@ -46,6 +51,7 @@
 #include <octomap/octomap.h>
 #endif
 
+#include <ctime>
 #include <map>
 #include <memory>
 #include <set>
@@ -180,11 +186,12 @@ collides (Object& box, const Object& tree)
   return result.isCollision ();
 }
 
-// The per-sample baseline: states of every sample of the posed primitive against the trees.
+// The naive per-sample baseline (kept for the query count it needs): the palm against both
+// trees, then both fingers at every opening against both trees.
 void
-fclSampleStates (const pcl::GraspEnvelopePrimitive& primitive, const pcl::GripperModel& gripper,
-                 const Object& target, const Object& others, std::vector<pcl::GraspSampleState>& states,
-                 std::size_t& queries)
+fclSampleStatesNaive (const pcl::GraspEnvelopePrimitive& primitive, const pcl::GripperModel& gripper,
+                      const Object& target, const Object& others, std::vector<pcl::GraspSampleState>& states,
+                      std::size_t& queries)
 {
   const float q_open = gripper.getOpeningMax ();
   const pcl::OrientedBox palm = gripper.palmBox ();
@@ -229,10 +236,191 @@ fclSampleStates (const pcl::GraspEnvelopePrimitive& primitive, const pcl::Grippe
   }
 }
 
+// The fair baseline: the best brute force we could write with the same rules and the same
+// discretized openings (the results equal fclSampleStatesNaive's for every valid sample).
+// - Target first: a posture without target contact is rejected before anything else is asked.
+// - Hierarchical sweep tests: for each finger, a box enclosing the finger at every checked
+//   opening of a range [a, b] (the gripper-frame bounding box of their corners) is tested
+//   first; only when it hits is the range split, and a single opening is tested with the
+//   finger box itself. The root range [0, q_open] is the whole-sweep pre-test.
+// - Stop at the first hit: q_min needs only the widest opening touching the target (searched
+//   from q_open down; the second finger only above the first's), q_max only the narrowest
+//   opening touching an obstacle (searched from 0 up; the second finger only below the
+//   first's), the palm stops at the first tree it hits, and a posture whose q_max cannot
+//   exceed q_min is not searched further.
+class FairFclBaseline
+{
+public:
+  FairFclBaseline (const pcl::GripperModel& gripper) : gripper_ (gripper)
+  {
+    q_open_ = gripper.getOpeningMax ();
+    palm_ = gripper.palmBox ();
+    palm_object_ = std::make_unique<Object> (std::make_shared<Box> (2.f * palm_.half_extents));
+    const int n = kFclOpenings + 1;
+    for (int side = 0; side < 2; ++side)
+    {
+      range_box_[side].resize (n * n);
+      range_object_[side].resize (n * n);
+      for (int a = 0; a < n; ++a)
+        for (int b = a; b < n; ++b)
+        {
+          pcl::OrientedBox box;
+          if (a == b)
+            box = gripper.fingerBox (side == 0 ? 1 : -1, levelOpening (a));
+          else
+          {
+            Eigen::AlignedBox3f bounds;
+            for (int level = a; level <= b; ++level)
+              for (const auto& c : gripper.fingerBox (side == 0 ? 1 : -1, levelOpening (level)).corners ())
+                bounds.extend (c);
+            box.center = bounds.center ();
+            box.axes = Eigen::Matrix3f::Identity ();
+            box.half_extents = 0.5f * bounds.sizes ();
+          }
+          range_box_[side][a * n + b] = box;
+          range_object_[side][a * n + b]
+            = std::make_unique<Object> (std::make_shared<Box> (2.f * box.half_extents));
+        }
+    }
+  }
+
+  float levelOpening (int level) const { return q_open_ * level / kFclOpenings; }
+
+  void compute (const pcl::GraspEnvelopePrimitive& primitive, const Object& target, const Object& others,
+                std::vector<pcl::GraspSampleState>& states, std::size_t& queries)
+  {
+    states.assign (primitive.size (), pcl::GraspSampleState (q_open_));
+    queries_ = 0;
+    for (std::size_t l = 0; l < primitive.size (); ++l)
+    {
+      pcl::GraspSampleState& s = states[l];
+      pose_ = primitive.sampleMapPose (primitive.gridIndex (l));
+      // Target first: the widest checked opening at which a finger touches the target.
+      int lo = highestHit (0, target, 0, kFclOpenings);
+      if (lo < kFclOpenings)
+        lo = std::max (lo, highestHit (1, target, lo + 1, kFclOpenings));
+      if (lo < 0)
+        continue; // no contact: invalid, whatever the palm and the obstacles
+      s.target_contact = true;
+      s.q_min = levelOpening (lo);
+      if (hits (*palm_object_, palm_, target) || hits (*palm_object_, palm_, others))
+      {
+        s.palm_collision = true;
+        continue;
+      }
+      // The narrowest checked opening at which a finger touches an obstacle.
+      int hi = lowestHit (0, others, 0, kFclOpenings);
+      if (hi >= 0 && hi <= lo)
+      {
+        s.q_max = levelOpening (hi); // empty interval whatever the other finger meets
+        continue;
+      }
+      const int limit = hi < 0 ? kFclOpenings : hi - 1;
+      if (limit >= 0)
+      {
+        const int other = lowestHit (1, others, 0, limit);
+        if (other >= 0)
+          hi = other;
+      }
+      if (hi >= 0)
+        s.q_max = levelOpening (hi);
+    }
+    queries = queries_;
+  }
+
+private:
+  bool hits (Object& object, const pcl::OrientedBox& box, const Object& tree)
+  {
+    object.setTransform (transformOf (pose_, box));
+    object.computeAABB ();
+    ++queries_;
+    return collides (object, tree);
+  }
+
+  bool rangeHits (int side, const Object& tree, int a, int b)
+  {
+    const int n = kFclOpenings + 1;
+    return hits (*range_object_[side][a * n + b], range_box_[side][a * n + b], tree);
+  }
+
+  // Highest level in [a, b] at which finger `side` hits the tree, −1 when none.
+  int highestHit (int side, const Object& tree, int a, int b)
+  {
+    if (a > b || !rangeHits (side, tree, a, b))
+      return -1;
+    if (a == b)
+      return a;
+    const int m = (a + b) / 2;
+    const int r = highestHit (side, tree, m + 1, b);
+    return r >= 0 ? r : highestHit (side, tree, a, m);
+  }
+
+  // Lowest level in [a, b] at which finger `side` hits the tree, −1 when none.
+  int lowestHit (int side, const Object& tree, int a, int b)
+  {
+    if (a > b || !rangeHits (side, tree, a, b))
+      return -1;
+    if (a == b)
+      return a;
+    const int m = (a + b) / 2;
+    const int r = lowestHit (side, tree, a, m);
+    return r >= 0 ? r : lowestHit (side, tree, m + 1, b);
+  }
+
+  const pcl::GripperModel& gripper_;
+  float q_open_ = 0.f;
+  pcl::OrientedBox palm_;
+  std::unique_ptr<Object> palm_object_;
+  std::array<std::vector<pcl::OrientedBox>, 2> range_box_;
+  std::array<std::vector<std::unique_ptr<Object>>, 2> range_object_;
+  Eigen::Isometry3f pose_ = Eigen::Isometry3f::Identity ();
+  std::size_t queries_ = 0;
+};
+
+double
+threadCpuMs ()
+{
+  timespec t;
+  clock_gettime (CLOCK_THREAD_CPUTIME_ID, &t);
+  return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
+}
+
+// Ours in the same run as the baseline, for the ratio: CPU time of this thread per extraction
+// (top-5 envelopes, the scene voxelized once), median of kOursRuns.
+constexpr int kOursRuns = 15;
+
+double
+oursCpuMs (Fixture& f, std::size_t top)
+{
+  pcl::GraspEnvelopeEstimation<pcl::PointXYZL> est;
+  est.setInputCloud (f.scene.cloud);
+  est.setIndices (f.scene.target_indices);
+  est.setPrimitive (f.primitive);
+  est.setCollisionMap (f.map);
+  est.setMaxEnvelopes (top);
+  std::vector<pcl::GraspEnvelope> envelopes;
+  est.compute (envelopes); // voxelizes
+  std::vector<double> ms;
+  for (int r = 0; r < kOursRuns; ++r)
+  {
+    const double t0 = threadCpuMs ();
+    est.compute (envelopes);
+    ms.push_back (threadCpuMs () - t0);
+    benchmark::DoNotOptimize (envelopes.data ());
+  }
+  std::nth_element (ms.begin (), ms.begin () + kOursRuns / 2, ms.end ());
+  return ms[kOursRuns / 2];
+}
+
 void
-BM_extract_fcl (benchmark::State& state, int mm)
+BM_extract_fcl (benchmark::State& state, int mm, bool fair)
 {
   Fixture& f = fixture (mm);
+  if (!f.map)
+  {
+    state.SkipWithError ("collision map precompute failed");
+    return;
+  }
   const pcl::GripperModel gripper = pcl::GripperModel::velvetFingers ();
   const auto& cloud = *f.scene.cloud;
   std::vector<std::uint8_t> is_target (cloud.size (), 0), is_other (cloud.size (), 1);
@@ -243,18 +431,35 @@ BM_extract_fcl (benchmark::State& state, int mm)
   }
   const float res = mm * 1e-3f;
   const Object target (octreeOf (cloud, is_target, res)), others (octreeOf (cloud, is_other, res));
+  FairFclBaseline baseline (gripper);
   std::vector<pcl::GraspSampleState> states;
   std::vector<pcl::GraspEnvelope> envelopes;
   std::size_t queries = 0;
+  double fcl_cpu = 0.0, ours_cpu = 0.0;
   for (auto _ : state)
   {
-    fclSampleStates (f.primitive, gripper, target, others, states, queries);
+    const double t0 = threadCpuMs ();
+    if (fair)
+      baseline.compute (f.primitive, target, others, states, queries);
+    else
+      fclSampleStatesNaive (f.primitive, gripper, target, others, states, queries);
     pcl::GraspEnvelopeFitting fitting;
     fitting.setPrimitive (f.primitive);
     fitting.setSampleStates (states);
+    fitting.setMaxEnvelopes (5);
     fitting.compute (envelopes);
     benchmark::DoNotOptimize (envelopes.data ());
+    fcl_cpu += threadCpuMs () - t0;
+    state.PauseTiming ();
+    ours_cpu += oursCpuMs (f, 5);
+    state.ResumeTiming ();
   }
+  const double n = static_cast<double> (state.iterations ());
+  // CPU time of this thread per extraction (top 5), the baseline and ours interleaved in the
+  // same iterations, and their ratio.
+  state.counters["fcl_cpu_ms"] = fcl_cpu / n;
+  state.counters["ours_cpu_ms"] = ours_cpu / n;
+  state.counters["fcl_over_ours"] = ours_cpu > 0.0 ? fcl_cpu / ours_cpu : 0.0;
   std::size_t valid = 0, fast_not_fcl = 0, by_palm = 0, by_contact = 0, by_interval = 0;
   for (std::size_t l = 0; l < states.size (); ++l)
   {
@@ -286,6 +491,12 @@ BM_extract_fcl (benchmark::State& state, int mm)
   }
 }
 
+void
+BM_extract_fcl_naive (benchmark::State& state, int mm, bool fair)
+{
+  BM_extract_fcl (state, mm, fair);
+}
+
 #endif
 
 } // namespace
@@ -297,8 +508,11 @@ BENCHMARK_CAPTURE (BM_extract_with_voxelization, 10mm, 10)->Unit (benchmark::kMi
 BENCHMARK_CAPTURE (BM_extract_with_voxelization, 5mm, 5)->Unit (benchmark::kMillisecond);
 #ifdef PCL_GE_HAVE_FCL
 // Seconds per extraction: a few iterations are enough.
-BENCHMARK_CAPTURE (BM_extract_fcl, 10mm, 10)->Unit (benchmark::kMillisecond)->Iterations (1);
-BENCHMARK_CAPTURE (BM_extract_fcl, 5mm, 5)->Unit (benchmark::kMillisecond)->Iterations (1);
+BENCHMARK_CAPTURE (BM_extract_fcl, 10mm, 10, true)->Unit (benchmark::kMillisecond)->Iterations (1);
+BENCHMARK_CAPTURE (BM_extract_fcl, 5mm, 5, true)->Unit (benchmark::kMillisecond)->Iterations (1);
+// The naive baseline (every opening, both trees): for its query count.
+BENCHMARK_CAPTURE (BM_extract_fcl_naive, 10mm, 10, false)->Unit (benchmark::kMillisecond)->Iterations (1);
+BENCHMARK_CAPTURE (BM_extract_fcl_naive, 5mm, 5, false)->Unit (benchmark::kMillisecond)->Iterations (1);
 #endif
 
 // ---------------------------------------------------------------------------------------
