@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 Eigen::AlignedBox3f
 pcl::grasp_envelope::detail::reachRegion (const CollisionMap& map, const Eigen::Isometry3f& primitive_in_map)
@@ -85,6 +86,40 @@ struct SampleRows
   }
 };
 
+/** One bit per entry of the per-posture rows of 2·n1 entries (see collisionPass()): a run of
+ * a cell is skipped when none of the entries it covers is marked. */
+class RowMask
+{
+public:
+  RowMask (std::size_t postures, std::size_t row) : words_ ((row + 63) / 64), bits_ (postures * words_, 0) {}
+
+  /** Marks entry \a x of posture \a p. */
+  void set (std::size_t p, std::size_t x) { bits_[p * words_ + (x >> 6)] |= std::uint64_t (1) << (x & 63); }
+
+  /** True when an entry in [x, x + n) of posture \a p is marked (n ≥ 1, x + n ≤ row). */
+  bool any (std::size_t p, std::size_t x, std::size_t n) const
+  {
+    const std::uint64_t* w = bits_.data () + p * words_;
+    std::size_t a = x >> 6;
+    const std::size_t last = (x + n - 1) >> 6;
+    std::uint64_t lo_mask = ~std::uint64_t (0) << (x & 63);
+    const std::size_t end_bit = (x + n) & 63;
+    for (; a <= last; ++a, lo_mask = ~std::uint64_t (0))
+    {
+      std::uint64_t m = lo_mask;
+      if (a == last && end_bit != 0)
+        m &= (std::uint64_t (1) << end_bit) - 1;
+      if (w[a] & m)
+        return true;
+    }
+    return false;
+  }
+
+private:
+  std::size_t words_;
+  std::vector<std::uint64_t> bits_;
+};
+
 /** Applies the collision table to one cell whose palm and finger runs (at ring step \a t) are
  * given, for the postures marked in \a live: palm hits, q_min (target) and q_max (obstacles,
  * unknown cells when the fingers treat them as occupied), and grown contact. Returns the runs
@@ -94,7 +129,7 @@ std::size_t
 applyCellRules (std::uint8_t flags, bool palm_unknown_occupied, bool fingers_unknown_occupied,
                 const PalmRange& palm_runs, const FingerRange& finger_runs, int t, int n1, std::size_t row,
                 const std::vector<std::uint8_t>& live, const std::uint8_t* open_lo,
-                const std::uint8_t* open_hi, SampleRows& rows)
+                const std::uint8_t* open_hi, SampleRows& rows, const RowMask* alive = nullptr)
 {
   using pcl::grasp_envelope::detail::CELL_OBSTACLE;
   using pcl::grasp_envelope::detail::CELL_TARGET;
@@ -110,10 +145,19 @@ applyCellRules (std::uint8_t flags, bool palm_unknown_occupied, bool fingers_unk
     const int j0 = t - r.s_end;
     return r.posture * row + (j0 < 0 ? j0 + n1 : j0);
   };
+  const auto dead = [&] (const auto& r)
+  {
+    if (!live[r.posture])
+      return true;
+    if (!alive)
+      return false;
+    const int j0 = t - r.s_end;
+    return !alive->any (r.posture, j0 < 0 ? j0 + n1 : j0, r.length);
+  };
   if (palm_bit)
     for (auto r = palm_runs.first; r != palm_runs.second; ++r)
     {
-      if (!live[r->posture])
+      if (dead (*r))
         continue;
       ++visited;
       std::uint8_t* pa = rows.palm.data () + first (*r);
@@ -124,7 +168,7 @@ applyCellRules (std::uint8_t flags, bool palm_unknown_occupied, bool fingers_unk
     return visited;
   for (auto r = finger_runs.first; r != finger_runs.second; ++r)
   {
-    if (!live[r->posture])
+    if (dead (*r))
       continue;
     ++visited;
     const std::size_t at = first (*r);
@@ -237,36 +281,53 @@ pcl::grasp_envelope::detail::collisionPass (const CollisionMap& map,
   CollisionPassStats st;
   st.cells = cells.size ();
 
-  auto apply = [&] (const FlaggedCell& cell)
+  // Each cell is looked up once; the later passes reuse (key, t) (kNoKey: out of reach).
+  constexpr std::uint32_t kNoKey = std::numeric_limits<std::uint32_t>::max ();
+  std::vector<std::uint32_t> cell_key (cells.size (), kNoKey);
+  std::vector<std::uint16_t> cell_step (cells.size (), 0);
+  auto apply = [&] (std::size_t n, const RowMask* alive)
   {
+    const FlaggedCell& cell = cells[n];
     const Eigen::Vector3f centre = (cell.index.cast<float> ().array () + 0.5f) * res;
     std::uint32_t key;
     int t;
     if (!map.lookup (to_primitive * centre, key, t))
       return;
+    cell_key[n] = key;
+    cell_step[n] = static_cast<std::uint16_t> (t);
     ++st.cells_in_reach;
     st.target_cells += (cell.flags & CELL_TARGET) ? 1 : 0;
     st.unknown_cells += (cell.flags & CELL_UNKNOWN) ? 1 : 0;
     st.runs_visited
       += applyCellRules (cell.flags, palm_unknown_occupied, fingers_unknown_occupied, map.palmRuns (key),
-                         map.fingerRuns (key), t, n1, row, live, open_lo, open_hi, rows);
+                         map.fingerRuns (key), t, n1, row, live, open_lo, open_hi, rows, alive);
   };
 
-  for (const auto& cell : cells)
-    if (cell.flags & CELL_TARGET)
-      apply (cell);
+  for (std::size_t n = 0; n < cells.size (); ++n)
+    if (cells[n].flags & CELL_TARGET)
+      apply (n, nullptr);
+  // Contact comes from target cells only, so after them a sample without (grown) contact can
+  // never become valid: the other cells skip the runs that cover no such sample (their states
+  // stay partial, as those of postures that are not live), and a posture without a sample that
+  // has contact and a free palm is not live at all.
+  RowMask alive (postures, row);
   for (int p = 0; p < postures; ++p)
   {
     const std::uint8_t* pa = palm.data () + p * row;
     const std::uint8_t* ct = contact.data () + p * row;
     bool any = false;
-    for (int j = 0; j < n1 && !any; ++j)
-      any = (ct[j] | ct[j + n1]) != 0 && (pa[j] | pa[j + n1]) == 0;
+    for (int j = 0; j < n1; ++j)
+      if ((ct[j] | ct[j + n1]) != 0)
+      {
+        alive.set (p, j);
+        alive.set (p, j + n1);
+        any = any || (pa[j] | pa[j + n1]) == 0;
+      }
     live[p] = any ? 1 : 0;
   }
-  for (const auto& cell : cells)
-    if (!(cell.flags & CELL_TARGET))
-      apply (cell);
+  for (std::size_t n = 0; n < cells.size (); ++n)
+    if (!(cells[n].flags & CELL_TARGET))
+      apply (n, &alive);
 
   const auto dims = map.getPrimitive ().getDimensions ();
   // Exact palm: the map's palm footprint lists a cell for every sample whose palm comes within
@@ -278,6 +339,7 @@ pcl::grasp_envelope::detail::collisionPass (const CollisionMap& map,
   {
     std::vector<std::uint8_t> recheck (static_cast<std::size_t> (postures) * n1, 0);
     std::vector<int> recheck_in (postures, 0);
+    RowMask pending (postures, row); // the samples to recheck, both halves of the row
     for (int p = 0; p < postures; ++p)
     {
       if (!live[p])
@@ -290,6 +352,8 @@ pcl::grasp_envelope::detail::collisionPass (const CollisionMap& map,
             && std::max (qlo[a], qlo[b]) < std::min (qhi[a], qhi[b]))
         {
           recheck[static_cast<std::size_t> (p) * n1 + j] = 1;
+          pending.set (p, j);
+          pending.set (p, j + n1);
           ++recheck_in[p];
           ++st.palm_rechecked;
         }
@@ -303,23 +367,24 @@ pcl::grasp_envelope::detail::collisionPass (const CollisionMap& map,
       const float half_diagonal = 0.5f * std::sqrt (3.f) * res * 1.001f;
       std::vector<std::uint8_t> exact (recheck.size (), 0);
       SamplePoseCache poses (grid, recheck.size ());
-      for (const auto& cell : cells)
+      for (std::size_t n = 0; n < cells.size (); ++n)
       {
+        const FlaggedCell& cell = cells[n];
         const bool unknown = (cell.flags & CELL_UNKNOWN) != 0;
         const bool solid = (cell.flags & (CELL_TARGET | CELL_OBSTACLE)) != 0;
         const std::uint8_t bit = solid ? 1 : ((unknown && palm_unknown_occupied) ? 2 : 0);
-        if (!bit)
+        if (!bit || cell_key[n] == kNoKey)
           continue;
         const Eigen::Vector3f centre
           = to_primitive * ((cell.index.cast<float> ().array () + 0.5f) * res).matrix ();
-        std::uint32_t key;
-        int t;
-        if (!map.lookup (centre, key, t))
-          continue;
-        const auto [rb, re] = map.palmRuns (key);
+        const int t = cell_step[n];
+        const auto [rb, re] = map.palmRuns (cell_key[n]);
         for (auto r = rb; r != re; ++r)
         {
           if (recheck_in[r->posture] == 0)
+            continue;
+          const int j0 = t - r->s_end;
+          if (!pending.any (r->posture, j0 < 0 ? j0 + n1 : j0, r->length))
             continue;
           forRunSamples (*r, t, n1,
                          [&] (std::size_t c, int j)
@@ -495,11 +560,10 @@ pcl::grasp_envelope::detail::collisionPass (const CollisionMap& map,
       const FlaggedCell& cell = cells[n];
       if (!(cell.flags & CELL_UNKNOWN) || (cell.flags & (CELL_TARGET | CELL_OBSTACLE)))
         continue;
-      const Eigen::Vector3f centre = (cell.index.cast<float> ().array () + 0.5f) * res;
-      std::uint32_t key;
-      int t;
-      if (!map.lookup (to_primitive * centre, key, t))
+      if (cell_key[n] == kNoKey)
         continue;
+      const std::uint32_t key = cell_key[n];
+      const int t = cell_step[n];
       bool blocks = false;
       if (palm_unknown_occupied)
       {
