@@ -102,6 +102,74 @@ longestRun (const std::uint64_t* row, int words, int n, bool wrap, int& best_sta
   }
 }
 
+// longestRun for rows of at most 128 bits, without a loop over the runs: doubling windows.
+// r_k has bit i set when bits i … i + 2^k − 1 are all set; the longest run length L is then
+// assembled greedily from the highest k down, keeping the window starts s that still fit, and
+// the lowest start left is the first longest run. A circular row with a clear bit is rotated
+// to start at its first clear bit (a run crossing the end becomes one linear run) and the
+// starts are mapped back; same results (ties, crossing runs, whole ring) as longestRun.
+inline void
+longestRun128 (unsigned __int128 x, int n, bool wrap, int& best_start, int& best_length)
+{
+  using U = unsigned __int128;
+  best_start = 0;
+  best_length = 0;
+  if (x == 0)
+    return;
+  const U all = n == 128 ? ~U (0) : ((U (1) << n) - 1);
+  int z = 0; // rotation: the row starts at its first clear bit
+  if (wrap)
+  {
+    if (x == all)
+    {
+      best_length = n; // the whole ring
+      return;
+    }
+    const U clear = ~x & all;
+    const std::uint64_t lo = static_cast<std::uint64_t> (clear);
+    z = lo ? __builtin_ctzll (lo) : 64 + __builtin_ctzll (static_cast<std::uint64_t> (clear >> 64));
+    if (z > 0)
+      x = ((x >> z) | (x << (n - z))) & all;
+  }
+  U r[8];
+  r[0] = x;
+  int K = 0;
+  while (K < 7 && (2 << K) <= n)
+  {
+    const U next = r[K] & (r[K] >> (1 << K));
+    if (next == 0)
+      break;
+    r[++K] = next;
+  }
+  U s = x;
+  int L = 1;
+  for (int k = K; k >= 0; --k)
+  {
+    if (L + (1 << k) > n)
+      continue;
+    const U cand = s & (r[k] >> L);
+    if (cand != 0)
+    {
+      s = cand;
+      L += 1 << k;
+    }
+  }
+  auto lowest = [] (U v)
+  {
+    const std::uint64_t lo = static_cast<std::uint64_t> (v);
+    return lo ? __builtin_ctzll (lo) : 64 + __builtin_ctzll (static_cast<std::uint64_t> (v >> 64));
+  };
+  best_length = L;
+  if (z == 0)
+  {
+    best_start = lowest (s);
+    return;
+  }
+  // rotated start q is original (q + z) mod n: the starts q ≥ n − z come first
+  const U high = s >> (n - z);
+  best_start = high != 0 ? lowest (high) : lowest (s) + z;
+}
+
 } // namespace
 
 void
@@ -154,17 +222,22 @@ pcl::MaxVolumeBox::setInputMask (const std::vector<std::uint8_t>& mask)
   }
   const int nB = dims_[axis_[1]];
   rows_.assign (static_cast<std::size_t> (dims_[axis_[0]]) * nB * words_, 0);
-  std::array<int, 3> idx;
-  std::size_t linear = 0;
-  for (idx[0] = 0; idx[0] < dims_[0]; ++idx[0])
-    for (idx[1] = 0; idx[1] < dims_[1]; ++idx[1])
-      for (idx[2] = 0; idx[2] < dims_[2]; ++idx[2], ++linear)
-        if (mask[linear])
-        {
-          const int c = idx[axis_[2]];
-          rows_[(static_cast<std::size_t> (idx[axis_[0]]) * nB + idx[axis_[1]]) * words_ + (c >> 6)]
-            |= std::uint64_t (1) << (c & 63);
-        }
+  // Per grid axis: the row index step and the bit step of one cell along it.
+  std::array<std::size_t, 3> row_step{{0, 0, 0}};
+  std::array<int, 3> bit_step{{0, 0, 0}};
+  row_step[axis_[0]] = static_cast<std::size_t> (nB) * words_;
+  row_step[axis_[1]] = words_;
+  bit_step[axis_[2]] = 1;
+  const std::uint8_t* in = mask.data ();
+  for (int i = 0; i < dims_[0]; ++i)
+    for (int j = 0; j < dims_[1]; ++j)
+    {
+      std::size_t row = i * row_step[0] + j * row_step[1];
+      int bit = i * bit_step[0] + j * bit_step[1];
+      for (int k = 0; k < dims_[2]; ++k, ++in, row += row_step[2], bit += bit_step[2])
+        if (*in)
+          rows_[row + (bit >> 6)] |= std::uint64_t (1) << (bit & 63);
+    }
   has_mask_ = true;
 }
 
@@ -235,7 +308,12 @@ pcl::MaxVolumeBox::search (const std::vector<std::uint64_t>& rows, IndexBox& res
           if (found && static_cast<std::size_t> (la) * lb * cap < best_volume)
             continue;
           int start, length;
-          longestRun (m.data (), W, nC, wrap_[C], start, length);
+          if (W == 1)
+            longestRun128 (m[0], nC, wrap_[C], start, length);
+          else if (W == 2)
+            longestRun128 (m[0] | (static_cast<unsigned __int128> (m[1]) << 64), nC, wrap_[C], start, length);
+          else
+            longestRun (m.data (), W, nC, wrap_[C], start, length);
           cap = length;
           if (length == 0)
             break;
@@ -273,6 +351,13 @@ pcl::MaxVolumeBox::clearBox (std::vector<std::uint64_t>& rows, const IndexBox& b
 {
   const int A = axis_[0], B = axis_[1], C = axis_[2];
   const int nB = dims_[B];
+  // The box's cells along C as a bit row, cleared from every row of its A × B range.
+  std::vector<std::uint64_t> keep (words_, ~std::uint64_t (0));
+  for (int dc = 0; dc < box.extent[C]; ++dc)
+  {
+    const int c = (box.lo[C] + dc) % dims_[C];
+    keep[c >> 6] &= ~(std::uint64_t (1) << (c & 63));
+  }
   for (int da = 0; da < box.extent[A]; ++da)
   {
     const int a = (box.lo[A] + da) % dims_[A];
@@ -280,11 +365,8 @@ pcl::MaxVolumeBox::clearBox (std::vector<std::uint64_t>& rows, const IndexBox& b
     {
       const int b = (box.lo[B] + db) % dims_[B];
       std::uint64_t* row = rows.data () + (static_cast<std::size_t> (a) * nB + b) * words_;
-      for (int dc = 0; dc < box.extent[C]; ++dc)
-      {
-        const int c = (box.lo[C] + dc) % dims_[C];
-        row[c >> 6] &= ~(std::uint64_t (1) << (c & 63));
-      }
+      for (int w = 0; w < words_; ++w)
+        row[w] &= keep[w];
     }
   }
 }
