@@ -60,7 +60,7 @@ setSizeCounters (benchmark::State& state, const pcl::CollisionMap& map, const st
     state.counters["file_MB"] = static_cast<double> (std::filesystem::file_size (path)) / (1024.0 * 1024.0);
 }
 
-// Args: sphere (0/1), parallel_jaw (0/1), resolution in mm.
+// Args: sphere (0/1), parallel_jaw (0/1), resolution in mm, threads.
 void
 BM_CollisionMap_Precompute (benchmark::State& state)
 {
@@ -71,6 +71,7 @@ BM_CollisionMap_Precompute (benchmark::State& state)
   pre.setGripper (gripperOf (jaw));
   pre.setPrimitive (primitiveOf (sphere));
   pre.setResolution (resolutionOf (mm));
+  pre.setNumberOfThreads (static_cast<int> (state.range (3)));
   pcl::CollisionMap map;
   for (auto _ : state)
   {
@@ -130,10 +131,22 @@ precomputeArgs (benchmark::internal::Benchmark* b)
         b->Args ({sphere, jaw, mm});
 }
 
+// The precomputation also on 1 and 2 threads (the map is the same).
+void
+precomputeThreadArgs (benchmark::internal::Benchmark* b)
+{
+  b->ArgNames ({"sphere", "parallel_jaw", "mm", "threads"});
+  for (int mm : {10, 5})
+    for (int sphere : {0, 1})
+      for (int jaw : {0, 1})
+        for (int threads : {1, 2})
+          b->Args ({sphere, jaw, mm, threads});
+}
+
 } // namespace
 
 BENCHMARK (BM_CollisionMap_Precompute)
-  ->Apply (precomputeArgs)
+  ->Apply (precomputeThreadArgs)
   ->Unit (benchmark::kMillisecond)
   ->Iterations (1);
 BENCHMARK (BM_CollisionMap_Load)->Apply (precomputeArgs)->Unit (benchmark::kMillisecond);

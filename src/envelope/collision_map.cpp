@@ -15,7 +15,9 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <mutex>
 #include <sstream>
+#include <thread>
 
 #include "gripper_json.h"
 
@@ -646,14 +648,62 @@ pcl::CollisionMapPrecompute::compute (CollisionMap& map)
   }
   m.key_count_ = static_cast<std::uint32_t> (keys);
 
-  std::vector<RawEntry> palm_raw, finger_raw, approach_palm_raw, approach_finger_raw;
+  // The bin centres of every ring, shared by all postures: (x, y) of angular bin a of ring r at
+  // bin_xy[bin_base[r] + a] (the same float values the loop below computed per posture).
+  std::vector<std::size_t> bin_base (m.ring_count_ + 1, 0);
+  for (int r = 0; r < m.ring_count_; ++r)
+    bin_base[r + 1] = bin_base[r] + static_cast<std::size_t> (m.ring_bins_per_step_[r]) * steps;
+  std::vector<Eigen::Vector2f> bin_xy (bin_base.back ());
+  for (int r = 0; r < m.ring_count_; ++r)
+  {
+    const int k = m.ring_bins_per_step_[r];
+    const int bins = k * steps;
+    const double bin_angle = step / k;
+    const float rho_c = (r + 0.5f) * res;
+    for (int a = 0; a < bins; ++a)
+    {
+      const double theta = m.angle0_ + (a + 0.5) * bin_angle;
+      bin_xy[bin_base[r] + a] = Eigen::Vector2f (static_cast<float> (rho_c * std::cos (theta)),
+                                                 static_cast<float> (rho_c * std::sin (theta)));
+    }
+  }
+
+  // The postures are independent: each worker rasterizes every T-th posture into its own
+  // entries; the entries are sorted into runs afterwards, so the map does not depend on the
+  // number of threads.
+  struct Raw
+  {
+    std::vector<RawEntry> palm, finger, approach_palm, approach_finger;
+  };
+  const int threads = std::max (
+    1, std::min (postures, num_threads_ > 0
+                             ? num_threads_
+                             : static_cast<int> (std::max (1u, std::thread::hardware_concurrency ()))));
+  std::vector<Raw> raws (threads);
+  std::mutex progress_mutex;
+  int done = 0;
   // The palm swept back by the stand-off: the palm box lengthened along −z.
   OrientedBox swept_palm = gripper_.palmBox ();
   swept_palm.center.z () -= 0.5f * standoff;
   swept_palm.half_extents.z () += 0.5f * standoff;
-  std::vector<OpeningInterval> intervals;
-  for (int p = 0; p < postures; ++p)
+  // A necessary condition for a finger box grown by the margin to cover a point at some
+  // opening: the point lies within the rectangle's farthest corner distance of a finger's
+  // pivot in the (y, z) plane (with a little slack for rounding).
+  const double reach_along = gripper_.getFingerLength () + margin,
+               reach_across = 0.5 * gripper_.getFingerThickness () + margin;
+  const double reach2 = (reach_along * reach_along + reach_across * reach_across) * 1.0001 + 1e-12;
+  const double pivot = gripper_.getFingerBaseOffset ();
+  auto inFingerReach = [&] (const Eigen::Vector3f& g)
   {
+    const double z2 = static_cast<double> (g.z ()) * g.z ();
+    const double y1 = g.y () - pivot, y2 = -g.y () - pivot;
+    return y1 * y1 + z2 <= reach2 || y2 * y2 + z2 <= reach2;
+  };
+  auto rasterize = [&] (int p, Raw& out)
+  {
+    std::vector<RawEntry>&palm_raw = out.palm, &finger_raw = out.finger,
+    &approach_palm_raw = out.approach_palm, &approach_finger_raw = out.approach_finger;
+    std::vector<OpeningInterval> intervals;
     const Eigen::Isometry3f to_gripper = poses[p].inverse ();
     for (int part = 0; part < (approach ? 4 : 2); ++part)
     {
@@ -683,15 +733,24 @@ pcl::CollisionMapPrecompute::compute (CollisionMap& map)
             a_hi = bins - 1;
           }
         }
-        const float rho_c = (r + 0.5f) * res;
         for (long a = a_lo; a <= a_hi; ++a)
         {
-          const double theta = m.angle0_ + (a + 0.5) * bin_angle;
-          const float cx = static_cast<float> (rho_c * std::cos (theta));
-          const float cy = static_cast<float> (rho_c * std::sin (theta));
           long am = a % bins;
           if (am < 0)
             am += bins;
+          float cx, cy;
+          if (a == am)
+          {
+            cx = bin_xy[bin_base[r] + am].x ();
+            cy = bin_xy[bin_base[r] + am].y ();
+          }
+          else
+          {
+            // outside [0, bins): the centre of the unwrapped angle, as the table's entries are
+            const double theta = m.angle0_ + (a + 0.5) * bin_angle;
+            cx = static_cast<float> ((r + 0.5f) * res * std::cos (theta));
+            cy = static_cast<float> ((r + 0.5f) * res * std::sin (theta));
+          }
           const std::uint16_t s = static_cast<std::uint16_t> (am / k);
           const int residue = static_cast<int> (am % k);
           for (int z = z_lo; z <= z_hi; ++z)
@@ -737,7 +796,7 @@ pcl::CollisionMapPrecompute::compute (CollisionMap& map)
             else
             {
               OpeningInterval hull;
-              if (std::abs (g.x ()) <= 0.5f * gripper_.getFingerWidth () + margin
+              if (std::abs (g.x ()) <= 0.5f * gripper_.getFingerWidth () + margin && inFingerReach (g)
                   && gripper_.fingerCoverHull (g, margin, hull))
               {
                 // Outward rounding keeps the quantized interval a superset.
@@ -753,9 +812,47 @@ pcl::CollisionMapPrecompute::compute (CollisionMap& map)
         }
       }
     }
-    if (progress_)
-      progress_ (p + 1, postures);
+  };
+  auto worker = [&] (int tid)
+  {
+    for (int p = tid; p < postures; p += threads)
+    {
+      rasterize (p, raws[tid]);
+      if (progress_)
+      {
+        std::lock_guard<std::mutex> lock (progress_mutex);
+        progress_ (++done, postures);
+      }
+    }
+  };
+  if (threads == 1)
+    worker (0);
+  else
+  {
+    std::vector<std::thread> pool;
+    for (int tid = 1; tid < threads; ++tid)
+      pool.emplace_back (worker, tid);
+    worker (0);
+    for (auto& t : pool)
+      t.join ();
   }
+  std::vector<RawEntry> palm_raw, finger_raw, approach_palm_raw, approach_finger_raw;
+  auto gather = [&] (std::vector<RawEntry> Raw::*part, std::vector<RawEntry>& all_entries)
+  {
+    std::size_t n = 0;
+    for (const Raw& r : raws)
+      n += (r.*part).size ();
+    all_entries.reserve (n);
+    for (Raw& r : raws)
+    {
+      all_entries.insert (all_entries.end (), (r.*part).begin (), (r.*part).end ());
+      std::vector<RawEntry> ().swap (r.*part);
+    }
+  };
+  gather (&Raw::palm, palm_raw);
+  gather (&Raw::finger, finger_raw);
+  gather (&Raw::approach_palm, approach_palm_raw);
+  gather (&Raw::approach_finger, approach_finger_raw);
   if (finger_raw.size () >= std::numeric_limits<std::uint32_t>::max ())
     return fail ("too many finger entries (" + std::to_string (finger_raw.size ()) + ")");
 

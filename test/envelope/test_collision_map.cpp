@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <random>
 
@@ -306,6 +307,46 @@ TEST (CollisionMap, SaveLoadRoundTrip)
   EXPECT_EQ (k1, k2);
   EXPECT_EQ (t1, t2);
   std::filesystem::remove (path);
+}
+
+TEST (CollisionMapPrecompute, MapDoesNotDependOnTheThreadCount)
+{
+  // The postures are rasterized in parallel and sorted into runs afterwards: 1, 2 and 3
+  // workers (3 does not divide the posture count) must give byte-identical files.
+  const auto dims = smallCylinder ().getDimensions ();
+  const int postures = dims[0] * dims[2];
+  std::string first;
+  for (const int threads : {1, 2, 3})
+  {
+    pcl::CollisionMapPrecompute pre;
+    pre.setGripper (pcl::GripperModel::velvetFingers ());
+    pre.setPrimitive (smallCylinder ());
+    pre.setResolution (0.01f);
+    pre.setNumberOfThreads (threads);
+    int calls = 0, last = 0;
+    bool counts_up = true;
+    pre.setProgressCallback (
+      [&] (int done, int total)
+      {
+        ++calls;
+        counts_up = counts_up && done == last + 1 && total == postures;
+        last = done;
+      });
+    pcl::CollisionMap map;
+    ASSERT_TRUE (pre.compute (map)) << pre.getLastError ();
+    EXPECT_EQ (calls, postures) << threads << " threads";
+    EXPECT_TRUE (counts_up) << threads << " threads";
+    const std::string path = tempPath ("pcl_ge_map_threads.gecm");
+    ASSERT_TRUE (map.save (path));
+    std::ifstream f (path, std::ios::binary);
+    const std::string bytes ((std::istreambuf_iterator<char> (f)), std::istreambuf_iterator<char> ());
+    std::filesystem::remove (path);
+    ASSERT_FALSE (bytes.empty ());
+    if (first.empty ())
+      first = bytes;
+    else
+      EXPECT_TRUE (bytes == first) << threads << " threads give another map than 1 thread";
+  }
 }
 
 TEST (CollisionMap, LoadNamesTheMismatch)

@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <functional>
@@ -299,9 +300,10 @@ private:
  * else std::cerr << pre.getLastError () << "\n";
  * \endcode
  *
- * Single-threaded and slow enough for the default grids (seconds, against milliseconds for a
- * collision pass) that programs build a map once and keep it in a file (pcl_ge_precompute, the
- * pipeline's cache).
+ * The slice postures are rasterized in parallel (setNumberOfThreads(); the map does not depend
+ * on the thread count). Slow enough for the default grids (a fraction of a second to seconds,
+ * against milliseconds for a collision pass) that programs build a map once and keep it in a
+ * file (pcl_ge_precompute, the pipeline's cache).
  */
 class CollisionMapPrecompute
 {
@@ -316,8 +318,13 @@ public:
   void setPrimitive (const GraspEnvelopePrimitive& primitive) { primitive_ = primitive; }
   /** \brief Cell size R, metres (> 0; default 0.01). */
   void setResolution (float resolution) { resolution_ = resolution; }
-  /** \brief Called after each slice posture with (done, total). */
+  /** \brief Called after each slice posture with (done, total); with several threads, from
+   * the worker that finished it (calls are serialized, done counts up). */
   void setProgressCallback (const ProgressCallback& cb) { progress_ = cb; }
+  /** \brief Worker threads for compute() (0, the default: std::thread::hardware_concurrency()). */
+  void setNumberOfThreads (int threads) { num_threads_ = std::max (0, threads); }
+  /** \brief The thread count set by setNumberOfThreads() (0: all hardware threads). */
+  int getNumberOfThreads () const { return num_threads_; }
   /** \brief Also rasterize the approach footprints: the palm and the fingers (at every opening)
    * swept back along the gripper's −z by \a standoff metres (≥ 0, finite; default 0: none), for
    * GraspEnvelopeEstimation::setCheckApproach(). The sweep is sampled at steps of at most R
@@ -345,6 +352,7 @@ private:
   float resolution_ = 0.01f;
   float approach_standoff_ = 0.f;
   std::size_t memory_budget_ = 0;
+  int num_threads_ = 0;
   ProgressCallback progress_;
   std::string last_error_;
 };
