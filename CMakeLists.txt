@@ -140,6 +140,7 @@ endif()
 if(PCL_GE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(test)
+  add_subdirectory(eval)
 endif()
 
 # -------------------------------------------------------------------- bench

@@ -53,6 +53,8 @@ pcl::SimulatedObjectModel::create (SimulatedObjectKind kind)
     return std::make_shared<SimulatedPlushToyModel> ();
   case SimulatedObjectKind::BRICK_STACK:
     return std::make_shared<SimulatedBrickStackModel> ();
+  case SimulatedObjectKind::PIG_TOY:
+    return std::make_shared<SimulatedPigToyModel> ();
   }
   return std::make_shared<SimulatedBoxModel> ();
 }
@@ -201,6 +203,46 @@ const std::vector<pcl::SimulatedObjectModel::Color>&
 pcl::SimulatedPlushToyModel::getColors () const
 {
   static const std::vector<Color> colors{{{150, 100, 60}}, {{210, 180, 140}}};
+  return colors;
+}
+
+// ---------------------------------------------------------------------------- pig toy
+
+pcl::SimulatedObjectShape
+pcl::SimulatedPigToyModel::generate (std::mt19937_64& rng) const
+{
+  const float s = uniform (rng, 0.85f, 1.05f);
+  SimulatedObjectShape m;
+  auto part = [&] (const Eigen::Vector3f& radii, const Eigen::Vector3f& centre)
+  {
+    m.mesh.append (grasp_envelope::mesh_primitives::ellipsoid (s * radii, 28, 14),
+                   Eigen::Affine3f (Eigen::Translation3f (s * centre)));
+  };
+  // A standing pig, facing −y in its frame, base at z = 0.
+  part ({0.040f, 0.050f, 0.036f}, {0.f, 0.f, 0.056f});        // body, along y
+  part ({0.032f, 0.030f, 0.031f}, {0.f, -0.052f, 0.074f});    // head
+  part ({0.015f, 0.010f, 0.012f}, {0.f, -0.083f, 0.068f});    // snout
+  part ({0.011f, 0.006f, 0.013f}, {0.019f, -0.050f, 0.103f}); // ears
+  part ({0.011f, 0.006f, 0.013f}, {-0.019f, -0.050f, 0.103f});
+  for (const float x : {0.022f, -0.022f})
+    for (const float y : {0.030f, -0.030f})
+      part ({0.012f, 0.012f, 0.017f}, {x, y, 0.017f});    // legs
+  part ({0.007f, 0.007f, 0.007f}, {0.f, 0.052f, 0.064f}); // tail
+  const auto b = m.mesh.bounds ();
+  const Eigen::Vector3f centre = 0.5f * (b.first + b.second);
+  recentre (m, centre);
+  float radius = 0.f;
+  for (const auto& v : m.mesh.vertices)
+    radius = std::max (radius, v.norm ());
+  m.primitive.type = PrimitiveShape::SPHERE;
+  m.primitive.radius = radius;
+  return m;
+}
+
+const std::vector<pcl::SimulatedObjectModel::Color>&
+pcl::SimulatedPigToyModel::getColors () const
+{
+  static const std::vector<Color> colors{{{240, 160, 170}}, {{250, 190, 200}}};
   return colors;
 }
 

@@ -18,6 +18,8 @@ pcl::simulatedObjectKindName (SimulatedObjectKind kind)
     return "plush_toy";
   case SimulatedObjectKind::BRICK_STACK:
     return "brick_stack";
+  case SimulatedObjectKind::PIG_TOY:
+    return "pig_toy";
   }
   return "unknown";
 }
@@ -26,7 +28,8 @@ bool
 pcl::objectKindFromString (const std::string& name, SimulatedObjectKind& kind)
 {
   for (auto k : {SimulatedObjectKind::BOTTLE, SimulatedObjectKind::MUG, SimulatedObjectKind::BOX,
-                 SimulatedObjectKind::BALL, SimulatedObjectKind::PLUSH_TOY, SimulatedObjectKind::BRICK_STACK})
+                 SimulatedObjectKind::BALL, SimulatedObjectKind::PLUSH_TOY, SimulatedObjectKind::BRICK_STACK,
+                 SimulatedObjectKind::PIG_TOY})
     if (simulatedObjectKindName (k) == name)
     {
       kind = k;

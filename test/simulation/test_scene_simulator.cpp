@@ -657,9 +657,10 @@ TEST (SceneSimulator, BadOptionsAreClearErrors)
 
 TEST (SimulatedObjectModel, EveryKindBuildsAClosedSolidInsideItsFootprint)
 {
-  for (auto kind : {pcl::SimulatedObjectKind::BOTTLE, pcl::SimulatedObjectKind::MUG,
-                    pcl::SimulatedObjectKind::BOX, pcl::SimulatedObjectKind::BALL,
-                    pcl::SimulatedObjectKind::PLUSH_TOY, pcl::SimulatedObjectKind::BRICK_STACK})
+  for (auto kind :
+       {pcl::SimulatedObjectKind::BOTTLE, pcl::SimulatedObjectKind::MUG, pcl::SimulatedObjectKind::BOX,
+        pcl::SimulatedObjectKind::BALL, pcl::SimulatedObjectKind::PLUSH_TOY,
+        pcl::SimulatedObjectKind::BRICK_STACK, pcl::SimulatedObjectKind::PIG_TOY})
   {
     const std::string name = pcl::simulatedObjectKindName (kind);
     const pcl::SimulatedObjectModel::ConstPtr model = pcl::SimulatedObjectModel::create (kind);
@@ -695,6 +696,47 @@ TEST (SimulatedObjectModel, EveryKindBuildsAClosedSolidInsideItsFootprint)
       EXPECT_NE (std::find (colors.begin (), colors.end (), color), colors.end ()) << name;
     }
   }
+}
+
+TEST (SimulatedObjectModel, PigToyIsLongerThanWideWithTheHeadAtTheFront)
+{
+  const auto model = pcl::SimulatedObjectModel::create (pcl::SimulatedObjectKind::PIG_TOY);
+  ASSERT_EQ (model->getKind (), pcl::SimulatedObjectKind::PIG_TOY);
+  pcl::SimulatedObjectKind kind = pcl::SimulatedObjectKind::BOX;
+  ASSERT_TRUE (pcl::objectKindFromString ("pig_toy", kind));
+  EXPECT_EQ (kind, pcl::SimulatedObjectKind::PIG_TOY);
+  std::mt19937_64 rng (3);
+  for (int trial = 0; trial < 5; ++trial)
+  {
+    const pcl::SimulatedObjectShape shape = model->generate (rng);
+    const auto b = shape.mesh.bounds ();
+    const Eigen::Vector3f size = b.second - b.first;
+    // body 8 cm wide, snout to tail 15 cm, ears 11.6 cm high, scaled by 0.85–1.05
+    EXPECT_GT (size.y (), 1.5f * size.x ());
+    EXPECT_GT (size.y (), 0.85f * 0.150f - 1e-3f);
+    EXPECT_LT (size.y (), 1.05f * 0.154f + 1e-3f);
+    EXPECT_NEAR (size.z (), size.y () * 0.116f / 0.152f, 0.01f);
+    // the head (the highest part, with the ears) stands at the front, −y
+    Eigen::Vector3f top = shape.mesh.vertices.front ();
+    for (const auto& v : shape.mesh.vertices)
+      if (v.z () > top.z ())
+        top = v;
+    EXPECT_LT (top.y (), -0.15f * size.y ());
+    EXPECT_EQ (shape.primitive.type, pcl::PrimitiveShape::SPHERE);
+  }
+  // as the target of a scene: placed, rendered, labelled
+  pcl::SceneSimulator sim;
+  sim.setTargetKind (pcl::SimulatedObjectKind::PIG_TOY);
+  sim.setSeed (4);
+  pcl::SimulatedScene scene;
+  ASSERT_TRUE (sim.compute (scene)) << sim.getLastError ();
+  ASSERT_NE (scene.object (scene.target_id), nullptr);
+  EXPECT_EQ (scene.object (scene.target_id)->kind, pcl::SimulatedObjectKind::PIG_TOY);
+  std::size_t target_points = 0;
+  for (const auto& f : scene.frames)
+    for (const auto& p : *f.cloud)
+      target_points += p.label == scene.target_id;
+  EXPECT_GT (target_points, 1000u);
 }
 
 TEST (SimulatedObjectModel, SameGeneratorStateSameShape)

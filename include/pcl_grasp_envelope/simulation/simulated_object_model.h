@@ -103,6 +103,17 @@ public:
   const std::vector<Color>& getColors () const override;
 };
 
+/** \brief A standing pig of ellipsoids (body along y, head with snout and ears at the front,
+ * four legs, a tail; about 8 × 15 × 11.6 cm, scaled by 0.85–1.05, facing −y); its primitive is
+ * the bounding sphere about the bounding box centre. */
+class SimulatedPigToyModel : public SimulatedObjectModel
+{
+public:
+  SimulatedObjectKind getKind () const override { return SimulatedObjectKind::PIG_TOY; }
+  SimulatedObjectShape generate (std::mt19937_64& rng) const override;
+  const std::vector<Color>& getColors () const override;
+};
+
 /** \brief A stack of 2–4 Duplo 2 × 4 bricks (63.8 × 31.8 × 19.2 mm, each turned by 0° or 90°
  * and shifted by a stud pitch) with the studs of the top brick; its primitive is the bounding
  * cylinder about the vertical axis. */

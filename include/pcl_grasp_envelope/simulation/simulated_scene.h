@@ -31,15 +31,16 @@ enum class SimulatedSceneKind
 /** \brief The paper's kinds of objects (Sec. IV-B), approximated from primitives. */
 enum class SimulatedObjectKind
 {
-  BOTTLE,     ///< cylinder with shoulder and neck (cylindrical primitive)
-  MUG,        ///< thin-walled hollow cylinder with a handle (cylindrical primitive)
-  BOX,        ///< cardboard box (cylindrical primitive, bounding)
-  BALL,       ///< sphere (spherical primitive)
-  PLUSH_TOY,  ///< teddy: compound of ellipsoids (spherical primitive, bounding)
-  BRICK_STACK ///< stack of toy bricks (cylindrical primitive, bounding)
+  BOTTLE,      ///< cylinder with shoulder and neck (cylindrical primitive)
+  MUG,         ///< thin-walled hollow cylinder with a handle (cylindrical primitive)
+  BOX,         ///< cardboard box (cylindrical primitive, bounding)
+  BALL,        ///< sphere (spherical primitive)
+  PLUSH_TOY,   ///< teddy: compound of ellipsoids (spherical primitive, bounding)
+  BRICK_STACK, ///< stack of toy bricks (cylindrical primitive, bounding)
+  PIG_TOY      ///< pig-like plush toy: compound of ellipsoids (spherical primitive, bounding)
 };
 
-/** \brief "bottle", "mug", "box", "ball", "plush_toy", "brick_stack". */
+/** \brief "bottle", "mug", "box", "ball", "plush_toy", "brick_stack", "pig_toy". */
 std::string simulatedObjectKindName (SimulatedObjectKind kind);
 
 /** \brief Inverse of simulatedObjectKindName(); false when \a name is not a kind (a lookup,
@@ -49,7 +50,7 @@ bool objectKindFromString (const std::string& name, SimulatedObjectKind& kind);
 /** \brief The grasp-envelope primitive an object should get: a cylinder (axis, radius, height)
  * or a sphere (radius), map frame, metres. For the bottle and mug the cylinder is the body
  * (the mug without its handle); for box and brick stack the bounding cylinder about the
- * vertical axis; for ball the sphere; for the plush toy the bounding sphere. */
+ * vertical axis; for ball the sphere; for the plush toy and the pig toy the bounding sphere. */
 struct SimulatedPrimitive
 {
   PrimitiveShape type = PrimitiveShape::CYLINDER;    ///< cylinder or sphere

@@ -1,0 +1,285 @@
+#include "evaluation_geometry.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace pcl_ge_eval
+{
+
+namespace
+{
+
+void
+sampleTriangle (const Eigen::Vector3f& a, const Eigen::Vector3f& b, const Eigen::Vector3f& c, float spacing,
+                const Eigen::AlignedBox3f& region, std::uint32_t id, const Eigen::Vector3f& shift,
+                TruthCloud& out)
+{
+  Eigen::AlignedBox3f box;
+  box.extend (a).extend (b).extend (c);
+  if (!box.intersects (region))
+    return;
+  const Eigen::Vector3f n_raw = (b - a).cross (c - a);
+  if (!(n_raw.norm () > 0.f))
+    return;
+  const Eigen::Vector3f n = n_raw.normalized ();
+  // rows from edge a-b towards c, about one spacing apart in both directions
+  const float height = n_raw.norm () / std::max ((b - a).norm (), 1e-9f);
+  const int rows = std::max (1, static_cast<int> (std::ceil (height / spacing)));
+  for (int r = 0; r <= rows; ++r)
+  {
+    const float t = static_cast<float> (r) / rows;
+    const Eigen::Vector3f from = a + t * (c - a), to = b + t * (c - b);
+    const int m = std::max (1, static_cast<int> (std::ceil ((to - from).norm () / spacing)));
+    for (int i = 0; i <= m; ++i)
+    {
+      const Eigen::Vector3f p = from + (to - from) * (static_cast<float> (i) / m);
+      if (region.contains (p))
+      {
+        out.points.push_back (p + shift);
+        out.normals.push_back (n);
+        out.ids.push_back (id);
+      }
+    }
+  }
+}
+
+void
+sampleMesh (const pcl::IndexedTriangleMesh& mesh, float spacing, const Eigen::AlignedBox3f& region,
+            std::uint32_t id, const Eigen::Vector3f& shift, TruthCloud& out)
+{
+  for (const auto& t : mesh.triangles)
+    sampleTriangle (mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]], spacing, region, id, shift,
+                    out);
+}
+
+std::uint64_t
+cubeKey (const Eigen::Vector3f& p, float cell)
+{
+  const auto c
+    = [&] (float v) { return static_cast<std::uint64_t> (std::floor (v / cell) + (1 << 20)) & 0x1fffff; };
+  return (c (p.x ()) << 42) | (c (p.y ()) << 21) | c (p.z ());
+}
+
+// The finger on side +1 (+y) or −1 at opening q holds p (gripper frame), grown by tol;
+// the documented model: a box from the base (0, ±b, 0) of length L along
+// u = (0, sin(q − q0), cos(q − q0)), q0 = asin(b / L), width w along x, thickness t.
+bool
+fingerHoldsSide (const pcl_ge_test::OracleGripper& g, float q, float side, const Eigen::Vector3f& p,
+                 float tol)
+{
+  const float phi = q - std::asin (g.finger_base / g.finger_length);
+  const Eigen::Vector3f rel (p.x (), side * p.y () - g.finger_base, p.z ());
+  const float along = rel.y () * std::sin (phi) + rel.z () * std::cos (phi);
+  const float across = rel.y () * std::cos (phi) - rel.z () * std::sin (phi);
+  return std::abs (rel.x ()) <= 0.5f * g.finger_width + tol && along >= -tol && along <= g.finger_length + tol
+         && std::abs (across) <= 0.5f * g.finger_thickness + tol;
+}
+
+float
+gripperReach (const pcl_ge_test::OracleGripper& g)
+{
+  // the solids' farthest point from the gripper origin: a palm corner, or a finger's far edge
+  // (within its length and half thickness of its base, and half its width off x = 0)
+  const float palm = g.palm_center.norm () + 0.5f * g.palm_size.norm ();
+  const float finger
+    = std::hypot (g.finger_base + g.finger_length + 0.5f * g.finger_thickness, 0.5f * g.finger_width);
+  return std::max (palm, finger) + 0.003f;
+}
+
+} // namespace
+
+TruthCloud
+sampleScene (const pcl::SimulatedScene& scene, float object_spacing, float background_spacing,
+             const Eigen::AlignedBox3f& region)
+{
+  TruthCloud out;
+  for (const auto& s : scene.background)
+    sampleMesh (s.mesh, background_spacing, region, 0, Eigen::Vector3f::Zero (), out);
+  for (const auto& o : scene.objects)
+    sampleMesh (o.mesh, object_spacing, region, o.id, Eigen::Vector3f::Zero (), out);
+  return out;
+}
+
+TruthCloud
+displaced (const TruthCloud& cloud, std::uint32_t id, const Eigen::Vector3f& displacement)
+{
+  TruthCloud out = cloud;
+  for (std::size_t i = 0; i < out.size (); ++i)
+    if (out.ids[i] == id)
+      out.points[i] += displacement;
+  return out;
+}
+
+pcl_ge_test::OracleGripper
+oracleGripper (const pcl::GripperModel& gripper)
+{
+  pcl_ge_test::OracleGripper g;
+  g.palm_center = gripper.getPalmCenter ();
+  g.palm_size = gripper.getPalmSize ();
+  g.finger_base = gripper.getFingerBaseOffset ();
+  g.finger_length = gripper.getFingerLength ();
+  g.finger_width = gripper.getFingerWidth ();
+  g.finger_thickness = gripper.getFingerThickness ();
+  g.q_open = gripper.getOpeningMax ();
+  return g;
+}
+
+TruthIndex::TruthIndex (const TruthCloud& cloud, float cell) : cloud_ (cloud), cell_ (cell)
+{
+  keys_.reserve (cloud.size ());
+  for (std::size_t i = 0; i < cloud.size (); ++i)
+    keys_.emplace_back (cubeKey (cloud.points[i], cell), static_cast<int> (i));
+  std::sort (keys_.begin (), keys_.end ());
+}
+
+void
+TruthIndex::radius (const Eigen::Vector3f& centre, float r, std::vector<int>& out) const
+{
+  out.clear ();
+  const int n = static_cast<int> (std::ceil (r / cell_));
+  const float r2 = r * r;
+  for (int dx = -n; dx <= n; ++dx)
+    for (int dy = -n; dy <= n; ++dy)
+      for (int dz = -n; dz <= n; ++dz)
+      {
+        const std::uint64_t key = cubeKey (centre + cell_ * Eigen::Vector3f (dx, dy, dz), cell_);
+        auto it = std::lower_bound (keys_.begin (), keys_.end (), std::make_pair (key, -1));
+        for (; it != keys_.end () && it->first == key; ++it)
+          if ((cloud_.points[it->second] - centre).squaredNorm () <= r2)
+            out.push_back (it->second);
+      }
+}
+
+pcl_ge_test::OracleVerdict
+checkTruthPosture (const pcl_ge_test::OracleGripper& g, const TruthIndex& index, std::uint32_t target_id,
+                   const Eigen::Isometry3f& pose, float q_min, float q_max, float contact_tolerance)
+{
+  std::vector<int> near;
+  index.radius (pose.translation (), gripperReach (g) + contact_tolerance, near);
+  std::vector<Eigen::Vector3f> points;
+  std::vector<std::uint8_t> is_target;
+  points.reserve (near.size ());
+  for (const int k : near)
+  {
+    points.push_back (index.cloud ().points[k]);
+    is_target.push_back (index.cloud ().ids[k] == target_id ? 1 : 0);
+  }
+  return pcl_ge_test::checkPosture (g, pose, q_min, q_max, points, is_target, contact_tolerance);
+}
+
+SuccessVerdict
+graspSuccess (const pcl_ge_test::OracleGripper& g, const TruthIndex& index, std::uint32_t target_id,
+              const Eigen::Isometry3f& pose, float q, float standoff, float mu)
+{
+  SuccessVerdict v;
+  const float reach = gripperReach (g);
+  std::vector<int> near;
+  // every sample the approach path can reach, in the gripper frame of the final posture
+  const Eigen::Vector3f mid = pose * Eigen::Vector3f (0.f, 0.f, -0.5f * standoff);
+  index.radius (mid, reach + 0.5f * standoff, near);
+  const Eigen::Isometry3f to_gripper = pose.inverse ();
+  std::vector<Eigen::Vector3f> local;
+  std::vector<int> source;
+  local.reserve (near.size ());
+  // only samples the gripper can hold along the way: within the solids' x extent
+  const float half_x
+    = std::max (0.5f * g.palm_size.x () + std::abs (g.palm_center.x ()), 0.5f * g.finger_width) + 0.003f;
+  for (const int k : near)
+  {
+    const Eigen::Vector3f p = to_gripper * index.cloud ().points[k];
+    if (std::abs (p.x ()) > half_x)
+      continue;
+    local.push_back (p);
+    source.push_back (k);
+  }
+  const auto holds = [&] (const Eigen::Vector3f& p, float qq)
+  {
+    return pcl_ge_test::palmHolds (g, p) || fingerHoldsSide (g, qq, 1.f, p, 0.f)
+           || fingerHoldsSide (g, qq, -1.f, p, 0.f);
+  };
+  // approach: the gripper at pose moved back by s along its z, s from standoff to 0
+  const int steps = std::max (1, static_cast<int> (std::ceil (standoff / 0.002f)));
+  v.approach_free = true;
+  for (int s = steps; s >= 1 && v.approach_free; --s)
+  {
+    const float back = standoff * static_cast<float> (s) / steps;
+    for (const auto& p : local)
+      if (holds (p + Eigen::Vector3f (0.f, 0.f, back), q))
+      {
+        v.approach_free = false;
+        v.failure = "approach blocked";
+        break;
+      }
+  }
+  v.final_free = true;
+  for (const auto& p : local)
+    if (holds (p, q))
+    {
+      v.final_free = false;
+      if (v.failure.empty ())
+        v.failure = "final posture collides";
+      break;
+    }
+  // closing: each finger alone until it holds a sample (2 mm tolerance: the sample spacing)
+  const float tol = 0.002f;
+  Eigen::Vector3f contact[2], normal[2];
+  bool on_target[2] = {false, false}, met[2] = {false, false};
+  const int close_steps = std::max (1, static_cast<int> (std::ceil (q / 0.005f)));
+  for (int side = 0; side < 2; ++side)
+  {
+    const float sign = side == 0 ? 1.f : -1.f;
+    // the finger sweeps only samples within its length of its base
+    std::vector<std::size_t> swept;
+    const float swing = g.finger_length + 0.5f * g.finger_thickness + tol;
+    for (std::size_t i = 0; i < local.size (); ++i)
+      if (std::abs (local[i].x ()) <= 0.5f * g.finger_width + tol
+          && Eigen::Vector2f (sign * local[i].y () - g.finger_base, local[i].z ()).norm () <= swing)
+        swept.push_back (i);
+    for (int s = 0; s <= close_steps && !met[side]; ++s)
+    {
+      const float qq = q * (1.f - static_cast<float> (s) / close_steps);
+      Eigen::Vector3f sum_p = Eigen::Vector3f::Zero (), sum_n = Eigen::Vector3f::Zero ();
+      int count = 0;
+      bool other = false;
+      for (const std::size_t i : swept)
+        if (fingerHoldsSide (g, qq, sign, local[i], tol))
+        {
+          const int k = source[i];
+          if (index.cloud ().ids[k] == target_id)
+          {
+            sum_p += index.cloud ().points[k];
+            sum_n += index.cloud ().normals[k];
+            ++count;
+          }
+          else
+            other = true;
+        }
+      if (count > 0 || other)
+      {
+        met[side] = true;
+        on_target[side] = !other && count > 0;
+        if (count > 0)
+        {
+          contact[side] = sum_p / static_cast<float> (count);
+          normal[side] = sum_n.normalized ();
+        }
+      }
+    }
+  }
+  v.two_contacts = on_target[0] && on_target[1];
+  if (!v.two_contacts && v.failure.empty ())
+    v.failure = !met[0] || !met[1] ? "a finger closes on nothing" : "a finger meets another surface first";
+  if (v.two_contacts)
+  {
+    const Eigen::Vector3f line = contact[1] - contact[0];
+    const float cos_cone = std::cos (std::atan (mu));
+    v.in_cones = line.norm () > 1e-4f && normal[0].allFinite () && normal[1].allFinite ()
+                 && (-normal[0]).dot (line.normalized ()) >= cos_cone
+                 && (-normal[1]).dot (-line.normalized ()) >= cos_cone;
+    if (!v.in_cones && v.failure.empty ())
+      v.failure = "contact line outside a friction cone";
+  }
+  return v;
+}
+
+} // namespace pcl_ge_eval
