@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
 
 namespace pcl_ge_eval
 {
@@ -273,6 +276,12 @@ graspSuccess (const pcl_ge_test::OracleGripper& g, const TruthIndex& index, std:
   {
     const Eigen::Vector3f line = contact[1] - contact[0];
     const float cos_cone = std::cos (std::atan (mu));
+    if (line.norm () > 1e-4f && normal[0].allFinite () && normal[1].allFinite ())
+    {
+      const float c0 = std::clamp ((-normal[0]).dot (line.normalized ()), -1.f, 1.f);
+      const float c1 = std::clamp ((-normal[1]).dot (-line.normalized ()), -1.f, 1.f);
+      v.cone_angle = std::max (std::acos (c0), std::acos (c1));
+    }
     v.in_cones = line.norm () > 1e-4f && normal[0].allFinite () && normal[1].allFinite ()
                  && (-normal[0]).dot (line.normalized ()) >= cos_cone
                  && (-normal[1]).dot (-line.normalized ()) >= cos_cone;

@@ -73,7 +73,10 @@ struct SuccessVerdict
   bool final_free = false;    ///< the final posture at the commanded opening meets nothing
   bool two_contacts = false;  ///< each closing finger first meets the target
   bool in_cones = false;      ///< the contact line lies inside both friction cones
-  std::string failure;        ///< what failed first ("" on success)
+  /** \brief Larger angle between the contact line and an inward normal, radians (−1: no two
+   * target contacts). */
+  float cone_angle = -1.f;
+  std::string failure; ///< what failed first ("" on success)
 
   /** \brief All four conditions hold. */
   bool success () const { return approach_free && final_free && two_contacts && in_cones; }

@@ -2,7 +2,7 @@
 // Sec. IV-A setting and beyond), one CSV row per extraction.
 //
 //   pcl_ge_evaluate --out DIR [--scenes N] [--kinds a,b,...] [--resolutions 0.005,0.01]
-//                   [--sweeps on|off] [--cache DIR] [--frames N]
+//                   [--sweeps on|off] [--handheld on|off] [--cache DIR] [--frames N] [--shard i/n]
 //
 // Per scene the simulator renders the frames; they are fused into a semantic map
 // (LabelledSceneModel), the target's primitive is fitted (a sphere on the plush toys' heads, a
@@ -22,6 +22,7 @@
 
 #include <pcl/console/print.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -77,6 +78,7 @@ struct Row
   // success: [representative, random] × displacement (0, 2, 5, 10 mm), fraction of directions
   double success[2][4] = {{-1, -1, -1, -1}, {-1, -1, -1, -1}};
   std::string rep_failure, rand_failure;
+  float rep_cone_deg = -1.f, rand_cone_deg = -1.f;
 };
 
 const char*
@@ -303,9 +305,10 @@ runCase (const Case& c, const std::string& cache_dir, int handheld_frames,
   const pcl_ge_eval::TruthIndex index (truth, 0.02f);
 
   // precision and contact of every listed posture
-  const std::string where = std::string (simulatedObjectKindName (c.kind)) + " " + sceneName (c.scene)
-                            + " seed " + std::to_string (c.seed) + " res " + std::to_string (c.resolution)
-                            + " set " + c.set;
+  std::ostringstream where_s;
+  where_s << simulatedObjectKindName (c.kind) << ',' << sceneName (c.scene) << ',' << c.seed << ','
+          << c.resolution << ',' << c.set << ',' << (c.handheld ? "handheld" : "robot");
+  const std::string where = where_s.str ();
   for (const auto& env : envelopes)
     for (std::size_t n = 0; n < env.memberCount (); ++n)
     {
@@ -321,9 +324,8 @@ runCase (const Case& c, const std::string& cache_dir, int handheld_frames,
       {
         const auto idx = env.memberIndex (n);
         std::ostringstream s;
-        s << where << ",envelope " << env.rank << ",index " << idx[0] << " " << idx[1] << " " << idx[2]
-          << ",q " << env.q_min << " " << env.q_max << ",palm points " << v.palm_points << ",finger points "
-          << v.finger_points << ","
+        s << where << ',' << env.rank << ',' << idx[0] << ' ' << idx[1] << ' ' << idx[2] << ',' << env.q_min
+          << ' ' << env.q_max << ',' << v.palm_points << ',' << v.finger_points << ','
           << (v.contact              ? "contact"
               : v.met_obstacle_first ? "obstacle met first"
                                      : "closes on nothing");
@@ -341,7 +343,7 @@ runCase (const Case& c, const std::string& cache_dir, int handheld_frames,
     const Eigen::AlignedBox3f grid_region (prim.center () - Eigen::Vector3f::Constant (grid_reach),
                                            prim.center () + Eigen::Vector3f::Constant (grid_reach));
     const pcl_ge_eval::TruthCloud dense
-      = pcl_ge_eval::sampleScene (scene, 0.25f * c.resolution, 0.4f * c.resolution, grid_region);
+      = pcl_ge_eval::sampleScene (scene, 0.4f * c.resolution, 0.5f * c.resolution, grid_region);
     for (std::size_t i = 0; i < dense.size (); ++i)
     {
       pcl::PointXYZL p;
@@ -386,14 +388,15 @@ runCase (const Case& c, const std::string& cache_dir, int handheld_frames,
           = pcl_ge_eval::graspSuccess (g, moved_index, scene.target_id, rep_pose, rep_q, 0.1f, 0.5f);
         ok[0] += vr.success ();
         if (d == 0)
-          row.rep_failure = vr.failure;
+          row.rep_failure = vr.failure, row.rep_cone_deg = vr.cone_angle * 180.f / static_cast<float> (M_PI);
         if (!valid.empty ())
         {
           const auto vn
             = pcl_ge_eval::graspSuccess (g, moved_index, scene.target_id, rand_pose, rand_q, 0.1f, 0.5f);
           ok[1] += vn.success ();
           if (d == 0)
-            row.rand_failure = vn.failure;
+            row.rand_failure = vn.failure,
+            row.rand_cone_deg = vn.cone_angle * 180.f / static_cast<float> (M_PI);
         }
       }
       row.success[0][d] = static_cast<double> (ok[0]) / directions;
@@ -433,12 +436,12 @@ int
 main (int argc, char** argv)
 {
   std::string out_dir, cache_dir;
-  int scenes = 5, handheld_frames = 15;
+  int scenes = 5, handheld_frames = 15, shard = 0, shards = 1;
   bool sweeps = true, handheld = true;
   std::vector<pcl::SimulatedObjectKind> kinds{
     pcl::SimulatedObjectKind::PLUSH_TOY, pcl::SimulatedObjectKind::PIG_TOY, pcl::SimulatedObjectKind::BOTTLE,
     pcl::SimulatedObjectKind::MUG, pcl::SimulatedObjectKind::BOX};
-  std::vector<float> resolutions{0.005f, 0.01f};
+  std::vector<float> resolutions{0.005f, 0.01f}, handheld_resolutions{0.01f};
   for (int i = 1; i < argc; ++i)
   {
     const std::string a = argv[i];
@@ -457,6 +460,15 @@ main (int argc, char** argv)
         scenes = std::stoi (v);
       else if (a == "--frames")
         handheld_frames = std::stoi (v);
+      else if (a == "--shard")
+      {
+        const auto parts = split (v, '/');
+        if (parts.size () != 2)
+          return usage ("--shard takes i/n, not '" + v + "'");
+        shard = std::stoi (parts[0]), shards = std::stoi (parts[1]);
+        if (shards < 1 || shard < 0 || shard >= shards)
+          return usage ("--shard i/n needs 0 <= i < n");
+      }
       else if (a == "--sweeps" || a == "--handheld")
       {
         if (v != "on" && v != "off")
@@ -474,11 +486,12 @@ main (int argc, char** argv)
           kinds.push_back (k);
         }
       }
-      else if (a == "--resolutions")
+      else if (a == "--resolutions" || a == "--handheld-resolutions")
       {
-        resolutions.clear ();
+        auto& list = a == "--resolutions" ? resolutions : handheld_resolutions;
+        list.clear ();
         for (const auto& r : split (v, ','))
-          resolutions.push_back (std::stof (r));
+          list.push_back (std::stof (r));
       }
       else
         return usage ("unknown option " + a);
@@ -501,7 +514,8 @@ main (int argc, char** argv)
       return usage ("resolutions must lie in [0.002, 0.05] m");
   std::error_code ec;
   fs::create_directories (out_dir, ec);
-  std::ofstream csv (out_dir + "/extractions.csv");
+  const std::string suffix = shards > 1 ? "." + std::to_string (shard) : "";
+  std::ofstream csv (out_dir + "/extractions" + suffix + ".csv");
   if (!csv)
   {
     std::cerr << "pcl_ge_evaluate: cannot write " << out_dir << "/extractions.csv\n";
@@ -516,7 +530,10 @@ main (int argc, char** argv)
         for (const float r : resolutions)
           for (const bool hh : {false, true})
           {
-            if (hh && !handheld)
+            if (hh
+                && (!handheld
+                    || std::find (handheld_resolutions.begin (), handheld_resolutions.end (), r)
+                         == handheld_resolutions.end ()))
               continue;
             Case c;
             c.kind = kind, c.scene = sk, c.seed = 101 + s, c.resolution = r, c.handheld = hh;
@@ -553,17 +570,28 @@ main (int argc, char** argv)
         cases.push_back (c);
       }
 
-  csv << "set,kind,scene,seed,resolution,mode,views,noise,pose_sigma_t,pose_sigma_r,unknown_rule,status,"
-         "t_render,t_fuse,t_objects,t_fit,t_map,t_cells,t_collision,t_box,t_envelopes,q,q_truth,envelopes,"
-         "valid,"
-         "valid_truth,postures,palm_hits,finger_hits,contact,obstacle_first,fit_radius,fit_centre_error,"
-         "rep_s0,rep_s2,rep_s5,rep_s10,rand_s0,rand_s2,rand_s5,rand_s10,rep_failure,rand_failure\n";
-  std::vector<std::string> violations;
+  csv
+    << "set,kind,scene,seed,resolution,mode,views,noise,pose_sigma_t,pose_sigma_r,unknown_rule,status,"
+       "t_render,t_fuse,t_objects,t_fit,t_map,t_cells,t_collision,t_box,t_envelopes,q,q_truth,envelopes,"
+       "valid,"
+       "valid_truth,postures,palm_hits,finger_hits,contact,obstacle_first,fit_radius,fit_centre_error,"
+       "rep_s0,rep_s2,rep_s5,rep_s10,rand_s0,rand_s2,rand_s5,rand_s10,rep_failure,rand_failure,rep_cone_deg,"
+       "rand_cone_deg\n";
+  std::ofstream vio (out_dir + "/violations" + suffix + ".csv");
+  vio << "kind,scene,seed,resolution,set,mode,envelope,index,opening,palm,fingers,closing\n";
   std::size_t done = 0;
   const auto start = Clock::now ();
-  for (const auto& c : cases)
+  std::vector<Case> mine;
+  for (std::size_t i = 0; i < cases.size (); ++i)
+    if (static_cast<int> (i % shards) == shard)
+      mine.push_back (cases[i]);
+  for (const auto& c : mine)
   {
+    std::vector<std::string> violations;
     const Row r = runCase (c, cache_dir, handheld_frames, violations);
+    for (const auto& v : violations)
+      vio << v << '\n';
+    vio.flush ();
     csv << c.set << ',' << pcl::simulatedObjectKindName (c.kind) << ',' << sceneName (c.scene) << ','
         << c.seed << ',' << c.resolution << ',' << (c.handheld ? "handheld" : "robot") << ',' << c.views
         << ',' << c.noise << ',' << c.pose_sigma_t << ',' << c.pose_sigma_r << ','
@@ -576,16 +604,13 @@ main (int argc, char** argv)
     for (int k = 0; k < 2; ++k)
       for (int d = 0; d < 4; ++d)
         csv << ',' << r.success[k][d];
-    csv << ',' << '"' << r.rep_failure << '"' << ',' << '"' << r.rand_failure << '"' << '\n';
+    csv << ',' << '"' << r.rep_failure << '"' << ',' << '"' << r.rand_failure << '"' << ',' << r.rep_cone_deg
+        << ',' << r.rand_cone_deg << '\n';
     csv.flush ();
     ++done;
-    std::cerr << "\r[" << done << "/" << cases.size () << "] " << std::fixed << std::setprecision (0)
+    std::cerr << "\r[" << done << "/" << mine.size () << "] " << std::fixed << std::setprecision (0)
               << msSince (start) / 1000.0 << " s" << std::defaultfloat << std::flush;
   }
   std::cerr << "\n";
-  std::ofstream vio (out_dir + "/violations.csv");
-  vio << "case,envelope,index,opening,palm,fingers,closing\n";
-  for (const auto& v : violations)
-    vio << v << '\n';
   return 0;
 }

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian packages of the given groups (see debian-packages.txt) that are
 # missing; does nothing (and touches no network) when all are present.
-# Usage: scripts/install_deps.sh [build] [core] [test] [bench]
+# Usage: scripts/install_deps.sh [build] [core] [test] [bench] [eval]
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 groups=("$@")

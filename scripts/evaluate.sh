@@ -1,0 +1,94 @@
+#!/usr/bin/env bash
+# Regenerates the evaluation report (docs/evaluation.md, plots in docs/evaluation/) from scratch:
+# builds eval/pcl_ge_evaluate, runs it over the simulated scenes (in parallel shards), runs the
+# peers' benchmark programs when they are built, and writes the report with
+# scripts/evaluation_report.py (matplotlib from Debian's python3-matplotlib, group "eval").
+#
+# Usage: scripts/evaluate.sh [--reduced] [--check] [--no-build] [--no-deps]
+#                            [--results DIR] [--report FILE] [--plots DIR]
+#   --reduced   one scene per set at 10 mm, robot views, no sweeps (also PCL_GE_EVAL_REDUCED=1)
+#   --check     fail when a listed posture collides with a true mesh, or contact is below 100 %
+#               outside the cases eval/known_contact_failures.txt lists
+# Environment: PCL_GE_EVAL_JOBS (parallel shards, default nproc), PCL_GE_EVAL_SCENES (scenes per
+# scene kind in the full run, default 5), PCL_GE_EVAL_BENCH (0: skip the peers' benchmarks).
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "${root}"
+reduced="${PCL_GE_EVAL_REDUCED:-0}"
+check=0 build=1 deps=1
+results="" report="" plots=""
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --reduced) reduced=1 ;;
+    --check) check=1 ;;
+    --no-build) build=0 ;;
+    --no-deps) deps=0 ;;
+    --results) results="$2"; shift ;;
+    --report) report="$2"; shift ;;
+    --plots) plots="$2"; shift ;;
+    *) echo "evaluate.sh: unknown option $1" >&2; exit 2 ;;
+  esac
+  shift
+done
+results="${results:-${root}/build/evaluation}"
+report="${report:-${root}/docs/evaluation.md}"
+plots="${plots:-${root}/docs/evaluation}"
+jobs="${PCL_GE_EVAL_JOBS:-$(nproc)}"
+
+if [ "${deps}" = 1 ]; then bash scripts/install_deps.sh eval; fi
+if [ "${build}" = 1 ]; then
+  if [ ! -f build/CMakeCache.txt ]; then
+    generator=()
+    command -v ninja >/dev/null && generator=(-G Ninja)
+    cmake -S . -B build "${generator[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+  fi
+  cmake --build build -j "${PCL_GE_JOBS:-2}" --target pcl_ge_evaluate >/dev/null
+fi
+evaluate="${root}/build/bin/pcl_ge_evaluate"
+[ -x "${evaluate}" ] || { echo "evaluate.sh: ${evaluate} is not built" >&2; exit 1; }
+
+if [ "${reduced}" = 1 ]; then
+  args=(--scenes 1 --resolutions 0.01 --handheld off --sweeps off)
+  mode="reduced: one shelf and one table scene per target, 10 mm, robot views"
+else
+  args=(--scenes "${PCL_GE_EVAL_SCENES:-5}" --resolutions 0.005,0.01 --handheld-resolutions 0.01 --sweeps on)
+  mode="full"
+fi
+rm -rf "${results}"
+mkdir -p "${results}" "${root}/build/cache"
+load_start="$(cut -d' ' -f1-3 /proc/loadavg)"
+start=$(date +%s)
+pids=()
+for ((i = 0; i < jobs; ++i)); do
+  "${evaluate}" --out "${results}" --cache "${root}/build/cache" --shard "${i}/${jobs}" "${args[@]}" \
+    2>"${results}/log.${i}.txt" &
+  pids+=($!)
+done
+status=0
+for p in "${pids[@]}"; do wait "${p}" || status=1; done
+[ "${status}" = 0 ] || { echo "evaluate.sh: pcl_ge_evaluate failed (see ${results}/log.*.txt)" >&2; exit 1; }
+
+# The peers, in the same run, when their programs are built (PCL_GE_BUILD_BENCH=ON).
+if [ "${PCL_GE_EVAL_BENCH:-1}" != 0 ] && [ "${reduced}" != 1 ]; then
+  for b in build/bin/bench_envelope build/bin/bench_tsdf; do
+    [ -x "${b}" ] || continue
+    "${b}" --benchmark_format=json --benchmark_min_time=0.05 >"${results}/$(basename "${b}").json" 2>/dev/null \
+      || rm -f "${results}/$(basename "${b}").json"
+  done
+fi
+seconds=$(($(date +%s) - start))
+commit="$(git rev-parse --short HEAD 2>/dev/null || echo unknown)"
+if ! git diff --quiet HEAD -- . ':!docs/evaluation.md' ':!docs/evaluation' 2>/dev/null; then commit="${commit} (with local changes)"; fi
+cpu="$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//')"
+cat >"${results}/meta.json" <<JSON
+{"commit": "${commit}", "cpu": "${cpu:-unknown}", "nproc": "$(nproc)", "load_start": "${load_start}",
+ "load_end": "$(cut -d' ' -f1-3 /proc/loadavg)", "seconds": "${seconds}", "mode": "${mode}",
+ "command": "scripts/evaluate.sh$([ "${reduced}" = 1 ] && echo ' --reduced')"}
+JSON
+check_args=()
+[ "${check}" = 1 ] && check_args=(--check --known "${root}/eval/known_contact_failures.txt")
+python=/usr/bin/python3
+[ -x "${python}" ] || python=python3
+"${python}" scripts/evaluation_report.py "${results}" "${report}" "${plots}" --meta "${results}/meta.json" \
+  "${check_args[@]}"
+echo "evaluate.sh: ${report} (${seconds} s)"
