@@ -7,15 +7,17 @@
 # Usage: scripts/evaluate.sh [--reduced] [--check] [--no-build] [--no-deps]
 #                            [--results DIR] [--report FILE] [--plots DIR]
 #   --reduced   one scene per set at 10 mm, robot views, no sweeps (also PCL_GE_EVAL_REDUCED=1)
+#   --no-run    keep the simulator results already in the results folder (regenerate the rest)
 #   --check     fail when a listed posture collides with a true mesh, or contact is below 100 %
 #               outside the cases eval/known_contact_failures.txt lists
 # Environment: PCL_GE_EVAL_JOBS (parallel shards, default nproc), PCL_GE_EVAL_SCENES (scenes per
-# scene kind in the full run, default 5), PCL_GE_EVAL_BENCH (0: skip the peers' benchmarks).
+# scene kind in the full run, default 5), PCL_GE_EVAL_BENCH (0: skip the peers' benchmarks),
+# PCL_GE_EVAL_DATA (the real data, default ../shared/data).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "${root}"
 reduced="${PCL_GE_EVAL_REDUCED:-0}"
-check=0 build=1 deps=1
+check=0 build=1 deps=1 run=1
 results="" report="" plots=""
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -23,6 +25,7 @@ while [ $# -gt 0 ]; do
     --check) check=1 ;;
     --no-build) build=0 ;;
     --no-deps) deps=0 ;;
+    --no-run) run=0 ;;
     --results) results="$2"; shift ;;
     --report) report="$2"; shift ;;
     --plots) plots="$2"; shift ;;
@@ -34,6 +37,8 @@ results="${results:-${root}/build/evaluation}"
 report="${report:-${root}/docs/evaluation.md}"
 plots="${plots:-${root}/docs/evaluation}"
 jobs="${PCL_GE_EVAL_JOBS:-$(nproc)}"
+python=/usr/bin/python3
+[ -x "${python}" ] || python=python3
 
 if [ "${deps}" = 1 ]; then bash scripts/install_deps.sh eval; fi
 if [ "${build}" = 1 ]; then
@@ -54,19 +59,34 @@ else
   args=(--scenes "${PCL_GE_EVAL_SCENES:-5}" --resolutions 0.005,0.01 --handheld-resolutions 0.01 --sweeps on)
   mode="full"
 fi
-rm -rf "${results}"
-mkdir -p "${results}" "${root}/build/cache"
-load_start="$(cut -d' ' -f1-3 /proc/loadavg)"
+mkdir -p "${root}/build/cache"
+if [ "${run}" = 1 ]; then
+  rm -rf "${results}"
+  mkdir -p "${results}"
+  load_start="$(cut -d' ' -f1-3 /proc/loadavg)"
+  start=$(date +%s)
+  pids=()
+  for ((i = 0; i < jobs; ++i)); do
+    "${evaluate}" --out "${results}" --cache "${root}/build/cache" --shard "${i}/${jobs}" "${args[@]}" \
+      2>"${results}/log.${i}.txt" &
+    pids+=($!)
+  done
+  status=0
+  for p in "${pids[@]}"; do wait "${p}" || status=1; done
+  [ "${status}" = 0 ] || { echo "evaluate.sh: pcl_ge_evaluate failed (see ${results}/log.*.txt)" >&2; exit 1; }
+  printf '{"load_start": "%s", "load_end": "%s", "seconds": "%s", "jobs": "%s"}\n' "${load_start}" \
+    "$(cut -d' ' -f1-3 /proc/loadavg)" "$(($(date +%s) - start))" "${jobs}" >"${results}/meta.sim.json"
+fi
+[ -f "${results}/meta.sim.json" ] || { echo "evaluate.sh: no simulator results in ${results}" >&2; exit 1; }
 start=$(date +%s)
-pids=()
-for ((i = 0; i < jobs; ++i)); do
-  "${evaluate}" --out "${results}" --cache "${root}/build/cache" --shard "${i}/${jobs}" "${args[@]}" \
-    2>"${results}/log.${i}.txt" &
-  pids+=($!)
-done
-status=0
-for p in "${pids[@]}"; do wait "${p}" || status=1; done
-[ "${status}" = 0 ] || { echo "evaluate.sh: pcl_ge_evaluate failed (see ${results}/log.*.txt)" >&2; exit 1; }
+rm -f "${results}/real_mosd.csv" "${results}"/bench_*.json
+
+# Real data: every labelled object of the mOSD scenes, when the data is there.
+data="${PCL_GE_EVAL_DATA:-${root}/../shared/data}"
+if [ "${reduced}" != 1 ] && [ -d "${data}/mosd_tabletop" ]; then
+  "${evaluate}" --out "${results}" --cache "${root}/build/cache" --mosd "${data}" --resolutions 0.01 \
+    2>"${results}/log.mosd.txt" || { echo "evaluate.sh: the mOSD evaluation failed" >&2; exit 1; }
+fi
 
 # The peers, in the same run, when their programs are built (PCL_GE_BUILD_BENCH=ON).
 if [ "${PCL_GE_EVAL_BENCH:-1}" != 0 ] && [ "${reduced}" != 1 ]; then
@@ -80,15 +100,19 @@ seconds=$(($(date +%s) - start))
 commit="$(git rev-parse --short HEAD 2>/dev/null || echo unknown)"
 if ! git diff --quiet HEAD -- . ':!docs/evaluation.md' ':!docs/evaluation' 2>/dev/null; then commit="${commit} (with local changes)"; fi
 cpu="$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//')"
-cat >"${results}/meta.json" <<JSON
-{"commit": "${commit}", "cpu": "${cpu:-unknown}", "nproc": "$(nproc)", "load_start": "${load_start}",
- "load_end": "$(cut -d' ' -f1-3 /proc/loadavg)", "seconds": "${seconds}", "mode": "${mode}",
- "command": "scripts/evaluate.sh$([ "${reduced}" = 1 ] && echo ' --reduced')"}
-JSON
+"${python}" - "${results}" "${commit}" "${cpu:-unknown}" "$(nproc)" "${seconds}" "${mode}" \
+  "scripts/evaluate.sh$([ "${reduced}" = 1 ] && echo ' --reduced')" "$(cut -d' ' -f1-3 /proc/loadavg)" <<'PY'
+import json, sys
+results, commit, cpu, nproc, seconds, mode, command, load_now = sys.argv[1:9]
+sim = json.load(open(results + "/meta.sim.json"))
+meta = {"commit": commit, "cpu": cpu, "nproc": nproc, "mode": mode, "command": command,
+        "load_start": sim["load_start"], "load_end": sim["load_end"], "jobs": sim.get("jobs", "?"),
+        "seconds": "%s (simulator, %s parallel shards) + %s (real data, peers, report)" % (sim["seconds"], sim.get("jobs", "?"), seconds),
+        "load_report": load_now}
+json.dump(meta, open(results + "/meta.json", "w"))
+PY
 check_args=()
 [ "${check}" = 1 ] && check_args=(--check --known "${root}/eval/known_contact_failures.txt")
-python=/usr/bin/python3
-[ -x "${python}" ] || python=python3
 "${python}" scripts/evaluation_report.py "${results}" "${report}" "${plots}" --meta "${results}/meta.json" \
   "${check_args[@]}"
 echo "evaluate.sh: ${report} (${seconds} s)"

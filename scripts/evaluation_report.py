@@ -199,7 +199,7 @@ def main():
         L.append("- commit: `%s`" % meta.get("commit", "?"))
         L.append("- machine: %s, %s cores; load average %s at the start, %s at the end" % (
             meta.get("cpu", "?"), meta.get("nproc", "?"), meta.get("load_start", "?"), meta.get("load_end", "?")))
-        L.append("- run: `%s` (%s), %s s" % (meta.get("command", "?"), meta.get("mode", "?"), meta.get("seconds", "?")))
+        L.append("- run: `%s` (%s); seconds: %s" % (meta.get("command", "?"), meta.get("mode", "?"), meta.get("seconds", "?")))
     L.append("- extractions: %d (%d failed before an envelope could be computed)" % (
         len(rows), len(rows) - len(good)))
     L.append("")
@@ -389,8 +389,10 @@ def main():
                            "finger hits", "no contact", "obstacle met first"], body))
         L.append("")
         if violations:
-            L.append("First postures (envelope rank, grid index i j k, opening range, samples in palm / "
-                     "fingers, what closing meets):")
+            L.append("First postures (target, scene, seed, resolution, set, views, envelope rank, grid index "
+                     "i j k, opening range, true samples in palm / fingers, what closing from the mid opening "
+                     "meets, then how much the fingers must grow, m, to touch the true target and the fused "
+                     "target surface while closing: −1 = not within 4 cm):")
             L.append("")
             L.append("```")
             for v in violations[:25]:
@@ -404,6 +406,49 @@ def main():
         for r in failed:
             L.append("- %s %s seed %d %g mm %s: %s" % (r["kind"], r["scene"], r["seed"], r["resolution"] * 1000,
                                                        r["mode"], r["status"]))
+        L.append("")
+    real = os.path.join(results, "real_mosd.csv")
+    if os.path.exists(real):
+        with open(real, newline="") as f:
+            rr = list(csv.DictReader(f))
+        L.append("## Real data: mOSD tabletop scenes")
+        L.append("")
+        L.append("Every labelled object of every mOSD scene (single organized Kinect clouds, label / 10 = object, "
+                 "the camera at the origin is the viewpoint of the unknown space) at %s: the primitive fitted "
+                 "to the object's labelled points, the estimation on the cloud, and every listed posture checked "
+                 "by the test oracle against all observed points (precision) and for contact (closing fingers "
+                 "meet the object's points first, 1 mm tolerance). Segmentation: "
+                 "UnlabelledInstanceSegmentation's segments matched one-to-one to the labelled objects "
+                 "(≥ 500 points) at IoU ≥ 0.5." % (rr[0].get("resolution", "10 mm") if rr else ""))
+        L.append("")
+        okr = [r for r in rr if r["status"] == "ok"]
+        post = sum(int(r["postures"]) for r in okr)
+        free = post - sum(min(int(r["postures"]), int(r["palm_hits"]) + int(r["finger_hits"])) for r in okr)
+        cont = sum(int(r["contact"]) for r in okr)
+        scenes = {}
+        for r in rr:
+            scenes[r["scene"]] = (int(r["scene_objects"]), int(r["scene_matched"]), int(r["scene_segments"]),
+                                  float(r["t_segment"]))
+        body = [[len(scenes), len(rr), len(okr), sum(1 for r in okr if int(r["envelopes"]) > 0), post,
+                 pct(free, post), pct(cont, post),
+                 fmt(med([float(r["q"]) for r in okr if int(r["envelopes"]) > 0])),
+                 fmt(med([float(r["t_envelopes"]) for r in okr]), 1),
+                 "%d / %d" % (sum(v[1] for v in scenes.values()), sum(v[0] for v in scenes.values())),
+                 fmt(med([v[3] for v in scenes.values()]), 0)]]
+        L.append(md_table(["scenes", "objects", "fitted", "with envelope", "postures", "precision", "contact",
+                           "Q median", "envelopes ms median", "segmentation matched", "segmentation ms median"],
+                          body))
+        L.append("")
+        bad = [r for r in okr if int(r["palm_hits"]) or int(r["finger_hits"]) or int(r["contact"]) < int(r["postures"])]
+        if bad:
+            L.append("Objects with postures that fail the observed points:")
+            L.append("")
+            L.append(md_table(["scene", "object", "shape", "postures", "palm hits", "finger hits", "no contact"],
+                              [[r["scene"], r["object"], r["shape"], r["postures"], r["palm_hits"], r["finger_hits"],
+                                int(r["postures"]) - int(r["contact"])] for r in bad]))
+            L.append("")
+        L.append("The other real sequences (7-Scenes RedKitchen, the PCD grabber sequence, the arc2017 bin) "
+                 "are not in this report yet.")
         L.append("")
     benches = sorted(glob.glob(os.path.join(results, "bench_*.json")))
     if benches:
