@@ -170,6 +170,30 @@ checkTruthPosture (const pcl_ge_test::OracleGripper& g, const TruthIndex& index,
   return pcl_ge_test::checkPosture (g, pose, q_min, q_max, points, is_target, contact_tolerance);
 }
 
+float
+closingGap (const pcl_ge_test::OracleGripper& g, const Eigen::Isometry3f& pose, float q,
+            const std::vector<Eigen::Vector3f>& points)
+{
+  const Eigen::Isometry3f to_gripper = pose.inverse ();
+  std::vector<Eigen::Vector3f> local;
+  for (const auto& p : points)
+  {
+    const Eigen::Vector3f l = to_gripper * p;
+    if (l.norm () < gripperReach (g) + 0.05f)
+      local.push_back (l);
+  }
+  const int steps = std::max (1, static_cast<int> (std::ceil (q / 0.005f)));
+  for (const float tol : {0.001f, 0.002f, 0.005f, 0.01f, 0.02f, 0.04f})
+    for (int s = 0; s <= steps; ++s)
+    {
+      const float qq = q * (1.f - static_cast<float> (s) / steps);
+      for (const auto& p : local)
+        if (fingerHoldsSide (g, qq, 1.f, p, tol) || fingerHoldsSide (g, qq, -1.f, p, tol))
+          return tol;
+    }
+  return -1.f;
+}
+
 SuccessVerdict
 graspSuccess (const pcl_ge_test::OracleGripper& g, const TruthIndex& index, std::uint32_t target_id,
               const Eigen::Isometry3f& pose, float q, float standoff, float mu)

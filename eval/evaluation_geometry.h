@@ -66,6 +66,13 @@ pcl_ge_test::OracleVerdict checkTruthPosture (const pcl_ge_test::OracleGripper& 
                                               std::uint32_t target_id, const Eigen::Isometry3f& pose,
                                               float q_min, float q_max, float contact_tolerance);
 
+/** \brief How far the closing fingers stay from \a points (map frame): the smallest of the
+ * tolerances 1, 2, 5, 10, 20, 40 mm by which the fingers must grow so that, at some opening in
+ * [0, \a q], one holds a point; −1 when even 40 mm holds none. For diagnosing postures that
+ * close on nothing. */
+float closingGap (const pcl_ge_test::OracleGripper& g, const Eigen::Isometry3f& pose, float q,
+                  const std::vector<Eigen::Vector3f>& points);
+
 /** \brief Outcome of the geometric grasp-success test (see graspSuccess()). */
 struct SuccessVerdict
 {

@@ -3,6 +3,7 @@
 //
 //   pcl_ge_evaluate --out DIR [--scenes N] [--kinds a,b,...] [--resolutions 0.005,0.01]
 //                   [--sweeps on|off] [--handheld on|off] [--cache DIR] [--frames N] [--shard i/n]
+//   pcl_ge_evaluate --out DIR --mosd DATA_DIR [--resolutions R]   (every labelled mOSD object)
 //
 // Per scene the simulator renders the frames; they are fused into a semantic map
 // (LabelledSceneModel), the target's primitive is fitted (a sphere on the plush toys' heads, a
@@ -36,6 +37,7 @@
 #include <vector>
 
 #include "evaluation_geometry.h"
+#include "real_data.h"
 
 namespace fs = std::filesystem;
 
@@ -323,12 +325,23 @@ runCase (const Case& c, const std::string& cache_dir, int handheld_frames,
       if ((!v.collisionFree () || !v.contact) && violations.size () < 200)
       {
         const auto idx = env.memberIndex (n);
+        // how far the closing fingers stay from the true target and from its fused surface
+        std::vector<Eigen::Vector3f> true_target, fused_target;
+        for (std::size_t i = 0; i < truth.size (); ++i)
+          if (truth.ids[i] == scene.target_id)
+            true_target.push_back (truth.points[i]);
+        for (const auto& p : *object->surface)
+          fused_target.push_back (p.getVector3fMap ());
+        const float q_mid = 0.5f * (env.q_min + env.q_max);
+        const float gap_true = pcl_ge_eval::closingGap (g, pose, q_mid, true_target);
+        const float gap_fused = pcl_ge_eval::closingGap (g, pose, q_mid, fused_target);
         std::ostringstream s;
         s << where << ',' << env.rank << ',' << idx[0] << ' ' << idx[1] << ' ' << idx[2] << ',' << env.q_min
           << ' ' << env.q_max << ',' << v.palm_points << ',' << v.finger_points << ','
           << (v.contact              ? "contact"
               : v.met_obstacle_first ? "obstacle met first"
-                                     : "closes on nothing");
+                                     : "closes on nothing")
+          << ',' << gap_true << ',' << gap_fused;
         violations.push_back (s.str ());
       }
     }
@@ -435,7 +448,7 @@ usage (const std::string& message)
 int
 main (int argc, char** argv)
 {
-  std::string out_dir, cache_dir;
+  std::string out_dir, cache_dir, mosd_dir;
   int scenes = 5, handheld_frames = 15, shard = 0, shards = 1;
   bool sweeps = true, handheld = true;
   std::vector<pcl::SimulatedObjectKind> kinds{
@@ -456,6 +469,8 @@ main (int argc, char** argv)
         out_dir = v;
       else if (a == "--cache")
         cache_dir = v;
+      else if (a == "--mosd")
+        mosd_dir = v;
       else if (a == "--scenes")
         scenes = std::stoi (v);
       else if (a == "--frames")
@@ -522,6 +537,10 @@ main (int argc, char** argv)
     return 1;
   }
   pcl::console::setVerbosityLevel (pcl::console::L_ERROR);
+  if (!mosd_dir.empty ())
+    return pcl_ge_eval::evaluateMosd (mosd_dir, resolutions.front (), cache_dir, out_dir + "/real_mosd.csv")
+             ? 0
+             : 1;
 
   std::vector<Case> cases;
   for (const auto kind : kinds)
@@ -578,7 +597,8 @@ main (int argc, char** argv)
        "rep_s0,rep_s2,rep_s5,rep_s10,rand_s0,rand_s2,rand_s5,rand_s10,rep_failure,rand_failure,rep_cone_deg,"
        "rand_cone_deg\n";
   std::ofstream vio (out_dir + "/violations" + suffix + ".csv");
-  vio << "kind,scene,seed,resolution,set,mode,envelope,index,opening,palm,fingers,closing\n";
+  vio << "kind,scene,seed,resolution,set,mode,envelope,index,opening,palm,fingers,closing,gap_true_target,"
+         "gap_fused_target\n";
   std::size_t done = 0;
   const auto start = Clock::now ();
   std::vector<Case> mine;
