@@ -265,7 +265,7 @@ main (int argc, char** argv)
     "simulator: shelf | table") ("seed", po::value (&seed)->default_value (seed), "simulator: random seed") (
     "objects", po::value (&objects)->default_value (objects), "simulator: objects incl. the target (1-12)") (
     "target-kind", po::value (&target_kind)->default_value (target_kind),
-    "simulator: bottle | mug | box | ball | plush_toy | brick_stack") (
+    "simulator: bottle | mug | box | ball | plush_toy | brick_stack | pig_toy") (
     "cameras", po::value (&cameras)->default_value (cameras), "simulator: robot (3 views) | handheld") (
     "frames", po::value (&frames)->default_value (frames), "simulator: hand-held frames");
   po::options_description track ("Camera tracking (sources without poses are tracked against the map)");

@@ -35,7 +35,7 @@ main (int argc, char** argv)
     "seed", po::value (&seed)->default_value (seed), "random seed of layout, camera shake and noise") (
     "objects", po::value (&objects)->default_value (objects), "number of objects incl. the target (1-12)") (
     "target-kind", po::value (&target_kind)->default_value (target_kind),
-    "kind of the target: bottle | mug | box | ball | plush_toy | brick_stack") (
+    "kind of the target: bottle | mug | box | ball | plush_toy | brick_stack | pig_toy") (
     "cameras", po::value (&cameras)->default_value (cameras),
     "robot (three observation poses) | handheld (an arc of --frames frames)") (
     "frames", po::value (&frames)->default_value (frames),
