@@ -18,6 +18,7 @@ import sys
 KINDS = ["plush_toy", "pig_toy", "bottle", "mug", "box"]
 KIND_NAMES = {"plush_toy": "teddy", "pig_toy": "pig", "bottle": "bottle", "mug": "large cup (mug)",
               "box": "cardboard box"}
+SHORT = {"plush_toy": "teddy", "pig_toy": "pig", "bottle": "bottle", "mug": "cup", "box": "box"}
 
 
 def read_rows(results):
@@ -106,7 +107,7 @@ def plots(rows, plot_dir):
                 if qs:
                     data.append(qs)
                     pos.append(x + i * 0.8)
-                    labels.append("%s\n%g mm" % (KIND_NAMES[k].split(" ")[0], rr * 1000))
+                    labels.append("%s\n%g mm" % (SHORT[k], rr * 1000))
             x += 0.8 * len(res) + 0.8
         if data:
             ax.boxplot(data, positions=pos, widths=0.6)
@@ -129,7 +130,7 @@ def plots(rows, plot_dir):
                 v = [recall(r) for r in sel if r["kind"] == k and r["resolution"] == rr]
                 if v:
                     data.append(v)
-                    labels.append("%s\n%g mm" % (KIND_NAMES[k].split(" ")[0], rr * 1000))
+                    labels.append("%s\n%g mm" % (SHORT[k], rr * 1000))
         ax.boxplot(data)
         ax.set_xticks(range(1, len(labels) + 1))
         ax.set_xticklabels(labels, fontsize=7)
