@@ -190,8 +190,11 @@ runCase (const Case& c, const std::string& cache_dir, int handheld_frames,
   pcl::LabelledSceneModel model (mp);
   model.setUpVector (Eigen::Vector3f::UnitZ ());
   t = Clock::now ();
+  // Every fused view, for the target's shadow (as the pipeline gives it).
+  std::vector<pcl::TargetMarkingOccupancySource::ObservingView> views;
   for (std::size_t i = 0; i < frames.size (); ++i)
-    model.integrate (frames[i].cloud, scene.intrinsics, poses[i]);
+    if (model.integrate (frames[i].cloud, scene.intrinsics, poses[i]))
+      views.push_back ({poses[i], scene.intrinsics});
   row.t_fuse = msSince (t);
 
   // ---------------------------------------------------------------- objects, target, primitive
@@ -225,8 +228,11 @@ runCase (const Case& c, const std::string& cache_dir, int handheld_frames,
   fitting.setUpVector (Eigen::Vector3f::UnitZ ());
   fitting.setAxisSource (pcl::TargetPrimitiveFitting<pcl::PointXYZ>::AxisSource::AUTOMATIC);
   fitting.setDistanceThreshold (std::max (0.005f, 0.5f * c.resolution));
+  Eigen::Vector4f below = Eigen::Vector4f::Zero ();
   if (found.support_plane.head<3> ().norm () > 0.f)
     fitting.setSupportPlane (found.support_plane);
+  else if (model.findSupportBelow (*object, Eigen::Vector3f::UnitZ (), below))
+    fitting.setSupportPlane (below); // as the pipeline does on labelled maps
   pcl::TargetPrimitive prim;
   if (!fitting.compute (prim))
     return fail ("primitive fit failed: " + fitting.getLastError ());
@@ -250,6 +256,7 @@ runCase (const Case& c, const std::string& cache_dir, int handheld_frames,
   auto marking = std::make_shared<pcl::TargetMarkingOccupancySource> (occupancy);
   marking->setTargetSolid (prim.shape, prim.pose, prim.radius, prim.height, 0.5f * c.resolution,
                            Eigen::Vector3f::UnitZ (), c.resolution);
+  marking->setObservingViews (views);
   pcl::GraspEnvelopeEstimation<pcl::PointXYZ> estimation;
   estimation.setOccupancySource (marking);
   estimation.setPrimitive (primitive);
