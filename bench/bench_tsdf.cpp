@@ -1,5 +1,6 @@
 // TSDF benchmarks: integration of the 7scenes_redkitchen frames (ours vs Open3D's Scalable and
-// Uniform TSDF volumes, same frames, voxel size and truncation), ray casting a 640 × 480 depth
+// Uniform TSDF volumes and its tensor VoxelBlockGrid, same frames, voxel size and truncation),
+// ray casting a 640 × 480 depth
 // + normal image (Embree on the mesh vs the TSDF ray-marching reference), and memory (bytes per
 // voxel and per m² of surface; a synthetic 10 m × 3 m × 2.5 m shelf aisle at 5 mm).
 //
@@ -7,6 +8,11 @@
 //       --benchmark_report_aggregates_only=true
 //   /usr/bin/time -v build/bin/bench_tsdf --benchmark_filter=aisle   # peak RSS of the aisle
 // Integration times are per frame (manual time; median_ms is the median over the 60 frames).
+// Threads: PCL_GE_BENCH_THREADS (default 2) for ours and the peers. Open3D sizes its OpenMP
+// loops from OMP_NUM_THREADS read at process start, so the program re-executes itself with
+// OMP_NUM_THREADS set to that count when it differs; each row reports the threads it ran on
+// ("threads", for Open3D its own utility::EstimateMaxThreads()). After the runs a summary
+// gives, per voxel size, the median of the rows' median_ms and ours' speed-up over each peer.
 #include <pcl_grasp_envelope/io/depth_image.h>
 #include <pcl_grasp_envelope/io/frame_sequence.h>
 #include <pcl_grasp_envelope/io/pose_io.h>
@@ -28,12 +34,14 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <iostream>
 #include <map>
 #include <memory>
 #include <omp.h>
 #include <random>
 #include <string>
+#include <unistd.h>
 #include <vector>
 
 namespace
@@ -137,12 +145,28 @@ medianOf (std::vector<double> v)
 
 using Clock = std::chrono::steady_clock;
 
+std::string
+rowName (float voxel, const char* who)
+{
+  return std::to_string (static_cast<int> (std::lround (voxel * 1000.f))) + "mm " + who;
+}
+
+// median_ms of every repetition of each integration row ("<voxel mm>mm <who>"), for the summary
+// printed at the end.
+std::map<std::string, std::vector<double>>&
+integrationMedians ()
+{
+  static std::map<std::string, std::vector<double>> m;
+  return m;
+}
+
 // One iteration integrates one frame; 60 iterations fuse the 60 frames into a fresh volume.
 // Manual time: the reset between sequences is not timed.
 // Prepare (untimed) converts the frame to a peer's own image type.
 template <typename Reset, typename Prepare, typename Integrate>
 void
-runIntegration (benchmark::State& state, Reset&& reset, Prepare&& prepare, Integrate&& integrate)
+runIntegration (benchmark::State& state, const std::string& row, Reset&& reset, Prepare&& prepare,
+                Integrate&& integrate)
 {
   std::vector<double> ms;
   std::size_t i = 0;
@@ -162,6 +186,7 @@ runIntegration (benchmark::State& state, Reset&& reset, Prepare&& prepare, Integ
     }
   }
   state.counters["median_ms"] = medianOf (ms);
+  integrationMedians ()[row].push_back (medianOf (ms));
 }
 
 // ------------------------------------------------------------------------- integration
@@ -173,7 +198,7 @@ BM_integrate (benchmark::State& state, float voxel)
   const Sequence& seq = redkitchen ();
   pcl::SparseTSDFVolume::Ptr volume;
   runIntegration (
-    state,
+    state, rowName (voxel, "ours"),
     [&]
     {
       volume.reset (new pcl::SparseTSDFVolume (parameters (voxel)));
@@ -187,6 +212,7 @@ BM_integrate (benchmark::State& state, float voxel)
       if (!volume->integrate ())
         state.SkipWithError ("integrate failed");
     });
+  state.counters["threads"] = kThreads;
   // Memory of the 60-frame volume: per allocated voxel, per observed voxel, per m² of surface.
   volume = fuseRedkitchen (voxel);
   pcl::TSDFMesher mesher;
@@ -208,16 +234,26 @@ BM_integrate (benchmark::State& state, float voxel)
 }
 
 #ifdef PCL_GE_HAVE_OPEN3D
+enum class Peer
+{
+  SCALABLE,
+  UNIFORM,
+  VOXEL_BLOCK_GRID
+};
+
 void
-BM_integrate_open3d (benchmark::State& state, float voxel, bool scalable)
+BM_integrate_open3d (benchmark::State& state, float voxel, Peer kind)
 {
   if (!haveData (state))
     return;
   const Sequence& seq = redkitchen ();
-  omp_set_num_threads (kThreads);
   std::unique_ptr<pcl_ge_bench::Open3DTSDFPeer> peer;
-  if (scalable)
+  long long blocks = -1;
+  if (kind == Peer::SCALABLE)
     peer = pcl_ge_bench::Open3DTSDFPeer::scalable (voxel, kTruncVoxels * voxel);
+  else if (kind == Peer::VOXEL_BLOCK_GRID)
+    // 8³ blocks as ours; the hash map starts with room for 40000 (it grows when full).
+    peer = pcl_ge_bench::Open3DTSDFPeer::voxelBlockGrid (voxel, kTruncVoxels * voxel, 8, 40000);
   else
   {
     // A dense grid over the whole kitchen does not fit at 5 mm (Open3D's voxel is 48 bytes):
@@ -229,10 +265,24 @@ BM_integrate_open3d (benchmark::State& state, float voxel, bool scalable)
   }
   // Our timing includes the depth conversion; Open3D's RGBD image is made outside it.
   runIntegration (
-    state, [&] { peer->reset (); },
+    state,
+    rowName (voxel, kind == Peer::SCALABLE  ? "open3d_scalable"
+                    : kind == Peer::UNIFORM ? "open3d_uniform_256"
+                                            : "open3d_voxel_block_grid"),
+    [&]
+    {
+      blocks = std::max (blocks, peer->numBlocks ()); // of the fused sequence, before the reset
+      peer->reset ();
+    },
     [&] (std::size_t i) { peer->setFrame (seq.depth[i].data.data (), 640, 480, 1000.0, kMaxDepth); },
     [&] (std::size_t i)
     { peer->integrate (kKinect.fx, kKinect.fy, kKinect.cx, kKinect.cy, seq.poses[i].matrix ().data ()); });
+  state.counters["threads"] = peer->threads ();
+  if (blocks >= 0)
+  {
+    state.counters["blocks"] = static_cast<double> (blocks);
+    state.counters["block_capacity"] = static_cast<double> (peer->blockCapacity ());
+  }
 }
 #endif
 
@@ -427,22 +477,32 @@ BENCHMARK_CAPTURE (BM_integrate, 10mm, 0.01f)
   ->UseManualTime ()
   ->Unit (benchmark::kMillisecond);
 #ifdef PCL_GE_HAVE_OPEN3D
-BENCHMARK_CAPTURE (BM_integrate_open3d, scalable_5mm, 0.005f, true)
+BENCHMARK_CAPTURE (BM_integrate_open3d, scalable_5mm, 0.005f, Peer::SCALABLE)
   ->Name ("BM_integrate_open3d_scalable_5mm")
   ->Iterations (kFrames)
   ->UseManualTime ()
   ->Unit (benchmark::kMillisecond);
-BENCHMARK_CAPTURE (BM_integrate_open3d, scalable_10mm, 0.01f, true)
+BENCHMARK_CAPTURE (BM_integrate_open3d, scalable_10mm, 0.01f, Peer::SCALABLE)
   ->Name ("BM_integrate_open3d_scalable_10mm")
   ->Iterations (kFrames)
   ->UseManualTime ()
   ->Unit (benchmark::kMillisecond);
-BENCHMARK_CAPTURE (BM_integrate_open3d, uniform_5mm, 0.005f, false)
+BENCHMARK_CAPTURE (BM_integrate_open3d, vbg_5mm, 0.005f, Peer::VOXEL_BLOCK_GRID)
+  ->Name ("BM_integrate_open3d_vbg_5mm")
+  ->Iterations (kFrames)
+  ->UseManualTime ()
+  ->Unit (benchmark::kMillisecond);
+BENCHMARK_CAPTURE (BM_integrate_open3d, vbg_10mm, 0.01f, Peer::VOXEL_BLOCK_GRID)
+  ->Name ("BM_integrate_open3d_vbg_10mm")
+  ->Iterations (kFrames)
+  ->UseManualTime ()
+  ->Unit (benchmark::kMillisecond);
+BENCHMARK_CAPTURE (BM_integrate_open3d, uniform_5mm, 0.005f, Peer::UNIFORM)
   ->Name ("BM_integrate_open3d_uniform_5mm")
   ->Iterations (kFrames)
   ->UseManualTime ()
   ->Unit (benchmark::kMillisecond);
-BENCHMARK_CAPTURE (BM_integrate_open3d, uniform_10mm, 0.01f, false)
+BENCHMARK_CAPTURE (BM_integrate_open3d, uniform_10mm, 0.01f, Peer::UNIFORM)
   ->Name ("BM_integrate_open3d_uniform_10mm")
   ->Iterations (kFrames)
   ->UseManualTime ()
@@ -474,14 +534,59 @@ BENCHMARK_CAPTURE (BM_memory_aisle, 5mm, 0.005f)
   ->Unit (benchmark::kMillisecond)
   ->UseRealTime ();
 
+namespace
+{
+
+// Per voxel size: the median over repetitions of each integration row's median_ms, and how many
+// times faster ours is than each peer (peer / ours).
+void
+printIntegrationSummary ()
+{
+  const auto& m = integrationMedians ();
+  if (m.empty ())
+    return;
+  std::cout << "\nintegration summary (" << kThreads
+            << " threads; median over repetitions of the per-frame median, ms; x: peer / ours)\n";
+  for (const std::string size : {"5mm ", "10mm "})
+  {
+    const auto ours = m.find (size + "ours");
+    for (const auto& [row, v] : m)
+    {
+      if (row.rfind (size, 0) != 0)
+        continue;
+      const double t = medianOf (v);
+      std::cout << "  " << row << ": " << t << " ms";
+      if (ours != m.end () && row != ours->first && medianOf (ours->second) > 0.0)
+        std::cout << "  (ours " << t / medianOf (ours->second) << "x faster)";
+      std::cout << "\n";
+    }
+  }
+}
+
+} // namespace
+
 int
 main (int argc, char** argv)
 {
+  // Open3D reads OMP_NUM_THREADS once, when the OpenMP runtime starts (before main):
+  // re-execute with it set so that the peers run on the same threads as ours.
+  const std::string threads = std::to_string (kThreads);
+  const char* omp = std::getenv ("OMP_NUM_THREADS");
+  if (!omp || threads != omp)
+  {
+    setenv ("OMP_NUM_THREADS", threads.c_str (), 1);
+    execv ("/proc/self/exe", argv);
+    std::cerr << "bench_tsdf: cannot re-execute itself with OMP_NUM_THREADS=" << threads << ": "
+              << std::strerror (errno) << "\n";
+    return 1;
+  }
   pcl::console::setVerbosityLevel (pcl::console::L_ERROR);
   benchmark::Initialize (&argc, argv);
   if (benchmark::ReportUnrecognizedArguments (argc, argv))
     return 1;
+  benchmark::AddCustomContext ("threads (ours and peers, OMP_NUM_THREADS)", threads);
   benchmark::RunSpecifiedBenchmarks ();
   benchmark::Shutdown ();
+  printIntegrationSummary ();
   return 0;
 }

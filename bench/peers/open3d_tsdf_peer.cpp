@@ -8,6 +8,7 @@
 #include <open3d/geometry/TriangleMesh.h>
 #include <open3d/pipelines/integration/ScalableTSDFVolume.h>
 #include <open3d/pipelines/integration/UniformTSDFVolume.h>
+#include <open3d/utility/Parallel.h>
 
 namespace
 {
@@ -53,6 +54,12 @@ private:
 };
 
 } // namespace
+
+int
+pcl_ge_bench::Open3DTSDFPeer::threads () const
+{
+  return open3d::utility::EstimateMaxThreads ();
+}
 
 std::unique_ptr<pcl_ge_bench::Open3DTSDFPeer>
 pcl_ge_bench::Open3DTSDFPeer::scalable (double voxel, double truncation)

@@ -8,7 +8,8 @@
 namespace pcl_ge_bench
 {
 
-/** \brief One Open3D 0.16 TSDF volume (pipelines::integration), no color. */
+/** \brief One Open3D 0.16 TSDF volume (the legacy pipelines::integration volumes or the tensor
+ * t::geometry::VoxelBlockGrid on the CPU device), no color. */
 class Open3DTSDFPeer
 {
 public:
@@ -18,6 +19,21 @@ public:
   /** \brief UniformTSDFVolume: a cube of \a resolution³ voxels with its lowest corner at \a origin. */
   static std::unique_ptr<Open3DTSDFPeer> uniform (double voxel, double truncation, int resolution,
                                                   const double origin[3]);
+
+  /** \brief t::geometry::VoxelBlockGrid on CPU:0 (float distance and weight) with
+   * \a block_resolution³ voxel blocks and room for \a block_count blocks before its hash map
+   * grows; each integrate() is GetUniqueBlockCoordinates() + Integrate(). */
+  static std::unique_ptr<Open3DTSDFPeer> voxelBlockGrid (double voxel, double truncation,
+                                                         int block_resolution, int block_count);
+
+  /** \brief Threads Open3D's parallel loops use in this process (utility::EstimateMaxThreads(),
+   * fixed by OMP_NUM_THREADS at process start). */
+  virtual int threads () const;
+
+  /** \brief Allocated blocks of a VoxelBlockGrid (its hash map), or -1. */
+  virtual long long numBlocks () { return -1; }
+  /** \brief Block capacity of a VoxelBlockGrid's hash map (it grows when full), or -1. */
+  virtual long long blockCapacity () { return -1; }
 
   virtual ~Open3DTSDFPeer () = default;
 
