@@ -9,6 +9,7 @@
 #include <omp.h>
 
 #include "sparse_tsdf_volume_impl.h"
+#include "tsdf_row_kernels.h"
 
 namespace
 {
@@ -122,10 +123,13 @@ pcl::grasp_envelope::detail::collectFreeBlocks (const float* depth, int width, i
   const Eigen::Vector3f t = camera_to_map.translation () / block_size;
   const Eigen::Matrix3f r_cw = camera_to_map.linear ().transpose ();
   const Eigen::Vector3f t_cw = -(r_cw * camera_to_map.translation ());
-  std::vector<KeySet> tried (num_threads);
+  // Each thread drops, from the blocks its tiles reached, those of the band (the projective
+  // update sets their voxels' free bits) and those already entirely free; the rest are merged
+  // into one sorted list (a fixed order, whatever the thread count).
+  std::vector<std::vector<std::uint64_t>> kept (num_threads);
 #pragma omp parallel num_threads(num_threads)
   {
-    KeySet& mine = tried[omp_get_thread_num ()];
+    KeySet mine;
 #pragma omp for schedule(dynamic, 4)
     for (int ti = 0; ti < tiles.tw * tiles.th; ++ti)
     {
@@ -147,28 +151,44 @@ pcl::grasp_envelope::detail::collectFreeBlocks (const float* depth, int width, i
                         last_key = key;
                       });
     }
+    std::vector<std::uint64_t>& out = kept[omp_get_thread_num ()];
+    out.reserve (mine.size ());
+    for (std::uint64_t key : mine)
+    {
+      if (std::binary_search (band.begin (), band.end (), key))
+        continue;
+      auto it = known_free.find (key);
+      if (it != known_free.end () && allSet (it->second))
+        continue;
+      out.push_back (key);
+    }
+    std::sort (out.begin (), out.end ());
   }
-  KeySet all = std::move (tried[0]);
+  std::vector<std::uint64_t> candidates = std::move (kept[0]);
   for (int i = 1; i < num_threads; ++i)
-    all.insert (tried[i].begin (), tried[i].end ());
-  std::vector<std::uint64_t> candidates;
-  candidates.reserve (all.size ());
-  for (std::uint64_t key : all)
   {
-    if (std::binary_search (band.begin (), band.end (), key))
-      continue; // the projective update sets these voxels' free bits
-    auto it = known_free.find (key);
-    if (it != known_free.end () && allSet (it->second))
-      continue;
-    candidates.push_back (key);
+    const std::size_t mid = candidates.size ();
+    candidates.insert (candidates.end (), kept[i].begin (), kept[i].end ());
+    std::inplace_merge (candidates.begin (), candidates.begin () + static_cast<std::ptrdiff_t> (mid),
+                        candidates.end ());
   }
-  std::sort (candidates.begin (), candidates.end ()); // a fixed order, whatever the thread count
+  candidates.erase (std::unique (candidates.begin (), candidates.end ()), candidates.end ());
 
   std::vector<FreeBlockUpdate> updates (candidates.size ());
   std::vector<std::uint8_t> keep (candidates.size (), 0);
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t> (candidates.size ());
   const Eigen::Vector3f ax = r_cw.col (0) * voxel_size, ay = r_cw.col (1) * voxel_size,
                         az = r_cw.col (2) * voxel_size;
+  const auto free_row = rowKernels ().free_row; // whole rows of 8 voxels (same results)
+  RowUpdateSettings row_settings;
+  row_settings.depth = depth;
+  row_settings.width = width;
+  row_settings.height = height;
+  row_settings.fx = k.fx;
+  row_settings.fy = k.fy;
+  row_settings.cx = k.cx;
+  row_settings.cy = k.cy;
+  row_settings.voxel_size = voxel_size;
 #pragma omp parallel for schedule(dynamic, 16) num_threads(num_threads)
   for (std::ptrdiff_t ci = 0; ci < n; ++ci)
   {
@@ -194,6 +214,20 @@ pcl::grasp_envelope::detail::collectFreeBlocks (const float* depth, int width, i
     const Eigen::Vector3f p0
       = r_cw * (((b * kSide).cast<float> () + Eigen::Vector3f::Constant (0.5f)) * voxel_size) + t_cw;
     bool any = false;
+    if (free_row)
+    {
+      for (int kz = 0; kz < kSide; ++kz)
+        for (int jy = 0; jy < kSide; ++jy)
+        {
+          const Eigen::Vector3f row = p0 + static_cast<float> (jy) * ay + static_cast<float> (kz) * az;
+          const std::uint64_t bits = free_row (row_settings, row.data (), ax.data (), min_depth);
+          const int ri = jy + kSide * kz; // voxels 8·ri .. 8·ri + 7: byte ri % 8 of word ri / 8
+          up.mask[ri >> 3] |= bits << ((ri & 7) * 8);
+          any |= bits != 0;
+        }
+      keep[ci] = any;
+      continue;
+    }
     for (int kz = 0; kz < kSide; ++kz)
       for (int jy = 0; jy < kSide; ++jy)
       {

@@ -9,6 +9,7 @@
 #include <omp.h>
 
 #include "sparse_tsdf_volume_impl.h"
+#include "tsdf_row_kernels.h"
 
 namespace
 {
@@ -226,6 +227,23 @@ pcl::SparseTSDFVolume::integrate (const ProjectiveFrame& frame)
   constexpr float kBehindWeight = 0.01f;
   const Eigen::Vector3f ax = r_cw.col (0) * vs, ay = r_cw.col (1) * vs, az = r_cw.col (2) * vs;
   const std::ptrdiff_t num_targets = static_cast<std::ptrdiff_t> (targets.size ());
+  // Without colour and carve-only pixels, whole rows of 8 voxels at once (same results).
+  const auto update_row = rgb || carve_only ? nullptr : grasp_envelope::detail::rowKernels ().update_row;
+  grasp_envelope::detail::RowUpdateSettings row_settings;
+  row_settings.depth = depth;
+  row_settings.width = width;
+  row_settings.height = height;
+  row_settings.fx = k.fx;
+  row_settings.fy = k.fy;
+  row_settings.cx = k.cx;
+  row_settings.cy = k.cy;
+  row_settings.voxel_size = vs;
+  row_settings.trunc = trunc;
+  row_settings.max_weight = max_weight;
+  row_settings.depth_weighting = depth_weighting;
+  row_settings.dropoff = dropoff;
+  row_settings.dropoff_end = dropoff_end;
+  row_settings.behind_weight = kBehindWeight;
 #pragma omp parallel for schedule(dynamic, 16) num_threads(num_threads)
   for (std::ptrdiff_t bi = 0; bi < num_targets; ++bi)
   {
@@ -234,6 +252,19 @@ pcl::SparseTSDFVolume::integrate (const ProjectiveFrame& frame)
       = ((block.index * kSide).cast<float> () + Eigen::Vector3f::Constant (0.5f)) * vs;
     const Eigen::Vector3f p0 = r_cw * origin + t_cw;
     bool changed = false;
+    if (update_row)
+    {
+      for (int kz = 0; kz < kSide; ++kz)
+        for (int jy = 0; jy < kSide; ++jy)
+        {
+          const Eigen::Vector3f row = p0 + static_cast<float> (jy) * ay + static_cast<float> (kz) * az;
+          changed |= update_row (row_settings, row.data (), ax.data (),
+                                 &block.voxels[TSDFBlock::linear (0, jy, kz)], block.free, jy + kSide * kz);
+        }
+      if (changed)
+        block.stamp = stamp;
+      continue;
+    }
     for (int kz = 0; kz < kSide; ++kz)
       for (int jy = 0; jy < kSide; ++jy)
       {

@@ -1,0 +1,55 @@
+// Private to the library: 8-voxel (one block row) kernels of the projective update and of
+// free-space tracking, vectorized with AVX2 when the CPU has it (runtime dispatch: the library
+// is built for baseline x86-64). Each gives bit for bit the result of the scalar loops in
+// sparse_tsdf_volume_integration.cpp and sparse_tsdf_volume_free_space.cpp (same operations in
+// the same order, no fused multiply-add).
+#pragma once
+
+#include <pcl_grasp_envelope/tsdf/sparse_tsdf_volume.h>
+
+#include <cstdint>
+
+namespace pcl
+{
+namespace grasp_envelope
+{
+namespace detail
+{
+
+/** \brief What the projective update of one frame needs per voxel row. */
+struct RowUpdateSettings
+{
+  const float* depth = nullptr; ///< range-filtered depths (NaN: none), row-major
+  int width = 0, height = 0;    ///< image size, pixels
+  float fx = 0.f, fy = 0.f, cx = 0.f, cy = 0.f;
+  float voxel_size = 0.f, trunc = 0.f, max_weight = 0.f;
+  bool depth_weighting = false;
+  bool dropoff = false;
+  float dropoff_end = 0.f;   ///< distance behind the surface where the drop-off ends
+  float behind_weight = 0.f; ///< floor weight beyond dropoff_end (when dropoff_end < trunc)
+};
+
+/** \brief Row kernels; null when the CPU lacks AVX2 (the callers' scalar loops run then). */
+struct RowKernels
+{
+  /** \brief Projective update of the 8 voxels (ix = 0..7) of block row \a row_index
+   * (jy + 8·kz) whose first voxel centre is at \a row (camera frame), stepping \a ax per voxel:
+   * distances, weights and free bits. No colour, no carve-only pixels.
+   * \return true when a voxel or a free bit changed */
+  bool (*update_row) (const RowUpdateSettings& s, const float row[3], const float ax[3], TSDFVoxel* voxels,
+                      TSDFBlock::VoxelMask& free, int row_index)
+    = nullptr;
+  /** \brief Free-space test of 8 voxels as collectFreeBlocks() does it: bit ix set when the
+   * voxel centre lies deeper than \a min_depth, projects into the image, and the depth there
+   * exceeds its z by more than a voxel. */
+  std::uint8_t (*free_row) (const RowUpdateSettings& s, const float row[3], const float ax[3],
+                            float min_depth)
+    = nullptr;
+};
+
+/** \brief The kernels for this CPU (chosen once). */
+const RowKernels& rowKernels ();
+
+} // namespace detail
+} // namespace grasp_envelope
+} // namespace pcl
