@@ -3,6 +3,9 @@
 // reports it.
 #include "tsdf_row_kernels.h"
 
+#include <cstdlib>
+#include <cstring>
+
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #include <immintrin.h>
 #define PCL_GE_TSDF_HAVE_AVX2_KERNELS 1
@@ -164,5 +167,7 @@ const pcl::grasp_envelope::detail::RowKernels&
 pcl::grasp_envelope::detail::rowKernels ()
 {
   static const RowKernels kernels = chooseKernels ();
-  return kernels;
+  static const RowKernels none;
+  const char* scalar = std::getenv ("PCL_GE_TSDF_SCALAR");
+  return scalar && *scalar && std::strcmp (scalar, "0") != 0 ? none : kernels;
 }

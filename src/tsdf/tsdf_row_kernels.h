@@ -47,7 +47,9 @@ struct RowKernels
     = nullptr;
 };
 
-/** \brief The kernels for this CPU (chosen once). */
+/** \brief The kernels for this CPU (chosen once); none while the environment variable
+ * PCL_GE_TSDF_SCALAR is set to anything but "" or "0" (read at every call: the scalar loops
+ * then run, for comparisons). */
 const RowKernels& rowKernels ();
 
 } // namespace detail

@@ -13,8 +13,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -172,6 +174,78 @@ TEST (TSDFFusion, RedKitchenFusesIntoAPlausibleSurface)
   EXPECT_LT ((b.max () - b.min ()).maxCoeff (), 10.f);
   const double box_voxels = (b.max () - b.min ()).prod () / 1e-6;
   EXPECT_LT (r.volume->numBlocks () * 512.0, 0.5 * box_voxels);
+}
+
+// The projective update and the free-space test run 8 voxels at a time with AVX2 where the CPU
+// has it; PCL_GE_TSDF_SCALAR=1 forces the scalar loops. Both must give the same bits.
+TEST (TSDFFusion, VectorRowsEqualTheScalarLoopsBitForBit)
+{
+  PCL_GE_REQUIRE_DATA ("7scenes_redkitchen/frames");
+  for (const bool depth_weighting : {false, true})
+  {
+    pcl::FrameSequence seq;
+    seq.setStride (10);
+    seq.setMaxFrames (3);
+    ASSERT_TRUE (
+      seq.openDepthDirectory (pcl_ge_test::dataPath ("7scenes_redkitchen/frames"), kKinect7Scenes, 1000.f))
+      << seq.getLastError ();
+    pcl::SparseTSDFVolume::Parameters p;
+    p.voxel_size = 0.01f;
+    p.truncation_distance = 0.04f;
+    p.depth_weighting = depth_weighting;
+    pcl::SparseTSDFVolume vector_volume (p), scalar_volume (p);
+    pcl::SensorFrame f;
+    for (std::size_t i = 0; i < seq.size (); ++i)
+    {
+      ASSERT_TRUE (seq.readFrame (i, f)) << seq.getLastError ();
+      for (pcl::SparseTSDFVolume* v : {&vector_volume, &scalar_volume})
+      {
+        if (v == &scalar_volume)
+          setenv ("PCL_GE_TSDF_SCALAR", "1", 1);
+        v->setInputCloud<pcl::PointXYZRGBL> (f.cloud);
+        v->setIntrinsics (f.intrinsics);
+        v->setSensorPose (f.camera_to_map);
+        EXPECT_TRUE (v->integrate ()) << f.source_path;
+        unsetenv ("PCL_GE_TSDF_SCALAR");
+      }
+    }
+    ASSERT_EQ (vector_volume.numBlocks (), scalar_volume.numBlocks ());
+    ASSERT_EQ (vector_volume.numFreeBlocks (), scalar_volume.numFreeBlocks ());
+    std::size_t differing = 0, observed = 0;
+    for (const Eigen::Vector3i& b : vector_volume.getBlockIndices ())
+    {
+      const pcl::TSDFBlock* a = vector_volume.findBlock (b);
+      const pcl::TSDFBlock* c = scalar_volume.findBlock (b);
+      ASSERT_NE (c, nullptr) << "block " << b.transpose () << " only in the vector volume";
+      EXPECT_EQ (a->free, c->free) << "free bits of block " << b.transpose ();
+      EXPECT_EQ (a->evidence, c->evidence) << "evidence of block " << b.transpose ();
+      for (int i = 0; i < pcl::TSDFBlock::kVoxels; ++i)
+      {
+        observed += a->voxels[i].weight > 0.f;
+        differing += std::memcmp (&a->voxels[i], &c->voxels[i], sizeof (pcl::TSDFVoxel)) != 0;
+      }
+    }
+    EXPECT_GT (observed, 100000u);
+    EXPECT_EQ (differing, 0u) << "depth weighting " << depth_weighting;
+    // Free space of unallocated blocks too: the same cells are listed (Free ones are not) with
+    // the same labels.
+    const Eigen::AlignedBox3f box = vector_volume.bounds ();
+    std::vector<pcl::OccupancyCell> cells_a, cells_c;
+    ASSERT_TRUE (vector_volume.getCells (box, 0.04f, true, cells_a));
+    ASSERT_TRUE (scalar_volume.getCells (box, 0.04f, true, cells_c));
+    ASSERT_EQ (cells_a.size (), cells_c.size ());
+    auto byIndex = [] (const pcl::OccupancyCell& x, const pcl::OccupancyCell& y)
+    {
+      return std::lexicographical_compare (x.index.data (), x.index.data () + 3, y.index.data (),
+                                           y.index.data () + 3);
+    };
+    std::sort (cells_a.begin (), cells_a.end (), byIndex);
+    std::sort (cells_c.begin (), cells_c.end (), byIndex);
+    std::size_t cell_diff = 0;
+    for (std::size_t i = 0; i < cells_a.size (); ++i)
+      cell_diff += cells_a[i].index != cells_c[i].index || cells_a[i].label != cells_c[i].label;
+    EXPECT_EQ (cell_diff, 0u);
+  }
 }
 
 TEST (TSDFFusion, GrabberSequenceFusesAtTheIdentity)
