@@ -130,6 +130,7 @@ pcl::grasp_envelope::detail::collectFreeBlocks (const float* depth, int width, i
 #pragma omp parallel num_threads(num_threads)
   {
     KeySet mine;
+    RecentKeys recent;
 #pragma omp for schedule(dynamic, 4)
     for (int ti = 0; ti < tiles.tw * tiles.th; ++ti)
     {
@@ -146,7 +147,7 @@ pcl::grasp_envelope::detail::collectFreeBlocks (const float* depth, int width, i
                         if (!blockInRange (b))
                           return;
                         const std::uint64_t key = packCellKey (b);
-                        if (key != last_key)
+                        if (key != last_key && !recent.seen (key))
                           mine.insert (key);
                         last_key = key;
                       });

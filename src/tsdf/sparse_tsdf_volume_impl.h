@@ -9,6 +9,7 @@
 #include <tsl/robin_map.h>
 #include <tsl/robin_set.h>
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -87,6 +88,29 @@ traverseBlocks (const Eigen::Vector3f& a, const Eigen::Vector3f& b, Visit&& visi
     visit (cell);
   }
 }
+
+/** \brief Direct-mapped memory of recently seen keys, in front of a KeySet: neighbouring pixels
+ * and rays mostly reach the same blocks, and a hit here skips the hash-set insertion (a miss
+ * only costs an insertion that finds the key present). */
+class RecentKeys
+{
+public:
+  RecentKeys () { slots_.fill (~std::uint64_t (0)); }
+  /** \brief True when \a key is remembered; otherwise remembers it (forgetting the key in its
+   * slot) and returns false. */
+  bool seen (std::uint64_t key)
+  {
+    std::uint64_t& slot = slots_[(key * 0x9E3779B97F4A7C15ull) >> (64 - kBits)];
+    if (slot == key)
+      return true;
+    slot = key;
+    return false;
+  }
+
+private:
+  static constexpr int kBits = 12;
+  std::array<std::uint64_t, std::size_t (1) << kBits> slots_;
+};
 
 using FreeMap = tsl::robin_map<std::uint64_t, TSDFBlock::VoxelMask, CellKeyHash>;
 

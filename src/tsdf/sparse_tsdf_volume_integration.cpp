@@ -55,6 +55,7 @@ collectBandBlocks (const float* depth, int width, int height, const pcl::CameraI
     KeySet& set = sets[omp_get_thread_num ()];
     set.reserve (4096);
     std::uint64_t last_key = ~std::uint64_t (0);
+    pcl::grasp_envelope::detail::RecentKeys recent;
 #pragma omp for schedule(static)
     for (int v = 0; v < height; ++v)
       for (int u = 0; u < width; ++u)
@@ -74,7 +75,8 @@ collectBandBlocks (const float* depth, int width, int height, const pcl::CameraI
             const std::uint64_t key = pcl::grasp_envelope::packCellKey (cell);
             if (key != last_key) // neighbouring pixels mostly repeat the same blocks
             {
-              set.insert (key);
+              if (!recent.seen (key))
+                set.insert (key);
               last_key = key;
             }
           });
