@@ -47,6 +47,9 @@ foreach(module ${PCL_GE_MODULE_LIST} apps)
   endforeach()
 endforeach()
 
+# The fuzz targets' corpora replayed as regression tests (label fuzz), and the seed writer.
+add_subdirectory(fuzz)
+
 # Every include points down the module graph (cmake/CheckLayering.cmake).
 add_test(NAME layering
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
