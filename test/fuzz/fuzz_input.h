@@ -25,12 +25,6 @@ scratchFolder ()
     std::filesystem::path p
       = std::filesystem::path (tmp && *tmp ? tmp : "/tmp") / ("pcl_ge_fuzz_" + std::to_string (::getpid ()));
     std::filesystem::create_directories (p);
-    std::atexit (
-      []
-      {
-        std::error_code ec;
-        std::filesystem::remove_all (scratchFolder (), ec);
-      });
     // every rejected input would print a PCL_ERROR line: keep the fuzzer's output readable
     // (PCL_GE_FUZZ_VERBOSE=1 keeps the messages, to see why an input is rejected)
     const char* verbose = std::getenv ("PCL_GE_FUZZ_VERBOSE");
@@ -38,6 +32,15 @@ scratchFolder ()
       pcl::console::setVerbosityLevel (pcl::console::L_ALWAYS);
     return p;
   }();
+  // registered once the folder exists, so that it runs before the folder's destructor
+  static const bool removed_at_exit = std::atexit (
+                                        []
+                                        {
+                                          std::error_code ec;
+                                          std::filesystem::remove_all (scratchFolder (), ec);
+                                        })
+                                      == 0;
+  (void)removed_at_exit;
   return folder;
 }
 
