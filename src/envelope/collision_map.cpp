@@ -188,7 +188,8 @@ void
 readPod (const char*& p, std::vector<T>& v, std::size_t n)
 {
   v.resize (n);
-  std::memcpy (v.data (), p, n * sizeof (T));
+  if (n > 0) // an empty table: data() may be null, which memcpy must not get
+    std::memcpy (v.data (), p, n * sizeof (T));
   p += n * sizeof (T);
 }
 

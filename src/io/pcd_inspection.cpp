@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -311,7 +312,19 @@ pcl::readPCDFileInfo (const std::string& path, PCDFileInfo& info, std::string* e
   Eigen::Quaternionf orientation;
   int version = 0, data_type = 0;
   unsigned int data_idx = 0;
-  if (reader.readHeader (path, header, origin, orientation, version, data_type, data_idx) != 0)
+  // PCL's readHeader throws on some malformed headers (std::out_of_range from a FIELDS line
+  // longer than its SIZE line, found by fuzzing) instead of returning an error.
+  int header_result = -1;
+  try
+  {
+    header_result = reader.readHeader (path, header, origin, orientation, version, data_type, data_idx);
+  }
+  catch (const std::exception& e)
+  {
+    return grasp_envelope::reportError ("pcl::readPCDFileInfo",
+                                        "invalid PCD header in " + path + " (" + e.what () + ")", error);
+  }
+  if (header_result != 0)
     return grasp_envelope::reportError ("pcl::readPCDFileInfo", "invalid PCD header in " + path, error);
   if (header.fields.empty ())
     return grasp_envelope::reportError ("pcl::readPCDFileInfo",

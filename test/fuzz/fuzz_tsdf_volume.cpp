@@ -3,8 +3,6 @@
 // volume that loads is then queried (bounds, cells, labels).
 #include <pcl_grasp_envelope/tsdf/sparse_tsdf_volume.h>
 
-#include <algorithm>
-
 #include "fuzz_input.h"
 
 extern "C" int
@@ -16,14 +14,16 @@ LLVMFuzzerTestOneInput (const std::uint8_t* data, std::size_t size)
   pcl::SparseTSDFVolume volume;
   if (!volume.load (path))
     return 0;
-  // the queries the estimator makes, over the volume's bounds at about 4 cells per axis
+  // the queries the estimator makes, on cells of two voxels over at most 8 cells per axis
+  // from the volume's lower corner (a query costs in proportion to the voxels it covers)
   const Eigen::AlignedBox3f b = volume.bounds ();
   if (!b.isEmpty () && b.sizes ().allFinite ())
   {
-    const float cell = std::max (b.sizes ().maxCoeff () / 4.f, volume.getVoxelSize ());
+    const float cell = 2.f * volume.getVoxelSize ();
+    const Eigen::AlignedBox3f region (b.min (), b.min () + Eigen::Vector3f::Constant (8.f * cell));
     std::vector<pcl::OccupancyCell> cells;
-    volume.getCells (b, cell, true, cells);
-    volume.labelAt (b.center (), cell);
+    volume.getCells (region.intersection (b), cell, true, cells);
+    volume.labelAt (b.min (), cell);
   }
   return 0;
 }
