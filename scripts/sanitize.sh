@@ -1,6 +1,10 @@
 #!/usr/bin/env bash
 # CI's second stage: tests again in an AddressSanitizer + UndefinedBehaviorSanitizer build
 # (build-sanitize/, -DPCL_GE_SANITIZE=address,undefined), failing on any report.
+# Usage: scripts/sanitize.sh            ASan + UBSan (build-sanitize/), the suites below
+#        scripts/sanitize.sh --thread   ThreadSanitizer (build-tsan/, PCL_GE_SANITIZE=thread) of
+#                                       the concurrency suites (label concurrency) only; also
+#                                       PCL_GE_SANITIZE_KIND=thread
 # Environment:
 #   PCL_GE_JOBS              parallel jobs (default 2)
 #   PCL_GE_SANITIZE_LABELS   ctest label regex of the suites to run (default: common|io, the
@@ -15,6 +19,18 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "${root}"
 "${root}/scripts/install_deps.sh" build core test
+kind="${PCL_GE_SANITIZE_KIND:-address}"
+if [ "${1:-}" = "--thread" ]; then kind=thread; fi
+if [ "${kind}" = "thread" ]; then
+  # Debian's libgomp is not instrumented: one OpenMP thread, so that every thread TSan sees is
+  # one the test made (the suites also ask for one integration thread).
+  cmake -S . -B build-tsan $(command -v ninja >/dev/null && [ ! -f build-tsan/CMakeCache.txt ] && echo -G Ninja) \
+    -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPCL_GE_BUILD_TESTS=ON -DPCL_GE_SANITIZE=thread >/dev/null
+  cmake --build build-tsan -j "${PCL_GE_JOBS:-2}" --target test_concurrent_extraction
+  export OMP_NUM_THREADS=1
+  export TSAN_OPTIONS="halt_on_error=1:exitcode=66:second_deadlock_stack=1:${TSAN_OPTIONS:-}"
+  exec ctest --test-dir build-tsan --output-on-failure -L '^concurrency$'
+fi
 labels="${PCL_GE_SANITIZE_LABELS:-common|io}"
 generator=()
 if [ ! -f build-sanitize/CMakeCache.txt ] && command -v ninja >/dev/null; then generator=(-G Ninja); fi
