@@ -180,6 +180,13 @@ pcl::parseIntrinsics (const std::string& text, CameraIntrinsics& intrinsics, std
   if (v[4] != std::floor (v[4]) || v[5] != std::floor (v[5]))
     return grasp_envelope::reportError (
       where, "intrinsics '" + text + "': width and height must be whole pixels", error);
+  // checked before the conversion to int, which is undefined beyond its range
+  constexpr double kMaxSide = 1e6; // pixels, as readIntrinsicsMatrixFile()
+  if (v[4] < 1 || v[5] < 1 || v[4] > kMaxSide || v[5] > kMaxSide)
+    return grasp_envelope::reportError (where,
+                                        "intrinsics '" + text + "': width and height must be between 1 and "
+                                          + std::to_string (static_cast<int> (kMaxSide)) + " pixels",
+                                        error);
   CameraIntrinsics k (static_cast<float> (v[0]), static_cast<float> (v[1]), static_cast<float> (v[2]),
                       static_cast<float> (v[3]), static_cast<int> (v[4]), static_cast<int> (v[5]));
   std::string reason;
