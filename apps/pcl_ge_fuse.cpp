@@ -25,6 +25,7 @@
 #include <sstream>
 #include <unistd.h>
 
+#include "common/interrupt.h"
 #include "common/program_options.h"
 
 namespace po = boost::program_options;
@@ -84,6 +85,8 @@ fail (const std::string& message)
 int
 main (int argc, char** argv)
 {
+  // Ctrl-C / SIGTERM from here on: the work stops at its next check, nothing is written
+  pcl::grasp_envelope::apps::installInterruptHandlers ();
   std::string pcd_dir, depth_dir, tum_file, prefix, poses_out, tracking = "sdf";
   std::vector<float> intrinsics;
   float depth_scale = 1000.f, voxel = 0.01f, trunc = 0.f, max_depth = 4.f, min_depth = 0.1f, budget_mb = 0.f;
@@ -304,8 +307,16 @@ main (int argc, char** argv)
   std::vector<double> per_frame_ms;
   const auto t_start = Clock::now ();
   pcl::SensorFrame frame;
+  namespace apps = pcl::grasp_envelope::apps;
+  const auto interrupted_exit = [] (std::size_t frames)
+  {
+    std::cerr << "\npcl_ge_fuse: interrupted after " << frames << " frames; nothing written\n";
+    return apps::kInterruptedExitCode;
+  };
   for (std::size_t i = 0; i < n; ++i)
   {
+    if (apps::interrupted ())
+      return interrupted_exit (i);
     if (!sequence.readFrame (i, frame))
       return fail (sequence.getLastError ());
     Eigen::Isometry3f pose = frame.has_pose && (!vm.count ("track") || i == 0)
@@ -367,6 +378,8 @@ main (int argc, char** argv)
     bar.update (i + 1, fused ? integrate_ms / fused : 0.0, volume->numBlocks ());
   }
   const double total_ms = msSince (t_start);
+  if (apps::interrupted ())
+    return interrupted_exit (n);
   if (fused == 0)
     return fail ("no frame could be fused (all " + std::to_string (skipped + lost_frames.size ())
                  + " were rejected)");
@@ -387,6 +400,8 @@ main (int argc, char** argv)
   std::string mesh_error;
   if (!pcl::saveMesh (outputs.add (mesh_path), mesh, &mesh_error))
     return fail (mesh_error + "; " + volume_path + " and " + mesh_path + " are untouched");
+  if (apps::interrupted ()) // the temporaries go with `outputs`; the old pair stays
+    return interrupted_exit (n);
   if (!outputs.commit (&mesh_error))
     return fail (mesh_error);
   std::string poses_error;

@@ -32,6 +32,7 @@
 #include <sstream>
 #include <unistd.h>
 
+#include "common/interrupt.h"
 #include "common/program_options.h"
 
 namespace po = boost::program_options;
@@ -232,6 +233,8 @@ printSummary (const pcl::FrameSource& source, const pcl::GraspEnvelopePipelineRe
 int
 main (int argc, char** argv)
 {
+  // Ctrl-C / SIGTERM from here on: the work stops at its next check, nothing is written
+  pcl::grasp_envelope::apps::installInterruptHandlers ();
   const auto t_start = std::chrono::steady_clock::now ();
   std::string out_dir = "out", pcd_dir, depth_dir, poses, openni2_uri, gripper_name = "velvet_fingers";
   std::vector<std::string> intrinsics_words;
@@ -496,8 +499,15 @@ main (int argc, char** argv)
   ProgressBar bar (!quiet);
   pipeline.setProgressCallback ([&bar] (std::size_t done, std::size_t total) { bar.update (done, total); });
   pcl::GraspEnvelopePipelineResult result;
+  namespace apps = pcl::grasp_envelope::apps;
+  pipeline.setCancelCallback (apps::interruptCallback ());
   const bool ok = pipeline.compute (*source, result);
   bar.close ();
+  if (apps::interrupted ()) // before any output: the run's output set stays as it was
+  {
+    std::cerr << kProgram << ": interrupted; nothing written\n";
+    return apps::kInterruptedExitCode;
+  }
   for (const auto& lost : result.lost_frames)
     std::cerr << kProgram << ": frame " << lost.frame << " not fused: tracking lost it ("
               << pcl::trackingStatusName (lost.status) << "): " << lost.reason << "\n";

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "common/interrupt.h"
 #include "common/program_options.h"
 
 namespace po = boost::program_options;
@@ -17,6 +18,8 @@ namespace po = boost::program_options;
 int
 main (int argc, char** argv)
 {
+  // Ctrl-C / SIGTERM from here on: the work stops at its next check, nothing is written
+  pcl::grasp_envelope::apps::installInterruptHandlers ();
   std::string gripper_name = "velvet_fingers", primitive_name = "cylinder", output;
   float resolution = 0.01f, radial_min = 0.1f, radial_max = 0.3f, height_min = -0.1f, height_max = 0.1f;
   float theta_min = 0.f, theta_max = static_cast<float> (M_PI / 2.0), approach_standoff = 0.f;
@@ -125,8 +128,15 @@ main (int argc, char** argv)
     });
   const auto t0 = std::chrono::steady_clock::now ();
   pcl::CollisionMap map;
-  if (!pre.compute (map))
+  namespace apps = pcl::grasp_envelope::apps;
+  pre.setCancelCallback (apps::interruptCallback ());
+  if (!pre.compute (map) || apps::interrupted ())
   {
+    if (apps::interrupted ())
+    {
+      std::cerr << "\npcl_ge_precompute: interrupted; " << output << " not written\n";
+      return apps::kInterruptedExitCode;
+    }
     std::cerr << "\npcl_ge_precompute: precomputation failed: " << pre.getLastError () << "\n";
     return 1;
   }

@@ -756,6 +756,8 @@ pcl::CollisionMapPrecompute::compute (CollisionMap& map)
     }
     if (progress_)
       progress_ (p + 1, postures);
+    if (grasp_envelope::cancelRequested (cancel_))
+      return fail (grasp_envelope::kCancelledMessage);
   }
   if (finger_raw.size () >= std::numeric_limits<std::uint32_t>::max ())
     return fail ("too many finger entries (" + std::to_string (finger_raw.size ()) + ")");

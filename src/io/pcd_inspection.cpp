@@ -230,6 +230,18 @@ pcl::checkPCDFileData (const PCDFileInfo& info, std::size_t budget_bytes, std::s
         error);
     return true;
   }
+  // A data line of V values takes at least 2V - 1 bytes: a header declaring more values per point
+  // than the data can hold (a COUNT of 4·10⁹, found by fuzzing) is refused before they are listed.
+  double values = 0.0;
+  for (std::size_t i = 0; i < info.fields.size (); ++i)
+    values += i < info.counts.size () ? info.counts[i] : 1.0;
+  if (values > left / 2.0 + 1.0 && (points > 0 || values > 1e6))
+    return grasp_envelope::reportError (
+      where,
+      path + ": its header declares " + std::to_string (static_cast<std::uint64_t> (values))
+        + " values per point, more than its " + std::to_string (static_cast<std::uint64_t> (left))
+        + " bytes of data can hold",
+      error);
   std::ifstream in (path, std::ios::binary);
   in.seekg (static_cast<std::streamoff> (info.data_offset));
   std::vector<std::pair<std::uint8_t, std::string>> columns; // datatype, field name

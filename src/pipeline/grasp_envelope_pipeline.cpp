@@ -138,8 +138,11 @@ pcl::GraspEnvelopePipeline::compute (FrameSource& source, GraspEnvelopePipelineR
   failed_step_ = Step::NONE;
   result = GraspEnvelopePipelineResult ();
   Run run{source, result, nullptr, nullptr, nullptr, Eigen::Vector4f::Zero (), {}, {}};
+  const auto not_cancelled = [this] (Step step)
+  { return !grasp_envelope::cancelRequested (cancel_) || fail (step, grasp_envelope::kCancelledMessage); };
   return checkParameters () && openSource (run) && fuse (run) && mesh (run) && findObjects (run)
-         && chooseTarget (run) && fitPrimitive (run) && obtainCollisionMap (run) && extractEnvelopes (run);
+         && chooseTarget (run) && fitPrimitive (run) && not_cancelled (Step::OBTAIN_COLLISION_MAP)
+         && obtainCollisionMap (run) && not_cancelled (Step::EXTRACT_ENVELOPES) && extractEnvelopes (run);
 }
 
 bool
@@ -292,6 +295,9 @@ pcl::GraspEnvelopePipeline::fuse (Run& run)
       integrate (frame);
     if (progress_)
       progress_ (result.num_frames, run.source.size ());
+    if (grasp_envelope::cancelRequested (cancel_))
+      return fail (Step::FUSE, std::string (grasp_envelope::kCancelledMessage) + " after "
+                                 + std::to_string (result.num_frames) + " frames");
   }
   if (P.align_views && !pending.empty ())
   {

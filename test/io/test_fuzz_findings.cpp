@@ -48,3 +48,15 @@ TEST (FuzzFindings, PCDHeaderThatMakesPCLThrowIsAnError)
   EXPECT_FALSE (pcl::readPCDFileInfo (path.string (), info, &error));
   EXPECT_NE (error.find ("invalid PCD header"), std::string::npos) << error;
 }
+
+// A COUNT of 4·10⁹ in an ASCII file: the checker listed that many columns (minutes, gigabytes).
+TEST (FuzzFindings, PCDCountBeyondWhatTheDataHoldsIsRefused)
+{
+  const auto path = corpus ("pcd", "regression_huge_count.pcd");
+  pcl::PCDFileInfo info;
+  std::string error;
+  if (!pcl::readPCDFileInfo (path.string (), info, &error))
+    GTEST_SKIP () << "PCL's header reader already refuses it: " << error;
+  EXPECT_FALSE (pcl::checkPCDFileData (info, 0, &error));
+  EXPECT_NE (error.find ("values per point, more than its"), std::string::npos) << error;
+}

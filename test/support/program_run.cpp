@@ -28,6 +28,31 @@ pcl_ge_test::processScratch (const std::string& suite)
 }
 
 pcl_ge_test::ProgramRun
+pcl_ge_test::runProgramInterrupted (const std::string& suite, const std::string& program,
+                                    const std::string& args, double after_seconds, int signal,
+                                    int timeout_seconds)
+{
+  static std::map<std::string, int> counters;
+  const fs::path dir = processScratch (suite);
+  const int n = ++counters[suite];
+  const fs::path out = dir / ("interrupted" + std::to_string (n) + ".out");
+  const fs::path err = dir / ("interrupted" + std::to_string (n) + ".err");
+  // --preserve-status: timeout exits with the program's status, not 124
+  const std::string cmd = "timeout --preserve-status -s " + std::to_string (signal) + " -k "
+                          + std::to_string (timeout_seconds) + " " + std::to_string (after_seconds) + " "
+                          + PCL_GE_BINARY_DIR + "/bin/" + program + " " + args + " > " + out.string ()
+                          + " 2> " + err.string ();
+  const int status = std::system (cmd.c_str ());
+  ProgramRun r;
+  // a program ended by the signal itself also gives 128 + the signal here: tell them apart by
+  // what the program printed
+  r.code = WIFEXITED (status) ? WEXITSTATUS (status) : -1;
+  r.out = readText (out.string ());
+  r.err = readText (err.string ());
+  return r;
+}
+
+pcl_ge_test::ProgramRun
 pcl_ge_test::runProgram (const std::string& suite, const std::string& program, const std::string& args,
                          int timeout_seconds)
 {

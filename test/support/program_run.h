@@ -22,6 +22,13 @@ struct ProgramRun
 ProgramRun runProgram (const std::string& suite, const std::string& program, const std::string& args,
                        int timeout_seconds = 120);
 
+/** \brief runProgram() that sends \a signal (e.g. SIGINT) to the program \a after_seconds after
+ * its start (then SIGKILL after \a timeout_seconds more); code is the program's own exit status
+ * (-1 when the signal or SIGKILL ended it). */
+ProgramRun runProgramInterrupted (const std::string& suite, const std::string& program,
+                                  const std::string& args, double after_seconds, int signal,
+                                  int timeout_seconds = 120);
+
 /** \brief The per-process folder build/test_scratch/<suite>_<pid> (created on first use) that
  * runProgram() captures into, for a suite's other outputs too. */
 std::string processScratch (const std::string& suite);

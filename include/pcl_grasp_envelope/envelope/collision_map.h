@@ -1,5 +1,6 @@
 #pragma once
 
+#include <pcl_grasp_envelope/common/cancellation.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope_primitive.h>
 #include <pcl_grasp_envelope/envelope/gripper_model.h>
 
@@ -318,6 +319,11 @@ public:
   void setResolution (float resolution) { resolution_ = resolution; }
   /** \brief Called after each slice posture with (done, total). */
   void setProgressCallback (const ProgressCallback& cb) { progress_ = cb; }
+
+  /** \brief Asked after every slice posture; when it returns true, compute() stops and
+   * returns false with the error "cancelled" (grasp_envelope::kCancelledMessage), leaving the
+   * map as it was. */
+  void setCancelCallback (const grasp_envelope::CancelCallback& cb) { cancel_ = cb; }
   /** \brief Also rasterize the approach footprints: the palm and the fingers (at every opening)
    * swept back along the gripper's −z by \a standoff metres (≥ 0, finite; default 0: none), for
    * GraspEnvelopeEstimation::setCheckApproach(). The sweep is sampled at steps of at most R
@@ -346,6 +352,7 @@ private:
   float approach_standoff_ = 0.f;
   std::size_t memory_budget_ = 0;
   ProgressCallback progress_;
+  grasp_envelope::CancelCallback cancel_;
   std::string last_error_;
 };
 

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <pcl_grasp_envelope/common/cancellation.h>
 #include <pcl_grasp_envelope/envelope/collision_map.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope_diagnosis.h>
@@ -234,6 +235,11 @@ public:
   /** \brief Called while frames are fused (e.g. for a progress bar); empty for none. */
   void setProgressCallback (const ProgressCallback& callback) { progress_ = callback; }
 
+  /** \brief Asked after every frame read and before the collision-map and envelope steps;
+   * when it returns true, compute() stops and returns false with an error beginning with
+   * "cancelled" (grasp_envelope::kCancelledMessage) and getFailedStep() the step it was in. */
+  void setCancelCallback (const grasp_envelope::CancelCallback& callback) { cancel_ = callback; }
+
   /** \brief Runs every step on \a source (opened here).
    * \param[in,out] source the frames (opened and read to the end)
    * \param[out] result everything the run produced; on failure, what the steps before the
@@ -271,6 +277,7 @@ private:
 
   Parameters parameters_;
   ProgressCallback progress_;
+  grasp_envelope::CancelCallback cancel_;
   std::string last_error_;
   Step failed_step_ = Step::NONE;
 };
