@@ -11,10 +11,23 @@
 #include <exception>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <sstream>
 
 namespace
 {
+
+// A count read from a header as a double, for a message: whole below 10¹⁸, else like 6.1e+38
+// (a cast of a larger value to an integer is undefined; fuzzing found one).
+std::string
+countText (double v)
+{
+  if (v >= 0.0 && v < 1e18)
+    return std::to_string (static_cast<std::uint64_t> (v));
+  std::ostringstream s;
+  s << std::setprecision (3) << v;
+  return s.str ();
+}
 
 // The first line that is not a comment must be a PCD header line: readHeader takes any file
 // (a PNG too) as a cloud without fields.
@@ -72,18 +85,16 @@ preflightHeader (const std::string& path, std::string& why)
   for (std::size_t i = 0; i < sizes.size (); ++i)
     step += sizes[i] * (i < counts.size () ? counts[i] : 1.0);
   const double n = std::max (points, width * height);
-  if (!pcl::grasp_envelope::checkMemoryEstimate (n * std::max (step, 1.0), 0,
-                                                 "the " + std::to_string (static_cast<long long> (n))
-                                                   + " points the PCD header of " + path + " declares",
-                                                 "", &why))
+  if (!pcl::grasp_envelope::checkMemoryEstimate (
+        n * std::max (step, 1.0), 0,
+        "the " + countText (n) + " points the PCD header of " + path + " declares", "", &why))
     return false;
   std::error_code ec;
   const double file_bytes = static_cast<double> (std::filesystem::file_size (path, ec));
   if (encoding == "binary" && !ec && file_bytes < static_cast<double> (offset) + n * step)
   {
-    why = path + " is truncated: its header declares " + std::to_string (static_cast<long long> (n))
-          + " points of " + std::to_string (static_cast<long long> (step)) + " bytes but the file has "
-          + std::to_string (static_cast<long long> (file_bytes)) + " bytes";
+    why = path + " is truncated: its header declares " + countText (n) + " points of " + countText (step)
+          + " bytes but the file has " + countText (file_bytes) + " bytes";
     return false;
   }
   return true;
