@@ -55,6 +55,7 @@ preflightHeader (const std::string& path, std::string& why)
   std::string line;
   double step = 0.0, width = 0.0, height = 1.0, points = -1.0;
   std::vector<double> sizes, counts;
+  std::size_t fields = 0;
   std::string encoding;
   std::size_t offset = 0;
   for (int i = 0; i < 256 && std::getline (in, line); ++i)
@@ -64,7 +65,11 @@ preflightHeader (const std::string& path, std::string& why)
     std::string key;
     s >> key;
     double v = 0.0;
-    if (key == "SIZE")
+    std::string word;
+    if (key == "FIELDS" || key == "COLUMNS")
+      for (fields = 0; s >> word;)
+        ++fields;
+    else if (key == "SIZE")
       while (s >> v)
         sizes.push_back (v);
     else if (key == "COUNT")
@@ -82,8 +87,10 @@ preflightHeader (const std::string& path, std::string& why)
       break;
     }
   }
-  for (std::size_t i = 0; i < sizes.size (); ++i)
-    step += sizes[i] * (i < counts.size () ? counts[i] : 1.0);
+  // a field without a SIZE gets 4 bytes from PCL's reader (found by fuzzing: a header without
+  // a SIZE line had 4·10⁹ points estimated at 1 byte each, and PCL allocated 80 GB)
+  for (std::size_t i = 0; i < std::max (sizes.size (), fields); ++i)
+    step += (i < sizes.size () ? sizes[i] : 4.0) * (i < counts.size () ? counts[i] : 1.0);
   const double n = std::max (points, width * height);
   if (!pcl::grasp_envelope::checkMemoryEstimate (
         n * std::max (step, 1.0), 0,
