@@ -83,8 +83,12 @@ preflightHeader (const std::string& path, std::string& why)
       s >> points;
     else if (key == "DATA")
     {
+      // PCL's reader goes on past a DATA line of another encoding (found by fuzzing: a POINTS
+      // line after "DATA xyz" was not estimated but allocated)
       s >> encoding;
-      break;
+      if (encoding == "ascii" || encoding == "binary" || encoding == "binary_compressed")
+        break;
+      encoding.clear ();
     }
   }
   // a field without a SIZE gets 4 bytes from PCL's reader (found by fuzzing: a header without
