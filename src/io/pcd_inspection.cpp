@@ -64,24 +64,26 @@ preflightHeader (const std::string& path, std::string& why)
     std::istringstream s (line);
     std::string key;
     s >> key;
+    // PCL matches a line by its first letters ("FIELDS&x y" is a FIELDS line): so does this
+    const auto is = [&line] (const std::string& k) { return line.compare (0, k.size (), k) == 0; };
     double v = 0.0;
     std::string word;
-    if (key == "FIELDS" || key == "COLUMNS")
+    if (is ("FIELDS") || is ("COLUMNS"))
       for (fields = 0; s >> word;)
         ++fields;
-    else if (key == "SIZE")
+    else if (is ("SIZE"))
       while (s >> v)
         sizes.push_back (v);
-    else if (key == "COUNT")
+    else if (is ("COUNT"))
       while (s >> v)
         counts.push_back (v);
-    else if (key == "WIDTH")
+    else if (is ("WIDTH"))
       s >> width;
-    else if (key == "HEIGHT")
+    else if (is ("HEIGHT"))
       s >> height;
-    else if (key == "POINTS")
+    else if (is ("POINTS"))
       s >> points;
-    else if (key == "DATA")
+    else if (is ("DATA"))
     {
       // PCL's reader goes on past a DATA line of another encoding (found by fuzzing: a POINTS
       // line after "DATA xyz" was not estimated but allocated)
