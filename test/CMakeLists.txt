@@ -23,12 +23,14 @@ set(PCL_GE_TEST_LINK_simulation pcl_grasp_envelope_simulation)
 set(PCL_GE_TEST_LINK_pipeline pcl_grasp_envelope_pipeline pcl_grasp_envelope_simulation)
 set(PCL_GE_TEST_LINK_visualization pcl_grasp_envelope_visualization)
 set(PCL_GE_TEST_LINK_apps pcl_grasp_envelope pcl_ge_app_common)
+# threads sharing a collision map and a fused volume (also built alone under ThreadSanitizer)
+set(PCL_GE_TEST_LINK_concurrency pcl_grasp_envelope_envelope pcl_grasp_envelope_tsdf)
 # suites that run programs build them first
 set(PCL_GE_TEST_PROGRAMS_tsdf pcl_ge_fuse)
 set(PCL_GE_TEST_PROGRAMS_visualization pcl_ge_viewer)
 set(PCL_GE_TEST_PROGRAMS_apps ${PCL_GE_INSTALLED_PROGRAMS})
 
-foreach(module ${PCL_GE_MODULE_LIST} apps)
+foreach(module ${PCL_GE_MODULE_LIST} apps concurrency)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/test_*.cpp)
   foreach(src ${sources})
     get_filename_component(name ${src} NAME_WE)
@@ -46,6 +48,9 @@ foreach(module ${PCL_GE_MODULE_LIST} apps)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ${module})
   endforeach()
 endforeach()
+
+# The fuzz targets' corpora replayed as regression tests (label fuzz), and the seed writer.
+add_subdirectory(fuzz)
 
 # Every include points down the module graph (cmake/CheckLayering.cmake).
 add_test(NAME layering

@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <atomic>
 #include <mutex>
 #include <sstream>
 #include <thread>
@@ -190,7 +191,8 @@ void
 readPod (const char*& p, std::vector<T>& v, std::size_t n)
 {
   v.resize (n);
-  std::memcpy (v.data (), p, n * sizeof (T));
+  if (n > 0) // an empty table: data() may be null, which memcpy must not get
+    std::memcpy (v.data (), p, n * sizeof (T));
   p += n * sizeof (T);
 }
 
@@ -813,16 +815,19 @@ pcl::CollisionMapPrecompute::compute (CollisionMap& map)
       }
     }
   };
+  // The cancel callback and the progress callback are called under one lock (they need not be
+  // thread-safe); a cancel request stops every worker after its current posture.
+  std::atomic<bool> cancelled{false};
   auto worker = [&] (int tid)
   {
-    for (int p = tid; p < postures; p += threads)
+    for (int p = tid; p < postures && !cancelled.load (std::memory_order_relaxed); p += threads)
     {
       rasterize (p, raws[tid]);
+      std::lock_guard<std::mutex> lock (progress_mutex);
       if (progress_)
-      {
-        std::lock_guard<std::mutex> lock (progress_mutex);
         progress_ (++done, postures);
-      }
+      if (grasp_envelope::cancelRequested (cancel_))
+        cancelled = true;
     }
   };
   if (threads == 1)
@@ -836,6 +841,8 @@ pcl::CollisionMapPrecompute::compute (CollisionMap& map)
     for (auto& t : pool)
       t.join ();
   }
+  if (cancelled)
+    return fail (grasp_envelope::kCancelledMessage);
   std::vector<RawEntry> palm_raw, finger_raw, approach_palm_raw, approach_finger_raw;
   auto gather = [&] (std::vector<RawEntry> Raw::*part, std::vector<RawEntry>& all_entries)
   {

@@ -8,12 +8,26 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <exception>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <sstream>
 
 namespace
 {
+
+// A count read from a header as a double, for a message: whole below 10¹⁸, else like 6.1e+38
+// (a cast of a larger value to an integer is undefined; fuzzing found one).
+std::string
+countText (double v)
+{
+  if (v >= 0.0 && v < 1e18)
+    return std::to_string (static_cast<std::uint64_t> (v));
+  std::ostringstream s;
+  s << std::setprecision (3) << v;
+  return s.str ();
+}
 
 // The first line that is not a comment must be a PCD header line: readHeader takes any file
 // (a PNG too) as a cloud without fields.
@@ -41,6 +55,7 @@ preflightHeader (const std::string& path, std::string& why)
   std::string line;
   double step = 0.0, width = 0.0, height = 1.0, points = -1.0;
   std::vector<double> sizes, counts;
+  std::size_t fields = 0;
   std::string encoding;
   std::size_t offset = 0;
   for (int i = 0; i < 256 && std::getline (in, line); ++i)
@@ -49,40 +64,50 @@ preflightHeader (const std::string& path, std::string& why)
     std::istringstream s (line);
     std::string key;
     s >> key;
+    // PCL matches a line by its first letters ("FIELDS&x y" is a FIELDS line): so does this
+    const auto is = [&line] (const std::string& k) { return line.compare (0, k.size (), k) == 0; };
     double v = 0.0;
-    if (key == "SIZE")
+    std::string word;
+    if (is ("FIELDS") || is ("COLUMNS"))
+      for (fields = 0; s >> word;)
+        ++fields;
+    else if (is ("SIZE"))
       while (s >> v)
         sizes.push_back (v);
-    else if (key == "COUNT")
+    else if (is ("COUNT"))
       while (s >> v)
         counts.push_back (v);
-    else if (key == "WIDTH")
+    else if (is ("WIDTH"))
       s >> width;
-    else if (key == "HEIGHT")
+    else if (is ("HEIGHT"))
       s >> height;
-    else if (key == "POINTS")
+    else if (is ("POINTS"))
       s >> points;
-    else if (key == "DATA")
+    else if (is ("DATA"))
     {
+      // PCL's reader goes on past a DATA line of another encoding (found by fuzzing: a POINTS
+      // line after "DATA xyz" was not estimated but allocated)
       s >> encoding;
-      break;
+      if (encoding == "ascii" || encoding == "binary" || encoding == "binary_compressed")
+        break;
+      encoding.clear ();
     }
   }
-  for (std::size_t i = 0; i < sizes.size (); ++i)
-    step += sizes[i] * (i < counts.size () ? counts[i] : 1.0);
+  // a field without a SIZE gets 4 bytes from PCL's reader (found by fuzzing: a header without
+  // a SIZE line had 4·10⁹ points estimated at 1 byte each, and PCL allocated 80 GB)
+  for (std::size_t i = 0; i < std::max (sizes.size (), fields); ++i)
+    step += (i < sizes.size () ? sizes[i] : 4.0) * (i < counts.size () ? counts[i] : 1.0);
   const double n = std::max (points, width * height);
-  if (!pcl::grasp_envelope::checkMemoryEstimate (n * std::max (step, 1.0), 0,
-                                                 "the " + std::to_string (static_cast<long long> (n))
-                                                   + " points the PCD header of " + path + " declares",
-                                                 "", &why))
+  if (!pcl::grasp_envelope::checkMemoryEstimate (
+        n * std::max (step, 1.0), 0,
+        "the " + countText (n) + " points the PCD header of " + path + " declares", "", &why))
     return false;
   std::error_code ec;
   const double file_bytes = static_cast<double> (std::filesystem::file_size (path, ec));
   if (encoding == "binary" && !ec && file_bytes < static_cast<double> (offset) + n * step)
   {
-    why = path + " is truncated: its header declares " + std::to_string (static_cast<long long> (n))
-          + " points of " + std::to_string (static_cast<long long> (step)) + " bytes but the file has "
-          + std::to_string (static_cast<long long> (file_bytes)) + " bytes";
+    why = path + " is truncated: its header declares " + countText (n) + " points of " + countText (step)
+          + " bytes but the file has " + countText (file_bytes) + " bytes";
     return false;
   }
   return true;
@@ -229,6 +254,18 @@ pcl::checkPCDFileData (const PCDFileInfo& info, std::size_t budget_bytes, std::s
         error);
     return true;
   }
+  // A data line of V values takes at least 2V - 1 bytes: a header declaring more values per point
+  // than the data can hold (a COUNT of 4·10⁹, found by fuzzing) is refused before they are listed.
+  double values = 0.0;
+  for (std::size_t i = 0; i < info.fields.size (); ++i)
+    values += i < info.counts.size () ? info.counts[i] : 1.0;
+  if (values > left / 2.0 + 1.0 && (points > 0 || values > 1e6))
+    return grasp_envelope::reportError (
+      where,
+      path + ": its header declares " + std::to_string (static_cast<std::uint64_t> (values))
+        + " values per point, more than its " + std::to_string (static_cast<std::uint64_t> (left))
+        + " bytes of data can hold",
+      error);
   std::ifstream in (path, std::ios::binary);
   in.seekg (static_cast<std::streamoff> (info.data_offset));
   std::vector<std::pair<std::uint8_t, std::string>> columns; // datatype, field name
@@ -311,7 +348,19 @@ pcl::readPCDFileInfo (const std::string& path, PCDFileInfo& info, std::string* e
   Eigen::Quaternionf orientation;
   int version = 0, data_type = 0;
   unsigned int data_idx = 0;
-  if (reader.readHeader (path, header, origin, orientation, version, data_type, data_idx) != 0)
+  // PCL's readHeader throws on some malformed headers (std::out_of_range from a FIELDS line
+  // longer than its SIZE line, found by fuzzing) instead of returning an error.
+  int header_result = -1;
+  try
+  {
+    header_result = reader.readHeader (path, header, origin, orientation, version, data_type, data_idx);
+  }
+  catch (const std::exception& e)
+  {
+    return grasp_envelope::reportError ("pcl::readPCDFileInfo",
+                                        "invalid PCD header in " + path + " (" + e.what () + ")", error);
+  }
+  if (header_result != 0)
     return grasp_envelope::reportError ("pcl::readPCDFileInfo", "invalid PCD header in " + path, error);
   if (header.fields.empty ())
     return grasp_envelope::reportError ("pcl::readPCDFileInfo",

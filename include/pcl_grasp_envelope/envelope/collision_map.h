@@ -1,5 +1,6 @@
 #pragma once
 
+#include <pcl_grasp_envelope/common/cancellation.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope_primitive.h>
 #include <pcl_grasp_envelope/envelope/gripper_model.h>
 
@@ -325,6 +326,11 @@ public:
   void setNumberOfThreads (int threads) { num_threads_ = std::max (0, threads); }
   /** \brief The thread count set by setNumberOfThreads() (0: all hardware threads). */
   int getNumberOfThreads () const { return num_threads_; }
+
+  /** \brief Asked after every slice posture; when it returns true, compute() stops and
+   * returns false with the error "cancelled" (grasp_envelope::kCancelledMessage), leaving the
+   * map as it was. */
+  void setCancelCallback (const grasp_envelope::CancelCallback& cb) { cancel_ = cb; }
   /** \brief Also rasterize the approach footprints: the palm and the fingers (at every opening)
    * swept back along the gripper's −z by \a standoff metres (≥ 0, finite; default 0: none), for
    * GraspEnvelopeEstimation::setCheckApproach(). The sweep is sampled at steps of at most R
@@ -354,6 +360,7 @@ private:
   std::size_t memory_budget_ = 0;
   int num_threads_ = 0;
   ProgressCallback progress_;
+  grasp_envelope::CancelCallback cancel_;
   std::string last_error_;
 };
 
