@@ -5,7 +5,6 @@
 #include <pcl_grasp_envelope/segmentation/target_primitive_fitting.h>
 #include <pcl_grasp_envelope/segmentation/unlabelled_instance_segmentation.h>
 
-#include <pcl/common/pca.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
 
@@ -84,24 +83,10 @@ evaluateMosd (const std::string& data_dir, float resolution, const std::string& 
     const std::size_t matched = pcl_ge_test::matchByIoU (truth, segments, 0.5);
 
     // the table's normal towards the camera: the up vector
-    auto table = std::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
     std::set<std::uint32_t> objects;
-    for (const auto& p : *cloud)
-    {
-      if (!std::isfinite (p.x))
-        continue;
-      if (p.label >= 1 && p.label < 10)
-        table->push_back (pcl::PointXYZ (p.x, p.y, p.z));
-      else if (p.label >= 20)
-        objects.insert (p.label / 10);
-    }
-    if (table->size () < 100)
+    Eigen::Vector3f up = Eigen::Vector3f::Zero ();
+    if (pcl_ge_test::mosdTableUp (*cloud, up, objects) < 100)
       continue;
-    pcl::PCA<pcl::PointXYZ> pca;
-    pca.setInputCloud (table);
-    Eigen::Vector3f up = pca.getEigenVectors ().col (2);
-    if (up.dot (-pca.getMean ().head<3> ()) < 0.f)
-      up = -up;
     // every observed point, for the oracle
     TruthCloud observed;
     for (const auto& p : *cloud)

@@ -10,12 +10,12 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
-#include <atomic>
 #include <mutex>
 #include <sstream>
 #include <thread>
@@ -824,6 +824,8 @@ pcl::CollisionMapPrecompute::compute (CollisionMap& map)
     {
       rasterize (p, raws[tid]);
       std::lock_guard<std::mutex> lock (progress_mutex);
+      if (cancelled)
+        break; // another worker was told to stop: neither callback is asked again
       if (progress_)
         progress_ (++done, postures);
       if (grasp_envelope::cancelRequested (cancel_))

@@ -69,8 +69,14 @@ preflightHeader (const std::string& path, std::string& why)
     double v = 0.0;
     std::string word;
     if (is ("FIELDS") || is ("COLUMNS"))
-      for (fields = 0; s >> word;)
-        ++fields;
+    {
+      // The most fields of any FIELDS line: an over-estimate is safe (found by fuzzing: an empty
+      // second FIELDS line estimated 0 fields while PCL kept the first line's and allocated 85 GB)
+      std::size_t here = 0;
+      while (s >> word)
+        ++here;
+      fields = std::max (fields, here);
+    }
     else if (is ("SIZE"))
       while (s >> v)
         sizes.push_back (v);
@@ -104,6 +110,13 @@ preflightHeader (const std::string& path, std::string& why)
     return false;
   std::error_code ec;
   const double file_bytes = static_cast<double> (std::filesystem::file_size (path, ec));
+  // An ASCII point is a line of at least one value and its end: two bytes.
+  if (encoding == "ascii" && !ec && file_bytes < static_cast<double> (offset) + 2.0 * n)
+  {
+    why = path + " is truncated: its header declares " + countText (n) + " points but the file has "
+          + countText (file_bytes) + " bytes";
+    return false;
+  }
   if (encoding == "binary" && !ec && file_bytes < static_cast<double> (offset) + n * step)
   {
     why = path + " is truncated: its header declares " + countText (n) + " points of " + countText (step)

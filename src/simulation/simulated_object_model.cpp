@@ -27,6 +27,20 @@ recentre (pcl::SimulatedObjectShape& m, const Eigen::Vector3f& centre)
   m.mesh.transform (Eigen::Affine3f (Eigen::Translation3f (-centre)));
 }
 
+// Moves the origin of a model of parts to its bounding box centre and makes its primitive the
+// sphere about it that holds every vertex.
+void
+centreInBoundingSphere (pcl::SimulatedObjectShape& m)
+{
+  const auto b = m.mesh.bounds ();
+  recentre (m, 0.5f * (b.first + b.second));
+  float radius = 0.f;
+  for (const auto& v : m.mesh.vertices)
+    radius = std::max (radius, v.norm ());
+  m.primitive.type = pcl::PrimitiveShape::SPHERE;
+  m.primitive.radius = radius;
+}
+
 } // namespace
 
 pcl::SimulatedObjectModel::Color
@@ -188,14 +202,7 @@ pcl::SimulatedPlushToyModel::generate (std::mt19937_64& rng) const
   part ({0.014f, 0.014f, 0.032f}, {-0.046f, -0.005f, 0.065f});
   part ({0.017f, 0.028f, 0.016f}, {0.022f, -0.024f, 0.016f}); // legs
   part ({0.017f, 0.028f, 0.016f}, {-0.022f, -0.024f, 0.016f});
-  const auto b = m.mesh.bounds ();
-  const Eigen::Vector3f centre = 0.5f * (b.first + b.second);
-  recentre (m, centre);
-  float radius = 0.f;
-  for (const auto& v : m.mesh.vertices)
-    radius = std::max (radius, v.norm ());
-  m.primitive.type = PrimitiveShape::SPHERE;
-  m.primitive.radius = radius;
+  centreInBoundingSphere (m);
   return m;
 }
 
@@ -228,14 +235,7 @@ pcl::SimulatedPigToyModel::generate (std::mt19937_64& rng) const
     for (const float y : {0.030f, -0.030f})
       part ({0.012f, 0.012f, 0.017f}, {x, y, 0.017f});    // legs
   part ({0.007f, 0.007f, 0.007f}, {0.f, 0.052f, 0.064f}); // tail
-  const auto b = m.mesh.bounds ();
-  const Eigen::Vector3f centre = 0.5f * (b.first + b.second);
-  recentre (m, centre);
-  float radius = 0.f;
-  for (const auto& v : m.mesh.vertices)
-    radius = std::max (radius, v.norm ());
-  m.primitive.type = PrimitiveShape::SPHERE;
-  m.primitive.radius = radius;
+  centreInBoundingSphere (m);
   return m;
 }
 

@@ -181,15 +181,7 @@ pcl::grasp_envelope::detail::collectFreeBlocks (const float* depth, int width, i
   const Eigen::Vector3f ax = r_cw.col (0) * voxel_size, ay = r_cw.col (1) * voxel_size,
                         az = r_cw.col (2) * voxel_size;
   const auto free_row = rowKernels ().free_row; // whole rows of 8 voxels (same results)
-  RowUpdateSettings row_settings;
-  row_settings.depth = depth;
-  row_settings.width = width;
-  row_settings.height = height;
-  row_settings.fx = k.fx;
-  row_settings.fy = k.fy;
-  row_settings.cx = k.cx;
-  row_settings.cy = k.cy;
-  row_settings.voxel_size = voxel_size;
+  RowUpdateSettings row_settings = RowUpdateSettings::forImage (depth, width, height, k, voxel_size);
 #pragma omp parallel for schedule(dynamic, 16) num_threads(num_threads)
   for (std::ptrdiff_t ci = 0; ci < n; ++ci)
   {

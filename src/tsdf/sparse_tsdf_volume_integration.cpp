@@ -231,15 +231,8 @@ pcl::SparseTSDFVolume::integrate (const ProjectiveFrame& frame)
   const std::ptrdiff_t num_targets = static_cast<std::ptrdiff_t> (targets.size ());
   // Without colour and carve-only pixels, whole rows of 8 voxels at once (same results).
   const auto update_row = rgb || carve_only ? nullptr : grasp_envelope::detail::rowKernels ().update_row;
-  grasp_envelope::detail::RowUpdateSettings row_settings;
-  row_settings.depth = depth;
-  row_settings.width = width;
-  row_settings.height = height;
-  row_settings.fx = k.fx;
-  row_settings.fy = k.fy;
-  row_settings.cx = k.cx;
-  row_settings.cy = k.cy;
-  row_settings.voxel_size = vs;
+  grasp_envelope::detail::RowUpdateSettings row_settings
+    = grasp_envelope::detail::RowUpdateSettings::forImage (depth, width, height, k, vs);
   row_settings.trunc = trunc;
   row_settings.max_weight = max_weight;
   row_settings.depth_weighting = depth_weighting;

@@ -27,6 +27,23 @@ struct RowUpdateSettings
   bool dropoff = false;
   float dropoff_end = 0.f;   ///< distance behind the surface where the drop-off ends
   float behind_weight = 0.f; ///< floor weight beyond dropoff_end (when dropoff_end < trunc)
+
+  /** \brief The image part: \a depth (width × height, row-major), the pinhole intrinsics of
+   * \a k and the voxel size; the update part stays at its defaults. */
+  static RowUpdateSettings forImage (const float* depth, int width, int height, const CameraIntrinsics& k,
+                                     float voxel_size)
+  {
+    RowUpdateSettings s;
+    s.depth = depth;
+    s.width = width;
+    s.height = height;
+    s.fx = k.fx;
+    s.fy = k.fy;
+    s.cx = k.cx;
+    s.cy = k.cy;
+    s.voxel_size = voxel_size;
+    return s;
+  }
 };
 
 /** \brief Row kernels; null when the CPU lacks AVX2 (the callers' scalar loops run then). */

@@ -10,7 +10,6 @@
 #include <pcl_grasp_envelope/envelope/grasp_envelope_estimation.h>
 #include <pcl_grasp_envelope/segmentation/target_primitive_fitting.h>
 
-#include <pcl/common/pca.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
 
@@ -22,6 +21,7 @@
 #include <tuple>
 
 #include "support/gripper_oracle.h"
+#include "support/instance_matching.h"
 #include "support/test_data_path.h"
 
 namespace
@@ -74,23 +74,9 @@ checkScene (const std::string& name, const std::string& gripper, float res, Tota
   ASSERT_EQ (pcl::io::loadPCDFile (pcl_ge_test::dataPath ("mosd_tabletop/" + name + ".pcd"), *cloud), 0);
   ASSERT_GT (cloud->height, 1u) << "mOSD clouds are organized";
   // The table's normal, towards the camera: the up vector of the fit.
-  auto table = std::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
   std::set<std::uint32_t> objects;
-  for (const auto& p : *cloud)
-  {
-    if (!std::isfinite (p.x))
-      continue;
-    if (p.label >= 1 && p.label < 10)
-      table->push_back (pcl::PointXYZ (p.x, p.y, p.z));
-    else if (p.label >= 20)
-      objects.insert (p.label / 10);
-  }
-  ASSERT_GT (table->size (), 1000u);
-  pcl::PCA<pcl::PointXYZ> pca;
-  pca.setInputCloud (table);
-  Eigen::Vector3f up = pca.getEigenVectors ().col (2);
-  if (up.dot (-pca.getMean ().head<3> ()) < 0.f)
-    up = -up;
+  Eigen::Vector3f up = Eigen::Vector3f::Zero ();
+  ASSERT_GT (pcl_ge_test::mosdTableUp (*cloud, up, objects), 1000u);
   const auto oracle_gripper = pcl_ge_test::OracleGripper::fromJsonText (
     (gripper == "parallel_jaw" ? pcl::GripperModel::parallelJaw () : pcl::GripperModel::velvetFingers ())
       .toJson (-1));

@@ -1,11 +1,15 @@
 #pragma once
 
 #include <pcl/PointIndices.h>
+#include <pcl/common/pca.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
+#include <cmath>
 #include <cstdint>
 #include <map>
+#include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -24,5 +28,32 @@ std::map<std::uint32_t, std::vector<int>> mosdObjects (const pcl::PointCloud<pcl
 std::size_t matchByIoU (const std::map<std::uint32_t, std::vector<int>>& truth,
                         const std::vector<std::vector<int>>& segments, double min_iou,
                         std::string* report = nullptr);
+
+/** \brief The table of a mOSD cloud (labels 1–9) and its objects (label / 10 of labels ≥ 20):
+ * \a up receives the table's normal (PCA) turned towards the camera, \a objects the ids.
+ * \return the number of table points (\a up is untouched when there are fewer than 3). */
+template <typename PointT>
+std::size_t
+mosdTableUp (const pcl::PointCloud<PointT>& cloud, Eigen::Vector3f& up, std::set<std::uint32_t>& objects)
+{
+  auto table = std::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
+  for (const auto& p : cloud)
+  {
+    if (!std::isfinite (p.x))
+      continue;
+    if (p.label >= 1 && p.label < 10)
+      table->push_back (pcl::PointXYZ (p.x, p.y, p.z));
+    else if (p.label >= 20)
+      objects.insert (p.label / 10);
+  }
+  if (table->size () < 3)
+    return table->size ();
+  pcl::PCA<pcl::PointXYZ> pca;
+  pca.setInputCloud (table);
+  up = pca.getEigenVectors ().col (2);
+  if (up.dot (-pca.getMean ().head<3> ()) < 0.f)
+    up = -up;
+  return table->size ();
+}
 
 } // namespace pcl_ge_test
