@@ -12,6 +12,24 @@
 
 namespace fs = std::filesystem;
 
+namespace
+{
+
+// Runs \a cmd through the shell; its exit code (−1 when it did not exit) and what it wrote to
+// the files \a out and \a err.
+pcl_ge_test::ProgramRun
+runShell (const std::string& cmd, const fs::path& out, const fs::path& err)
+{
+  const int status = std::system (cmd.c_str ());
+  pcl_ge_test::ProgramRun r;
+  r.code = WIFEXITED (status) ? WEXITSTATUS (status) : -1;
+  r.out = pcl_ge_test::readText (out.string ());
+  r.err = pcl_ge_test::readText (err.string ());
+  return r;
+}
+
+} // namespace
+
 std::string
 pcl_ge_test::readText (const std::string& path)
 {
@@ -42,14 +60,9 @@ pcl_ge_test::runProgramInterrupted (const std::string& suite, const std::string&
                           + std::to_string (timeout_seconds) + " " + std::to_string (after_seconds) + " "
                           + PCL_GE_BINARY_DIR + "/bin/" + program + " " + args + " > " + out.string ()
                           + " 2> " + err.string ();
-  const int status = std::system (cmd.c_str ());
-  ProgramRun r;
   // a program ended by the signal itself also gives 128 + the signal here: tell them apart by
   // what the program printed
-  r.code = WIFEXITED (status) ? WEXITSTATUS (status) : -1;
-  r.out = readText (out.string ());
-  r.err = readText (err.string ());
-  return r;
+  return runShell (cmd, out, err);
 }
 
 pcl_ge_test::ProgramRun
@@ -65,10 +78,5 @@ pcl_ge_test::runProgram (const std::string& suite, const std::string& program, c
   const fs::path err = dir / ("run" + std::to_string (n) + ".err");
   const std::string cmd = "timeout " + std::to_string (timeout_seconds) + " " + PCL_GE_BINARY_DIR + "/bin/"
                           + program + " " + args + " > " + out.string () + " 2> " + err.string ();
-  const int status = std::system (cmd.c_str ());
-  ProgramRun r;
-  r.code = WIFEXITED (status) ? WEXITSTATUS (status) : -1;
-  r.out = readText (out.string ());
-  r.err = readText (err.string ());
-  return r;
+  return runShell (cmd, out, err);
 }
