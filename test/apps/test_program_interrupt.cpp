@@ -36,10 +36,11 @@ TEST (ProgramInterrupt, PrecomputeStopsOnSigintAndLeavesTheOldMap)
     fs::create_directories (dir);
     const fs::path out = dir / "map.cmap";
     pcl_ge_test::writeBytes (out, "the old map");
-    // a fine map of the default grid: minutes of work, interrupted after two seconds
+    // a fine map of the default grid, interrupted after one second (measured on 2 idle cores:
+    // 0.004 m takes about 2.5 s with the threaded precompute, 0.0025 m about 4 times longer)
     const auto run = pcl_ge_test::runProgramInterrupted (
-      "interrupt", "pcl_ge_precompute", "--resolution 0.004 --memory-budget-mb 20000 -o " + out.string (),
-      2.0, signal);
+      "interrupt", "pcl_ge_precompute", "--resolution 0.0025 --memory-budget-mb 20000 -o " + out.string (),
+      1.0, signal);
     EXPECT_EQ (run.code, 130) << run.err;
     EXPECT_NE (run.err.find ("interrupted; " + out.string () + " not written"), std::string::npos) << run.err;
     EXPECT_EQ (pcl_ge_test::readBytes (out), "the old map");

@@ -55,8 +55,10 @@ pcl_ge_test::runProgramInterrupted (const std::string& suite, const std::string&
   const int n = ++counters[suite];
   const fs::path out = dir / ("interrupted" + std::to_string (n) + ".out");
   const fs::path err = dir / ("interrupted" + std::to_string (n) + ".err");
-  // --preserve-status: timeout exits with the program's status, not 124
-  const std::string cmd = "timeout --preserve-status -s " + std::to_string (signal) + " -k "
+  // --preserve-status: timeout exits with the program's status, not 124; --foreground: the
+  // signal goes to the program once (without it timeout also signals its own process group,
+  // and the program sees a second signal, which ends it at once without its message)
+  const std::string cmd = "timeout --foreground --preserve-status -s " + std::to_string (signal) + " -k "
                           + std::to_string (timeout_seconds) + " " + std::to_string (after_seconds) + " "
                           + PCL_GE_BINARY_DIR + "/bin/" + program + " " + args + " > " + out.string ()
                           + " 2> " + err.string ();
