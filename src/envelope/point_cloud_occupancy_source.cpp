@@ -214,6 +214,30 @@ pcl::TargetMarkingOccupancySource::setTargetSolid (PrimitiveShape shape, const E
   solid_floor_ = solid_up_.dot (pose.translation ()) - reach + std::max (support_clearance, 0.f);
 }
 
+namespace
+{
+
+// Lexicographic order of cell indices, for sorted cell lists.
+bool
+cellLess (const Eigen::Vector3i& a, const Eigen::Vector3i& b)
+{
+  return std::lexicographical_compare (a.data (), a.data () + 3, b.data (), b.data () + 3);
+}
+
+// The cells of size \a resolution holding the finite \a points, sorted by cellLess().
+std::vector<Eigen::Vector3i>
+sortedCellsOf (const std::vector<Eigen::Vector3f>& points, float resolution)
+{
+  std::vector<Eigen::Vector3i> cells;
+  for (const auto& p : points)
+    if (p.allFinite ())
+      cells.push_back ((p / resolution).array ().floor ().cast<int> ());
+  std::sort (cells.begin (), cells.end (), cellLess);
+  return cells;
+}
+
+} // namespace
+
 bool
 pcl::TargetMarkingOccupancySource::isTargetCell (const Eigen::Vector3i& index, float resolution,
                                                  const std::vector<Eigen::Vector3i>& target_cells) const
@@ -232,10 +256,7 @@ pcl::TargetMarkingOccupancySource::isTargetCell (const Eigen::Vector3i& index, f
         return true;
     }
   }
-  return std::binary_search (
-    target_cells.begin (), target_cells.end (), index,
-    [] (const Eigen::Vector3i& a, const Eigen::Vector3i& b)
-    { return std::lexicographical_compare (a.data (), a.data () + 3, b.data (), b.data () + 3); });
+  return std::binary_search (target_cells.begin (), target_cells.end (), index, cellLess);
 }
 
 bool
@@ -248,13 +269,7 @@ pcl::TargetMarkingOccupancySource::getCells (const Eigen::AlignedBox3f& region, 
   const std::size_t first = cells.size ();
   if (!base_->getCells (region, resolution, include_unknown, cells))
     return false;
-  std::vector<Eigen::Vector3i> target_cells;
-  for (const auto& p : target_points_)
-    if (p.allFinite ())
-      target_cells.push_back ((p / resolution).array ().floor ().cast<int> ());
-  auto less = [] (const Eigen::Vector3i& a, const Eigen::Vector3i& b)
-  { return std::lexicographical_compare (a.data (), a.data () + 3, b.data (), b.data () + 3); };
-  std::sort (target_cells.begin (), target_cells.end (), less);
+  const std::vector<Eigen::Vector3i> target_cells = sortedCellsOf (target_points_, resolution);
   for (std::size_t i = first; i < cells.size (); ++i)
   {
     const CellLabel l = cells[i].label;
@@ -290,13 +305,7 @@ pcl::TargetMarkingOccupancySource::getTargetShadow (const std::vector<Eigen::Vec
   in_shadow.assign (cells.size (), 0);
   if (!std::isfinite (resolution) || !(resolution > 0.f) || cells.empty ())
     return;
-  std::vector<Eigen::Vector3i> target_cells;
-  for (const auto& p : target_points_)
-    if (p.allFinite ())
-      target_cells.push_back ((p / resolution).array ().floor ().cast<int> ());
-  std::sort (target_cells.begin (), target_cells.end (),
-             [] (const Eigen::Vector3i& a, const Eigen::Vector3i& b)
-             { return std::lexicographical_compare (a.data (), a.data () + 3, b.data (), b.data () + 3); });
+  const std::vector<Eigen::Vector3i> target_cells = sortedCellsOf (target_points_, resolution);
   // How far a line of sight may run through the target before its near surface: the solid's
   // extent, else (no solid) the target points' bounding box diagonal.
   float extent = 0.f;

@@ -103,12 +103,14 @@ pcl::LabelledSceneModel::findSupportBelow (const PipelineObject& object, const E
   float foot = std::numeric_limits<float>::infinity ();
   Eigen::Vector3f lowest = Eigen::Vector3f::Zero ();
   for (const auto& p : *object.surface)
-    if (std::isfinite (p.x) && std::isfinite (p.y) && std::isfinite (p.z)
-        && n.dot (p.getVector3fMap ()) < foot)
+  {
+    const float h = n.dot (p.getVector3fMap ()); // NaN for a non-finite point
+    if (std::isfinite (h) && h < foot)
     {
-      foot = n.dot (p.getVector3fMap ());
+      foot = h;
       lowest = p.getVector3fMap ();
     }
+  }
   if (!std::isfinite (foot) || object.bounds.isEmpty ())
     return false;
   constexpr float kAround = 0.08f, kBelow = 0.08f, kAbove = 0.02f;
