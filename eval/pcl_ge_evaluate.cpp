@@ -147,8 +147,7 @@ runCase (const Case& c, const std::string& cache_dir, int handheld_frames,
     return row;
   };
   // ---------------------------------------------------------------- simulate
-  const auto case_start = Clock::now ();
-  auto t = case_start;
+  auto t = Clock::now ();
   pcl::SceneSimulator sim;
   sim.setSceneKind (c.scene);
   sim.setSeed (c.seed);
@@ -353,8 +352,6 @@ runCase (const Case& c, const std::string& cache_dir, int handheld_frames,
       }
     }
 
-  if (std::getenv ("PCL_GE_EVAL_PROFILE"))
-    std::cerr << "\nprecision done " << msSince (case_start) << " ms, truth " << truth.size () << "\n";
   // recall: Q on an occupancy of the true meshes, same primitive, map and rules
   {
     pcl::PointCloud<pcl::PointXYZL>::Ptr cloud (new pcl::PointCloud<pcl::PointXYZL>);
@@ -388,8 +385,6 @@ runCase (const Case& c, const std::string& cache_dir, int handheld_frames,
     row.valid_truth = truth_estimation.getValidCount ();
   }
 
-  if (std::getenv ("PCL_GE_EVAL_PROFILE"))
-    std::cerr << "recall done " << msSince (case_start) << " ms\n";
   // geometric success: representative of the best envelope, a random valid sample
   if (!envelopes.empty ())
   {
