@@ -116,6 +116,7 @@ pcl::MultiTSDFMap::createInstance (std::uint32_t id)
   if (p.num_threads <= 0)
     p.num_threads = 1;
   instance->volume = std::make_shared<SparseTSDFVolume> (p);
+  instance->measured_points = MeasuredPointSet (measuredPointSpacing ());
   instances_[id] = instance;
   next_id_ = std::max (next_id_, id + 1);
   mapsChanged ();
@@ -355,7 +356,24 @@ pcl::MultiTSDFMap::integrate (const ProjectiveFrame& frame)
     }
     ObjectInstance& instance = *job.instance;
     ++instance.observations;
-    instance.observed_pixels += segments.at (job.label).size ();
+    const std::vector<int>& pixels = segments.at (job.label);
+    instance.observed_pixels += pixels.size ();
+    // The measurements themselves (within the instance map's depth range), for contact.
+    {
+      std::vector<Eigen::Vector3f> measured;
+      measured.reserve (pixels.size ());
+      const float lo = parameters_.instance.min_depth, hi = parameters_.instance.max_depth;
+      for (const int i : pixels)
+      {
+        const float d = frame.depth[i];
+        if (d >= lo && d <= hi)
+          measured.push_back (r
+                                * frame.intrinsics.backProject (static_cast<float> (i % frame.width),
+                                                                static_cast<float> (i / frame.width), d)
+                              + t);
+      }
+      instance.measured_points.add (measured);
+    }
     instance.point_bounds.extend (job.box);
     const auto cls = segment_classes_.find (job.label);
     if (cls != segment_classes_.end () && !cls->second.empty ())
@@ -632,7 +650,14 @@ pcl::MultiTSDFMap::getTargetSurfacePoints (const Eigen::AlignedBox3f& region,
     if (region.contains (q))
       points.push_back (q);
   }
-  volume.getEvidencePoints (region, points);
+  it->second->measured_points.getPointsInside (region, points);
+}
+
+float
+pcl::MultiTSDFMap::measuredPointSpacing () const
+{
+  const float s = parameters_.measured_point_spacing;
+  return std::isfinite (s) && s > 0.f ? s : 0.25f * parameters_.instance.voxel_size;
 }
 
 const Eigen::AlignedBox3f&

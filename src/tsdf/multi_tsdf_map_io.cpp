@@ -16,9 +16,11 @@ namespace
 namespace fs = std::filesystem;
 using pcl::grasp_envelope::reportError;
 
-// Version 2: the volumes are .tsdf version 2 (evidence and per-voxel free space); folders of
-// version 1 (version-1 volumes) still load.
-constexpr const char* kFormat = "pcl_grasp_envelope/multi_tsdf_map/2";
+// Version 3: each instance may name a file of its measured points (MeasuredPointSet) and the
+// map records their spacing. Version 2: the volumes are .tsdf version 2 (evidence and per-voxel
+// free space). Folders of versions 1 and 2 still load, without measured points.
+constexpr const char* kFormat = "pcl_grasp_envelope/multi_tsdf_map/3";
+constexpr const char* kFormatV2 = "pcl_grasp_envelope/multi_tsdf_map/2";
 constexpr const char* kFormatV1 = "pcl_grasp_envelope/multi_tsdf_map/1";
 
 nlohmann::json
@@ -70,6 +72,7 @@ pcl::saveMultiTSDFMap (const MultiTSDFMap& map, const std::string& directory, st
   j["min_association_iou"] = p.min_association_iou;
   j["association_depth_tolerance"] = p.association_depth_tolerance;
   j["min_segment_pixels"] = p.min_segment_pixels;
+  j["measured_point_spacing"] = p.measured_point_spacing;
   j["next_id"] = map.getNextInstanceId ();
   j["background"] = "background.tsdf";
   j["instances"] = nlohmann::json::array ();
@@ -92,6 +95,13 @@ pcl::saveMultiTSDFMap (const MultiTSDFMap& map, const std::string& directory, st
     nlohmann::json e;
     e["id"] = id;
     e["file"] = file;
+    if (!instance.measured_points.empty ())
+    {
+      const std::string points_file = "instance_" + std::to_string (id) + ".points";
+      if (!instance.measured_points.save ((fs::path (directory) / points_file).string (), error))
+        return false;
+      e["points"] = points_file;
+    }
     e["class_votes"] = instance.class_votes;
     e["observations"] = instance.observations;
     e["observed_pixels"] = instance.observed_pixels;
@@ -136,9 +146,9 @@ pcl::loadMultiTSDFMap (const std::string& directory, MultiTSDFMap& map, std::str
     nlohmann::json j;
     in >> j;
     const std::string format = j.value ("format", std::string ());
-    if (format != kFormat && format != kFormatV1)
-      return fail (json_path.string () + " is not a " + std::string (kFormat) + " (or " + kFormatV1
-                   + ") file");
+    if (format != kFormat && format != kFormatV2 && format != kFormatV1)
+      return fail (json_path.string () + " is not a " + std::string (kFormat) + " (or " + kFormatV2 + ", "
+                   + kFormatV1 + ") file");
     MultiTSDFMapParameters p;
     p.background = volumeParametersFromJson (j.at ("background_parameters"));
     p.instance = volumeParametersFromJson (j.at ("instance_parameters"));
@@ -151,6 +161,8 @@ pcl::loadMultiTSDFMap (const std::string& directory, MultiTSDFMap& map, std::str
     p.min_association_iou = j.at ("min_association_iou").get<float> ();
     p.association_depth_tolerance = j.at ("association_depth_tolerance").get<float> ();
     p.min_segment_pixels = j.at ("min_segment_pixels").get<std::size_t> ();
+    if (j.contains ("measured_point_spacing"))
+      p.measured_point_spacing = j.at ("measured_point_spacing").get<float> ();
     // Built aside and swapped in at the end, so that a failure leaves \a map as it was.
     std::unique_ptr<MultiTSDFMap> staged;
     try
@@ -208,6 +220,21 @@ pcl::loadMultiTSDFMap (const std::string& directory, MultiTSDFMap& map, std::str
           return fail ("point_bounds of instance " + std::to_string (id) + " needs 6 numbers");
         instance->point_bounds
           = Eigen::AlignedBox3f (Eigen::Vector3f (b[0], b[1], b[2]), Eigen::Vector3f (b[3], b[4], b[5]));
+      }
+      instance->measured_points = MeasuredPointSet (staged->measuredPointSpacing ());
+      if (e.contains ("points"))
+      {
+        const std::string points_file = e.at ("points").get<std::string> ();
+        if (points_file.empty () || fs::path (points_file).has_parent_path ())
+          return fail ("points file '" + points_file + "' of instance " + std::to_string (id)
+                       + " must be a file name inside " + directory);
+        std::string reason;
+        if (!instance->measured_points.load ((fs::path (directory) / points_file).string (), &reason))
+          return pass_on (reason);
+        if (std::abs (instance->measured_points.getSpacing () - staged->measuredPointSpacing ()) > 1e-7f)
+          return fail (points_file + " has spacing "
+                       + std::to_string (instance->measured_points.getSpacing ()) + " m but map.json says "
+                       + std::to_string (staged->measuredPointSpacing ()) + " m");
       }
       if (!staged->addInstance (instance))
         return pass_on (staged->getLastError ());

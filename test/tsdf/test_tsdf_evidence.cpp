@@ -17,6 +17,7 @@
 #include <fstream>
 #include <iterator>
 #include <limits>
+#include <map>
 #include <random>
 #include <set>
 #include <tuple>
@@ -486,8 +487,8 @@ TEST (MultiTSDFMapEvidence, EveryLabelledPointKeepsItsInstanceLabel)
     for (const auto& q : surface)
     {
       EXPECT_TRUE (region.contains (q));
-      // Zero crossings and evidence-voxel centres: within the pose error (8 mm), a voxel
-      // diagonal (8.7 mm at 5 mm) and the depth noise; 2 cm is a loose bound.
+      // Zero crossings and measured points: within the pose error (8 mm) and the depth noise;
+      // 2 cm is a loose bound.
       far += obj->distance (q) > 0.02f;
     }
     EXPECT_EQ (far, 0u) << "instance " << id << ": " << far << " of " << surface.size ()
@@ -595,4 +596,124 @@ TEST (TSDFEvidence, RedKitchenWithPerturbedPosesKeepsEveryDepthPoint)
   EXPECT_GT (erased, 0u) << "the perturbation should move the fused surface off some points";
   EXPECT_EQ (missing, 0u);
   EXPECT_LT (on_face, points.size () / 100);
+}
+
+TEST (MultiTSDFMapMeasuredPoints, AreTheFramesOwnPointsThinnedAndSurviveSaveAndLoad)
+{
+  // Coarse 10 mm instance voxels: an evidence voxel's centre can lie 8.7 mm from the point that
+  // marked it, so contact needs the measurements themselves. The reference is the test's own
+  // rendered clouds, moved to the map frame.
+  const auto scene = pcl_ge_test::shelfScene ();
+  pcl::MultiTSDFMap::Parameters p;
+  p.instance = pcl::MultiTSDFMap::Parameters::makeVolume (0.01f, 0.04f);
+  pcl::MultiTSDFMap map (p);
+  const float spacing = map.measuredPointSpacing ();
+  EXPECT_FLOAT_EQ (spacing, 0.0025f) << "default: a quarter of the instance voxel";
+  std::map<std::uint32_t, std::vector<Eigen::Vector3f>> measured; // label -> map-frame points
+  const auto views = pcl_ge_test::frontViews (2);
+  for (std::size_t f = 0; f < views.size (); ++f)
+  {
+    auto cloud = pcl_ge_test::renderLabelled (scene, pcl_ge_test::kCamera, views[f], 0.001f,
+                                              static_cast<unsigned> (f + 7));
+    map.setInputCloud<pcl::PointXYZL> (cloud);
+    map.setIntrinsics (pcl_ge_test::kCamera);
+    map.setSensorPose (views[f]);
+    ASSERT_TRUE (map.integrate ()) << map.getLastError ();
+    for (const auto& pt : *cloud)
+      if (std::isfinite (pt.z) && pt.label != p.background_label)
+        measured[pt.label].push_back (views[f] * pt.getVector3fMap ());
+  }
+  ASSERT_FALSE (map.getInstanceIds ().empty ());
+  for (const std::uint32_t id : map.getInstanceIds ())
+  {
+    const pcl::MeasuredPointSet& kept = map.getInstance (id)->measured_points;
+    const std::vector<Eigen::Vector3f>& reference = measured[id];
+    ASSERT_FALSE (reference.empty ()) << "instance " << id;
+    ASSERT_FALSE (kept.empty ()) << "instance " << id;
+    EXPECT_LT (kept.size (), reference.size ()) << "instance " << id << " should be thinned";
+    // Every kept point is one of the frames' measurements (up to float rounding of the two
+    // back-projections, 0.1 mm), and no two share a thinning cell.
+    std::set<std::tuple<int, int, int>> cells;
+    std::size_t not_measured = 0;
+    for (const Eigen::Vector3f& q : kept.getPoints ())
+    {
+      const Eigen::Vector3i c = (q / spacing).array ().floor ().cast<int> ();
+      EXPECT_TRUE (cells.insert ({c.x (), c.y (), c.z ()}).second) << "two points in one cell";
+      bool found = false;
+      for (const Eigen::Vector3f& m : reference)
+        if ((m - q).squaredNorm () < 1e-8f)
+        {
+          found = true;
+          break;
+        }
+      not_measured += !found;
+    }
+    EXPECT_EQ (not_measured, 0u) << "instance " << id << ": " << not_measured << " of " << kept.size ()
+                                 << " kept points are no measurement of the instance";
+    // Every measurement has a kept point in its own cell (the first one that fell there).
+    std::size_t uncovered = 0;
+    for (const Eigen::Vector3f& m : reference)
+    {
+      const Eigen::Vector3i c = (m / spacing).array ().floor ().cast<int> ();
+      uncovered += !cells.count ({c.x (), c.y (), c.z ()});
+    }
+    // Pixels outside the instance map's depth range are not kept; here all lie inside.
+    EXPECT_EQ (uncovered, 0u) << "instance " << id;
+    // They are part of the target's surface points.
+    ASSERT_TRUE (map.setTargetInstance (id));
+    std::vector<Eigen::Vector3f> surface;
+    map.getTargetSurfacePoints (map.getInstance (id)->point_bounds, surface);
+    std::size_t missing = 0;
+    for (const Eigen::Vector3f& q : kept.getPoints ())
+      missing += std::find_if (surface.begin (), surface.end (),
+                               [&] (const Eigen::Vector3f& s) { return (s - q).squaredNorm () == 0.f; })
+                 == surface.end ();
+    EXPECT_EQ (missing, 0u) << "instance " << id;
+  }
+
+  // Save and load keep them exactly; damaged points files are refused with their name.
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path () / ("pcl_ge_points_" + std::to_string (::getpid ()));
+  fs::remove_all (dir);
+  ASSERT_TRUE (map.save (dir.string ())) << map.getLastError ();
+  {
+    pcl::MultiTSDFMap loaded;
+    ASSERT_TRUE (loaded.load (dir.string ())) << loaded.getLastError ();
+    EXPECT_FLOAT_EQ (loaded.measuredPointSpacing (), spacing);
+    for (const std::uint32_t id : map.getInstanceIds ())
+    {
+      ASSERT_TRUE (loaded.hasInstance (id));
+      EXPECT_EQ (loaded.getInstance (id)->measured_points.getPoints (),
+                 map.getInstance (id)->measured_points.getPoints ())
+        << "instance " << id;
+    }
+  }
+  const std::uint32_t first = map.getInstanceIds ().front ();
+  const fs::path points_file = dir / ("instance_" + std::to_string (first) + ".points");
+  ASSERT_TRUE (fs::exists (points_file));
+  std::string bytes;
+  {
+    std::ifstream in (points_file, std::ios::binary);
+    bytes.assign (std::istreambuf_iterator<char> (in), std::istreambuf_iterator<char> ());
+  }
+  auto expect_refused = [&] (const std::string& content, const std::string& why)
+  {
+    {
+      std::ofstream out (points_file, std::ios::binary | std::ios::trunc);
+      out << content;
+    }
+    pcl::MultiTSDFMap loaded;
+    EXPECT_FALSE (loaded.load (dir.string ())) << why;
+    EXPECT_NE (loaded.getLastError ().find (points_file.filename ().string ()), std::string::npos)
+      << why << ": " << loaded.getLastError ();
+  };
+  std::string flipped = bytes;
+  flipped[bytes.size () / 2] ^= 0x10;
+  expect_refused (flipped, "a flipped byte");
+  expect_refused (bytes.substr (0, bytes.size () - 7), "a truncated file");
+  std::string huge = bytes;
+  const std::uint64_t absurd = std::uint64_t (1) << 60;
+  std::memcpy (&huge[16], &absurd, sizeof (absurd));
+  expect_refused (huge, "a count the size does not hold");
+  fs::remove_all (dir);
 }

@@ -2,6 +2,7 @@
 
 #include <pcl_grasp_envelope/common/camera_intrinsics.h>
 #include <pcl_grasp_envelope/common/occupancy_source.h>
+#include <pcl_grasp_envelope/tsdf/measured_point_set.h>
 #include <pcl_grasp_envelope/tsdf/projective_frame.h>
 #include <pcl_grasp_envelope/tsdf/sparse_tsdf_volume.h>
 
@@ -54,6 +55,9 @@ struct MultiTSDFMapParameters
   /** \brief Segments with fewer pixels start no new instance (they only carve free space in
    * the background); an existing instance still takes them. */
   std::size_t min_segment_pixels = 50;
+  /** \brief Each instance keeps its measured points thinned to one per cell of this size
+   * (metres; ObjectInstance::measured_points); 0 or less: a quarter of the instance voxel. */
+  float measured_point_spacing = 0.f;
 
   /** \brief Default volume settings with the given voxel size and truncation distance
    * (metres). */
@@ -81,6 +85,9 @@ struct ObjectInstance
   std::size_t observed_pixels = 0; ///< pixels integrated over all frames
   /** \brief Bounds (map frame) of the points integrated into the instance. */
   Eigen::AlignedBox3f point_bounds;
+  /** \brief The measured points of the pixels integrated into the instance (map frame),
+   * thinned (MultiTSDFMapParameters::measured_point_spacing). */
+  MeasuredPointSet measured_points;
 
   /** \brief The class with most votes ("" without votes; ties: alphabetical first). */
   std::string classLabel () const;
@@ -234,6 +241,9 @@ public:
   /** \brief The id the next new instance gets in PER_FRAME_SEGMENTS mode (ids are not reused
    * after removeInstance()). */
   std::uint32_t getNextInstanceId () const { return next_id_; }
+  /** \brief Thinning cell of the instances' measured points, metres
+   * (MultiTSDFMapParameters::measured_point_spacing, resolved). */
+  float measuredPointSpacing () const;
 
   /** \brief Sets the next new instance id; it never goes below the largest id + 1. */
   void setNextInstanceId (std::uint32_t id);
@@ -277,8 +287,9 @@ public:
   CellLabel labelAt (const Eigen::Vector3f& point_map, float resolution) const override;
   Eigen::AlignedBox3f bounds () const override;
   /** \brief The target instance's observed surface inside \a region (map frame, metres):
-   * the zero crossings of its signed distance (getInstanceSurface()) and the centres of its
-   * evidence voxels (voxels holding a measured point of a pixel associated with it).
+   * the zero crossings of its signed distance (getInstanceSurface()) and its measured points
+   * (ObjectInstance::measured_points). Evidence voxels are not used: a voxel's centre can lie
+   * half a voxel diagonal from the point that marked it.
    * Appends nothing without a target. */
   void getTargetSurfacePoints (const Eigen::AlignedBox3f& region,
                                std::vector<Eigen::Vector3f>& points) const override;
