@@ -63,20 +63,29 @@ cubeKey (const Eigen::Vector3f& p, float cell)
   return (c (p.x ()) << 42) | (c (p.y ()) << 21) | c (p.z ());
 }
 
-// The finger on side +1 (+y) or −1 at opening q holds p (gripper frame), grown by tol;
-// the documented model: a box from the base (0, ±b, 0) of length L along
-// u = (0, sin(q − q0), cos(q − q0)), q0 = asin(b / L), width w along x, thickness t.
-bool
-fingerHoldsSide (const pcl_ge_test::OracleGripper& g, float q, float side, const Eigen::Vector3f& p,
-                 float tol)
+// The fingers at opening q, the documented model: each a box from its base (0, ±b, 0) of
+// length L along u = (0, sin(q − q0), cos(q − q0)), q0 = asin(b / L), width w along x,
+// thickness t across u in the y–z plane; the −y finger is the mirror image of the +y one. The
+// angle's sine and cosine are computed once per opening, not once per point.
+struct FingersAt
 {
-  const float phi = q - std::asin (g.finger_base / g.finger_length);
-  const Eigen::Vector3f rel (p.x (), side * p.y () - g.finger_base, p.z ());
-  const float along = rel.y () * std::sin (phi) + rel.z () * std::cos (phi);
-  const float across = rel.y () * std::cos (phi) - rel.z () * std::sin (phi);
-  return std::abs (rel.x ()) <= 0.5f * g.finger_width + tol && along >= -tol && along <= g.finger_length + tol
-         && std::abs (across) <= 0.5f * g.finger_thickness + tol;
-}
+  FingersAt (const pcl_ge_test::OracleGripper& g, float q) : g (g)
+  {
+    const float phi = q - std::asin (g.finger_base / g.finger_length);
+    s = std::sin (phi), c = std::cos (phi);
+  }
+  // the finger on side +1 (+y) or −1 holds p (gripper frame), grown by tol
+  bool holds (float side, const Eigen::Vector3f& p, float tol) const
+  {
+    const float ry = side * p.y () - g.finger_base;
+    const float along = ry * s + p.z () * c;
+    const float across = ry * c - p.z () * s;
+    return std::abs (p.x ()) <= 0.5f * g.finger_width + tol && along >= -tol && along <= g.finger_length + tol
+           && std::abs (across) <= 0.5f * g.finger_thickness + tol;
+  }
+  const pcl_ge_test::OracleGripper& g;
+  float s = 0.f, c = 1.f;
+};
 
 float
 gripperReach (const pcl_ge_test::OracleGripper& g)
@@ -100,16 +109,6 @@ sampleScene (const pcl::SimulatedScene& scene, float object_spacing, float backg
     sampleMesh (s.mesh, background_spacing, region, 0, Eigen::Vector3f::Zero (), out);
   for (const auto& o : scene.objects)
     sampleMesh (o.mesh, object_spacing, region, o.id, Eigen::Vector3f::Zero (), out);
-  return out;
-}
-
-TruthCloud
-displaced (const TruthCloud& cloud, std::uint32_t id, const Eigen::Vector3f& displacement)
-{
-  TruthCloud out = cloud;
-  for (std::size_t i = 0; i < out.size (); ++i)
-    if (out.ids[i] == id)
-      out.points[i] += displacement;
   return out;
 }
 
@@ -159,11 +158,50 @@ checkTruthPosture (const pcl_ge_test::OracleGripper& g, const TruthIndex& index,
 {
   std::vector<int> near;
   index.radius (pose.translation (), gripperReach (g) + contact_tolerance, near);
+  // Only samples that can change the verdict go to the oracle: those in the palm, and those a
+  // finger (grown by the contact tolerance) can hold at some opening between the mid opening
+  // and closed — a finger at angle φ holds p only when p lies within L + tol of its base and
+  // its direction from the base is within asin(T / ρ) of φ (T the grown half thickness, ρ the
+  // distance from the base). A superset, so the oracle's counts and contact are unchanged; it
+  // spares the oracle the samples of the far surfaces in the reach of the palm.
+  const Eigen::Isometry3f to_gripper = pose.inverse ();
+  const float q0 = std::asin (g.finger_base / g.finger_length);
+  const float phi_lo = -q0, phi_hi = 0.5f * (q_min + q_max) - q0;
+  const float tol = std::max (contact_tolerance, 0.f) + 1e-4f;
+  const float half_t = 0.5f * g.finger_thickness + tol;
+  const float max_rho = std::hypot (g.finger_length + tol, half_t);
+  const auto mayMatter = [&] (const Eigen::Vector3f& p)
+  {
+    if (pcl_ge_test::palmHolds (g, p, 1e-4f))
+      return true;
+    if (std::abs (p.x ()) > 0.5f * g.finger_width + tol)
+      return false;
+    for (const float side : {1.f, -1.f})
+    {
+      const float ry = side * p.y () - g.finger_base;
+      const float rho = std::hypot (ry, p.z ());
+      if (rho > max_rho)
+        continue;
+      if (rho <= half_t)
+        return true;
+      const float theta = std::atan2 (ry, p.z ()); // the finger's direction at φ is (sin φ, cos φ)
+      float off = 0.f;
+      if (theta < phi_lo)
+        off = std::min (phi_lo - theta, theta + 2.f * static_cast<float> (M_PI) - phi_hi);
+      else if (theta > phi_hi)
+        off = std::min (theta - phi_hi, phi_lo + 2.f * static_cast<float> (M_PI) - theta);
+      if (off <= std::asin (half_t / rho) + 1e-3f)
+        return true;
+    }
+    return false;
+  };
   std::vector<Eigen::Vector3f> points;
   std::vector<std::uint8_t> is_target;
   points.reserve (near.size ());
   for (const int k : near)
   {
+    if (!mayMatter (to_gripper * index.cloud ().points[k]))
+      continue;
     points.push_back (index.cloud ().points[k]);
     is_target.push_back (index.cloud ().ids[k] == target_id ? 1 : 0);
   }
@@ -186,9 +224,9 @@ closingGap (const pcl_ge_test::OracleGripper& g, const Eigen::Isometry3f& pose, 
   for (const float tol : {0.001f, 0.002f, 0.005f, 0.01f, 0.02f, 0.04f})
     for (int s = 0; s <= steps; ++s)
     {
-      const float qq = q * (1.f - static_cast<float> (s) / steps);
+      const FingersAt f (g, q * (1.f - static_cast<float> (s) / steps));
       for (const auto& p : local)
-        if (fingerHoldsSide (g, qq, 1.f, p, tol) || fingerHoldsSide (g, qq, -1.f, p, tol))
+        if (f.holds (1.f, p, tol) || f.holds (-1.f, p, tol))
           return tol;
     }
   return -1.f;
@@ -196,14 +234,20 @@ closingGap (const pcl_ge_test::OracleGripper& g, const Eigen::Isometry3f& pose, 
 
 SuccessVerdict
 graspSuccess (const pcl_ge_test::OracleGripper& g, const TruthIndex& index, std::uint32_t target_id,
-              const Eigen::Isometry3f& pose, float q, float standoff, float mu)
+              const Eigen::Isometry3f& pose, float q, float standoff, float mu,
+              const Eigen::Vector3f& target_shift)
 {
   SuccessVerdict v;
   const float reach = gripperReach (g);
   std::vector<int> near;
   // every sample the approach path can reach, in the gripper frame of the final posture
   const Eigen::Vector3f mid = pose * Eigen::Vector3f (0.f, 0.f, -0.5f * standoff);
-  index.radius (mid, reach + 0.5f * standoff, near);
+  index.radius (mid, reach + 0.5f * standoff + target_shift.norm (), near);
+  const auto position = [&] (int k)
+  {
+    const Eigen::Vector3f& p = index.cloud ().points[k];
+    return index.cloud ().ids[k] == target_id ? Eigen::Vector3f (p + target_shift) : p;
+  };
   const Eigen::Isometry3f to_gripper = pose.inverse ();
   std::vector<Eigen::Vector3f> local;
   std::vector<int> source;
@@ -213,17 +257,15 @@ graspSuccess (const pcl_ge_test::OracleGripper& g, const TruthIndex& index, std:
     = std::max (0.5f * g.palm_size.x () + std::abs (g.palm_center.x ()), 0.5f * g.finger_width) + 0.003f;
   for (const int k : near)
   {
-    const Eigen::Vector3f p = to_gripper * index.cloud ().points[k];
+    const Eigen::Vector3f p = to_gripper * position (k);
     if (std::abs (p.x ()) > half_x)
       continue;
     local.push_back (p);
     source.push_back (k);
   }
-  const auto holds = [&] (const Eigen::Vector3f& p, float qq)
-  {
-    return pcl_ge_test::palmHolds (g, p) || fingerHoldsSide (g, qq, 1.f, p, 0.f)
-           || fingerHoldsSide (g, qq, -1.f, p, 0.f);
-  };
+  const FingersAt open (g, q);
+  const auto holds = [&] (const Eigen::Vector3f& p)
+  { return pcl_ge_test::palmHolds (g, p) || open.holds (1.f, p, 0.f) || open.holds (-1.f, p, 0.f); };
   // approach: the gripper at pose moved back by s along its z, s from standoff to 0
   const int steps = std::max (1, static_cast<int> (std::ceil (standoff / 0.002f)));
   v.approach_free = true;
@@ -231,7 +273,7 @@ graspSuccess (const pcl_ge_test::OracleGripper& g, const TruthIndex& index, std:
   {
     const float back = standoff * static_cast<float> (s) / steps;
     for (const auto& p : local)
-      if (holds (p + Eigen::Vector3f (0.f, 0.f, back), q))
+      if (holds (p + Eigen::Vector3f (0.f, 0.f, back)))
       {
         v.approach_free = false;
         v.failure = "approach blocked";
@@ -240,7 +282,7 @@ graspSuccess (const pcl_ge_test::OracleGripper& g, const TruthIndex& index, std:
   }
   v.final_free = true;
   for (const auto& p : local)
-    if (holds (p, q))
+    if (holds (p))
     {
       v.final_free = false;
       if (v.failure.empty ())
@@ -264,17 +306,17 @@ graspSuccess (const pcl_ge_test::OracleGripper& g, const TruthIndex& index, std:
         swept.push_back (i);
     for (int s = 0; s <= close_steps && !met[side]; ++s)
     {
-      const float qq = q * (1.f - static_cast<float> (s) / close_steps);
+      const FingersAt f (g, q * (1.f - static_cast<float> (s) / close_steps));
       Eigen::Vector3f sum_p = Eigen::Vector3f::Zero (), sum_n = Eigen::Vector3f::Zero ();
       int count = 0;
       bool other = false;
       for (const std::size_t i : swept)
-        if (fingerHoldsSide (g, qq, sign, local[i], tol))
+        if (f.holds (sign, local[i], tol))
         {
           const int k = source[i];
           if (index.cloud ().ids[k] == target_id)
           {
-            sum_p += index.cloud ().points[k];
+            sum_p += position (k);
             sum_n += index.cloud ().normals[k];
             ++count;
           }

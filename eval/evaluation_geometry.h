@@ -36,9 +36,6 @@ struct TruthCloud
 TruthCloud sampleScene (const pcl::SimulatedScene& scene, float object_spacing, float background_spacing,
                         const Eigen::AlignedBox3f& region);
 
-/** \brief \a cloud with the samples of object \a id moved by \a displacement (map frame). */
-TruthCloud displaced (const TruthCloud& cloud, std::uint32_t id, const Eigen::Vector3f& displacement);
-
 /** \brief The oracle's gripper from the library's model (the documented solids). */
 pcl_ge_test::OracleGripper oracleGripper (const pcl::GripperModel& gripper);
 
@@ -95,9 +92,11 @@ struct SuccessVerdict
  * palm or a finger (approach_free; at \a pose: final_free); then each finger closes on its own
  * from \a q in steps of 0.005 rad until it holds a surface sample: both must meet the target
  * first (two_contacts), and the line between the two contact points must lie inside the
- * friction cone (half-angle atan \a mu) about the inward surface normal at each (in_cones). */
+ * friction cone (half-angle atan \a mu) about the inward surface normal at each (in_cones).
+ * The samples of the target are taken moved by \a target_shift (map frame; the obstacles stay):
+ * the target displaced before execution. */
 SuccessVerdict graspSuccess (const pcl_ge_test::OracleGripper& g, const TruthIndex& index,
                              std::uint32_t target_id, const Eigen::Isometry3f& pose, float q, float standoff,
-                             float mu);
+                             float mu, const Eigen::Vector3f& target_shift = Eigen::Vector3f::Zero ());
 
 } // namespace pcl_ge_eval

@@ -27,6 +27,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -74,6 +75,9 @@ struct Row
   std::string status = "ok";
   double t_render = 0, t_fuse = 0, t_objects = 0, t_fit = 0, t_map = 0, t_cells = 0, t_collision = 0,
          t_box = 0, t_envelopes = 0;
+  // the evaluation's own work: sampling the true meshes near the postures and checking them,
+  // the true-geometry reference (recall), the success tests
+  double t_truth = 0, t_recall = 0, t_success = 0;
   std::size_t q = 0, q_truth = 0, envelopes = 0, valid = 0, valid_truth = 0;
   std::size_t postures = 0, palm_hits = 0, finger_hits = 0, contact = 0, obstacle_first = 0;
   float fit_radius = 0.f, fit_error = 0.f;
@@ -278,6 +282,7 @@ runCase (const Case& c, const std::string& cache_dir, int handheld_frames,
   const std::vector<pcl::GraspSampleState> states = estimation.getSampleStates ();
 
   // ---------------------------------------------------------------- the truth near the postures
+  t = Clock::now ();
   const auto g = pcl_ge_eval::oracleGripper (gripper);
   const float reach = g.palm_size.norm () + g.palm_center.norm () + g.finger_base + g.finger_length
                       + g.finger_width + g.finger_thickness + 0.01f;
@@ -317,6 +322,7 @@ runCase (const Case& c, const std::string& cache_dir, int handheld_frames,
   where_s << simulatedObjectKindName (c.kind) << ',' << sceneName (c.scene) << ',' << c.seed << ','
           << c.resolution << ',' << c.set << ',' << (c.handheld ? "handheld" : "robot");
   const std::string where = where_s.str ();
+  std::vector<Eigen::Vector3f> true_target, fused_target;
   for (const auto& env : envelopes)
     for (std::size_t n = 0; n < env.memberCount (); ++n)
     {
@@ -328,16 +334,19 @@ runCase (const Case& c, const std::string& cache_dir, int handheld_frames,
       row.finger_hits += v.finger_points > 0;
       row.contact += v.contact;
       row.obstacle_first += v.met_obstacle_first;
-      if ((!v.collisionFree () || !v.contact) && violations.size () < 200)
+      // the first 20 failing postures of a case, with a diagnosis (the counts cover all)
+      if ((!v.collisionFree () || !v.contact) && violations.size () < 20)
       {
         const auto idx = env.memberIndex (n);
         // how far the closing fingers stay from the true target and from its fused surface
-        std::vector<Eigen::Vector3f> true_target, fused_target;
-        for (std::size_t i = 0; i < truth.size (); ++i)
-          if (truth.ids[i] == scene.target_id)
-            true_target.push_back (truth.points[i]);
-        for (const auto& p : *object->surface)
-          fused_target.push_back (p.getVector3fMap ());
+        if (true_target.empty ())
+        {
+          for (std::size_t i = 0; i < truth.size (); ++i)
+            if (truth.ids[i] == scene.target_id)
+              true_target.push_back (truth.points[i]);
+          for (const auto& p : *object->surface)
+            fused_target.push_back (p.getVector3fMap ());
+        }
         const float q_mid = 0.5f * (env.q_min + env.q_max);
         const float gap_true = pcl_ge_eval::closingGap (g, pose, q_mid, true_target);
         const float gap_fused = pcl_ge_eval::closingGap (g, pose, q_mid, fused_target);
@@ -352,7 +361,9 @@ runCase (const Case& c, const std::string& cache_dir, int handheld_frames,
       }
     }
 
+  row.t_truth = msSince (t);
   // recall: Q on an occupancy of the true meshes, same primitive, map and rules
+  t = Clock::now ();
   {
     pcl::PointCloud<pcl::PointXYZL>::Ptr cloud (new pcl::PointCloud<pcl::PointXYZL>);
     // every sample of the grid reaches at most 0.3 m + the gripper from the primitive's centre
@@ -385,10 +396,27 @@ runCase (const Case& c, const std::string& cache_dir, int handheld_frames,
     row.valid_truth = truth_estimation.getValidCount ();
   }
 
+  row.t_recall = msSince (t);
   // geometric success: representative of the best envelope, a random valid sample
+  t = Clock::now ();
   if (!envelopes.empty ())
   {
     const float displacements[4] = {0.f, 0.002f, 0.005f, 0.01f};
+    // only the samples the two executions can reach (graspSuccess looks within the gripper's
+    // reach of the middle of the approach), with room for the largest displacement
+    pcl_ge_eval::TruthCloud near;
+    const Eigen::Vector3f mids[2]
+      = {rep_pose * Eigen::Vector3f (0.f, 0.f, -0.05f), rand_pose * Eigen::Vector3f (0.f, 0.f, -0.05f)};
+    const float keep = reach + 0.05f + 0.012f;
+    for (std::size_t i = 0; i < truth.size (); ++i)
+      if ((truth.points[i] - mids[0]).norm () <= keep
+          || (!valid.empty () && (truth.points[i] - mids[1]).norm () <= keep))
+      {
+        near.points.push_back (truth.points[i]);
+        near.normals.push_back (truth.normals[i]);
+        near.ids.push_back (truth.ids[i]);
+      }
+    const pcl_ge_eval::TruthIndex near_index (near, 0.02f);
     for (int d = 0; d < 4; ++d)
     {
       const int directions = d == 0 ? 1 : 4;
@@ -397,17 +425,15 @@ runCase (const Case& c, const std::string& cache_dir, int handheld_frames,
       {
         const float a = 2.f * static_cast<float> (M_PI) * k / directions;
         const Eigen::Vector3f shift = displacements[d] * Eigen::Vector3f (std::cos (a), std::sin (a), 0.f);
-        const pcl_ge_eval::TruthCloud moved = pcl_ge_eval::displaced (truth, scene.target_id, shift);
-        const pcl_ge_eval::TruthIndex moved_index (moved, 0.02f);
         const auto vr
-          = pcl_ge_eval::graspSuccess (g, moved_index, scene.target_id, rep_pose, rep_q, 0.1f, 0.5f);
+          = pcl_ge_eval::graspSuccess (g, near_index, scene.target_id, rep_pose, rep_q, 0.1f, 0.5f, shift);
         ok[0] += vr.success ();
         if (d == 0)
           row.rep_failure = vr.failure, row.rep_cone_deg = vr.cone_angle * 180.f / static_cast<float> (M_PI);
         if (!valid.empty ())
         {
-          const auto vn
-            = pcl_ge_eval::graspSuccess (g, moved_index, scene.target_id, rand_pose, rand_q, 0.1f, 0.5f);
+          const auto vn = pcl_ge_eval::graspSuccess (g, near_index, scene.target_id, rand_pose, rand_q, 0.1f,
+                                                     0.5f, shift);
           ok[1] += vn.success ();
           if (d == 0)
             row.rand_failure = vn.failure,
@@ -418,6 +444,7 @@ runCase (const Case& c, const std::string& cache_dir, int handheld_frames,
       row.success[1][d] = valid.empty () ? -1.0 : static_cast<double> (ok[1]) / directions;
     }
   }
+  row.t_success = msSince (t);
   return row;
 }
 
@@ -597,7 +624,7 @@ main (int argc, char** argv)
        "valid,"
        "valid_truth,postures,palm_hits,finger_hits,contact,obstacle_first,fit_radius,fit_centre_error,"
        "rep_s0,rep_s2,rep_s5,rep_s10,rand_s0,rand_s2,rand_s5,rand_s10,rep_failure,rand_failure,rep_cone_deg,"
-       "rand_cone_deg\n";
+       "rand_cone_deg,t_truth,t_recall,t_success,cpu_s,wall_s\n";
   std::ofstream vio (out_dir + "/violations" + suffix + ".csv");
   vio << "kind,scene,seed,resolution,set,mode,envelope,index,opening,palm,fingers,closing,gap_true_target,"
          "gap_fused_target\n";
@@ -610,7 +637,12 @@ main (int argc, char** argv)
   for (const auto& c : mine)
   {
     std::vector<std::string> violations;
+    const std::clock_t cpu_start = std::clock ();
+    const auto wall_start = Clock::now ();
     const Row r = runCase (c, cache_dir, handheld_frames, violations);
+    // CPU seconds of the whole case (all threads of this process) and its wall time
+    const double cpu_s = static_cast<double> (std::clock () - cpu_start) / CLOCKS_PER_SEC;
+    const double wall_s = msSince (wall_start) / 1000.0;
     for (const auto& v : violations)
       vio << v << '\n';
     vio.flush ();
@@ -627,7 +659,8 @@ main (int argc, char** argv)
       for (int d = 0; d < 4; ++d)
         csv << ',' << r.success[k][d];
     csv << ',' << '"' << r.rep_failure << '"' << ',' << '"' << r.rand_failure << '"' << ',' << r.rep_cone_deg
-        << ',' << r.rand_cone_deg << '\n';
+        << ',' << r.rand_cone_deg << std::fixed << std::setprecision (2) << ',' << r.t_truth << ','
+        << r.t_recall << ',' << r.t_success << ',' << cpu_s << ',' << wall_s << std::defaultfloat << '\n';
     csv.flush ();
     ++done;
     std::cerr << "\r[" << done << "/" << mine.size () << "] " << std::fixed << std::setprecision (0)
