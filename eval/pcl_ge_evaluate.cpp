@@ -4,6 +4,7 @@
 //   pcl_ge_evaluate --out DIR [--scenes N] [--kinds a,b,...] [--resolutions 0.005,0.01]
 //                   [--sweeps on|off] [--handheld on|off] [--cache DIR] [--frames N] [--shard i/n]
 //   pcl_ge_evaluate --out DIR --mosd DATA_DIR [--resolutions R]   (every labelled mOSD object)
+//   pcl_ge_evaluate --out DIR --sequences DATA_DIR   (7-Scenes, the PCD grabber sequence, arc2017)
 //
 // Per scene the simulator renders the frames; they are fused into a semantic map
 // (LabelledSceneModel), the target's primitive is fitted (a sphere on the plush toys' heads, a
@@ -468,7 +469,9 @@ usage (const std::string& message)
   std::cerr
     << "usage: pcl_ge_evaluate --out DIR [--scenes N (per scene kind, 1-5)] [--kinds bottle,mug,box,"
        "plush_toy,pig_toy] [--resolutions 0.005,0.01] [--sweeps on|off] [--handheld on|off] [--cache DIR] "
-       "[--frames N (hand-held)]\n";
+       "[--frames N (hand-held)]\n"
+       "       pcl_ge_evaluate --out DIR --mosd DATA_DIR [--resolutions R] [--cache DIR]\n"
+       "       pcl_ge_evaluate --out DIR --sequences DATA_DIR [--cache DIR]\n";
   return 2;
 }
 
@@ -477,7 +480,7 @@ usage (const std::string& message)
 int
 main (int argc, char** argv)
 {
-  std::string out_dir, cache_dir, mosd_dir;
+  std::string out_dir, cache_dir, mosd_dir, sequences_dir;
   int scenes = 5, handheld_frames = 15, shard = 0, shards = 1;
   bool sweeps = true, handheld = true;
   std::vector<pcl::SimulatedObjectKind> kinds{
@@ -500,6 +503,8 @@ main (int argc, char** argv)
         cache_dir = v;
       else if (a == "--mosd")
         mosd_dir = v;
+      else if (a == "--sequences")
+        sequences_dir = v;
       else if (a == "--scenes")
         scenes = std::stoi (v);
       else if (a == "--frames")
@@ -558,6 +563,14 @@ main (int argc, char** argv)
       return usage ("resolutions must lie in [0.002, 0.05] m");
   std::error_code ec;
   fs::create_directories (out_dir, ec);
+  pcl::console::setVerbosityLevel (pcl::console::L_ERROR);
+  if (!sequences_dir.empty ())
+    return pcl_ge_eval::evaluateSequences (sequences_dir, cache_dir, out_dir + "/real_sequences.csv") ? 0 : 1;
+  if (!mosd_dir.empty ())
+    return pcl_ge_eval::evaluateMosd (mosd_dir, resolutions.front (), cache_dir, out_dir + "/real_mosd.csv")
+             ? 0
+             : 1;
+
   const std::string suffix = shards > 1 ? "." + std::to_string (shard) : "";
   std::ofstream csv (out_dir + "/extractions" + suffix + ".csv");
   if (!csv)
@@ -565,12 +578,6 @@ main (int argc, char** argv)
     std::cerr << "pcl_ge_evaluate: cannot write " << out_dir << "/extractions.csv\n";
     return 1;
   }
-  pcl::console::setVerbosityLevel (pcl::console::L_ERROR);
-  if (!mosd_dir.empty ())
-    return pcl_ge_eval::evaluateMosd (mosd_dir, resolutions.front (), cache_dir, out_dir + "/real_mosd.csv")
-             ? 0
-             : 1;
-
   std::vector<Case> cases;
   for (const auto kind : kinds)
     for (const auto sk : {pcl::SimulatedSceneKind::SHELF, pcl::SimulatedSceneKind::TABLE})

@@ -1,5 +1,6 @@
 #pragma once
-// The evaluation on real data: every labelled object of the mOSD tabletop scenes.
+// The evaluation on real data: every labelled object of the mOSD tabletop scenes, and the
+// pipeline on the real sequences (7-Scenes, PCL's grabber sequence, the arc2017 bin).
 
 #include <string>
 
@@ -17,5 +18,19 @@ namespace pcl_ge_eval
  * printed). */
 bool evaluateMosd (const std::string& data_dir, float resolution, const std::string& cache_dir,
                    const std::string& csv_path);
+
+/** \brief Runs GraspEnvelopePipeline on each real sequence found under \a data_dir: 7-Scenes
+ * RedKitchen (5 frames fused, the mug on the table), PCL's grabber sequence (3 frames without
+ * poses, tracked) and the arc2017 two-camera bin (views aligned, empty-bin background, the
+ * flashlight at 3 mm). Writes one CSV row per run to \a csv_path: the target's primitive, Q,
+ * the stage times, the estimation's reason and diagnosis when it gives fewer envelopes than
+ * asked (or the failed step), and every listed posture checked by the test oracle against the
+ * measured points of every frame of the sequence (7-Scenes: all kept frames, every second
+ * pixel) within 0.4 m of the target — precision — and for contact with the points within one
+ * cell of the target's fused surface.
+ * \return false when no sequence is found or the CSV cannot be written (the message is
+ * printed). */
+bool evaluateSequences (const std::string& data_dir, const std::string& cache_dir,
+                        const std::string& csv_path);
 
 } // namespace pcl_ge_eval

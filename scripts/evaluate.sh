@@ -47,7 +47,13 @@ if [ "${build}" = 1 ]; then
     command -v ninja >/dev/null && generator=(-G Ninja)
     cmake -S . -B build "${generator[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
   fi
-  cmake --build build -j "${PCL_GE_JOBS:-2}" --target pcl_ge_evaluate >/dev/null
+  targets=(pcl_ge_evaluate)
+  if [ "${reduced}" != 1 ] && [ "${PCL_GE_EVAL_BENCH:-1}" != 0 ]; then
+    # the peers' benchmark programs (FCL, Open3D when installed: scripts/install_deps.sh bench)
+    cmake -S . -B build -DPCL_GE_BUILD_BENCH=ON >/dev/null
+    targets+=(bench_envelope bench_tsdf)
+  fi
+  cmake --build build -j "${PCL_GE_JOBS:-2}" --target "${targets[@]}" >/dev/null
 fi
 evaluate="${root}/build/bin/pcl_ge_evaluate"
 [ -x "${evaluate}" ] || { echo "evaluate.sh: ${evaluate} is not built" >&2; exit 1; }
@@ -79,21 +85,47 @@ if [ "${run}" = 1 ]; then
 fi
 [ -f "${results}/meta.sim.json" ] || { echo "evaluate.sh: no simulator results in ${results}" >&2; exit 1; }
 start=$(date +%s)
-rm -f "${results}/real_mosd.csv" "${results}"/bench_*.json
+rm -f "${results}/real_mosd.csv" "${results}/real_sequences.csv" "${results}"/bench_*.json
+parts=""
+part_start=$(date +%s)
+part() { # records the seconds of the part just finished
+  local now
+  now=$(date +%s)
+  parts="${parts}${parts:+, }$1 $((now - part_start)) s"
+  part_start=${now}
+}
 
-# Real data: every labelled object of the mOSD scenes, when the data is there.
+# Real data: every labelled object of the mOSD scenes, and the pipeline on the real sequences
+# (7-Scenes, the PCD grabber sequence, the arc2017 bin), when the data is there.
 data="${PCL_GE_EVAL_DATA:-${root}/../shared/data}"
 if [ "${reduced}" != 1 ] && [ -d "${data}/mosd_tabletop" ]; then
   "${evaluate}" --out "${results}" --cache "${root}/build/cache" --mosd "${data}" --resolutions 0.01 \
     2>"${results}/log.mosd.txt" || { echo "evaluate.sh: the mOSD evaluation failed" >&2; exit 1; }
+  part "mOSD"
+fi
+if [ "${reduced}" != 1 ] && [ -d "${data}" ]; then
+  "${evaluate}" --out "${results}" --cache "${root}/build/cache" --sequences "${data}" \
+    2>"${results}/log.sequences.txt" || { echo "evaluate.sh: the sequences' evaluation failed (see ${results}/log.sequences.txt)" >&2; exit 1; }
+  part "real sequences"
 fi
 
-# The peers, in the same run, when their programs are built (PCL_GE_BUILD_BENCH=ON).
+# The peers, in the same run, when their programs are built (PCL_GE_BUILD_BENCH=ON): extraction
+# against the fair FCL brute force, fusion against Open3D's ScalableTSDFVolume and VoxelBlockGrid
+# (the same threads, PCL_GE_BENCH_THREADS, default 2).
 if [ "${PCL_GE_EVAL_BENCH:-1}" != 0 ] && [ "${reduced}" != 1 ]; then
+  bench_filter() {
+    case "$1" in
+      bench_envelope) echo '^BM_extract(_fcl)?/' ;;
+      bench_tsdf) echo '^BM_integrate_(5mm|10mm|open3d_scalable|open3d_vbg)' ;;
+    esac
+  }
   for b in build/bin/bench_envelope build/bin/bench_tsdf; do
     [ -x "${b}" ] || continue
-    "${b}" --benchmark_format=json --benchmark_min_time=0.05 >"${results}/$(basename "${b}").json" 2>/dev/null \
-      || rm -f "${results}/$(basename "${b}").json"
+    name="$(basename "${b}")"
+    "${b}" --benchmark_format=json --benchmark_min_time=0.05 \
+      --benchmark_filter="$(bench_filter "${name}")" >"${results}/${name}.json" 2>"${results}/log.${name}.txt" \
+      || rm -f "${results}/${name}.json"
+    part "${name}"
   done
 fi
 seconds=$(($(date +%s) - start))
@@ -101,14 +133,15 @@ commit="$(git rev-parse --short HEAD 2>/dev/null || echo unknown)"
 if ! git diff --quiet HEAD -- . ':!docs/evaluation.md' ':!docs/evaluation' 2>/dev/null; then commit="${commit} (with local changes)"; fi
 cpu="$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//')"
 "${python}" - "${results}" "${commit}" "${cpu:-unknown}" "$(nproc)" "${seconds}" "${mode}" \
-  "scripts/evaluate.sh$([ "${reduced}" = 1 ] && echo ' --reduced')" "$(cut -d' ' -f1-3 /proc/loadavg)" <<'PY'
+  "scripts/evaluate.sh$([ "${reduced}" = 1 ] && echo ' --reduced')" "$(cut -d' ' -f1-3 /proc/loadavg)" \
+  "${parts:-none}" <<'PY'
 import json, sys
-results, commit, cpu, nproc, seconds, mode, command, load_now = sys.argv[1:9]
+results, commit, cpu, nproc, seconds, mode, command, load_now, parts = sys.argv[1:10]
 sim = json.load(open(results + "/meta.sim.json"))
 meta = {"commit": commit, "cpu": cpu, "nproc": nproc, "mode": mode, "command": command,
         "load_start": sim["load_start"], "load_end": sim["load_end"], "jobs": sim.get("jobs", "?"),
         "seconds": "%s (simulator, %s parallel shards) + %s (real data, peers, report)" % (sim["seconds"], sim.get("jobs", "?"), seconds),
-        "load_report": load_now}
+        "load_report": load_now, "parts": parts}
 json.dump(meta, open(results + "/meta.json", "w"))
 PY
 check_args=()

@@ -168,6 +168,101 @@ def md_table(header, rows):
     return "\n".join(out)
 
 
+def load_bench(results, name):
+    path = os.path.join(results, name + ".json")
+    if not os.path.exists(path):
+        return None
+    try:
+        with open(path) as f:
+            b = json.load(f)
+    except ValueError:
+        return None
+    return [x for x in b.get("benchmarks", []) if x.get("run_type", "iteration") == "iteration"
+            and not x.get("error_occurred")]
+
+
+def peers_section(results):
+    """Ours against the peers measured in the same run: ratios first, then every row."""
+    L = []
+    env = load_bench(results, "bench_envelope")
+    tsdf = load_bench(results, "bench_tsdf")
+    if env is None and tsdf is None:
+        L.append("## Peers")
+        L.append("")
+        L.append("Not measured in this run: the benchmark programs (bench_envelope, bench_tsdf; "
+                 "PCL_GE_BUILD_BENCH=ON, FCL and Open3D from `scripts/install_deps.sh bench`) were not built "
+                 "or PCL_GE_EVAL_BENCH=0.")
+        L.append("")
+        return L
+    L.append("## Peers (same run)")
+    L.append("")
+    if env is not None:
+        L.append("**Extraction against the fair FCL brute force** (bench_envelope, a cluttered shelf cloud, the "
+                 "paper's 15 × 100 × 7 grid, top 5 envelopes): the same postures and rules — FCL box–octree "
+                 "queries of the gripper's palm and fingers against octrees of the target and of everything "
+                 "else at the same resolution, the target first, pruned by boxes that enclose a finger over a "
+                 "range of openings, first hit stops — then the same box search. Thread CPU time per "
+                 "extraction, both measured interleaved in the same iterations; ratio = FCL ÷ ours.")
+        L.append("")
+        body = []
+        for x in env:
+            if not x["name"].startswith("BM_extract_fcl/"):
+                continue
+            res = x["name"].split("/")[1]
+            ours = next((y for y in env if y["name"] == "BM_extract/" + res), None)
+            body.append([res, fmt(x.get("ours_cpu_ms", float("nan")), 1), fmt(x.get("fcl_cpu_ms", float("nan")), 1),
+                         fmt(x.get("fcl_over_ours", float("nan")), 1) + " ×",
+                         fmt(ours.get("valid", float("nan")), 0) if ours else "–", fmt(x.get("valid", float("nan")), 0),
+                         fmt(ours.get("quality", float("nan")), 0) if ours else "–",
+                         fmt(x.get("quality", float("nan")), 0), fmt(x.get("fcl_queries", float("nan")), 0)])
+        if body:
+            L.append(md_table(["resolution", "ours CPU ms", "FCL CPU ms", "FCL ÷ ours", "valid (ours)",
+                               "valid (FCL)", "Q (ours)", "Q (FCL)", "FCL queries"], body))
+        else:
+            L.append("The FCL rows are missing (bench_envelope was built without FCL).")
+        L.append("")
+    if tsdf is not None:
+        L.append("**Fusion against Open3D** (bench_tsdf, the first 60 frames of 7-Scenes RedKitchen, the same "
+                 "voxel size, truncation 4 voxels and depth range; every implementation on the threads in the "
+                 "column, Open3D's OpenMP set to the same count): median wall time per integrated frame; "
+                 "ratio = peer ÷ ours (above 1: ours is faster). Surface accuracy: the benchmark programs print "
+                 "none, so it is not compared here.")
+        L.append("")
+        rows = {x["name"]: x for x in tsdf}
+        body = []
+        for size in ("5mm", "10mm"):
+            ours = rows.get("BM_integrate_" + size)
+            for peer, label in (("open3d_scalable", "Open3D ScalableTSDFVolume"),
+                                ("open3d_vbg", "Open3D VoxelBlockGrid")):
+                x = rows.get("BM_integrate_%s_%s" % (peer, size))
+                if not x:
+                    continue
+                o = ours.get("median_ms") if ours else None
+                p = x.get("median_ms")
+                body.append([size, label, fmt(o, 2) if o else "–", fmt(p, 2) if p else "–",
+                             (fmt(p / o, 2) + " ×") if o and p else "–",
+                             "%s / %s" % (fmt(ours.get("threads", float("nan")), 0) if ours else "–",
+                                          fmt(x.get("threads", float("nan")), 0))])
+        if body:
+            L.append(md_table(["voxel", "peer", "ours ms / frame", "peer ms / frame", "peer ÷ ours",
+                               "threads (ours / peer)"], body))
+        else:
+            L.append("The Open3D rows are missing (bench_tsdf was built without Open3D).")
+        L.append("")
+    L.append("Every benchmark row of the run:")
+    L.append("")
+    body = []
+    for name, items in (("bench_envelope", env), ("bench_tsdf", tsdf)):
+        for x in items or []:
+            extra = ", ".join("%s %s" % (k, fmt(x[k], 2)) for k in ("median_ms", "ours_cpu_ms", "fcl_cpu_ms",
+                                                                    "fcl_over_ours", "valid", "quality", "threads")
+                              if k in x)
+            body.append([name, x["name"], fmt(x["real_time"], 2), x.get("time_unit", ""), extra])
+    L.append(md_table(["program", "benchmark", "real time", "unit", "counters"], body))
+    L.append("")
+    return L
+
+
 def main():
     args = [a for a in sys.argv[1:] if not a.startswith("--")]
     check = "--check" in sys.argv
@@ -201,6 +296,8 @@ def main():
         L.append("- machine: %s, %s cores; load average %s at the start, %s at the end" % (
             meta.get("cpu", "?"), meta.get("nproc", "?"), meta.get("load_start", "?"), meta.get("load_end", "?")))
         L.append("- run: `%s` (%s); seconds: %s" % (meta.get("command", "?"), meta.get("mode", "?"), meta.get("seconds", "?")))
+        if meta.get("parts") and meta["parts"] != "none":
+            L.append("- after the simulator: %s" % meta["parts"])
     L.append("- extractions: %d (%d failed before an envelope could be computed)" % (
         len(rows), len(rows) - len(good)))
     L.append("")
@@ -448,31 +545,78 @@ def main():
                               [[r["scene"], r["object"], r["shape"], r["postures"], r["palm_hits"], r["finger_hits"],
                                 int(r["postures"]) - int(r["contact"])] for r in bad]))
             L.append("")
-        L.append("The other real sequences (7-Scenes RedKitchen, the PCD grabber sequence, the arc2017 bin) "
-                 "are not in this report yet.")
+    seq_path = os.path.join(results, "real_sequences.csv")
+    if os.path.exists(seq_path):
+        with open(seq_path, newline="") as f:
+            seqs = list(csv.DictReader(f))
+        L.append("## Real data: the sequences")
         L.append("")
-    benches = sorted(glob.glob(os.path.join(results, "bench_*.json")))
-    if benches:
-        L.append("## Peers (same run)")
-        L.append("")
-        L.append("The benchmark programs, run after the evaluation; ratio = time ÷ the fastest benchmark of "
-                 "the same family (the name before the first `/`).")
+        L.append("`GraspEnvelopePipeline` end to end on each real sequence (default settings unless named; the "
+                 "conservative unknown-space rule; Velvet Fingers, the paper's grid unless the grid is fitted): "
+                 "**7-Scenes RedKitchen** — 5 of the kept frames (files 0, 3, …, 12, i.e. frames 0–36) fused "
+                 "without labels, up = −gravity, the target the object nearest the mug on the table (other mugs: "
+                 "every other object the map holds that fits a standing cylinder of 3–6 cm radius and 6–13 cm "
+                 "height level with it gets a run of its own); **PCL grabber sequence** — its 3 frames without "
+                 "poses, tracked, the target the object nearest the viewing axis; **arc2017 bin** — the two "
+                 "cameras with their own intrinsics, views aligned (ICP), the empty-bin frames as background, "
+                 "the flashlight (near the point the data describes) at 3 mm with the sample grid fitted to it. "
+                 "Every listed posture is checked by the test oracle against the measured points of every frame "
+                 "of the sequence within 0.4 m of the target (7-Scenes: all 334 kept frames, every second pixel; "
+                 "the others: every pixel of every frame), placed with the poses the pipeline used (tracked or "
+                 "aligned) or the data's poses for frames it did not fuse: **precision** = share of postures "
+                 "whose palm and fingers at the mid opening hold no point; **contact** = share whose closing "
+                 "fingers first meet a point within one cell of the target's fused surface (5 mm tolerance). "
+                 "These sequences have no instance labels, so there are no segmentation figures. A run that "
+                 "lists no envelope is reported with the estimation's diagnosis (the first rule that removes "
+                 "each of the grid's samples).")
         L.append("")
         body = []
-        for path in benches:
-            with open(path) as f:
-                b = json.load(f)
-            items = [x for x in b.get("benchmarks", []) if x.get("run_type", "iteration") == "iteration"]
-            fastest = {}
-            for x in items:
-                fam = x["name"].split("/")[0]
-                fastest[fam] = min(fastest.get(fam, float("inf")), x["real_time"])
-            for x in items:
-                fam = x["name"].split("/")[0]
-                body.append([os.path.basename(path)[:-5], x["name"], fmt(x["real_time"], 2), x.get("time_unit", ""),
-                             fmt(x["real_time"] / fastest[fam], 2) if fastest[fam] > 0 else "–"])
-        L.append(md_table(["program", "benchmark", "real time", "unit", "ratio"], body))
+        for r in seqs:
+            post = int(r["postures"] or 0)
+            bad = min(post, int(r["palm_hits"] or 0) + int(r["finger_hits"] or 0))
+            shape = "%s r %.3f h %.3f" % (r["shape"], float(r["radius"]), float(r["height"])) if r["shape"] else "–"
+            status = r["status"] if r["status"] == "ok" else "%s (%s)" % (r["status"], r["failed_step"])
+            body.append([r["sequence"], r["target"], "%g mm" % (float(r["resolution"]) * 1000), r["frames"],
+                         r["objects"], status, shape, r["envelopes"], r["q"], r["valid"], post,
+                         pct(post - bad, post), pct(int(r["contact"] or 0), post),
+                         "%s / %s" % (r["frames_checked"], r["points_checked"]) if post else "–",
+                         fmt(float(r["total_ms"]), 0)])
+        L.append(md_table(["sequence", "target", "resolution", "frames read", "objects", "run", "primitive",
+                           "envelopes", "Q", "valid samples", "postures", "precision", "contact",
+                           "frames / points checked", "pipeline ms"], body))
         L.append("")
+        stage_names = []
+        per = []
+        for r in seqs:
+            st = {}
+            for part in r["stages"].split(";"):
+                if "=" in part:
+                    k, v = part.rsplit("=", 1)
+                    st[k] = float(v)
+                    if k not in stage_names:
+                        stage_names.append(k)
+            per.append((r, st))
+        if stage_names:
+            L.append("Wall time per pipeline stage, milliseconds (the machine's load above):")
+            L.append("")
+            L.append(md_table(["sequence", "target"] + stage_names,
+                              [[r["sequence"], r["target"]] + [fmt(st[k], 0) if k in st else "–" for k in stage_names]
+                               for r, st in per]))
+            L.append("")
+        none = [r for r in seqs if r["status"] == "ok" and int(r["envelopes"] or 0) == 0]
+        if none:
+            L.append("Why there is no envelope (the estimation's reason and diagnosis):")
+            L.append("")
+            for r in none:
+                L.append("- %s, %s: %s" % (r["sequence"], r["target"], r["reason"] or r["diagnosis"]))
+            L.append("")
+        failed_runs = [r for r in seqs if r["status"] != "ok"]
+        for r in failed_runs:
+            L.append("- %s, %s: the pipeline stopped in step *%s*: %s" % (r["sequence"], r["target"],
+                                                                          r["failed_step"], r["status"]))
+        if failed_runs:
+            L.append("")
+    L.extend(peers_section(results))
     os.makedirs(os.path.dirname(os.path.abspath(report)), exist_ok=True)
     with open(report, "w") as f:
         f.write("\n".join(L) + "\n")
