@@ -54,6 +54,15 @@ msSince (Clock::time_point t)
   return std::chrono::duration<double, std::milli> (Clock::now () - t).count ();
 }
 
+/** CPU time of the process (all its threads), milliseconds. */
+double
+cpuMs ()
+{
+  timespec ts{};
+  clock_gettime (CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return 1e3 * static_cast<double> (ts.tv_sec) + 1e-6 * static_cast<double> (ts.tv_nsec);
+}
+
 /** One extraction's settings. */
 struct Case
 {
@@ -79,6 +88,9 @@ struct Row
   // the evaluation's own work: sampling the true meshes near the postures and checking them,
   // the true-geometry reference (recall), the success tests
   double t_truth = 0, t_recall = 0, t_success = 0;
+  // CPU milliseconds (all threads) of: simulating, fusing, objects and primitive, collision map,
+  // envelopes, truth check, recall reference, success tests
+  double cpu[8] = {0, 0, 0, 0, 0, 0, 0, 0};
   std::size_t q = 0, q_truth = 0, envelopes = 0, valid = 0, valid_truth = 0;
   std::size_t postures = 0, palm_hits = 0, finger_hits = 0, contact = 0, obstacle_first = 0;
   float fit_radius = 0.f, fit_error = 0.f;
@@ -153,6 +165,13 @@ runCase (const Case& c, const std::string& cache_dir, int handheld_frames,
   };
   // ---------------------------------------------------------------- simulate
   auto t = Clock::now ();
+  double c0 = cpuMs ();
+  const auto cpuStage = [&] (int i)
+  {
+    const double now = cpuMs ();
+    row.cpu[i] += now - c0;
+    c0 = now;
+  };
   pcl::SceneSimulator sim;
   sim.setSceneKind (c.scene);
   sim.setSeed (c.seed);
@@ -172,6 +191,7 @@ runCase (const Case& c, const std::string& cache_dir, int handheld_frames,
   if (!sim.compute (scene))
     return fail ("simulation failed: " + sim.getLastError ());
   row.t_render = msSince (t);
+  cpuStage (0);
   const pcl::SimulatedObject* target = scene.object (scene.target_id);
   if (!target)
     return fail ("no target");
@@ -200,6 +220,7 @@ runCase (const Case& c, const std::string& cache_dir, int handheld_frames,
     if (model.integrate (frames[i].cloud, scene.intrinsics, poses[i]))
       views.push_back ({poses[i], scene.intrinsics});
   row.t_fuse = msSince (t);
+  cpuStage (1);
 
   // ---------------------------------------------------------------- objects, target, primitive
   t = Clock::now ();
@@ -241,6 +262,7 @@ runCase (const Case& c, const std::string& cache_dir, int handheld_frames,
   if (!fitting.compute (prim))
     return fail ("primitive fit failed: " + fitting.getLastError ());
   row.t_fit = msSince (t);
+  cpuStage (2);
   row.fit_radius = prim.radius;
   row.fit_error = (prim.center () - target->primitive.center).norm ();
   pcl::GraspEnvelopePrimitive primitive (prim.shape);
@@ -254,6 +276,7 @@ runCase (const Case& c, const std::string& cache_dir, int handheld_frames,
   if (!cache.obtain (gripper, primitive, c.resolution, entry))
     return fail ("collision map: " + cache.getLastError ());
   row.t_map = msSince (t);
+  cpuStage (3);
   pcl::OccupancySource::ConstPtr occupancy;
   if (!model.getOccupancySource (*object, occupancy))
     return fail ("occupancy: " + model.getLastError ());
@@ -274,6 +297,7 @@ runCase (const Case& c, const std::string& cache_dir, int handheld_frames,
   if (!estimation.compute (envelopes))
     return fail ("estimation: " + estimation.getLastError ());
   row.t_envelopes = msSince (t);
+  cpuStage (4);
   row.t_cells = estimation.getTiming ().cells_ms;
   row.t_collision = estimation.getTiming ().collision_ms;
   row.t_box = estimation.getTiming ().box_search_ms;
@@ -363,6 +387,7 @@ runCase (const Case& c, const std::string& cache_dir, int handheld_frames,
     }
 
   row.t_truth = msSince (t);
+  cpuStage (5);
   // recall: Q on an occupancy of the true meshes, same primitive, map and rules
   t = Clock::now ();
   {
@@ -398,6 +423,7 @@ runCase (const Case& c, const std::string& cache_dir, int handheld_frames,
   }
 
   row.t_recall = msSince (t);
+  cpuStage (6);
   // geometric success: representative of the best envelope, a random valid sample
   t = Clock::now ();
   if (!envelopes.empty ())
@@ -446,6 +472,7 @@ runCase (const Case& c, const std::string& cache_dir, int handheld_frames,
     }
   }
   row.t_success = msSince (t);
+  cpuStage (7);
   return row;
 }
 
@@ -631,7 +658,8 @@ main (int argc, char** argv)
        "valid,"
        "valid_truth,postures,palm_hits,finger_hits,contact,obstacle_first,fit_radius,fit_centre_error,"
        "rep_s0,rep_s2,rep_s5,rep_s10,rand_s0,rand_s2,rand_s5,rand_s10,rep_failure,rand_failure,rep_cone_deg,"
-       "rand_cone_deg,t_truth,t_recall,t_success,cpu_s,wall_s\n";
+       "rand_cone_deg,t_truth,t_recall,t_success,cpu_s,wall_s,cpu_render,cpu_fuse,cpu_fit,cpu_map,cpu_envelopes,"
+       "cpu_truth,cpu_recall,cpu_success\n";
   std::ofstream vio (out_dir + "/violations" + suffix + ".csv");
   vio << "kind,scene,seed,resolution,set,mode,envelope,index,opening,palm,fingers,closing,gap_true_target,"
          "gap_fused_target\n";
@@ -667,7 +695,10 @@ main (int argc, char** argv)
         csv << ',' << r.success[k][d];
     csv << ',' << '"' << r.rep_failure << '"' << ',' << '"' << r.rand_failure << '"' << ',' << r.rep_cone_deg
         << ',' << r.rand_cone_deg << std::fixed << std::setprecision (2) << ',' << r.t_truth << ','
-        << r.t_recall << ',' << r.t_success << ',' << cpu_s << ',' << wall_s << std::defaultfloat << '\n';
+        << r.t_recall << ',' << r.t_success << ',' << cpu_s << ',' << wall_s;
+    for (const double x : r.cpu)
+      csv << ',' << x;
+    csv << std::defaultfloat << '\n';
     csv.flush ();
     ++done;
     std::cerr << "\r[" << done << "/" << mine.size () << "] " << std::fixed << std::setprecision (0)

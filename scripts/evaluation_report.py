@@ -400,6 +400,27 @@ def main():
                                                                       for s, _ in stages])
     L.append(md_table(["views", "resolution", "n"] + [n for _, n in stages], body))
     L.append("")
+    if good and "cpu_s" in good[0]:
+        L.append("The evaluation's own work per extraction (median wall ms: sampling the true meshes near the "
+                 "postures and checking every posture with the oracle; the true-geometry reference for recall; "
+                 "the success tests) and the whole case's CPU and wall seconds (CPU of all threads of the "
+                 "shard's process), over every extraction of the run including the sweeps:")
+        L.append("")
+        body = []
+        groups = {}
+        for r in good:
+            groups.setdefault((r["set"] == "main", r["mode"], r["resolution"]), []).append(r)
+        for (is_main, mode, rr), sel in sorted(groups.items(), key=lambda x: (not x[0][0], x[0][1], x[0][2])):
+            body.append(["main" if is_main else "sweeps", mode, "%g mm" % (rr * 1000), len(sel),
+                         fmt(med([float(r["t_truth"]) for r in sel]), 0),
+                         fmt(med([float(r["t_recall"]) for r in sel]), 0),
+                         fmt(med([float(r["t_success"]) for r in sel]), 0),
+                         fmt(statistics.mean(float(r["cpu_s"]) for r in sel), 2),
+                         fmt(statistics.mean(float(r["wall_s"]) for r in sel), 2),
+                         fmt(sum(float(r["cpu_s"]) for r in sel), 0)])
+        L.append(md_table(["set", "views", "resolution", "n", "truth check ms", "recall reference ms",
+                           "success tests ms", "CPU s / case (mean)", "wall s / case (mean)", "CPU s total"], body))
+        L.append("")
     # sweeps
     sweep_rows = [r for r in good if r["set"] != "main"]
     if sweep_rows:
