@@ -195,16 +195,53 @@ checkTruthPosture (const pcl_ge_test::OracleGripper& g, const TruthIndex& index,
     }
     return false;
   };
-  std::vector<Eigen::Vector3f> points;
-  std::vector<std::uint8_t> is_target;
-  points.reserve (near.size ());
+  std::vector<int> kept;
+  std::vector<Eigen::Vector3f> local;
   for (const int k : near)
   {
-    if (!mayMatter (to_gripper * index.cloud ().points[k]))
-      continue;
-    points.push_back (index.cloud ().points[k]);
-    is_target.push_back (index.cloud ().ids[k] == target_id ? 1 : 0);
+    const Eigen::Vector3f p = to_gripper * index.cloud ().points[k];
+    if (mayMatter (p))
+      kept.push_back (k), local.push_back (p);
   }
+  // The oracle closes the fingers from the mid opening in its steps until one holds a sample.
+  // Samples first held only at a later step cannot change its verdict: scan the same steps with
+  // the fingers grown by eps and keep what they hold, until the fingers shrunk by eps hold
+  // something (the oracle's first hit is at that step or earlier), then give the oracle the
+  // samples held so far and those in the palm. A superset of what it meets, so the verdict is
+  // its own on all samples.
+  const float eps = 2e-4f;
+  const float q_mid = 0.5f * (q_min + q_max);
+  const int steps = std::max (1, static_cast<int> (std::ceil (q_mid / 0.005f))); // the oracle's step
+  std::vector<std::uint8_t> give (kept.size (), 0), target (kept.size (), 0);
+  for (std::size_t i = 0; i < kept.size (); ++i)
+  {
+    target[i] = index.cloud ().ids[kept[i]] == target_id ? 1 : 0;
+    give[i] = pcl_ge_test::palmHolds (g, local[i], 1e-4f) ? 1 : 0;
+  }
+  for (int s = 0; s <= steps; ++s)
+  {
+    const FingersAt f (g, q_mid * (1.f - static_cast<float> (s) / steps));
+    bool met = false;
+    for (std::size_t i = 0; i < kept.size (); ++i)
+    {
+      const float t = target[i] ? contact_tolerance : 0.f;
+      if (f.holds (1.f, local[i], t + eps) || f.holds (-1.f, local[i], t + eps))
+      {
+        give[i] = 1;
+        met = met || f.holds (1.f, local[i], t - eps) || f.holds (-1.f, local[i], t - eps);
+      }
+    }
+    if (met)
+      break;
+  }
+  std::vector<Eigen::Vector3f> points;
+  std::vector<std::uint8_t> is_target;
+  for (std::size_t i = 0; i < kept.size (); ++i)
+    if (give[i])
+    {
+      points.push_back (index.cloud ().points[kept[i]]);
+      is_target.push_back (target[i]);
+    }
   return pcl_ge_test::checkPosture (g, pose, q_min, q_max, points, is_target, contact_tolerance);
 }
 

@@ -658,7 +658,8 @@ main (int argc, char** argv)
        "valid,"
        "valid_truth,postures,palm_hits,finger_hits,contact,obstacle_first,fit_radius,fit_centre_error,"
        "rep_s0,rep_s2,rep_s5,rep_s10,rand_s0,rand_s2,rand_s5,rand_s10,rep_failure,rand_failure,rep_cone_deg,"
-       "rand_cone_deg,t_truth,t_recall,t_success,cpu_s,wall_s,cpu_render,cpu_fuse,cpu_fit,cpu_map,cpu_envelopes,"
+       "rand_cone_deg,t_truth,t_recall,t_success,cpu_s,wall_s,cpu_render,cpu_fuse,cpu_fit,cpu_map,cpu_"
+       "envelopes,"
        "cpu_truth,cpu_recall,cpu_success\n";
   std::ofstream vio (out_dir + "/violations" + suffix + ".csv");
   vio << "kind,scene,seed,resolution,set,mode,envelope,index,opening,palm,fingers,closing,gap_true_target,"
