@@ -72,16 +72,22 @@ if [ "${run}" = 1 ]; then
   load_start="$(cut -d' ' -f1-3 /proc/loadavg)"
   start=$(date +%s)
   pids=()
+  # Each shard's OpenMP loops on its share of the cores, and idle threads sleep instead of
+  # spinning (spinning threads of one shard take the cores of the other).
+  omp_threads=$(($(nproc) / jobs))
+  [ "${omp_threads}" -ge 1 ] || omp_threads=1
   for ((i = 0; i < jobs; ++i)); do
-    "${evaluate}" --out "${results}" --cache "${root}/build/cache" --shard "${i}/${jobs}" "${args[@]}" \
+    OMP_NUM_THREADS="${OMP_NUM_THREADS:-${omp_threads}}" OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-PASSIVE}" \
+      "${evaluate}" --out "${results}" --cache "${root}/build/cache" --shard "${i}/${jobs}" "${args[@]}" \
       2>"${results}/log.${i}.txt" &
     pids+=($!)
   done
   status=0
   for p in "${pids[@]}"; do wait "${p}" || status=1; done
   [ "${status}" = 0 ] || { echo "evaluate.sh: pcl_ge_evaluate failed (see ${results}/log.*.txt)" >&2; exit 1; }
-  printf '{"load_start": "%s", "load_end": "%s", "seconds": "%s", "jobs": "%s"}\n' "${load_start}" \
-    "$(cut -d' ' -f1-3 /proc/loadavg)" "$(($(date +%s) - start))" "${jobs}" >"${results}/meta.sim.json"
+  printf '{"load_start": "%s", "load_end": "%s", "seconds": "%s", "jobs": "%s", "threads": "%s"}\n' "${load_start}" \
+    "$(cut -d' ' -f1-3 /proc/loadavg)" "$(($(date +%s) - start))" "${jobs}" "${OMP_NUM_THREADS:-${omp_threads}}" \
+    >"${results}/meta.sim.json"
 fi
 [ -f "${results}/meta.sim.json" ] || { echo "evaluate.sh: no simulator results in ${results}" >&2; exit 1; }
 start=$(date +%s)
@@ -99,12 +105,12 @@ part() { # records the seconds of the part just finished
 # (7-Scenes, the PCD grabber sequence, the arc2017 bin), when the data is there.
 data="${PCL_GE_EVAL_DATA:-${root}/../shared/data}"
 if [ "${reduced}" != 1 ] && [ -d "${data}/mosd_tabletop" ]; then
-  "${evaluate}" --out "${results}" --cache "${root}/build/cache" --mosd "${data}" --resolutions 0.01 \
+  OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-PASSIVE}" "${evaluate}" --out "${results}" --cache "${root}/build/cache" --mosd "${data}" --resolutions 0.01 \
     2>"${results}/log.mosd.txt" || { echo "evaluate.sh: the mOSD evaluation failed" >&2; exit 1; }
   part "mOSD"
 fi
 if [ "${reduced}" != 1 ] && [ -d "${data}" ]; then
-  "${evaluate}" --out "${results}" --cache "${root}/build/cache" --sequences "${data}" \
+  OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-PASSIVE}" "${evaluate}" --out "${results}" --cache "${root}/build/cache" --sequences "${data}" \
     2>"${results}/log.sequences.txt" || { echo "evaluate.sh: the sequences' evaluation failed (see ${results}/log.sequences.txt)" >&2; exit 1; }
   part "real sequences"
 fi
@@ -140,7 +146,8 @@ results, commit, cpu, nproc, seconds, mode, command, load_now, parts = sys.argv[
 sim = json.load(open(results + "/meta.sim.json"))
 meta = {"commit": commit, "cpu": cpu, "nproc": nproc, "mode": mode, "command": command,
         "load_start": sim["load_start"], "load_end": sim["load_end"], "jobs": sim.get("jobs", "?"),
-        "seconds": "%s (simulator, %s parallel shards) + %s (real data, peers, report)" % (sim["seconds"], sim.get("jobs", "?"), seconds),
+        "seconds": "%s (simulator, %s parallel shards of %s OpenMP thread(s) each) + %s (real data, peers)" % (
+            sim["seconds"], sim.get("jobs", "?"), sim.get("threads", "?"), seconds),
         "load_report": load_now, "parts": parts}
 json.dump(meta, open(results + "/meta.json", "w"))
 PY
