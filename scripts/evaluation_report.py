@@ -174,7 +174,8 @@ def load_bench(results, name):
         return None
     try:
         with open(path) as f:
-            b = json.load(f)
+            # the JSON object first; a program may print a summary after it
+            b, _ = json.JSONDecoder().raw_decode(f.read().lstrip())
     except ValueError:
         return None
     return [x for x in b.get("benchmarks", []) if x.get("run_type", "iteration") == "iteration"
@@ -209,15 +210,20 @@ def peers_section(results):
             if not x["name"].startswith("BM_extract_fcl/"):
                 continue
             res = x["name"].split("/")[1]
-            ours = next((y for y in env if y["name"] == "BM_extract/" + res), None)
+            ours = next((y for y in env if y["name"].split("/")[:2] == ["BM_extract", res]), None)
             body.append([res, fmt(x.get("ours_cpu_ms", float("nan")), 1), fmt(x.get("fcl_cpu_ms", float("nan")), 1),
                          fmt(x.get("fcl_over_ours", float("nan")), 1) + " ×",
                          fmt(ours.get("valid", float("nan")), 0) if ours else "–", fmt(x.get("valid", float("nan")), 0),
                          fmt(ours.get("quality", float("nan")), 0) if ours else "–",
-                         fmt(x.get("quality", float("nan")), 0), fmt(x.get("fcl_queries", float("nan")), 0)])
+                         fmt(x.get("quality", float("nan")), 0), fmt(x.get("fast_valid_not_fcl", float("nan")), 0),
+                         fmt(x.get("fcl_queries", float("nan")), 0)])
         if body:
             L.append(md_table(["resolution", "ours CPU ms", "FCL CPU ms", "FCL ÷ ours", "valid (ours)",
-                               "valid (FCL)", "Q (ours)", "Q (FCL)", "FCL queries"], body))
+                               "valid (FCL)", "Q (ours)", "Q (FCL)", "valid for ours, not for FCL", "FCL queries"], body))
+            L.append("")
+            L.append("Ours decides on the collision map's cells (conservative by up to a cell), FCL on the "
+                     "octree's boxes at the same resolution: the samples ours keeps and FCL rejects are counted "
+                     "in the last but one column; the ones FCL keeps beyond ours are what the map's margin costs.")
         else:
             L.append("The FCL rows are missing (bench_envelope was built without FCL).")
         L.append("")
@@ -228,7 +234,7 @@ def peers_section(results):
                  "ratio = peer ÷ ours (above 1: ours is faster). Surface accuracy: the benchmark programs print "
                  "none, so it is not compared here.")
         L.append("")
-        rows = {x["name"]: x for x in tsdf}
+        rows = {x["name"].split("/")[0]: x for x in tsdf}
         body = []
         for size in ("5mm", "10mm"):
             ours = rows.get("BM_integrate_" + size)
