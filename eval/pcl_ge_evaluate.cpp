@@ -13,7 +13,8 @@
 // meshes every listed posture is checked by the test oracle (precision, contact), Q is
 // recomputed on an occupancy of the true meshes (recall), and the representative posture of the
 // best envelope and a uniformly random valid sample are executed geometrically (success), also
-// with the target displaced. Writes DIR/extractions.csv and DIR/violations.csv. Exit 0 when
+// with the target displaced. Writes DIR/extractions.csv and DIR/violations.csv (with --mosd
+// DIR/real_mosd.csv, with --sequences DIR/real_sequences.csv). Exit 0 when
 // every run completed (whatever it measured), 1 on a failed run setup, 2 on bad options.
 #include <pcl_grasp_envelope/envelope/grasp_envelope_estimation.h>
 #include <pcl_grasp_envelope/envelope/point_cloud_occupancy_source.h>

@@ -390,9 +390,10 @@ def main():
     # timing
     L.append("## Time per stage")
     L.append("")
-    L.append("Median wall time per extraction, milliseconds, on the loaded machine stated above (ratios "
-             "between rows of the same run are the meaningful figures). `collision map` is the cache's "
-             "obtain() (a precomputation only on the first use of a primitive and resolution).")
+    L.append("Median wall time per extraction, milliseconds, on the loaded machine stated above, each shard's "
+             "OpenMP loops on the threads stated there (ratios between rows of the same run are the meaningful "
+             "figures). `collision map` is the cache's obtain() (a precomputation only on the first use of a "
+             "primitive and resolution).")
     L.append("")
     stages = [("t_render", "simulate"), ("t_fuse", "fuse"), ("t_objects", "objects"), ("t_fit", "fit primitive"),
               ("t_map", "collision map"), ("t_cells", "cells in reach"), ("t_collision", "collision pass"),
