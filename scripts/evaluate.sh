@@ -47,13 +47,20 @@ if [ "${build}" = 1 ]; then
     command -v ninja >/dev/null && generator=(-G Ninja)
     cmake -S . -B build "${generator[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
   fi
-  targets=(pcl_ge_evaluate)
+  cmake --build build -j "${PCL_GE_JOBS:-2}" --target pcl_ge_evaluate >/dev/null
   if [ "${reduced}" != 1 ] && [ "${PCL_GE_EVAL_BENCH:-1}" != 0 ]; then
-    # the peers' benchmark programs (FCL, Open3D when installed: scripts/install_deps.sh bench)
-    cmake -S . -B build -DPCL_GE_BUILD_BENCH=ON >/dev/null
-    targets+=(bench_envelope bench_tsdf)
+    # the peers' benchmark programs in build-bench/ (as scripts/benchmarks.sh builds them; FCL and
+    # Open3D when installed: scripts/install_deps.sh bench)
+    if [ ! -f build-bench/CMakeCache.txt ]; then
+      generator=()
+      command -v ninja >/dev/null && generator=(-G Ninja)
+      launcher=()
+      command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+      cmake -S . -B build-bench "${generator[@]}" "${launcher[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+        -DPCL_GE_BUILD_BENCH=ON -DPCL_GE_BUILD_TESTS=OFF >/dev/null
+    fi
+    cmake --build build-bench -j "${PCL_GE_JOBS:-2}" --target bench_envelope bench_tsdf >/dev/null
   fi
-  cmake --build build -j "${PCL_GE_JOBS:-2}" --target "${targets[@]}" >/dev/null
 fi
 evaluate="${root}/build/bin/pcl_ge_evaluate"
 [ -x "${evaluate}" ] || { echo "evaluate.sh: ${evaluate} is not built" >&2; exit 1; }
@@ -115,7 +122,8 @@ if [ "${reduced}" != 1 ] && [ -d "${data}" ]; then
   part "real sequences"
 fi
 
-# The peers, in the same run, when their programs are built (PCL_GE_BUILD_BENCH=ON): extraction
+# The peers, in the same run, when their programs are built (build-bench/, or build/ with
+# PCL_GE_BUILD_BENCH=ON): extraction
 # against the fair FCL brute force, fusion against Open3D's ScalableTSDFVolume and VoxelBlockGrid
 # (the same threads, PCL_GE_BENCH_THREADS, default 2).
 if [ "${PCL_GE_EVAL_BENCH:-1}" != 0 ] && [ "${reduced}" != 1 ]; then
@@ -125,9 +133,10 @@ if [ "${PCL_GE_EVAL_BENCH:-1}" != 0 ] && [ "${reduced}" != 1 ]; then
       bench_tsdf) echo '^BM_integrate_(5mm|10mm|open3d_scalable|open3d_vbg)' ;;
     esac
   }
-  for b in build/bin/bench_envelope build/bin/bench_tsdf; do
+  for name in bench_envelope bench_tsdf; do
+    b="build-bench/bin/${name}"
+    [ -x "${b}" ] || b="build/bin/${name}" # a build/ configured with PCL_GE_BUILD_BENCH=ON
     [ -x "${b}" ] || continue
-    name="$(basename "${b}")"
     "${b}" --benchmark_format=json --benchmark_min_time=0.05 \
       --benchmark_filter="$(bench_filter "${name}")" >"${results}/${name}.json" 2>"${results}/log.${name}.txt" \
       || rm -f "${results}/${name}.json"

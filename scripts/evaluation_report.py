@@ -190,9 +190,9 @@ def peers_section(results):
     if env is None and tsdf is None:
         L.append("## Peers")
         L.append("")
-        L.append("Not measured in this run: the benchmark programs (bench_envelope, bench_tsdf; "
-                 "PCL_GE_BUILD_BENCH=ON, FCL and Open3D from `scripts/install_deps.sh bench`) were not built "
-                 "or PCL_GE_EVAL_BENCH=0.")
+        L.append("Not measured in this run: the benchmark programs (bench_envelope, bench_tsdf in build-bench/, "
+                 "which scripts/evaluate.sh builds; FCL and Open3D from `scripts/install_deps.sh bench`) were "
+                 "not built, or PCL_GE_EVAL_BENCH=0.")
         L.append("")
         return L
     L.append("## Peers (same run)")
