@@ -4,6 +4,7 @@
 //   pcl_ge_evaluate --out DIR [--scenes N] [--kinds a,b,...] [--resolutions 0.005,0.01]
 //                   [--sweeps on|off] [--handheld on|off] [--cache DIR] [--frames N] [--shard i/n]
 //   pcl_ge_evaluate --out DIR --mosd DATA_DIR [--resolutions R]   (every labelled mOSD object)
+//   pcl_ge_evaluate --out DIR --sequences DATA_DIR   (7-Scenes, the PCD grabber sequence, arc2017)
 //
 // Per scene the simulator renders the frames; they are fused into a semantic map
 // (LabelledSceneModel), the target's primitive is fitted (a sphere on the plush toys' heads, a
@@ -12,7 +13,8 @@
 // meshes every listed posture is checked by the test oracle (precision, contact), Q is
 // recomputed on an occupancy of the true meshes (recall), and the representative posture of the
 // best envelope and a uniformly random valid sample are executed geometrically (success), also
-// with the target displaced. Writes DIR/extractions.csv and DIR/violations.csv. Exit 0 when
+// with the target displaced. Writes DIR/extractions.csv and DIR/violations.csv (with --mosd
+// DIR/real_mosd.csv, with --sequences DIR/real_sequences.csv). Exit 0 when
 // every run completed (whatever it measured), 1 on a failed run setup, 2 on bad options.
 #include <pcl_grasp_envelope/envelope/grasp_envelope_estimation.h>
 #include <pcl_grasp_envelope/envelope/point_cloud_occupancy_source.h>
@@ -27,6 +29,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -52,6 +55,15 @@ msSince (Clock::time_point t)
   return std::chrono::duration<double, std::milli> (Clock::now () - t).count ();
 }
 
+/** CPU time of the process (all its threads), milliseconds. */
+double
+cpuMs ()
+{
+  timespec ts{};
+  clock_gettime (CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return 1e3 * static_cast<double> (ts.tv_sec) + 1e-6 * static_cast<double> (ts.tv_nsec);
+}
+
 /** One extraction's settings. */
 struct Case
 {
@@ -74,6 +86,12 @@ struct Row
   std::string status = "ok";
   double t_render = 0, t_fuse = 0, t_objects = 0, t_fit = 0, t_map = 0, t_cells = 0, t_collision = 0,
          t_box = 0, t_envelopes = 0;
+  // the evaluation's own work: sampling the true meshes near the postures and checking them,
+  // the true-geometry reference (recall), the success tests
+  double t_truth = 0, t_recall = 0, t_success = 0;
+  // CPU milliseconds (all threads) of: simulating, fusing, objects and primitive, collision map,
+  // envelopes, truth check, recall reference, success tests
+  double cpu[8] = {0, 0, 0, 0, 0, 0, 0, 0};
   std::size_t q = 0, q_truth = 0, envelopes = 0, valid = 0, valid_truth = 0;
   std::size_t postures = 0, palm_hits = 0, finger_hits = 0, contact = 0, obstacle_first = 0;
   float fit_radius = 0.f, fit_error = 0.f;
@@ -148,6 +166,13 @@ runCase (const Case& c, const std::string& cache_dir, int handheld_frames,
   };
   // ---------------------------------------------------------------- simulate
   auto t = Clock::now ();
+  double c0 = cpuMs ();
+  const auto cpuStage = [&] (int i)
+  {
+    const double now = cpuMs ();
+    row.cpu[i] += now - c0;
+    c0 = now;
+  };
   pcl::SceneSimulator sim;
   sim.setSceneKind (c.scene);
   sim.setSeed (c.seed);
@@ -167,6 +192,7 @@ runCase (const Case& c, const std::string& cache_dir, int handheld_frames,
   if (!sim.compute (scene))
     return fail ("simulation failed: " + sim.getLastError ());
   row.t_render = msSince (t);
+  cpuStage (0);
   const pcl::SimulatedObject* target = scene.object (scene.target_id);
   if (!target)
     return fail ("no target");
@@ -195,6 +221,7 @@ runCase (const Case& c, const std::string& cache_dir, int handheld_frames,
     if (model.integrate (frames[i].cloud, scene.intrinsics, poses[i]))
       views.push_back ({poses[i], scene.intrinsics});
   row.t_fuse = msSince (t);
+  cpuStage (1);
 
   // ---------------------------------------------------------------- objects, target, primitive
   t = Clock::now ();
@@ -236,6 +263,7 @@ runCase (const Case& c, const std::string& cache_dir, int handheld_frames,
   if (!fitting.compute (prim))
     return fail ("primitive fit failed: " + fitting.getLastError ());
   row.t_fit = msSince (t);
+  cpuStage (2);
   row.fit_radius = prim.radius;
   row.fit_error = (prim.center () - target->primitive.center).norm ();
   pcl::GraspEnvelopePrimitive primitive (prim.shape);
@@ -249,6 +277,7 @@ runCase (const Case& c, const std::string& cache_dir, int handheld_frames,
   if (!cache.obtain (gripper, primitive, c.resolution, entry))
     return fail ("collision map: " + cache.getLastError ());
   row.t_map = msSince (t);
+  cpuStage (3);
   pcl::OccupancySource::ConstPtr occupancy;
   if (!model.getOccupancySource (*object, occupancy))
     return fail ("occupancy: " + model.getLastError ());
@@ -269,6 +298,7 @@ runCase (const Case& c, const std::string& cache_dir, int handheld_frames,
   if (!estimation.compute (envelopes))
     return fail ("estimation: " + estimation.getLastError ());
   row.t_envelopes = msSince (t);
+  cpuStage (4);
   row.t_cells = estimation.getTiming ().cells_ms;
   row.t_collision = estimation.getTiming ().collision_ms;
   row.t_box = estimation.getTiming ().box_search_ms;
@@ -278,6 +308,7 @@ runCase (const Case& c, const std::string& cache_dir, int handheld_frames,
   const std::vector<pcl::GraspSampleState> states = estimation.getSampleStates ();
 
   // ---------------------------------------------------------------- the truth near the postures
+  t = Clock::now ();
   const auto g = pcl_ge_eval::oracleGripper (gripper);
   const float reach = g.palm_size.norm () + g.palm_center.norm () + g.finger_base + g.finger_length
                       + g.finger_width + g.finger_thickness + 0.01f;
@@ -317,6 +348,7 @@ runCase (const Case& c, const std::string& cache_dir, int handheld_frames,
   where_s << simulatedObjectKindName (c.kind) << ',' << sceneName (c.scene) << ',' << c.seed << ','
           << c.resolution << ',' << c.set << ',' << (c.handheld ? "handheld" : "robot");
   const std::string where = where_s.str ();
+  std::vector<Eigen::Vector3f> true_target, fused_target;
   for (const auto& env : envelopes)
     for (std::size_t n = 0; n < env.memberCount (); ++n)
     {
@@ -328,16 +360,19 @@ runCase (const Case& c, const std::string& cache_dir, int handheld_frames,
       row.finger_hits += v.finger_points > 0;
       row.contact += v.contact;
       row.obstacle_first += v.met_obstacle_first;
-      if ((!v.collisionFree () || !v.contact) && violations.size () < 200)
+      // the first 20 failing postures of a case, with a diagnosis (the counts cover all)
+      if ((!v.collisionFree () || !v.contact) && violations.size () < 20)
       {
         const auto idx = env.memberIndex (n);
         // how far the closing fingers stay from the true target and from its fused surface
-        std::vector<Eigen::Vector3f> true_target, fused_target;
-        for (std::size_t i = 0; i < truth.size (); ++i)
-          if (truth.ids[i] == scene.target_id)
-            true_target.push_back (truth.points[i]);
-        for (const auto& p : *object->surface)
-          fused_target.push_back (p.getVector3fMap ());
+        if (true_target.empty ())
+        {
+          for (std::size_t i = 0; i < truth.size (); ++i)
+            if (truth.ids[i] == scene.target_id)
+              true_target.push_back (truth.points[i]);
+          for (const auto& p : *object->surface)
+            fused_target.push_back (p.getVector3fMap ());
+        }
         const float q_mid = 0.5f * (env.q_min + env.q_max);
         const float gap_true = pcl_ge_eval::closingGap (g, pose, q_mid, true_target);
         const float gap_fused = pcl_ge_eval::closingGap (g, pose, q_mid, fused_target);
@@ -352,7 +387,10 @@ runCase (const Case& c, const std::string& cache_dir, int handheld_frames,
       }
     }
 
+  row.t_truth = msSince (t);
+  cpuStage (5);
   // recall: Q on an occupancy of the true meshes, same primitive, map and rules
+  t = Clock::now ();
   {
     pcl::PointCloud<pcl::PointXYZL>::Ptr cloud (new pcl::PointCloud<pcl::PointXYZL>);
     // every sample of the grid reaches at most 0.3 m + the gripper from the primitive's centre
@@ -385,10 +423,28 @@ runCase (const Case& c, const std::string& cache_dir, int handheld_frames,
     row.valid_truth = truth_estimation.getValidCount ();
   }
 
+  row.t_recall = msSince (t);
+  cpuStage (6);
   // geometric success: representative of the best envelope, a random valid sample
+  t = Clock::now ();
   if (!envelopes.empty ())
   {
     const float displacements[4] = {0.f, 0.002f, 0.005f, 0.01f};
+    // only the samples the two executions can reach (graspSuccess looks within the gripper's
+    // reach of the middle of the approach), with room for the largest displacement
+    pcl_ge_eval::TruthCloud near;
+    const Eigen::Vector3f mids[2]
+      = {rep_pose * Eigen::Vector3f (0.f, 0.f, -0.05f), rand_pose * Eigen::Vector3f (0.f, 0.f, -0.05f)};
+    const float keep = reach + 0.05f + 0.012f;
+    for (std::size_t i = 0; i < truth.size (); ++i)
+      if ((truth.points[i] - mids[0]).norm () <= keep
+          || (!valid.empty () && (truth.points[i] - mids[1]).norm () <= keep))
+      {
+        near.points.push_back (truth.points[i]);
+        near.normals.push_back (truth.normals[i]);
+        near.ids.push_back (truth.ids[i]);
+      }
+    const pcl_ge_eval::TruthIndex near_index (near, 0.02f);
     for (int d = 0; d < 4; ++d)
     {
       const int directions = d == 0 ? 1 : 4;
@@ -397,17 +453,15 @@ runCase (const Case& c, const std::string& cache_dir, int handheld_frames,
       {
         const float a = 2.f * static_cast<float> (M_PI) * k / directions;
         const Eigen::Vector3f shift = displacements[d] * Eigen::Vector3f (std::cos (a), std::sin (a), 0.f);
-        const pcl_ge_eval::TruthCloud moved = pcl_ge_eval::displaced (truth, scene.target_id, shift);
-        const pcl_ge_eval::TruthIndex moved_index (moved, 0.02f);
         const auto vr
-          = pcl_ge_eval::graspSuccess (g, moved_index, scene.target_id, rep_pose, rep_q, 0.1f, 0.5f);
+          = pcl_ge_eval::graspSuccess (g, near_index, scene.target_id, rep_pose, rep_q, 0.1f, 0.5f, shift);
         ok[0] += vr.success ();
         if (d == 0)
           row.rep_failure = vr.failure, row.rep_cone_deg = vr.cone_angle * 180.f / static_cast<float> (M_PI);
         if (!valid.empty ())
         {
-          const auto vn
-            = pcl_ge_eval::graspSuccess (g, moved_index, scene.target_id, rand_pose, rand_q, 0.1f, 0.5f);
+          const auto vn = pcl_ge_eval::graspSuccess (g, near_index, scene.target_id, rand_pose, rand_q, 0.1f,
+                                                     0.5f, shift);
           ok[1] += vn.success ();
           if (d == 0)
             row.rand_failure = vn.failure,
@@ -418,6 +472,8 @@ runCase (const Case& c, const std::string& cache_dir, int handheld_frames,
       row.success[1][d] = valid.empty () ? -1.0 : static_cast<double> (ok[1]) / directions;
     }
   }
+  row.t_success = msSince (t);
+  cpuStage (7);
   return row;
 }
 
@@ -441,7 +497,9 @@ usage (const std::string& message)
   std::cerr
     << "usage: pcl_ge_evaluate --out DIR [--scenes N (per scene kind, 1-5)] [--kinds bottle,mug,box,"
        "plush_toy,pig_toy] [--resolutions 0.005,0.01] [--sweeps on|off] [--handheld on|off] [--cache DIR] "
-       "[--frames N (hand-held)]\n";
+       "[--frames N (hand-held)]\n"
+       "       pcl_ge_evaluate --out DIR --mosd DATA_DIR [--resolutions R] [--cache DIR]\n"
+       "       pcl_ge_evaluate --out DIR --sequences DATA_DIR [--cache DIR]\n";
   return 2;
 }
 
@@ -450,7 +508,7 @@ usage (const std::string& message)
 int
 main (int argc, char** argv)
 {
-  std::string out_dir, cache_dir, mosd_dir;
+  std::string out_dir, cache_dir, mosd_dir, sequences_dir;
   int scenes = 5, handheld_frames = 15, shard = 0, shards = 1;
   bool sweeps = true, handheld = true;
   std::vector<pcl::SimulatedObjectKind> kinds{
@@ -473,6 +531,8 @@ main (int argc, char** argv)
         cache_dir = v;
       else if (a == "--mosd")
         mosd_dir = v;
+      else if (a == "--sequences")
+        sequences_dir = v;
       else if (a == "--scenes")
         scenes = std::stoi (v);
       else if (a == "--frames")
@@ -531,6 +591,14 @@ main (int argc, char** argv)
       return usage ("resolutions must lie in [0.002, 0.05] m");
   std::error_code ec;
   fs::create_directories (out_dir, ec);
+  pcl::console::setVerbosityLevel (pcl::console::L_ERROR);
+  if (!sequences_dir.empty ())
+    return pcl_ge_eval::evaluateSequences (sequences_dir, cache_dir, out_dir + "/real_sequences.csv") ? 0 : 1;
+  if (!mosd_dir.empty ())
+    return pcl_ge_eval::evaluateMosd (mosd_dir, resolutions.front (), cache_dir, out_dir + "/real_mosd.csv")
+             ? 0
+             : 1;
+
   const std::string suffix = shards > 1 ? "." + std::to_string (shard) : "";
   std::ofstream csv (out_dir + "/extractions" + suffix + ".csv");
   if (!csv)
@@ -538,12 +606,6 @@ main (int argc, char** argv)
     std::cerr << "pcl_ge_evaluate: cannot write " << out_dir << "/extractions.csv\n";
     return 1;
   }
-  pcl::console::setVerbosityLevel (pcl::console::L_ERROR);
-  if (!mosd_dir.empty ())
-    return pcl_ge_eval::evaluateMosd (mosd_dir, resolutions.front (), cache_dir, out_dir + "/real_mosd.csv")
-             ? 0
-             : 1;
-
   std::vector<Case> cases;
   for (const auto kind : kinds)
     for (const auto sk : {pcl::SimulatedSceneKind::SHELF, pcl::SimulatedSceneKind::TABLE})
@@ -597,7 +659,9 @@ main (int argc, char** argv)
        "valid,"
        "valid_truth,postures,palm_hits,finger_hits,contact,obstacle_first,fit_radius,fit_centre_error,"
        "rep_s0,rep_s2,rep_s5,rep_s10,rand_s0,rand_s2,rand_s5,rand_s10,rep_failure,rand_failure,rep_cone_deg,"
-       "rand_cone_deg\n";
+       "rand_cone_deg,t_truth,t_recall,t_success,cpu_s,wall_s,cpu_render,cpu_fuse,cpu_fit,cpu_map,cpu_"
+       "envelopes,"
+       "cpu_truth,cpu_recall,cpu_success\n";
   std::ofstream vio (out_dir + "/violations" + suffix + ".csv");
   vio << "kind,scene,seed,resolution,set,mode,envelope,index,opening,palm,fingers,closing,gap_true_target,"
          "gap_fused_target\n";
@@ -610,7 +674,12 @@ main (int argc, char** argv)
   for (const auto& c : mine)
   {
     std::vector<std::string> violations;
+    const std::clock_t cpu_start = std::clock ();
+    const auto wall_start = Clock::now ();
     const Row r = runCase (c, cache_dir, handheld_frames, violations);
+    // CPU seconds of the whole case (all threads of this process) and its wall time
+    const double cpu_s = static_cast<double> (std::clock () - cpu_start) / CLOCKS_PER_SEC;
+    const double wall_s = msSince (wall_start) / 1000.0;
     for (const auto& v : violations)
       vio << v << '\n';
     vio.flush ();
@@ -627,7 +696,11 @@ main (int argc, char** argv)
       for (int d = 0; d < 4; ++d)
         csv << ',' << r.success[k][d];
     csv << ',' << '"' << r.rep_failure << '"' << ',' << '"' << r.rand_failure << '"' << ',' << r.rep_cone_deg
-        << ',' << r.rand_cone_deg << '\n';
+        << ',' << r.rand_cone_deg << std::fixed << std::setprecision (2) << ',' << r.t_truth << ','
+        << r.t_recall << ',' << r.t_success << ',' << cpu_s << ',' << wall_s;
+    for (const double x : r.cpu)
+      csv << ',' << x;
+    csv << std::defaultfloat << '\n';
     csv.flush ();
     ++done;
     std::cerr << "\r[" << done << "/" << mine.size () << "] " << std::fixed << std::setprecision (0)
