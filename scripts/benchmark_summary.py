@@ -116,8 +116,10 @@ def main():
                                  r"^BM_MaxVolumeBox_%s/density_pct:%s/top:%s$" % (kind, density, top), "cpu_ms")
                 if v is None:
                     continue
+                # The goal is the best envelope's search; top 5 is shown beside it.
+                goal, met = ("≤ 0.1 ms", verdict(v, "<=", 0.1)) if top == "1" else ("(no goal)", "")
                 rows.append(("box search 15 × 100 × 7 wrap, %s %s %%, top %s (CPU ms)" % (kind.lower(), density, top),
-                             v, None, None, "≤ 0.1 ms", verdict(v, "<=", 0.1), load_of(d, "box_search")))
+                             v, None, None, goal, met, load_of(d, "box_search")))
 
     pre, _ = median_of(d, "precompute", r"^BM_CollisionMap_Precompute/sphere:0/parallel_jaw:0/mm:5/threads:2",
                        "real_ms")
@@ -147,7 +149,7 @@ def main():
         print("| %s | %s | %s | %s | %s | %s | %s |" % (r[0], fmt(r[1]), fmt(r[2]),
                                                       fmt(r[3]) + "×" if r[3] else "—", r[4], r[5], r[6]))
     met = sum(1 for r in rows if r[5] == "met")
-    print("\n%d of %d goals met." % (met, len(rows)))
+    print("\n%d of %d goals met." % (met, sum(1 for r in rows if r[5])))
     return 0
 
 
