@@ -419,7 +419,7 @@ pcl::grasp_envelope::detail::extractSurfacePoints (const SparseTSDFVolume& volum
       for (int j = 0; j < side; ++j)
         for (int i = 0; i < side; ++i)
         {
-          const TSDFVoxel& v = block->voxels[TSDFBlock::linear (i, j, k)];
+          const TSDFVoxel v = block->voxel (TSDFBlock::linear (i, j, k));
           if (!(v.weight > 0.f))
             continue;
           const Eigen::Vector3i local (i, j, k);
@@ -435,7 +435,7 @@ pcl::grasp_envelope::detail::extractSurfacePoints (const SparseTSDFVolume& volum
             }
             if (!nb)
               continue;
-            const TSDFVoxel& w = nb->voxels[TSDFBlock::linear (nl.x (), nl.y (), nl.z ())];
+            const TSDFVoxel w = nb->voxel (TSDFBlock::linear (nl.x (), nl.y (), nl.z ()));
             if (!(w.weight > 0.f) || ((v.sdf > 0.f) == (w.sdf > 0.f)))
               continue;
             const float s = v.sdf / (v.sdf - w.sdf);

@@ -19,8 +19,9 @@ pcl::SparseTSDFVolume::SparseTSDFVolume (const Parameters& p) : parameters_ (p),
   if (!(p.truncation_distance >= p.voxel_size) || !std::isfinite (p.truncation_distance))
     bad ("truncation distance " + std::to_string (p.truncation_distance) + " m is below one voxel ("
          + std::to_string (p.voxel_size) + " m)");
-  if (!(p.max_weight > 0.f))
-    bad ("max_weight must be positive");
+  if (!(p.max_weight > 0.f) || !(p.max_weight <= TSDFBlock::kMaxWeight))
+    bad ("max_weight must be positive and at most " + std::to_string (TSDFBlock::kMaxWeight)
+         + ", the largest 8-bit weight code (got " + std::to_string (p.max_weight) + ")");
   if (!(p.min_depth >= 0.f) || !(p.max_depth > p.min_depth))
     bad ("depth range [" + std::to_string (p.min_depth) + ", " + std::to_string (p.max_depth) + "] is empty");
 }
@@ -44,17 +45,16 @@ pcl::SparseTSDFVolume::fail (const char* where, const std::string& message) cons
 std::size_t
 pcl::SparseTSDFVolume::bytesPerBlock () const
 {
-  // Block, its color, and a hash-map slot (key + pointer + robin hood bookkeeping) at
-  // the map's default load factor of 0.5.
-  return sizeof (TSDFBlock) + (parameters_.use_color ? 3 * TSDFBlock::kVoxels : 0) + 2 * 24 + 16;
+  // Block, its color (where a coloured frame reached it), and a hash-map slot (key + pointer +
+  // robin hood bookkeeping) at the map's default load factor of 0.5.
+  return grasp_envelope::detail::kBlockBytes
+         + (parameters_.use_color ? grasp_envelope::detail::kColorBytes : 0) + 2 * 24;
 }
 
 std::size_t
 pcl::SparseTSDFVolume::memoryUsage () const
 {
-  return impl_->blocks.size ()
-           * (sizeof (TSDFBlock) + (parameters_.use_color ? 3 * TSDFBlock::kVoxels : 0) + 16)
-         + impl_->blocks.bucket_count () * 24
+  return impl_->blockBytes () + impl_->blocks.bucket_count () * 24
          + impl_->free_blocks.bucket_count () * (sizeof (std::uint64_t) + sizeof (TSDFBlock::VoxelMask) + 8);
 }
 
@@ -91,8 +91,8 @@ pcl::SparseTSDFVolume::numObservedVoxels () const
 {
   std::size_t n = 0;
   for (const auto& kv : impl_->blocks)
-    for (const auto& v : kv.second->voxels)
-      n += v.weight > 0.f;
+    for (std::uint8_t c : kv.second->weight)
+      n += c != 0;
   return n;
 }
 

@@ -23,6 +23,20 @@ namespace grasp_envelope
 namespace detail
 {
 
+/** \brief Metres per distance code of a volume with truncation \a trunc (TSDFBlock::sdf_unit). */
+inline float
+distanceUnit (float trunc)
+{
+  return trunc / static_cast<float> (TSDFBlock::kDistanceCodeMax);
+}
+
+/** \brief Distance codes per metre (the inverse of distanceUnit(), as encodeDistance() takes it). */
+inline float
+inverseDistanceUnit (float trunc)
+{
+  return static_cast<float> (TSDFBlock::kDistanceCodeMax) / trunc;
+}
+
 /** \brief Block of a global voxel index (floor division by 8; arithmetic shift floors). */
 inline Eigen::Vector3i
 blockOfVoxel (const Eigen::Vector3i& g)
@@ -112,6 +126,11 @@ private:
   std::array<std::uint64_t, std::size_t (1) << kBits> slots_;
 };
 
+/** \brief Heap bytes of one block without colour (the block and its allocation overhead). */
+constexpr std::size_t kBlockBytes = sizeof (TSDFBlock) + 16;
+/** \brief Heap bytes of one block's colour (TSDFBlock::rgb, allocated on first colour). */
+constexpr std::size_t kColorBytes = 3 * TSDFBlock::kVoxels + 16;
+
 using FreeMap = tsl::robin_map<std::uint64_t, TSDFBlock::VoxelMask, CellKeyHash>;
 
 /** \brief The free voxels one frame certifies in one block (free-space tracking). */
@@ -158,6 +177,14 @@ struct SparseTSDFVolume::Impl
   // its own (TSDFBlock::free) and has no entry here.
   grasp_envelope::detail::FreeMap free_blocks;
 
+  /** \brief Heap bytes of the blocks (with their colour), without the hash maps. */
+  std::size_t blockBytes () const
+  {
+    std::size_t n = blocks.size () * grasp_envelope::detail::kBlockBytes;
+    for (const auto& kv : blocks)
+      n += kv.second->rgb.empty () ? 0 : grasp_envelope::detail::kColorBytes;
+    return n;
+  }
   const TSDFBlock* find (const Eigen::Vector3i& b) const
   {
     auto it = blocks.find (grasp_envelope::packCellKey (b));

@@ -22,19 +22,17 @@ constexpr std::size_t kFreeBucketBytes = sizeof (std::uint64_t) + sizeof (pcl::T
 using pcl::grasp_envelope::detail::blockInRange;
 using pcl::grasp_envelope::detail::KeySet;
 
-// A new block at `key`: every voxel at +trunc (not yet observed), no colour, and the free
-// space certified before the block held a surface (the free-map entry itself stays for the
-// caller to drop).
+// A new block at `key`: every voxel at +trunc (not yet observed), no colour yet (allocated
+// when the block first fuses a coloured frame), and the free space certified before the block
+// held a surface (the free-map entry itself stays for the caller to drop).
 std::unique_ptr<pcl::TSDFBlock>
-newBlock (std::uint64_t key, float trunc, bool use_color,
-          const pcl::grasp_envelope::detail::FreeMap& free_blocks)
+newBlock (std::uint64_t key, float trunc, const pcl::grasp_envelope::detail::FreeMap& free_blocks)
 {
   std::unique_ptr<pcl::TSDFBlock> block (new pcl::TSDFBlock);
   block->index = pcl::grasp_envelope::unpackCellKey (key);
-  for (auto& v : block->voxels)
-    v.sdf = trunc;
-  if (use_color)
-    block->rgb.assign (3 * pcl::TSDFBlock::kVoxels, 0);
+  block->sdf_unit = pcl::grasp_envelope::detail::distanceUnit (trunc);
+  block->sdf.fill (static_cast<std::int16_t> (pcl::TSDFBlock::kDistanceCodeMax));
+  block->weight.fill (0);
   auto free_it = free_blocks.find (key);
   if (free_it != free_blocks.end ())
     block->free = free_it->second;
@@ -168,9 +166,16 @@ pcl::SparseTSDFVolume::integrate (const ProjectiveFrame& frame)
         b *= 2;
       return b;
     };
-    const std::size_t block_bytes
-      = sizeof (TSDFBlock) + (parameters_.use_color ? 3 * TSDFBlock::kVoxels : 0) + 16;
-    const std::size_t needed = (impl_->blocks.size () + new_blocks) * block_bytes
+    // Colour is allocated for the band's blocks that have none yet (at most).
+    std::size_t new_color = 0;
+    if (rgb)
+      for (std::uint64_t key : band)
+      {
+        auto it = impl_->blocks.find (key);
+        new_color += it == impl_->blocks.end () || it->second->rgb.empty ();
+      }
+    const std::size_t needed = impl_->blockBytes () + new_blocks * grasp_envelope::detail::kBlockBytes
+                               + new_color * grasp_envelope::detail::kColorBytes
                                + grown (impl_->blocks.size (), impl_->blocks.bucket_count (), new_blocks,
                                         impl_->blocks.max_load_factor ())
                                    * 24
@@ -198,7 +203,7 @@ pcl::SparseTSDFVolume::integrate (const ProjectiveFrame& frame)
       auto& slot = impl_->blocks[key];
       // Free-map entries of new blocks are dropped after integration (kept for a rollback).
       if (!slot)
-        slot = newBlock (key, trunc, parameters_.use_color, impl_->free_blocks);
+        slot = newBlock (key, trunc, impl_->free_blocks);
       targets.push_back (slot.get ());
     }
   }
@@ -210,8 +215,8 @@ pcl::SparseTSDFVolume::integrate (const ProjectiveFrame& frame)
     {
       auto it = impl_->blocks.find (key);
       if (it != impl_->blocks.end () && it->second && it->second->stamp == 0
-          && std::all_of (it->second->voxels.begin (), it->second->voxels.end (),
-                          [] (const TSDFVoxel& v) { return v.weight == 0.f; }))
+          && std::all_of (it->second->weight.begin (), it->second->weight.end (),
+                          [] (std::uint8_t c) { return c == 0; }))
         impl_->blocks.erase (it);
     }
     return fail (kWhere, "out of memory allocating " + std::to_string (new_blocks)
@@ -239,6 +244,10 @@ pcl::SparseTSDFVolume::integrate (const ProjectiveFrame& frame)
   row_settings.dropoff = dropoff;
   row_settings.dropoff_end = dropoff_end;
   row_settings.behind_weight = kBehindWeight;
+  const float sdf_unit = grasp_envelope::detail::distanceUnit (trunc);
+  const float inv_sdf_unit = grasp_envelope::detail::inverseDistanceUnit (trunc);
+  row_settings.sdf_unit = sdf_unit;
+  row_settings.inv_sdf_unit = inv_sdf_unit;
 #pragma omp parallel for schedule(dynamic, 16) num_threads(num_threads)
   for (std::ptrdiff_t bi = 0; bi < num_targets; ++bi)
   {
@@ -253,8 +262,9 @@ pcl::SparseTSDFVolume::integrate (const ProjectiveFrame& frame)
         for (int jy = 0; jy < kSide; ++jy)
         {
           const Eigen::Vector3f row = p0 + static_cast<float> (jy) * ay + static_cast<float> (kz) * az;
-          changed |= update_row (row_settings, row.data (), ax.data (),
-                                 &block.voxels[TSDFBlock::linear (0, jy, kz)], block.free, jy + kSide * kz);
+          const int first = TSDFBlock::linear (0, jy, kz);
+          changed |= update_row (row_settings, row.data (), ax.data (), &block.sdf[first],
+                                 &block.weight[first], block.free, jy + kSide * kz);
         }
       if (changed)
         block.stamp = stamp;
@@ -264,7 +274,6 @@ pcl::SparseTSDFVolume::integrate (const ProjectiveFrame& frame)
       for (int jy = 0; jy < kSide; ++jy)
       {
         const Eigen::Vector3f row = p0 + static_cast<float> (jy) * ay + static_cast<float> (kz) * az;
-        TSDFVoxel* voxels = &block.voxels[TSDFBlock::linear (0, jy, kz)];
         for (int ix = 0; ix < kSide; ++ix)
         {
           const float x = row.x () + ix * ax.x (), y = row.y () + ix * ax.y (), z = row.z () + ix * ax.z ();
@@ -303,17 +312,22 @@ pcl::SparseTSDFVolume::integrate (const ProjectiveFrame& frame)
             if (!(w > 0.f))
               continue;
           }
-          TSDFVoxel& vox = voxels[ix];
-          const float w_sum = vox.weight + w;
-          vox.sdf = (vox.sdf * vox.weight + sdf * w) / w_sum;
+          // Running average on the decoded voxel, stored back as the nearest codes.
+          const int li = TSDFBlock::linear (ix, jy, kz);
+          const float old_w = TSDFBlock::decodeWeight (block.weight[li]);
+          const float old_s = static_cast<float> (block.sdf[li]) * sdf_unit;
+          const float w_sum = old_w + w;
+          block.sdf[li] = TSDFBlock::encodeDistance ((old_s * old_w + sdf * w) / w_sum, inv_sdf_unit);
           if (rgb)
           {
-            std::uint8_t* c = &block.rgb[3 * static_cast<std::size_t> (TSDFBlock::linear (ix, jy, kz))];
+            if (block.rgb.empty ())
+              block.rgb.assign (3 * TSDFBlock::kVoxels, 0);
+            std::uint8_t* c = &block.rgb[3 * static_cast<std::size_t> (li)];
             for (int ch = 0; ch < 3; ++ch)
-              c[ch] = static_cast<std::uint8_t> (
-                std::lround ((c[ch] * vox.weight + rgb[3 * pix + ch] * w) / w_sum));
+              c[ch]
+                = static_cast<std::uint8_t> (std::lround ((c[ch] * old_w + rgb[3 * pix + ch] * w) / w_sum));
           }
-          vox.weight = std::min (w_sum, max_weight);
+          block.weight[li] = TSDFBlock::encodeWeight (std::min (w_sum, max_weight));
           changed = true;
         }
       }
@@ -420,8 +434,7 @@ pcl::SparseTSDFVolume::addEvidencePoints (const std::vector<Eigen::Vector3f>& po
   }
   if (parameters_.memory_budget_bytes > 0)
   {
-    const std::size_t block_bytes
-      = sizeof (TSDFBlock) + (parameters_.use_color ? 3 * TSDFBlock::kVoxels : 0) + 64;
+    const std::size_t block_bytes = grasp_envelope::detail::kBlockBytes + 48; // and its hash-map slot
     if (memoryUsage () + new_keys.size () * block_bytes > parameters_.memory_budget_bytes)
       return fail (kWhere, "the points need " + std::to_string (new_keys.size ())
                              + " new blocks, over the memory budget of "
@@ -435,7 +448,7 @@ pcl::SparseTSDFVolume::addEvidencePoints (const std::vector<Eigen::Vector3f>& po
     auto& slot = impl_->blocks[key];
     if (!slot)
     {
-      slot = newBlock (key, trunc, parameters_.use_color, impl_->free_blocks);
+      slot = newBlock (key, trunc, impl_->free_blocks);
       impl_->free_blocks.erase (key); // now kept by the block
     }
     if (!TSDFBlock::test (slot->evidence, li))

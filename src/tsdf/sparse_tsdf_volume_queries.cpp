@@ -35,7 +35,7 @@ pcl::SparseTSDFVolume::getVoxel (const Eigen::Vector3i& g, TSDFVoxel& voxel) con
   const TSDFBlock* block = impl_->find (b);
   if (!block)
     return false;
-  voxel = block->voxels[TSDFBlock::linear (g.x () & 7, g.y () & 7, g.z () & 7)];
+  voxel = block->voxel (TSDFBlock::linear (g.x () & 7, g.y () & 7, g.z () & 7));
   return true;
 }
 
@@ -67,7 +67,7 @@ gatherCorners (const pcl::SparseTSDFVolume& volume, const Eigen::Vector3f& p, fl
     }
     if (!cached)
       return false;
-    const pcl::TSDFVoxel& v = cached->voxels[pcl::TSDFBlock::linear (g.x () & 7, g.y () & 7, g.z () & 7)];
+    const pcl::TSDFVoxel v = cached->voxel (pcl::TSDFBlock::linear (g.x () & 7, g.y () & 7, g.z () & 7));
     if (!(v.weight > 0.f))
       return false;
     values[c] = v.sdf;
@@ -162,7 +162,7 @@ pcl::SparseTSDFVolume::exportDenseRegion (const Eigen::AlignedBox3f& region, TSD
               const std::size_t idx = g.x ()
                                       + static_cast<std::size_t> (size.x ())
                                           * (g.y () + static_cast<std::size_t> (size.y ()) * g.z ());
-              const TSDFVoxel& v = block->voxels[TSDFBlock::linear (i, j, k)];
+              const TSDFVoxel v = block->voxel (TSDFBlock::linear (i, j, k));
               grid.sdf[idx] = v.sdf;
               grid.weight[idx] = v.weight;
             }
@@ -203,7 +203,7 @@ enum : std::uint8_t
 inline std::uint8_t
 voxelState (const pcl::TSDFBlock& block, int li, float occupied_below)
 {
-  const pcl::TSDFVoxel& v = block.voxels[li];
+  const pcl::TSDFVoxel v = block.voxel (li);
   if (v.weight > 0.f && v.sdf <= occupied_below)
     return kCellOccupied;
   return pcl::TSDFBlock::test (block.free, li) ? 0 : kCellUnknown;

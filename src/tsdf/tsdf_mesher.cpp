@@ -74,14 +74,16 @@ meshBlock (const pcl::TSDFBlock* blocks[8], float vs, float min_weight, bool col
           y &= 7;
           z &= 7;
           const int lin = pcl::TSDFBlock::linear (x, y, z);
-          const pcl::TSDFVoxel& v = blk->voxels[lin];
+          const pcl::TSDFVoxel v = blk->voxel (lin);
           if (!(v.weight > 0.f) || v.weight < min_weight)
           {
             valid = false;
             break;
           }
           cc.sdf[c] = v.sdf;
-          cc.rgb[c] = color ? &blk->rgb[3 * lin] : nullptr;
+          // A block that never fused a coloured frame has no colour: black, as before any.
+          static const std::uint8_t kNoColor[3] = {0, 0, 0};
+          cc.rgb[c] = !color ? nullptr : blk->rgb.empty () ? kNoColor : &blk->rgb[3 * lin];
           if (v.sdf < 0.f)
             cube_index |= 1 << c;
         }

@@ -57,8 +57,8 @@ projectRow (const RowUpdateSettings& s, const float row[3], const float ax[3], _
 }
 
 __attribute__ ((target ("avx2"))) bool
-updateRowAVX2 (const RowUpdateSettings& s, const float row[3], const float ax[3], pcl::TSDFVoxel* voxels,
-               pcl::TSDFBlock::VoxelMask& free, int row_index)
+updateRowAVX2 (const RowUpdateSettings& s, const float row[3], const float ax[3], std::int16_t* sdf_codes,
+               std::uint8_t* weight, pcl::TSDFBlock::VoxelMask& free, int row_index)
 {
   __m256 z, d;
   const __m256 zero = _mm256_setzero_ps ();
@@ -109,26 +109,44 @@ updateRowAVX2 (const RowUpdateSettings& s, const float row[3], const float ax[3]
         return changed;
     }
   }
-  // 8 voxels (sdf, weight) interleaved: de-interleave into natural lane order.
-  float* base = reinterpret_cast<float*> (voxels);
-  const __m256 a = _mm256_loadu_ps (base), b = _mm256_loadu_ps (base + 8);
-  // Per 128-bit half: a.lo = s0 w0 s1 w1, b.lo = s4 w4 s5 w5 → s0 s1 s4 s5 | s2 s3 s6 s7.
-  const __m256 s_perm = _mm256_shuffle_ps (a, b, _MM_SHUFFLE (2, 0, 2, 0));
-  const __m256 w_perm = _mm256_shuffle_ps (a, b, _MM_SHUFFLE (3, 1, 3, 1));
+  // Decode the 8 voxels: distance code · unit, weight code c / 64 below 64, else c − 63.
+  const __m128i old_q = _mm_loadu_si128 (reinterpret_cast<const __m128i*> (sdf_codes));
+  const __m128i old_c = _mm_loadl_epi64 (reinterpret_cast<const __m128i*> (weight));
   const __m256 old_s
-    = _mm256_castpd_ps (_mm256_permute4x64_pd (_mm256_castps_pd (s_perm), _MM_SHUFFLE (3, 1, 2, 0)));
-  const __m256 old_w
-    = _mm256_castpd_ps (_mm256_permute4x64_pd (_mm256_castps_pd (w_perm), _MM_SHUFFLE (3, 1, 2, 0)));
+    = _mm256_mul_ps (_mm256_cvtepi32_ps (_mm256_cvtepi16_epi32 (old_q)), _mm256_set1_ps (s.sdf_unit));
+  const __m256 old_cf = _mm256_cvtepi32_ps (_mm256_cvtepu8_epi32 (old_c));
+  const __m256 c64 = _mm256_set1_ps (64.f);
+  const __m256 old_w = _mm256_blendv_ps (_mm256_sub_ps (old_cf, _mm256_set1_ps (63.f)),
+                                         _mm256_mul_ps (old_cf, _mm256_set1_ps (1.f / 64.f)),
+                                         _mm256_cmp_ps (old_cf, c64, _CMP_LT_OQ));
   const __m256 w_sum = _mm256_add_ps (old_w, w);
   const __m256 new_s
     = _mm256_div_ps (_mm256_add_ps (_mm256_mul_ps (old_s, old_w), _mm256_mul_ps (sdf, w)), w_sum);
   const __m256 new_w = _mm256_min_ps (w_sum, _mm256_set1_ps (s.max_weight));
-  const __m256 out_s = _mm256_blendv_ps (old_s, new_s, upd);
-  const __m256 out_w = _mm256_blendv_ps (old_w, new_w, upd);
-  const __m256 lo = _mm256_unpacklo_ps (out_s, out_w); // s0 w0 s1 w1 | s4 w4 s5 w5
-  const __m256 hi = _mm256_unpackhi_ps (out_s, out_w); // s2 w2 s3 w3 | s6 w6 s7 w7
-  _mm256_storeu_ps (base, _mm256_permute2f128_ps (lo, hi, 0x20));
-  _mm256_storeu_ps (base + 8, _mm256_permute2f128_ps (lo, hi, 0x31));
+  // Encode as TSDFBlock::encodeDistance() / encodeWeight(): floor (x + ½), clamped.
+  const __m256 half = _mm256_set1_ps (0.5f);
+  __m256i q = _mm256_cvttps_epi32 (
+    _mm256_floor_ps (_mm256_add_ps (_mm256_mul_ps (new_s, _mm256_set1_ps (s.inv_sdf_unit)), half)));
+  q = _mm256_min_epi32 (_mm256_max_epi32 (q, _mm256_set1_epi32 (-pcl::TSDFBlock::kDistanceCodeMax)),
+                        _mm256_set1_epi32 (pcl::TSDFBlock::kDistanceCodeMax));
+  const __m256i c_frac
+    = _mm256_cvttps_epi32 (_mm256_floor_ps (_mm256_add_ps (_mm256_mul_ps (new_w, c64), half)));
+  const __m256i c_int = _mm256_add_epi32 (_mm256_cvttps_epi32 (_mm256_floor_ps (_mm256_add_ps (new_w, half))),
+                                          _mm256_set1_epi32 (63));
+  __m256i c
+    = _mm256_castps_si256 (_mm256_blendv_ps (_mm256_castsi256_ps (c_int), _mm256_castsi256_ps (c_frac),
+                                             _mm256_cmp_ps (new_w, _mm256_set1_ps (1.f), _CMP_LT_OQ)));
+  c = _mm256_min_epi32 (_mm256_max_epi32 (c, _mm256_set1_epi32 (1)), _mm256_set1_epi32 (255));
+  // Narrow to 16 / 8 bits (values are in range) and keep the old codes where nothing updates.
+  const __m256i upd_i = _mm256_castps_si256 (upd);
+  const __m128i mask16
+    = _mm_packs_epi32 (_mm256_castsi256_si128 (upd_i), _mm256_extracti128_si256 (upd_i, 1));
+  const __m128i q16 = _mm_packs_epi32 (_mm256_castsi256_si128 (q), _mm256_extracti128_si256 (q, 1));
+  _mm_storeu_si128 (reinterpret_cast<__m128i*> (sdf_codes), _mm_blendv_epi8 (old_q, q16, mask16));
+  const __m128i c16 = _mm_packus_epi32 (_mm256_castsi256_si128 (c), _mm256_extracti128_si256 (c, 1));
+  const __m128i c8 = _mm_packus_epi16 (c16, c16);
+  const __m128i mask8 = _mm_packs_epi16 (mask16, mask16);
+  _mm_storel_epi64 (reinterpret_cast<__m128i*> (weight), _mm_blendv_epi8 (old_c, c8, mask8));
   return true;
 }
 

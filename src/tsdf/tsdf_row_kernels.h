@@ -23,6 +23,8 @@ struct RowUpdateSettings
   int width = 0, height = 0;    ///< image size, pixels
   float fx = 0.f, fy = 0.f, cx = 0.f, cy = 0.f;
   float voxel_size = 0.f, trunc = 0.f, max_weight = 0.f;
+  float sdf_unit = 0.f;     ///< metres per distance code (TSDFBlock::sdf_unit)
+  float inv_sdf_unit = 0.f; ///< distance codes per metre
   bool depth_weighting = false;
   bool dropoff = false;
   float dropoff_end = 0.f;   ///< distance behind the surface where the drop-off ends
@@ -51,10 +53,11 @@ struct RowKernels
 {
   /** \brief Projective update of the 8 voxels (ix = 0..7) of block row \a row_index
    * (jy + 8·kz) whose first voxel centre is at \a row (camera frame), stepping \a ax per voxel:
-   * distances, weights and free bits. No colour, no carve-only pixels.
+   * distance codes \a sdf, weight codes \a weight (8 of each, TSDFBlock's) and free bits. No
+   * colour, no carve-only pixels.
    * \return true when a voxel or a free bit changed */
-  bool (*update_row) (const RowUpdateSettings& s, const float row[3], const float ax[3], TSDFVoxel* voxels,
-                      TSDFBlock::VoxelMask& free, int row_index)
+  bool (*update_row) (const RowUpdateSettings& s, const float row[3], const float ax[3], std::int16_t* sdf,
+                      std::uint8_t* weight, TSDFBlock::VoxelMask& free, int row_index)
     = nullptr;
   /** \brief Free-space test of 8 voxels as collectFreeBlocks() does it: bit ix set when the
    * voxel centre lies deeper than \a min_depth, projects into the image, and the depth there

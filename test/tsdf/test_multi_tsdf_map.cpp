@@ -423,8 +423,8 @@ TEST (MultiTSDFMap, ParallelInstanceIntegrationEqualsSerial)
       ASSERT_TRUE (x && y);
       for (int i = 0; i < pcl::TSDFBlock::kVoxels; ++i)
       {
-        ASSERT_EQ (x->voxels[i].weight, y->voxels[i].weight);
-        ASSERT_EQ (x->voxels[i].sdf, y->voxels[i].sdf);
+        ASSERT_EQ (x->weight[i], y->weight[i]);
+        ASSERT_EQ (x->sdf[i], y->sdf[i]);
       }
     }
     EXPECT_EQ (a->getInstance (id)->observations, b->getInstance (id)->observations);
@@ -460,8 +460,8 @@ TEST (MultiTSDFMap, FramesAndSettersFuseTheSame)
       ASSERT_TRUE (x && y);
       for (int i = 0; i < pcl::TSDFBlock::kVoxels; ++i)
       {
-        ASSERT_EQ (x->voxels[i].weight, y->voxels[i].weight);
-        ASSERT_EQ (x->voxels[i].sdf, y->voxels[i].sdf);
+        ASSERT_EQ (x->weight[i], y->weight[i]);
+        ASSERT_EQ (x->sdf[i], y->sdf[i]);
       }
     }
   };

@@ -53,7 +53,7 @@ sameVoxels (const pcl::SparseTSDFVolume& a, const pcl::SparseTSDFVolume& b)
     if (!bb || ba->rgb != bb->rgb)
       return false;
     for (int i = 0; i < pcl::TSDFBlock::kVoxels; ++i)
-      if (ba->voxels[i].sdf != bb->voxels[i].sdf || ba->voxels[i].weight != bb->voxels[i].weight)
+      if (ba->sdf[i] != bb->sdf[i] || ba->weight[i] != bb->weight[i])
         return false;
   }
   return true;

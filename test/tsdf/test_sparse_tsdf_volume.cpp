@@ -74,7 +74,7 @@ sameVoxels (const pcl::SparseTSDFVolume& a, const pcl::SparseTSDFVolume& b)
     if (!bb)
       return false;
     for (int i = 0; i < pcl::TSDFBlock::kVoxels; ++i)
-      if (ba->voxels[i].sdf != bb->voxels[i].sdf || ba->voxels[i].weight != bb->voxels[i].weight)
+      if (ba->sdf[i] != bb->sdf[i] || ba->weight[i] != bb->weight[i])
         return false;
     if (ba->rgb != bb->rgb || ba->evidence != bb->evidence || ba->free != bb->free)
       return false;
@@ -293,9 +293,16 @@ TEST (SparseTSDFVolume, KeepsColor)
   for (const auto& idx : volume.getBlockIndices ())
   {
     const pcl::TSDFBlock* b = volume.findBlock (idx);
+    // Colour is allocated with the first voxel update of a coloured frame.
+    if (b->rgb.empty ())
+    {
+      for (int i = 0; i < pcl::TSDFBlock::kVoxels; ++i)
+        EXPECT_FALSE (b->observed (i));
+      continue;
+    }
     ASSERT_EQ (b->rgb.size (), 3u * pcl::TSDFBlock::kVoxels);
     for (int i = 0; i < pcl::TSDFBlock::kVoxels; ++i)
-      if (b->voxels[i].weight > 0.f)
+      if (b->observed (i))
       {
         EXPECT_EQ (b->rgb[3 * i], 200);
         EXPECT_EQ (b->rgb[3 * i + 1], 40);

@@ -221,8 +221,8 @@ TEST (TSDFFusion, VectorRowsEqualTheScalarLoopsBitForBit)
       EXPECT_EQ (a->evidence, c->evidence) << "evidence of block " << b.transpose ();
       for (int i = 0; i < pcl::TSDFBlock::kVoxels; ++i)
       {
-        observed += a->voxels[i].weight > 0.f;
-        differing += std::memcmp (&a->voxels[i], &c->voxels[i], sizeof (pcl::TSDFVoxel)) != 0;
+        observed += a->observed (i);
+        differing += a->sdf[i] != c->sdf[i] || a->weight[i] != c->weight[i];
       }
     }
     EXPECT_GT (observed, 100000u);

@@ -81,13 +81,10 @@ volumeChecksum (const pcl::SparseTSDFVolume& volume)
   for (const auto& b : blocks)
   {
     const pcl::TSDFBlock* block = volume.findBlock (b);
-    for (const auto& v : block->voxels)
+    for (int i = 0; i < pcl::TSDFBlock::kVoxels; ++i)
     {
-      std::uint32_t s, w;
-      std::memcpy (&s, &v.sdf, 4);
-      std::memcpy (&w, &v.weight, 4);
-      mix (s);
-      mix (w);
+      mix (static_cast<std::uint16_t> (block->sdf[i]));
+      mix (block->weight[i]);
     }
     for (auto e : block->evidence)
       mix (e);

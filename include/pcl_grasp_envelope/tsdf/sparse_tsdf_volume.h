@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -17,8 +18,9 @@
 namespace pcl
 {
 
-/** \brief One TSDF voxel: truncated signed distance (metres, positive in front of the
- * surface, clamped to ±truncation) and its accumulated weight (0: never observed). */
+/** \brief One TSDF voxel as the queries return it (decoded from a TSDFBlock's codes):
+ * truncated signed distance (metres, positive in front of the surface, clamped to
+ * ±truncation) and its accumulated weight (0: never observed). */
 struct TSDFVoxel
 {
   float sdf = 0.f;    ///< truncated signed distance, metres
@@ -28,21 +30,38 @@ struct TSDFVoxel
 /** \brief An 8 × 8 × 8 block of voxels, the unit of allocation of a SparseTSDFVolume.
  *
  * Voxel (i, j, k) of block b has the global voxel index g = 8·b + (i, j, k) and its centre
- * at (g + ½)·voxel_size in the map frame; it is stored at i + 8·(j + 8·k).
+ * at (g + ½)·voxel_size in the map frame; it is stored at v = i + 8·(j + 8·k).
+ *
+ * Storage, 3 bytes per voxel (voxel() decodes them):
+ * - distance: a 16-bit fixed-point fraction of the truncation distance, sdf[v]·#sdf_unit
+ *   metres with #sdf_unit = truncation / kDistanceCodeMax (encodeDistance() rounds to the
+ *   nearest code), so ±truncation spans ±kDistanceCodeMax;
+ * - weight: an 8-bit code (decodeWeight()): codes 0–63 are multiples of 1/64 below 1 (fractional
+ *   weights of the behind-surface drop-off and of depth weighting), codes 64–255 the integers
+ *   1–192 (kMaxWeight), so the integer weights of ordinary updates are exact.
  */
 struct TSDFBlock
 {
   static constexpr int kSide = 8;                       ///< voxels along each edge
   static constexpr int kVoxels = kSide * kSide * kSide; ///< voxels in a block
+  /** \brief Distance code of +truncation (−kDistanceCodeMax: −truncation). */
+  static constexpr int kDistanceCodeMax = 32767;
+  /** \brief Largest weight a code holds (code 255); SparseTSDFVolumeParameters::max_weight
+   * may not exceed it. */
+  static constexpr float kMaxWeight = 192.f;
   /** \brief One bit per voxel of a block (512 bits). */
   using VoxelMask = std::array<std::uint64_t, kVoxels / 64>;
 
   Eigen::Vector3i index = Eigen::Vector3i::Zero (); ///< block index in the map grid
-  std::array<TSDFVoxel, kVoxels> voxels;            ///< voxel (i, j, k) at linear(i, j, k)
-  /** \brief RGB per voxel (3 bytes each) when the volume keeps color, else empty. */
-  std::vector<std::uint8_t> rgb;
+  /** \brief Metres per distance code: the volume's truncation / kDistanceCodeMax. */
+  float sdf_unit = 0.f;
   /** \brief Value of SparseTSDFVolume::modificationCount() when the block last changed. */
   std::uint64_t stamp = 0;
+  std::array<std::int16_t, kVoxels> sdf;    ///< distance code of voxel v (see voxel())
+  std::array<std::uint8_t, kVoxels> weight; ///< weight code of voxel v (decodeWeight()); 0: unobserved
+  /** \brief RGB per voxel (3 bytes each, at 3·v), allocated when the block first fuses a
+   * coloured frame (volumes that keep color); empty before. */
+  std::vector<std::uint8_t> rgb;
   /** \brief One bit per voxel (bit v % 64 of word v / 64, v = linear(i, j, k)): the voxel's
    * cube holds a measured depth point of some integrated frame. Such a voxel is occupied
    * whatever its signed distance (evidence cells, docs/architecture.md "Unknown space"). */
@@ -51,12 +70,40 @@ struct TSDFBlock
    * centre more than one voxel in front of its measured depth (per-voxel free space). */
   VoxelMask free{};
 
-  /** \brief Index in #voxels of voxel (i, j, k) of the block (each in [0, kSide)). */
+  /** \brief Index of voxel (i, j, k) of the block (each in [0, kSide)). */
   static int linear (int i, int j, int k) { return i + kSide * (j + kSide * k); }
   /** \brief Bit \a v (a linear() index) of \a mask. */
   static bool test (const VoxelMask& mask, int v) { return (mask[v >> 6] >> (v & 63)) & 1u; }
   /** \brief Sets bit \a v (a linear() index) of \a mask. */
   static void set (VoxelMask& mask, int v) { mask[v >> 6] |= std::uint64_t (1) << (v & 63); }
+
+  /** \brief Voxel \a v (a linear() index), decoded: distance in metres and weight. */
+  TSDFVoxel voxel (int v) const { return {static_cast<float> (sdf[v]) * sdf_unit, decodeWeight (weight[v])}; }
+  /** \brief True when voxel \a v has been observed (positive weight). */
+  bool observed (int v) const { return weight[v] != 0; }
+
+  /** \brief Weight of code \a c: c / 64 for c < 64, else c − 63 (1 to 192). */
+  static float decodeWeight (std::uint8_t c)
+  {
+    return c < 64 ? static_cast<float> (c) * (1.f / 64.f) : static_cast<float> (c) - 63.f;
+  }
+  /** \brief Code of the positive weight \a w (at most kMaxWeight): below 1 the nearest
+   * multiple of 1/64, but at least 1/64 (an observed voxel stays observed); from 1 the nearest
+   * integer (halves round up). */
+  static std::uint8_t encodeWeight (float w)
+  {
+    const int c = w < 1.f ? static_cast<int> (std::floor (w * 64.f + 0.5f))
+                          : static_cast<int> (std::floor (w + 0.5f)) + 63;
+    return static_cast<std::uint8_t> (c < 1 ? 1 : (c > 255 ? 255 : c));
+  }
+  /** \brief Code of distance \a d (metres) given 1 / sdf_unit: the nearest code (halves
+   * round up), clamped to ±kDistanceCodeMax. */
+  static std::int16_t encodeDistance (float d, float inv_unit)
+  {
+    const int q = static_cast<int> (std::floor (d * inv_unit + 0.5f));
+    return static_cast<std::int16_t> (q < -kDistanceCodeMax ? -kDistanceCodeMax
+                                                            : (q > kDistanceCodeMax ? kDistanceCodeMax : q));
+  }
 };
 
 /** \brief A dense copy of a region of a SparseTSDFVolume (SparseTSDFVolume::exportDenseRegion). */
@@ -74,8 +121,10 @@ struct SparseTSDFVolumeParameters
 {
   float voxel_size = 0.01f;          ///< edge of a voxel, metres (> 0)
   float truncation_distance = 0.04f; ///< metres, at least one voxel
-  float max_weight = 128.f;          ///< weight cap (running average window)
-  bool use_color = false;            ///< keep an RGB per voxel
+  /** \brief Weight cap (running average window), at most TSDFBlock::kMaxWeight; stored
+   * weights round to the weight codes (TSDFBlock::encodeWeight()). */
+  float max_weight = 128.f;
+  bool use_color = false; ///< keep an RGB per voxel (of blocks that fuse colour)
   /** \brief Weight a measurement at depth z by min(1, (1 m / z)²) instead of 1
    * (far depths of structured-light sensors are noisier). */
   bool depth_weighting = false;
@@ -137,7 +186,7 @@ public:
   using Parameters = SparseTSDFVolumeParameters;
 
   /** \brief Throws pcl::BadArgumentException when voxel_size ≤ 0, the truncation is below
-   * one voxel, max_weight ≤ 0 or the depth range is empty. */
+   * one voxel, max_weight ≤ 0 or above TSDFBlock::kMaxWeight, or the depth range is empty. */
   explicit SparseTSDFVolume (const Parameters& parameters = Parameters ());
   ~SparseTSDFVolume () override;
   SparseTSDFVolume (const SparseTSDFVolume&) = delete;
