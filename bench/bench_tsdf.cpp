@@ -229,6 +229,7 @@ BM_integrate (benchmark::State& state, float voxel)
   state.counters["blocks"] = static_cast<double> (volume->numBlocks ());
   state.counters["B_per_voxel"] = bytes / (volume->numBlocks () * double (pcl::TSDFBlock::kVoxels));
   state.counters["B_per_obs_voxel"] = bytes / static_cast<double> (volume->numObservedVoxels ());
+  state.counters["block_B_per_voxel"] = sizeof (pcl::TSDFBlock) / double (pcl::TSDFBlock::kVoxels);
   state.counters["surface_m2"] = area;
   state.counters["MiB_per_m2"] = bytes / (1024.0 * 1024.0) / area;
 }
@@ -460,7 +461,9 @@ BM_memory_aisle (benchmark::State& state, float voxel)
     state.counters["scene_m2"] = mesh.area ();
     state.counters["MiB_per_scene_m2"] = bytes / (1024.0 * 1024.0) / mesh.area ();
     const double dense_voxels = 10.0 * 3.0 * 2.5 / (double (voxel) * voxel * voxel);
-    state.counters["dense_GiB"] = dense_voxels * sizeof (pcl::TSDFVoxel) / (1024.0 * 1024.0 * 1024.0);
+    // A dense grid of the same 3-byte voxels (16-bit distance, 8-bit weight).
+    state.counters["dense_GiB"] = dense_voxels * 3.0 / (1024.0 * 1024.0 * 1024.0);
+    state.counters["block_B_per_voxel"] = sizeof (pcl::TSDFBlock) / double (pcl::TSDFBlock::kVoxels);
   }
 }
 

@@ -4,9 +4,11 @@
 #include <pcl/exceptions.h>
 #include <pcl/point_types.h>
 
+#include <boost/crc.hpp>
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -98,6 +100,44 @@ TEST (SparseTSDFVolume, RejectsBadParameters)
   p.max_depth = p.min_depth;
   EXPECT_THROW (pcl::SparseTSDFVolume v (p), pcl::BadArgumentException);
   EXPECT_NO_THROW (pcl::SparseTSDFVolume v (params (0.01f, 1.f)));
+  // The weight cap must fit the 8-bit weight codes.
+  p = params (0.01f);
+  p.max_weight = pcl::TSDFBlock::kMaxWeight + 1.f;
+  EXPECT_THROW (pcl::SparseTSDFVolume v (p), pcl::BadArgumentException);
+  p.max_weight = pcl::TSDFBlock::kMaxWeight;
+  EXPECT_NO_THROW (pcl::SparseTSDFVolume v (p));
+}
+
+// The 8-bit weight and 16-bit distance codes of TSDFBlock, against their documented grids.
+TEST (TSDFBlock, WeightAndDistanceCodes)
+{
+  using B = pcl::TSDFBlock;
+  // Integer weights (ordinary updates) are exact up to the cap, as are multiples of 1/64 below 1.
+  for (int w = 1; w <= static_cast<int> (B::kMaxWeight); ++w)
+    EXPECT_EQ (B::decodeWeight (B::encodeWeight (static_cast<float> (w))), static_cast<float> (w)) << w;
+  for (int k = 1; k < 64; ++k)
+    EXPECT_EQ (B::decodeWeight (B::encodeWeight (k / 64.f)), k / 64.f) << k;
+  // A positive weight never rounds to "unobserved"; others round to the nearest code.
+  EXPECT_EQ (B::encodeWeight (0.001f), 1);
+  EXPECT_EQ (B::decodeWeight (B::encodeWeight (0.01f)), 1.f / 64.f);
+  EXPECT_EQ (B::decodeWeight (B::encodeWeight (2.4f)), 2.f);
+  EXPECT_EQ (B::decodeWeight (B::encodeWeight (2.5f)), 3.f);
+  EXPECT_EQ (B::decodeWeight (0), 0.f);
+  EXPECT_EQ (B::decodeWeight (255), B::kMaxWeight);
+  // Distances: ±truncation are the extreme codes, and any distance in between comes back
+  // within half a code (truncation / 65534).
+  const float trunc = 0.02f, unit = trunc / B::kDistanceCodeMax, inv = B::kDistanceCodeMax / trunc;
+  EXPECT_EQ (B::encodeDistance (trunc, inv), B::kDistanceCodeMax);
+  EXPECT_EQ (B::encodeDistance (-trunc, inv), -B::kDistanceCodeMax);
+  EXPECT_EQ (B::encodeDistance (2.f * trunc, inv), B::kDistanceCodeMax) << "clamped";
+  EXPECT_EQ (B::encodeDistance (0.f, inv), 0);
+  std::mt19937 rng (3);
+  std::uniform_real_distribution<float> d (-trunc, trunc);
+  for (int i = 0; i < 10000; ++i)
+  {
+    const float x = d (rng);
+    EXPECT_LE (std::abs (static_cast<float> (B::encodeDistance (x, inv)) * unit - x), 0.5001f * unit) << x;
+  }
 }
 
 TEST (SparseTSDFVolume, RejectsBadInputAndStaysUnchanged)
@@ -428,6 +468,84 @@ TEST (SparseTSDFVolume, LoadRejectsCorruptTruncatedAndForeignFiles)
   EXPECT_TRUE (target.load (path)) << target.getLastError ();
   EXPECT_TRUE (target.getLastError ().empty ());
   EXPECT_TRUE (sameVoxels (target, volume));
+  std::filesystem::remove (path);
+}
+
+// Version 2 files (float distance and weight per voxel, colour in every block) still load,
+// converted to the nearest codes: a file written in that layout from a volume's decoded
+// voxels loads back into the same codes.
+TEST (SparseTSDFVolume, LoadsVersion2FilesIntoTheCodes)
+{
+  auto p = params (0.01f);
+  p.use_color = true;
+  p.track_free_space = false; // no free blocks: the file is the header and the blocks
+  pcl::SparseTSDFVolume volume (p);
+  fuse (volume, pcl_ge_test::planeScene (3.f, 0.f), planePoses ());
+  ASSERT_EQ (volume.numFreeBlocks (), 0u);
+  std::string bytes;
+  auto put
+    = [&bytes] (const void* data, std::size_t n) { bytes.append (static_cast<const char*> (data), n); };
+  const std::uint32_t version = 2;
+  put ("PCLGTSDF", 8);
+  put (&version, 4);
+  for (float f : {p.voxel_size, p.truncation_distance, p.max_weight, p.min_depth, p.max_depth})
+    put (&f, 4);
+  const std::uint8_t flags[4] = {1, 0, 0, 1};
+  put (flags, 4);
+  const std::uint64_t counts[3] = {volume.modificationCount (), volume.numBlocks (), 0};
+  put (counts, sizeof (counts));
+  for (const auto& idx : volume.getBlockIndices ())
+  {
+    const pcl::TSDFBlock* b = volume.findBlock (idx);
+    put (idx.data (), 12);
+    put (&b->stamp, 8);
+    for (int i = 0; i < pcl::TSDFBlock::kVoxels; ++i)
+    {
+      const pcl::TSDFVoxel v = b->voxel (i);
+      put (&v.sdf, 4);
+      put (&v.weight, 4);
+    }
+    const std::vector<std::uint8_t> rgb = b->rgb.empty () ? std::vector<std::uint8_t> (3 * 512, 0) : b->rgb;
+    put (rgb.data (), rgb.size ());
+    put (b->evidence.data (), 64);
+    put (b->free.data (), 64);
+  }
+  boost::crc_32_type crc;
+  crc.process_bytes (bytes.data (), bytes.size ());
+  const std::uint32_t checksum = crc.checksum ();
+  put (&checksum, 4);
+  const std::string path = tempPath ("v2.tsdf");
+  {
+    std::ofstream out (path, std::ios::binary);
+    out << bytes;
+  }
+  pcl::SparseTSDFVolume loaded;
+  ASSERT_TRUE (loaded.load (path)) << loaded.getLastError ();
+  ASSERT_EQ (loaded.numBlocks (), volume.numBlocks ());
+  for (const auto& idx : volume.getBlockIndices ())
+  {
+    const pcl::TSDFBlock* a = volume.findBlock (idx);
+    const pcl::TSDFBlock* b = loaded.findBlock (idx);
+    ASSERT_NE (b, nullptr);
+    EXPECT_EQ (a->sdf, b->sdf);
+    EXPECT_EQ (a->weight, b->weight);
+    EXPECT_EQ (a->evidence, b->evidence);
+    if (!a->rgb.empty ())
+      EXPECT_EQ (a->rgb, b->rgb);
+  }
+  // A weight cap the codes cannot hold is refused with the reason.
+  const float big = 1000.f;
+  std::memcpy (&bytes[8 + 4 + 8], &big, 4);
+  boost::crc_32_type crc2;
+  crc2.process_bytes (bytes.data (), bytes.size () - 4);
+  const std::uint32_t checksum2 = crc2.checksum ();
+  std::memcpy (&bytes[bytes.size () - 4], &checksum2, 4);
+  {
+    std::ofstream out (path, std::ios::binary | std::ios::trunc);
+    out << bytes;
+  }
+  EXPECT_FALSE (loaded.load (path));
+  EXPECT_NE (loaded.getLastError ().find ("max_weight"), std::string::npos) << loaded.getLastError ();
   std::filesystem::remove (path);
 }
 
