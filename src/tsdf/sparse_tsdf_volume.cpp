@@ -54,8 +54,7 @@ pcl::SparseTSDFVolume::bytesPerBlock () const
 std::size_t
 pcl::SparseTSDFVolume::memoryUsage () const
 {
-  return impl_->blockBytes () + impl_->blocks.bucket_count () * 24
-         + impl_->free_blocks.bucket_count () * (sizeof (std::uint64_t) + sizeof (TSDFBlock::VoxelMask) + 8);
+  return impl_->blockBytes () + impl_->blocks.bucket_count () * 24 + impl_->free_blocks.heapBytes ();
 }
 
 const pcl::TSDFBlock*

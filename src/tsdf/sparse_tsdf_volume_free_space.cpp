@@ -158,8 +158,7 @@ pcl::grasp_envelope::detail::collectFreeBlocks (const float* depth, int width, i
     {
       if (std::binary_search (band.begin (), band.end (), key))
         continue;
-      auto it = known_free.find (key);
-      if (it != known_free.end () && allSet (it->second))
+      if (known_free.isFull (key))
         continue;
       out.push_back (key);
     }

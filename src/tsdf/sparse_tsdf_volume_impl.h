@@ -9,6 +9,7 @@
 #include <tsl/robin_map.h>
 #include <tsl/robin_set.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -131,7 +132,106 @@ constexpr std::size_t kBlockBytes = sizeof (TSDFBlock) + 16;
 /** \brief Heap bytes of one block's colour (TSDFBlock::rgb, allocated on first colour). */
 constexpr std::size_t kColorBytes = 3 * TSDFBlock::kVoxels + 16;
 
-using FreeMap = tsl::robin_map<std::uint64_t, TSDFBlock::VoxelMask, CellKeyHash>;
+/** \brief True when every bit of \a mask is set. */
+inline bool
+allSet (const TSDFBlock::VoxelMask& mask)
+{
+  for (std::uint64_t w : mask)
+    if (w != ~std::uint64_t (0))
+      return false;
+  return true;
+}
+
+/** \brief Free voxels of unallocated blocks: blocks seen free whole as bare keys (most of them,
+ * 16 bytes a bucket), the others with their 512-bit mask (80 bytes a bucket). */
+class FreeMap
+{
+public:
+  /** \brief Free mask of block \a key (all set for a wholly free block), or null. */
+  const TSDFBlock::VoxelMask* find (std::uint64_t key) const
+  {
+    if (full_.count (key))
+      return &allFree ();
+    auto it = partial_.find (key);
+    return it == partial_.end () ? nullptr : &it->second;
+  }
+  /** \brief True when block \a key has an entry. */
+  bool contains (std::uint64_t key) const { return full_.count (key) || partial_.count (key); }
+  /** \brief True when every voxel of block \a key is free. */
+  bool isFull (std::uint64_t key) const { return full_.count (key) != 0; }
+  /** \brief ORs \a mask into block \a key's entry (created when absent). */
+  void merge (std::uint64_t key, const TSDFBlock::VoxelMask& mask)
+  {
+    if (full_.count (key))
+      return;
+    auto it = partial_.find (key);
+    TSDFBlock::VoxelMask merged = mask;
+    if (it != partial_.end ())
+      for (std::size_t w = 0; w < merged.size (); ++w)
+        merged[w] |= it->second[w];
+    if (allSet (merged))
+    {
+      if (it != partial_.end ())
+        partial_.erase (it);
+      full_.insert (key);
+    }
+    else if (it != partial_.end ())
+      it.value () = merged;
+    else
+      partial_.emplace (key, merged);
+  }
+  /** \brief Drops block \a key's entry. */
+  void erase (std::uint64_t key)
+  {
+    full_.erase (key);
+    partial_.erase (key);
+  }
+  std::size_t size () const { return full_.size () + partial_.size (); } ///< entries
+  bool empty () const { return full_.empty () && partial_.empty (); }    ///< no entries
+  void clear ()                                                          ///< drops all entries
+  {
+    full_.clear ();
+    partial_.clear ();
+  }
+  /** \brief Heap bytes of the two tables. */
+  std::size_t heapBytes () const
+  {
+    return full_.bucket_count () * kFullBucketBytes + partial_.bucket_count () * kPartialBucketBytes;
+  }
+  /** \brief Heap bytes after adding \a add entries, counted as partial ones (an upper bound). */
+  std::size_t heapBytesAfterAdding (std::size_t add) const
+  {
+    std::size_t b = std::max<std::size_t> (partial_.bucket_count (), 16);
+    while (static_cast<float> (partial_.size () + add) > partial_.max_load_factor () * static_cast<float> (b))
+      b *= 2;
+    return full_.bucket_count () * kFullBucketBytes + b * kPartialBucketBytes;
+  }
+  /** \brief Calls \a f (key, mask) for every entry (unspecified order). */
+  template <typename F> void forEach (F&& f) const
+  {
+    for (std::uint64_t key : full_)
+      f (key, allFree ());
+    for (const auto& kv : partial_)
+      f (kv.first, kv.second);
+  }
+
+private:
+  static constexpr std::size_t kFullBucketBytes = 16;
+  static constexpr std::size_t kPartialBucketBytes
+    = sizeof (std::uint64_t) + sizeof (TSDFBlock::VoxelMask) + 8;
+  static const TSDFBlock::VoxelMask& allFree ()
+  {
+    static const TSDFBlock::VoxelMask all = []
+    {
+      TSDFBlock::VoxelMask m;
+      m.fill (~std::uint64_t (0));
+      return m;
+    }();
+    return all;
+  }
+  KeySet full_;
+  tsl::robin_map<std::uint64_t, TSDFBlock::VoxelMask, CellKeyHash> partial_;
+};
 
 /** \brief The free voxels one frame certifies in one block (free-space tracking). */
 struct FreeBlockUpdate
@@ -156,16 +256,6 @@ std::vector<FreeBlockUpdate> collectFreeBlocks (const float* depth, int width, i
                                                 const Eigen::Isometry3f& camera_to_map, float trunc,
                                                 float voxel_size, float min_depth, const FreeMap& known_free,
                                                 const std::vector<std::uint64_t>& band, int num_threads);
-
-/** \brief True when every bit of \a mask is set. */
-inline bool
-allSet (const TSDFBlock::VoxelMask& mask)
-{
-  for (std::uint64_t w : mask)
-    if (w != ~std::uint64_t (0))
-      return false;
-  return true;
-}
 
 } // namespace detail
 } // namespace grasp_envelope
@@ -193,10 +283,7 @@ struct SparseTSDFVolume::Impl
   /** \brief Free mask of the unallocated block \a b, or null. */
   const TSDFBlock::VoxelMask* freeMask (const Eigen::Vector3i& b) const
   {
-    if (free_blocks.empty ())
-      return nullptr;
-    auto it = free_blocks.find (grasp_envelope::packCellKey (b));
-    return it == free_blocks.end () ? nullptr : &it->second;
+    return free_blocks.empty () ? nullptr : free_blocks.find (grasp_envelope::packCellKey (b));
   }
 };
 

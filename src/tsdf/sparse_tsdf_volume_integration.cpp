@@ -16,8 +16,6 @@ namespace
 
 constexpr int kSide = pcl::TSDFBlock::kSide;
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN ();
-// Heap bytes of one bucket of the free map (key, 512-bit mask, robin-hood bookkeeping).
-constexpr std::size_t kFreeBucketBytes = sizeof (std::uint64_t) + sizeof (pcl::TSDFBlock::VoxelMask) + 8;
 
 using pcl::grasp_envelope::detail::blockInRange;
 using pcl::grasp_envelope::detail::KeySet;
@@ -33,9 +31,8 @@ newBlock (std::uint64_t key, float trunc, const pcl::grasp_envelope::detail::Fre
   block->sdf_unit = pcl::grasp_envelope::detail::distanceUnit (trunc);
   block->sdf.fill (static_cast<std::int16_t> (pcl::TSDFBlock::kDistanceCodeMax));
   block->weight.fill (0);
-  auto free_it = free_blocks.find (key);
-  if (free_it != free_blocks.end ())
-    block->free = free_it->second;
+  if (const pcl::TSDFBlock::VoxelMask* free = free_blocks.find (key))
+    block->free = *free;
   return block;
 }
 
@@ -155,7 +152,7 @@ pcl::SparseTSDFVolume::integrate (const ProjectiveFrame& frame)
                                                               band, num_threads);
   std::size_t new_free = 0;
   for (const auto& up : free_updates)
-    new_free += impl_->free_blocks.count (up.key) == 0 && impl_->blocks.count (up.key) == 0;
+    new_free += !impl_->free_blocks.contains (up.key) && impl_->blocks.count (up.key) == 0;
   if (parameters_.memory_budget_bytes > 0)
   {
     // Hash tables grow by doubling: count the growth the insertions would trigger.
@@ -179,9 +176,7 @@ pcl::SparseTSDFVolume::integrate (const ProjectiveFrame& frame)
                                + grown (impl_->blocks.size (), impl_->blocks.bucket_count (), new_blocks,
                                         impl_->blocks.max_load_factor ())
                                    * 24
-                               + grown (impl_->free_blocks.size (), impl_->free_blocks.bucket_count (),
-                                        new_free, impl_->free_blocks.max_load_factor ())
-                                   * kFreeBucketBytes;
+                               + impl_->free_blocks.heapBytesAfterAdding (new_free);
     if (needed > parameters_.memory_budget_bytes)
     {
       return fail (kWhere,
@@ -393,7 +388,12 @@ pcl::SparseTSDFVolume::integrate (const ProjectiveFrame& frame)
   for (const auto& up : free_updates)
   {
     auto it = impl_->blocks.find (up.key);
-    TSDFBlock::VoxelMask& mask = it != impl_->blocks.end () ? it->second->free : impl_->free_blocks[up.key];
+    if (it == impl_->blocks.end ())
+    {
+      impl_->free_blocks.merge (up.key, up.mask);
+      continue;
+    }
+    TSDFBlock::VoxelMask& mask = it->second->free;
     for (int w = 0; w < static_cast<int> (mask.size ()); ++w)
       mask[w] |= up.mask[w];
   }

@@ -129,13 +129,13 @@ pcl::SparseTSDFVolume::save (const std::string& path) const
       w.write (b.free.data (), kMaskBytes);
     }
     keys.clear ();
-    for (const auto& kv : impl_->free_blocks)
-      keys.push_back (kv.first);
+    impl_->free_blocks.forEach ([&keys] (std::uint64_t key, const TSDFBlock::VoxelMask&)
+                                { keys.push_back (key); });
     std::sort (keys.begin (), keys.end ());
     for (std::uint64_t key : keys)
     {
       w.put (key);
-      w.write (impl_->free_blocks.find (key)->second.data (), kMaskBytes);
+      w.write (impl_->free_blocks.find (key)->data (), kMaskBytes);
     }
     const std::uint32_t crc = w.checksum ();
     out.write (reinterpret_cast<const char*> (&crc), sizeof (crc));
@@ -296,7 +296,6 @@ pcl::SparseTSDFVolume::load (const std::string& path)
   }
   if (colored != num_colored)
     return reject ("fewer blocks with colour than the header lists (corrupt)");
-  staged->free_blocks.reserve (num_free);
   for (std::uint64_t i = 0; i < num_free; ++i)
   {
     std::uint64_t key;
@@ -312,8 +311,10 @@ pcl::SparseTSDFVolume::load (const std::string& path)
       for (std::size_t w = 0; w < mask.size (); ++w)
         block->second->free[w] |= mask[w];
     }
-    else if (!staged->free_blocks.emplace (key, mask).second)
+    else if (staged->free_blocks.contains (key))
       return reject ("duplicate free block (corrupt)");
+    else
+      staged->free_blocks.merge (key, mask);
   }
   const std::uint32_t computed = r.checksum ();
   std::uint32_t stored = 0;

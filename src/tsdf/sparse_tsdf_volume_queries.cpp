@@ -182,8 +182,8 @@ pcl::SparseTSDFVolume::bounds () const
   };
   for (const auto& kv : impl_->blocks)
     add (kv.second->index);
-  for (const auto& kv : impl_->free_blocks)
-    add (grasp_envelope::unpackCellKey (kv.first));
+  impl_->free_blocks.forEach ([&add] (std::uint64_t key, const TSDFBlock::VoxelMask&)
+                              { add (grasp_envelope::unpackCellKey (key)); });
   return box;
 }
 

@@ -125,7 +125,8 @@ TEST (TSDFBlock, WeightAndDistanceCodes)
   EXPECT_EQ (B::decodeWeight (0), 0.f);
   EXPECT_EQ (B::decodeWeight (255), B::kMaxWeight);
   // Distances: ±truncation are the extreme codes, and any distance in between comes back
-  // within half a code (truncation / 65534).
+  // within half a code (truncation / 65534), plus the float rounding of d / unit near 32767
+  // (an ulp there is 1/256 of a code): 0.51 codes.
   const float trunc = 0.02f, unit = trunc / B::kDistanceCodeMax, inv = B::kDistanceCodeMax / trunc;
   EXPECT_EQ (B::encodeDistance (trunc, inv), B::kDistanceCodeMax);
   EXPECT_EQ (B::encodeDistance (-trunc, inv), -B::kDistanceCodeMax);
@@ -136,7 +137,7 @@ TEST (TSDFBlock, WeightAndDistanceCodes)
   for (int i = 0; i < 10000; ++i)
   {
     const float x = d (rng);
-    EXPECT_LE (std::abs (static_cast<float> (B::encodeDistance (x, inv)) * unit - x), 0.5001f * unit) << x;
+    EXPECT_LE (std::abs (static_cast<float> (B::encodeDistance (x, inv)) * unit - x), 0.51f * unit) << x;
   }
 }
 

@@ -383,8 +383,9 @@ crc32 (const char* data, std::size_t n)
 
 TEST (TSDFFreeSpace, VersionOneFilesStillLoad)
 {
-  // A version-2 file rewritten in the version-1 layout (docs/volume_format.md: no evidence
-  // and free masks per block, free blocks as bare keys) loads, with no evidence.
+  // A saved (version-3) file rewritten in the version-1 layout (docs/volume_format.md: float
+  // distance and weight per voxel, no evidence and free masks per block, free blocks as bare
+  // keys) loads, with no evidence.
   const float vs = 0.01f;
   const AnalyticScene scene = pcl_ge_test::boxScene ({0.0013f, -0.0021f, 0.0517f}, {0.12f, 0.16f, 0.1f});
   const Eigen::Isometry3f pose
@@ -395,27 +396,41 @@ TEST (TSDFFreeSpace, VersionOneFilesStillLoad)
     = (std::filesystem::temp_directory_path () / ("pcl_ge_v1_" + std::to_string (::getpid ()) + ".tsdf"))
         .string ();
   ASSERT_TRUE (volume.save (path));
-  std::vector<char> v2;
+  std::vector<char> v3;
   {
     std::ifstream in (path, std::ios::binary);
-    v2.assign (std::istreambuf_iterator<char> (in), std::istreambuf_iterator<char> ());
+    v3.assign (std::istreambuf_iterator<char> (in), std::istreambuf_iterator<char> ());
   }
   std::uint64_t blocks = 0, frees = 0;
-  std::memcpy (&blocks, &v2[44], 8);
-  std::memcpy (&frees, &v2[52], 8);
+  std::memcpy (&blocks, &v3[44], 8);
+  std::memcpy (&frees, &v3[52], 8);
   ASSERT_EQ (blocks, volume.numBlocks ());
-  ASSERT_EQ (v2.size (), 60 + blocks * (4116 + 128) + frees * 72 + 4);
-  std::vector<char> v1 (v2.begin (), v2.begin () + 60);
+  // Version 3 without colour: 68-byte header, 20 + 3·512 + 128 bytes per block.
+  const std::size_t block3 = 20 + 3 * 512 + 128;
+  ASSERT_EQ (v3.size (), 68 + blocks * block3 + frees * 72 + 4);
+  std::vector<char> v1 (v3.begin (), v3.begin () + 60);
   const std::uint32_t one = 1;
   std::memcpy (&v1[8], &one, 4);
   for (std::uint64_t b = 0; b < blocks; ++b)
   {
-    const auto at = v2.begin () + 60 + b * (4116 + 128);
-    v1.insert (v1.end (), at, at + 4116);
+    const auto at = v3.begin () + 68 + b * block3;
+    v1.insert (v1.end (), at, at + 20); // index and stamp
+    Eigen::Vector3i index;
+    std::memcpy (index.data (), &*at, 12);
+    const pcl::TSDFBlock* block = volume.findBlock (index);
+    ASSERT_NE (block, nullptr);
+    for (int i = 0; i < pcl::TSDFBlock::kVoxels; ++i)
+    {
+      const pcl::TSDFVoxel v = block->voxel (i);
+      const char* bytes[2]
+        = {reinterpret_cast<const char*> (&v.sdf), reinterpret_cast<const char*> (&v.weight)};
+      for (const char* f : bytes)
+        v1.insert (v1.end (), f, f + 4);
+    }
   }
   for (std::uint64_t f = 0; f < frees; ++f)
   {
-    const auto at = v2.begin () + 60 + blocks * (4116 + 128) + f * 72;
+    const auto at = v3.begin () + 68 + blocks * block3 + f * 72;
     v1.insert (v1.end (), at, at + 8);
   }
   const std::uint32_t crc = crc32 (v1.data (), v1.size ());
