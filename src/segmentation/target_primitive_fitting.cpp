@@ -142,6 +142,30 @@ restOnSupport (const pcl::PointCloud<pcl::PointXYZ>& points, const pcl::PointClo
   r = resting;
 }
 
+/** The top of a standing cylinder from all of its object's points, not only the mantle's:
+ * along \a direction (+1: towards larger axial coordinates, -1: smaller), the farthest axial
+ * coordinate \a axial of the points within \a radius of the axis (\a rho) that the points reach
+ * from \a end without a gap wider than \a max_gap, the highest 1 % of them (at least 2) dropped
+ * as outliers. Only points the cylinder contains count, and only a connected run of them, so a
+ * neighbour's points in the segment or a stray fragment above cannot stretch it. \return \a end
+ * when no more than 2 points lie beyond it. */
+float
+topOfPoints (const std::vector<float>& axial, const std::vector<float>& rho, float radius, float end,
+             float direction, float max_gap)
+{
+  std::vector<float> beyond;
+  for (std::size_t i = 0; i < axial.size (); ++i)
+    if (rho[i] <= radius && direction * axial[i] > direction * end)
+      beyond.push_back (direction * axial[i]);
+  std::sort (beyond.begin (), beyond.end ());
+  float reached = direction * end;
+  std::size_t run = 0;
+  for (; run < beyond.size () && beyond[run] - reached <= max_gap; ++run)
+    reached = beyond[run];
+  const std::size_t drop = std::max<std::size_t> (2, run / 100);
+  return run > drop ? direction * beyond[run - 1 - drop] : end;
+}
+
 } // namespace
 
 pcl::grasp_envelope::detail::ShapeFit
@@ -252,7 +276,9 @@ pcl::grasp_envelope::detail::fitCylinderWithAxis (const pcl::PointCloud<pcl::Poi
     fit.error = "the points have no extent along the axis";
     return fit;
   }
-  // Down to the support: where the axis meets the plane, if the object's foot is hidden.
+  // A standing object (axis within 15° of the support's normal) spans from the support up to
+  // its top: the mantle inliers miss a narrower neck, shoulder or lid above the body, and its
+  // foot is often hidden by its neighbours.
   if (support && support->head<3> ().norm () > 0.f)
   {
     const Eigen::Vector3f n = support->head<3> ().normalized ();
@@ -262,10 +288,21 @@ pcl::grasp_envelope::detail::fitCylinderWithAxis (const pcl::PointCloud<pcl::Poi
     {
       const Eigen::Vector3f on_axis = frame.linear () * Eigen::Vector3f (c.x (), c.y (), 0.f);
       const float t = -(d + n.dot (on_axis)) / cos_axis; // axial coordinate of the plane
-      if (cos_axis > 0.f && t < s0 && s0 - t <= s1 - s0)
-        s0 = t;
-      else if (cos_axis < 0.f && t > s1 && t - s1 <= s1 - s0)
-        s1 = t;
+      // The support lies beyond one end of the points (either sign of its normal): that end
+      // is the foot, the other the top. A plane through the points leaves the extent as seen.
+      const float direction = t <= s0 ? 1.f : (t >= s1 ? -1.f : 0.f);
+      if (direction != 0.f)
+      {
+        float& foot = direction > 0.f ? s0 : s1;
+        float& top = direction > 0.f ? s1 : s0;
+        const float reach = topOfPoints (axial, rho, r + threshold, top, direction, max_gap);
+        if (direction * (reach - top) > 2.f * threshold) // beyond a cap's noise band
+          top = reach;
+        // Down to the plane, unless the gap exceeds the height seen (the object then rests
+        // on something else).
+        if (std::abs (t - foot) <= s1 - s0)
+          foot = t;
+      }
     }
   }
 
