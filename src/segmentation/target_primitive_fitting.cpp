@@ -288,9 +288,10 @@ pcl::grasp_envelope::detail::fitCylinderWithAxis (const pcl::PointCloud<pcl::Poi
     {
       const Eigen::Vector3f on_axis = frame.linear () * Eigen::Vector3f (c.x (), c.y (), 0.f);
       const float t = -(d + n.dot (on_axis)) / cos_axis; // axial coordinate of the plane
-      // The support lies beyond one end of the points (either sign of its normal): that end
-      // is the foot, the other the top. A plane through the points leaves the extent as seen.
-      const float direction = t <= s0 ? 1.f : (t >= s1 ? -1.f : 0.f);
+      // The support lies at or beyond one end of the points (within the inlier distance; either
+      // sign of its normal): that end is the foot, the other the top. A plane through the
+      // points leaves the extent as seen.
+      const float direction = t <= s0 + threshold ? 1.f : (t >= s1 - threshold ? -1.f : 0.f);
       if (direction != 0.f)
       {
         float& foot = direction > 0.f ? s0 : s1;

@@ -13,9 +13,11 @@
 
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <limits>
 #include <map>
+#include <memory>
 #include <set>
 
 #include "support/semantic_scenes.h"
@@ -156,6 +158,31 @@ unlabelledParameters ()
   return pcl::MultiTSDFMapParameters::makeVolume (0.005f, 0.02f);
 }
 
+/** \a scene fused from its \a n front views into a labelled model whose map frame is
+ * \a scene_to_map (the views are poses in the scene), up +z of the map. */
+std::unique_ptr<pcl::LabelledSceneModel>
+fuseInMapFrame (const pcl_ge_test::SemanticScene& scene, const Eigen::Isometry3f& scene_to_map, int n)
+{
+  auto model = std::make_unique<pcl::LabelledSceneModel> (labelledParameters ());
+  const auto views = pcl_ge_test::frontViews (n);
+  for (std::size_t f = 0; f < views.size (); ++f)
+    EXPECT_TRUE (model->integrate (frameCloud (scene, views[f], static_cast<unsigned> (f + 1)), kCamera,
+                                   scene_to_map * views[f]))
+      << "frame " << f;
+  model->setUpVector (Eigen::Vector3f::UnitZ ());
+  return model;
+}
+
+/** The object of \a found with id \a id, or null. */
+const pcl::PipelineObject*
+objectWithId (const pcl::SceneObjects& found, std::uint32_t id)
+{
+  for (const auto& o : found.objects)
+    if (o.id == id)
+      return &o;
+  return nullptr;
+}
+
 } // namespace
 
 // ----------------------------------------------------------------------------- labelled
@@ -270,6 +297,80 @@ TEST (LabelledSceneModel, TooSmallInstancesAreNoObjects)
   ASSERT_TRUE (model.findObjects (found));
   EXPECT_TRUE (found.objects.empty ());
   EXPECT_NE (found.reason.find ("4 labelled instances"), std::string::npos) << found.reason;
+}
+
+// The support under each object is the board: in a map frame where the board is level and in
+// one where it is tilted by 10° (within the 15° the model accepts), the plane's normal is the
+// board's (along up) and its offset the board top's.
+TEST (LabelledSceneModel, SupportBelowIsTheBoardUnderEachObject)
+{
+  for (const float tilt_degrees : {0.f, 10.f})
+  {
+    SCOPED_TRACE ("tilt " + std::to_string (tilt_degrees) + " deg");
+    const Eigen::Isometry3f scene_to_map
+      = Eigen::Translation3f (0.1f, -0.2f, 0.7f)
+        * Eigen::AngleAxisf (tilt_degrees * static_cast<float> (M_PI) / 180.f,
+                             Eigen::Vector3f (1.f, 1.f, 0.f).normalized ());
+    const auto model = fuseInMapFrame (boardScene (), scene_to_map, 4);
+    pcl::SceneObjects found;
+    ASSERT_TRUE (model->findObjects (found)) << model->getLastError ();
+    ASSERT_EQ (found.objects.size (), 4u);
+    // The board's top, z = 0 in the scene.
+    const Eigen::Vector3f normal = scene_to_map.linear () * Eigen::Vector3f::UnitZ ();
+    const float offset = -normal.dot (scene_to_map.translation ());
+    for (const auto& object : found.objects)
+    {
+      Eigen::Vector4f plane;
+      ASSERT_TRUE (model->findSupportBelow (object, Eigen::Vector3f::UnitZ (), plane))
+        << "object " << object.id;
+      // Unit normal along up, within 1.5° of the board's; offset within 6 mm: the plane is
+      // fitted to the centres of the background's 10 mm evidence cells, up to half a cell from
+      // the points they hold (the level board's top lies on a cell boundary), plus 1 mm.
+      // Measured: at most 0.9° and 4.1 mm (the box, whose region reaches the board's front
+      // edge and face).
+      EXPECT_NEAR (plane.head<3> ().norm (), 1.f, 1e-5f);
+      EXPECT_GT (plane.head<3> ().dot (Eigen::Vector3f::UnitZ ()), 0.f);
+      const float angle = std::acos (std::min (1.f, plane.head<3> ().dot (normal)));
+      EXPECT_LT (angle, 1.5f * static_cast<float> (M_PI) / 180.f) << "object " << object.id;
+      EXPECT_NEAR (plane[3], offset, 0.006f) << "object " << object.id;
+      std::printf ("tilt %.0f: object %u: normal off by %.2f deg, offset %+.4f m\n", tilt_degrees, object.id,
+                   angle * 180.f / M_PI, plane[3] - offset);
+    }
+  }
+}
+
+// No background under the target, no support: a cylinder hanging 15 cm above the board (its
+// foot beyond the 8 cm the model looks below it) and the same scene without the board.
+TEST (LabelledSceneModel, NoSupportBelowWithoutBackgroundUnderTheTarget)
+{
+  pcl_ge_test::SemanticScene hanging = boardScene ();
+  hanging.objects[2].center.z () += 0.15f;
+  pcl_ge_test::SemanticScene no_board = boardScene ();
+  no_board.objects.erase (no_board.objects.begin ()); // objects[0], the board
+  for (const auto* scene : {&hanging, &no_board})
+  {
+    SCOPED_TRACE (scene == &hanging ? "hanging cylinder" : "no board");
+    const auto model = fuseInMapFrame (*scene, Eigen::Isometry3f::Identity (), 2);
+    pcl::SceneObjects found;
+    ASSERT_TRUE (model->findObjects (found)) << model->getLastError ();
+    const pcl::PipelineObject* cylinder = objectWithId (found, 2);
+    ASSERT_NE (cylinder, nullptr);
+    Eigen::Vector4f plane = Eigen::Vector4f::Constant (7.f);
+    EXPECT_FALSE (model->findSupportBelow (*cylinder, Eigen::Vector3f::UnitZ (), plane));
+    EXPECT_EQ (plane, Eigen::Vector4f::Constant (7.f)) << "untouched";
+    // The object that still stands on the board has it.
+    const pcl::PipelineObject* standing = objectWithId (found, 1);
+    ASSERT_NE (standing, nullptr);
+    EXPECT_EQ (model->findSupportBelow (*standing, Eigen::Vector3f::UnitZ (), plane), scene == &hanging);
+  }
+  // Bad input: no up direction, an object without points.
+  const auto model = fuseInMapFrame (boardScene (), Eigen::Isometry3f::Identity (), 2);
+  pcl::SceneObjects found;
+  ASSERT_TRUE (model->findObjects (found));
+  ASSERT_FALSE (found.objects.empty ());
+  Eigen::Vector4f plane;
+  EXPECT_FALSE (model->findSupportBelow (found.objects.front (), Eigen::Vector3f::Zero (), plane));
+  EXPECT_FALSE (model->findSupportBelow (pcl::PipelineObject (), Eigen::Vector3f::UnitZ (), plane));
 }
 
 // --------------------------------------------------------------------------- unlabelled

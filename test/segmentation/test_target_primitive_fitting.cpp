@@ -364,3 +364,164 @@ TEST (TargetPrimitiveFitting, StandingCylinderStaysStandingOnTheSupportPlane)
   EXPECT_NEAR (p.height, h, 2.f * kVoxel);
   EXPECT_LT ((p.center () - center).norm (), 2.f * kVoxel);
 }
+
+namespace
+{
+
+/** Points of a lathed object standing on z = 0 about the vertical axis through \a foot: the
+ * profile \a profile ((radius, height) pairs, bottom to top) swept around the axis at
+ * ~\a spacing, the faces seen from \a camera, with Gaussian noise \a sigma along the normal. */
+pcl::PointCloud<pcl::PointXYZ>
+latheView (const std::vector<Eigen::Vector2f>& profile, const Eigen::Vector3f& foot,
+           const Eigen::Vector3f& camera, float sigma, unsigned seed, float spacing = 0.003f)
+{
+  std::mt19937 rng (seed);
+  std::normal_distribution<float> noise (0.f, sigma);
+  pcl::PointCloud<pcl::PointXYZ> cloud;
+  for (std::size_t k = 1; k < profile.size (); ++k)
+  {
+    const Eigen::Vector2f a = profile[k - 1], b = profile[k];
+    const Eigen::Vector2f along = b - a;
+    const Eigen::Vector2f normal = Eigen::Vector2f (along.y (), -along.x ()).normalized (); // outwards
+    const int ns = std::max (1, static_cast<int> (along.norm () / spacing));
+    for (int j = 0; j <= ns; ++j)
+    {
+      const Eigen::Vector2f q = a + along * (static_cast<float> (j) / ns);
+      const int na = std::max (1, static_cast<int> (2.f * M_PI * q.x () / spacing));
+      for (int i = 0; i < na; ++i)
+      {
+        const float phi = 2.f * M_PI * i / na;
+        const Eigen::Vector3f radial (std::cos (phi), std::sin (phi), 0.f);
+        const Eigen::Vector3f p = foot + q.x () * radial + q.y () * Eigen::Vector3f::UnitZ ();
+        const Eigen::Vector3f n = normal.x () * radial + normal.y () * Eigen::Vector3f::UnitZ ();
+        if (n.dot (camera - p) <= 0.f)
+          continue;
+        const Eigen::Vector3f noisy = p + noise (rng) * n;
+        cloud.push_back (pcl::PointXYZ (noisy.x (), noisy.y (), noisy.z ()));
+      }
+    }
+  }
+  return cloud;
+}
+
+/** The simulator's bottle profile: body of radius \a r up to 62 % of \a h, shoulder, a neck of
+ * 12 mm radius from 80 to 93 %, a 13.5 mm cap to the top. */
+std::vector<Eigen::Vector2f>
+bottleProfile (float r, float h)
+{
+  return {{0.f, 0.f},
+          {r, 0.f},
+          {r, 0.62f * h},
+          {0.75f * r, 0.72f * h},
+          {0.012f, 0.80f * h},
+          {0.012f, 0.93f * h},
+          {0.0135f, 0.93f * h},
+          {0.0135f, h},
+          {0.f, h}};
+}
+
+/** The cylinder fitted to \a cloud with the support plane z = 0 (or none), as the pipeline fits it. */
+pcl::TargetPrimitive
+fitOnSupport (const pcl::PointCloud<pcl::PointXYZ>& cloud, bool with_support)
+{
+  Fitting fitting;
+  fitting.setInputCloud (cloud.makeShared ());
+  fitting.setAxisSource (Fitting::AxisSource::AUTOMATIC);
+  fitting.setShape (Fitting::ShapeChoice::CYLINDER);
+  if (with_support)
+    fitting.setSupportPlane (Eigen::Vector4f (0.f, 0.f, 1.f, 0.f));
+  pcl::TargetPrimitive p;
+  EXPECT_TRUE (fitting.compute (p)) << fitting.getLastError ();
+  return p;
+}
+
+} // namespace
+
+// A bottle standing on the plane z = 0, seen from one side and above with its foot hidden
+// (below 2 cm): the body's mantle ends at the shoulder, but with the support plane the
+// cylinder spans from the plane to the cap's top, the object's extent above its support.
+TEST (TargetPrimitiveFitting, StandingBottleSpansFromTheSupportToItsTop)
+{
+  for (unsigned seed = 1; seed <= 4; ++seed)
+  {
+    std::mt19937 rng (seed);
+    std::uniform_real_distribution<float> radius (0.03f, 0.036f), height (0.2f, 0.25f),
+      angle (0.f, 2.f * M_PI);
+    const float r = radius (rng), h = height (rng), a = angle (rng);
+    const Eigen::Vector3f foot (0.2f, 0.1f, 0.f);
+    const Eigen::Vector3f camera = foot + Eigen::Vector3f (0.6f * std::cos (a), 0.6f * std::sin (a), 0.5f);
+    pcl::PointCloud<pcl::PointXYZ> seen;
+    for (const auto& p : latheView (bottleProfile (r, h), foot, camera, 0.001f, seed))
+      if (p.z > 0.02f)
+        seen.push_back (p);
+    SCOPED_TRACE ("seed " + std::to_string (seed) + " r " + std::to_string (r) + " h " + std::to_string (h));
+    const pcl::TargetPrimitive p = fitOnSupport (seen, true);
+    EXPECT_EQ (p.shape, pcl::PrimitiveShape::CYLINDER);
+    EXPECT_GT (p.axis ().z (), std::cos (2.f * M_PI / 180.f));
+    EXPECT_NEAR (p.radius, r, kVoxel);
+    // Foot on the plane within 2 mm (where the axis meets it); top within one fine voxel of the
+    // cap's (the highest 1 % of the points above the body, about 1σ of the cap's noise, are
+    // dropped, and the cap's edge ring is 3 mm apart).
+    const float bottom = p.center ().z () - 0.5f * p.height, top = p.center ().z () + 0.5f * p.height;
+    EXPECT_NEAR (bottom, 0.f, 0.002f);
+    EXPECT_NEAR (top, h, kVoxel);
+    EXPECT_LT ((p.center ().head<2> () - foot.head<2> ()).norm (), kVoxel);
+    // Without the plane the height is the body's mantle as seen (from 2 cm up to the shoulder
+    // at 62–72 % of the height), as before.
+    const pcl::TargetPrimitive free_fit = fitOnSupport (seen, false);
+    EXPECT_LT (free_fit.height, 0.75f * h);
+    std::printf ("seed %u: h %.4f; on the support h %.4f (bottom %+.4f, top %+.4f); without %.4f\n", seed, h,
+                 p.height, bottom, top - h, free_fit.height);
+  }
+}
+
+// The top comes only from the points the cylinder contains, connected to the body: a taller
+// neighbour's points beside the bottle in the same segment, a stray fragment above it and a few
+// outliers just over the cap leave it at the bottle's top.
+TEST (TargetPrimitiveFitting, StandingTopIgnoresNeighboursFragmentsAndOutliers)
+{
+  const float r = 0.033f, h = 0.22f;
+  const Eigen::Vector3f foot (0.f, 0.f, 0.f), camera (0.6f, -0.2f, 0.5f);
+  pcl::PointCloud<pcl::PointXYZ> cloud = latheView (bottleProfile (r, h), foot, camera, 0.001f, 3);
+  const std::size_t bottle_points = cloud.size ();
+  // A strip of a neighbour 0.35 m tall standing 1 cm from the bottle (beyond the inlier
+  // distance), wrongly in the segment: 10 % of the points.
+  for (float z = 0.f; z <= 0.35f; z += 0.006f)
+    for (float y = -0.01f; y <= 0.01f; y += 0.005f)
+      cloud.push_back (pcl::PointXYZ (r + 0.01f, y, z));
+  // A fragment 4 cm above the cap (beyond the 2 cm gap a surface may have).
+  for (float x = -0.01f; x <= 0.01f; x += 0.003f)
+    for (float y = -0.01f; y <= 0.01f; y += 0.003f)
+      cloud.push_back (pcl::PointXYZ (x, y, h + 0.04f));
+  // Three outliers 1 cm above the cap.
+  for (int i = 0; i < 3; ++i)
+    cloud.push_back (pcl::PointXYZ (0.003f * i, 0.f, h + 0.01f));
+  ASSERT_GT (cloud.size (), bottle_points + 300);
+  const pcl::TargetPrimitive p = fitOnSupport (cloud, true);
+  EXPECT_NEAR (p.radius, r, kVoxel);
+  EXPECT_NEAR (p.center ().z () - 0.5f * p.height, 0.f, 0.002f);
+  EXPECT_NEAR (p.center ().z () + 0.5f * p.height, h, kVoxel);
+}
+
+// A support plane given with its normal pointing down (away from the object) is the same plane.
+TEST (TargetPrimitiveFitting, SupportNormalSignDoesNotMatter)
+{
+  const float r = 0.033f, h = 0.22f;
+  pcl::PointCloud<pcl::PointXYZ> seen;
+  for (const auto& p :
+       latheView (bottleProfile (r, h), Eigen::Vector3f::Zero (), {0.6f, 0.f, 0.5f}, 0.001f, 4))
+    if (p.z > 0.03f)
+      seen.push_back (p);
+  Fitting fitting;
+  fitting.setInputCloud (seen.makeShared ());
+  fitting.setShape (Fitting::ShapeChoice::CYLINDER);
+  fitting.setSupportPlane (Eigen::Vector4f (0.f, 0.f, 1.f, 0.f));
+  pcl::TargetPrimitive up, down;
+  ASSERT_TRUE (fitting.compute (up)) << fitting.getLastError ();
+  fitting.setSupportPlane (Eigen::Vector4f (0.f, 0.f, -1.f, 0.f));
+  ASSERT_TRUE (fitting.compute (down)) << fitting.getLastError ();
+  EXPECT_NEAR (up.center ().z () - 0.5f * up.height, 0.f, 0.002f);
+  EXPECT_NEAR (up.height, h, kVoxel);
+  EXPECT_NEAR (down.height, up.height, 1e-6f);
+  EXPECT_LT ((down.center () - up.center ()).norm (), 1e-6f);
+}
