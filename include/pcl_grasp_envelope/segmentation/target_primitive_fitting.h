@@ -71,7 +71,8 @@ bool shapeForClass (const std::string& class_name, PrimitiveShape& shape);
  * shows at most half the mantle: the 3-D model must find 5 parameters from noisy normals and
  * drifts in axis direction and radius together, while with the axis fixed the 2-D circle is
  * well conditioned even on a 90° arc. The height and the centre along the axis come from the
- * extent of the inliers along the axis.
+ * extent of the mantle inliers along the axis; with a support plane, a standing cylinder spans
+ * from the plane to the object's top instead (setSupportPlane()).
  *
  * Sphere: pcl::SampleConsensusModelSphere (RANSAC, then refinement on the inliers); the
  * pose has z along the up vector.
@@ -129,11 +130,15 @@ public:
   const Eigen::Vector3f& getUpVector () const { return up_; }
 
   /** \brief The plane the object stands on, [a, b, c, d] with a·x + b·y + c·z + d = 0 in the
-   * frame of the input points (e.g. InstanceSegmentation::planes.front()). When set and the
-   * cylinder's axis is within 15° of its normal, the cylinder reaches down to the plane: its
-   * height is the object's extent above the support, not only that of the points seen (the
-   * foot of an object is often hidden by its neighbours). Not extended when the gap exceeds
-   * the height seen (the object then rests on something else). When the axis lies within 15°
+   * frame of the input points (e.g. InstanceSegmentation::planes.front()), its normal of
+   * either sign. When set and the cylinder's axis is within 15° of its normal, the cylinder's
+   * height is the object's extent above the support, not only the mantle inliers': it reaches
+   * down to the plane (the foot of an object is often hidden by its neighbours; not when the
+   * gap exceeds the height seen: the object then rests on something else) and up to the top
+   * of all the input points it contains (within its radius plus the distance threshold,
+   * connected to the body by gaps of at most 2 cm or four thresholds, the highest 1 % and
+   * at least 2 dropped as outliers), so a bottle's neck and cap or a lid count. Give it the
+   * target's own points only: the fitted solid is taken to be the target. When the axis lies within 15°
    * of the plane and the fitted circle would reach below it or above the highest point (only a flat strip of
    * a lying object rose above the support band), the cylinder rests on the plane instead: diameter the
    * object's height above it, axis that radius above it. \param[in] plane the support plane (normal of any
@@ -244,8 +249,8 @@ struct ShapeFit
   std::string error; ///< why the fit failed (empty when ok)
 };
 
-/** \brief Circle fit in the plane normal to \a axis, then height from the inliers (down to
- * \a support when given, see TargetPrimitiveFitting::setSupportPlane()).
+/** \brief Circle fit in the plane normal to \a axis, then height from the inliers (from
+ * \a support to the points' top when given, see TargetPrimitiveFitting::setSupportPlane()).
  * \param[in] points the surface points
  * \param[in] axis the cylinder axis (normalized here)
  * \param[in] threshold inlier distance, metres
