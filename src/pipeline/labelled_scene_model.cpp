@@ -7,6 +7,8 @@
 #include <pcl/sample_consensus/model_types.h>
 #include <pcl/segmentation/sac_segmentation.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -150,6 +152,22 @@ pcl::LabelledSceneModel::findSupportBelow (const PipelineObject& object, const E
   p /= norm;
   if (p.head<3> ().dot (n) < 0.f)
     p = -p;
+  // The inlier cells themselves must lie on a plane within 15° of up: a steeper surface (a
+  // board tilted by more) also leaves a strip of cells within the threshold of some plane at
+  // the angle limit, which is not its plane.
+  Eigen::Vector3f mean = Eigen::Vector3f::Zero ();
+  for (const auto i : inliers.indices)
+    mean += (*near)[i].getVector3fMap ();
+  mean /= static_cast<float> (inliers.indices.size ());
+  Eigen::Matrix3f scatter = Eigen::Matrix3f::Zero ();
+  for (const auto i : inliers.indices)
+  {
+    const Eigen::Vector3f q = (*near)[i].getVector3fMap () - mean;
+    scatter += q * q.transpose ();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> solver (scatter);
+  if (std::abs (solver.eigenvectors ().col (0).dot (n)) < std::cos (15.f * static_cast<float> (M_PI) / 180.f))
+    return false;
   // The object's lowest point lies above the plane, or at most kAbove under it (noise).
   if (p.head<3> ().dot (lowest) + p[3] < -kAbove)
     return false;

@@ -339,6 +339,25 @@ TEST (LabelledSceneModel, SupportBelowIsTheBoardUnderEachObject)
   }
 }
 
+// No support where the background under the target is no plane within 15° of up: the board
+// tilted by 25° (a strip of its cells lies within the threshold of a plane at the limit, which
+// is not the board's).
+TEST (LabelledSceneModel, NoSupportBelowOnASteeperBoard)
+{
+  const Eigen::Isometry3f scene_to_map (Eigen::AngleAxisf (25.f * static_cast<float> (M_PI) / 180.f,
+                                                           Eigen::Vector3f (1.f, 1.f, 0.f).normalized ()));
+  const auto model = fuseInMapFrame (boardScene (), scene_to_map, 4);
+  pcl::SceneObjects found;
+  ASSERT_TRUE (model->findObjects (found)) << model->getLastError ();
+  ASSERT_FALSE (found.objects.empty ());
+  for (const auto& object : found.objects)
+  {
+    Eigen::Vector4f plane;
+    EXPECT_FALSE (model->findSupportBelow (object, Eigen::Vector3f::UnitZ (), plane))
+      << "object " << object.id;
+  }
+}
+
 // No background under the target, no support: a cylinder hanging 15 cm above the board (its
 // foot beyond the 8 cm the model looks below it) and the same scene without the board.
 TEST (LabelledSceneModel, NoSupportBelowWithoutBackgroundUnderTheTarget)

@@ -49,7 +49,8 @@ public:
 
   /** \brief The background's surface around \a object's foot (from 8 cm below its lowest
    * point to 2 cm above it, within 8 cm of its footprint): a plane within 15° of \a up with
-   * at least 30 measured cells, its top no higher than 2 cm above the foot. */
+   * at least 30 measured cells, which themselves lie on a plane within 15° of \a up (a steeper
+   * surface is no support), its top no higher than 2 cm above the foot. */
   bool findSupportBelow (const PipelineObject& object, const Eigen::Vector3f& up,
                          Eigen::Vector4f& plane) const override;
 
