@@ -293,30 +293,51 @@ struct RaycastFixture
   std::unique_ptr<pcl::SurfaceRaycaster> caster;
 };
 
-const RaycastFixture&
-raycastFixture (float voxel)
+using RaycastMethod = pcl::SurfaceRaycaster::Method;
+
+const char*
+methodName (RaycastMethod m)
 {
-  static std::map<float, RaycastFixture> fixtures;
-  auto it = fixtures.find (voxel);
+  return m == RaycastMethod::EMBREE ? "embree" : "zbuffer";
+}
+
+const pcl::SparseTSDFVolume::Ptr&
+fusedRedkitchen (float voxel)
+{
+  static std::map<float, pcl::SparseTSDFVolume::Ptr> volumes;
+  auto it = volumes.find (voxel);
+  if (it == volumes.end ())
+    it = volumes.emplace (voxel, fuseRedkitchen (voxel)).first;
+  return it->second;
+}
+
+const RaycastFixture&
+raycastFixture (float voxel, RaycastMethod method = RaycastMethod::EMBREE)
+{
+  static std::map<std::pair<float, int>, RaycastFixture> fixtures;
+  const std::pair<float, int> key (voxel, static_cast<int> (method));
+  auto it = fixtures.find (key);
   if (it == fixtures.end ())
   {
     RaycastFixture f;
-    f.volume = fuseRedkitchen (voxel);
+    f.volume = fusedRedkitchen (voxel);
     f.caster.reset (new pcl::SurfaceRaycaster);
+    f.caster->setMethod (method);
     f.caster->setInputVolume (f.volume);
     f.caster->update ();
-    it = fixtures.emplace (voxel, std::move (f)).first;
+    it = fixtures.emplace (key, std::move (f)).first;
   }
   return it->second;
 }
 
+// Depth + map-frame normals of the middle frame's pose, 640 × 480 (the tracker's query).
 void
-BM_raycast (benchmark::State& state, float voxel)
+BM_raycast (benchmark::State& state, float voxel, RaycastMethod method)
 {
   if (!haveData (state))
     return;
   omp_set_num_threads (kThreads);
-  const RaycastFixture& f = raycastFixture (voxel);
+  const RaycastFixture& f = raycastFixture (voxel, method);
   const Eigen::Isometry3f pose = redkitchen ().poses[kFrames / 2];
   std::vector<float> depth, normals;
   for (auto _ : state)
@@ -324,8 +345,55 @@ BM_raycast (benchmark::State& state, float voxel)
     f.caster->renderDepth (kKinect, pose, depth, &normals, nullptr, kMaxDepth);
     benchmark::DoNotOptimize (depth.data ());
   }
+  state.SetLabel (methodName (method));
+  state.counters["threads"] = kThreads;
   state.counters["hits"] = static_cast<double> (
     std::count_if (depth.begin (), depth.end (), [] (float d) { return std::isfinite (d); }));
+  state.counters["triangles"] = static_cast<double> (f.caster->numTriangles ());
+}
+
+// What update() costs: from scratch (all blocks meshed and prepared: Embree builds its scene),
+// and after integrating one more frame (only the changed blocks re-meshed and replaced).
+void
+BM_raycast_update (benchmark::State& state, float voxel, RaycastMethod method, bool incremental)
+{
+  if (!haveData (state))
+    return;
+  omp_set_num_threads (kThreads);
+  const Sequence& seq = redkitchen ();
+  // The fused volume itself (the frames integrated again; the render fixtures keep their meshes).
+  const pcl::SparseTSDFVolume::Ptr& volume = fusedRedkitchen (voxel);
+  pcl::SurfaceRaycaster caster;
+  caster.setMethod (method);
+  caster.setInputVolume (volume);
+  if (incremental)
+    caster.update ();
+  std::size_t frame = 0, replaced = 0;
+  for (auto _ : state)
+  {
+    if (incremental)
+    {
+      state.PauseTiming ();
+      const std::size_t i = frame++ % seq.depth.size ();
+      volume->setInputDepthImage (seq.depth[i].data.data (), 640, 480, 1000.f);
+      volume->setSensorPose (seq.poses[i]);
+      volume->integrate ();
+      state.ResumeTiming ();
+      replaced += caster.update ();
+    }
+    else
+    {
+      state.PauseTiming ();
+      caster.setInputVolume (volume);
+      state.ResumeTiming ();
+      replaced += caster.update ();
+    }
+  }
+  state.SetLabel (methodName (method));
+  state.counters["threads"] = kThreads;
+  state.counters["blocks_replaced"]
+    = benchmark::Counter (static_cast<double> (replaced), benchmark::Counter::kAvgIterations);
+  state.counters["triangles"] = static_cast<double> (caster.numTriangles ());
 }
 
 void
@@ -508,12 +576,40 @@ BENCHMARK_CAPTURE (BM_integrate_open3d, uniform_10mm, 0.01f, Peer::UNIFORM)
   ->UseManualTime ()
   ->Unit (benchmark::kMillisecond);
 #endif
-BENCHMARK_CAPTURE (BM_raycast, 5mm, 0.005f)
+BENCHMARK_CAPTURE (BM_raycast, 5mm, 0.005f, RaycastMethod::EMBREE)
   ->Name ("BM_raycast_embree_5mm")
   ->Unit (benchmark::kMillisecond)
   ->UseRealTime ();
-BENCHMARK_CAPTURE (BM_raycast, 10mm, 0.01f)
+BENCHMARK_CAPTURE (BM_raycast, zbuffer_5mm, 0.005f, RaycastMethod::ZBUFFER)
+  ->Name ("BM_raycast_zbuffer_5mm")
+  ->Unit (benchmark::kMillisecond)
+  ->UseRealTime ();
+BENCHMARK_CAPTURE (BM_raycast, 10mm, 0.01f, RaycastMethod::EMBREE)
   ->Name ("BM_raycast_embree_10mm")
+  ->Unit (benchmark::kMillisecond)
+  ->UseRealTime ();
+BENCHMARK_CAPTURE (BM_raycast, zbuffer_10mm, 0.01f, RaycastMethod::ZBUFFER)
+  ->Name ("BM_raycast_zbuffer_10mm")
+  ->Unit (benchmark::kMillisecond)
+  ->UseRealTime ();
+BENCHMARK_CAPTURE (BM_raycast_update, embree_full_5mm, 0.005f, RaycastMethod::EMBREE, false)
+  ->Name ("BM_raycast_update_full_embree_5mm")
+  ->Iterations (3)
+  ->Unit (benchmark::kMillisecond)
+  ->UseRealTime ();
+BENCHMARK_CAPTURE (BM_raycast_update, zbuffer_full_5mm, 0.005f, RaycastMethod::ZBUFFER, false)
+  ->Name ("BM_raycast_update_full_zbuffer_5mm")
+  ->Iterations (3)
+  ->Unit (benchmark::kMillisecond)
+  ->UseRealTime ();
+BENCHMARK_CAPTURE (BM_raycast_update, embree_frame_5mm, 0.005f, RaycastMethod::EMBREE, true)
+  ->Name ("BM_raycast_update_frame_embree_5mm")
+  ->Iterations (10)
+  ->Unit (benchmark::kMillisecond)
+  ->UseRealTime ();
+BENCHMARK_CAPTURE (BM_raycast_update, zbuffer_frame_5mm, 0.005f, RaycastMethod::ZBUFFER, true)
+  ->Name ("BM_raycast_update_frame_zbuffer_5mm")
+  ->Iterations (10)
   ->Unit (benchmark::kMillisecond)
   ->UseRealTime ();
 BENCHMARK_CAPTURE (BM_raycast_image, 5mm, 0.005f)

@@ -18,19 +18,34 @@
 namespace pcl
 {
 
-/** \brief Renders TSDF surfaces for any camera by ray casting their marching-cubes meshes
- * in an Embree scene (RaycastScene).
+/** \brief Renders TSDF surfaces for any camera: the first hit of each pixel's ray with the
+ * volumes' marching-cubes meshes (depth, normal, label).
  *
- * Each volume's surface is kept as one Embree geometry per TSDF block; update() re-meshes
- * the blocks changed since the last call and replaces only their geometries. Several
- * volumes can be added, each with a user id that comes back per pixel in the label image
- * (e.g. a background map and one map per object instance).
+ * update() re-meshes the blocks changed since the last call (one mesh per TSDF block). Two
+ * methods give the same first hits:
+ * - Method::ZBUFFER (default): the block meshes are drawn into a depth buffer. Each triangle
+ *   is tested against the pixel rays in ray space (edge functions of the camera-frame vertices,
+ *   so a pixel on an edge shared by two triangles is never lost), the depth is the exact
+ *   ray–plane distance; blocks outside the view or behind the depth drawn so far are skipped.
+ *   No acceleration structure: update() costs only the re-meshing.
+ * - Method::EMBREE: one Embree geometry per block in a RaycastScene (update() replaces only
+ *   the changed blocks' geometries), traced as ray packets.
+ *
+ * Several volumes can be added, each with a user id that comes back per pixel in the label
+ * image (e.g. a background map and one map per object instance).
  */
 class SurfaceRaycaster
 {
 public:
   using Ptr = std::shared_ptr<SurfaceRaycaster>;            ///< shared pointer
   using ConstPtr = std::shared_ptr<const SurfaceRaycaster>; ///< shared pointer to const
+
+  /** \brief How render() and renderDepth() find the first hits (see the class description). */
+  enum class Method
+  {
+    ZBUFFER, ///< block meshes drawn into a depth buffer with exact ray-space tests
+    EMBREE   ///< Embree ray packets against one geometry per block
+  };
 
   /** \brief Empty raycaster on \a device (the process default when null). */
   explicit SurfaceRaycaster (grasp_envelope::embree::DevicePtr device = nullptr);
@@ -56,8 +71,20 @@ public:
   /** \brief Removes all volumes. */
   void clear ();
 
-  /** \brief Re-meshes and re-uploads what changed in the volumes since the last call, and
-   * commits the scene. \return the number of block geometries replaced. */
+  /** \brief Chooses the method (default Method::ZBUFFER); a change takes effect at the next
+   * update(), which then prepares all blocks for the new method. */
+  void setMethod (Method method);
+
+  /** \brief The method set by setMethod(). */
+  Method getMethod () const { return method_; }
+
+  /** \brief Threads of Method::ZBUFFER renders (0, the default: OpenMP's default count). The
+   * images are the same for any count. */
+  void setNumberOfThreads (unsigned int threads) { num_threads_ = threads; }
+
+  /** \brief Re-meshes what changed in the volumes since the last call and prepares it for
+   * rendering (Method::EMBREE: replaces those blocks' geometries and commits the scene).
+   * \return the number of block meshes replaced, added or removed. */
   std::size_t update ();
 
   /** \brief Renders the surface seen by a camera (intrinsics, camera-to-map pose):
@@ -65,7 +92,8 @@ public:
    * point in the camera optical frame (so z is the depth, metres) with its unit normal in
    * the **camera** frame facing the camera (renderDepth() gives normals in the map frame);
    * NaN where no surface is within \a max_depth.
-   * \a labels (if given) gets the user id per pixel (0 where nothing is hit).
+   * \a labels (if given) gets the user id per pixel (0 where nothing is hit). Depths are
+   * searched over (0, max_depth]. OpenMP-parallel (Method::ZBUFFER: over bands of image rows).
    * Throws pcl::BadArgumentException for invalid intrinsics.
    * \param[in] intrinsics the camera
    * \param[in] camera_to_map the camera pose, map frame
@@ -93,17 +121,28 @@ public:
   /** \brief The mesher of volume \a index (its meshes are current after update()). */
   const TSDFMesher& getMesher (std::size_t index = 0) const;
 
-  /** \brief The Embree scene holding the block geometries. */
+  /** \brief The Embree scene holding the block geometries (empty unless the method is
+   * Method::EMBREE). */
   const RaycastScene& getScene () const { return *scene_; }
 
-  /** \brief Block geometries in the scene. */
-  std::size_t numGeometries () const { return scene_->numMeshes (); }
+  /** \brief Block meshes with triangles that are rendered (after the last update()). */
+  std::size_t numGeometries () const { return num_blocks_; }
+
+  /** \brief Triangles rendered (after the last update()). */
+  std::size_t numTriangles () const;
 
 private:
   struct Entry;
+  struct DrawList;
+  void resetScene ();
   grasp_envelope::embree::DevicePtr device_;
   std::unique_ptr<RaycastScene> scene_;
   std::vector<std::unique_ptr<Entry>> entries_;
+  std::unique_ptr<DrawList> draw_;
+  Method method_ = Method::ZBUFFER;
+  bool method_changed_ = false;
+  std::size_t num_blocks_ = 0;
+  unsigned int num_threads_ = 0;
 };
 
 namespace grasp_envelope
