@@ -310,7 +310,7 @@ drawZBuffer (const std::vector<DrawBlock>& blocks, int threads, const pcl::Camer
   // Bands of rows, one thread each at a time. A pixel's result depends only on the order in
   // which its candidate triangles come (blocks nearest first, triangles in mesh order), so it
   // is the same for any number of threads and bands.
-  const int num_bands = threads == 1 ? 1 : std::min (h, 8 * threads);
+  const int num_bands = threads == 1 ? 1 : std::min (h, 4 * threads);
   const int band_rows = (h + num_bands - 1) / num_bands;
   const std::size_t num_visible = s.order.size ();
   float* zbuf = s.z.data ();
