@@ -5,6 +5,7 @@
 #include <pcl_grasp_envelope/tsdf/surface_raycaster.h>
 #include <pcl_grasp_envelope/tsdf/tsdf_mesher.h>
 
+#include <pcl/exceptions.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
 
@@ -522,6 +523,15 @@ TEST (SurfaceRaycaster, ZBufferIsTheSameForAnyThreadCount)
       EXPECT_EQ (n1[3 * i + c], n3[3 * i + c]);
   }
   EXPECT_GT (hits, 1000u);
+  // Bad intrinsics are an error; nothing to draw gives an empty image.
+  EXPECT_THROW (caster.renderDepth (pcl::CameraIntrinsics (), pose, d1), pcl::BadArgumentException);
+  pcl::SurfaceRaycaster empty;
+  empty.update ();
+  std::vector<std::uint32_t> labels;
+  empty.renderDepth (k, pose, d1, &n1, &labels);
+  ASSERT_EQ (d1.size (), static_cast<std::size_t> (k.width) * k.height);
+  EXPECT_TRUE (std::none_of (d1.begin (), d1.end (), [] (float d) { return std::isfinite (d); }));
+  EXPECT_TRUE (std::all_of (labels.begin (), labels.end (), [] (std::uint32_t l) { return l == 0u; }));
 }
 
 TEST (SurfaceRaycaster, LabelImageNamesTheVolume)
