@@ -37,7 +37,7 @@ struct DrawBlock
 struct ZBufferScratch
 {
   std::vector<float> z;             // per pixel: nearest depth so far
-  std::vector<std::uint32_t> block; // per pixel: index into the visible blocks
+  std::vector<std::uint32_t> block; // per pixel: index of the winning triangle's block
   std::vector<float> normal;        // per pixel: that triangle's normal (camera frame, not unit)
   std::vector<float> xs, ys;        // per column / row: the ray direction's x / y (z = 1)
   std::vector<int> rect;            // per block: u0, u1, v0, v1 (inclusive), pixels

@@ -71,8 +71,8 @@ public:
   /** \brief Removes all volumes. */
   void clear ();
 
-  /** \brief Chooses the method (default Method::ZBUFFER); a change takes effect at the next
-   * update(), which then prepares all blocks for the new method. */
+  /** \brief Chooses the method (default Method::ZBUFFER). Call update() after a change: it
+   * prepares all blocks for the new method (Method::EMBREE renders nothing before). */
   void setMethod (Method method);
 
   /** \brief The method set by setMethod(). */
