@@ -379,15 +379,13 @@ drawZBuffer (const std::vector<DrawBlock>& blocks, int threads, const pcl::Camer
         for (std::size_t ti = 0; ti < nt; ++ti)
         {
           const int i0 = tris[3 * ti], i1 = tris[3 * ti + 1], i2 = tris[3 * ti + 2];
-          const float ax = cam[3 * i0], ay = cam[3 * i0 + 1], az = cam[3 * i0 + 2];
-          const float bx = cam[3 * i1], by = cam[3 * i1 + 1], bz = cam[3 * i1 + 2];
-          const float cx = cam[3 * i2], cy = cam[3 * i2 + 1], cz = cam[3 * i2 + 2];
-          if (std::max (az, std::max (bz, cz)) <= 0.f || std::min (az, std::min (bz, cz)) > max_depth)
-            continue;
           int u0, u1, v0, v1;
           const float ua = pu[i0], ub = pu[i1], uc = pu[i2];
           if (std::isnan (ua) || std::isnan (ub) || std::isnan (uc))
           {
+            // Reaching behind the camera: every pixel of the rectangle is a candidate.
+            if (std::max (cam[3 * i0 + 2], std::max (cam[3 * i1 + 2], cam[3 * i2 + 2])) <= 0.f)
+              continue;
             u0 = rc[0];
             u1 = rc[1];
             v0 = rv0;
@@ -409,6 +407,9 @@ drawZBuffer (const std::vector<DrawBlock>& blocks, int threads, const pcl::Camer
             v0 = std::max (rv0, static_cast<int> (fv0));
             v1 = std::min (rv1, static_cast<int> (fv1));
           }
+          const float ax = cam[3 * i0], ay = cam[3 * i0 + 1], az = cam[3 * i0 + 2];
+          const float bx = cam[3 * i1], by = cam[3 * i1 + 1], bz = cam[3 * i1 + 2];
+          const float cx = cam[3 * i2], cy = cam[3 * i2 + 1], cz = cam[3 * i2 + 2];
           // Plane n·p = n·a: depth = (n·a) / (n·d).
           const float ux = bx - ax, uy = by - ay, uz = bz - az, wx = cx - ax, wy = cy - ay, wz = cz - az;
           const float nx = uy * wz - uz * wy, ny = uz * wx - ux * wz, nz = ux * wy - uy * wx;
