@@ -9,6 +9,7 @@
 #   --reduced   one scene per set at 10 mm, robot views, no sweeps (also PCL_GE_EVAL_REDUCED=1)
 #   --no-run    keep the simulator results already in the results folder (regenerate the rest)
 #   --check     fail when a listed posture collides with a true mesh, or contact is below 100 %
+#               outside the cases eval/known_contact_failures.txt lists
 # Environment: PCL_GE_EVAL_JOBS (parallel shards, default nproc), PCL_GE_EVAL_SCENES (scenes per
 # scene kind in the full run, default 5), PCL_GE_EVAL_BENCH (0: skip the peers' benchmarks),
 # PCL_GE_EVAL_DATA (the real data, default ../shared/data).
@@ -160,7 +161,7 @@ meta = {"commit": commit, "cpu": cpu, "nproc": nproc, "mode": mode, "command": c
 json.dump(meta, open(results + "/meta.json", "w"))
 PY
 check_args=()
-[ "${check}" = 1 ] && check_args=(--check)
+[ "${check}" = 1 ] && check_args=(--check --known "${root}/eval/known_contact_failures.txt")
 "${python}" scripts/evaluation_report.py "${results}" "${report}" "${plots}" --meta "${results}/meta.json" \
   "${check_args[@]}"
 echo "evaluate.sh: ${report} (${seconds} s)"

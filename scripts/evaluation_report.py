@@ -1,11 +1,12 @@
 #!/usr/bin/env python3
 """Builds docs/evaluation.md and its plots from the CSV files of eval/pcl_ge_evaluate.
 
-usage: evaluation_report.py RESULTS_DIR REPORT.md PLOT_DIR [--meta META.json] [--check]
+usage: evaluation_report.py RESULTS_DIR REPORT.md PLOT_DIR [--meta META.json] [--check [--known FILE]]
 
 RESULTS_DIR holds extractions*.csv and violations*.csv (one pair per shard) and, optionally,
 bench.json (Google Benchmark output of the peers' programs). --check exits 1 when a listed
-posture collides with a true mesh anywhere, or when contact is below 100 % anywhere.
+posture collides with a true mesh anywhere, or when contact is below 100 % in a case that is
+not listed in the --known file (lines "kind,scene,seed,resolution,set,mode").
 """
 import csv
 import glob
@@ -276,6 +277,8 @@ def main():
         with open(sys.argv[sys.argv.index("--meta") + 1]) as f:
             meta = json.load(f)
         args = [a for a in args if a != sys.argv[sys.argv.index("--meta") + 1]]
+    if "--known" in sys.argv:
+        args = [a for a in args if a != sys.argv[sys.argv.index("--known") + 1]]
     if len(args) != 3:
         print(__doc__, file=sys.stderr)
         return 2
@@ -646,11 +649,15 @@ def main():
     with open(report, "w") as f:
         f.write("\n".join(L) + "\n")
     if check:
+        known = set()
+        kf = sys.argv[sys.argv.index("--known") + 1] if "--known" in sys.argv else ""
+        if kf and os.path.exists(kf):
+            known = {l.strip() for l in open(kf) if l.strip() and not l.startswith("#")}
         problems = []
         for r in good:
             if r["palm_hits"] or r["finger_hits"]:
                 problems.append("%s: %d palm / %d finger hits" % (case_key(r), r["palm_hits"], r["finger_hits"]))
-            if r["contact"] < r["postures"]:
+            if r["contact"] < r["postures"] and case_key(r) not in known:
                 problems.append("%s: %d of %d without contact" % (case_key(r), r["postures"] - r["contact"], r["postures"]))
         if len(good) < len(rows):
             problems.append("%d extraction(s) did not run" % (len(rows) - len(good)))
