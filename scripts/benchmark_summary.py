@@ -86,26 +86,28 @@ def main():
 
     # TSDF integration: ours against both Open3D peers, same process, matched threads.
     for mm, goal_ms in (("5mm", 8.0), ("10mm", 4.0)):
-        ours, n = median_of(d, "integration", r"^BM_integrate/%s\b" % mm, "median_ms")
+        ours, n = median_of(d, "integration", r"^BM_integrate[/_]%s\b" % mm, "median_ms")
         for peer, label, need in (("scalable", "ScalableTSDFVolume", 3.0), ("vbg", "VoxelBlockGrid", 1.5)):
-            other, _ = median_of(d, "integration", r"^BM_integrate_open3d/%s_%s\b" % (peer, mm), "median_ms")
+            other, _ = median_of(d, "integration", r"^BM_integrate_open3d[/_]%s_%s\b" % (peer, mm), "median_ms")
             ratio = other / ours if ours and other else None
             rows.append(("TSDF integration %s vs Open3D %s (ms per frame)" % (mm, label), ours, other, ratio,
                          "≥ %g×" % need, verdict(ratio, ">=", need), load_of(d, "integration")))
         rows.append(("TSDF integration %s (ms per frame, %d reps)" % (mm, n), ours, None, None,
                      "≤ %g ms" % goal_ms, verdict(ours, "<=", goal_ms), load_of(d, "integration")))
 
-    ray, _ = median_of(d, "raycast", r"^BM_raycast/5mm\b", "real_ms")
-    rows.append(("ray cast depth + normals 5 mm (ms)", ray, None, None, "≤ 5 ms", verdict(ray, "<=", 5.0),
-                 load_of(d, "raycast")))
+    # Ours is the default method (z-buffer); Embree's scene, the method before, beside it.
+    ray, _ = median_of(d, "raycast", r"^BM_raycast[/_]zbuffer_5mm\b", "real_ms")
+    embree, _ = median_of(d, "raycast", r"^BM_raycast[/_]5mm\b", "real_ms")
+    rows.append(("ray cast depth + normals 5 mm, z-buffer vs Embree (wall ms)", ray, embree,
+                 embree / ray if ray and embree else None, "≤ 5 ms", verdict(ray, "<=", 5.0), load_of(d, "raycast")))
 
     for mm, goal_ms in (("10mm", 1.0), ("5mm", 3.0)):
-        ours, _ = median_of(d, "extraction", r"^BM_extract/%s\b" % mm, "cpu_ms")
+        ours, _ = median_of(d, "extraction", r"^BM_extract[/_]%s\b" % mm, "cpu_ms")
         rows.append(("envelope extraction %s, 1 thread (CPU ms)" % mm, ours, None, None, "≤ %g ms" % goal_ms,
                      verdict(ours, "<=", goal_ms), load_of(d, "extraction")))
-        fcl, _ = median_of(d, "extraction", r"^BM_extract_fcl/%s\b" % mm, "fcl_cpu_ms")
-        mine, _ = median_of(d, "extraction", r"^BM_extract_fcl/%s\b" % mm, "ours_cpu_ms")
-        ratio, _ = median_of(d, "extraction", r"^BM_extract_fcl/%s\b" % mm, "fcl_over_ours")
+        fcl, _ = median_of(d, "extraction", r"^BM_extract_fcl[/_]%s\b" % mm, "fcl_cpu_ms")
+        mine, _ = median_of(d, "extraction", r"^BM_extract_fcl[/_]%s\b" % mm, "ours_cpu_ms")
+        ratio, _ = median_of(d, "extraction", r"^BM_extract_fcl[/_]%s\b" % mm, "fcl_over_ours")
         rows.append(("extraction %s vs fair FCL brute force (CPU ms, same iterations)" % mm, mine, fcl, ratio,
                      "≥ 100×", verdict(ratio, ">=", 100.0), load_of(d, "extraction")))
 
@@ -126,7 +128,7 @@ def main():
     rows.append(("collision-map precompute 5 mm, 2 threads (wall ms)", pre, None, None, "≤ 500 ms",
                  verdict(pre, "<=", 500.0), load_of(d, "precompute")))
 
-    bpv, _ = median_of(d, "integration", r"^BM_integrate/5mm\b", "B_per_voxel")
+    bpv, _ = median_of(d, "integration", r"^BM_integrate[/_]5mm\b", "B_per_voxel")
     rows.append(("memory per allocated voxel, 7-Scenes kitchen 5 mm (B)", bpv, None, None, "≤ 4 B",
                  verdict(bpv, "<=", 4.0), load_of(d, "integration")))
     _, aisle_rss = time_v(d, "aisle")

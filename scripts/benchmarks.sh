@@ -37,17 +37,7 @@ bin="${root}/build-bench/bin"
 programs=(bench_tsdf bench_envelope bench_max_volume_box bench_collision_map pcl_ge_pipeline)
 
 if [ "${deps}" = 1 ]; then bash scripts/install_deps.sh build core bench; fi
-if [ "${build}" = 1 ]; then
-  if [ ! -f build-bench/CMakeCache.txt ]; then
-    generator=()
-    command -v ninja >/dev/null && generator=(-G Ninja)
-    launcher=()
-    command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
-    cmake -S . -B build-bench "${generator[@]}" "${launcher[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-      -DPCL_GE_BUILD_BENCH=ON -DPCL_GE_BUILD_TESTS=OFF >/dev/null
-  fi
-  cmake --build build-bench -j "${PCL_GE_JOBS:-2}" --target "${programs[@]}" >/dev/null
-fi
+if [ "${build}" = 1 ]; then bash scripts/build_bench.sh "${programs[@]}"; fi
 for p in "${programs[@]}"; do
   [ -x "${bin}/${p}" ] || { echo "benchmarks.sh: ${bin}/${p} is not built" >&2; exit 1; }
 done
@@ -68,10 +58,11 @@ run () {
   echo "benchmarks.sh: ${name} done"
 }
 
-run integration bench_tsdf --benchmark_filter='^BM_integrate(_open3d)?/(5mm|10mm|scalable_5mm|scalable_10mm|vbg_5mm|vbg_10mm)(/|$)'
-run raycast bench_tsdf --benchmark_filter='^BM_raycast/5mm(/|$)'
-run aisle bench_tsdf --benchmark_filter='^BM_memory_aisle/5mm(/|$)' --benchmark_repetitions=1
-run extraction bench_envelope --benchmark_filter='^BM_extract/(10mm|5mm)(/|$)|^BM_extract_fcl/(10mm|5mm)(/|$)'
+# (Benchmark names join a capture's name with "/" or "_", by Google Benchmark's version.)
+run integration bench_tsdf --benchmark_filter='^BM_integrate(_open3d)?[/_](5mm|10mm|scalable_5mm|scalable_10mm|vbg_5mm|vbg_10mm)(/|$)'
+run raycast bench_tsdf --benchmark_filter='^BM_raycast[/_](zbuffer_)?5mm(/|$)'
+run aisle bench_tsdf --benchmark_filter='^BM_memory_aisle[/_]5mm(/|$)' --benchmark_repetitions=1
+run extraction bench_envelope --benchmark_filter='^BM_extract[/_](10mm|5mm)(/|$)|^BM_extract_fcl[/_](10mm|5mm)(/|$)'
 run box_search bench_max_volume_box --benchmark_filter='^BM_MaxVolumeBox_(Clustered|Random)/density_pct:(50|90)/top:(1|5)(/|$)'
 run precompute bench_collision_map --benchmark_filter='^BM_CollisionMap_Precompute/sphere:0/parallel_jaw:0/mm:5/threads:2(/|$)'
 

@@ -51,15 +51,7 @@ if [ "${build}" = 1 ]; then
   if [ "${reduced}" != 1 ] && [ "${PCL_GE_EVAL_BENCH:-1}" != 0 ]; then
     # the peers' benchmark programs in build-bench/ (as scripts/benchmarks.sh builds them; FCL and
     # Open3D when installed: scripts/install_deps.sh bench)
-    if [ ! -f build-bench/CMakeCache.txt ]; then
-      generator=()
-      command -v ninja >/dev/null && generator=(-G Ninja)
-      launcher=()
-      command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
-      cmake -S . -B build-bench "${generator[@]}" "${launcher[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-        -DPCL_GE_BUILD_BENCH=ON -DPCL_GE_BUILD_TESTS=OFF >/dev/null
-    fi
-    cmake --build build-bench -j "${PCL_GE_JOBS:-2}" --target bench_envelope bench_tsdf >/dev/null
+    bash scripts/build_bench.sh bench_envelope bench_tsdf
   fi
 fi
 evaluate="${root}/build/bin/pcl_ge_evaluate"

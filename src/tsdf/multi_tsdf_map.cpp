@@ -31,6 +31,26 @@ newStructureVersion ()
   return ++counter;
 }
 
+// The map-frame points of the frame's \a pixels whose depth lies in [lo, hi].
+std::vector<Eigen::Vector3f>
+measuredPoints (const pcl::ProjectiveFrame& frame, const std::vector<int>& pixels, float lo, float hi)
+{
+  const Eigen::Matrix3f r = frame.camera_to_map.linear ();
+  const Eigen::Vector3f t = frame.camera_to_map.translation ();
+  std::vector<Eigen::Vector3f> points;
+  points.reserve (pixels.size ());
+  for (const int i : pixels)
+  {
+    const float d = frame.depth[i];
+    if (d >= lo && d <= hi)
+      points.push_back (r
+                          * frame.intrinsics.backProject (static_cast<float> (i % frame.width),
+                                                          static_cast<float> (i / frame.width), d)
+                        + t);
+  }
+  return points;
+}
+
 } // namespace
 
 // ------------------------------------------------------------------------ ObjectInstance
@@ -359,21 +379,8 @@ pcl::MultiTSDFMap::integrate (const ProjectiveFrame& frame)
     const std::vector<int>& pixels = segments.at (job.label);
     instance.observed_pixels += pixels.size ();
     // The measurements themselves (within the instance map's depth range), for contact.
-    {
-      std::vector<Eigen::Vector3f> measured;
-      measured.reserve (pixels.size ());
-      const float lo = parameters_.instance.min_depth, hi = parameters_.instance.max_depth;
-      for (const int i : pixels)
-      {
-        const float d = frame.depth[i];
-        if (d >= lo && d <= hi)
-          measured.push_back (r
-                                * frame.intrinsics.backProject (static_cast<float> (i % frame.width),
-                                                                static_cast<float> (i / frame.width), d)
-                              + t);
-      }
-      instance.measured_points.add (measured);
-    }
+    instance.measured_points.add (
+      measuredPoints (frame, pixels, parameters_.instance.min_depth, parameters_.instance.max_depth));
     instance.point_bounds.extend (job.box);
     const auto cls = segment_classes_.find (job.label);
     if (cls != segment_classes_.end () && !cls->second.empty ())
@@ -393,17 +400,8 @@ pcl::MultiTSDFMap::integrate (const ProjectiveFrame& frame)
     for (const Job& job : jobs)
       if (!job.ok)
         orphans.insert (orphans.end (), segments.at (job.label).begin (), segments.at (job.label).end ());
-    std::vector<Eigen::Vector3f> points;
-    const float lo = parameters_.background.min_depth, hi = parameters_.background.max_depth;
-    for (const int i : orphans)
-    {
-      const float d = frame.depth[i];
-      if (d >= lo && d <= hi)
-        points.push_back (r
-                            * frame.intrinsics.backProject (static_cast<float> (i % frame.width),
-                                                            static_cast<float> (i / frame.width), d)
-                          + t);
-    }
+    const std::vector<Eigen::Vector3f> points
+      = measuredPoints (frame, orphans, parameters_.background.min_depth, parameters_.background.max_depth);
     if (!background_->addEvidencePoints (points))
       PCL_WARN (
         "[pcl::MultiTSDFMap::integrate] %zu points of segments without an instance are not kept (%s)\n",
