@@ -262,6 +262,7 @@ pcl::grasp_envelope::detail::collisionPass (const CollisionMap& map,
                                             const std::vector<FlaggedCell>& cells,
                                             const std::vector<Eigen::Vector3f>& target_points,
                                             bool palm_unknown_occupied, bool fingers_unknown_occupied,
+                                            float contact_inset,
                                             std::vector<GraspSampleState>& states, CollisionPassStats* stats,
                                             std::vector<std::size_t>* blocking_unknown)
 {
@@ -443,8 +444,8 @@ pcl::grasp_envelope::detail::collisionPass (const CollisionMap& map,
       }
     }
 
-  // Exact contact: a candidate keeps its contact only when a finger box sweeps one of the
-  // target's surface points (at some opening; every such opening lies below q_min, which the
+  // Exact contact: a candidate keeps its contact only when a finger box, shrunk by the contact
+  // inset, sweeps one of the target's surface points (at some opening; every such opening lies below q_min, which the
   // grown footprints bound from above, so closing from (q_min, q_max) meets the point).
   //
   // The points are grouped by scene cell and tested through the finger runs of their cell: a
@@ -510,7 +511,7 @@ pcl::grasp_envelope::detail::collisionPass (const CollisionMap& map,
                            if (!point_bound.mayCover (g))
                              continue;
                            ++st.exact_contact_tests;
-                           if (gripper.fingerCoverHull (g, 0.f, hull))
+                           if (gripper.fingerCoverHull (g, -contact_inset, hull))
                            {
                              confirmed[c] = 1;
                              --open;

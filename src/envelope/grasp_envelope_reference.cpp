@@ -58,9 +58,12 @@ pcl::grasp_envelope::reference::sampleStatesExhaustive (const GraspEnvelopePrimi
         if (gripper.fingerCoverIntervals (g, 0.f, iv) > 0)
         {
           s.q_min = std::max (s.q_min, iv.back ().hi);
-          s.target_contact = true;
+          // A negative margin (an inset) grants contact only to points that deep inside.
+          if (contact_margin >= 0.f || gripper.fingerCoverIntervals (g, contact_margin, iv) > 0)
+            s.target_contact = true;
         }
-        else if (!s.target_contact && gripper.fingerCoverIntervals (g, contact_margin, iv) > 0)
+        else if (contact_margin > 0.f && !s.target_contact
+                 && gripper.fingerCoverIntervals (g, contact_margin, iv) > 0)
           s.target_contact = true;
       }
       else if (gripper.fingerCoverIntervals (g, 0.f, iv) > 0)

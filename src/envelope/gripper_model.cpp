@@ -499,7 +499,10 @@ pcl::GripperModel::fingerCoverIntervals (const Eigen::Vector3f& p, float margin,
                                          std::vector<OpeningInterval>& intervals) const
 {
   intervals.clear ();
-  margin = std::max (margin, 0.f);
+  // A negative margin shrinks the box; a box shrunk to nothing covers nothing.
+  if (!std::isfinite (margin)
+      || -margin >= 0.5f * std::min ({finger_width_, finger_thickness_, finger_length_}))
+    return 0;
   if (!p.allFinite () || std::abs (p.x ()) > 0.5f * finger_width_ + margin)
     return 0;
   const float q0 = getFingerParallelOpening ();
@@ -519,7 +522,8 @@ pcl::GripperModel::fingerCoverIntervals (const Eigen::Vector3f& p, float margin,
     std::vector<std::pair<double, double>> delta_set;
     if (rho < 1e-9)
     {
-      delta_set.emplace_back (-kPi, kPi); // the base itself is inside at every angle
+      if (along_lo <= 0.0)
+        delta_set.emplace_back (-kPi, kPi); // the base itself is inside at every angle
     }
     else
     {

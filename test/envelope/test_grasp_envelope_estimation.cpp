@@ -92,7 +92,8 @@ runAgainstReference (unsigned seed, bool sphere, float res, int clutter)
   Comparison out;
   EXPECT_TRUE (est.compute (out.envelopes)) << est.getLastError ();
   pcl::grasp_envelope::reference::sampleStatesExhaustive (prim, map->getGripper (), positions (*scene.cloud),
-                                                          targetFlags (*scene.cloud), 0.f, out.exact);
+                                                          targetFlags (*scene.cloud),
+                                                          -est.getContactInset (), out.exact);
   out.cmp = pcl::grasp_envelope::reference::compareSampleStates (prim, est.getSampleStates (), out.exact);
   return out;
 }

@@ -138,7 +138,8 @@ TEST (GripperModel, CoverIntervalsMatchDenseOpeningScan)
     for (int n = 0; n < 3000; ++n)
     {
       const Eigen::Vector3f p (ux (rng), uy (rng), uz (rng));
-      const float margin = (n % 3 == 0) ? 0.005f : 0.f;
+      // Grown, exact and shrunk (a contact inset) boxes.
+      const float margin = (n % 3 == 0) ? 0.005f : (n % 3 == 1 ? -0.004f : 0.f);
       g.fingerCoverIntervals (p, margin, iv);
       covered_points += iv.empty () ? 0 : 1;
       for (int i = 0; i <= steps; ++i)

@@ -57,21 +57,24 @@ struct CollisionPassStats
  * removes is checked again against the cells themselves (palm box grown by the cell's half
  * diagonal against the cell's centre). Contact is granted by the (grown) target cells
  * and then certified exactly: a sample that would be valid (with unknown space free) keeps its
- * contact only when a finger box sweeps one of \a target_points (GripperModel::fingerCoverHull()
- * at margin 0); no points, no contact.
+ * contact only when a finger box, shrunk by \a contact_inset on every face, sweeps one of
+ * \a target_points (GripperModel::fingerCoverHull() at margin −contact_inset); no points, no
+ * contact.
  * \param[in] map the collision map
  * \param[in] primitive_in_map pose of the primitive in the map frame
  * \param[in] cells the scene cells (map-aligned grid of the map's resolution)
  * \param[in] target_points the target's observed surface points, map frame
  * \param[in] palm_unknown_occupied unknown cells hit the palm
  * \param[in] fingers_unknown_occupied unknown cells stop the fingers
+ * \param[in] contact_inset how deep (metres, ≥ 0) a target point must lie inside a finger box
+ * for contact
  * \param[out] states one state per sample
  * \param[out] stats counters of the pass (if given)
  * \param[out] blocking_unknown indices into \a cells of the unknown cells that block a sample
  * which would be valid if unknown space were free (if given) */
 void collisionPass (const CollisionMap& map, const Eigen::Isometry3f& primitive_in_map,
                     const std::vector<FlaggedCell>& cells, const std::vector<Eigen::Vector3f>& target_points,
-                    bool palm_unknown_occupied, bool fingers_unknown_occupied,
+                    bool palm_unknown_occupied, bool fingers_unknown_occupied, float contact_inset,
                     std::vector<GraspSampleState>& states, CollisionPassStats* stats = nullptr,
                     std::vector<std::size_t>* blocking_unknown = nullptr);
 
@@ -279,6 +282,19 @@ public:
     fingers_unknown_occupied_ = fingers_unknown_occupied;
   }
 
+  /** \brief How deep (metres, ≥ 0) an observed target point must lie inside a finger box for
+   * the sample to have contact (default kDefaultContactInset). A point that a finger only grazes
+   * at its edge is often depth noise at the object's silhouette, not its surface; 0 accepts
+   * any covered point. Returns false (and keeps the old value) for a negative or non-finite
+   * inset; compute() fails when it reaches half the gripper's smallest finger dimension. */
+  bool setContactInset (float inset);
+
+  /** \brief The inset of setContactInset(). */
+  float getContactInset () const { return contact_inset_; }
+
+  /** \brief The default of setContactInset(), metres. */
+  static constexpr float kDefaultContactInset = 0.003f;
+
   /** \brief Keep only samples whose approach axis (gripper z, map frame) makes an angle of at
    * most \a half_angle (rad, in (0, π], default π/4) with \a direction (Sec. IV-B). The same
    * half-angle as the `upper` bound of a CartesianConstraint::Type::APPROACH_CONE. Samples outside
@@ -421,6 +437,7 @@ private:
   bool has_gripper_ = false;
   bool palm_unknown_occupied_ = true;
   bool fingers_unknown_occupied_ = true;
+  float contact_inset_ = kDefaultContactInset;
   bool use_cone_ = false;
   bool check_approach_ = false;
   Eigen::Vector3f cone_direction_ = Eigen::Vector3f::UnitZ ();

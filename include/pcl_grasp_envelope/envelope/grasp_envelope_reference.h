@@ -27,8 +27,9 @@ namespace reference
  * != 0) that a finger box covers at openings with hull [a, b] raises q_min to b, and sets
  * target_contact when the finger box grown by \a contact_margin covers it at some opening;
  * any other point covered at [a, b] lowers q_max to a. Exact geometry (circle–rectangle
- * intersection in the finger plane). With \a contact_margin = 0 this is the estimation's rule
- * (contact certified exactly against the target's surface points): every sample the map-based
+ * intersection in the finger plane). With \a contact_margin = −(the estimation's contact inset,
+ * GraspEnvelopeEstimation::setContactInset()) this is the estimation's rule (contact certified
+ * exactly against the target's surface points, the finger box shrunk): every sample the map-based
  * pass marks valid is valid here and its [q_min, q_max] lies inside this one (the map is
  * conservative for the palm and the opening bounds). A positive margin grants contact within it
  * (a weaker reference, for sources whose target is known only as cells).

@@ -19,7 +19,7 @@ struct OrientedBox
   Eigen::Matrix3f axes = Eigen::Matrix3f::Identity ();     ///< box axes as orthonormal columns
   Eigen::Vector3f half_extents = Eigen::Vector3f::Zero (); ///< half edge lengths along the axes, metres
 
-  /** \brief True when \a p lies inside the box grown by \a margin (≥ 0, metres) on every face. */
+  /** \brief True when \a p lies inside the box grown by \a margin (metres; negative: shrunk) on every face. */
   bool contains (const Eigen::Vector3f& p, float margin = 0.f) const
   {
     const Eigen::Vector3f local = axes.transpose () * (p - center);
@@ -277,8 +277,9 @@ public:
   }
 
   /** \brief The openings q ∈ [0, q_open] at which either finger box, grown by \a margin
-   * (≥ 0) on every face, contains \a p (gripper frame). Exact for margin 0 (solves the
-   * circle–rectangle intersection in the finger's rotation plane). Appends sorted, disjoint
+   * on every face (shrunk when \a margin < 0), contains \a p (gripper frame). Exact for
+   * margin ≤ 0 (solves the circle–rectangle intersection in the finger's rotation plane); a
+   * shrink by half the smallest finger dimension or more covers nothing. Appends sorted, disjoint
    * intervals to \a intervals (cleared first) and returns how many. With margin = the
    * circumradius of a voxel cell centred at p this covers every q at which a finger box
    * intersects the cell (conservative). */

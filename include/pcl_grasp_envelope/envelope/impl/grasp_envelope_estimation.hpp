@@ -37,6 +37,20 @@ pcl::GraspEnvelopeEstimation<PointT>::setPrimitivePose (const Eigen::Isometry3f&
 
 template <typename PointT>
 bool
+pcl::GraspEnvelopeEstimation<PointT>::setContactInset (float inset)
+{
+  last_error_.clear ();
+  if (!std::isfinite (inset) || inset < 0.f)
+    return grasp_envelope::reportError ("pcl::GraspEnvelopeEstimation::setContactInset",
+                                        "the contact inset must be a finite length >= 0, not "
+                                          + std::to_string (inset),
+                                        &last_error_);
+  contact_inset_ = inset;
+  return true;
+}
+
+template <typename PointT>
+bool
 pcl::GraspEnvelopeEstimation<PointT>::gatherCells (std::vector<grasp_envelope::detail::FlaggedCell>& cells,
                                                    std::vector<Eigen::Vector3f>& target_points)
 {
@@ -210,6 +224,15 @@ pcl::GraspEnvelopeEstimation<PointT>::passStates (std::vector<GraspSampleState>&
       && (!cone_direction_.allFinite () || cone_direction_.norm () < 1e-6f || !(cone_half_angle_ > 0.f)
           || !(cone_half_angle_ <= static_cast<float> (M_PI))))
     return fail ("the approach cone needs a non-zero finite direction and a half-angle in (0, pi]");
+  {
+    const GripperModel& g = map_->getGripper ();
+    const float limit
+      = 0.5f * std::min ({g.getFingerWidth (), g.getFingerThickness (), g.getFingerLength ()});
+    if (contact_inset_ >= limit)
+      return fail ("the contact inset (" + std::to_string (contact_inset_)
+                   + " m) must be below half the gripper's smallest finger dimension ("
+                   + std::to_string (limit) + " m)");
+  }
   if (check_approach_ && !map_->hasApproach ())
     return fail ("approach checking needs a collision map with approach footprints (build it with an "
                  "approach stand-off); this map has none");
@@ -219,7 +242,8 @@ pcl::GraspEnvelopeEstimation<PointT>::passStates (std::vector<GraspSampleState>&
   const auto t0 = Clock::now ();
   std::vector<std::size_t> blocking;
   grasp_envelope::detail::collisionPass (*map_, primitive_.getPose (), cells_, target_points_,
-                                         palm_unknown_occupied_, fingers_unknown_occupied_, states,
+                                         palm_unknown_occupied_, fingers_unknown_occupied_,
+                                         contact_inset_, states,
                                          &timing_.pass, &blocking);
   if (check_approach_)
   {
