@@ -257,14 +257,11 @@ private:
 // Occupied and unknown cells are kept apart (palm bits, q_max levels) so that a sample blocked
 // only by unknown space says so (GraspSampleState::palm_unknown / fingers_unknown).
 void
-pcl::grasp_envelope::detail::collisionPass (const CollisionMap& map,
-                                            const Eigen::Isometry3f& primitive_in_map,
-                                            const std::vector<FlaggedCell>& cells,
-                                            const std::vector<Eigen::Vector3f>& target_points,
-                                            bool palm_unknown_occupied, bool fingers_unknown_occupied,
-                                            float contact_inset,
-                                            std::vector<GraspSampleState>& states, CollisionPassStats* stats,
-                                            std::vector<std::size_t>* blocking_unknown)
+pcl::grasp_envelope::detail::collisionPass (
+  const CollisionMap& map, const Eigen::Isometry3f& primitive_in_map, const std::vector<FlaggedCell>& cells,
+  const std::vector<Eigen::Vector3f>& target_points, bool palm_unknown_occupied,
+  bool fingers_unknown_occupied, float contact_inset, std::vector<GraspSampleState>& states,
+  CollisionPassStats* stats, std::vector<std::size_t>* blocking_unknown)
 {
   const int n1 = map.getStepCount ();
   const int postures = map.getPostureCount ();
@@ -445,8 +442,8 @@ pcl::grasp_envelope::detail::collisionPass (const CollisionMap& map,
     }
 
   // Exact contact: a candidate keeps its contact only when a finger box, shrunk by the contact
-  // inset, sweeps one of the target's surface points (at some opening; every such opening lies below q_min, which the
-  // grown footprints bound from above, so closing from (q_min, q_max) meets the point).
+  // inset, sweeps one of the target's surface points (at some opening; every such opening lies below q_min,
+  // which the grown footprints bound from above, so closing from (q_min, q_max) meets the point).
   //
   // The points are grouped by scene cell and tested through the finger runs of their cell: a
   // finger that covers a point of a cell comes within √3·R of the centre of the bin holding the

@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <limits>
@@ -92,8 +93,8 @@ runAgainstReference (unsigned seed, bool sphere, float res, int clutter)
   Comparison out;
   EXPECT_TRUE (est.compute (out.envelopes)) << est.getLastError ();
   pcl::grasp_envelope::reference::sampleStatesExhaustive (prim, map->getGripper (), positions (*scene.cloud),
-                                                          targetFlags (*scene.cloud),
-                                                          -est.getContactInset (), out.exact);
+                                                          targetFlags (*scene.cloud), -est.getContactInset (),
+                                                          out.exact);
   out.cmp = pcl::grasp_envelope::reference::compareSampleStates (prim, est.getSampleStates (), out.exact);
   return out;
 }
@@ -632,4 +633,83 @@ TEST (GraspEnvelopeEstimation, DiagnosisCountsEverySampleOnce)
   EXPECT_TRUE (d.palm_unknown_occupied && d.fingers_unknown_occupied) << "the conservative default";
   EXPECT_FALSE (d.summary ().empty ());
   EXPECT_FALSE (d.dominantRule ().empty ());
+}
+
+TEST (GraspEnvelopeEstimation, ContactInsetNeedsATargetPointThatDeepInsideAFinger)
+{
+  // Oracle from the gripper model alone: a valid sample's finger box, shrunk by the inset on
+  // every face, holds a target point at some opening in [0, q_min] (dense scan of the openings,
+  // point-in-box tests; no cover intervals). A sphere grid: many of its samples meet the
+  // target with a finger's edge only (measured: 85 valid samples at insets 0 and 3 mm, 54 at 8 mm).
+  const EstimationFixture s = makeSetup (2, true);
+  const pcl::GripperModel& gripper = s.map->getGripper ();
+  std::vector<Eigen::Vector3f> target;
+  for (const auto& p : *s.scene.cloud)
+    if (p.label == pcl_ge_test::kTarget)
+      target.push_back (p.getVector3fMap ());
+  ASSERT_GT (target.size (), 100u);
+  const float reach = 0.5f * gripper.boundingBox ().diagonal ().norm ();
+  const Eigen::Vector3f reach_centre = gripper.boundingBox ().center ();
+  std::map<float, std::size_t> valid;
+  for (const float inset : {0.f, 0.003f, 0.008f})
+  {
+    pcl::GraspEnvelopeEstimation<pcl::PointXYZL> est;
+    est.setInputCloud (s.scene.cloud);
+    est.setTargetLabel (pcl_ge_test::kTarget);
+    est.setPrimitive (s.primitive);
+    est.setCollisionMap (s.map);
+    ASSERT_TRUE (est.setContactInset (inset));
+    std::vector<pcl::GraspEnvelope> envelopes;
+    ASSERT_TRUE (est.compute (envelopes)) << est.getLastError ();
+    valid[inset] = est.getValidCount ();
+    const auto& states = est.getSampleStates ();
+    std::size_t checked = 0;
+    for (std::size_t n = 0; n < states.size () && checked < 60; ++n)
+    {
+      if (!states[n].valid ())
+        continue;
+      ++checked;
+      const Eigen::Isometry3f to_gripper = (s.primitive.getPose () * s.primitive.samplePose (n)).inverse ();
+      bool deep = false;
+      for (std::size_t i = 0; i < target.size () && !deep; ++i)
+      {
+        const Eigen::Vector3f g = to_gripper * target[i];
+        if ((g - reach_centre).norm () > reach)
+          continue;
+        // 0.2 mm of slack absorbs the scan's opening step and float rounding.
+        const float shrink = -inset + 2e-4f;
+        const int steps = 600;
+        for (int k = 0; k <= steps && !deep; ++k)
+        {
+          const float q = states[n].q_min * k / steps;
+          deep
+            = gripper.fingerBox (1, q).contains (g, shrink) || gripper.fingerBox (-1, q).contains (g, shrink);
+        }
+      }
+      EXPECT_TRUE (deep) << "inset " << inset << ": valid sample " << n
+                         << " has no target point that deep inside a finger below q_min " << states[n].q_min;
+    }
+    EXPECT_GT (checked, 0u) << "inset " << inset << ": no valid sample, the check proves nothing";
+  }
+  // A deeper inset only removes contacts.
+  EXPECT_LE (valid[0.003f], valid[0.f]);
+  EXPECT_LE (valid[0.008f], valid[0.003f]);
+  EXPECT_LT (valid[0.008f], valid[0.f]) << "an 8 mm inset should drop some grazing contacts";
+
+  pcl::GraspEnvelopeEstimation<pcl::PointXYZL> bad;
+  EXPECT_FALSE (bad.setContactInset (-0.001f));
+  EXPECT_FALSE (bad.setContactInset (std::numeric_limits<float>::quiet_NaN ()));
+  EXPECT_FLOAT_EQ (bad.getContactInset (),
+                   pcl::GraspEnvelopeEstimation<pcl::PointXYZL>::kDefaultContactInset);
+  bad.setInputCloud (s.scene.cloud);
+  bad.setTargetLabel (pcl_ge_test::kTarget);
+  bad.setPrimitive (s.primitive);
+  bad.setCollisionMap (s.map);
+  // Half the thinnest finger dimension shrinks the finger to nothing.
+  const float thinnest
+    = std::min ({gripper.getFingerWidth (), gripper.getFingerThickness (), gripper.getFingerLength ()});
+  ASSERT_TRUE (bad.setContactInset (0.5f * thinnest));
+  std::vector<pcl::GraspEnvelope> none;
+  EXPECT_FALSE (bad.compute (none));
+  EXPECT_NE (bad.getLastError ().find ("contact inset"), std::string::npos) << bad.getLastError ();
 }

@@ -19,7 +19,8 @@ struct OrientedBox
   Eigen::Matrix3f axes = Eigen::Matrix3f::Identity ();     ///< box axes as orthonormal columns
   Eigen::Vector3f half_extents = Eigen::Vector3f::Zero (); ///< half edge lengths along the axes, metres
 
-  /** \brief True when \a p lies inside the box grown by \a margin (metres; negative: shrunk) on every face. */
+  /** \brief True when \a p lies inside the box grown by \a margin (metres; negative: shrunk) on every face.
+   */
   bool contains (const Eigen::Vector3f& p, float margin = 0.f) const
   {
     const Eigen::Vector3f local = axes.transpose () * (p - center);

@@ -41,10 +41,9 @@ pcl::GraspEnvelopeEstimation<PointT>::setContactInset (float inset)
 {
   last_error_.clear ();
   if (!std::isfinite (inset) || inset < 0.f)
-    return grasp_envelope::reportError ("pcl::GraspEnvelopeEstimation::setContactInset",
-                                        "the contact inset must be a finite length >= 0, not "
-                                          + std::to_string (inset),
-                                        &last_error_);
+    return grasp_envelope::reportError (
+      "pcl::GraspEnvelopeEstimation::setContactInset",
+      "the contact inset must be a finite length >= 0, not " + std::to_string (inset), &last_error_);
   contact_inset_ = inset;
   return true;
 }
@@ -242,9 +241,8 @@ pcl::GraspEnvelopeEstimation<PointT>::passStates (std::vector<GraspSampleState>&
   const auto t0 = Clock::now ();
   std::vector<std::size_t> blocking;
   grasp_envelope::detail::collisionPass (*map_, primitive_.getPose (), cells_, target_points_,
-                                         palm_unknown_occupied_, fingers_unknown_occupied_,
-                                         contact_inset_, states,
-                                         &timing_.pass, &blocking);
+                                         palm_unknown_occupied_, fingers_unknown_occupied_, contact_inset_,
+                                         states, &timing_.pass, &blocking);
   if (check_approach_)
   {
     const auto ta = Clock::now ();
