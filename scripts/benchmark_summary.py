@@ -96,8 +96,8 @@ def main():
                      "≤ %g ms" % goal_ms, verdict(ours, "<=", goal_ms), load_of(d, "integration")))
 
     # Ours is the default method (z-buffer); Embree's scene, the method before, beside it.
-    ray, _ = median_of(d, "raycast", r"^BM_raycast[/_]zbuffer_5mm\b", "real_ms")
-    embree, _ = median_of(d, "raycast", r"^BM_raycast[/_]5mm\b", "real_ms")
+    ray, _ = median_of(d, "raycast", r"^BM_raycast[/_]zbuffer[/_]5mm\b", "real_ms")
+    embree, _ = median_of(d, "raycast", r"^BM_raycast[/_]embree[/_]5mm\b", "real_ms")
     rows.append(("ray cast depth + normals 5 mm, z-buffer vs Embree (wall ms)", ray, embree,
                  embree / ray if ray and embree else None, "≤ 5 ms", verdict(ray, "<=", 5.0), load_of(d, "raycast")))
 

@@ -60,7 +60,7 @@ run () {
 
 # (Benchmark names join a capture's name with "/" or "_", by Google Benchmark's version.)
 run integration bench_tsdf --benchmark_filter='^BM_integrate(_open3d)?[/_](5mm|10mm|scalable_5mm|scalable_10mm|vbg_5mm|vbg_10mm)(/|$)'
-run raycast bench_tsdf --benchmark_filter='^BM_raycast[/_](zbuffer_)?5mm(/|$)'
+run raycast bench_tsdf --benchmark_filter='^BM_raycast[/_](zbuffer|embree)[/_]5mm(/|$)'
 run aisle bench_tsdf --benchmark_filter='^BM_memory_aisle[/_]5mm(/|$)' --benchmark_repetitions=1
 run extraction bench_envelope --benchmark_filter='^BM_extract[/_](10mm|5mm)(/|$)|^BM_extract_fcl[/_](10mm|5mm)(/|$)'
 run box_search bench_max_volume_box --benchmark_filter='^BM_MaxVolumeBox_(Clustered|Random)/density_pct:(50|90)/top:(1|5)(/|$)'
