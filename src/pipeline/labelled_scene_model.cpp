@@ -3,11 +3,11 @@
 #include <pcl_grasp_envelope/segmentation/unlabelled_instance_segmentation.h>
 
 #include <pcl/ModelCoefficients.h>
+#include <pcl/common/centroid.h>
+#include <pcl/common/eigen.h>
 #include <pcl/sample_consensus/method_types.h>
 #include <pcl/sample_consensus/model_types.h>
 #include <pcl/segmentation/sac_segmentation.h>
-
-#include <Eigen/Eigenvalues>
 
 #include <algorithm>
 #include <cmath>
@@ -155,18 +155,13 @@ pcl::LabelledSceneModel::findSupportBelow (const PipelineObject& object, const E
   // The inlier cells themselves must lie on a plane within 15° of up: a steeper surface (a
   // board tilted by more) also leaves a strip of cells within the threshold of some plane at
   // the angle limit, which is not its plane.
-  Eigen::Vector3f mean = Eigen::Vector3f::Zero ();
-  for (const auto i : inliers.indices)
-    mean += (*near)[i].getVector3fMap ();
-  mean /= static_cast<float> (inliers.indices.size ());
-  Eigen::Matrix3f scatter = Eigen::Matrix3f::Zero ();
-  for (const auto i : inliers.indices)
-  {
-    const Eigen::Vector3f q = (*near)[i].getVector3fMap () - mean;
-    scatter += q * q.transpose ();
-  }
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> solver (scatter);
-  if (std::abs (solver.eigenvectors ().col (0).dot (n)) < std::cos (15.f * static_cast<float> (M_PI) / 180.f))
+  Eigen::Matrix3f covariance;
+  Eigen::Vector4f centroid;
+  pcl::computeMeanAndCovarianceMatrix (*near, inliers, covariance, centroid);
+  float smallest = 0.f;
+  Eigen::Vector3f inlier_normal;
+  pcl::eigen33 (covariance, smallest, inlier_normal);
+  if (std::abs (inlier_normal.dot (n)) < std::cos (15.f * static_cast<float> (M_PI) / 180.f))
     return false;
   // The object's lowest point lies above the plane, or at most kAbove under it (noise).
   if (p.head<3> ().dot (lowest) + p[3] < -kAbove)

@@ -1,3 +1,4 @@
+#include <pcl_grasp_envelope/common/atomic_file.h>
 #include <pcl_grasp_envelope/common/cell_key.h>
 #include <pcl_grasp_envelope/common/error.h>
 #include <pcl_grasp_envelope/tsdf/measured_point_set.h>
@@ -64,40 +65,25 @@ pcl::MeasuredPointSet::clear ()
 bool
 pcl::MeasuredPointSet::save (const std::string& path, std::string* error) const
 {
-  constexpr const char* kWhere = "pcl::MeasuredPointSet::save";
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out (tmp, std::ios::binary | std::ios::trunc);
-    if (!out)
-      return grasp_envelope::reportError (kWhere, "cannot open " + tmp + " for writing", error);
-    boost::crc_32_type crc;
-    auto put = [&] (const void* data, std::size_t n)
-    {
-      crc.process_bytes (data, n);
-      out.write (static_cast<const char*> (data), static_cast<std::streamsize> (n));
-    };
-    const std::uint64_t count = points_.size ();
-    put (kMagic, sizeof (kMagic));
-    put (&kVersion, sizeof (kVersion));
-    put (&spacing_, sizeof (spacing_));
-    put (&count, sizeof (count));
-    for (const Eigen::Vector3f& p : points_)
-      put (p.data (), 3 * sizeof (float));
-    const std::uint32_t checksum = crc.checksum ();
-    out.write (reinterpret_cast<const char*> (&checksum), sizeof (checksum));
-    out.flush ();
-    if (!out)
-    {
-      out.close ();
-      std::error_code ignored;
-      std::filesystem::remove (tmp, ignored);
-      return grasp_envelope::reportError (kWhere, "cannot write " + tmp + " (disk full?)", error);
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename (tmp, path, ec);
-  if (ec)
-    return grasp_envelope::reportError (kWhere, "cannot rename " + tmp + ": " + ec.message (), error);
+  std::string bytes;
+  bytes.reserve (kHeaderBytes + 12 * points_.size () + 4);
+  auto put = [&] (const void* data, std::size_t n) { bytes.append (static_cast<const char*> (data), n); };
+  const std::uint64_t count = points_.size ();
+  put (kMagic, sizeof (kMagic));
+  put (&kVersion, sizeof (kVersion));
+  put (&spacing_, sizeof (spacing_));
+  put (&count, sizeof (count));
+  for (const Eigen::Vector3f& p : points_)
+    put (p.data (), 3 * sizeof (float));
+  boost::crc_32_type crc;
+  crc.process_bytes (bytes.data (), bytes.size ());
+  const std::uint32_t checksum = crc.checksum ();
+  put (&checksum, sizeof (checksum));
+  // Through a temporary beside the file: a failed write (full disk) leaves the old file.
+  std::string why;
+  if (!grasp_envelope::writeFileAtomically (path, bytes, &why))
+    return grasp_envelope::reportError ("pcl::MeasuredPointSet::save", "cannot write " + path + ": " + why,
+                                        error);
   return true;
 }
 

@@ -306,6 +306,7 @@ pcl::MultiTSDFMap::integrate (const ProjectiveFrame& frame)
     std::uint32_t label = 0, id = 0;
     ProjectiveFrame crop;
     Eigen::AlignedBox3f box;
+    std::vector<Eigen::Vector3f> points; // measured points within the instance depth range
     ObjectInstance::Ptr instance;
     bool is_new = false, ok = false;
   };
@@ -339,9 +340,12 @@ pcl::MultiTSDFMap::integrate (const ProjectiveFrame& frame)
       crop.depth[c] = frame.depth[i];
       if (instance_color)
         std::copy_n (&frame.rgb[3 * static_cast<std::size_t> (i)], 3, &crop.rgb[3 * c]);
-      job.box.extend (
-        r * frame.intrinsics.backProject (static_cast<float> (u), static_cast<float> (v), frame.depth[i])
-        + t);
+      const float d = frame.depth[i];
+      const Eigen::Vector3f p
+        = r * frame.intrinsics.backProject (static_cast<float> (u), static_cast<float> (v), d) + t;
+      job.box.extend (p);
+      if (d >= parameters_.instance.min_depth && d <= parameters_.instance.max_depth)
+        job.points.push_back (p);
     }
     crop.intrinsics = frame.intrinsics;
     crop.intrinsics.cx -= static_cast<float> (u0);
@@ -376,11 +380,9 @@ pcl::MultiTSDFMap::integrate (const ProjectiveFrame& frame)
     }
     ObjectInstance& instance = *job.instance;
     ++instance.observations;
-    const std::vector<int>& pixels = segments.at (job.label);
-    instance.observed_pixels += pixels.size ();
+    instance.observed_pixels += segments.at (job.label).size ();
     // The measurements themselves (within the instance map's depth range), for contact.
-    instance.measured_points.add (
-      measuredPoints (frame, pixels, parameters_.instance.min_depth, parameters_.instance.max_depth));
+    instance.measured_points.add (job.points);
     instance.point_bounds.extend (job.box);
     const auto cls = segment_classes_.find (job.label);
     if (cls != segment_classes_.end () && !cls->second.empty ())
