@@ -146,6 +146,7 @@ main (int argc, char** argv)
   unsigned label_divisor = 1;
   int top = 1;
   float resolution = 0.f, cone_width = static_cast<float> (M_PI / 2.0);
+  float contact_inset = pcl::GraspEnvelopeEstimation<pcl::PointXYZ>::kDefaultContactInset;
   bool unknown_free = false, check_approach = false;
   po::options_description opts ("pcl_ge_extract: grasp envelopes of a target in a scene cloud\n"
                                 "usage: pcl_ge_extract SCENE.pcd --map MAP (--target-label L | "
@@ -172,6 +173,9 @@ main (int argc, char** argv)
                                     "x y z: keep approach directions within a cone around this direction") (
     "cone-width", po::value (&cone_width)->default_value (cone_width),
     "full cone width, radians (the JSON's approach_cone holds the half-angle, width / 2)") (
+    "contact-inset", po::value (&contact_inset)->default_value (contact_inset, "0.003"),
+    "a target point certifies contact only this deep inside a closing finger, metres (raise it when "
+    "the poses or the depth are less certain; below half the finger's smallest dimension)") (
     "unknown-free", po::bool_switch (&unknown_free),
     "OPTIMISTIC: treat unobserved space (behind the observed surfaces, seen from the viewpoint) as free "
     "for the palm and the fingers (default: occupied for both)") (
@@ -227,6 +231,7 @@ main (int argc, char** argv)
     inputs.emplace_back ("gripper", gripper_name);
   check.outputDiffers ("output", output, inputs);
   check.nonNegative ("standoff", standoff);
+  check.nonNegative ("contact-inset", contact_inset);
   check.outputDiffers ("tsr", tsr_path, inputs);
   check.outputDiffers ("moveit-yaml", moveit_path, inputs);
   for (const auto& [name, path] :
@@ -248,6 +253,15 @@ main (int argc, char** argv)
   pcl::GripperModel gripper = map->getGripper ();
   if (!gripper_name.empty () && !gripper.loadPresetOrFile (gripper_name))
     return failWith (gripper.getLastError ());
+  {
+    const float limit
+      = 0.5f * std::min ({gripper.getFingerWidth (), gripper.getFingerThickness (), gripper.getFingerLength ()});
+    if (contact_inset >= limit)
+      return failWith ("--contact-inset must be below half the smallest finger dimension of the gripper "
+                         + gripper.getName () + " (" + std::to_string (limit) + " m; got "
+                         + std::to_string (contact_inset) + ")",
+                       2);
+  }
   std::string why;
   pcl::GraspEnvelopePrimitive primitive = map->getPrimitive ();
   if (!primitive_name.empty ())
@@ -475,6 +489,8 @@ main (int argc, char** argv)
     estimation.setGripper (gripper);
     estimation.setMaxEnvelopes (static_cast<std::size_t> (top));
     estimation.setUnknownPolicy (!unknown_free, !unknown_free);
+    if (!estimation.setContactInset (contact_inset))
+      return failWith ("--contact-inset: " + estimation.getLastError (), 2);
     estimation.setCheckApproach (check_approach);
     if (!cone_values.empty ())
       estimation.setApproachCone (Eigen::Vector3f (cone_values[0], cone_values[1], cone_values[2]),

@@ -25,6 +25,7 @@
 #include <boost/program_options.hpp>
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
@@ -138,7 +139,7 @@ formatBounds (const std::array<float, 2>& b, int precision = 3)
 
 void
 printSummary (const pcl::FrameSource& source, const pcl::GraspEnvelopePipelineResult& r, double total_ms,
-              bool unknown_occupied, bool fitted_grid)
+              bool unknown_occupied, bool fitted_grid, float contact_inset)
 {
   std::cout << std::fixed;
   std::cout << "source      " << source.describe () << ": " << r.num_frames << " frames"
@@ -183,7 +184,9 @@ printSummary (const pcl::FrameSource& source, const pcl::GraspEnvelopePipelineRe
             << (unknown_occupied ? "occupied for the palm and the fingers (conservative default)"
                                  : "FREE (--unknown-free: OPTIMISTIC, space the sensor never saw counts as "
                                    "empty; postures may collide with hidden objects)")
-            << "\n\n";
+            << "\n";
+  std::cout << "contact     a target point certifies contact " << std::setprecision (1)
+            << 1000.f * contact_inset << " mm or more inside a closing finger\n\n";
 
   const auto& axes = r.primitive.getAxes ();
   std::cout << std::left << std::setw (6) << "rank" << std::setw (7) << "Q" << std::setw (18) << "q [rad]";
@@ -240,6 +243,7 @@ main (int argc, char** argv)
   std::vector<std::string> intrinsics_words;
   std::string scene_kind = "shelf", cameras = "robot", target_kind = "bottle", cache_dir = PCL_GE_CACHE_DIR;
   float depth_scale = 1000.f, resolution = 0.01f, max_depth = 3.f;
+  float contact_inset = pcl::GraspEnvelopePipelineParameters ().contact_inset;
   std::size_t envelopes = 5, max_frames = 0, stride = 1, openni2_frames = 10;
   std::uint64_t seed = 1;
   int objects = 5, frames = 30;
@@ -302,6 +306,9 @@ main (int argc, char** argv)
     "unknown-free", "optimistic rule: never-observed space counts as free for the palm and the fingers "
                     "(by default it blocks both; the summary line 'unknown' says which rule ran)") (
     "unknown-occupied", "the default: never-observed space blocks the palm and the fingers") (
+    "contact-inset", po::value (&contact_inset)->default_value (contact_inset, "0.003"),
+    "a target point certifies contact only this deep inside a closing finger, m (raise it when poses "
+    "or depth are less certain; below half the finger's smallest dimension)") (
     "align-views", "align the cameras' views to each other before fusing (ICP on the frames, first camera "
                    "fixed; for rigs whose calibrations disagree; fails when the alignment is poor)") (
     "ignore-labels", "treat the frames as unlabelled: objects by segmentation, not by their labels") (
@@ -350,6 +357,7 @@ main (int argc, char** argv)
   if (check.positive ("resolution", resolution))
     check.finiteRange ("resolution", resolution, 1e-3, 0.1); // cells beyond 10 cm: coarser than the gripper
   check.positive ("max-depth", max_depth);
+  check.nonNegative ("contact-inset", contact_inset);
   check.integerAtLeast ("envelopes", static_cast<long long> (envelopes), 1);
   check.integerAtLeast ("stride", static_cast<long long> (stride), 1);
   check.integerAtLeast ("openni2-frames", static_cast<long long> (openni2_frames), 1);
@@ -375,6 +383,16 @@ main (int argc, char** argv)
     return error ("gripper: " + parameters.gripper.getLastError (), 2);
   parameters.resolution = resolution;
   parameters.max_depth = max_depth;
+  {
+    const pcl::GripperModel& g = parameters.gripper;
+    const float limit = 0.5f * std::min ({g.getFingerWidth (), g.getFingerThickness (), g.getFingerLength ()});
+    if (std::isfinite (contact_inset) && contact_inset >= limit)
+      return error ("--contact-inset must be below half the smallest finger dimension of the gripper "
+                      + g.getName () + " (" + std::to_string (limit) + " m; got " + std::to_string (contact_inset)
+                      + ")",
+                    2);
+  }
+  parameters.contact_inset = contact_inset;
   parameters.max_envelopes = envelopes;
   parameters.cache_directory = cache_dir;
   if (vm.count ("unknown-free") && vm.count ("unknown-occupied"))
@@ -610,7 +628,7 @@ main (int argc, char** argv)
     printSummary (
       *source, result,
       std::chrono::duration<double, std::milli> (std::chrono::steady_clock::now () - t_start).count (),
-      parameters.palm_unknown_occupied, parameters.fit_sample_grid);
+      parameters.palm_unknown_occupied, parameters.fit_sample_grid, parameters.contact_inset);
     std::cout << "wrote " << envelope_path << ", " << mesh_path
               << (screenshot_written ? ", " + screenshot_path : "") << "\n";
   }

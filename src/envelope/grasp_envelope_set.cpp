@@ -475,6 +475,7 @@ pcl::GraspEnvelopeSet::toJson (int indent, bool include_samples) const
     dj["dominant_rule"] = d.dominantRule ();
     dj["unknown_policy"] = {{"palm", d.palm_unknown_occupied ? "occupied" : "free"},
                             {"fingers", d.fingers_unknown_occupied ? "occupied" : "free"}};
+    dj["contact_inset"] = d.contact_inset;
     dj["unknown_cells"] = d.unknown_cells;
     ojson b;
     b["cells"] = d.blocking_unknown_cells;
@@ -572,6 +573,13 @@ readDiagnosis (Reader& r, const json& j, pcl::GraspEnvelopeDiagnosis& d)
         (std::string (key) == "palm" ? d.palm_unknown_occupied : d.fingers_unknown_occupied)
           = v == "occupied";
       }
+  }
+  if (j.contains ("contact_inset"))
+  {
+    if (!r.number (j, "contact_inset", "diagnosis.", d.contact_inset))
+      return false;
+    if (!(d.contact_inset >= 0.f))
+      return r.fail ("\"diagnosis.contact_inset\" must be ≥ 0 metres");
   }
   if (j.contains ("blocking_unknown"))
   {

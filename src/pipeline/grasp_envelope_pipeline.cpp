@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <limits>
 #include <memory>
 #include <sstream>
@@ -158,6 +159,15 @@ pcl::GraspEnvelopePipeline::checkParameters ()
     return fail (Step::CHECK_PARAMETERS, "invalid gripper: " + error);
   if (P.max_envelopes == 0)
     return fail (Step::CHECK_PARAMETERS, "the number of envelopes must be at least 1");
+  if (!(std::isfinite (P.contact_inset) && P.contact_inset >= 0.f))
+    return fail (Step::CHECK_PARAMETERS,
+                 "the contact inset must be finite and non-negative (got " + std::to_string (P.contact_inset) + ")");
+  const float finger_limit = 0.5f * std::min ({P.gripper.getFingerWidth (), P.gripper.getFingerThickness (),
+                                               P.gripper.getFingerLength ()});
+  if (P.contact_inset >= finger_limit)
+    return fail (Step::CHECK_PARAMETERS, "the contact inset (" + std::to_string (P.contact_inset)
+                                           + " m) must be below half the gripper's smallest finger dimension ("
+                                           + std::to_string (finger_limit) + " m)");
   return true;
 }
 
@@ -600,6 +610,8 @@ pcl::GraspEnvelopePipeline::extractEnvelopes (Run& run)
   estimation.setGripper (P.gripper);
   estimation.setMaxEnvelopes (P.max_envelopes);
   estimation.setUnknownPolicy (P.palm_unknown_occupied, P.fingers_unknown_occupied);
+  if (!estimation.setContactInset (P.contact_inset))
+    return fail (Step::EXTRACT_ENVELOPES, estimation.getLastError ());
   // The fitted solid stands for the target's hidden side where the source can tell its shadow.
   estimation.setTargetShape (result.target.shape, result.target.pose, result.target.radius,
                              result.target.height);

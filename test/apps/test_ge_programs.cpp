@@ -12,11 +12,13 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <string>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "support/gripper_oracle.h"
 #include "support/program_run.h"
 #include "support/test_data_path.h"
 
@@ -195,6 +197,72 @@ TEST (GraspEnvelopePrograms, ExtractOnARealScanByLabelIndicesAndPose)
   const auto jp = readJson (by_pose);
   ASSERT_FALSE (jp["envelopes"].empty ());
   EXPECT_EQ (jp["envelopes"][0]["quality"], j["envelopes"][0]["quality"]);
+}
+
+// --contact-inset reaches the estimation: the file records it, a deeper inset never adds valid
+// samples (the shrunk finger boxes are nested), and every listed posture's closing fingers meet a
+// label-2 point that deep inside them before any other point (the oracle, with its fingers shrunk
+// by the inset), its palm and fingers at mid opening holding no scene point.
+TEST (GraspEnvelopePrograms, ExtractContactInset)
+{
+  PCL_GE_REQUIRE_DATA (kScan);
+  const std::string scan = pcl_ge_test::dataPath (kScan);
+  const std::string map = paperCylinderMap ().string ();
+  pcl::PointCloud<pcl::PointXYZL> cloud;
+  ASSERT_EQ (pcl::io::loadPCDFile (scan, cloud), 0);
+  std::vector<Eigen::Vector3f> points;
+  std::vector<std::uint8_t> is_target;
+  for (const auto& p : cloud)
+    if (std::isfinite (p.x) && std::isfinite (p.y) && std::isfinite (p.z))
+    {
+      points.push_back (p.getVector3fMap ());
+      is_target.push_back (p.label / 10 == 2);
+    }
+  std::size_t last_valid = std::numeric_limits<std::size_t>::max (), first_valid = 0;
+  for (const double inset : {0.0, 0.003, 0.006, 0.012})
+  {
+    const fs::path out = scratch () / ("learn33_inset_" + std::to_string (inset) + ".json");
+    const ProgramRun r = run ("pcl_ge_extract", scan + " --map " + map
+                                                  + " --target-label 2 --label-divisor 10 --top 3 --contact-inset "
+                                                  + std::to_string (inset) + " -o " + out.string ());
+    ASSERT_EQ (r.code, 0) << r.err;
+    const auto j = readJson (out);
+    EXPECT_NEAR (j["diagnosis"]["contact_inset"].get<double> (), inset, 1e-7);
+    const std::size_t valid = j["diagnosis"]["valid"].get<std::size_t> ();
+    EXPECT_LE (valid, last_valid) << "inset " << inset;
+    if (inset == 0.0)
+      first_valid = valid;
+    last_valid = valid;
+    const auto g = pcl_ge_test::OracleGripper::fromJsonText (j["gripper"].dump ());
+    pcl::GraspEnvelopeSet set;
+    ASSERT_TRUE (set.load (out.string ())) << set.getLastError ();
+    for (const auto& e : set.envelopes)
+      for (std::size_t n = 0; n < e.memberCount (); ++n)
+      {
+        const auto v = pcl_ge_test::checkPosture (g, e.memberPose (n), e.q_min, e.q_max, points, is_target,
+                                                  -static_cast<float> (inset));
+        EXPECT_TRUE (v.collisionFree ()) << "inset " << inset << ", envelope " << e.rank << ", member " << n;
+        EXPECT_TRUE (v.contact) << "inset " << inset << ", envelope " << e.rank << ", member " << n;
+      }
+  }
+  // Measured: 28, 28, 18 and 13 valid samples. Half the 25 mm finger thickness leaves 0.5 mm
+  // at 12 mm, so some samples must go.
+  EXPECT_LT (last_valid, first_valid);
+  // The default is the library's.
+  const fs::path plain = scratch () / "learn33_inset_default.json";
+  ASSERT_EQ (run ("pcl_ge_extract", scan + " --map " + map + " --target-label 2 --label-divisor 10 -o "
+                                      + plain.string ())
+               .code,
+             0);
+  EXPECT_NEAR (readJson (plain)["diagnosis"]["contact_inset"].get<double> (), 0.003, 1e-7);
+  // The map's gripper bounds it: half of Velvet Fingers' 25 mm thickness.
+  const ProgramRun bad = run ("pcl_ge_extract", scan + " --map " + map
+                                                  + " --target-label 2 --label-divisor 10 --contact-inset 0.0125 -o "
+                                                  + (scratch () / "never.json").string ());
+  EXPECT_EQ (bad.code, 2);
+  EXPECT_NE (bad.err.find ("--contact-inset must be below half the smallest finger dimension"), std::string::npos)
+    << bad.err;
+  EXPECT_FALSE (fs::exists (scratch () / "never.json"));
 }
 
 TEST (GraspEnvelopePrograms, ExtractEmptyResultsCarryAReason)

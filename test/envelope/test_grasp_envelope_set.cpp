@@ -269,6 +269,34 @@ TEST (GraspEnvelopeSet, ProposedViewRoundTripsAndIsValidated)
   EXPECT_NE (back.getLastError ().find ("next_best_view.found"), std::string::npos) << back.getLastError ();
 }
 
+TEST (GraspEnvelopeSet, DiagnosisKeepsTheContactInset)
+{
+  GraspEnvelopeSet set = exampleSet ();
+  set.diagnosis.available = true;
+  set.diagnosis.samples = 10500;
+  set.diagnosis.valid = 12;
+  set.diagnosis.contact_inset = 0.006f;
+  const json doc = json::parse (set.toJson ());
+  EXPECT_DOUBLE_EQ (doc["diagnosis"]["contact_inset"].get<double> (), static_cast<double> (0.006f));
+  GraspEnvelopeSet back;
+  ASSERT_TRUE (back.fromJson (doc.dump ())) << back.getLastError ();
+  EXPECT_TRUE (back.diagnosis.available);
+  EXPECT_EQ (back.diagnosis.contact_inset, 0.006f);
+  EXPECT_EQ (back.diagnosis.valid, 12u);
+  // Files written before the field existed still load (inset 0: not recorded).
+  json old = doc;
+  old["diagnosis"].erase ("contact_inset");
+  ASSERT_TRUE (back.fromJson (old.dump ())) << back.getLastError ();
+  EXPECT_EQ (back.diagnosis.contact_inset, 0.f);
+  for (const json bad : {json (-0.001), json ("3 mm")})
+  {
+    json j = doc;
+    j["diagnosis"]["contact_inset"] = bad;
+    EXPECT_FALSE (back.fromJson (j.dump ())) << bad;
+    EXPECT_NE (back.getLastError ().find ("diagnosis.contact_inset"), std::string::npos) << back.getLastError ();
+  }
+}
+
 TEST (GraspEnvelopeSet, ReaderRejectsBadDocumentsNamingTheProblem)
 {
   const std::string good = exampleSet ().toJson ();

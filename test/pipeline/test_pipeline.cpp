@@ -1,5 +1,6 @@
 // The end-to-end pipeline: frame sources (simulator, PCD / depth directories, OpenNI2) and
 // their bad inputs.
+#include <pcl_grasp_envelope/envelope/grasp_envelope_estimation.h>
 #include <pcl_grasp_envelope/io/frame_source.h>
 #include <pcl_grasp_envelope/io/openni2_frame_source.h>
 #include <pcl_grasp_envelope/io/pose_io.h>
@@ -14,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <sstream>
 #include <string>
 #include <support/test_data_path.h>
@@ -540,6 +542,18 @@ TEST (GraspEnvelopePipeline, InvalidParametersFailBeforeTheSourceIsOpened)
   EXPECT_FALSE (pipeline.compute (source, r));
   EXPECT_EQ (pipeline.getFailedStep (), pcl::GraspEnvelopePipeline::Step::CHECK_PARAMETERS);
   EXPECT_NE (pipeline.getLastError ().find ("at least 1"), std::string::npos) << pipeline.getLastError ();
+  // The contact inset: the estimation's default; negative, NaN and insets reaching half the
+  // thinnest finger dimension (Velvet Fingers: 25 mm thick) are refused before anything runs.
+  p.max_envelopes = 5;
+  EXPECT_EQ (p.contact_inset, pcl::GraspEnvelopeEstimation<pcl::PointXYZ>::kDefaultContactInset);
+  for (const float bad : {-0.001f, std::numeric_limits<float>::quiet_NaN (), 0.0125f})
+  {
+    p.contact_inset = bad;
+    pipeline.setParameters (p);
+    EXPECT_FALSE (pipeline.compute (source, r)) << bad;
+    EXPECT_EQ (pipeline.getFailedStep (), pcl::GraspEnvelopePipeline::Step::CHECK_PARAMETERS) << bad;
+    EXPECT_NE (pipeline.getLastError ().find ("contact inset"), std::string::npos) << pipeline.getLastError ();
+  }
 }
 
 TEST (GraspEnvelopePipeline, ViewingAxesChooseTheObjectLookedAt)

@@ -39,6 +39,7 @@ struct GraspEnvelopeDiagnosis
   std::size_t valid = 0;                       ///< valid samples (inside the cone)
   bool palm_unknown_occupied = true;           ///< the unknown-space rule of the palm that was used
   bool fingers_unknown_occupied = true;        ///< the unknown-space rule of the fingers that was used
+  float contact_inset = 0.f;                   ///< the contact inset that was used, metres
   std::size_t unknown_cells = 0;               ///< unknown cells in the primitive's reach (as queried)
   std::size_t blocking_unknown_cells = 0;      ///< unknown cells that block an otherwise valid sample
   Eigen::AlignedBox3f blocking_unknown_bounds; ///< bounds of their centres, map frame (empty when none)

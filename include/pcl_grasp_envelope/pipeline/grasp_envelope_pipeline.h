@@ -77,6 +77,13 @@ struct GraspEnvelopePipelineParameters
    * (pcl_ge_pipeline --unknown-free). */
   bool palm_unknown_occupied = true;
   bool fingers_unknown_occupied = true; ///< as palm_unknown_occupied, for the fingers
+  /** \brief How deep inside a finger a target point must lie to certify contact, metres
+   * (GraspEnvelopeEstimation::setContactInset; default its kDefaultContactInset, 3 mm).
+   * Raise it when the poses or the depth are less certain than that: a posture then counts as
+   * touching only if its fingers overlap the measured surface by at least this much, so a
+   * surface displaced by less still meets them. Must be finite, ≥ 0 and below half the
+   * gripper's smallest finger dimension. */
+  float contact_inset = 0.003f;
   /** \brief Empty-scene frames (the same cameras with nothing on the support) for sources
    * without instance labels: points they measured are background, never objects. Null (the
    * default) for none; opened and read to the end by compute(). */

@@ -269,6 +269,7 @@ pcl::GraspEnvelopeEstimation<PointT>::passStates (std::vector<GraspSampleState>&
   d.samples = states.size ();
   d.palm_unknown_occupied = palm_unknown_occupied_;
   d.fingers_unknown_occupied = fingers_unknown_occupied_;
+  d.contact_inset = contact_inset_;
   d.unknown_cells = timing_.pass.unknown_cells;
   d.approach_checked = check_approach_;
   for (const auto& s : states)
