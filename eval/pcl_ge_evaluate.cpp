@@ -78,6 +78,7 @@ struct Case
   float pose_sigma_t = 0.f;     // kinematic pose error, metres (per axis)
   float pose_sigma_r = 0.f;     // radians (per axis)
   bool unknown_occupied = true; // conservative unknown-space rule
+  float contact_inset = pcl::GraspEnvelopeEstimation<pcl::PointXYZ>::kDefaultContactInset; // metres
 };
 
 /** What one extraction measured. */
@@ -292,6 +293,8 @@ runCase (const Case& c, const std::string& cache_dir, int handheld_frames,
   estimation.setGripper (gripper);
   estimation.setMaxEnvelopes (5);
   estimation.setUnknownPolicy (c.unknown_occupied, c.unknown_occupied);
+  if (!estimation.setContactInset (c.contact_inset))
+    return fail ("estimation: " + estimation.getLastError ());
   estimation.setTargetShape (prim.shape, prim.pose, prim.radius, prim.height);
   std::vector<pcl::GraspEnvelope> envelopes;
   t = Clock::now ();
@@ -647,6 +650,11 @@ main (int argc, char** argv)
           Case c = base;
           c.set = "pose_error", c.pose_sigma_t = e, c.pose_sigma_r = e * 0.2f; // 2 mm ↔ 0.4 mrad …
           cases.push_back (c);
+          // The same poses with the contact inset raised by σ (at most 12 mm, below half the
+          // 25 mm finger): fingers must overlap the fused surface by more than it is displaced.
+          c.set = "pose_error_inset";
+          c.contact_inset = std::min (c.contact_inset + e, 0.012f);
+          cases.push_back (c);
         }
         Case c = base;
         c.set = "unknown_free", c.unknown_occupied = false;
@@ -661,7 +669,7 @@ main (int argc, char** argv)
        "rep_s0,rep_s2,rep_s5,rep_s10,rand_s0,rand_s2,rand_s5,rand_s10,rep_failure,rand_failure,rep_cone_deg,"
        "rand_cone_deg,t_truth,t_recall,t_success,cpu_s,wall_s,cpu_render,cpu_fuse,cpu_fit,cpu_map,cpu_"
        "envelopes,"
-       "cpu_truth,cpu_recall,cpu_success\n";
+       "cpu_truth,cpu_recall,cpu_success,contact_inset\n";
   std::ofstream vio (out_dir + "/violations" + suffix + ".csv");
   vio << "kind,scene,seed,resolution,set,mode,envelope,index,opening,palm,fingers,closing,gap_true_target,"
          "gap_fused_target\n";
@@ -700,7 +708,7 @@ main (int argc, char** argv)
         << r.t_recall << ',' << r.t_success << ',' << cpu_s << ',' << wall_s;
     for (const double x : r.cpu)
       csv << ',' << x;
-    csv << std::defaultfloat << '\n';
+    csv << std::defaultfloat << ',' << c.contact_inset << '\n';
     csv.flush ();
     ++done;
     std::cerr << "\r[" << done << "/" << mine.size () << "] " << std::fixed << std::setprecision (0)

@@ -437,7 +437,8 @@ def main():
                  "setting of that base (`main` rows of the same scenes are the base). Pose error: each camera "
                  "pose of the fused frames is perturbed by Gaussian noise of σ per axis in position and "
                  "0.2 × σ rad/m in rotation (kinematic error; the frames are rendered from the true poses). "
-                 "Noise `coarse`: a quarter of the Xtion's disparity resolution and 10 × its dropout.")
+                 "Noise `coarse`: a quarter of the Xtion's disparity resolution and 10 × its dropout. Contact inset: "
+                 "the default 3 mm raised by σ (at most 12 mm, `--contact-inset`), the same perturbed poses.")
         L.append("")
         base = [r for r in main_rows if r["seed"] == 101 and r["mode"] == "robot" and abs(r["resolution"] - 0.01) < 1e-6]
         groups = [("base (3 views, Xtion noise)", base)]
@@ -447,6 +448,9 @@ def main():
             groups.append(("noise %s" % n, [r for r in sweep_rows if r["set"] == "noise" and r["noise"] == n]))
         for e in sorted({r["pose_sigma_t"] for r in sweep_rows if r["set"] == "pose_error"}):
             groups.append(("pose error σ = %g mm" % (e * 1000), [r for r in sweep_rows if r["set"] == "pose_error" and r["pose_sigma_t"] == e]))
+            raised = [r for r in sweep_rows if r["set"] == "pose_error_inset" and r["pose_sigma_t"] == e]
+            if raised:
+                groups.append(("pose error σ = %g mm, contact inset %g mm" % (e * 1000, 1000 * float(raised[0]["contact_inset"])), raised))
         groups.append(("unknown space free", [r for r in sweep_rows if r["set"] == "unknown_free"]))
         body = []
         for name, sel in groups:
