@@ -3,6 +3,7 @@
 //
 //   pcl_ge_evaluate --out DIR [--scenes N] [--kinds a,b,...] [--resolutions 0.005,0.01]
 //                   [--sweeps on|off] [--handheld on|off] [--cache DIR] [--frames N] [--shard i/n]
+//                   [--contact-inset M]
 //   pcl_ge_evaluate --out DIR --mosd DATA_DIR [--resolutions R]   (every labelled mOSD object)
 //   pcl_ge_evaluate --out DIR --sequences DATA_DIR   (7-Scenes, the PCD grabber sequence, arc2017)
 //
@@ -500,7 +501,7 @@ usage (const std::string& message)
   std::cerr
     << "usage: pcl_ge_evaluate --out DIR [--scenes N (per scene kind, 1-5)] [--kinds bottle,mug,box,"
        "plush_toy,pig_toy] [--resolutions 0.005,0.01] [--sweeps on|off] [--handheld on|off] [--cache DIR] "
-       "[--frames N (hand-held)]\n"
+       "[--frames N (hand-held)] [--contact-inset M (default 0.003)]\n"
        "       pcl_ge_evaluate --out DIR --mosd DATA_DIR [--resolutions R] [--cache DIR]\n"
        "       pcl_ge_evaluate --out DIR --sequences DATA_DIR [--cache DIR]\n";
   return 2;
@@ -514,6 +515,7 @@ main (int argc, char** argv)
   std::string out_dir, cache_dir, mosd_dir, sequences_dir;
   int scenes = 5, handheld_frames = 15, shard = 0, shards = 1;
   bool sweeps = true, handheld = true;
+  float contact_inset = pcl::GraspEnvelopeEstimation<pcl::PointXYZ>::kDefaultContactInset;
   std::vector<pcl::SimulatedObjectKind> kinds{
     pcl::SimulatedObjectKind::PLUSH_TOY, pcl::SimulatedObjectKind::PIG_TOY, pcl::SimulatedObjectKind::BOTTLE,
     pcl::SimulatedObjectKind::MUG, pcl::SimulatedObjectKind::BOX};
@@ -540,6 +542,12 @@ main (int argc, char** argv)
         scenes = std::stoi (v);
       else if (a == "--frames")
         handheld_frames = std::stoi (v);
+      else if (a == "--contact-inset")
+      {
+        contact_inset = std::stof (v);
+        if (!(std::isfinite (contact_inset) && contact_inset >= 0.f && contact_inset < 0.0125f))
+          return usage ("--contact-inset takes metres in [0, 0.0125), not '" + v + "'");
+      }
       else if (a == "--shard")
       {
         const auto parts = split (v, '/');
@@ -624,6 +632,7 @@ main (int argc, char** argv)
             Case c;
             c.kind = kind, c.scene = sk, c.seed = 101 + s, c.resolution = r, c.handheld = hh;
             c.views = hh ? handheld_frames : 3;
+            c.contact_inset = contact_inset;
             cases.push_back (c);
           }
   if (sweeps)
@@ -633,6 +642,7 @@ main (int argc, char** argv)
       {
         Case base;
         base.kind = kind, base.scene = sk, base.seed = 101, base.resolution = 0.01f;
+        base.contact_inset = contact_inset;
         for (const int v : {1, 2})
         {
           Case c = base;
@@ -653,7 +663,7 @@ main (int argc, char** argv)
           // The same poses with the contact inset raised by σ (at most 12 mm, below half the
           // 25 mm finger): fingers must overlap the fused surface by more than it is displaced.
           c.set = "pose_error_inset";
-          c.contact_inset = std::min (c.contact_inset + e, 0.012f);
+          c.contact_inset = std::min (contact_inset + e, 0.012f);
           cases.push_back (c);
         }
         Case c = base;
