@@ -255,7 +255,8 @@ main (int argc, char** argv)
     return failWith (gripper.getLastError ());
   {
     const float limit
-      = 0.5f * std::min ({gripper.getFingerWidth (), gripper.getFingerThickness (), gripper.getFingerLength ()});
+      = 0.5f
+        * std::min ({gripper.getFingerWidth (), gripper.getFingerThickness (), gripper.getFingerLength ()});
     if (contact_inset >= limit)
       return failWith ("--contact-inset must be below half the smallest finger dimension of the gripper "
                          + gripper.getName () + " (" + std::to_string (limit) + " m; got "

@@ -24,8 +24,8 @@
 
 #include <boost/program_options.hpp>
 
-#include <chrono>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
@@ -385,11 +385,12 @@ main (int argc, char** argv)
   parameters.max_depth = max_depth;
   {
     const pcl::GripperModel& g = parameters.gripper;
-    const float limit = 0.5f * std::min ({g.getFingerWidth (), g.getFingerThickness (), g.getFingerLength ()});
+    const float limit
+      = 0.5f * std::min ({g.getFingerWidth (), g.getFingerThickness (), g.getFingerLength ()});
     if (std::isfinite (contact_inset) && contact_inset >= limit)
       return error ("--contact-inset must be below half the smallest finger dimension of the gripper "
-                      + g.getName () + " (" + std::to_string (limit) + " m; got " + std::to_string (contact_inset)
-                      + ")",
+                      + g.getName () + " (" + std::to_string (limit) + " m; got "
+                      + std::to_string (contact_inset) + ")",
                     2);
   }
   parameters.contact_inset = contact_inset;

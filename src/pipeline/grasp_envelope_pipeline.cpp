@@ -160,14 +160,16 @@ pcl::GraspEnvelopePipeline::checkParameters ()
   if (P.max_envelopes == 0)
     return fail (Step::CHECK_PARAMETERS, "the number of envelopes must be at least 1");
   if (!(std::isfinite (P.contact_inset) && P.contact_inset >= 0.f))
-    return fail (Step::CHECK_PARAMETERS,
-                 "the contact inset must be finite and non-negative (got " + std::to_string (P.contact_inset) + ")");
-  const float finger_limit = 0.5f * std::min ({P.gripper.getFingerWidth (), P.gripper.getFingerThickness (),
-                                               P.gripper.getFingerLength ()});
+    return fail (Step::CHECK_PARAMETERS, "the contact inset must be finite and non-negative (got "
+                                           + std::to_string (P.contact_inset) + ")");
+  const float finger_limit = 0.5f
+                             * std::min ({P.gripper.getFingerWidth (), P.gripper.getFingerThickness (),
+                                          P.gripper.getFingerLength ()});
   if (P.contact_inset >= finger_limit)
-    return fail (Step::CHECK_PARAMETERS, "the contact inset (" + std::to_string (P.contact_inset)
-                                           + " m) must be below half the gripper's smallest finger dimension ("
-                                           + std::to_string (finger_limit) + " m)");
+    return fail (Step::CHECK_PARAMETERS,
+                 "the contact inset (" + std::to_string (P.contact_inset)
+                   + " m) must be below half the gripper's smallest finger dimension ("
+                   + std::to_string (finger_limit) + " m)");
   return true;
 }
 

@@ -222,9 +222,10 @@ TEST (GraspEnvelopePrograms, ExtractContactInset)
   for (const double inset : {0.0, 0.003, 0.006, 0.012})
   {
     const fs::path out = scratch () / ("learn33_inset_" + std::to_string (inset) + ".json");
-    const ProgramRun r = run ("pcl_ge_extract", scan + " --map " + map
-                                                  + " --target-label 2 --label-divisor 10 --top 3 --contact-inset "
-                                                  + std::to_string (inset) + " -o " + out.string ());
+    const ProgramRun r
+      = run ("pcl_ge_extract", scan + " --map " + map
+                                 + " --target-label 2 --label-divisor 10 --top 3 --contact-inset "
+                                 + std::to_string (inset) + " -o " + out.string ());
     ASSERT_EQ (r.code, 0) << r.err;
     const auto j = readJson (out);
     EXPECT_NEAR (j["diagnosis"]["contact_inset"].get<double> (), inset, 1e-7);
@@ -250,17 +251,19 @@ TEST (GraspEnvelopePrograms, ExtractContactInset)
   EXPECT_LT (last_valid, first_valid);
   // The default is the library's.
   const fs::path plain = scratch () / "learn33_inset_default.json";
-  ASSERT_EQ (run ("pcl_ge_extract", scan + " --map " + map + " --target-label 2 --label-divisor 10 -o "
-                                      + plain.string ())
+  ASSERT_EQ (run ("pcl_ge_extract",
+                  scan + " --map " + map + " --target-label 2 --label-divisor 10 -o " + plain.string ())
                .code,
              0);
   EXPECT_NEAR (readJson (plain)["diagnosis"]["contact_inset"].get<double> (), 0.003, 1e-7);
   // The map's gripper bounds it: half of Velvet Fingers' 25 mm thickness.
-  const ProgramRun bad = run ("pcl_ge_extract", scan + " --map " + map
-                                                  + " --target-label 2 --label-divisor 10 --contact-inset 0.0125 -o "
-                                                  + (scratch () / "never.json").string ());
+  const ProgramRun bad
+    = run ("pcl_ge_extract", scan + " --map " + map
+                               + " --target-label 2 --label-divisor 10 --contact-inset 0.0125 -o "
+                               + (scratch () / "never.json").string ());
   EXPECT_EQ (bad.code, 2);
-  EXPECT_NE (bad.err.find ("--contact-inset must be below half the smallest finger dimension"), std::string::npos)
+  EXPECT_NE (bad.err.find ("--contact-inset must be below half the smallest finger dimension"),
+             std::string::npos)
     << bad.err;
   EXPECT_FALSE (fs::exists (scratch () / "never.json"));
 }

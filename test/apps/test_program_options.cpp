@@ -288,7 +288,8 @@ TEST (ProgramOptionsPrograms, PipelineTakesNegativeCoordinates)
   expectRefusal ("pcl_ge_pipeline", "--max-depth nan" + out, "--max-depth must be a finite number");
   expectRefusal ("pcl_ge_pipeline", "--depth-scale 0" + out, "--depth-scale must be a positive number");
   expectRefusal ("pcl_ge_pipeline", "--stride 0" + out, "--stride must be at least 1");
-  expectRefusal ("pcl_ge_pipeline", "--contact-inset -0.001" + out, "--contact-inset must be zero or positive");
+  expectRefusal ("pcl_ge_pipeline", "--contact-inset -0.001" + out,
+                 "--contact-inset must be zero or positive");
   expectRefusal ("pcl_ge_pipeline", "--contact-inset inf" + out, "--contact-inset must be a finite number");
   // Velvet Fingers: the thinnest finger dimension is the 25 mm thickness, so 12.5 mm is the limit.
   expectRefusal ("pcl_ge_pipeline", "--contact-inset 0.0125" + out,
@@ -319,7 +320,8 @@ TEST (ProgramOptionsPrograms, ExtractTakesNegativeAxesAndRefusesBadValues)
                  "--label-divisor must be a non-negative integer");
   expectRefusal ("pcl_ge_extract", base + " --cone-width -1", "--cone-width must lie in [0, ");
   expectRefusal ("pcl_ge_extract", base + " --resolution -0.01", "--resolution must be a positive number");
-  expectRefusal ("pcl_ge_extract", base + " --contact-inset -1e-3", "--contact-inset must be zero or positive");
+  expectRefusal ("pcl_ge_extract", base + " --contact-inset -1e-3",
+                 "--contact-inset must be zero or positive");
   expectRefusal ("pcl_ge_extract", base + " --contact-inset nan", "--contact-inset must be a finite number");
   expectRefusal ("pcl_ge_extract", scene + " --map " + map + " --target-label 2 -o " + scene,
                  "is the input --scene");

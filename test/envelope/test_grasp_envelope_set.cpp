@@ -293,7 +293,8 @@ TEST (GraspEnvelopeSet, DiagnosisKeepsTheContactInset)
     json j = doc;
     j["diagnosis"]["contact_inset"] = bad;
     EXPECT_FALSE (back.fromJson (j.dump ())) << bad;
-    EXPECT_NE (back.getLastError ().find ("diagnosis.contact_inset"), std::string::npos) << back.getLastError ();
+    EXPECT_NE (back.getLastError ().find ("diagnosis.contact_inset"), std::string::npos)
+      << back.getLastError ();
   }
 }
 

@@ -376,6 +376,27 @@ TEST (GraspEnvelopePipeline, SimulatorDefaultEnvelopesAreCollisionFreeOnGroundTr
   EXPECT_GT (checked, 0u);
 }
 
+// The pipeline hands its contact inset to the estimation: the diagnosis records it, and on the
+// default scene a deeper inset keeps fewer samples (measured: 569 valid at 3 mm, 478 at 8 mm).
+TEST (GraspEnvelopePipeline, ContactInsetReachesTheEstimation)
+{
+  const DefaultRun& run = defaultRun ();
+  ASSERT_TRUE (run.ok) << run.error;
+  EXPECT_FLOAT_EQ (run.result.diagnosis.contact_inset, 0.003f);
+  pcl::SimulatorFrameSource source;
+  pcl::GraspEnvelopePipeline pipeline;
+  pcl::GraspEnvelopePipelineParameters p;
+  p.cache_directory = (fs::path (PCL_GE_BINARY_DIR) / "cache").string ();
+  p.contact_inset = 0.008f;
+  pipeline.setParameters (p);
+  pcl::GraspEnvelopePipelineResult deep;
+  ASSERT_TRUE (pipeline.compute (source, deep)) << pipeline.getLastError ();
+  EXPECT_FLOAT_EQ (deep.diagnosis.contact_inset, 0.008f);
+  EXPECT_EQ (deep.target_id, run.result.target_id);
+  EXPECT_LT (deep.valid_samples, run.result.valid_samples);
+  EXPECT_GT (deep.valid_samples, 0u);
+}
+
 TEST (GraspEnvelopePipeline, TargetLabelNotFoundIsAnError)
 {
   pcl::SimulatorFrameSource source;
@@ -552,7 +573,8 @@ TEST (GraspEnvelopePipeline, InvalidParametersFailBeforeTheSourceIsOpened)
     pipeline.setParameters (p);
     EXPECT_FALSE (pipeline.compute (source, r)) << bad;
     EXPECT_EQ (pipeline.getFailedStep (), pcl::GraspEnvelopePipeline::Step::CHECK_PARAMETERS) << bad;
-    EXPECT_NE (pipeline.getLastError ().find ("contact inset"), std::string::npos) << pipeline.getLastError ();
+    EXPECT_NE (pipeline.getLastError ().find ("contact inset"), std::string::npos)
+      << pipeline.getLastError ();
   }
 }
 
