@@ -254,9 +254,7 @@ main (int argc, char** argv)
   if (!gripper_name.empty () && !gripper.loadPresetOrFile (gripper_name))
     return failWith (gripper.getLastError ());
   {
-    const float limit
-      = 0.5f
-        * std::min ({gripper.getFingerWidth (), gripper.getFingerThickness (), gripper.getFingerLength ()});
+    const float limit = gripper.maxContactInset ();
     if (contact_inset >= limit)
       return failWith ("--contact-inset must be below half the smallest finger dimension of the gripper "
                          + gripper.getName () + " (" + std::to_string (limit) + " m; got "

@@ -385,8 +385,7 @@ main (int argc, char** argv)
   parameters.max_depth = max_depth;
   {
     const pcl::GripperModel& g = parameters.gripper;
-    const float limit
-      = 0.5f * std::min ({g.getFingerWidth (), g.getFingerThickness (), g.getFingerLength ()});
+    const float limit = g.maxContactInset ();
     if (std::isfinite (contact_inset) && contact_inset >= limit)
       return error ("--contact-inset must be below half the smallest finger dimension of the gripper "
                       + g.getName () + " (" + std::to_string (limit) + " m; got "

@@ -545,8 +545,10 @@ main (int argc, char** argv)
       else if (a == "--contact-inset")
       {
         contact_inset = std::stof (v);
-        if (!(std::isfinite (contact_inset) && contact_inset >= 0.f && contact_inset < 0.0125f))
-          return usage ("--contact-inset takes metres in [0, 0.0125), not '" + v + "'");
+        const float limit = pcl::GripperModel::velvetFingers ().maxContactInset ();
+        if (!(std::isfinite (contact_inset) && contact_inset >= 0.f && contact_inset < limit))
+          return usage ("--contact-inset takes metres in [0, " + std::to_string (limit) + "), not '" + v
+                        + "'");
       }
       else if (a == "--shard")
       {

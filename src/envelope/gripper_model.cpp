@@ -500,8 +500,7 @@ pcl::GripperModel::fingerCoverIntervals (const Eigen::Vector3f& p, float margin,
 {
   intervals.clear ();
   // A negative margin shrinks the box; a box shrunk to nothing covers nothing.
-  if (!std::isfinite (margin)
-      || -margin >= 0.5f * std::min ({finger_width_, finger_thickness_, finger_length_}))
+  if (!std::isfinite (margin) || -margin >= maxContactInset ())
     return 0;
   if (!p.allFinite () || std::abs (p.x ()) > 0.5f * finger_width_ + margin)
     return 0;

@@ -162,9 +162,7 @@ pcl::GraspEnvelopePipeline::checkParameters ()
   if (!(std::isfinite (P.contact_inset) && P.contact_inset >= 0.f))
     return fail (Step::CHECK_PARAMETERS, "the contact inset must be finite and non-negative (got "
                                            + std::to_string (P.contact_inset) + ")");
-  const float finger_limit = 0.5f
-                             * std::min ({P.gripper.getFingerWidth (), P.gripper.getFingerThickness (),
-                                          P.gripper.getFingerLength ()});
+  const float finger_limit = P.gripper.maxContactInset ();
   if (P.contact_inset >= finger_limit)
     return fail (Step::CHECK_PARAMETERS,
                  "the contact inset (" + std::to_string (P.contact_inset)

@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -167,6 +168,12 @@ public:
   float getFingerWidth () const { return finger_width_; }
   /** \brief Finger thickness t across u in the y–z plane, metres. */
   float getFingerThickness () const { return finger_thickness_; }
+  /** \brief Half the finger's smallest dimension (width, thickness, length), metres: a finger
+   * box shrunk by this much or more is empty, so contact insets must stay below it. */
+  float maxContactInset () const
+  {
+    return 0.5f * std::min ({finger_width_, finger_thickness_, finger_length_});
+  }
   /** \brief Largest opening q_open, radians. */
   float getOpeningMax () const { return opening_max_; }
   /** \brief q0 = asin(b / L), the opening at which the fingers are parallel to z, radians. */

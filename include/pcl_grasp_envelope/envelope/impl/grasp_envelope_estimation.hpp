@@ -224,9 +224,7 @@ pcl::GraspEnvelopeEstimation<PointT>::passStates (std::vector<GraspSampleState>&
           || !(cone_half_angle_ <= static_cast<float> (M_PI))))
     return fail ("the approach cone needs a non-zero finite direction and a half-angle in (0, pi]");
   {
-    const GripperModel& g = map_->getGripper ();
-    const float limit
-      = 0.5f * std::min ({g.getFingerWidth (), g.getFingerThickness (), g.getFingerLength ()});
+    const float limit = map_->getGripper ().maxContactInset ();
     if (contact_inset_ >= limit)
       return fail ("the contact inset (" + std::to_string (contact_inset_)
                    + " m) must be below half the gripper's smallest finger dimension ("
