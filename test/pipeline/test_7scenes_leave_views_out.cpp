@@ -41,7 +41,8 @@ const Eigen::Vector3f kGravity (-8.874603550000000410e-03f, 9.044256210000000129
 // The envelope's frames: 5 kept frames, stride 3 (frames 000000, 000009, ..., 000036).
 const std::vector<std::size_t> kUsed = {0, 3, 6, 9, 12};
 // The mug on the table: centre of the cylinder pcl_ge_pipeline --up (minus gravity) fits on
-// these frames (target 15, r 0.040, h 0.085).
+// these frames (measured: r 0.045, h 0.073 at (-0.711, -0.146, 1.956); earlier builds of the
+// segmentation fitted r 0.040, h 0.085).
 const Eigen::Vector3f kMug (-0.711f, -0.137f, 1.953f);
 constexpr float kRegion = 0.4f; // points kept within this of the target centre, m
 constexpr int kPixelStep = 2;   // every 2nd pixel in u and v (about 7 mm apart at 2 m)
@@ -398,14 +399,24 @@ TEST_F (SevenScenesLeaveViewsOut, PosturesHoldAgainstAllFrames)
   // onto the mug.
   EXPECT_EQ (c.colliding, 0u);
   EXPECT_EQ (c.no_contact, 0u);
-  // Measured: no envelope from these 5 frames with either rule (nor from 5-30 frames at
-  // strides 1-6 from the start, nor with 5 mm cells, nor with the grid fitted to the mug). The
-  // fitted cylinder (r 0.040, h 0.085) is smaller than what the map holds around the mug:
-  // occupied cells 1.5-3 cm outside its mantle and 2 cm above its top, not in the target's
-  // segment, lie in the fingers' path at closed openings, so every sample that reaches the mug
-  // is left without an opening (fitted grid: all 10500 have grown contact, 10020 also a palm
-  // hit, none an opening). The diagnosis test checks the counts; this check is then empty,
-  // which the skip makes visible.
+  // Measured: no envelope from these 5 frames with either rule, nor from any 5-frame window
+  // (frames k, k+9, ..., k+36) at 60-frame steps over the sequence where the mug is found (13
+  // windows, the paper's grid and the fitted grid), nor with 5 mm cells, nor with a spherical
+  // grid over the mug (top approaches). Why, on these frames:
+  // - the frames disagree about where the mug is: its front surface lies 45-50 mm from the
+  //   fitted axis in frame 000000 and 40 mm in frame 000036, so the measured points (evidence
+  //   cells, kept as obstacles) form a shell about 2 cm thick around the fused surface, and the
+  //   rim 1-2 cm above the fitted top is measured but not in the target's segment;
+  // - with a 90 mm palm, only the top row of side approaches clears the table, and there the
+  //   palm meets that shell or, on the side away from the cameras and in front of the mug,
+  //   unknown cells: depth holes (no measurement at the cell's pixel or its 3 x 3 neighbours in
+  //   all 5 frames);
+  // - from above (spherical grid, inclination 0-0.8 rad), 6159 of 10500 samples have their
+  //   fingers blocked by the shell before they reach a target point.
+  // Counting the shell as the target's lets 41 postures of a spherical grid through, all free
+  // of the 2.1 million points of all 334 frames, but 31 of them meet no target point when they
+  // close: the shell cannot certify contact. The diagnosis test checks the counts; this check
+  // is then empty, which the skip makes visible.
   if (c.postures == 0)
     GTEST_SKIP () << "no listed posture to check: " << conservative_->result.reason;
 }
