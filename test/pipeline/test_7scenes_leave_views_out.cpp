@@ -400,7 +400,7 @@ TEST_F (SevenScenesLeaveViewsOut, PosturesHoldAgainstAllFrames)
   EXPECT_EQ (c.colliding, 0u);
   EXPECT_EQ (c.no_contact, 0u);
   // Measured: no envelope from these 5 frames with either rule, nor from any 5-frame window
-  // (frames k, k+9, ..., k+36) at 60-frame steps over the sequence where the mug is found (13
+  // (frames k, k+9, ..., k+36) at 60-frame steps over the sequence where the mug is found (11
   // windows, the paper's grid and the fitted grid), nor with 5 mm cells, nor with a spherical
   // grid over the mug (top approaches). Why, on these frames:
   // - the frames disagree about where the mug is: its front surface lies 45-50 mm from the
