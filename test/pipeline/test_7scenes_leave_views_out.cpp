@@ -407,12 +407,12 @@ TEST_F (SevenScenesLeaveViewsOut, PosturesHoldAgainstAllFrames)
   //   fitted axis in frame 000000 and 40 mm in frame 000036, so the measured points (evidence
   //   cells, kept as obstacles) form a shell about 2 cm thick around the fused surface, and the
   //   rim 1-2 cm above the fitted top is measured but not in the target's segment;
-  // - with a 90 mm palm, only the top row of side approaches clears the table, and there the
-  //   palm meets that shell or, on the side away from the cameras and in front of the mug,
-  //   unknown cells: depth holes (no measurement at the cell's pixel or its 3 x 3 neighbours in
-  //   all 5 frames);
+  // - with a 90 mm palm, only the highest rows of side approaches clear the table (the fitted
+  //   grid's top row, the paper grid's top two), and there the palm meets that shell or, on the
+  //   side away from the cameras and in front of the mug, unknown cells: mostly depth holes
+  //   (0-5 of the 9 pixels around each such cell's pixel have a depth, in each of the 5 frames);
   // - from above (spherical grid, inclination 0-0.8 rad), 6159 of 10500 samples have their
-  //   fingers blocked by the shell before they reach a target point.
+  //   fingers blocked by the shell and the rim before they reach a target point.
   // Counting the shell as the target's lets 41 postures of a spherical grid through, all free
   // of the 2.1 million points of all 334 frames, but 31 of them meet no target point when they
   // close: the shell cannot certify contact. The diagnosis test checks the counts; this check
