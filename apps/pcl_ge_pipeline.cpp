@@ -185,6 +185,18 @@ printSummary (const pcl::FrameSource& source, const pcl::GraspEnvelopePipelineRe
                                  : "FREE (--unknown-free: OPTIMISTIC, space the sensor never saw counts as "
                                    "empty; postures may collide with hidden objects)")
             << "\n";
+  if (r.depth_views > 0)
+  {
+    const auto& st = r.depth_view_statistics;
+    std::cout << "occupancy   " << r.depth_views << " depth views: " << st.points
+              << " measured points near the "
+              << "target, " << st.discounted << " seen through by other views (not obstacles); target bound "
+              << std::setprecision (1) << 1000.f * st.target_bound << " mm (" << st.target_uncertain
+              << " points and " << st.unknown_as_target
+              << " unknown fine cells within it count as the target)\n";
+  }
+  else
+    std::cout << "occupancy   the fused map's cells\n";
   std::cout << "contact     a target point certifies contact " << std::setprecision (1)
             << 1000.f * contact_inset << " mm or more inside a closing finger\n\n";
 
@@ -249,7 +261,7 @@ main (int argc, char** argv)
   int objects = 5, frames = 30;
   std::uint32_t target_label = 0;
   std::vector<float> target_near, up;
-  std::string background_dir, poses_out, tracking = "sdf";
+  std::string background_dir, poses_out, tracking = "sdf", occupancy = "views", sensor = "structured_light";
 
   po::options_description sources ("Sources (one of them; the simulator when none is given)");
   sources.add_options () ("openni2", po::value (&openni2_uri)->implicit_value (""),
@@ -306,6 +318,12 @@ main (int argc, char** argv)
     "unknown-free", "optimistic rule: never-observed space counts as free for the palm and the fingers "
                     "(by default it blocks both; the summary line 'unknown' says which rule ran)") (
     "unknown-occupied", "the default: never-observed space blocks the palm and the fingers") (
+    "occupancy", po::value (&occupancy)->default_value (occupancy),
+    "what the collision pass reads: views (the fused frames' depth images with the sensor model) or "
+    "map (the fused TSDF's cells)") (
+    "sensor", po::value (&sensor)->default_value (sensor),
+    "depth noise model of the views: structured_light (Xtion, Kinect v1), active_stereo (RealSense "
+    "D400) or constant") (
     "contact-inset", po::value (&contact_inset)->default_value (contact_inset, "0.003"),
     "a target point certifies contact only this deep inside a closing finger, m (raise it when poses "
     "or depth are less certain; below half the finger's smallest dimension)") (
@@ -399,6 +417,12 @@ main (int argc, char** argv)
     return error ("--unknown-free and --unknown-occupied contradict each other", 2);
   if (vm.count ("unknown-free"))
     parameters.palm_unknown_occupied = parameters.fingers_unknown_occupied = false;
+  if (occupancy != "views" && occupancy != "map")
+    return error ("--occupancy must be views or map (got '" + occupancy + "')", 2);
+  parameters.occupancy_model
+    = occupancy == "views" ? pcl::OccupancyModel::DEPTH_VIEWS : pcl::OccupancyModel::FUSED_MAP;
+  if (!pcl::DepthSensorNoise::parseModel (sensor, parameters.sensor_noise.model))
+    return error ("--sensor must be structured_light, active_stereo or constant (got '" + sensor + "')", 2);
   if (vm.count ("ignore-labels"))
     parameters.use_instance_labels = false;
   if (vm.count ("align-views"))

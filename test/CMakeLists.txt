@@ -5,7 +5,7 @@ include(GoogleTest)
 # its fixtures need). Shared fixtures and scene builders for tests live in test/support/.
 file(GLOB PCL_GE_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
 add_library(pcl_ge_test_support STATIC ${PCL_GE_TEST_SUPPORT})
-target_link_libraries(pcl_ge_test_support PUBLIC pcl_grasp_envelope_raycast GTest::gtest PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(pcl_ge_test_support PUBLIC pcl_grasp_envelope_raycast GTest::gtest PRIVATE nlohmann_json::nlohmann_json pcl_registration)
 target_include_directories(pcl_ge_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(pcl_ge_test_support PUBLIC PCL_GE_TEST_DATA="${PCL_GE_TEST_DATA}"
   PRIVATE PCL_GE_BINARY_DIR="${CMAKE_BINARY_DIR}")
@@ -81,3 +81,4 @@ endif()
 # Measurement tools built on the test oracle (not tests themselves; used for reports).
 add_executable(check_envelope_postures tools/check_envelope_postures.cpp)
 target_link_libraries(check_envelope_postures PRIVATE pcl_ge_test_support nlohmann_json::nlohmann_json pcl_io pcl_kdtree)
+

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "gripper_json.h"
@@ -582,6 +583,61 @@ pcl::GripperModel::fingerCoverHull (const Eigen::Vector3f& p, float margin, Open
     return false;
   hull.lo = tmp.front ().lo;
   hull.hi = tmp.back ().hi;
+  return true;
+}
+
+// The finger at angle φ = q − q0 covers a point at distance ρ and angle β from its base (in the
+// finger's y–z plane) when Δ = β − φ satisfies ρ cos Δ ∈ [A0, A1] and |ρ sin Δ| ≤ C: |Δ| in
+// [acos(A1/ρ), acos(A0/ρ)] and, within it, |Δ| ≤ asin(C/ρ) or |Δ| ≥ π − asin(C/ρ). Each of the
+// (up to two) ranges of |Δ| gives two ranges of q, clipped to [0, q_open] modulo 2π.
+bool
+pcl::GripperModel::fingerCoverHullBound (const Eigen::Vector3f& p, float margin, OpeningInterval& hull) const
+{
+  constexpr double kPiD = 3.14159265358979323846;
+  if (!p.allFinite () || !(margin >= 0.f) || std::abs (p.x ()) > 0.5f * finger_width_ + margin)
+    return false;
+  const double A0 = -margin, A1 = finger_length_ + margin, C = 0.5 * finger_thickness_ + margin;
+  const double q0 = getFingerParallelOpening (), q_open = opening_max_, two_pi = 2.0 * kPiD;
+  double lo = std::numeric_limits<double>::infinity (), hi = -lo;
+  const auto add = [&] (double q_a, double q_b)
+  {
+    for (int k = -1; k <= 1; ++k)
+    {
+      const double a = std::max (q_a + k * two_pi, 0.0), b = std::min (q_b + k * two_pi, q_open);
+      if (a <= b)
+      {
+        lo = std::min (lo, a);
+        hi = std::max (hi, b);
+      }
+    }
+  };
+  for (const int side : {1, -1})
+  {
+    const double vy = side * p.y () - finger_base_offset_, vz = p.z ();
+    const double rho = std::sqrt (vy * vy + vz * vz);
+    if (rho < 1e-9)
+    {
+      add (0.0, q_open); // at the base: covered at every opening (A0 ≤ 0 ≤ A1)
+      continue;
+    }
+    if (A1 / rho < -1.0 || A0 / rho > 1.0)
+      continue;
+    const double d_min = A1 / rho >= 1.0 ? 0.0 : std::acos (A1 / rho);
+    const double d_max = A0 / rho <= -1.0 ? kPiD : std::acos (A0 / rho);
+    const double e = C / rho >= 1.0 ? 0.5 * kPiD : std::asin (C / rho);
+    const double beta = std::atan2 (vy, vz);
+    const double ranges[2][2] = {{d_min, std::min (d_max, e)}, {std::max (d_min, kPiD - e), d_max}};
+    for (const auto& r : ranges)
+      if (r[0] <= r[1])
+      {
+        add (beta - r[1] + q0, beta - r[0] + q0); // Δ ∈ [r0, r1]
+        add (beta + r[0] + q0, beta + r[1] + q0); // Δ ∈ [−r1, −r0]
+      }
+  }
+  if (!(lo <= hi))
+    return false;
+  hull.lo = static_cast<float> (std::max (0.0, lo - 1e-5));
+  hull.hi = static_cast<float> (std::min (q_open, hi + 1e-5));
   return true;
 }
 

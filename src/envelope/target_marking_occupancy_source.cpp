@@ -108,6 +108,47 @@ pcl::TargetMarkingOccupancySource::getCells (const Eigen::AlignedBox3f& region, 
   return true;
 }
 
+bool
+pcl::TargetMarkingOccupancySource::getSubCells (const std::vector<OccupancyCell>& coarse, float resolution,
+                                                int subdivision, bool include_unknown,
+                                                std::vector<OccupancyCell>& fine,
+                                                std::vector<std::uint32_t>& begin) const
+{
+  if (!base_)
+    return grasp_envelope::reportError ("pcl::TargetMarkingOccupancySource::getSubCells",
+                                        "no base occupancy source (the constructor was given none)");
+  // The base judges uniformity against the labels given, which may be this source's TARGET:
+  // a base cell that is uniformly something else then lists its fine cells for marking here.
+  std::vector<OccupancyCell> base_fine;
+  std::vector<std::uint32_t> base_begin;
+  if (!base_->getSubCells (coarse, resolution, subdivision, include_unknown, base_fine, base_begin))
+    return false;
+  const float fine_res = resolution / static_cast<float> (subdivision);
+  const std::vector<Eigen::Vector3i> target_cells = sortedCellsOf (target_points_, fine_res);
+  const std::size_t all = static_cast<std::size_t> (subdivision) * subdivision * subdivision;
+  fine.clear ();
+  begin.assign (1, 0);
+  for (std::size_t n = 0; n < coarse.size (); ++n)
+  {
+    const std::size_t first = fine.size ();
+    for (std::uint32_t i = base_begin[n]; i < base_begin[n + 1]; ++i)
+    {
+      OccupancyCell c = base_fine[i];
+      if (c.label != CellLabel::UNKNOWN && c.label != CellLabel::FREE
+          && isTargetCell (c.index, fine_res, target_cells))
+        c.label = CellLabel::TARGET;
+      fine.push_back (c);
+    }
+    bool uniform = fine.size () - first == all;
+    for (std::size_t i = first; uniform && i < fine.size (); ++i)
+      uniform = fine[i].label == coarse[n].label;
+    if (uniform)
+      fine.resize (first);
+    begin.push_back (static_cast<std::uint32_t> (fine.size ()));
+  }
+  return true;
+}
+
 void
 pcl::TargetMarkingOccupancySource::setObservingViews (const std::vector<ObservingView>& views)
 {

@@ -17,6 +17,8 @@
 #include <memory>
 #include <sstream>
 
+#include "depth_view_occupancy.h"
+
 namespace
 {
 
@@ -112,6 +114,8 @@ struct pcl::GraspEnvelopePipeline::Run
   std::vector<std::pair<int, Eigen::Isometry3f>> corrections;
   /** Every fused frame's camera pose and intrinsics (what could have seen a cell). */
   std::vector<TargetMarkingOccupancySource::ObservingView> views;
+  /** The fused frames kept as depth images (OccupancyModel::DEPTH_VIEWS). */
+  grasp_envelope::detail::DepthViewKeeper depth_views;
 
   Eigen::Isometry3f correction (int camera) const
   {
@@ -140,7 +144,11 @@ pcl::GraspEnvelopePipeline::compute (FrameSource& source, GraspEnvelopePipelineR
   last_error_.clear ();
   failed_step_ = Step::NONE;
   result = GraspEnvelopePipelineResult ();
-  Run run{source, result, nullptr, nullptr, nullptr, Eigen::Vector4f::Zero (), {}, {}, {}};
+  Run run{source,  result,
+          nullptr, nullptr,
+          nullptr, Eigen::Vector4f::Zero (),
+          {},      {},
+          {},      grasp_envelope::detail::DepthViewKeeper (parameters_.max_depth_views)};
   const auto not_cancelled = [this] (Step step)
   { return !grasp_envelope::cancelRequested (cancel_) || fail (step, grasp_envelope::kCancelledMessage); };
   return checkParameters () && openSource (run) && fuse (run) && mesh (run) && findObjects (run)
@@ -275,6 +283,8 @@ pcl::GraspEnvelopePipeline::fuse (Run& run)
     {
       ++fused;
       run.views.push_back ({pose, f.intrinsics});
+      if (P.occupancy_model == OccupancyModel::DEPTH_VIEWS)
+        run.depth_views.offer (f, pose, result.labelled);
       result.camera_poses.push_back (pose);
       result.camera_timestamps.push_back (f.timestamp);
     }
@@ -555,7 +565,10 @@ pcl::GraspEnvelopePipeline::fitPrimitive (Run& run)
   if (run.support_plane.head<3> ().norm () > 0.f)
     fitting.setSupportPlane (run.support_plane);
   else if (run.model->findSupportBelow (*run.target, result.up, below))
+  {
     fitting.setSupportPlane (below); // the labelled map: the background under the target
+    run.support_plane = below;
+  }
   if (!fitting.compute (result.target))
     return fail (Step::FIT_PRIMITIVE, "cannot fit a primitive to object " + std::to_string (run.target->id)
                                         + ": " + fitting.getLastError ());
@@ -583,26 +596,64 @@ pcl::GraspEnvelopePipeline::obtainCollisionMap (Run& run)
   return true;
 }
 
+// The scene as the collision pass reads it: the depth views with the sensor model, or the fused
+// maps' cells; then the target's solid. Occupied cells inside the fitted solid are the target's
+// own (its rim, handle or a noisy border that the segment's points missed), not obstacles on
+// it; the support under it stays an obstacle. Unknown cells inside it that the views saw behind
+// the target's surface are its hidden side (the estimation asks for that shadow).
+bool
+pcl::GraspEnvelopePipeline::sceneOccupancy (Run& run, OccupancySource::ConstPtr& occupancy,
+                                            OccupancySource::ConstPtr& map_occupancy)
+{
+  const Parameters& P = parameters_;
+  GraspEnvelopePipelineResult& result = run.result;
+  const bool from_views
+    = P.occupancy_model == OccupancyModel::DEPTH_VIEWS && !run.depth_views.views ().empty ();
+  if (from_views)
+  {
+    DepthViewOccupancyParameters vp;
+    vp.noise = P.sensor_noise;
+    vp.max_depth = P.max_depth;
+    const grasp_envelope::detail::DepthViewScene scene{
+      run.depth_views.views (), result.objects,    *run.target,
+      result.mesh.get (),       run.support_plane, &result.target};
+    DepthViewOccupancySource::Ptr views;
+    std::string error;
+    if (!grasp_envelope::detail::makeDepthViewOccupancy (
+          scene, vp, grasp_envelope::detail::reachRegion (*run.collision_map, result.primitive.getPose ()),
+          P.resolution, grasp_envelope::detail::subCellSubdivision (P.resolution), views, error))
+      return fail (Step::EXTRACT_ENVELOPES, "the depth views' occupancy failed: " + error);
+    result.depth_views = run.depth_views.views ().size ();
+    result.depth_view_statistics = views->getStatistics ();
+    occupancy = views;
+  }
+  OccupancySource::ConstPtr map;
+  if (!run.model->getOccupancySource (*run.target, map))
+    return fail (Step::EXTRACT_ENVELOPES, run.model->getLastError ());
+  const auto mark = [&] (const OccupancySource::ConstPtr& base, bool with_views)
+  {
+    auto marking = std::make_shared<TargetMarkingOccupancySource> (base);
+    marking->setTargetSolid (result.target.shape, result.target.pose, result.target.radius,
+                             result.target.height, 0.5f * P.resolution, result.up, P.resolution);
+    if (with_views)
+      marking->setObservingViews (run.views);
+    return marking;
+  };
+  map_occupancy = mark (map, true);
+  // The depth views know each pixel's label: their own shadow is exact.
+  occupancy = from_views ? OccupancySource::ConstPtr (mark (occupancy, false)) : map_occupancy;
+  return true;
+}
+
 bool
 pcl::GraspEnvelopePipeline::extractEnvelopes (Run& run)
 {
   const auto start = Clock::now ();
   const Parameters& P = parameters_;
   GraspEnvelopePipelineResult& result = run.result;
-  OccupancySource::ConstPtr occupancy;
-  if (!run.model->getOccupancySource (*run.target, occupancy))
-    return fail (Step::EXTRACT_ENVELOPES, run.model->getLastError ());
-  // Occupied cells inside the fitted solid are the target's own (its rim, handle or a noisy
-  // border that the segment's points missed), not obstacles on it; the support under it stays
-  // an obstacle. Unknown cells inside it that every fused view saw behind the target's surface
-  // are its hidden side (the estimation asks the marking for that shadow).
-  {
-    auto marking = std::make_shared<TargetMarkingOccupancySource> (occupancy);
-    marking->setTargetSolid (result.target.shape, result.target.pose, result.target.radius,
-                             result.target.height, 0.5f * P.resolution, result.up, P.resolution);
-    marking->setObservingViews (run.views);
-    occupancy = marking;
-  }
+  OccupancySource::ConstPtr occupancy, map_occupancy;
+  if (!sceneOccupancy (run, occupancy, map_occupancy))
+    return false;
   GraspEnvelopeEstimation<pcl::PointXYZ> estimation;
   estimation.setOccupancySource (occupancy);
   estimation.setPrimitive (result.primitive);
@@ -618,6 +669,7 @@ pcl::GraspEnvelopePipeline::extractEnvelopes (Run& run)
   if (!estimation.compute (result.envelopes))
     return fail (Step::EXTRACT_ENVELOPES, "grasp envelope estimation failed: " + estimation.getLastError ());
   result.valid_samples = estimation.getValidCount ();
+  result.sample_states = estimation.getSampleStates ();
   result.occupancy_ms = estimation.getTiming ().cells_ms;
   result.collision_ms = estimation.getTiming ().collision_ms;
   result.cells_in_reach = estimation.getTiming ().pass.cells_in_reach;
@@ -629,7 +681,7 @@ pcl::GraspEnvelopePipeline::extractEnvelopes (Run& run)
   run.stage ("envelopes", start);
   if (P.propose_next_view && result.envelopes.size () < P.max_envelopes
       && !result.diagnosis.blocking_unknown_centres.empty ())
-    proposeNextView (occupancy, result);
+    proposeNextView (map_occupancy, result); // the fused map covers the whole scene the planner walks
   return true;
 }
 

@@ -428,3 +428,19 @@ pcl::SparseTSDFVolume::labelAt (const Eigen::Vector3f& point_map, float res) con
     return CellLabel::BACKGROUND;
   return (fl & kCellUnknown) ? CellLabel::UNKNOWN : CellLabel::FREE;
 }
+
+bool
+pcl::SparseTSDFVolume::getSubCells (const std::vector<OccupancyCell>& coarse, float resolution,
+                                    int subdivision, bool include_unknown, std::vector<OccupancyCell>& fine,
+                                    std::vector<std::uint32_t>& begin) const
+{
+  // Aligned grids: a cell no larger than a voxel lies in one voxel, whose label all its fine
+  // cells take (getCells()), so it is uniform.
+  if (subdivision >= 1 && resolution <= parameters_.voxel_size * 1.0001f)
+  {
+    fine.clear ();
+    begin.assign (coarse.size () + 1, 0);
+    return true;
+  }
+  return OccupancySource::getSubCells (coarse, resolution, subdivision, include_unknown, fine, begin);
+}

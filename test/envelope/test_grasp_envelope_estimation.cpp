@@ -139,14 +139,16 @@ TEST (GraspEnvelopeEstimation, NoFalseValidSampleOnClutteredScenes)
               << 100.0 * worst_kept[res] << " % over " << n << " runs\n";
   EXPECT_GT (total_ref_valid, 0u) << "the scenes must leave valid postures, or the test proves nothing";
   // The cost of being conservative against the exact reference (contact only where a finger
-  // box really sweeps a target point; palms rechecked against the cells themselves), bounded
-  // from the measured shares (10 mm: mean ~0.37, worst 0 — one tight scene keeps nothing at
-  // 10 mm; 5 mm: mean ~0.80, worst ~0.74; without the palm recheck 0.31 / 0.73 / 0.56) with
-  // some slack for other random scenes.
-  EXPECT_GE (runs_with_valid, 12) << "of 14 runs, the fast pass must keep something in most";
-  EXPECT_GE (sum_kept[0.01f] / runs[0.01f], 0.3);
-  EXPECT_GE (sum_kept[0.005f] / runs[0.005f], 0.7);
-  EXPECT_GE (worst_kept[0.005f], 0.6);
+  // box really sweeps a target point), bounded from the measured shares with slack for other
+  // random scenes. With the narrow phase (every sample with grown contact tested against the
+  // real 2.5 mm cubes its cells hold, not against cells grown by √3·R) measured: 10 mm mean
+  // 0.97, worst 0.89; 5 mm mean 0.97, worst 0.94. (The grown footprints alone kept 0.37 / 0.80
+  // on average.)
+  EXPECT_GE (runs_with_valid, 13) << "of 14 runs, the fast pass must keep something in almost all";
+  EXPECT_GE (sum_kept[0.01f] / runs[0.01f], 0.9);
+  EXPECT_GE (sum_kept[0.005f] / runs[0.005f], 0.9);
+  EXPECT_GE (worst_kept[0.01f], 0.8);
+  EXPECT_GE (worst_kept[0.005f], 0.85);
 }
 
 namespace

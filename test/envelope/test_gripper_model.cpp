@@ -209,3 +209,39 @@ TEST (GripperModel, TcpFlangeAndKinematicsRoundTripAndOldFilesLoad)
     EXPECT_NE (h.getLastError ().find ("gripper JSON"), std::string::npos) << h.getLastError ();
   }
 }
+
+TEST (GripperModel, FingerCoverHullBoundContainsTheExactHull)
+{
+  // The closed-form bound against the exact cover intervals (circle–rectangle crossings) at
+  // random points around the finger sweep, for both presets and margins from 0 to a cell's half
+  // diagonal: it must contain the exact hull and be no wider than its stated 1e-5 rad slack.
+  std::mt19937 rng (7);
+  std::uniform_real_distribution<float> unit (-1.f, 1.f), margin_of (0.f, 0.009f);
+  for (const pcl::GripperModel& g : {pcl::GripperModel::velvetFingers (), pcl::GripperModel::parallelJaw ()})
+  {
+    const float reach = g.getFingerBaseOffset () + g.getFingerLength () + g.getFingerThickness ();
+    std::size_t covered = 0;
+    for (int n = 0; n < 20000; ++n)
+    {
+      const Eigen::Vector3f p (0.6f * g.getFingerWidth () * unit (rng), reach * unit (rng),
+                               0.5f * reach * (unit (rng) + 1.f) - 0.02f);
+      const float m = n % 5 == 0 ? 0.f : margin_of (rng);
+      pcl::OpeningInterval exact, bound;
+      const bool e = g.fingerCoverHull (p, m, exact);
+      const bool b = g.fingerCoverHullBound (p, m, bound);
+      ASSERT_EQ (e, b) << "point " << p.transpose () << " margin " << m;
+      if (!e)
+        continue;
+      ++covered;
+      EXPECT_LE (bound.lo, exact.lo) << p.transpose () << " margin " << m;
+      EXPECT_GE (bound.hi, exact.hi) << p.transpose () << " margin " << m;
+      EXPECT_LE (exact.lo - bound.lo, 2e-5f);
+      EXPECT_LE (bound.hi - exact.hi, 2e-5f);
+    }
+    EXPECT_GT (covered, 2000u) << "the points must often fall into the sweep, or the test proves little";
+  }
+  pcl::OpeningInterval h;
+  EXPECT_FALSE (
+    pcl::GripperModel::velvetFingers ().fingerCoverHullBound (Eigen::Vector3f (0.f, 0.2f, 0.f), -0.001f, h))
+    << "negative margins are not its job";
+}

@@ -110,6 +110,29 @@ public:
     (void)resolution;
     in_shadow.assign (cells.size (), 0);
   }
+
+  /** \brief What \a coarse cells (as getCells() listed them at \a resolution) hold at a grid
+   * \a subdivision times finer, for the exact tests of the collision pass (docs/architecture.md,
+   * "Collision rules").
+   *
+   * The fine grid nests in the coarse one: fine cell s·i + k, k ∈ [0, s)³, lies in coarse cell
+   * i (s = \a subdivision). For coarse cell n, \a fine receives its non-free fine cells, as
+   * getCells() at resolution / s would label them, at [\a begin[n], \a begin[n + 1]); a cell
+   * whose s³ fine cells all carry its own label lists none (it is uniform, and its own box is
+   * exact). A fine cell is never occupied or unknown inside a coarse cell that getCells() calls
+   * free, so nothing the coarse query missed appears here.
+   * The default asks getCells() once per coarse cell; sources that hold finer structure may
+   * answer it faster.
+   * \param[in] coarse the coarse cells
+   * \param[in] resolution their size, metres
+   * \param[in] subdivision s ≥ 1
+   * \param[in] include_unknown also list unknown fine cells
+   * \param[out] fine receives the fine cells (cleared first)
+   * \param[out] begin receives coarse.size () + 1 offsets into \a fine
+   * \return false (logged) when resolution ≤ 0, subdivision < 1 or a query fails */
+  virtual bool getSubCells (const std::vector<OccupancyCell>& coarse, float resolution, int subdivision,
+                            bool include_unknown, std::vector<OccupancyCell>& fine,
+                            std::vector<std::uint32_t>& begin) const;
 };
 
 } // namespace pcl

@@ -17,6 +17,7 @@
 #include <Eigen/Geometry>
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <type_traits>
@@ -36,45 +37,67 @@ struct CollisionPassStats
   std::size_t cells = 0;               ///< scene cells received
   std::size_t cells_in_reach = 0;      ///< cells inside the map's reach cylinder
   std::size_t target_cells = 0;        ///< of those, holding target
-  std::size_t runs_visited = 0;        ///< palm + finger runs applied
+  std::size_t runs_visited = 0;        ///< palm + finger runs applied by the broad phase
   std::size_t unknown_cells = 0;       ///< of those, unknown
+  std::size_t exact_candidates = 0;    ///< samples with grown contact, tested exactly (narrow phase)
+  std::size_t exact_cells = 0;         ///< cells whose footprints list such a sample
+  std::size_t sub_cells = 0;           ///< finer cells those cells hold (OccupancySource::getSubCells())
+  std::size_t exact_box_tests = 0;     ///< (sample, cube) palm and finger tests of the narrow phase
+  std::size_t palm_freed = 0;          ///< candidates whose grown palm collides but whose exact palm is free
   std::size_t target_points = 0;       ///< target surface points given for the exact contact test
   std::size_t exact_contact_tests = 0; ///< (sample, point) finger tests of the exact contact check
   std::size_t contacts_rejected = 0;   ///< samples whose grown contact the exact test rejected
-  std::size_t palm_rechecked = 0;      ///< samples only the (grown) palm footprint removed, rechecked
-  std::size_t exact_palm_tests = 0;    ///< (sample, cell) palm tests of that recheck
-  std::size_t palm_freed = 0;          ///< of the rechecked samples, those whose palm is free
 };
+
+/** \brief What unknown space is for the collision pass, and how deep contact must be. */
+struct CollisionPassPolicy
+{
+  bool palm_unknown_occupied = true;    ///< unknown cells hit the palm
+  bool fingers_unknown_occupied = true; ///< unknown cells stop the fingers
+  float contact_inset = 0.f;            ///< metres a target point must lie inside a finger box for contact
+};
+
+/** \brief The finer cells some scene cells hold (OccupancySource::getSubCells()), for the
+ * narrow phase: cells [begin[i], begin[i + 1]) of \a cells lie in the i-th requested scene
+ * cell, indices of the grid `subdivision` times finer; a requested cell without any is tested as
+ * its own cube. */
+struct SubCells
+{
+  int subdivision = 1;              ///< fine cells per scene cell edge
+  std::vector<std::uint32_t> begin; ///< one more than the cells requested
+  std::vector<FlaggedCell> cells;   ///< fine cells (CellFlags)
+};
+
+/** \brief Fills \a out with the finer cells of the scene cells whose indices (into the pass's
+ * cell list) are given; may leave \a out empty (no detail). */
+using SubCellProvider = std::function<void (const std::vector<std::size_t>& cells, SubCells& out)>;
 
 /** \brief The collision pass of paper Sec. III-C on flagged cells (map-aligned grid of the
  * map's resolution): palm hits, finger opening bounds and contact per sample, into \a states
- * (one per sample of the map's primitive, linear-index order).
+ * (one per sample of the map's primitive, linear-index order; docs/architecture.md,
+ * "Collision rules").
  *
- * Unknown cells count as occupied for the palm / fingers when the respective flag is set.
- * Target cells are applied first; runs of slice postures left without any sample that has
- * contact and no palm hit are then skipped, so the q bounds of such (invalid) samples may be
- * partial. Valid samples get the full state. A sample that only the grown palm footprint
- * removes is checked again against the cells themselves (palm box grown by the cell's half
- * diagonal against the cell's centre). Contact is granted by the (grown) target cells
- * and then certified exactly: a sample that would be valid (with unknown space free) keeps its
- * contact only when a finger box, shrunk by \a contact_inset on every face, sweeps one of
- * \a target_points (GripperModel::fingerCoverHull() at margin −contact_inset); no points, no
- * contact.
+ * A broad phase through the map's grown footprints finds, per sample, the cells it may touch
+ * (target cells first; runs of samples without grown contact are then skipped, so the states of
+ * such invalid samples may be partial). A narrow phase then tests every sample with grown
+ * contact exactly against those cells: the palm box against each cell's cube (or the finer cells
+ * \a sub_cells gives for it) by separating axes, the fingers against each cube's circumscribed
+ * sphere. Contact is certified against \a target_points: a sample that would be valid (with
+ * unknown space free) keeps its contact only when a finger box, shrunk by the policy's contact
+ * inset on every face, sweeps one of them; no points, no contact.
  * \param[in] map the collision map
  * \param[in] primitive_in_map pose of the primitive in the map frame
  * \param[in] cells the scene cells (map-aligned grid of the map's resolution)
  * \param[in] target_points the target's observed surface points, map frame
- * \param[in] palm_unknown_occupied unknown cells hit the palm
- * \param[in] fingers_unknown_occupied unknown cells stop the fingers
- * \param[in] contact_inset how deep (metres, ≥ 0) a target point must lie inside a finger box
- * for contact
+ * \param[in] policy unknown space and the contact inset
+ * \param[in] sub_cells the finer structure of cells (may be empty: cells are their own cubes)
  * \param[out] states one state per sample
  * \param[out] stats counters of the pass (if given)
  * \param[out] blocking_unknown indices into \a cells of the unknown cells that block a sample
  * which would be valid if unknown space were free (if given) */
 void collisionPass (const CollisionMap& map, const Eigen::Isometry3f& primitive_in_map,
                     const std::vector<FlaggedCell>& cells, const std::vector<Eigen::Vector3f>& target_points,
-                    bool palm_unknown_occupied, bool fingers_unknown_occupied, float contact_inset,
+                    const CollisionPassPolicy& policy, const SubCellProvider& sub_cells,
                     std::vector<GraspSampleState>& states, CollisionPassStats* stats = nullptr,
                     std::vector<std::size_t>* blocking_unknown = nullptr);
 
@@ -95,6 +118,15 @@ void collisionPass (const CollisionMap& map, const Eigen::Isometry3f& primitive_
 std::size_t approachPass (const CollisionMap& map, const Eigen::Isometry3f& primitive_in_map,
                           const std::vector<FlaggedCell>& cells, bool palm_unknown_occupied,
                           bool fingers_unknown_occupied, std::vector<GraspSampleState>& states);
+
+/** \brief Fine cells per scene-cell edge of the narrow phase at \a resolution: cells of about
+ * 2.5 mm, 1 to 4 per edge (the narrow phase's cost grows with its cube). */
+inline int
+subCellSubdivision (float resolution)
+{
+  const int s = static_cast<int> (resolution / 0.0025f + 0.5f);
+  return s < 1 ? 1 : (s > 4 ? 4 : s);
+}
 
 /** \brief Axis-aligned box (map frame) around the map's reach cylinder placed at
  * \a primitive_in_map. */
@@ -408,8 +440,12 @@ private:
                     std::vector<Eigen::Vector3f>& target_points);
 
   // Unknown cells inside the target shape that the source puts in the target's shadow become target.
+  std::vector<std::size_t>
+  hiddenTargetCells (const OccupancySource& source, float resolution,
+                     const std::vector<grasp_envelope::detail::FlaggedCell>& cells) const;
   void markHiddenTarget (const OccupancySource& source, float resolution,
-                         std::vector<grasp_envelope::detail::FlaggedCell>& cells) const;
+                         std::vector<grasp_envelope::detail::FlaggedCell>& cells);
+  void fetchSubCells (const std::vector<std::size_t>& wanted, grasp_envelope::detail::SubCells& out) const;
 
   PointCloudConstPtr cloud_;
   std::vector<int> target_indices_;
@@ -444,6 +480,7 @@ private:
   float cone_half_angle_ = static_cast<float> (M_PI / 4.0);
   std::size_t max_envelopes_ = 1;
   std::vector<grasp_envelope::detail::FlaggedCell> cells_;
+  std::vector<std::size_t> hidden_target_; // cells markHiddenTarget() made target
   std::vector<GraspSampleState> states_;
   std::vector<Eigen::Vector3f> target_points_;
   GraspEnvelopeDiagnosis diagnosis_;

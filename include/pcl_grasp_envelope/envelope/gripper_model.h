@@ -297,6 +297,14 @@ public:
   /** \brief Hull [min lo, max hi] of fingerCoverIntervals(); false when p is never covered. */
   bool fingerCoverHull (const Eigen::Vector3f& p, float margin, OpeningInterval& hull) const;
 
+  /** \brief An interval that contains fingerCoverHull (p, margin) for \a margin ≥ 0, in closed
+   * form (no allocation, a few trigonometric calls): the collision pass's fast test. It may be
+   * wider by 10⁻⁵ rad at either end; false when p is never covered.
+   * \param[in] p the point, gripper frame, metres
+   * \param[in] margin ≥ 0: growth of the finger boxes, metres
+   * \param[out] hull the interval, radians */
+  bool fingerCoverHullBound (const Eigen::Vector3f& p, float margin, OpeningInterval& hull) const;
+
   /** \brief Axis-aligned bounds (gripper frame) of the palm and the whole finger sweep over
    * [0, q_open], grown by \a margin. */
   Eigen::AlignedBox3f boundingBox (float margin = 0.f) const;

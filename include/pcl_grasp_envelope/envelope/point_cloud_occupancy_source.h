@@ -93,6 +93,25 @@ labelOfFlags (std::uint8_t flags)
   return (flags & CELL_UNKNOWN) ? CellLabel::UNKNOWN : CellLabel::FREE;
 }
 
+/** \brief The CellFlags of a label (OTHER_OBJECT and BACKGROUND are obstacles; FREE: none). */
+inline std::uint8_t
+flagsOfLabel (CellLabel label)
+{
+  switch (label)
+  {
+  case CellLabel::TARGET:
+    return CELL_TARGET;
+  case CellLabel::OTHER_OBJECT:
+  case CellLabel::BACKGROUND:
+    return CELL_OBSTACLE;
+  case CellLabel::UNKNOWN:
+    return CELL_UNKNOWN;
+  case CellLabel::FREE:
+    break;
+  }
+  return 0;
+}
+
 } // namespace detail
 } // namespace grasp_envelope
 
@@ -221,6 +240,13 @@ public:
 
   /** \copydoc OccupancySource::labelAt */
   CellLabel labelAt (const Eigen::Vector3f& point_map, float resolution) const override;
+
+  /** \brief \copybrief OccupancySource::getSubCells
+   * The fine cells holding points are found in one voxelization of the cloud at the fine size;
+   * unknown fine cells as for getCells(), from the view of the coarse \a resolution. */
+  bool getSubCells (const std::vector<OccupancyCell>& coarse, float resolution, int subdivision,
+                    bool include_unknown, std::vector<OccupancyCell>& fine,
+                    std::vector<std::uint32_t>& begin) const override;
 
   /** \brief Bounds of the finite points of the cloud (map frame). */
   Eigen::AlignedBox3f bounds () const override;

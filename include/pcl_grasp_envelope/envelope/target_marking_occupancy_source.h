@@ -52,6 +52,12 @@ public:
   bool getCells (const Eigen::AlignedBox3f& region, float resolution, bool include_unknown,
                  std::vector<OccupancyCell>& cells) const override;
 
+  /** \brief The base source's fine cells, marked as getCells() marks cells: those holding a
+   * target point or inside the target's solid become CellLabel::TARGET. */
+  bool getSubCells (const std::vector<OccupancyCell>& coarse, float resolution, int subdivision,
+                    bool include_unknown, std::vector<OccupancyCell>& fine,
+                    std::vector<std::uint32_t>& begin) const override;
+
   /** \copydoc OccupancySource::labelAt */
   CellLabel labelAt (const Eigen::Vector3f& point_map, float resolution) const override;
 

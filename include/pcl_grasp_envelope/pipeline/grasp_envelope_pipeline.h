@@ -1,10 +1,13 @@
 #pragma once
 
 #include <pcl_grasp_envelope/common/cancellation.h>
+#include <pcl_grasp_envelope/common/depth_sensor_noise.h>
 #include <pcl_grasp_envelope/envelope/collision_map.h>
+#include <pcl_grasp_envelope/envelope/depth_view_occupancy_source.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope_diagnosis.h>
 #include <pcl_grasp_envelope/envelope/grasp_envelope_primitive.h>
+#include <pcl_grasp_envelope/envelope/grasp_sample_state.h>
 #include <pcl_grasp_envelope/envelope/gripper_model.h>
 #include <pcl_grasp_envelope/io/frame_source.h>
 #include <pcl_grasp_envelope/pipeline/next_best_view.h>
@@ -34,6 +37,17 @@ enum class TargetSelection
   SCENE_CENTRE, ///< the object nearest the cameras' viewing axes (what the cameras look at)
   LABEL,        ///< the instance with a given id (labelled sources)
   NEAR_POINT    ///< the object whose surface is nearest a given point (map frame)
+};
+
+/** \brief What the collision pass of the pipeline reads the scene from. */
+enum class OccupancyModel
+{
+  /** The fused frames' depth images with the sensor model (DepthViewOccupancySource): measured
+   * points are obstacles unless other views see through them, free space is what rays passed,
+   * and the target's uncertain surface counts as the target. The default. */
+  DEPTH_VIEWS,
+  /** The fused maps' cells (TSDF voxels, evidence voxels and per-voxel free space). */
+  FUSED_MAP
 };
 
 /** \brief Settings of a GraspEnvelopePipeline run. */
@@ -118,6 +132,14 @@ struct GraspEnvelopePipelineParameters
   bool refine_poses = false; ///< track from the source's poses as guesses (implies tracking)
   /** \brief Settings of the tracker (its depth range is the pipeline's max_depth). */
   TSDFTrackerParameters tracker;
+  /** \brief Where the collision pass reads the scene from (default: the depth views). */
+  OccupancyModel occupancy_model = OccupancyModel::DEPTH_VIEWS;
+  /** \brief The sensor's depth noise, for the depth views' evidence and free space (default:
+   * structured light, the Xtion / Kinect v1). */
+  DepthSensorNoise sensor_noise;
+  /** \brief At most this many fused frames are kept as depth views (an even spread of the
+   * sequence when there are more; default 30). */
+  std::size_t max_depth_views = 30;
 };
 
 /** \brief Wall time of one stage, milliseconds. */
@@ -142,9 +164,16 @@ struct GraspEnvelopePipelineResult
   GraspEnvelopePrimitive primitive;     ///< the sample grid S posed on the target (map frame)
   std::vector<GraspEnvelope> envelopes; ///< best first
   std::size_t valid_samples = 0;        ///< valid samples of the collision pass
-  std::string reason;                   ///< why there are fewer envelopes than asked (empty otherwise)
+  /** \brief The collision pass's state of every sample of `primitive` (linear-index order). */
+  std::vector<GraspSampleState> sample_states;
+  std::string reason; ///< why there are fewer envelopes than asked (empty otherwise)
   /** \brief Per-rule counts of the collision pass and where blocking unknown cells lie. */
   GraspEnvelopeDiagnosis diagnosis;
+  /** \brief Frames kept as depth views for the occupancy (OccupancyModel::DEPTH_VIEWS; 0 with
+   * the fused map's occupancy). */
+  std::size_t depth_views = 0;
+  /** \brief What the depth views' occupancy found: points, discounted points, the target bound. */
+  DepthViewOccupancySource::Statistics depth_view_statistics;
   /** \brief True when a next view was planned (see GraspEnvelopePipelineParameters::propose_next_view);
    * next_view then holds the planner's answer (next_view.found: some view sees blocking cells). */
   bool next_view_planned = false;
@@ -277,6 +306,8 @@ private:
   bool chooseTarget (Run& run);
   bool fitPrimitive (Run& run);
   bool obtainCollisionMap (Run& run);
+  bool sceneOccupancy (Run& run, OccupancySource::ConstPtr& occupancy,
+                       OccupancySource::ConstPtr& map_occupancy);
   bool extractEnvelopes (Run& run);
   void proposeNextView (const OccupancySource::ConstPtr& occupancy,
                         GraspEnvelopePipelineResult& result) const;

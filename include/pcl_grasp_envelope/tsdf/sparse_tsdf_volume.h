@@ -346,6 +346,12 @@ public:
   bool getCells (const Eigen::AlignedBox3f& region, float resolution, bool include_unknown,
                  std::vector<OccupancyCell>& cells) const override;
   CellLabel labelAt (const Eigen::Vector3f& point_map, float resolution) const override;
+  /** \brief \copybrief OccupancySource::getSubCells
+   * Cells no larger than a voxel hold nothing finer than the voxel: with \a resolution at most
+   * the voxel size every cell is uniform (and listed as such at once). */
+  bool getSubCells (const std::vector<OccupancyCell>& coarse, float resolution, int subdivision,
+                    bool include_unknown, std::vector<OccupancyCell>& fine,
+                    std::vector<std::uint32_t>& begin) const override;
   /** \brief Bounds of the allocated blocks (and free-space blocks). */
   Eigen::AlignedBox3f bounds () const override;
 

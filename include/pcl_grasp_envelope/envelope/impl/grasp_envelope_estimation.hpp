@@ -69,26 +69,8 @@ pcl::GraspEnvelopeEstimation<PointT>::gatherCells (std::vector<grasp_envelope::d
       return fail ("the occupancy source rejected the query (see the message above)");
     cells.reserve (occ.size ());
     for (const auto& c : occ)
-    {
-      std::uint8_t flags = 0;
-      switch (c.label)
-      {
-      case CellLabel::TARGET:
-        flags = grasp_envelope::detail::CELL_TARGET;
-        break;
-      case CellLabel::OTHER_OBJECT:
-      case CellLabel::BACKGROUND:
-        flags = grasp_envelope::detail::CELL_OBSTACLE;
-        break;
-      case CellLabel::UNKNOWN:
-        flags = grasp_envelope::detail::CELL_UNKNOWN;
-        break;
-      case CellLabel::FREE:
-        break;
-      }
-      if (flags)
+      if (const std::uint8_t flags = grasp_envelope::detail::flagsOfLabel (c.label))
         cells.push_back ({c.index, flags});
-    }
     source_->getTargetSurfacePoints (region, target_points);
     if (target_points.empty ())
       // A source that gives no surface points (see OccupancySource::getTargetSurfacePoints()):
@@ -142,13 +124,14 @@ pcl::GraspEnvelopeEstimation<PointT>::gatherCells (std::vector<grasp_envelope::d
 }
 
 template <typename PointT>
-void
-pcl::GraspEnvelopeEstimation<PointT>::markHiddenTarget (
+std::vector<std::size_t>
+pcl::GraspEnvelopeEstimation<PointT>::hiddenTargetCells (
   const OccupancySource& source, float resolution,
-  std::vector<grasp_envelope::detail::FlaggedCell>& cells) const
+  const std::vector<grasp_envelope::detail::FlaggedCell>& cells) const
 {
+  std::vector<std::size_t> hidden;
   if (!has_shape_ || !(shape_radius_ > 0.f))
-    return;
+    return hidden;
   const Eigen::Isometry3f to_shape = shape_pose_.inverse ();
   // Cells that may intersect the solid: centres within half a cell diagonal of it.
   const float grow = 0.5f * std::sqrt (3.f) * resolution;
@@ -171,12 +154,73 @@ pcl::GraspEnvelopeEstimation<PointT>::markHiddenTarget (
     }
   }
   if (inside.empty ())
-    return;
+    return hidden;
   std::vector<std::uint8_t> shadow;
   source.getTargetShadow (indices, resolution, shadow);
   for (std::size_t i = 0; i < inside.size () && i < shadow.size (); ++i)
     if (shadow[i])
-      cells[inside[i]].flags = grasp_envelope::detail::CELL_TARGET;
+      hidden.push_back (inside[i]);
+  return hidden;
+}
+
+template <typename PointT>
+void
+pcl::GraspEnvelopeEstimation<PointT>::markHiddenTarget (
+  const OccupancySource& source, float resolution, std::vector<grasp_envelope::detail::FlaggedCell>& cells)
+{
+  for (const std::size_t n : hiddenTargetCells (source, resolution, cells))
+  {
+    cells[n].flags = grasp_envelope::detail::CELL_TARGET;
+    hidden_target_.push_back (n);
+  }
+}
+
+template <typename PointT>
+void
+pcl::GraspEnvelopeEstimation<PointT>::fetchSubCells (const std::vector<std::size_t>& wanted,
+                                                     grasp_envelope::detail::SubCells& out) const
+{
+  using namespace grasp_envelope::detail;
+  const float res = map_->getResolution ();
+  out.subdivision = subCellSubdivision (res);
+  out.begin.assign (1, 0);
+  out.cells.clear ();
+  const OccupancySource* source = source_ ? source_.get () : &cloud_source_;
+  if (out.subdivision == 1)
+    return;
+  // Hidden-target cells stand for the target's unseen side as a whole: never split them.
+  std::vector<std::uint8_t> whole (cells_.size (), 0);
+  for (const std::size_t n : hidden_target_)
+    whole[n] = 1;
+  std::vector<OccupancyCell> coarse;
+  std::vector<std::size_t> slot_of; // position in `coarse`, or npos
+  constexpr std::size_t npos = ~std::size_t (0);
+  for (const std::size_t n : wanted)
+  {
+    slot_of.push_back (whole[n] ? npos : coarse.size ());
+    if (!whole[n])
+      coarse.push_back ({cells_[n].index, labelOfFlags (cells_[n].flags)});
+  }
+  std::vector<OccupancyCell> fine;
+  std::vector<std::uint32_t> begin;
+  const bool want_unknown = palm_unknown_occupied_ || fingers_unknown_occupied_;
+  if (!source->getSubCells (coarse, res, out.subdivision, want_unknown, fine, begin)
+      || begin.size () != coarse.size () + 1)
+  {
+    out.begin.clear (); // no detail: every cell is its own cube
+    return;
+  }
+  for (const std::size_t slot : slot_of)
+  {
+    if (slot != npos)
+      for (std::uint32_t i = begin[slot]; i < begin[slot + 1]; ++i)
+        out.cells.push_back ({fine[i].index, flagsOfLabel (fine[i].label)});
+    out.begin.push_back (static_cast<std::uint32_t> (out.cells.size ()));
+  }
+  // The target's hidden side, at the fine cells' size too.
+  for (const std::size_t n :
+       hiddenTargetCells (*source, res / static_cast<float> (out.subdivision), out.cells))
+    out.cells[n].flags = CELL_TARGET;
 }
 
 template <typename PointT>
@@ -234,13 +278,18 @@ pcl::GraspEnvelopeEstimation<PointT>::passStates (std::vector<GraspSampleState>&
     return fail ("approach checking needs a collision map with approach footprints (build it with an "
                  "approach stand-off); this map has none");
 
+  hidden_target_.clear ();
   if (!gatherCells (cells_, target_points_))
     return false;
   const auto t0 = Clock::now ();
   std::vector<std::size_t> blocking;
-  grasp_envelope::detail::collisionPass (*map_, primitive_.getPose (), cells_, target_points_,
-                                         palm_unknown_occupied_, fingers_unknown_occupied_, contact_inset_,
-                                         states, &timing_.pass, &blocking);
+  const grasp_envelope::detail::CollisionPassPolicy policy{palm_unknown_occupied_, fingers_unknown_occupied_,
+                                                           contact_inset_};
+  grasp_envelope::detail::collisionPass (
+    *map_, primitive_.getPose (), cells_, target_points_, policy,
+    [this] (const std::vector<std::size_t>& wanted, grasp_envelope::detail::SubCells& out)
+    { fetchSubCells (wanted, out); },
+    states, &timing_.pass, &blocking);
   if (check_approach_)
   {
     const auto ta = Clock::now ();
@@ -352,5 +401,5 @@ pcl::GraspEnvelopeEstimation<PointT>::compute (std::vector<GraspEnvelope>& envel
   if (!fitting.compute (envelopes))
     return fail ("the envelope fitting failed: " + fitting.getLastError ());
   timing_.box_search_ms = std::chrono::duration<double, std::milli> (Clock::now () - t0).count ();
-  return finish (envelopes.empty () ? fitting.getShortfallReason () : "");
+  return finish (envelopes.size () < max_envelopes_ ? fitting.getShortfallReason () : "");
 }

@@ -7,6 +7,7 @@
 #include <pcl/point_types.h>
 #include <pcl/type_traits.h>
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -183,8 +184,13 @@ pcl::PointCloudOccupancySource<PointT>::getTargetShadow (const std::vector<Eigen
 {
   in_shadow.assign (cells.size (), 0);
   grasp_envelope::detail::ViewRangeMap fresh;
+  // Cells finer than the prepared ones (the estimation's fine cells) are judged on the prepared
+  // view: its bins are as wide as the sensor's rays are apart, finer bins would leave gaps.
+  const bool finer = cache_resolution_ > 0.f && resolution < cache_resolution_;
   const grasp_envelope::detail::ViewRangeMap* v
-    = (std::isfinite (resolution) && resolution > 0.f) ? view (resolution, fresh) : nullptr;
+    = !(std::isfinite (resolution) && resolution > 0.f)
+        ? nullptr
+        : (finer ? (view_.valid () ? &view_ : nullptr) : view (resolution, fresh));
   if (!v)
     return;
   for (std::size_t i = 0; i < cells.size (); ++i)
@@ -292,6 +298,61 @@ pcl::PointCloudOccupancySource<PointT>::labelAt (const Eigen::Vector3f& point_ma
   if (v && v->behind (centre, resolution) != 0)
     return CellLabel::UNKNOWN;
   return CellLabel::FREE;
+}
+
+template <typename PointT>
+bool
+pcl::PointCloudOccupancySource<PointT>::getSubCells (const std::vector<OccupancyCell>& coarse,
+                                                     float resolution, int subdivision, bool include_unknown,
+                                                     std::vector<OccupancyCell>& fine,
+                                                     std::vector<std::uint32_t>& begin) const
+{
+  if (subdivision <= 1 || coarse.empty ())
+    return OccupancySource::getSubCells (coarse, resolution, subdivision, include_unknown, fine, begin);
+  fine.clear ();
+  begin.assign (1, 0);
+  const float fine_res = resolution / static_cast<float> (subdivision);
+  std::vector<grasp_envelope::detail::FlaggedCell> occupied;
+  if (!voxelize (fine_res, occupied, "pcl::PointCloudOccupancySource::getSubCells", nullptr))
+    return false;
+  std::vector<std::pair<Eigen::Vector3i, std::uint8_t>> sorted;
+  sorted.reserve (occupied.size ());
+  for (const auto& c : occupied)
+    sorted.emplace_back (c.index, c.flags);
+  const auto less = [] (const auto& a, const auto& b)
+  {
+    return std::lexicographical_compare (a.first.data (), a.first.data () + 3, b.first.data (),
+                                         b.first.data () + 3);
+  };
+  std::sort (sorted.begin (), sorted.end (), less);
+  grasp_envelope::detail::ViewRangeMap fresh_view;
+  const grasp_envelope::detail::ViewRangeMap* v = include_unknown ? view (resolution, fresh_view) : nullptr;
+  const std::size_t all = static_cast<std::size_t> (subdivision) * subdivision * subdivision;
+  std::vector<OccupancyCell> here;
+  for (const OccupancyCell& c : coarse)
+  {
+    here.clear ();
+    for (int k = 0; k < subdivision; ++k)
+      for (int j = 0; j < subdivision; ++j)
+        for (int i = 0; i < subdivision; ++i)
+        {
+          const Eigen::Vector3i f = c.index * subdivision + Eigen::Vector3i (i, j, k);
+          const auto it
+            = std::lower_bound (sorted.begin (), sorted.end (), std::make_pair (f, std::uint8_t (0)), less);
+          if (it != sorted.end () && it->first == f)
+            here.push_back ({f, grasp_envelope::detail::labelOfFlags (it->second)});
+          // unknown as getCells() has it: more than a (coarse) cell beyond the nearest point
+          else if (v && v->behind ((f.cast<float> ().array () + 0.5f) * fine_res, resolution) != 0)
+            here.push_back ({f, CellLabel::UNKNOWN});
+        }
+    bool uniform = here.size () == all;
+    for (std::size_t i = 0; uniform && i < here.size (); ++i)
+      uniform = here[i].label == c.label;
+    if (!uniform)
+      fine.insert (fine.end (), here.begin (), here.end ());
+    begin.push_back (static_cast<std::uint32_t> (fine.size ()));
+  }
+  return true;
 }
 
 template <typename PointT>
