@@ -91,9 +91,16 @@ public:
   void run ()
   {
     collectPoints ();
-    weighEvidence ();
+    weighEvidence (0.f);
     buildSurfaceGrids ();
     out_.target_bound = measureTargetBound ();
+    // A ray passing a point by less than the views' own disagreement (the bound) does not say
+    // the point is not there: weigh the evidence again with it.
+    if (out_.target_bound > 0.f)
+    {
+      weighEvidence (out_.target_bound);
+      buildSurfaceGrids ();
+    }
     excludeBackgroundOnTarget (out_.target_bound);
     labelPoints (out_.target_bound);
     fillOccupiedFineCells ();
@@ -116,8 +123,8 @@ private:
     return !in_.has_support || in_.support.head<3> ().dot (p) + in_.support[3] > in_.support_clearance;
   }
   void collectPoints ();
-  void weighEvidence ();
-  void weighPoint (MeasuredViewPoint& m) const;
+  void weighEvidence (float pose_margin);
+  void weighPoint (MeasuredViewPoint& m, float pose_margin) const;
   void buildSurfaceGrids ();
   void excludeBackgroundOnTarget (float bound);
   float measureTargetBound () const;
@@ -225,10 +232,16 @@ Classifier::inTargetShadow (const Eigen::Vector3f& centre) const
 }
 
 // Hits and misses of one point in the other views: a view that measures it again within
-// see_through_sigmas · σ is a hit; one whose rays around it all measure clearly behind it a miss.
+// see_through_sigmas · σ (plus the pose margin) is a hit. A miss needs the rays around the point
+// (see_through_radius pixels) all to measure clearly behind it, and no ray as far around as the
+// pose margin spans in the image to measure it: a thin structure that a pose error moves beside
+// the point's own ray is no evidence that the point is not there, while a mixed pixel floating
+// off a depth edge is seen through by every ray that could be it.
 void
-Classifier::weighPoint (MeasuredViewPoint& m) const
+Classifier::weighPoint (MeasuredViewPoint& m, float pose_margin) const
 {
+  m.hits = 1;
+  m.misses = 0;
   const int r = std::max (0, p_.see_through_radius);
   for (std::size_t w = 0; w < in_.views.size (); ++w)
   {
@@ -239,12 +252,12 @@ Classifier::weighPoint (MeasuredViewPoint& m) const
     float uf, vf;
     if (!(c.z () > p_.min_depth) || !v.intrinsics.project (c, uf, vf))
       continue;
+    const int wide = std::max (r, static_cast<int> (std::ceil (pose_margin * v.intrinsics.fx / c.z ())));
     const int u = static_cast<int> (std::floor (uf + 0.5f)), vv = static_cast<int> (std::floor (vf + 0.5f));
-    if (u - r < 0 || vv - r < 0 || u + r >= v.intrinsics.width || vv + r >= v.intrinsics.height)
+    if (u - wide < 0 || vv - wide < 0 || u + wide >= v.intrinsics.width || vv + wide >= v.intrinsics.height)
       continue;
-    const float tau = p_.see_through_sigmas * sigma (c.z (), w);
-    const float d0 = depthAt (v, u, vv);
-    if (std::abs (d0 - c.z ()) <= tau)
+    const float tau = p_.see_through_sigmas * sigma (c.z (), w) + pose_margin;
+    if (std::abs (depthAt (v, u, vv) - c.z ()) <= tau)
     {
       ++m.hits;
       continue;
@@ -253,22 +266,26 @@ Classifier::weighPoint (MeasuredViewPoint& m) const
     for (int dv = -r; dv <= r && through; ++dv)
       for (int du = -r; du <= r && through; ++du)
         through = depthAt (v, u + du, vv + dv) > c.z () + tau; // false for NaN
+    for (int dv = -wide; dv <= wide && through; ++dv)
+      for (int du = -wide; du <= wide && through; ++du)
+        through = !(std::abs (depthAt (v, u + du, vv + dv) - c.z ()) <= tau);
     m.misses += through ? 1 : 0;
   }
   m.kept = m.hits * p_.log_odds_hit + m.misses * p_.log_odds_miss > 0.f;
 }
 
 void
-Classifier::weighEvidence ()
+Classifier::weighEvidence (float pose_margin)
 {
   for (MeasuredViewPoint& m : out_.points)
-    weighPoint (m);
+    weighPoint (m, pose_margin);
 }
 
 void
 Classifier::buildSurfaceGrids ()
 {
   const float cell = std::max (p_.segment_reach, p_.max_target_bound);
+  background_points_.clear ();
   std::vector<Eigen::Vector3f> others;
   for (const LabelledSurface& s : in_.surfaces)
   {

@@ -5,8 +5,47 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "depth_view_classification.h"
+
+namespace
+{
+
+// Marks (NaN) the pixels that lie between a nearer and a farther neighbour by more than
+// max(3 σ, 1 % of their depth); returns how many.
+std::size_t
+dropMixedPixels (const pcl::DepthSensorNoise& noise, pcl::DepthView& view)
+{
+  const int width = view.intrinsics.width, height = view.intrinsics.height;
+  const std::vector<float> depth = view.depth;
+  const auto at = [&] (int u, int v) { return depth[static_cast<std::size_t> (v) * width + u]; };
+  std::size_t dropped = 0;
+  for (int v = 1; v + 1 < height; ++v)
+    for (int u = 1; u + 1 < width; ++u)
+    {
+      const float d = at (u, v);
+      if (!(d > 0.f))
+        continue;
+      const float jump = std::max (3.f * noise.sigma (d, view.intrinsics.fx), 0.01f * d);
+      bool nearer = false, farther = false;
+      for (int dv = -1; dv <= 1; ++dv)
+        for (int du = -1; du <= 1; ++du)
+        {
+          const float n = at (u + du, v + dv);
+          nearer = nearer || (n > 0.f && n < d - jump);
+          farther = farther || (n > d + jump);
+        }
+      if (nearer && farther)
+      {
+        view.depth[static_cast<std::size_t> (v) * width + u] = std::numeric_limits<float>::quiet_NaN ();
+        ++dropped;
+      }
+    }
+  return dropped;
+}
+
+} // namespace
 
 pcl::DepthViewOccupancySource::DepthViewOccupancySource () = default;
 pcl::DepthViewOccupancySource::~DepthViewOccupancySource () = default;
@@ -65,11 +104,13 @@ pcl::DepthViewOccupancySource::addView (const DepthView& view)
   if (!isRigidTransform (view.camera_to_map, 1e-3f, &reason))
     return fail (where, "the camera pose is not a rigid transform: " + reason);
   views_.push_back (view);
+  if (parameters_.drop_mixed_pixels)
+    mixed_pixels_ += dropMixedPixels (parameters_.noise, views_.back ());
   const CameraIntrinsics& K = view.intrinsics;
   for (int w = 0; w < K.height; ++w)
     for (int u = 0; u < K.width; ++u)
     {
-      const float d = view.depth[static_cast<std::size_t> (w) * K.width + u];
+      const float d = views_.back ().depth[static_cast<std::size_t> (w) * K.width + u];
       if (d >= parameters_.min_depth && d <= parameters_.max_depth)
         bounds_.extend (view.camera_to_map
                         * Eigen::Vector3f ((u - K.cx) * d / K.fx, (w - K.cy) * d / K.fy, d));
@@ -143,6 +184,7 @@ pcl::DepthViewOccupancySource::prepare (const Eigen::AlignedBox3f& region, float
     solid_pose_,  solid_radius_, solid_height_};
   grasp_envelope::detail::classifyDepthViews (in, region, resolution, subdivision, *c);
   statistics_ = c->statistics;
+  statistics_.mixed_pixels = mixed_pixels_;
   prepared_ = std::move (c);
   prepared_subdivision_ = subdivision;
   return true;

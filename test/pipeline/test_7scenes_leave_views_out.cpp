@@ -151,6 +151,7 @@ struct Check
   std::size_t no_contact = 0;    // closing from q_max meets no target surface point first
   float largest_shift = 0.f;     // ICP's largest correction of a frame at the mug
   std::vector<int> rejected;
+  std::vector<std::string> examples; // the first postures the oracle rejects, and why
 };
 
 Check
@@ -168,14 +169,18 @@ checkPostures (const Mug& mug, const PipelineRun& run, std::string& error)
   c.largest_shift = oracle.largestShift ();
   const pcl_ge_test::OracleGripper g
     = pcl_ge_test::OracleGripper::fromJsonText (pcl::GripperModel::velvetFingers ().toJson ());
-  // The target: points within 2.5 cm of the fitted cylinder's side, from 2.5 cm above its
-  // bottom (the table lies within a few millimetres of it) to 2 cm above its top. After the
-  // re-registration the mugs' surfaces lie within 1.5 cm of the fitted side (measured).
+  // The target, the whole mug: points within 5 cm of the fitted cylinder's side, from 2.5 cm
+  // above its bottom (the table lies within a few millimetres of it) to 2 cm above its top.
+  // After the re-registration the bodies' surfaces lie within 3 cm of the fitted sides and the
+  // handles reach 8-8.5 cm from the axes (measured: the first points closing fingers meet lie at
+  // 6.3-8.2 cm from the flowered mug's axis, fitted r 3.6 cm, the outer ones all at the handle's
+  // azimuth). Nothing else stands within that band above the table. Collisions count every
+  // point, the mug's included; this region only decides what a closing finger may meet first.
   const Eigen::Isometry3f to_primitive = r.target.pose.inverse ();
   const auto is_target = [&] (const Eigen::Vector3f& p)
   {
     const Eigen::Vector3f l = to_primitive * p;
-    return l.head<2> ().norm () <= r.target.radius + 0.025f && l.z () >= -0.5f * r.target.height + 0.025f
+    return l.head<2> ().norm () <= r.target.radius + 0.05f && l.z () >= -0.5f * r.target.height + 0.025f
            && l.z () <= 0.5f * r.target.height + 0.02f;
   };
   c.envelopes = r.envelopes.size ();
@@ -187,6 +192,14 @@ checkPostures (const Mug& mug, const PipelineRun& run, std::string& error)
       c.colliding += v.hits > 0;
       c.colliding_raw += v.raw_hits > 0;
       c.no_contact += !v.contact;
+      const Eigen::Vector3f l = to_primitive * (v.hits > 0 ? v.first_hit : v.met);
+      if ((v.hits > 0 || !v.contact) && c.examples.size () < 8)
+        c.examples.push_back (
+          std::string (v.hits > 0 ? (v.first_in_palm ? "palm holds" : "finger holds") : "closing meets first")
+          + " a point of frame " + std::to_string (v.hits > 0 ? v.first_frame : v.met_frame) + " at r "
+          + std::to_string (l.head<2> ().norm ()) + " az " + std::to_string (std::atan2 (l.y (), l.x ()))
+          + " z " + std::to_string (l.z ()) + " (q " + std::to_string (e.q_min) + "-"
+          + std::to_string (e.q_max) + ")");
     }
   return c;
 }
@@ -204,6 +217,8 @@ report (const Mug& mug, const PipelineRun& run, const Check& c)
   std::printf (
     "  depth views: %zu points near the mug, %zu seen through by other views; target bound %.1f mm\n",
     st.points, st.discounted, 1000.f * st.target_bound);
+  for (const auto& e : c.examples)
+    std::printf ("  rejected posture: %s\n", e.c_str ());
 }
 
 class SevenScenes : public ::testing::Test

@@ -59,6 +59,7 @@ SequenceOracle::prepare (const Eigen::Vector3f& centre, float radius, float max_
       framePoints (f, f.pose, centre, radius, 2, reference);
   const auto target = toCloud (reference);
   accepted_.assign (frames_.size (), 0);
+  tolerance_.assign (frames_.size (), 0.f);
   std::size_t accepted = 0;
   for (std::size_t i = 0; i < frames_.size (); ++i)
   {
@@ -86,6 +87,7 @@ SequenceOracle::prepare (const Eigen::Vector3f& centre, float radius, float max_
         continue;
       }
       const Eigen::Isometry3f correction (icp.getFinalTransformation ());
+      tolerance_[i] = std::sqrt (static_cast<float> (icp.getFitnessScore (0.02)));
       largest_shift_ = std::max (largest_shift_, (correction * centre - centre).norm ());
       f.pose = correction * f.pose;
     }
@@ -98,7 +100,7 @@ SequenceOracle::prepare (const Eigen::Vector3f& centre, float radius, float max_
 }
 
 bool
-SequenceOracle::isArtefact (const Eigen::Vector3f& p, int own) const
+SequenceOracle::isArtefact (const Eigen::Vector3f& p, int own, int* through_out, int* confirm_out) const
 {
   int through = 0, confirm = 0;
   for (std::size_t i = 0; i < frames_.size (); ++i)
@@ -125,6 +127,10 @@ SequenceOracle::isArtefact (const Eigen::Vector3f& p, int own) const
         all = f.depthAt (u + du, v + dv) > c.z () + 0.02f;
     through += all ? 1 : 0;
   }
+  if (through_out)
+    *through_out = through;
+  if (confirm_out)
+    *confirm_out = confirm;
   return through >= 10 && through >= 3 * confirm;
 }
 
@@ -165,9 +171,11 @@ SequenceOracle::check (const OracleGripper& g, const Eigen::Isometry3f& gripper_
   };
   for (std::size_t i = 0; i < near.size (); ++i)
   {
-    bool inside = palmHolds (g, near[i]);
+    const float tol = -tolerance_[point_frame_[index[i]]];
+    const bool in_palm = palmHolds (g, near[i], tol);
+    bool inside = in_palm;
     for (float q = q_min; !inside && q <= q_max + 1e-6f; q += kStep)
-      inside = fingersHold (g, std::min (q, q_max), near[i]);
+      inside = fingersHold (g, std::min (q, q_max), near[i], tol);
     if (!inside)
       continue;
     ++out.raw_hits;
@@ -175,7 +183,11 @@ SequenceOracle::check (const OracleGripper& g, const Eigen::Isometry3f& gripper_
     {
       ++out.hits;
       if (out.first_frame < 0)
+      {
         out.first_frame = frames_[point_frame_[index[i]]].id;
+        out.first_hit = points_[index[i]];
+        out.first_in_palm = in_palm;
+      }
     }
     else
       ++out.artefacts;
@@ -186,7 +198,15 @@ SequenceOracle::check (const OracleGripper& g, const Eigen::Isometry3f& gripper_
     bool target = false, other = false;
     for (std::size_t i = 0; i < near.size (); ++i)
       if (fingersHold (g, q, near[i]) && surface (i))
-        (is_target (points_[index[i]]) ? target : other) = true;
+      {
+        const bool t = is_target (points_[index[i]]);
+        (t ? target : other) = true;
+        if (!t || out.met_frame < 0)
+        {
+          out.met_frame = frames_[point_frame_[index[i]]].id;
+          out.met = points_[index[i]];
+        }
+      }
     if (target || other)
     {
       out.contact = target && !other;

@@ -41,6 +41,10 @@ struct SequenceVerdict
   std::size_t artefacts = 0; ///< of those, points most frames see through
   bool contact = false;      ///< closing from q_max, the first surface point met is a target point
   int first_frame = -1;      ///< frame of the first surface point a hit came from (-1: none)
+  Eigen::Vector3f first_hit = Eigen::Vector3f::Zero (); ///< that point, world frame
+  bool first_in_palm = false;                           ///< ... in the palm (else in a finger)
+  int met_frame = -1;                                   ///< frame of the first point met closing (-1: none)
+  Eigen::Vector3f met = Eigen::Vector3f::Zero ();       ///< that point, world frame
 };
 
 /** The sequence oracle (see the file comment). */
@@ -65,10 +69,12 @@ public:
   /** A point measured by frame \a own is an artefact when at least 10 frames see clearly through
    * it (their depth, over a 3 × 3 window, more than 2 cm beyond) and they outnumber those that
    * measure it within 1 cm three to one. */
-  bool isArtefact (const Eigen::Vector3f& p, int own) const;
+  bool isArtefact (const Eigen::Vector3f& p, int own, int* through = nullptr, int* confirm = nullptr) const;
 
   /** Checks one posture (gripper to world, pre-grasp openings [q_min, q_max]); \a is_target
-   * says which world points belong to the target. */
+   * says which world points belong to the target. A point of a re-registered frame counts as
+   * inside a solid only when it lies deeper than that frame's registration residual (the RMS of
+   * its ICP pairs): the ground truth is no more accurate than that. */
   SequenceVerdict check (const OracleGripper& g, const Eigen::Isometry3f& gripper_to_map, float q_min,
                          float q_max, const std::function<bool (const Eigen::Vector3f&)>& is_target) const;
 
@@ -78,6 +84,7 @@ private:
   std::vector<int> point_frame_; // index into frames_
   std::vector<int> rejected_;
   std::vector<std::uint8_t> accepted_;
+  std::vector<float> tolerance_; // per frame: its registration's RMS residual (0 for the used frames)
   float largest_shift_ = 0.f;
 };
 

@@ -54,11 +54,16 @@ struct DepthViewOccupancyParameters
    * getDiscountedPoints()). */
   float log_odds_hit = 0.85f;
   float log_odds_miss = -0.41f; ///< see log_odds_hit
-  float min_depth = 0.1f;       ///< metres; nearer pixels are ignored
-  float max_depth = 4.0f;       ///< metres; farther pixels are ignored
+  /** \brief Drop mixed pixels: a pixel with a neighbour (8-neighbourhood) nearer and another
+   * farther than itself by more than max(3 σ, 1 % of its depth) lies between two surfaces at a
+   * depth edge, on neither (the flying pixels of structured-light and time-of-flight sensors);
+   * it is treated as a pixel without return. */
+  bool drop_mixed_pixels = true;
+  float min_depth = 0.1f; ///< metres; nearer pixels are ignored
+  float max_depth = 4.0f; ///< metres; farther pixels are ignored
   /** \brief Without per-pixel labels, a point within this of an object's surface (metres)
    * belongs to the object whose surface is nearest. */
-  float segment_reach = 0.02f;
+  float segment_reach = 0.03f;
   /** \brief Largest target bound (metres): points and unknown space this near the target's
    * surface may count as the target (see DepthViewOccupancySource). */
   float max_target_bound = 0.03f;
@@ -68,11 +73,12 @@ struct DepthViewOccupancyParameters
  * measured it, without the averaging of a TSDF (docs/architecture.md, "Unknown space").
  *
  * - **Obstacles** are the measured points. Each point is checked against the other views: a
- *   view whose rays around it measure it again (within see_through_sigmas · σ) counts a hit, one
- *   whose rays around it all pass clearly behind it counts a miss (OctoMap's clamped log-odds
- *   model, without the clamp: hits and misses are counts of views). A point whose log-odds falls
- *   to 0 or below is discounted — it no longer occupies its cell, and getDiscountedPoints() says
- *   which and why; a point nothing contradicts stays an obstacle.
+ *   view whose rays around it measure it again (within see_through_sigmas · σ plus the target
+ *   bound δ below, the views' own disagreement) counts a hit, one whose rays around it all pass
+ *   behind it by more than that counts a miss (OctoMap's clamped log-odds model, without the
+ *   clamp: hits and misses are counts of views). A point whose log-odds falls to 0 or below is
+ *   discounted — it no longer occupies its cell, and getDiscountedPoints() says which and why;
+ *   a point nothing contradicts stays an obstacle.
  * - **Free space** is what some ray passed, with its surface measured more than
  *   free_space_sigmas · σ beyond: certified per fine cell (a ray through its inscribed sphere,
  *   measured beyond its far corner), so a coarse cell is free only when all of it is. No return
@@ -111,8 +117,9 @@ public:
   /** \brief The settings. */
   const Parameters& getParameters () const { return parameters_; }
 
-  /** \brief Adds a view; false (logged, in getLastError()) when the intrinsics are invalid, the
-   * depth or label image has the wrong size, or the pose is not rigid. Forgets prepare(). */
+  /** \brief Adds a view (its mixed pixels dropped, see Parameters::drop_mixed_pixels); false
+   * (logged, in getLastError()) when the intrinsics are invalid, the depth or label image has the
+   * wrong size, or the pose is not rigid. Forgets prepare(). */
   bool addView (const DepthView& view);
   /** \brief The views added. */
   const std::vector<DepthView>& getViews () const { return views_; }
@@ -142,6 +149,7 @@ public:
   /** \brief What prepare() found. */
   struct Statistics
   {
+    std::size_t mixed_pixels = 0;      ///< pixels of all views dropped as mixed (addView())
     std::size_t points = 0;            ///< measured points in the region
     std::size_t discounted = 0;        ///< of those, seen through by other views (not obstacles)
     std::size_t target_points = 0;     ///< labelled target
@@ -208,6 +216,7 @@ private:
   std::unique_ptr<Classification> prepared_;
   int prepared_subdivision_ = 1;
   Statistics statistics_;
+  std::size_t mixed_pixels_ = 0;
   std::string last_error_;
 };
 
